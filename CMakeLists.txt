@@ -1,0 +1,33 @@
+cmake_minimum_required(VERSION 3.25)
+
+project(
+  stemcut
+  VERSION 0.1.0
+  DESCRIPTION "Laser stem-cutting trials to harvester settings"
+  LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(STEMCUT_BUILD_TESTS "Build the stemcut tests" ${PROJECT_IS_TOP_LEVEL})
+option(STEMCUT_WARNINGS_AS_ERRORS "Treat compiler warnings as errors on stemcut targets" OFF)
+option(STEMCUT_SANITIZE "Build stemcut targets with AddressSanitizer and UBSan" OFF)
+
+list(APPEND CMAKE_MODULE_PATH "${PROJECT_SOURCE_DIR}/cmake")
+include(GNUInstallDirs)
+include(StemcutOptions)   # stemcut::warnings, stemcut::sanitizers
+include(StemcutVersion)   # generated version header with the git commit
+include(StemcutDependencies)
+include(StemcutLibrary)   # stemcut_add_library()
+
+add_subdirectory(lib)
+add_subdirectory(apps)
+
+if(STEMCUT_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+
+include(StemcutInstall)

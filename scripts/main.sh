@@ -1,0 +1,18 @@
+#!/usr/bin/env bash
+# Fresh machine to results: installs what is missing, builds the release
+# preset, and runs the main job on the shipped data (the paper's tables).
+# Outputs are written under reports/ (committed; a rerun changes nothing).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+bash scripts/setup.sh
+cmake --preset release >/dev/null
+cmake --build --preset release
+
+stemcut=build/release/stemcut
+paper=(data/paper/table1_lateral_speed.csv data/paper/table2_spot_coarse.csv data/paper/table3_spot_fine.csv)
+"$stemcut" tabulate "${paper[@]}" --format md --output reports/paper/tables.md
+"$stemcut" tabulate "${paper[@]}" --format csv --output reports/paper/tables.csv
+"$stemcut" lateral data/paper/table1_lateral_speed.csv --format md --output reports/paper/lateral.md
+echo "main: wrote reports/paper/tables.md, tables.csv and lateral.md" >&2
+cat reports/paper/tables.md reports/paper/lateral.md

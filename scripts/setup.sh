@@ -1,0 +1,36 @@
+#!/usr/bin/env bash
+# Installs every Debian package stemcut needs to build, test and run, if missing.
+# Idempotent: does nothing when all packages are already present. Needs root.
+set -euo pipefail
+
+packages=(
+  # toolchain
+  cmake ninja-build g++ git pkg-config clang-format
+  # numerical and vision dependencies (design card)
+  libceres-dev libeigen3-dev libopencv-dev libnlopt-cxx-dev
+  # small, well-kept helper libraries (see README, "Dependencies")
+  libcli11-dev nlohmann-json3-dev libyaml-cpp-dev libfmt-dev libboost-dev
+  # tests
+  libgtest-dev libgmock-dev
+)
+
+missing=()
+for p in "${packages[@]}"; do
+  if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
+    missing+=("$p")
+  fi
+done
+
+if [ ${#missing[@]} -eq 0 ]; then
+  echo "setup: all ${#packages[@]} packages present" >&2
+  exit 0
+fi
+
+echo "setup: installing ${missing[*]}" >&2
+if [ "$(id -u)" -ne 0 ]; then
+  echo "setup: error: installing packages needs root (run as root or with sudo)" >&2
+  exit 2
+fi
+export DEBIAN_FRONTEND=noninteractive
+apt-get update -q
+apt-get install -y -q --no-install-recommends "${missing[@]}"
