@@ -1,0 +1,9 @@
+# Layers, lowest first; each depends only on layers above it in this list.
+# ARCHITECTURE.md draws the same graph.
+add_subdirectory(core)      # vocabulary, errors, CSV reading, atomic writes, output tables
+add_subdirectory(stats)     # descriptive statistics, t/F distributions, regression, ANOVA
+add_subdirectory(models)    # C_p(D) model library (header-only templates)
+add_subdirectory(trials)    # trial and summary tables: parse, validate, derive
+add_subdirectory(analysis)  # tabulate, lateral-speed analysis
+add_subdirectory(synth)     # seeded synthetic study generator
+add_subdirectory(cli)       # subcommand table and argument parsing

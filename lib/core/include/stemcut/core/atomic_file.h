@@ -1,0 +1,16 @@
+// Every file stemcut writes goes through WriteFileAtomic: the content is
+// written to a temporary file in the destination's directory and renamed over
+// the destination, so a reader (or a crash) never sees half a file.
+#pragma once
+
+#include <filesystem>
+#include <string_view>
+
+namespace stemcut {
+
+// Writes `content` to `path` atomically; creates missing parent directories.
+// Throws InputError naming the path when it cannot be written; the temporary
+// file is removed and any existing file at `path` is left as it was.
+void WriteFileAtomic(const std::filesystem::path& path, std::string_view content);
+
+}  // namespace stemcut

@@ -1,0 +1,40 @@
+// One table type for every machine-readable result, rendered as CSV, JSON or
+// Markdown with the same column names (the data vocabulary).
+#pragma once
+
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <variant>
+#include <vector>
+
+namespace stemcut {
+
+enum class OutputFormat { kCsv, kJson, kMd, kText };
+const char* ToString(OutputFormat format);
+bool FromString(std::string_view name, OutputFormat* format);
+
+// A cell: empty (null), a number, a count, a flag or text.
+using Cell = std::variant<std::monostate, double, long long, bool, std::string>;
+
+inline Cell OptionalCell(const std::optional<double>& value) {
+  return value ? Cell(*value) : Cell(std::monostate{});
+}
+
+struct OutputTable {
+  std::vector<std::string> columns;
+  std::vector<std::vector<Cell>> rows;
+
+  // Appends a row; it must have one cell per column.
+  void AddRow(std::vector<Cell> cells);
+};
+
+// CSV with a header line; numbers in shortest round-trip form, null as an empty field.
+std::string ToCsv(const OutputTable& table);
+// An array of objects keyed by column name; null cells are JSON null.
+nlohmann::json ToJsonRows(const OutputTable& table);
+// A GitHub-flavoured Markdown table; numbers with `significant` digits.
+std::string ToMarkdown(const OutputTable& table, int significant = 4);
+
+}  // namespace stemcut

@@ -1,0 +1,61 @@
+#include "stemcut/core/atomic_file.h"
+
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <cerrno>
+#include <cstring>
+#include <string>
+
+#include "stemcut/core/error.h"
+
+namespace stemcut {
+namespace {
+
+std::string ErrnoText() {
+  return std::strerror(errno);
+}
+
+}  // namespace
+
+void WriteFileAtomic(const std::filesystem::path& path, std::string_view content) {
+  static std::atomic<unsigned> counter{0};
+  const std::string shown = path.string();
+  std::error_code ec;
+  const std::filesystem::path parent = path.parent_path();
+  if (!parent.empty()) {
+    std::filesystem::create_directories(parent, ec);
+    if (ec) throw InputError({shown, 0, 0, ""}, "cannot create directory: " + ec.message());
+  }
+  const std::filesystem::path tmp =
+      path.string() + ".tmp." + std::to_string(::getpid()) + "." + std::to_string(counter++);
+
+  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd < 0) throw InputError({shown, 0, 0, ""}, "cannot write: " + ErrnoText());
+  size_t written = 0;
+  while (written < content.size()) {
+    const ssize_t n = ::write(fd, content.data() + written, content.size() - written);
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      const std::string why = ErrnoText();
+      ::close(fd);
+      std::filesystem::remove(tmp, ec);
+      throw InputError({shown, 0, 0, ""}, "cannot write: " + why);
+    }
+    written += static_cast<size_t>(n);
+  }
+  if (::fsync(fd) != 0 || ::close(fd) != 0) {
+    const std::string why = ErrnoText();
+    std::filesystem::remove(tmp, ec);
+    throw InputError({shown, 0, 0, ""}, "cannot write: " + why);
+  }
+  std::filesystem::rename(tmp, path, ec);
+  if (ec) {
+    std::error_code ignored;
+    std::filesystem::remove(tmp, ignored);
+    throw InputError({shown, 0, 0, ""}, "cannot replace file: " + ec.message());
+  }
+}
+
+}  // namespace stemcut

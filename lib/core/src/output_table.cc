@@ -1,0 +1,122 @@
+#include "stemcut/core/output_table.h"
+
+#include <stdexcept>
+
+#include "stemcut/core/csv.h"
+#include "stemcut/core/number.h"
+
+namespace stemcut {
+namespace {
+
+template <typename... Ts>
+struct Overloaded : Ts... {
+  using Ts::operator()...;
+};
+template <typename... Ts>
+Overloaded(Ts...) -> Overloaded<Ts...>;
+
+std::string CellText(const Cell& cell, int significant) {
+  return std::visit(Overloaded{[](std::monostate) { return std::string(); },
+                               [&](double v) {
+                                 return significant > 0 ? FormatSignificant(v, significant)
+                                                        : FormatShortest(v);
+                               },
+                               [](long long v) { return std::to_string(v); },
+                               [](bool v) { return std::string(v ? "true" : "false"); },
+                               [](const std::string& v) { return v; }},
+                    cell);
+}
+
+}  // namespace
+
+const char* ToString(OutputFormat format) {
+  switch (format) {
+    case OutputFormat::kCsv:
+      return "csv";
+    case OutputFormat::kJson:
+      return "json";
+    case OutputFormat::kMd:
+      return "md";
+    case OutputFormat::kText:
+      return "text";
+  }
+  return "unknown";
+}
+
+bool FromString(std::string_view name, OutputFormat* format) {
+  for (OutputFormat f :
+       {OutputFormat::kCsv, OutputFormat::kJson, OutputFormat::kMd, OutputFormat::kText}) {
+    if (name == ToString(f)) {
+      *format = f;
+      return true;
+    }
+  }
+  return false;
+}
+
+void OutputTable::AddRow(std::vector<Cell> cells) {
+  if (cells.size() != columns.size()) {
+    throw std::logic_error("OutputTable::AddRow: " + std::to_string(cells.size()) + " cells for " +
+                           std::to_string(columns.size()) + " columns");
+  }
+  rows.push_back(std::move(cells));
+}
+
+std::string ToCsv(const OutputTable& table) {
+  std::string out;
+  for (size_t c = 0; c < table.columns.size(); ++c) {
+    if (c > 0) out += ',';
+    out += CsvEscape(table.columns[c]);
+  }
+  out += '\n';
+  for (const auto& row : table.rows) {
+    for (size_t c = 0; c < row.size(); ++c) {
+      if (c > 0) out += ',';
+      out += CsvEscape(CellText(row[c], 0));
+    }
+    out += '\n';
+  }
+  return out;
+}
+
+nlohmann::json ToJsonRows(const OutputTable& table) {
+  nlohmann::json rows = nlohmann::json::array();
+  for (const auto& row : table.rows) {
+    nlohmann::json object = nlohmann::json::object();
+    for (size_t c = 0; c < row.size(); ++c) {
+      object[table.columns[c]] =
+          std::visit(Overloaded{[](std::monostate) { return nlohmann::json(nullptr); },
+                                [](double v) { return nlohmann::json(v); },
+                                [](long long v) { return nlohmann::json(v); },
+                                [](bool v) { return nlohmann::json(v); },
+                                [](const std::string& v) { return nlohmann::json(v); }},
+                     row[c]);
+    }
+    rows.push_back(std::move(object));
+  }
+  return rows;
+}
+
+std::string ToMarkdown(const OutputTable& table, int significant) {
+  auto escape = [](std::string s) {
+    std::string out;
+    for (char ch : s) {
+      if (ch == '|') out += '\\';
+      out += ch;
+    }
+    return out;
+  };
+  std::string out = "|";
+  for (const auto& name : table.columns) out += " " + escape(name) + " |";
+  out += "\n|";
+  for (size_t c = 0; c < table.columns.size(); ++c) out += "---|";
+  out += '\n';
+  for (const auto& row : table.rows) {
+    out += "|";
+    for (const auto& cell : row) out += " " + escape(CellText(cell, significant)) + " |";
+    out += '\n';
+  }
+  return out;
+}
+
+}  // namespace stemcut

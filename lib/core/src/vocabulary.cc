@@ -1,0 +1,66 @@
+#include "stemcut/core/vocabulary.h"
+
+namespace stemcut {
+
+const char* ToString(Experiment experiment) {
+  switch (experiment) {
+    case Experiment::kLateralSpeed:
+      return "lateral_speed";
+    case Experiment::kSpotCoarse:
+      return "spot_coarse";
+    case Experiment::kSpotFine:
+      return "spot_fine";
+    case Experiment::kHarvest:
+      return "harvest";
+  }
+  return "unknown";
+}
+
+bool FromString(std::string_view name, Experiment* experiment) {
+  for (Experiment e : kAllExperiments) {
+    if (name == ToString(e)) {
+      *experiment = e;
+      return true;
+    }
+  }
+  return false;
+}
+
+std::string ExperimentNamesList() {
+  std::string out;
+  for (Experiment e : kAllExperiments) {
+    if (!out.empty()) out += ", ";
+    out += ToString(e);
+  }
+  return out;
+}
+
+std::string_view ColumnName(Quantity q) {
+  switch (q) {
+    case Quantity::kStemDiameter:
+      return col::kStemDiameter;
+    case Quantity::kPierceTime:
+      return col::kPierceTime;
+    case Quantity::kCutTime:
+      return col::kCutTime;
+    case Quantity::kPierceVelocity:
+      return col::kPierceVelocity;
+    case Quantity::kPierceConstant:
+      return col::kPierceConstant;
+    case Quantity::kCutVelocity:
+      return col::kCutVelocity;
+  }
+  return "unknown";
+}
+
+bool FromString(std::string_view name, Quantity* q) {
+  for (Quantity candidate : kAllQuantities) {
+    if (name == ColumnName(candidate)) {
+      *q = candidate;
+      return true;
+    }
+  }
+  return false;
+}
+
+}  // namespace stemcut

@@ -1,0 +1,1 @@
+stemcut_add_library(NAME models SOURCES src/registry.cc)

@@ -1,0 +1,4 @@
+stemcut_add_library(
+  NAME stats
+  SOURCES src/descriptive.cc src/distributions.cc src/regression.cc src/anova.cc
+  PRIVATE_DEPS Boost::headers)

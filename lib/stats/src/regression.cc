@@ -1,0 +1,60 @@
+#include "stemcut/stats/regression.h"
+
+#include <cmath>
+#include <limits>
+
+#include "stemcut/stats/descriptive.h"
+#include "stemcut/stats/distributions.h"
+
+namespace stemcut::stats {
+
+LinearFit FitLine(std::span<const double> x, std::span<const double> y) {
+  LinearFit fit;
+  fit.n = static_cast<int>(x.size());
+  if (x.size() != y.size()) {
+    fit.reason = "x and y have different lengths";
+    return fit;
+  }
+  if (fit.n < 3) {
+    fit.reason =
+        "needs at least 3 points for a slope with an uncertainty, have " + std::to_string(fit.n);
+    return fit;
+  }
+  const double mx = Mean(x);
+  const double my = Mean(y);
+  double sxx = 0.0, sxy = 0.0, syy = 0.0;
+  for (size_t i = 0; i < x.size(); ++i) {
+    sxx += (x[i] - mx) * (x[i] - mx);
+    sxy += (x[i] - mx) * (y[i] - my);
+    syy += (y[i] - my) * (y[i] - my);
+  }
+  if (!(sxx > 0.0)) {
+    fit.reason = "all x values are equal";
+    return fit;
+  }
+  fit.slope = sxy / sxx;
+  fit.intercept = my - fit.slope * mx;
+  double rss = 0.0;
+  for (size_t i = 0; i < x.size(); ++i) {
+    const double r = y[i] - (fit.intercept + fit.slope * x[i]);
+    rss += r * r;
+  }
+  const double dof = fit.n - 2;
+  fit.slope_se = std::sqrt(rss / dof / sxx);
+  const double tq = StudentTQuantile(0.975, dof);
+  fit.slope_ci95_lo = fit.slope - tq * fit.slope_se;
+  fit.slope_ci95_hi = fit.slope + tq * fit.slope_se;
+  if (fit.slope_se > 0.0) {
+    fit.t = fit.slope / fit.slope_se;
+    fit.p_value = StudentTTwoSidedP(fit.t, dof);
+  } else {
+    // A perfect line: the slope is known exactly.
+    fit.t = fit.slope == 0.0 ? 0.0 : std::numeric_limits<double>::infinity();
+    fit.p_value = fit.slope == 0.0 ? 1.0 : 0.0;
+  }
+  fit.r_squared = syy > 0.0 ? 1.0 - rss / syy : 1.0;
+  fit.valid = true;
+  return fit;
+}
+
+}  // namespace stemcut::stats
