@@ -1,0 +1,28 @@
+// Results as tables in the data vocabulary (CSV/JSON) and paper-style Markdown.
+#pragma once
+
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "stemcut/analysis/lateral.h"
+#include "stemcut/analysis/tabulate.h"
+#include "stemcut/core/output_table.h"
+
+namespace stemcut {
+
+// One row per setting: keys, n, then for each quantity its mean, _sd,
+// _ci95_lo, _ci95_hi and, for published rows, the _recomputed columns.
+OutputTable TabulateTable(const TabulateResult& result);
+// One row per trial with its derived quantities.
+OutputTable PerTrialTable(const TabulateResult& result);
+// Tables laid out like the paper's (one per experiment and session), with a
+// check column and a note for every published value that disagrees.
+std::string TabulateMarkdown(const TabulateResult& result);
+// {"schema": "stemcut.tabulate/1", "rows": [...], "flags": [...]} (+ "trials").
+nlohmann::json TabulateJson(const TabulateResult& result, bool per_trial);
+
+OutputTable LateralTable(const LateralResult& result);
+std::string LateralMarkdown(const LateralResult& result);
+nlohmann::json LateralJson(const LateralResult& result);
+
+}  // namespace stemcut

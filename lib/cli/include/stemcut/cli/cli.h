@@ -1,0 +1,42 @@
+// The stemcut command line: one executable, a table of subcommands.
+//
+// Every subcommand has an options struct and a Run function that tests call
+// without argv; the argv layer only fills the struct. Results go to `out`,
+// logs and progress to `err`.
+#pragma once
+
+#include <iosfwd>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace stemcut::cli {
+
+inline constexpr int kExitOk = 0;
+inline constexpr int kExitInternal = 1;  // a bug or an environment failure
+inline constexpr int kExitBadInput = 2;  // bad input file, option or usage
+
+struct Context {
+  std::ostream& out;
+  std::ostream& err;
+  bool err_is_terminal = false;  // progress bars only on a terminal
+};
+
+struct Command {
+  std::string_view name;
+  std::string_view summary;
+  // Parses `args` (after the command name) and runs. Returns the exit code.
+  int (*main)(std::vector<std::string> args, Context& ctx);
+};
+
+// The command table, in the order `stemcut help` lists it.
+std::span<const Command> Commands();
+
+// Runs `stemcut ARGS...` (args exclude the program name). Never throws.
+int Run(std::vector<std::string> args, Context& ctx);
+
+// The closest command name to `name`, or empty when nothing is close.
+std::string SuggestCommand(std::string_view name);
+
+}  // namespace stemcut::cli

@@ -1,0 +1,41 @@
+// Each subcommand's work as a function of an options struct.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "stemcut/cli/cli.h"
+#include "stemcut/core/output_table.h"
+#include "stemcut/synth/study.h"
+
+namespace stemcut::cli {
+
+struct TabulateOptions {
+  std::vector<std::string> files;            // trial or summary tables, at least one
+  OutputFormat format = OutputFormat::kCsv;  // csv, json or md
+  bool per_trial = false;                    // csv: one row per trial instead of per setting
+  std::string output;                        // file to write instead of stdout ("" = stdout)
+
+  bool Validate(std::string* error) const;
+};
+int RunTabulate(const TabulateOptions& options, Context& ctx);
+
+struct LateralCommandOptions {
+  std::vector<std::string> files;
+  OutputFormat format = OutputFormat::kCsv;
+  double alpha = 0.05;  // significance level of the verdict
+  std::string output;
+
+  bool Validate(std::string* error) const;
+};
+int RunLateral(const LateralCommandOptions& options, Context& ctx);
+
+struct SynthStudyCommandOptions {
+  std::string curve;  // "MODEL:param=value,..." (see synth::ParseTrueCurve)
+  synth::StudyOptions study;
+  std::string output;  // "" = stdout
+};
+int RunSynthStudy(const SynthStudyCommandOptions& options, Context& ctx);
+
+}  // namespace stemcut::cli

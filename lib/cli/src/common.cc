@@ -1,0 +1,62 @@
+#include "common.h"
+
+#include <algorithm>
+#include <exception>
+#include <ostream>
+
+#include "stemcut/core/atomic_file.h"
+#include "stemcut/core/error.h"
+
+namespace stemcut::cli {
+
+int ParseArgs(CLI::App& app, std::vector<std::string> args, Context& ctx) {
+  std::reverse(args.begin(), args.end());  // CLI11 consumes from the back
+  try {
+    app.parse(args);
+  } catch (const CLI::CallForHelp&) {
+    ctx.out << app.help();
+    return kExitOk;
+  } catch (const CLI::ParseError& e) {
+    ctx.err << "stemcut " << app.get_name() << ": error: " << e.what() << " (see 'stemcut "
+            << app.get_name() << " --help')\n";
+    return kExitBadInput;
+  }
+  return -1;
+}
+
+int Guarded(std::string_view command, Context& ctx, const std::function<int()>& body) {
+  try {
+    return body();
+  } catch (const InputError& e) {
+    ctx.err << "stemcut " << command << ": error: " << e.what() << "\n";
+    return kExitBadInput;
+  } catch (const std::exception& e) {
+    ctx.err << "stemcut " << command << ": internal error: " << e.what() << "\n";
+    return kExitInternal;
+  } catch (...) {
+    ctx.err << "stemcut " << command << ": internal error: unknown exception\n";
+    return kExitInternal;
+  }
+}
+
+void Emit(const std::string& content, const std::string& path, Context& ctx) {
+  if (path.empty()) {
+    ctx.out << content;
+    ctx.out.flush();
+  } else {
+    WriteFileAtomic(path, content);
+  }
+}
+
+CLI::Option* AddFormatOption(CLI::App& app, OutputFormat* format,
+                             const std::vector<OutputFormat>& allowed) {
+  std::vector<std::string> names;
+  for (OutputFormat f : allowed) names.emplace_back(ToString(f));
+  auto* opt = app.add_option_function<std::string>(
+                     "--format", [format](const std::string& name) { FromString(name, format); },
+                     "Output format (default " + std::string(ToString(*format)) + ")")
+                  ->check(CLI::IsMember(names));
+  return opt;
+}
+
+}  // namespace stemcut::cli

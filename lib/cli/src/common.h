@@ -1,0 +1,29 @@
+// Shared plumbing of the subcommands (internal to the cli library).
+#pragma once
+
+#include <CLI/CLI.hpp>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "stemcut/cli/cli.h"
+#include "stemcut/core/output_table.h"
+
+namespace stemcut::cli {
+
+// Parses args into `app`. Returns -1 to continue, else the exit code to return
+// (0 after --help, 2 after a usage error, with the message on ctx.err).
+int ParseArgs(CLI::App& app, std::vector<std::string> args, Context& ctx);
+
+// Runs `body`, turning exceptions into one-line messages and exit codes:
+// InputError → 2, anything else → 1.
+int Guarded(std::string_view command, Context& ctx, const std::function<int()>& body);
+
+// Writes `content` to `path` atomically, or to ctx.out when path is empty.
+void Emit(const std::string& content, const std::string& path, Context& ctx);
+
+// Adds --format with the given choices, bound to *format.
+CLI::Option* AddFormatOption(CLI::App& app, OutputFormat* format,
+                             const std::vector<OutputFormat>& allowed);
+
+}  // namespace stemcut::cli
