@@ -1,0 +1,49 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# stemcut_add_test(NAME <name> SOURCES ... DEPS ...): one GoogleTest binary,
+# each of its tests registered with CTest.
+function(stemcut_add_test)
+  cmake_parse_arguments(ARG "" "NAME" "SOURCES;DEPS" ${ARGN})
+  add_executable(${ARG_NAME} ${ARG_SOURCES})
+  target_link_libraries(${ARG_NAME} PRIVATE ${ARG_DEPS} GTest::gtest_main GTest::gmock
+                                            stemcut::warnings)
+  target_compile_definitions(${ARG_NAME} PRIVATE STEMCUT_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                                                 STEMCUT_TEST_TMP="${CMAKE_CURRENT_BINARY_DIR}/tmp")
+  target_include_directories(${ARG_NAME} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  gtest_discover_tests(${ARG_NAME} DISCOVERY_TIMEOUT 60)
+endfunction()
+
+stemcut_add_test(NAME core_test SOURCES core/number_test.cc core/csv_test.cc
+                 core/atomic_file_test.cc core/output_table_test.cc DEPS stemcut::core)
+stemcut_add_test(NAME stats_test SOURCES stats/stats_test.cc DEPS stemcut::stats)
+stemcut_add_test(NAME models_test SOURCES models/models_test.cc DEPS stemcut::models)
+stemcut_add_test(NAME trials_test SOURCES trials/table_reader_test.cc DEPS stemcut::trials)
+stemcut_add_test(NAME analysis_test SOURCES analysis/tabulate_test.cc analysis/lateral_test.cc
+                 DEPS stemcut::analysis stemcut::synth)
+stemcut_add_test(NAME synth_test SOURCES synth/synth_test.cc DEPS stemcut::synth stemcut::analysis)
+stemcut_add_test(NAME cli_test SOURCES cli/cli_test.cc cli/bad_input_test.cc DEPS stemcut::cli)
+
+# The real executable, end to end.
+add_test(NAME stemcut.version COMMAND stemcut --version)
+set_tests_properties(stemcut.version PROPERTIES PASS_REGULAR_EXPRESSION
+                                                "^stemcut ${PROJECT_VERSION} \\(commit ([0-9a-f]+|unknown)\\)")
+add_test(NAME stemcut.unknown_command COMMAND stemcut tabluate)
+set_tests_properties(stemcut.unknown_command PROPERTIES WILL_FAIL TRUE)
+add_test(NAME stemcut.paper_table2_json
+         COMMAND stemcut tabulate ${PROJECT_SOURCE_DIR}/data/paper/table2_spot_coarse.csv --format json)
+set_tests_properties(stemcut.paper_table2_json PROPERTIES PASS_REGULAR_EXPRESSION
+                                                          "\"pierce_constant_mm2_s\": 1.72")
+
+# cmake --install, then a separate project (not with sanitizers: the consumer
+# is built without them) that find_package(stemcut)s it.
+if(NOT STEMCUT_SANITIZE)
+add_test(
+  NAME stemcut.install_and_find_package
+  COMMAND
+    ${CMAKE_COMMAND} -DSTEMCUT_BINARY_DIR=${PROJECT_BINARY_DIR}
+    -DCONSUMER_SOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/install_consumer
+    -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/install_check -DGENERATOR=${CMAKE_GENERATOR}
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/install_consumer/check_install.cmake)
+set_tests_properties(stemcut.install_and_find_package PROPERTIES TIMEOUT 300)
+endif()

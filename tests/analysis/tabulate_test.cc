@@ -1,0 +1,115 @@
+#include "stemcut/analysis/tabulate.h"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "stemcut/analysis/render.h"
+#include "stemcut/trials/table_reader.h"
+#include "test_util.h"
+
+namespace stemcut {
+namespace {
+
+using ::testing::HasSubstr;
+
+TrialSet FromText(const std::string& text) {
+  TrialSet set;
+  ReadReport report;
+  AppendTable(ParseCsv(text, "t.csv"), &set, &report);
+  return set;
+}
+
+TEST(Tabulate, GroupsTrialsAndSummarisesEachQuantity) {
+  const TrialSet set = FromText(
+      "trial_id,session,experiment,spot_diameter_mm,stem_diameter_mm,pierce_time_s\n"
+      "a,s,spot_fine,0.5,2.0,1.0\n"
+      "b,s,spot_fine,0.8,2.2,2.0\n"
+      "c,s,spot_fine,0.5,2.4,1.0\n"
+      "d,s,spot_fine,0.5,2.2,2.0\n");
+  const TabulateResult r = Tabulate(set);
+  ASSERT_EQ(r.rows.size(), 2u);
+  const TabulateRow& g = r.rows[0];  // first appearance: 0.5 mm
+  EXPECT_EQ(g.spot_diameter_mm, 0.5);
+  EXPECT_EQ(g.n, 3);
+  EXPECT_FALSE(g.published);
+  // v_p per trial: 2.0, 2.4, 1.1 → mean 1.833333, sd = √(((1/6)²+(17/30)²+(11/15)²)/2).
+  const auto& vp = *g.stats[Index(Quantity::kPierceVelocity)];
+  EXPECT_NEAR(vp.mean, 5.5 / 3.0, 1e-12);
+  const double sd = std::sqrt(
+      (std::pow(2.0 - 5.5 / 3, 2) + std::pow(2.4 - 5.5 / 3, 2) + std::pow(1.1 - 5.5 / 3, 2)) / 2.0);
+  EXPECT_NEAR(*vp.sd, sd, 1e-12);
+  // t(0.975, 2) = 4.302652730.
+  EXPECT_NEAR(*vp.ci95_hi - vp.mean, 4.302652730 * sd / std::sqrt(3.0), 1e-8);
+  // C_p = v_p · 0.5 per trial; its mean is half the mean v_p.
+  EXPECT_NEAR(g.stats[Index(Quantity::kPierceConstant)]->mean, 5.5 / 6.0, 1e-12);
+  EXPECT_FALSE(g.stats[Index(Quantity::kCutTime)]);
+  EXPECT_EQ(r.rows[1].n, 1);
+  EXPECT_FALSE(r.rows[1].stats[Index(Quantity::kPierceTime)]->sd);
+  EXPECT_EQ(r.per_trial.size(), 4u);
+  EXPECT_TRUE(r.flags.empty());
+}
+
+TEST(Tabulate, RecomputesPublishedRowsWithinTheirRounding) {
+  const TrialSet set = FromText(
+      "session,experiment,spot_diameter_mm,n,stem_diameter_mm,pierce_time_s,"
+      "pierce_velocity_mm_s,pierce_constant_mm2_s\n"
+      "p,spot_coarse,3.79,10,2.3,32.0,0.07,0.26\n"
+      "p,spot_coarse,0.71,10,2.3,0.96,2.42,1.72\n");
+  const TabulateResult r = Tabulate(set);
+  ASSERT_EQ(r.rows.size(), 2u);
+  const auto& cp = *r.rows[0].recomputed[Index(Quantity::kPierceConstant)];
+  // 3.79 · 2.3 / 32.0, over [2.25, 2.35] / [31.95, 32.05].
+  EXPECT_NEAR(cp.value, 3.79 * 2.3 / 32.0, 1e-12);
+  EXPECT_NEAR(cp.lo, 3.79 * 2.25 / 32.05, 1e-12);
+  EXPECT_NEAR(cp.hi, 3.79 * 2.35 / 31.95, 1e-12);
+  EXPECT_FALSE(*cp.agrees) << "0.26 ± 0.005 lies below [0.2661, 0.2788]";
+  EXPECT_TRUE(*r.rows[0].recomputed[Index(Quantity::kPierceVelocity)]->agrees);
+  // 0.71 row: 2.3 / 0.96 = 2.396 vs published 2.42: inside [2.25/0.965, 2.35/0.955].
+  EXPECT_TRUE(*r.rows[1].recomputed[Index(Quantity::kPierceVelocity)]->agrees);
+  EXPECT_TRUE(*r.rows[1].recomputed[Index(Quantity::kPierceConstant)]->agrees);
+  ASSERT_EQ(r.flags.size(), 1u);
+  EXPECT_THAT(r.flags[0], HasSubstr("t.csv:2: published pierce_constant_mm2_s = 0.26"));
+}
+
+TEST(Tabulate, PaperTableTwoReproducesPublishedVelocitiesAndFlagsOneConstant) {
+  ReadReport report;
+  const TrialSet set =
+      ReadTrialTables({stemcut::testing::SourcePath("data/paper/table2_spot_coarse.csv")}, &report);
+  const TabulateResult r = Tabulate(set);
+  ASSERT_EQ(r.rows.size(), 7u);
+  int constant_disagreements = 0;
+  for (const TabulateRow& row : r.rows) {
+    EXPECT_TRUE(*row.recomputed[Index(Quantity::kPierceVelocity)]->agrees) << row.spot_diameter_mm;
+    if (!*row.recomputed[Index(Quantity::kPierceConstant)]->agrees) {
+      ++constant_disagreements;
+      EXPECT_EQ(row.spot_diameter_mm, 3.79);
+    }
+  }
+  EXPECT_EQ(constant_disagreements, 1);
+  const auto json = TabulateJson(r, false);
+  EXPECT_EQ(json["schema"], "stemcut.tabulate/1");
+  ASSERT_EQ(json["rows"].size(), 7u);
+  const auto& row = json["rows"][5];
+  EXPECT_EQ(row["spot_diameter_mm"], 0.71);
+  EXPECT_EQ(row["n"], 10);
+  EXPECT_EQ(row["pierce_constant_mm2_s"], 1.72);
+  EXPECT_EQ(row["pierce_constant_mm2_s_agrees"], true);
+  EXPECT_TRUE(row["pierce_constant_mm2_s_sd"].is_null());
+  EXPECT_EQ(row["experiment"], "spot_coarse");
+}
+
+TEST(Tabulate, MarkdownLooksLikeThePaper) {
+  ReadReport report;
+  const TrialSet set =
+      ReadTrialTables({stemcut::testing::SourcePath("data/paper/table3_spot_fine.csv")}, &report);
+  const std::string md = TabulateMarkdown(Tabulate(set));
+  EXPECT_THAT(md, HasSubstr("### spot_fine — session paper_fine (published means)"));
+  EXPECT_THAT(md, HasSubstr("| spot_diameter_mm | n | stem_diameter_mm | pierce_time_s | "
+                            "pierce_velocity_mm_s | pierce_constant_mm2_s | check |"));
+  EXPECT_THAT(md, HasSubstr("| 0.8 | 10 | 2.1 | 1.50 | 1.4 | 1.14 | agrees |"));
+}
+
+}  // namespace
+}  // namespace stemcut

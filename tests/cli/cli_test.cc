@@ -1,0 +1,147 @@
+// The command line, in process: exit codes, help, hints, formats.
+#include "stemcut/cli/cli.h"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "stemcut/cli/commands.h"
+#include "test_util.h"
+
+namespace stemcut::cli {
+namespace {
+
+using ::testing::HasSubstr;
+using ::testing::StartsWith;
+
+struct Result {
+  int code;
+  std::string out;
+  std::string err;
+};
+
+Result RunArgs(std::vector<std::string> args) {
+  std::ostringstream out, err;
+  Context ctx{out, err};
+  const int code = Run(std::move(args), ctx);
+  return {code, out.str(), err.str()};
+}
+
+TEST(Cli, VersionHelpAndUnknownCommands) {
+  Result r = RunArgs({"--version"});
+  EXPECT_EQ(r.code, 0);
+  EXPECT_THAT(r.out, StartsWith("stemcut 0.1.0 (commit "));
+  r = RunArgs({"help"});
+  EXPECT_EQ(r.code, 0);
+  for (const Command& c : Commands()) EXPECT_THAT(r.out, HasSubstr(std::string(c.name)));
+  r = RunArgs({"tabluate"});
+  EXPECT_EQ(r.code, kExitBadInput);
+  EXPECT_EQ(r.err,
+            "stemcut: 'tabluate' is not a stemcut command; did you mean 'tabulate'? See 'stemcut "
+            "help'.\n");
+  r = RunArgs({});
+  EXPECT_EQ(r.code, kExitBadInput);
+  EXPECT_THAT(r.err, HasSubstr("usage: stemcut <command>"));
+  EXPECT_EQ(SuggestCommand("lat"), "lateral");
+  EXPECT_EQ(SuggestCommand("zzzzzzzz"), "");
+}
+
+TEST(Cli, EveryCommandHasHelp) {
+  for (const Command& c : Commands()) {
+    if (c.name == "help" || c.name == "version") continue;
+    const Result r = RunArgs({std::string(c.name), "--help"});
+    EXPECT_EQ(r.code, 0) << c.name;
+    EXPECT_THAT(r.out, HasSubstr("Usage")) << c.name;
+    EXPECT_EQ(RunArgs({"help", std::string(c.name)}).out, r.out);
+  }
+  const Result r = RunArgs({"synth", "study", "--help"});
+  EXPECT_EQ(r.code, 0);
+  EXPECT_THAT(r.out, HasSubstr("--curve"));
+}
+
+TEST(Cli, UsageErrorsExitTwo) {
+  Result r = RunArgs({"tabulate"});
+  EXPECT_EQ(r.code, kExitBadInput);
+  EXPECT_THAT(r.err, HasSubstr("stemcut tabulate: error: FILE is required"));
+  r = RunArgs({"tabulate", stemcut::testing::SourcePath("data/paper/table2_spot_coarse.csv"),
+               "--format", "xml"});
+  EXPECT_EQ(r.code, kExitBadInput);
+  EXPECT_THAT(r.err, HasSubstr("--format"));
+  r = RunArgs({"tabulate", "/no/such/file.csv"});
+  EXPECT_EQ(r.code, kExitBadInput);
+  EXPECT_THAT(r.err, HasSubstr("/no/such/file.csv"));
+  r = RunArgs({"lateral", stemcut::testing::SourcePath("data/paper/table1_lateral_speed.csv"),
+               "--alpha", "2"});
+  EXPECT_EQ(r.code, kExitBadInput);
+  EXPECT_EQ(r.err, "stemcut lateral: error: alpha must be in (0, 1), got 2\n");
+}
+
+TEST(Cli, TabulateJsonCarriesTheVocabulary) {
+  const Result r =
+      RunArgs({"tabulate", stemcut::testing::SourcePath("data/paper/table2_spot_coarse.csv"),
+               "--format", "json"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  ASSERT_TRUE(j["rows"].is_array());
+  ASSERT_EQ(j["rows"].size(), 7u);
+  for (const char* field : {"session", "experiment", "spot_diameter_mm", "n", "stem_diameter_mm",
+                            "pierce_time_s", "pierce_velocity_mm_s", "pierce_constant_mm2_s",
+                            "pierce_constant_mm2_s_sd", "pierce_constant_mm2_s_ci95_lo",
+                            "pierce_constant_mm2_s_recomputed", "pierce_constant_mm2_s_agrees"}) {
+    EXPECT_TRUE(j["rows"][0].contains(field)) << field;
+  }
+  EXPECT_EQ(j["rows"][0]["pierce_constant_mm2_s_agrees"], false);
+  EXPECT_EQ(j["flags"].size(), 1u);
+  EXPECT_THAT(r.err, HasSubstr("note:"));
+}
+
+TEST(Cli, TabulateCsvPerTrialAndOutputFile) {
+  const auto dir = stemcut::testing::ScratchDir("cli_output");
+  const std::string study = (dir / "study.csv").string();
+  Result r = RunArgs({"synth", "study", "--curve", "gamma:c_star_mm2_s=1.5,d_star_mm=0.9,n=3",
+                      "--spots", "0.5,0.9,1.3", "--trials", "4", "--seed", "3", "-o", study});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(r.out, "");
+  r = RunArgs({"tabulate", study, "--per-trial"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_THAT(r.out, StartsWith("trial_id,session,experiment,spot_diameter_mm,lateral_speed_mm_s,"
+                                "stem_diameter_mm,pierce_time_s,cut_time_s,pierce_velocity_mm_s,"
+                                "pierce_constant_mm2_s,cut_velocity_mm_s,video,notes\n"));
+  EXPECT_EQ(std::count(r.out.begin(), r.out.end(), '\n'), 13);
+  const std::string md = (dir / "table.md").string();
+  r = RunArgs({"tabulate", study, "--format", "md", "--output", md});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_THAT(stemcut::testing::ReadText(md), HasSubstr("mean ± sd [95% CI]"));
+}
+
+TEST(Cli, LateralOnPaperTableOne) {
+  const Result r =
+      RunArgs({"lateral", stemcut::testing::SourcePath("data/paper/table1_lateral_speed.csv"),
+               "--format", "json"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["groups"].size(), 2u);
+  EXPECT_TRUE(j["groups"][0]["slope"].is_number());
+  EXPECT_TRUE(j["groups"][0]["slope_ci95_lo"].is_number());
+  EXPECT_TRUE(j["groups"][0]["slope_p_value"].is_number());
+  EXPECT_THAT(j["verdict"].get<std::string>(), HasSubstr("no significant linear effect"));
+}
+
+TEST(Cli, CommandFunctionsRunWithoutArgv) {
+  std::ostringstream out, err;
+  Context ctx{out, err};
+  TabulateOptions options;
+  options.files = {stemcut::testing::SourcePath("data/paper/table3_spot_fine.csv")};
+  options.format = OutputFormat::kMd;
+  EXPECT_EQ(RunTabulate(options, ctx), 0) << err.str();
+  EXPECT_THAT(out.str(), HasSubstr("| 0.9 | 10 | 2.2 | 1.47 | 1.49 | 1.36 | agrees |"));
+  options.files.clear();
+  std::string error;
+  EXPECT_FALSE(options.Validate(&error));
+  EXPECT_EQ(RunTabulate(options, ctx), kExitBadInput);
+}
+
+}  // namespace
+}  // namespace stemcut::cli

@@ -1,0 +1,35 @@
+// Helpers shared by the tests.
+#pragma once
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+namespace stemcut::testing {
+
+// A fresh scratch directory under the build tree, named after the test.
+inline std::filesystem::path ScratchDir(const std::string& name) {
+  const auto dir = std::filesystem::path(STEMCUT_TEST_TMP) / name;
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  return dir;
+}
+
+inline std::string WriteText(const std::filesystem::path& path, const std::string& text) {
+  std::ofstream(path, std::ios::binary) << text;
+  return path.string();
+}
+
+inline std::string ReadText(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+inline std::string SourcePath(const std::string& relative) {
+  return std::string(STEMCUT_SOURCE_DIR) + "/" + relative;
+}
+
+}  // namespace stemcut::testing
