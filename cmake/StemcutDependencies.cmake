@@ -3,3 +3,4 @@ find_package(fmt 9 REQUIRED)
 find_package(nlohmann_json 3.11 REQUIRED)
 find_package(CLI11 2.1 REQUIRED)
 find_package(Boost 1.74 REQUIRED)  # header-only Boost.Math distributions
+find_package(Ceres 2.1 REQUIRED)

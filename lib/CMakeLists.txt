@@ -3,6 +3,7 @@
 add_subdirectory(core)      # vocabulary, errors, CSV reading, atomic writes, output tables
 add_subdirectory(stats)     # descriptive statistics, t/F distributions, regression, ANOVA
 add_subdirectory(models)    # C_p(D) model library (header-only templates)
+add_subdirectory(fit)       # weighted nonlinear least squares over Ceres (generic)
 add_subdirectory(trials)    # trial and summary tables: parse, validate, derive
 add_subdirectory(analysis)  # tabulate, lateral-speed analysis
 add_subdirectory(synth)     # seeded synthetic study generator

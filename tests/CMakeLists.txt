@@ -47,3 +47,6 @@ add_test(
     -P ${CMAKE_CURRENT_SOURCE_DIR}/install_consumer/check_install.cmake)
 set_tests_properties(stemcut.install_and_find_package PROPERTIES TIMEOUT 300)
 endif()
+
+stemcut_add_test(NAME fit_test SOURCES fit/nist.cc fit/nist_test.cc fit/solver_test.cc
+                 DEPS stemcut::fit fmt::fmt)

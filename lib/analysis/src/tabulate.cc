@@ -7,6 +7,8 @@
 #include <map>
 #include <tuple>
 
+#include "stemcut/core/number.h"
+
 namespace stemcut {
 namespace {
 
@@ -17,7 +19,7 @@ RecomputedValue RatioOfWritten(const WrittenNumber& num, const WrittenNumber& de
   const double den_lo = den.value - den.half_unit;
   r.lo = factor * (num.value - num.half_unit) / (den.value + den.half_unit);
   r.hi = den_lo > 0.0 ? factor * (num.value + num.half_unit) / den_lo
-                      : std::numeric_limits<double>::infinity();
+                      : kInfinity;
   return r;
 }
 

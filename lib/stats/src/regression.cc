@@ -6,6 +6,8 @@
 #include "stemcut/stats/descriptive.h"
 #include "stemcut/stats/distributions.h"
 
+#include "stemcut/core/number.h"
+
 namespace stemcut::stats {
 
 LinearFit FitLine(std::span<const double> x, std::span<const double> y) {
@@ -49,7 +51,7 @@ LinearFit FitLine(std::span<const double> x, std::span<const double> y) {
     fit.p_value = StudentTTwoSidedP(fit.t, dof);
   } else {
     // A perfect line: the slope is known exactly.
-    fit.t = fit.slope == 0.0 ? 0.0 : std::numeric_limits<double>::infinity();
+    fit.t = fit.slope == 0.0 ? 0.0 : kInfinity;
     fit.p_value = fit.slope == 0.0 ? 1.0 : 0.0;
   }
   fit.r_squared = syy > 0.0 ? 1.0 - rss / syy : 1.0;

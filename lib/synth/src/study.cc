@@ -36,7 +36,7 @@ TrueCurve ParseTrueCurve(const std::string& text) {
     throw InputError("--curve: unknown model '" + name + "'; expected one of " +
                      models::ModelNamesList());
   }
-  curve.params.assign(curve.model->params.size(), std::numeric_limits<double>::quiet_NaN());
+  curve.params.assign(curve.model->params.size(), kNaN);
   std::string expected;
   for (const auto& p : curve.model->params)
     expected += (expected.empty() ? "" : ",") + std::string(p.name) + "=…";

@@ -1,11 +1,15 @@
 // Strict parsing of numbers from text tables.
 #pragma once
 
+#include <limits>
 #include <optional>
 #include <string>
 #include <string_view>
 
 namespace stemcut {
+
+inline constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+inline constexpr double kInfinity = std::numeric_limits<double>::infinity();
 
 // A number as written in a table: its value and the place of its last written
 // digit, so rounding can be reasoned about ("0.07" has half_unit 0.005).

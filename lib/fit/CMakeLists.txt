@@ -1,0 +1,5 @@
+stemcut_add_library(
+  NAME fit
+  SOURCES src/solver.cc src/report.cc
+  PUBLIC_DEPS stemcut::core Ceres::ceres
+  PRIVATE_DEPS stemcut::stats fmt::fmt)

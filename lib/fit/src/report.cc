@@ -1,0 +1,75 @@
+#include <fmt/format.h>
+
+#include <cmath>
+
+#include "stemcut/fit/solver.h"
+
+namespace stemcut::fit {
+
+std::string FitResult::BriefReport() const {
+  std::string out =
+      fmt::format("{} after {} iterations, n = {}, p = {}, chi2 = {:.6g}, AICc = {:.4g}",
+                  termination.empty() ? "NOT RUN" : termination, iterations, n, p, chi2, aicc);
+  for (const auto& e : params) {
+    out += fmt::format("; {} = {:.6g}", e.name, e.value);
+    if (e.standard_error) out += fmt::format(" ± {:.3g}", *e.standard_error);
+    if (e.fixed) out += " (fixed)";
+  }
+  if (!usable) out += "; NOT USABLE: " + problem;
+  return out;
+}
+
+std::string FitResult::FullReport() const {
+  std::string out = "[[Fit Statistics]]\n";
+  out +=
+      fmt::format("    termination        = {}\n", termination.empty() ? "NOT RUN" : termination);
+  out += fmt::format("    solver message     = {}\n", message);
+  out += fmt::format("    usable             = {}\n", usable ? "yes" : "no: " + problem);
+  out += fmt::format("    iterations         = {}\n", iterations);
+  if (num_starts > 1) out += fmt::format("    starts             = {}\n", num_starts);
+  out += fmt::format("    data points        = {}\n", n);
+  out += fmt::format("    variables          = {}\n", p);
+  out += fmt::format("    degrees of freedom = {}\n", dof);
+  out += fmt::format("    chi-square         = {:.8g}\n", chi2);
+  out += fmt::format("    reduced chi-square = {:.8g}\n", reduced_chi2);
+  out += fmt::format("    rmse               = {:.8g}\n", rmse);
+  out += fmt::format("    R-squared          = {:.8g}\n", r2);
+  out += fmt::format("    Akaike info crit   = {:.6g}\n", aic);
+  out += fmt::format("    AICc               = {:.6g}\n", aicc);
+  out += fmt::format("    Bayesian info crit = {:.6g}\n", bic);
+  out += fmt::format("    standard errors    = {}\n",
+                     sigma_known ? "from the given sigma (not rescaled)"
+                                 : "scaled by the residual variance chi2/dof (sigma unknown)");
+  out += "[[Variables]]\n";
+  for (const auto& e : params) {
+    out += fmt::format("    {}: {:.8g}", e.name, e.value);
+    if (e.fixed) {
+      out += " (fixed)\n";
+      continue;
+    }
+    if (e.standard_error) {
+      out += fmt::format(" +/- {:.6g}", *e.standard_error);
+      if (e.value != 0.0)
+        out += fmt::format(" ({:.2f}%)", 100.0 * *e.standard_error / std::abs(e.value));
+    } else {
+      out += " +/- (unknown)";
+    }
+    out += fmt::format(" (init = {:.6g})\n", e.initial);
+  }
+  if (!correlation.empty()) {
+    std::string lines;
+    const size_t np = params.size();
+    for (size_t i = 0; i < np; ++i) {
+      for (size_t j = i + 1; j < np; ++j) {
+        const double c = correlation[i * np + j];
+        if (std::abs(c) > 0.1) {
+          lines += fmt::format("    C({}, {}) = {:+.4f}\n", params[i].name, params[j].name, c);
+        }
+      }
+    }
+    out += "[[Correlations]] (unreported correlations are < 0.100)\n" + lines;
+  }
+  return out;
+}
+
+}  // namespace stemcut::fit
