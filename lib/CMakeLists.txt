@@ -6,5 +6,6 @@ add_subdirectory(models)    # C_p(D) model library (header-only templates)
 add_subdirectory(fit)       # weighted nonlinear least squares over Ceres (generic)
 add_subdirectory(trials)    # trial and summary tables: parse, validate, derive
 add_subdirectory(analysis)  # tabulate, lateral-speed analysis
+add_subdirectory(optimum)   # C_p(D) fits, model ranking, D* with intervals
 add_subdirectory(synth)     # seeded synthetic study generator
 add_subdirectory(cli)       # subcommand table and argument parsing

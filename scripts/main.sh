@@ -14,5 +14,13 @@ paper=(data/paper/table1_lateral_speed.csv data/paper/table2_spot_coarse.csv dat
 "$stemcut" tabulate "${paper[@]}" --format md --output reports/paper/tables.md
 "$stemcut" tabulate "${paper[@]}" --format csv --output reports/paper/tables.csv
 "$stemcut" lateral data/paper/table1_lateral_speed.csv --format md --output reports/paper/lateral.md
-echo "main: wrote reports/paper/tables.md, tables.csv and lateral.md" >&2
-cat reports/paper/tables.md reports/paper/lateral.md
+# C_p(D) fits: Table II alone (lognormal), and Tables II + III jointly (every
+# model, ranked), each with 1000 seeded bootstrap resamples.
+"$stemcut" fit data/paper/table2_spot_coarse.csv --model lognormal --bootstrap 1000 --seed 1 \
+  --format json --output fits/paper/table2_lognormal.json
+"$stemcut" fit data/paper/table2_spot_coarse.csv data/paper/table3_spot_fine.csv --joint \
+  --model auto --bootstrap 1000 --seed 1 --format json --output fits/paper/joint.json
+"$stemcut" fit data/paper/table2_spot_coarse.csv data/paper/table3_spot_fine.csv --joint \
+  --model auto --bootstrap 1000 --seed 1 --format text --output reports/paper/fit_joint.txt 2>/dev/null
+echo "main: wrote reports/paper/ (tables, lateral, fit_joint.txt) and fits/paper/ (table2_lognormal.json, joint.json)" >&2
+cat reports/paper/tables.md reports/paper/lateral.md reports/paper/fit_joint.txt

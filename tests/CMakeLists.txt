@@ -50,3 +50,5 @@ endif()
 
 stemcut_add_test(NAME fit_test SOURCES fit/nist.cc fit/nist_test.cc fit/solver_test.cc
                  DEPS stemcut::fit fmt::fmt)
+stemcut_add_test(NAME optimum_test SOURCES optimum/cp_fit_test.cc optimum/coverage_test.cc
+                 DEPS stemcut::optimum stemcut::synth)

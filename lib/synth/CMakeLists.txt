@@ -1,5 +1,5 @@
 stemcut_add_library(
   NAME synth
-  SOURCES src/random.cc src/study.cc
+  SOURCES src/study.cc
   PUBLIC_DEPS stemcut::trials stemcut::models
   PRIVATE_DEPS fmt::fmt)

@@ -145,3 +145,33 @@ TEST(Cli, CommandFunctionsRunWithoutArgv) {
 
 }  // namespace
 }  // namespace stemcut::cli
+
+namespace stemcut::cli {
+namespace {
+
+TEST(CliFit, PaperTablesJointJsonAndBadInput) {
+  Result r = RunArgs({"fit", stemcut::testing::SourcePath("data/paper/table2_spot_coarse.csv"),
+                      stemcut::testing::SourcePath("data/paper/table3_spot_fine.csv"), "--joint",
+                      "--model", "lognormal", "--bootstrap", "100", "--format", "json"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["best"], "lognormal");
+  const auto& m = j["models"][0];
+  EXPECT_EQ(m["sessions"].size(), 2u);
+  EXPECT_EQ(m["sessions"][1]["session"], "paper_fine");
+  EXPECT_LT(m["sessions"][1]["factor"].get<double>(), 1.0) << "the fine sweep's level is lower";
+  const auto& ci = m["optimum"]["spot_diameter_mm"]["ci95"];
+  EXPECT_LT(ci[0].get<double>(), m["optimum"]["spot_diameter_mm"]["value"].get<double>());
+  EXPECT_EQ(m["bootstrap"]["method"], "rows");
+
+  r = RunArgs({"fit", stemcut::testing::SourcePath("data/paper/table2_spot_coarse.csv"), "--model",
+               "cubic"});
+  EXPECT_EQ(r.code, kExitBadInput);
+  EXPECT_THAT(r.err, HasSubstr("unknown model 'cubic'"));
+  r = RunArgs({"fit", stemcut::testing::SourcePath("data/paper/table1_lateral_speed.csv")});
+  EXPECT_EQ(r.code, kExitBadInput);
+  EXPECT_THAT(r.err, HasSubstr("no pierce trials to fit"));
+}
+
+}  // namespace
+}  // namespace stemcut::cli

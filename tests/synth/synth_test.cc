@@ -5,7 +5,7 @@
 #include <set>
 
 #include "stemcut/analysis/tabulate.h"
-#include "stemcut/synth/random.h"
+#include "stemcut/core/random.h"
 #include "stemcut/synth/study.h"
 #include "stemcut/trials/table_reader.h"
 

@@ -12,6 +12,7 @@ namespace stemcut::cli {
 int TabulateMain(std::vector<std::string> args, Context& ctx);
 int LateralMain(std::vector<std::string> args, Context& ctx);
 int SynthMain(std::vector<std::string> args, Context& ctx);
+int FitMain(std::vector<std::string> args, Context& ctx);
 
 namespace {
 
@@ -22,6 +23,7 @@ constexpr Command kCommands[] = {
     {"tabulate", "derive v_p, C_p, v_c per trial and summarise per setting", &TabulateMain},
     {"lateral", "does lateral laser speed change cut velocity? (regression, ANOVA, verdict)",
      &LateralMain},
+    {"fit", "fit C_p against spot diameter; rank models; optimum D* with 95% intervals", &FitMain},
     {"synth", "generate seeded synthetic studies with a known truth", &SynthMain},
     {"help", "list commands, or show one command's help", &HelpMain},
     {"version", "print the version and git commit", &VersionMain},

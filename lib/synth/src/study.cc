@@ -10,7 +10,7 @@
 #include "stemcut/core/csv.h"
 #include "stemcut/core/number.h"
 #include "stemcut/models/all_models.h"
-#include "stemcut/synth/random.h"
+#include "stemcut/core/random.h"
 
 namespace stemcut::synth {
 

@@ -7,6 +7,8 @@
 
 #include "stemcut/cli/cli.h"
 #include "stemcut/core/output_table.h"
+#include "stemcut/optimum/cp_data.h"
+#include "stemcut/optimum/cp_fit.h"
 #include "stemcut/synth/study.h"
 
 namespace stemcut::cli {
@@ -30,6 +32,17 @@ struct LateralCommandOptions {
   bool Validate(std::string* error) const;
 };
 int RunLateral(const LateralCommandOptions& options, Context& ctx);
+
+struct FitCommandOptions {
+  std::vector<std::string> files;             // trial or summary tables, at least one
+  optimum::CpDataOptions data;                // which experiments and sessions
+  optimum::CpFitOptions fit;                  // model, loss, joint, bootstrap, seed
+  OutputFormat format = OutputFormat::kText;  // text or json
+  std::string output;                         // "" = stdout
+
+  bool Validate(std::string* error) const;
+};
+int RunFit(const FitCommandOptions& options, Context& ctx);
 
 struct SynthStudyCommandOptions {
   std::string curve;  // "MODEL:param=value,..." (see synth::ParseTrueCurve)

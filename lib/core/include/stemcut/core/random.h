@@ -7,7 +7,7 @@
 #include <cstdint>
 #include <random>
 
-namespace stemcut::synth {
+namespace stemcut {
 
 class Random {
  public:
@@ -28,4 +28,4 @@ class Random {
   double spare_ = 0.0;
 };
 
-}  // namespace stemcut::synth
+}  // namespace stemcut

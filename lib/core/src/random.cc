@@ -1,8 +1,8 @@
-#include "stemcut/synth/random.h"
+#include "stemcut/core/random.h"
 
 #include <cmath>
 
-namespace stemcut::synth {
+namespace stemcut {
 
 double Random::Uniform() {
   return static_cast<double>(engine_() >> 11) * 0x1.0p-53;
@@ -34,4 +34,4 @@ uint64_t Random::Below(uint64_t n) {
   return x % n;
 }
 
-}  // namespace stemcut::synth
+}  // namespace stemcut

@@ -1,0 +1,5 @@
+stemcut_add_library(
+  NAME optimum
+  SOURCES src/cp_data.cc src/cp_fit.cc src/cp_json.cc
+  PUBLIC_DEPS stemcut::fit stemcut::trials stemcut::models stemcut::stats
+  PRIVATE_DEPS fmt::fmt)

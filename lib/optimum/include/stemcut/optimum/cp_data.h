@@ -1,0 +1,52 @@
+// The data a C_p(D) fit sees: one point per trial (preferred) or per published
+// summary row, collected from a TrialSet.
+#pragma once
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "stemcut/trials/trial.h"
+
+namespace stemcut::optimum {
+
+enum class DataKind { kTrials, kSummaries };
+const char* ToString(DataKind kind);
+
+struct CpPoint {
+  double spot_diameter_mm = 0.0;
+  double pierce_constant_mm2_s = 0.0;
+  std::optional<double> sigma;  // standard deviation of this value when known
+  int n = 1;                    // trials behind the point (summary rows: their n)
+  int session = 0;              // index into CpData::sessions
+  int setting = 0;              // index of its (session, spot diameter) setting
+  std::string label;            // trial_id, or file:line of a summary row
+};
+
+struct CpData {
+  DataKind kind = DataKind::kTrials;
+  std::vector<CpPoint> points;
+  std::vector<std::string> sessions;  // in order of first appearance
+  // How points are weighted: "none", "1/sigma, sigma = sd/sqrt(n)" or "relative sqrt(n)".
+  std::string weighting = "none";
+  bool sigma_known = false;
+  std::vector<std::string> warnings;
+
+  int num_distinct_diameters() const;
+  std::vector<double> Weights() const;  // empty when unweighted
+};
+
+struct CpDataOptions {
+  // Which experiments hold pierce trials to fit. Spot sweeps by default.
+  std::vector<Experiment> experiments = {Experiment::kSpotCoarse, Experiment::kSpotFine};
+  // Sessions to keep; empty keeps all.
+  std::vector<std::string> sessions;
+};
+
+// Collects C_p points. Per-trial rows give C_p = φ_s · φ_ls / t_p; summary
+// rows give their published C_p, or the one recomputed from their means, with
+// σ = sd / √n when every row publishes pierce_constant_mm2_s_sd. Throws
+// InputError when there is nothing to fit or the set mixes trials and summaries.
+CpData CollectCpData(const TrialSet& set, const CpDataOptions& options = {});
+
+}  // namespace stemcut::optimum

@@ -1,0 +1,136 @@
+// Fitting C_p against spot diameter and locating the optimum D* with honest
+// uncertainty.
+//
+// Every model of the library is written with the peak C* and its position D*
+// as parameters (stemcut/models), so their covariance-based errors come
+// straight from the fit. Three 95% intervals are reported for each:
+//   covariance  value ± q · se, q = t(0.975, dof) when σ is unknown (errors
+//               scaled by χ²/dof), the normal 1.96 when σ is known;
+//   bootstrap   percentile interval of refits on resampled data: cases (trials
+//               resampled with replacement within each setting, keeping the
+//               design), parametric (summary rows with sd: each mean redrawn
+//               from N(mean, sd/√n)) or rows (summary rows without sd,
+//               resampled whole within each session), each refit started from
+//               the full-data optimum, failed refits counted;
+//   profile     the set of values whose profiled objective S stays below
+//               S_min · (1 + F(0.95; 1, dof) / dof) (σ unknown) or
+//               S_min + χ²(0.95; 1) (σ known), found by bracketing and
+//               bisection with the other parameters re-optimised.
+// A joint fit shares D* and the shape parameters across sessions and gives
+// each session its own level C*_s; a session's factor is C*_s / C*_first.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "stemcut/fit/solver.h"
+#include "stemcut/models/model.h"
+#include "stemcut/optimum/cp_data.h"
+
+namespace stemcut::optimum {
+
+enum class BootstrapMethod { kNone, kCases, kParametric, kRows };
+const char* ToString(BootstrapMethod method);
+bool FromString(std::string_view name, BootstrapMethod* method);
+
+struct CpFitOptions {
+  // A model name from the library, or "auto": fit every model, rank by AICc.
+  std::string model = "auto";
+  // Robust loss for outlying trials.
+  fit::LossType loss = fit::LossType::kNone;
+  // Loss scale in C_p units (mm²/s, or σ units when σ is known); 0 = automatic:
+  // 1.345 (Huber) or 2.385 (Cauchy) times the robust spread 1.4826 · MAD of the
+  // least-squares residuals.
+  double loss_scale = 0.0;
+  // Share D* and the shape across sessions, one level C* per session.
+  bool joint = false;
+  // Bootstrap resamples (0 = none) and the seed of their random stream.
+  int bootstrap = 0;
+  uint64_t seed = 1;
+  // Profile-likelihood intervals for D* and C*.
+  bool profile = true;
+
+  bool Validate(std::string* error) const;
+};
+
+struct Interval {
+  std::optional<double> lo;
+  std::optional<double> hi;
+  std::string note;  // why a bound is missing ("unbounded above", "too few bootstrap fits")
+};
+
+struct Estimate {
+  std::string name;  // parameter name, e.g. "d_star_mm" or "c_star_mm2_s[paper_fine]"
+  double value = 0.0;
+  std::optional<double> standard_error;
+  Interval ci95;  // covariance based
+  Interval ci95_bootstrap;
+  Interval ci95_profile;
+};
+
+struct SessionLevel {
+  std::string session;
+  Estimate c_star;                  // this session's peak C_p
+  double factor = 1.0;              // C*_s / C*_first
+  std::optional<double> factor_se;  // delta method
+};
+
+struct Outlier {
+  std::string label;
+  double spot_diameter_mm = 0.0;
+  double pierce_constant_mm2_s = 0.0;
+  double residual = 0.0;     // weighted residual, data − model
+  double loss_weight = 1.0;  // the robust loss's weight ρ'(r²) (1 = least squares)
+};
+
+struct BootstrapSummary {
+  BootstrapMethod method = BootstrapMethod::kNone;
+  int requested = 0;
+  int failed = 0;
+  uint64_t seed = 0;
+};
+
+struct ModelFit {
+  std::string name;
+  std::string formula;
+  bool joint = false;
+  fit::FitResult fit;
+  Estimate d_star;                     // spot_diameter_mm of the optimum
+  Estimate c_star;                     // peak C_p (of the first session in a joint fit)
+  std::vector<SessionLevel> sessions;  // joint fits: one per session
+  double loss_scale = 0.0;             // the scale used (robust fits)
+  std::vector<Outlier> outliers;       // robust fits: points the loss weights below 0.5
+  BootstrapSummary bootstrap;
+  // Parameter vectors of the successful bootstrap refits, in fit order.
+  std::vector<std::vector<double>> bootstrap_params;
+  int rank = 0;  // 1 = best by AICc; 0 = unusable
+  std::optional<double> delta_aicc;
+  std::optional<double> akaike_weight;
+
+  // C_p of this fit at a spot diameter, for session `session`.
+  double Evaluate(double spot_diameter_mm, int session = 0) const;
+  // The same for any parameter vector laid out like fit.params (e.g. a bootstrap refit).
+  double EvaluateWith(const std::vector<double>& params, double spot_diameter_mm,
+                      int session = 0) const;
+
+  const models::ModelInfo* info = nullptr;
+  int num_levels = 1;  // leading c_star parameters: one per session (joint) or one
+};
+
+struct CpFitResult {
+  CpData data;
+  std::vector<ModelFit> models;  // in library order
+  std::string best;              // name of the best usable model, "" when none
+  std::string rule;              // how `best` was chosen
+  std::vector<std::string> warnings;
+
+  const ModelFit* Best() const;
+};
+
+// Fits the data. Returns unusable models with their reasons rather than
+// throwing; throws InputError only for invalid options or an unknown model.
+CpFitResult FitCp(const CpData& data, const CpFitOptions& options);
+
+}  // namespace stemcut::optimum

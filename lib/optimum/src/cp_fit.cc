@@ -1,0 +1,569 @@
+#include "stemcut/optimum/cp_fit.h"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <memory>
+#include <set>
+
+#include "stemcut/core/error.h"
+#include "stemcut/core/number.h"
+#include "stemcut/core/random.h"
+#include "stemcut/models/all_models.h"
+#include "stemcut/stats/distributions.h"
+
+namespace stemcut::optimum {
+namespace {
+
+constexpr double kChi2OneDof95 = 3.841458820694124;  // χ²(0.95; 1)
+constexpr double kNormal975 = 1.959963984540054;     // z(0.975)
+constexpr int kMinBootstrapFits = 20;
+
+// Parameter layout of every C_p fit: the level(s) C*_s first, then the model's
+// remaining parameters (D*, then shape). With one level this is exactly the
+// model's own order (c_star, d_star, ...).
+template <typename Model>
+struct CpCurve {
+  std::shared_ptr<const std::vector<double>> x;
+  std::shared_ptr<const std::vector<int>> level;
+  int num_levels = 1;
+
+  template <typename T>
+  T operator()(const T* p, int i) const {
+    constexpr int k = static_cast<int>(Model::kParams.size());
+    std::array<T, k> m;
+    m[0] = p[(*level)[i]];
+    for (int j = 1; j < k; ++j) m[j] = p[num_levels + j - 1];
+    return Model::Evaluate(m.data(), T((*x)[i]));
+  }
+};
+
+std::vector<fit::ParameterSpec> Specs(const models::ModelInfo& info,
+                                      const std::vector<std::string>& level_names) {
+  std::vector<fit::ParameterSpec> specs;
+  for (const auto& name : level_names) specs.push_back({name, true});
+  for (size_t j = 1; j < info.params.size(); ++j)
+    specs.push_back({std::string(info.params[j].name), true});
+  return specs;
+}
+
+template <typename Model>
+fit::Problem BuildProblem(const std::vector<CpPoint>& points, const std::vector<double>& weights,
+                          bool sigma_known, int num_levels, bool joint,
+                          const std::vector<std::string>& level_names) {
+  auto x = std::make_shared<std::vector<double>>();
+  auto level = std::make_shared<std::vector<int>>();
+  fit::Observations obs;
+  for (const CpPoint& p : points) {
+    x->push_back(p.spot_diameter_mm);
+    level->push_back(joint ? p.session : 0);
+    obs.y.push_back(p.pierce_constant_mm2_s);
+  }
+  obs.weights = weights;
+  obs.sigma_known = sigma_known;
+  static const models::ModelInfo* info = models::FindModel(Model::kName);
+  return fit::MakeCurveProblem(CpCurve<Model>{x, level, num_levels}, Specs(*info, level_names),
+                               std::move(obs));
+}
+
+std::vector<double> PointWeights(const CpData& data, const std::vector<CpPoint>& points) {
+  if (data.weighting == "none") return {};
+  std::vector<double> w;
+  for (const auto& p : points)
+    w.push_back(p.sigma ? 1.0 / *p.sigma : std::sqrt(static_cast<double>(p.n)));
+  return w;
+}
+
+// Deterministic starts from the data: each level at the highest setting mean
+// of its session; D* at the best setting and on a geometric grid across the
+// tested range; each shape parameter at 0.5, 1, 2 and 4.
+std::vector<std::vector<double>> Starts(const std::vector<CpPoint>& points, int num_levels,
+                                        bool joint, int model_params) {
+  std::map<std::pair<int, double>, std::pair<double, int>> setting_sum;
+  for (const auto& p : points) {
+    auto& s = setting_sum[{joint ? p.session : 0, p.spot_diameter_mm}];
+    s.first += p.pierce_constant_mm2_s;
+    s.second += 1;
+  }
+  std::vector<double> level_start(num_levels, 0.0);
+  double best_mean = -1.0, best_d = points.front().spot_diameter_mm;
+  double xmin = kInfinity, xmax = 0.0;
+  for (const auto& [key, sum] : setting_sum) {
+    const double mean = sum.first / sum.second;
+    level_start[key.first] = std::max(level_start[key.first], mean);
+    if (mean > best_mean) best_mean = mean, best_d = key.second;
+    xmin = std::min(xmin, key.second);
+    xmax = std::max(xmax, key.second);
+  }
+  for (double& v : level_start) v = std::max(v, 1e-6);
+  std::vector<double> d_candidates = {best_d};
+  for (int g = 0; g < 5; ++g) {
+    const double d = xmin * std::pow(xmax / xmin, (g + 0.5) / 5.0);
+    if (std::abs(d / best_d - 1.0) > 0.05) d_candidates.push_back(d);
+  }
+  const int shapes = model_params - 2;
+  const std::vector<double> shape_values =
+      shapes > 0 ? std::vector<double>{0.5, 1.0, 2.0, 4.0} : std::vector<double>{0.0};
+  std::vector<std::vector<double>> starts;
+  for (double d : d_candidates) {
+    for (double s : shape_values) {
+      std::vector<double> start = level_start;
+      start.push_back(d);
+      for (int k = 0; k < shapes; ++k) start.push_back(s);
+      starts.push_back(std::move(start));
+    }
+  }
+  return starts;
+}
+
+double Quantile(std::vector<double> v, double p) {
+  std::sort(v.begin(), v.end());
+  const double h = (static_cast<double>(v.size()) - 1.0) * p;
+  const size_t lo = static_cast<size_t>(std::floor(h));
+  if (lo + 1 >= v.size()) return v.back();
+  return v[lo] + (h - static_cast<double>(lo)) * (v[lo + 1] - v[lo]);
+}
+
+double Mad(std::vector<double> v) {
+  const double med = Quantile(v, 0.5);
+  for (double& x : v) x = std::abs(x - med);
+  return Quantile(v, 0.5);
+}
+
+std::vector<double> Values(const fit::FitResult& r) {
+  std::vector<double> v;
+  for (const auto& p : r.params) v.push_back(p.value);
+  return v;
+}
+
+Estimate MakeEstimate(const fit::FitResult& r, int j, bool sigma_known) {
+  Estimate e;
+  e.name = r.params[j].name;
+  e.value = r.params[j].value;
+  e.standard_error = r.params[j].standard_error;
+  if (e.standard_error) {
+    const double q = sigma_known ? kNormal975 : stats::StudentTQuantile(0.975, r.dof);
+    e.ci95.lo = e.value - q * *e.standard_error;
+    e.ci95.hi = e.value + q * *e.standard_error;
+  } else {
+    e.ci95.note = "no covariance";
+  }
+  return e;
+}
+
+// Profile-likelihood interval of parameter j: walk outwards in ln θ until the
+// profiled objective crosses the threshold, then bisect the crossing.
+Interval ProfileInterval(const fit::Problem& problem, const fit::FitResult& best, int j,
+                         const fit::SolverOptions& base, bool sigma_known) {
+  Interval out;
+  const double s_min = 2.0 * best.loss_cost;
+  const double t = stats::StudentTQuantile(0.975, best.dof);
+  const double threshold = sigma_known ? s_min + kChi2OneDof95 : s_min * (1.0 + t * t / best.dof);
+  fit::SolverOptions options = base;
+  options.fixed_params = {j};
+  options.compute_covariance = false;
+  const double theta_hat = best.params[j].value;
+  const double log_hat = std::log(theta_hat);
+  const double se_log = best.params[j].standard_error.value_or(0.1 * theta_hat) / theta_hat;
+  constexpr double kMaxLogSpan = 6.907755278982137;  // a factor of 1000 either way
+
+  auto objective = [&](double log_theta, std::vector<double>* warm) -> std::optional<double> {
+    std::vector<double> start = *warm;
+    start[j] = std::exp(log_theta);
+    const fit::FitResult r = fit::Fit(problem, start, options);
+    if (!r.usable) return std::nullopt;
+    *warm = Values(r);
+    return 2.0 * r.loss_cost;
+  };
+
+  for (int dir : {-1, +1}) {
+    std::vector<double> warm = Values(best);
+    double inside = log_hat;
+    double step = std::clamp(se_log, 0.01, 0.5);
+    std::optional<double> outside;
+    std::string note;
+    for (int m = 0; m < 60; ++m) {
+      const double candidate = inside + dir * step;
+      if (std::abs(candidate - log_hat) > kMaxLogSpan) {
+        note = dir < 0 ? "unbounded below (within a factor of 1000)"
+                       : "unbounded above (within a factor of 1000)";
+        break;
+      }
+      std::vector<double> trial = warm;
+      const auto value = objective(candidate, &trial);
+      if (!value) {
+        note = "a profile fit failed";
+        break;
+      }
+      if (*value > threshold) {
+        outside = candidate;
+        break;
+      }
+      inside = candidate;
+      warm = trial;
+      step *= 1.6;
+    }
+    if (!outside) {
+      out.note += (out.note.empty() ? "" : "; ") + note;
+      continue;
+    }
+    double lo = inside, hi = *outside;
+    for (int b = 0; b < 50 && std::abs(hi - lo) > 1e-10; ++b) {
+      const double mid = 0.5 * (lo + hi);
+      std::vector<double> trial = warm;
+      const auto value = objective(mid, &trial);
+      if (value && *value <= threshold) {
+        lo = mid;
+        warm = trial;
+      } else {
+        hi = mid;
+      }
+    }
+    const double bound = std::exp(0.5 * (lo + hi));
+    (dir < 0 ? out.lo : out.hi) = bound;
+  }
+  return out;
+}
+
+struct Context {
+  const CpData& data;
+  const CpFitOptions& options;
+  bool joint;
+  int num_levels;
+  std::vector<std::string> level_names;
+};
+
+template <typename Model>
+ModelFit FitModel(const Context& ctx) {
+  const models::ModelInfo* info = models::FindModel(Model::kName);
+  constexpr int k = static_cast<int>(Model::kParams.size());
+  ModelFit m;
+  m.name = std::string(Model::kName);
+  m.formula = std::string(Model::kFormula);
+  m.joint = ctx.joint;
+  m.info = info;
+  m.num_levels = ctx.num_levels;
+  const CpData& data = ctx.data;
+
+  const std::vector<double> weights = PointWeights(data, data.points);
+  const fit::Problem problem = BuildProblem<Model>(data.points, weights, data.sigma_known,
+                                                   ctx.num_levels, ctx.joint, ctx.level_names);
+  const int p = problem.num_params();
+  const int distinct = data.num_distinct_diameters();
+  auto unusable = [&](std::string why) {
+    m.fit.problem = std::move(why);
+    m.fit.n = static_cast<int>(data.points.size());
+    m.fit.p = p;
+    m.d_star.name = "d_star_mm";
+    m.c_star.name = ctx.level_names.front();
+    return m;
+  };
+  if (distinct < k) {
+    return unusable(fmt::format("{} needs at least {} distinct spot diameters, the data have {}",
+                                m.name, k, distinct));
+  }
+  if (static_cast<int>(data.points.size()) <= p) {
+    return unusable(
+        fmt::format("too few points: {} for {} parameters (need more points than "
+                    "parameters to estimate any uncertainty)",
+                    data.points.size(), p));
+  }
+
+  fit::SolverOptions ls;
+  m.fit = fit::MultiStartFit(problem, Starts(data.points, ctx.num_levels, ctx.joint, k), ls);
+  fit::SolverOptions used = ls;
+  if (ctx.options.loss != fit::LossType::kNone && m.fit.usable) {
+    double scale = ctx.options.loss_scale;
+    if (scale <= 0.0) {
+      const double sigma = 1.4826 * Mad(m.fit.residuals);
+      const double tuning = ctx.options.loss == fit::LossType::kHuber ? 1.345 : 2.385;
+      scale = std::max(tuning * sigma, 1e-9);
+    }
+    used.loss = ctx.options.loss;
+    used.loss_scale = scale;
+    m.loss_scale = scale;
+    const int starts = m.fit.num_starts;
+    m.fit = fit::Fit(problem, Values(m.fit), used);
+    m.fit.num_starts = starts;
+  }
+  if (!m.fit.usable) {
+    m.d_star.name = "d_star_mm";
+    m.c_star.name = ctx.level_names.front();
+    return m;
+  }
+
+  const int d_index = ctx.num_levels;
+  m.d_star = MakeEstimate(m.fit, d_index, data.sigma_known);
+  m.c_star = MakeEstimate(m.fit, 0, data.sigma_known);
+  if (ctx.options.profile) {
+    m.d_star.ci95_profile = ProfileInterval(problem, m.fit, d_index, used, data.sigma_known);
+    m.c_star.ci95_profile = ProfileInterval(problem, m.fit, 0, used, data.sigma_known);
+  }
+  if (ctx.joint) {
+    const double c0 = m.fit.params[0].value;
+    for (int s = 0; s < ctx.num_levels; ++s) {
+      SessionLevel level;
+      level.session = data.sessions[s];
+      level.c_star = s == 0 ? m.c_star : MakeEstimate(m.fit, s, data.sigma_known);
+      if (s > 0 && ctx.options.profile) {
+        level.c_star.ci95_profile = ProfileInterval(problem, m.fit, s, used, data.sigma_known);
+      }
+      const double cs = m.fit.params[s].value;
+      level.factor = cs / c0;
+      if (!m.fit.covariance.empty()) {
+        const double var =
+            level.factor * level.factor *
+            (m.fit.Covariance(s, s) / (cs * cs) + m.fit.Covariance(0, 0) / (c0 * c0) -
+             2.0 * m.fit.Covariance(s, 0) / (cs * c0));
+        level.factor_se = std::sqrt(std::max(var, 0.0));
+      }
+      m.sessions.push_back(std::move(level));
+    }
+  }
+
+  // Points the robust loss down-weights by more than half.
+  if (used.loss != fit::LossType::kNone) {
+    std::unique_ptr<ceres::LossFunction> loss;
+    if (used.loss == fit::LossType::kHuber)
+      loss = std::make_unique<ceres::HuberLoss>(used.loss_scale);
+    if (used.loss == fit::LossType::kCauchy)
+      loss = std::make_unique<ceres::CauchyLoss>(used.loss_scale);
+    for (size_t i = 0; i < data.points.size(); ++i) {
+      double rho[3];
+      const double r = m.fit.residuals[i];
+      loss->Evaluate(r * r, rho);
+      if (rho[1] < 0.5) {
+        m.outliers.push_back({data.points[i].label, data.points[i].spot_diameter_mm,
+                              data.points[i].pierce_constant_mm2_s, r, rho[1]});
+      }
+    }
+  }
+
+  // Bootstrap.
+  if (ctx.options.bootstrap > 0) {
+    BootstrapSummary& b = m.bootstrap;
+    b.requested = ctx.options.bootstrap;
+    b.seed = ctx.options.seed;
+    b.method = data.kind == DataKind::kTrials
+                   ? BootstrapMethod::kCases
+                   : (data.sigma_known ? BootstrapMethod::kParametric : BootstrapMethod::kRows);
+    Random random(ctx.options.seed);
+    std::map<int, std::vector<int>> by_setting, by_session;
+    for (size_t i = 0; i < data.points.size(); ++i) {
+      by_setting[data.points[i].setting].push_back(static_cast<int>(i));
+      by_session[data.points[i].session].push_back(static_cast<int>(i));
+    }
+    fit::SolverOptions refit = used;
+    refit.compute_covariance = false;
+    const std::vector<double> start = Values(m.fit);
+    std::vector<CpPoint> sample;
+    for (int rep = 0; rep < b.requested; ++rep) {
+      sample.clear();
+      switch (b.method) {
+        case BootstrapMethod::kCases:
+          for (const auto& [setting, members] : by_setting) {
+            for (size_t t = 0; t < members.size(); ++t) {
+              sample.push_back(data.points[members[random.Below(members.size())]]);
+            }
+          }
+          break;
+        case BootstrapMethod::kRows:
+          for (const auto& [session, members] : by_session) {
+            for (size_t t = 0; t < members.size(); ++t) {
+              sample.push_back(data.points[members[random.Below(members.size())]]);
+            }
+          }
+          break;
+        case BootstrapMethod::kParametric:
+          for (const CpPoint& pt : data.points) {
+            CpPoint q = pt;
+            q.pierce_constant_mm2_s =
+                std::max(1e-9, pt.pierce_constant_mm2_s + *pt.sigma * random.Normal());
+            sample.push_back(q);
+          }
+          break;
+        case BootstrapMethod::kNone:
+          break;
+      }
+      std::set<double> diameters;
+      std::set<int> sessions;
+      for (const auto& pt : sample)
+        diameters.insert(pt.spot_diameter_mm), sessions.insert(pt.session);
+      if (static_cast<int>(diameters.size()) < k || static_cast<int>(sample.size()) <= p ||
+          (ctx.joint && static_cast<int>(sessions.size()) < ctx.num_levels)) {
+        ++b.failed;
+        continue;
+      }
+      const fit::Problem resampled =
+          BuildProblem<Model>(sample, PointWeights(data, sample), data.sigma_known, ctx.num_levels,
+                              ctx.joint, ctx.level_names);
+      const fit::FitResult r = fit::Fit(resampled, start, refit);
+      if (!r.usable) {
+        ++b.failed;
+        continue;
+      }
+      m.bootstrap_params.push_back(Values(r));
+    }
+    auto percentile = [&](int j, Interval* interval) {
+      if (static_cast<int>(m.bootstrap_params.size()) < kMinBootstrapFits) {
+        interval->note = fmt::format("only {} successful bootstrap fits (need {})",
+                                     m.bootstrap_params.size(), kMinBootstrapFits);
+        return;
+      }
+      std::vector<double> v;
+      for (const auto& params : m.bootstrap_params) v.push_back(params[j]);
+      interval->lo = Quantile(v, 0.025);
+      interval->hi = Quantile(v, 0.975);
+    };
+    percentile(d_index, &m.d_star.ci95_bootstrap);
+    percentile(0, &m.c_star.ci95_bootstrap);
+    for (size_t s = 0; s < m.sessions.size(); ++s) {
+      percentile(static_cast<int>(s), &m.sessions[s].c_star.ci95_bootstrap);
+    }
+  }
+  return m;
+}
+
+template <size_t I = 0>
+void FitAll(const Context& ctx, std::vector<ModelFit>* out) {
+  if constexpr (I < std::tuple_size_v<models::AllModelTypes>) {
+    using Model = std::tuple_element_t<I, models::AllModelTypes>;
+    if (ctx.options.model == "auto" || ctx.options.model == Model::kName) {
+      out->push_back(FitModel<Model>(ctx));
+    }
+    FitAll<I + 1>(ctx, out);
+  }
+}
+
+}  // namespace
+
+const char* ToString(BootstrapMethod method) {
+  switch (method) {
+    case BootstrapMethod::kNone:
+      return "none";
+    case BootstrapMethod::kCases:
+      return "cases";
+    case BootstrapMethod::kParametric:
+      return "parametric";
+    case BootstrapMethod::kRows:
+      return "rows";
+  }
+  return "unknown";
+}
+
+bool FromString(std::string_view name, BootstrapMethod* method) {
+  for (BootstrapMethod m : {BootstrapMethod::kNone, BootstrapMethod::kCases,
+                            BootstrapMethod::kParametric, BootstrapMethod::kRows}) {
+    if (name == ToString(m)) {
+      *method = m;
+      return true;
+    }
+  }
+  return false;
+}
+
+bool CpFitOptions::Validate(std::string* error) const {
+  if (model != "auto" && !models::FindModel(model)) {
+    *error = "unknown model '" + model + "'; expected auto or one of " + models::ModelNamesList();
+    return false;
+  }
+  if (!(loss_scale >= 0.0) || !std::isfinite(loss_scale)) {
+    *error = fmt::format("loss scale must be >= 0 (0 = automatic), got {}", loss_scale);
+    return false;
+  }
+  if (bootstrap < 0 || bootstrap > 1000000) {
+    *error = fmt::format("bootstrap must be in [0, 1000000], got {}", bootstrap);
+    return false;
+  }
+  return true;
+}
+
+double ModelFit::EvaluateWith(const std::vector<double>& params, double spot_diameter_mm,
+                              int session) const {
+  std::vector<double> m(info->params.size());
+  m[0] = params[std::min(session, num_levels - 1)];
+  for (size_t j = 1; j < m.size(); ++j) m[j] = params[num_levels + j - 1];
+  return info->evaluate(m.data(), spot_diameter_mm);
+}
+
+double ModelFit::Evaluate(double spot_diameter_mm, int session) const {
+  std::vector<double> values;
+  for (const auto& p : fit.params) values.push_back(p.value);
+  return EvaluateWith(values, spot_diameter_mm, session);
+}
+
+const ModelFit* CpFitResult::Best() const {
+  for (const auto& m : models) {
+    if (m.name == best) return &m;
+  }
+  return nullptr;
+}
+
+CpFitResult FitCp(const CpData& data, const CpFitOptions& options) {
+  std::string error;
+  if (!options.Validate(&error)) throw InputError(error);
+  CpFitResult result;
+  result.data = data;
+  result.warnings = data.warnings;
+  const bool joint = options.joint && data.sessions.size() > 1;
+  if (options.joint && !joint) {
+    result.warnings.push_back("--joint with a single session: fitting one curve");
+  }
+  if (!options.joint && data.sessions.size() > 1) {
+    std::string names;
+    for (const auto& s : data.sessions) names += (names.empty() ? "" : ", ") + s;
+    result.warnings.push_back(
+        "the data span " + std::to_string(data.sessions.size()) + " sessions (" + names +
+        ") fitted as one curve; sessions with different C_p levels call for --joint");
+  }
+  Context ctx{data, options, joint, joint ? static_cast<int>(data.sessions.size()) : 1, {}};
+  if (joint) {
+    for (const auto& s : data.sessions) ctx.level_names.push_back("c_star_mm2_s[" + s + "]");
+  } else {
+    ctx.level_names.push_back("c_star_mm2_s");
+  }
+  FitAll(ctx, &result.models);
+  if (result.models.empty()) throw InputError("unknown model '" + options.model + "'");
+
+  // Rank usable fits by AICc.
+  std::vector<ModelFit*> usable;
+  for (auto& m : result.models) {
+    if (m.fit.usable) usable.push_back(&m);
+  }
+  std::stable_sort(usable.begin(), usable.end(),
+                   [](const ModelFit* a, const ModelFit* b) { return a->fit.aicc < b->fit.aicc; });
+  double weight_sum = 0.0;
+  for (ModelFit* m : usable) {
+    m->delta_aicc = m->fit.aicc - usable.front()->fit.aicc;
+    weight_sum += std::isfinite(*m->delta_aicc) ? std::exp(-0.5 * *m->delta_aicc) : 0.0;
+  }
+  for (size_t r = 0; r < usable.size(); ++r) {
+    usable[r]->rank = static_cast<int>(r) + 1;
+    usable[r]->akaike_weight = std::isfinite(*usable[r]->delta_aicc)
+                                   ? std::exp(-0.5 * *usable[r]->delta_aicc) / weight_sum
+                                   : 0.0;
+  }
+  result.rule =
+      "best = lowest AICc (AIC with the small-sample correction 2p(p+1)/(n-p-1), p = fitted "
+      "parameters) among usable fits; models within 2 AICc of the best have comparable support; "
+      "BIC shown for reference";
+  if (!usable.empty()) result.best = usable.front()->name;
+
+  double xmin = kInfinity, xmax = 0.0;
+  for (const auto& p : data.points)
+    xmin = std::min(xmin, p.spot_diameter_mm), xmax = std::max(xmax, p.spot_diameter_mm);
+  for (const auto& m : result.models) {
+    if (!m.fit.usable) continue;
+    if (m.d_star.value < xmin || m.d_star.value > xmax) {
+      result.warnings.push_back(fmt::format(
+          "{}: the optimum d_star_mm = {:.3g} lies outside the tested spot diameters [{:g}, {:g}] "
+          "(extrapolated)",
+          m.name, m.d_star.value, xmin, xmax));
+    }
+  }
+  return result;
+}
+
+}  // namespace stemcut::optimum
