@@ -25,6 +25,10 @@ target_compile_options(
             -Wno-maybe-uninitialized>
             $<$<BOOL:${STEMCUT_WARNINGS_AS_ERRORS}>:-Werror>)
 
+# Math functions never report through errno in stemcut, so the compiler may
+# treat them as pure and hoist loop-invariant calls out of residual loops.
+target_compile_options(stemcut_warnings INTERFACE -fno-math-errno)
+
 add_library(stemcut_sanitizers INTERFACE)
 add_library(stemcut::sanitizers ALIAS stemcut_sanitizers)
 if(STEMCUT_SANITIZE)

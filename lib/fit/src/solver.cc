@@ -169,6 +169,38 @@ FitResult Fit(const Problem& problem, const std::vector<double>& start,
     q[j] = ToInternal(problem.params[j], start[j]);
   }
 
+  if (options.small_solver && options.loss == LossType::kNone && options.fixed_params.empty() &&
+      !options.compute_covariance && problem.solve_small) {
+    const SmallSolveOutcome outcome =
+        problem.solve_small(&q, {options.max_iterations, options.function_tolerance,
+                                 options.parameter_tolerance, options.gradient_tolerance});
+    r.termination = outcome.converged ? "CONVERGENCE" : "NO_CONVERGENCE";
+    r.message = "TinySolver: " + outcome.status;
+    r.iterations = outcome.iterations;
+    for (int j = 0; j < np; ++j) r.params[j].value = ToValue(problem.params[j], q[j]);
+    std::unique_ptr<ceres::CostFunction> all(problem.make_cost(0, r.n));
+    r.residuals.assign(r.n, 0.0);
+    const double* blocks[] = {q.data()};
+    if (!all->Evaluate(blocks, r.residuals.data(), nullptr)) {
+      r.problem = "the model could not be evaluated at the solution";
+      return r;
+    }
+    for (double v : r.residuals) {
+      if (!std::isfinite(v)) {
+        r.problem = "the model is not finite at the solution";
+        return r;
+      }
+    }
+    FillStatistics(problem, &r);
+    r.loss_cost = 0.5 * r.chi2;
+    if (!outcome.converged) {
+      r.problem = "did not converge (" + r.message + ")";
+      return r;
+    }
+    r.usable = true;
+    return r;
+  }
+
   ceres::Problem::Options problem_options;
   ceres::Problem ceres_problem(problem_options);
   std::vector<ceres::CostFunction*> costs;
@@ -193,7 +225,8 @@ FitResult Fit(const Problem& problem, const std::vector<double>& start,
   ceres::Solver::Options solver_options;
   solver_options.minimizer_type = ceres::TRUST_REGION;
   solver_options.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
-  solver_options.linear_solver_type = ceres::DENSE_QR;
+  solver_options.linear_solver_type =
+      options.normal_equations ? ceres::DENSE_NORMAL_CHOLESKY : ceres::DENSE_QR;
   solver_options.max_num_iterations = options.max_iterations;
   solver_options.function_tolerance = options.function_tolerance;
   solver_options.parameter_tolerance = options.parameter_tolerance;

@@ -36,7 +36,7 @@ struct CpCurve {
     std::array<T, k> m;
     m[0] = p[(*level)[i]];
     for (int j = 1; j < k; ++j) m[j] = p[num_levels + j - 1];
-    return Model::Evaluate(m.data(), T((*x)[i]));
+    return Model::Evaluate(m.data(), (*x)[i]);
   }
 };
 
@@ -355,8 +355,17 @@ ModelFit FitModel(const Context& ctx) {
       by_setting[data.points[i].setting].push_back(static_cast<int>(i));
       by_session[data.points[i].session].push_back(static_cast<int>(i));
     }
+    // Refits need the optimum to far better than the interval's resolution,
+    // not to machine precision: relative tolerances of 1e-10, Cholesky steps
+    // on these well-posed problems, and Ceres' TinySolver where no robust loss
+    // is involved (it skips ceres::Solve's per-problem set-up).
     fit::SolverOptions refit = used;
     refit.compute_covariance = false;
+    refit.function_tolerance = 1e-10;
+    refit.parameter_tolerance = 1e-10;
+    refit.gradient_tolerance = 1e-12;
+    refit.normal_equations = true;
+    refit.small_solver = true;  // used when the fit has no robust loss
     const std::vector<double> start = Values(m.fit);
     std::vector<CpPoint> sample;
     for (int rep = 0; rep < b.requested; ++rep) {

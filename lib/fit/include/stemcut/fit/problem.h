@@ -16,6 +16,8 @@
 #pragma once
 
 #include <ceres/ceres.h>
+#include <ceres/tiny_solver.h>
+#include <ceres/tiny_solver_autodiff_function.h>
 
 #include <array>
 #include <cmath>
@@ -45,12 +47,30 @@ struct Observations {
   bool sigma_known = false;
 };
 
+// Outcome of a solve with Ceres' TinySolver (see SolverOptions::small_solver).
+struct SmallSolveOutcome {
+  bool converged = false;
+  int iterations = 0;
+  std::string status;
+};
+
+// Tolerances handed to the small solver.
+struct SmallSolveTolerances {
+  int max_iterations = 100;
+  double function_tolerance = 1e-10;
+  double parameter_tolerance = 1e-10;
+  double gradient_tolerance = 1e-12;
+};
+
 struct Problem {
   std::vector<ParameterSpec> params;
   Observations observations;
   // Creates a Ceres cost for residuals [first, first + count) over the
   // internal parameters q (one parameter block). The caller owns the result.
   std::function<ceres::CostFunction*(int first, int count)> make_cost;
+  // Runs Ceres' TinySolver (dense Levenberg–Marquardt without robust losses)
+  // on all residuals, updating the internal parameters q in place.
+  std::function<SmallSolveOutcome(std::vector<double>* q, const SmallSolveTolerances&)> solve_small;
 
   int num_params() const { return static_cast<int>(params.size()); }
   int num_residuals() const { return static_cast<int>(observations.y.size()); }
@@ -67,6 +87,8 @@ struct CurveResiduals {
   int num_params = 0;
   int first = 0;  // residuals [first, first + count)
   int count = 0;
+
+  int NumResiduals() const { return count; }
 
   template <typename T>
   bool operator()(const T* q, T* residuals) const {
@@ -85,6 +107,53 @@ struct CurveResiduals {
 template <typename Functor, int P>
 ceres::CostFunction* MakeFixed(const Functor& f, int num_residuals) {
   return new ceres::AutoDiffCostFunction<Functor, ceres::DYNAMIC, P>(new Functor(f), num_residuals);
+}
+
+template <typename Functor, int P>
+SmallSolveOutcome SolveSmallFixed(const Functor& f, std::vector<double>* q,
+                                  const SmallSolveTolerances& tolerances) {
+  using Function = ceres::TinySolverAutoDiffFunction<Functor, Eigen::Dynamic, P>;
+  Function function(f);
+  ceres::TinySolver<Function> solver;
+  solver.options.max_num_iterations = tolerances.max_iterations;
+  solver.options.function_tolerance = tolerances.function_tolerance;
+  solver.options.parameter_tolerance = tolerances.parameter_tolerance;
+  solver.options.gradient_tolerance = tolerances.gradient_tolerance;
+  Eigen::Matrix<double, P, 1> x = Eigen::Map<const Eigen::Matrix<double, P, 1>>(q->data());
+  const auto& summary = solver.Solve(function, &x);
+  for (int j = 0; j < P; ++j) (*q)[j] = x[j];
+  SmallSolveOutcome out;
+  out.iterations = summary.iterations;
+  using Solver = ceres::TinySolver<Function>;
+  switch (summary.status) {
+    case Solver::GRADIENT_TOO_SMALL:
+      out.status = "gradient too small";
+      break;
+    case Solver::RELATIVE_STEP_SIZE_TOO_SMALL:
+      out.status = "relative step size too small";
+      break;
+    case Solver::COST_TOO_SMALL:
+      out.status = "cost too small";
+      break;
+    case Solver::COST_CHANGE_TOO_SMALL:
+      out.status = "cost change too small";
+      break;
+    default:
+      out.status = "hit the iteration limit";
+      break;
+  }
+  out.converged = summary.status != Solver::HIT_MAX_ITERATIONS && x.allFinite();
+  return out;
+}
+
+template <typename Functor, int... P>
+SmallSolveOutcome SolveSmallSized(const Functor& f, std::vector<double>* q,
+                                  const SmallSolveTolerances& tolerances,
+                                  std::integer_sequence<int, P...>) {
+  SmallSolveOutcome out;
+  const int n = static_cast<int>(q->size());
+  ((n == P + 1 ? (out = SolveSmallFixed<Functor, P + 1>(f, q, tolerances), true) : false) || ...);
+  return out;
 }
 
 template <typename Functor, int... P>
@@ -116,6 +185,14 @@ Problem MakeCurveProblem(Curve curve, std::vector<ParameterSpec> params, Observa
     part.count = count;
     return internal::MakeSized(part, num_params, count,
                                std::make_integer_sequence<int, kMaxParams>{});
+  };
+  problem.solve_small = [functor, n = problem.num_residuals()](
+                            std::vector<double>* q, const SmallSolveTolerances& tolerances) {
+    auto all = functor;
+    all.first = 0;
+    all.count = n;
+    return internal::SolveSmallSized(all, q, tolerances,
+                                     std::make_integer_sequence<int, kMaxParams>{});
   };
   return problem;
 }

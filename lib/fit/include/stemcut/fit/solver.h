@@ -32,6 +32,15 @@ struct SolverOptions {
   // The covariance is declared singular when the Jacobian's smallest singular
   // value over its largest falls below sqrt(this), i.e. cond(J) > 1e10 by default.
   double min_reciprocal_condition_number = 1e-20;
+  // Solve each Levenberg–Marquardt step by Cholesky on the normal equations
+  // instead of QR: faster, but it squares the condition number, so keep QR
+  // (false) wherever full accuracy matters; true suits well-posed refits.
+  bool normal_equations = false;
+  // Solve with Ceres' TinySolver, a lean dense Levenberg–Marquardt for small
+  // problems, instead of ceres::Solve. It has no robust losses, fixed
+  // parameters or covariance; when any of those is asked for, ceres::Solve is
+  // used regardless. For many quick refits (the bootstrap).
+  bool small_solver = false;
   // Compute the covariance (standard errors, correlations) at the optimum.
   bool compute_covariance = true;
   // Parameters held at their start value (profile likelihood), by index.

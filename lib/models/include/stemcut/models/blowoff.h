@@ -16,10 +16,10 @@ struct Blowoff {
   static constexpr std::array<ParameterInfo, 2> kParams = {kCStar, kDStar};
 
   template <typename T>
-  static T Evaluate(const T* p, const T& d_mm) {
+  static T Evaluate(const T* p, double d_mm) {
     using std::log;
     const T x = d_mm / p[1];
-    const T value = p[0] * x * (T(1.0) - log(x));
+    const T value = p[0] * x * (1.0 - (std::log(d_mm) - log(p[1])));
     if (value < T(0.0)) return T(0.0);
     return value;
   }

@@ -14,12 +14,12 @@ struct Gamma {
       kCStar, kDStar, ParameterInfo{"n", "shape exponent, dimensionless"}};
 
   template <typename T>
-  static T Evaluate(const T* p, const T& d_mm) {
+  static T Evaluate(const T* p, double d_mm) {
     using std::exp;
     using std::log;
     const T x = d_mm / p[1];
     // x^n written as exp(n ln x) so it stays differentiable in n.
-    return p[0] * exp(p[2] * (log(x) + T(1.0) - x));
+    return p[0] * exp(p[2] * (std::log(d_mm) - log(p[1]) + 1.0 - x));
   }
 };
 

@@ -14,10 +14,11 @@ struct Lognormal {
       kCStar, kDStar, ParameterInfo{"s", "width in ln(D), dimensionless"}};
 
   template <typename T>
-  static T Evaluate(const T* p, const T& d_mm) {
+  static T Evaluate(const T* p, double d_mm) {
     using std::exp;
     using std::log;
-    const T u = log(d_mm / p[1]);
+    // ln(D/d*) as ln D − ln d*: the data term stays a plain double.
+    const T u = std::log(d_mm) - log(p[1]);
     return p[0] * exp(-(u * u) / (T(2.0) * p[2] * p[2]));
   }
 };

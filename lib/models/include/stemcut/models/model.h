@@ -4,7 +4,7 @@
 // c_star_mm2_s as its first two parameters, so a fit's covariance gives their
 // uncertainty directly. A model is a struct with
 //   kName, kFormula, kParams (name and meaning of each parameter) and
-//   template <typename T> static T Evaluate(const T* params, const T& d_mm),
+//   template <typename T> static T Evaluate(const T* params, double d_mm),
 // templated so automatic differentiation (ceres::Jet) can evaluate it.
 // All parameters are positive. Adding a model: one header like lognormal.h and
 // one entry in all_models.h.

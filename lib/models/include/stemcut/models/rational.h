@@ -11,7 +11,7 @@ struct Rational {
   static constexpr std::array<ParameterInfo, 2> kParams = {kCStar, kDStar};
 
   template <typename T>
-  static T Evaluate(const T* p, const T& d_mm) {
+  static T Evaluate(const T* p, double d_mm) {
     const T x = d_mm / p[1];
     return p[0] * T(2.0) * x / (T(1.0) + x * x);
   }
