@@ -1,5 +1,6 @@
 # Layers, lowest first; each depends only on layers above it in this list.
 # ARCHITECTURE.md draws the same graph.
+add_subdirectory(params)    # freestanding parameter schema, blob codec, CRC-32, hard limits
 add_subdirectory(core)      # vocabulary, errors, CSV reading, atomic writes, output tables
 add_subdirectory(stats)     # descriptive statistics, t/F distributions, regression, ANOVA
 add_subdirectory(models)    # C_p(D) model library (header-only templates)
@@ -7,5 +8,6 @@ add_subdirectory(fit)       # weighted nonlinear least squares over Ceres (gener
 add_subdirectory(trials)    # trial and summary tables: parse, validate, derive
 add_subdirectory(analysis)  # tabulate, lateral-speed analysis
 add_subdirectory(optimum)   # C_p(D) fits, model ranking, D* with intervals
+add_subdirectory(tune)      # optics, robust lens placement (NLopt), cut-time model, parameter files
 add_subdirectory(synth)     # seeded synthetic study generator
 add_subdirectory(cli)       # subcommand table and argument parsing

@@ -22,5 +22,14 @@ paper=(data/paper/table1_lateral_speed.csv data/paper/table2_spot_coarse.csv dat
   --model auto --bootstrap 1000 --seed 1 --format json --output fits/paper/joint.json
 "$stemcut" fit data/paper/table2_spot_coarse.csv data/paper/table3_spot_fine.csv --joint \
   --model auto --bootstrap 1000 --seed 1 --format text --output reports/paper/fit_joint.txt 2>/dev/null
+# Tune: robust lens placement, cut-time model, laser on-time limit; export the
+# parameter set in the three forms the controller reads.
+tune_args=(--fit fits/paper/joint.json --optics data/config/optics.yaml
+  --harvester data/config/harvester.yaml
+  --cut data/paper/table1_lateral_speed.csv data/paper/harvest_demo.csv)
+"$stemcut" tune "${tune_args[@]}" --format json --output fits/paper/tuned.json 2>/dev/null
+"$stemcut" tune "${tune_args[@]}" --format text --output reports/paper/tune.md 2>/dev/null
+"$stemcut" export fits/paper/tuned.json --out-dir fits/paper
+"$stemcut" params check fits/paper/params.bin
 echo "main: wrote reports/paper/ (tables, lateral, fit_joint.txt) and fits/paper/ (table2_lognormal.json, joint.json)" >&2
-cat reports/paper/tables.md reports/paper/lateral.md reports/paper/fit_joint.txt
+cat reports/paper/tables.md reports/paper/lateral.md reports/paper/fit_joint.txt reports/paper/tune.md

@@ -9,7 +9,7 @@ packages=(
   # numerical and vision dependencies (design card)
   libceres-dev libeigen3-dev libopencv-dev libnlopt-cxx-dev
   # small, well-kept helper libraries (see README, "Dependencies")
-  libcli11-dev nlohmann-json3-dev libyaml-cpp-dev libfmt-dev libboost-dev
+  libcli11-dev nlohmann-json3-dev libyaml-cpp-dev libfmt-dev libboost-dev libssl-dev
   # tests
   libgtest-dev libgmock-dev
 )

@@ -52,3 +52,5 @@ stemcut_add_test(NAME fit_test SOURCES fit/nist.cc fit/nist_test.cc fit/solver_t
                  DEPS stemcut::fit fmt::fmt)
 stemcut_add_test(NAME optimum_test SOURCES optimum/cp_fit_test.cc optimum/coverage_test.cc
                  DEPS stemcut::optimum stemcut::synth)
+stemcut_add_test(NAME params_test SOURCES params/schema_test.cc DEPS stemcut::params)
+stemcut_add_test(NAME tune_test SOURCES tune/tune_test.cc DEPS stemcut::tune)

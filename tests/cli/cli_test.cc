@@ -175,3 +175,42 @@ TEST(CliFit, PaperTablesJointJsonAndBadInput) {
 
 }  // namespace
 }  // namespace stemcut::cli
+
+namespace stemcut::cli {
+namespace {
+
+TEST(CliTune, TuneExportAndCheckThePaperSet) {
+  const auto dir = stemcut::testing::ScratchDir("cli_tune");
+  const std::string tuned = (dir / "tuned.json").string();
+  Result r = RunArgs({"tune", "--fit", stemcut::testing::SourcePath("fits/paper/joint.json"),
+                      "--optics", stemcut::testing::SourcePath("data/config/optics.yaml"),
+                      "--harvester", stemcut::testing::SourcePath("data/config/harvester.yaml"),
+                      "--cut", stemcut::testing::SourcePath("data/paper/table1_lateral_speed.csv"),
+                      stemcut::testing::SourcePath("data/paper/harvest_demo.csv"), "--format",
+                      "json", "-o", tuned});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_THAT(r.err, HasSubstr("placeholders"));
+  r = RunArgs({"export", tuned, "--out-dir", dir.string()});
+  ASSERT_EQ(r.code, 0) << r.err;
+  for (const char* name : {"params.bin", "params.json", "params.h"}) {
+    r = RunArgs({"params", "check", (dir / name).string()});
+    EXPECT_EQ(r.code, 0) << name << ": " << r.err;
+    EXPECT_THAT(r.out, HasSubstr(": ok ("));
+  }
+  r = RunArgs({"params", "show", (dir / "params.bin").string()});
+  EXPECT_THAT(r.out, HasSubstr("| laser_on_time_limit_s |"));
+  // A corrupted blob: exit 2, the reason on stderr.
+  std::string blob = stemcut::testing::ReadText(dir / "params.bin");
+  blob[20] = static_cast<char>(blob[20] ^ 0x01);
+  stemcut::testing::WriteText(dir / "bad.bin", blob);
+  r = RunArgs({"params", "check", (dir / "bad.bin").string()});
+  EXPECT_EQ(r.code, kExitBadInput);
+  EXPECT_THAT(r.err, HasSubstr("bad.bin: CRC-32 mismatch (corrupted)"));
+  stemcut::testing::WriteText(dir / "short.bin", blob.substr(0, 30));
+  r = RunArgs({"params", "check", (dir / "short.bin").string()});
+  EXPECT_EQ(r.code, kExitBadInput);
+  EXPECT_THAT(r.err, HasSubstr("too short"));
+}
+
+}  // namespace
+}  // namespace stemcut::cli

@@ -82,50 +82,52 @@ fit::Problem MakeNistFitProblem(const NistProblem& nist) {
   const std::vector<double> x = nist.x1;
   const std::vector<double> x2 = nist.x2;
   const std::string& n = nist.name;
-  auto make = [&](auto curve) { return fit::MakeCurveProblem(curve, specs, obs); };
+  // One fixed-size instantiation per model: the parameter count is written at each call.
+  auto make = [&]<int P>(auto curve) { return fit::MakeCurveProblemFixed<P>(curve, specs, obs); };
   constexpr double kPi = 3.141592653589793238462643383279;
 
   if (n == "Misra1a" || n == "BoxBOD") {
-    return make([x](const auto* b, int i) {
+    return make.template operator()<2>([x](const auto* b, int i) {
       using std::exp;
       return b[0] * (1.0 - exp(-b[1] * x[i]));
     });
   }
   if (n == "Misra1b") {
-    return make([x](const auto* b, int i) {
+    return make.template operator()<2>([x](const auto* b, int i) {
       using std::pow;
       return b[0] * (1.0 - pow(1.0 + b[1] * x[i] / 2.0, -2.0));
     });
   }
   if (n == "Misra1c") {
-    return make([x](const auto* b, int i) {
+    return make.template operator()<2>([x](const auto* b, int i) {
       using std::pow;
       return b[0] * (1.0 - pow(1.0 + 2.0 * b[1] * x[i], -0.5));
     });
   }
   if (n == "Misra1d") {
-    return make([x](const auto* b, int i) { return b[0] * b[1] * x[i] / (1.0 + b[1] * x[i]); });
+    return make.template operator()<2>(
+        [x](const auto* b, int i) { return b[0] * b[1] * x[i] / (1.0 + b[1] * x[i]); });
   }
   if (n == "Chwirut1" || n == "Chwirut2") {
-    return make([x](const auto* b, int i) {
+    return make.template operator()<3>([x](const auto* b, int i) {
       using std::exp;
       return exp(-b[0] * x[i]) / (b[1] + b[2] * x[i]);
     });
   }
   if (n == "DanWood") {
-    return make([x](const auto* b, int i) {
+    return make.template operator()<2>([x](const auto* b, int i) {
       using std::pow;
       return b[0] * pow(x[i], b[1]);
     });
   }
   if (n == "Bennett5") {
-    return make([x](const auto* b, int i) {
+    return make.template operator()<3>([x](const auto* b, int i) {
       using std::pow;
       return b[0] * pow(b[1] + x[i], -1.0 / b[2]);
     });
   }
   if (n == "ENSO") {
-    return make([x, kPi](const auto* b, int i) {
+    return make.template operator()<9>([x, kPi](const auto* b, int i) {
       using std::cos;
       using std::sin;
       const double t = 2.0 * kPi * x[i];
@@ -134,14 +136,14 @@ fit::Problem MakeNistFitProblem(const NistProblem& nist) {
     });
   }
   if (n == "Eckerle4") {
-    return make([x](const auto* b, int i) {
+    return make.template operator()<3>([x](const auto* b, int i) {
       using std::exp;
       const auto u = (x[i] - b[2]) / b[1];
       return (b[0] / b[1]) * exp(-0.5 * u * u);
     });
   }
   if (n == "Gauss1" || n == "Gauss2" || n == "Gauss3") {
-    return make([x](const auto* b, int i) {
+    return make.template operator()<8>([x](const auto* b, int i) {
       using std::exp;
       const auto u = x[i] - b[3];
       const auto v = x[i] - b[6];
@@ -150,38 +152,38 @@ fit::Problem MakeNistFitProblem(const NistProblem& nist) {
     });
   }
   if (n == "Hahn1" || n == "Thurber") {
-    return make([x](const auto* b, int i) {
+    return make.template operator()<7>([x](const auto* b, int i) {
       const double t = x[i];
       return (b[0] + b[1] * t + b[2] * t * t + b[3] * t * t * t) /
              (1.0 + b[4] * t + b[5] * t * t + b[6] * t * t * t);
     });
   }
   if (n == "Kirby2") {
-    return make([x](const auto* b, int i) {
+    return make.template operator()<5>([x](const auto* b, int i) {
       const double t = x[i];
       return (b[0] + b[1] * t + b[2] * t * t) / (1.0 + b[3] * t + b[4] * t * t);
     });
   }
   if (n == "Lanczos1" || n == "Lanczos2" || n == "Lanczos3") {
-    return make([x](const auto* b, int i) {
+    return make.template operator()<6>([x](const auto* b, int i) {
       using std::exp;
       return b[0] * exp(-b[1] * x[i]) + b[2] * exp(-b[3] * x[i]) + b[4] * exp(-b[5] * x[i]);
     });
   }
   if (n == "MGH09") {
-    return make([x](const auto* b, int i) {
+    return make.template operator()<4>([x](const auto* b, int i) {
       const double t = x[i];
       return b[0] * (t * t + t * b[1]) / (t * t + t * b[2] + b[3]);
     });
   }
   if (n == "MGH10") {
-    return make([x](const auto* b, int i) {
+    return make.template operator()<3>([x](const auto* b, int i) {
       using std::exp;
       return b[0] * exp(b[1] / (x[i] + b[2]));
     });
   }
   if (n == "MGH17") {
-    return make([x](const auto* b, int i) {
+    return make.template operator()<5>([x](const auto* b, int i) {
       using std::exp;
       return b[0] + b[1] * exp(-x[i] * b[3]) + b[2] * exp(-x[i] * b[4]);
     });
@@ -189,19 +191,19 @@ fit::Problem MakeNistFitProblem(const NistProblem& nist) {
   if (n == "Nelson") {
     // log[y] = b1 − b2·x1·exp(−b3·x2): the response is log y.
     for (double& v : obs.y) v = std::log(v);
-    return make([x, x2](const auto* b, int i) {
+    return make.template operator()<3>([x, x2](const auto* b, int i) {
       using std::exp;
       return b[0] - b[1] * x[i] * exp(-b[2] * x2[i]);
     });
   }
   if (n == "Rat42") {
-    return make([x](const auto* b, int i) {
+    return make.template operator()<3>([x](const auto* b, int i) {
       using std::exp;
       return b[0] / (1.0 + exp(b[1] - b[2] * x[i]));
     });
   }
   if (n == "Rat43") {
-    return make([x](const auto* b, int i) {
+    return make.template operator()<4>([x](const auto* b, int i) {
       using std::exp;
       using std::pow;
       return b[0] / pow(1.0 + exp(b[1] - b[2] * x[i]), 1.0 / b[3]);
@@ -210,7 +212,7 @@ fit::Problem MakeNistFitProblem(const NistProblem& nist) {
   if (n == "Roszman1") {
     // NIST's arctan[b3/(x-b4)] is the angle of the point (x - b4, b3), i.e.
     // atan2: with x - b4 < 0 throughout, plain atan would shift b1 by exactly 1.
-    return make([x, kPi](const auto* b, int i) {
+    return make.template operator()<4>([x, kPi](const auto* b, int i) {
       using std::atan2;
       return b[0] - b[1] * x[i] - atan2(b[2], x[i] - b[3]) / kPi;
     });

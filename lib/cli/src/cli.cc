@@ -13,6 +13,9 @@ int TabulateMain(std::vector<std::string> args, Context& ctx);
 int LateralMain(std::vector<std::string> args, Context& ctx);
 int SynthMain(std::vector<std::string> args, Context& ctx);
 int FitMain(std::vector<std::string> args, Context& ctx);
+int TuneMain(std::vector<std::string> args, Context& ctx);
+int ExportMain(std::vector<std::string> args, Context& ctx);
+int ParamsMain(std::vector<std::string> args, Context& ctx);
 
 namespace {
 
@@ -24,6 +27,9 @@ constexpr Command kCommands[] = {
     {"lateral", "does lateral laser speed change cut velocity? (regression, ANOVA, verdict)",
      &LateralMain},
     {"fit", "fit C_p against spot diameter; rank models; optimum D* with 95% intervals", &FitMain},
+    {"tune", "robust lens placement, cut-time model and laser on-time limit from a fit", &TuneMain},
+    {"export", "write a tuned set as params.bin, params.json and params.h", &ExportMain},
+    {"params", "show or check a parameter file (bin, json or header)", &ParamsMain},
     {"synth", "generate seeded synthetic studies with a known truth", &SynthMain},
     {"help", "list commands, or show one command's help", &HelpMain},
     {"version", "print the version and git commit", &VersionMain},

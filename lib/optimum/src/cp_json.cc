@@ -144,6 +144,14 @@ json FitJson(const CpFitResult& result, const CpFitOptions& options,
                           {"loss_weight", x.loss_weight}});
     }
     o["outliers"] = outliers;
+    // The best model's bootstrap refits, for placements that average over
+    // them (stemcut tune --objective expected_worst_case).
+    if (m.name == result.best && !m.bootstrap_params.empty()) {
+      json order = json::array();
+      for (const auto& p : f.params) order.push_back(p.name);
+      o["bootstrap_param_order"] = order;
+      o["bootstrap_params"] = m.bootstrap_params;
+    }
     models.push_back(o);
   }
   j["models"] = models;

@@ -10,6 +10,7 @@
 #include "stemcut/optimum/cp_data.h"
 #include "stemcut/optimum/cp_fit.h"
 #include "stemcut/synth/study.h"
+#include "stemcut/tune/tune.h"
 
 namespace stemcut::cli {
 
@@ -43,6 +44,26 @@ struct FitCommandOptions {
   bool Validate(std::string* error) const;
 };
 int RunFit(const FitCommandOptions& options, Context& ctx);
+
+struct TuneCommandOptions {
+  tune::TuneOptions tune;                     // fit, configs, cut tables, objective
+  OutputFormat format = OutputFormat::kText;  // text or json
+  std::string output;                         // "" = stdout
+};
+int RunTune(const TuneCommandOptions& options, Context& ctx);
+
+struct ExportCommandOptions {
+  std::string tuned;    // stemcut tune --format json output
+  std::string out_dir;  // where params.bin, params.json and params.h go
+};
+int RunExport(const ExportCommandOptions& options, Context& ctx);
+
+struct ParamsCommandOptions {
+  std::string action = "show";  // show or check
+  std::string file;             // params.bin, params.json or params.h
+  OutputFormat format = OutputFormat::kMd;
+};
+int RunParams(const ParamsCommandOptions& options, Context& ctx);
 
 struct SynthStudyCommandOptions {
   std::string curve;  // "MODEL:param=value,..." (see synth::ParseTrueCurve)

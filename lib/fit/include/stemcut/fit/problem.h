@@ -16,6 +16,7 @@
 #pragma once
 
 #include <ceres/ceres.h>
+#include <ceres/dynamic_autodiff_cost_function.h>
 #include <ceres/tiny_solver.h>
 #include <ceres/tiny_solver_autodiff_function.h>
 
@@ -23,7 +24,9 @@
 #include <cmath>
 #include <functional>
 #include <memory>
+#include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace stemcut::fit {
@@ -146,53 +149,90 @@ SmallSolveOutcome SolveSmallFixed(const Functor& f, std::vector<double>* q,
   return out;
 }
 
-template <typename Functor, int... P>
-SmallSolveOutcome SolveSmallSized(const Functor& f, std::vector<double>* q,
-                                  const SmallSolveTolerances& tolerances,
-                                  std::integer_sequence<int, P...>) {
-  SmallSolveOutcome out;
-  const int n = static_cast<int>(q->size());
-  ((n == P + 1 ? (out = SolveSmallFixed<Functor, P + 1>(f, q, tolerances), true) : false) || ...);
-  return out;
-}
+}  // namespace internal
 
-template <typename Functor, int... P>
-ceres::CostFunction* MakeSized(const Functor& f, int num_params, int num_residuals,
-                               std::integer_sequence<int, P...>) {
-  ceres::CostFunction* cost = nullptr;
-  ((num_params == P + 1 ? (cost = MakeFixed<Functor, P + 1>(f, num_residuals), true) : false) ||
-   ...);
-  return cost;
+namespace internal {
+
+// A dynamic-size fallback for problems with more parameters than the
+// fixed-size dispatch covers.
+template <typename Functor>
+struct DynamicAdapter {
+  Functor f;
+  template <typename T>
+  bool operator()(T const* const* q, T* residuals) const {
+    return f(q[0], residuals);
+  }
+};
+
+template <typename Curve>
+CurveResiduals<Curve> MakeFunctor(Curve curve, const Problem& problem, Observations obs) {
+  CurveResiduals<Curve> functor{std::move(curve),
+                                std::make_shared<const Observations>(std::move(obs))};
+  functor.num_params = problem.num_params();
+  for (int j = 0; j < functor.num_params; ++j) functor.positive[j] = problem.params[j].positive;
+  return functor;
 }
 
 }  // namespace internal
 
-// A Problem fitting y_i ≈ curve(p, i). Requires 1 ≤ params.size() ≤ kMaxParams
-// and weights empty or of y's size.
-template <typename Curve>
-Problem MakeCurveProblem(Curve curve, std::vector<ParameterSpec> params, Observations obs) {
+// A Problem fitting y_i ≈ curve(p, i) with exactly P parameters known at
+// compile time (one instantiation of the autodiff code per curve).
+template <int P, typename Curve>
+Problem MakeCurveProblemFixed(Curve curve, std::vector<ParameterSpec> params, Observations obs) {
+  static_assert(P >= 1 && P <= kMaxParams);
   Problem problem;
   problem.params = std::move(params);
   problem.observations = obs;
-  internal::CurveResiduals<Curve> functor{std::move(curve),
-                                          std::make_shared<const Observations>(std::move(obs))};
-  functor.num_params = problem.num_params();
-  for (int j = 0; j < functor.num_params; ++j) functor.positive[j] = problem.params[j].positive;
-  const int num_params = problem.num_params();
-  problem.make_cost = [functor, num_params](int first, int count) {
+  if (problem.num_params() != P) {
+    throw std::logic_error("MakeCurveProblemFixed: parameter count does not match P");
+  }
+  const auto functor = internal::MakeFunctor(std::move(curve), problem, std::move(obs));
+  problem.make_cost = [functor](int first, int count) {
     auto part = functor;
     part.first = first;
     part.count = count;
-    return internal::MakeSized(part, num_params, count,
-                               std::make_integer_sequence<int, kMaxParams>{});
+    return internal::MakeFixed<decltype(part), P>(part, count);
   };
   problem.solve_small = [functor, n = problem.num_residuals()](
                             std::vector<double>* q, const SmallSolveTolerances& tolerances) {
     auto all = functor;
     all.first = 0;
     all.count = n;
-    return internal::SolveSmallSized(all, q, tolerances,
-                                     std::make_integer_sequence<int, kMaxParams>{});
+    return internal::SolveSmallFixed<decltype(all), P>(all, q, tolerances);
+  };
+  return problem;
+}
+
+// Fixed-size autodiff is dispatched at run time for up to this many
+// parameters; larger problems use dynamic-size autodiff and ceres::Solve only.
+inline constexpr int kMaxDispatchedParams = 8;
+
+// A Problem fitting y_i ≈ curve(p, i); the parameter count is known only at
+// run time (joint fits with one level per session). Requires 1 ≤ params.size()
+// ≤ kMaxParams and weights empty or of y's size.
+template <typename Curve>
+Problem MakeCurveProblem(Curve curve, std::vector<ParameterSpec> params, Observations obs) {
+  const int n = static_cast<int>(params.size());
+  Problem problem;
+  [&]<int... I>(std::integer_sequence<int, I...>) {
+    ((n == I + 1 ? (problem = MakeCurveProblemFixed<I + 1>(curve, params, obs), true) : false) ||
+     ...);
+  }
+  (std::make_integer_sequence<int, kMaxDispatchedParams>{});
+  if (problem.make_cost) return problem;
+  problem.params = std::move(params);
+  problem.observations = obs;
+  const auto functor = internal::MakeFunctor(std::move(curve), problem, std::move(obs));
+  problem.make_cost = [functor, n](int first, int count) {
+    auto part = functor;
+    part.first = first;
+    part.count = count;
+    auto* cost =
+        new ceres::DynamicAutoDiffCostFunction<internal::DynamicAdapter<decltype(part)>, 4>(
+            new internal::DynamicAdapter<decltype(part)>{part});
+    cost->AddParameterBlock(n);
+    cost->SetNumResiduals(count);
+    return static_cast<ceres::CostFunction*>(cost);
   };
   return problem;
 }

@@ -1,0 +1,145 @@
+#include <filesystem>
+#include <ostream>
+
+#include "common.h"
+#include "stemcut/cli/commands.h"
+#include "stemcut/core/atomic_file.h"
+#include "stemcut/core/error.h"
+#include "stemcut/core/sha256.h"
+#include "stemcut/tune/param_files.h"
+#include "stemcut/tune/tune.h"
+
+namespace stemcut::cli {
+
+int RunTune(const TuneCommandOptions& options, Context& ctx) {
+  return Guarded("tune", ctx, [&] {
+    const tune::TuneResult result = tune::Tune(options.tune);
+    for (const auto& w : result.warnings) ctx.err << "stemcut tune: warning: " << w << "\n";
+    const std::string content = options.format == OutputFormat::kJson
+                                    ? tune::TuneJson(result).dump(2) + "\n"
+                                    : tune::TuneText(result);
+    Emit(content, options.output, ctx);
+    return kExitOk;
+  });
+}
+
+int TuneMain(std::vector<std::string> args, Context& ctx) {
+  TuneCommandOptions options;
+  std::string objective = tune::ToString(options.tune.placement.objective);
+  CLI::App app(
+      "Turn a C_p(D) fit into a tuned parameter set: robust lens placement over the optics "
+      "tolerances (NLopt), a cut-time model with a prediction interval, and the laser on-time "
+      "limit.",
+      "tune");
+  app.add_option("--fit", options.tune.fit_path, "Fit result (stemcut fit --format json)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  app.add_option("--optics", options.tune.optics_path, "Optics config (YAML)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  app.add_option("--harvester", options.tune.harvester_path, "Harvester config (YAML)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  app.add_option("--cut", options.tune.cut_tables, "Tables with cut trials for the cut-time model")
+      ->required()
+      ->check(CLI::ExistingFile);
+  app.add_option("--model", options.tune.model, "Model of the fit to use (default: its best)");
+  app.add_option("--session", options.tune.session,
+                 "Joint fits: whose C_p level (default: the first)");
+  app.add_option("--objective", objective,
+                 "worst_case or expected_worst_case (over bootstrap curves)")
+      ->check(CLI::IsMember({"worst_case", "expected_worst_case"}));
+  AddFormatOption(app, &options.format, {OutputFormat::kText, OutputFormat::kJson});
+  app.add_option("-o,--output", options.output,
+                 "Write to this file (atomically) instead of stdout");
+  if (int rc = ParseArgs(app, std::move(args), ctx); rc >= 0) return rc;
+  tune::FromString(objective, &options.tune.placement.objective);
+  return RunTune(options, ctx);
+}
+
+int RunExport(const ExportCommandOptions& options, Context& ctx) {
+  return Guarded("export", ctx, [&] {
+    const params::ParamSet set = tune::ParamsFromTuneJson(options.tuned);
+    const std::filesystem::path dir(options.out_dir);
+    const std::vector<uint8_t> blob = tune::ParamsToBlob(set);
+    // Everything is encoded before anything is written: a bad set writes nothing.
+    const std::string json = tune::ParamsToJson(set);
+    const std::string header =
+        tune::ParamsToHeader(set, std::filesystem::path(options.tuned).filename().string());
+    WriteFileAtomic(dir / "params.bin",
+                    std::string_view(reinterpret_cast<const char*>(blob.data()), blob.size()));
+    WriteFileAtomic(dir / "params.json", json);
+    WriteFileAtomic(dir / "params.h", header);
+    ctx.err << "stemcut export: wrote " << (dir / "params.bin").string() << " (" << blob.size()
+            << " bytes), params.json and params.h\n";
+    return kExitOk;
+  });
+}
+
+int ExportMain(std::vector<std::string> args, Context& ctx) {
+  ExportCommandOptions options;
+  CLI::App app(
+      "Write a tuned parameter set in the three forms the controller reads: params.bin "
+      "(blob with CRC-32), params.json and params.h (constexpr defaults).",
+      "export");
+  app.add_option("TUNED", options.tuned, "Output of stemcut tune --format json")
+      ->required()
+      ->check(CLI::ExistingFile);
+  app.add_option("--out-dir", options.out_dir, "Directory for params.bin, params.json, params.h")
+      ->required();
+  if (int rc = ParseArgs(app, std::move(args), ctx); rc >= 0) return rc;
+  return RunExport(options, ctx);
+}
+
+int RunParams(const ParamsCommandOptions& options, Context& ctx) {
+  return Guarded("params", ctx, [&] {
+    tune::ParamForm form;
+    const params::ParamSet set = tune::ReadParamFile(options.file, &form);
+    if (options.action == "check") {
+      ctx.out << options.file << ": ok (" << tune::ToString(form) << ", schema version "
+              << params::kSchemaVersion << ")\n";
+      return kExitOk;
+    }
+    OutputTable table;
+    table.columns = {"field", "value", "unit", "min", "max", "default", "meaning"};
+    for (size_t i = 0; i < params::FieldCount(); ++i) {
+      const params::FieldSpec& f = params::Fields()[i];
+      table.AddRow({std::string(f.name), params::GetField(set, f), std::string(f.unit), f.min,
+                    f.max, f.default_value, std::string(f.meaning)});
+    }
+    table.AddRow({std::string("provenance"), ToHex(set.provenance, params::kProvenanceSize),
+                  std::string(), Cell(), Cell(), Cell(),
+                  std::string("SHA-256 (first 16 bytes) of the tuning inputs")});
+    std::string content;
+    switch (options.format) {
+      case OutputFormat::kJson:
+        content = tune::ParamsToJson(set);
+        break;
+      case OutputFormat::kCsv:
+        content = ToCsv(table);
+        break;
+      default:
+        content = ToMarkdown(table, 6);
+        break;
+    }
+    ctx.out << content;
+    return kExitOk;
+  });
+}
+
+int ParamsMain(std::vector<std::string> args, Context& ctx) {
+  ParamsCommandOptions options;
+  options.format = OutputFormat::kMd;
+  CLI::App app("Decode and validate a parameter file (params.bin, params.json or params.h).",
+               "params");
+  app.add_option("ACTION", options.action, "show or check")
+      ->required()
+      ->check(CLI::IsMember({"show", "check"}));
+  app.add_option("FILE", options.file, "Parameter file")->required()->check(CLI::ExistingFile);
+  AddFormatOption(app, &options.format,
+                  {OutputFormat::kMd, OutputFormat::kCsv, OutputFormat::kJson});
+  if (int rc = ParseArgs(app, std::move(args), ctx); rc >= 0) return rc;
+  return RunParams(options, ctx);
+}
+
+}  // namespace stemcut::cli

@@ -1,0 +1,145 @@
+#include "stemcut/tune/config.h"
+
+#include <yaml-cpp/yaml.h>
+
+#include <cmath>
+#include <functional>
+#include <map>
+#include <set>
+
+#include "stemcut/core/error.h"
+
+namespace stemcut::tune {
+namespace {
+
+SourceLocation Where(const std::string& path, const YAML::Node& node, const std::string& key) {
+  const YAML::Mark mark = node.Mark();
+  return {path, mark.line >= 0 ? mark.line + 1 : 0, 0, key};
+}
+
+YAML::Node Load(const std::string& path) {
+  try {
+    YAML::Node root = YAML::LoadFile(path);
+    if (!root.IsMap()) throw InputError({path, 0, 0, ""}, "expected a YAML mapping of keys");
+    return root;
+  } catch (const YAML::BadFile&) {
+    throw InputError({path, 0, 0, ""}, "cannot open file for reading");
+  } catch (const YAML::ParserException& e) {
+    throw InputError({path, e.mark.line + 1, e.mark.column + 1, ""}, "YAML syntax error: " + e.msg);
+  }
+}
+
+// Reads the numbers of `fields` (key → target) from a mapping; every key of
+// the mapping must be known, every field present.
+void ReadNumbers(const std::string& path, const YAML::Node& map, const std::string& prefix,
+                 const std::map<std::string, double*>& fields,
+                 const std::set<std::string>& sections = {}) {
+  for (const auto& item : map) {
+    const std::string key = item.first.as<std::string>();
+    if (!fields.count(key) && !sections.count(key)) {
+      std::string known;
+      for (const auto& [k, v] : fields) known += (known.empty() ? "" : ", ") + k;
+      for (const auto& k : sections) known += (known.empty() ? "" : ", ") + k;
+      throw InputError(Where(path, item.first, prefix + key),
+                       "unknown key '" + prefix + key + "'; expected one of " + known);
+    }
+  }
+  for (const auto& [key, target] : fields) {
+    const YAML::Node node = map[key];
+    if (!node) {
+      throw InputError(Where(path, map, prefix + key), "missing key '" + prefix + key + "'");
+    }
+    try {
+      *target = node.as<double>();
+    } catch (const YAML::Exception&) {
+      throw InputError(Where(path, node, prefix + key),
+                       "expected a number for '" + prefix + key + "', got '" +
+                           (node.IsScalar() ? node.Scalar() : std::string("a non-scalar")) + "'");
+    }
+    if (!std::isfinite(*target)) {
+      throw InputError(Where(path, node, prefix + key), "'" + prefix + key + "' must be finite");
+    }
+  }
+}
+
+YAML::Node Section(const std::string& path, const YAML::Node& root, const std::string& name) {
+  const YAML::Node node = root[name];
+  if (!node || !node.IsMap()) {
+    throw InputError(Where(path, root, name), "missing section '" + name + "' (a mapping)");
+  }
+  return node;
+}
+
+}  // namespace
+
+bool HarvesterConfig::Validate(std::string* error) const {
+  auto fail = [&](std::string m) {
+    *error = std::move(m);
+    return false;
+  };
+  if (!(lateral_speed_mm_s > 0.0)) return fail("lateral_speed_mm_s must be > 0");
+  if (!(lateral_stroke_mm > 0.0)) return fail("lateral_stroke_mm must be > 0");
+  if (!(max_stem_diameter_mm > 0.0)) return fail("max_stem_diameter_mm must be > 0");
+  if (!(typical_stem_diameter_mm > 0.0 && typical_stem_diameter_mm <= max_stem_diameter_mm)) {
+    return fail("typical_stem_diameter_mm must be in (0, max_stem_diameter_mm]");
+  }
+  if (!(on_time_safety_margin >= 1.0)) return fail("on_time_safety_margin must be >= 1");
+  if (!(trapper_open_deg < trapper_closed_deg)) {
+    return fail("trapper_open_deg must be below trapper_closed_deg");
+  }
+  if (!(beam_debounce_ms >= 1.0)) return fail("beam_debounce_ms must be >= 1");
+  return true;
+}
+
+OpticsConfig ReadOpticsConfig(const std::string& path) {
+  const YAML::Node root = Load(path);
+  OpticsConfig c;
+  ReadNumbers(path, root, "", {}, {"laser", "lens", "placement"});
+  const YAML::Node laser = Section(path, root, "laser");
+  std::map<std::string, double*> laser_fields = {{"wavelength_nm", &c.laser.wavelength_nm},
+                                                 {"m2", &c.laser.m2},
+                                                 {"beam_diameter_mm", &c.laser.beam_diameter_mm}};
+  // values_confirmed is a flag, read apart from the numbers.
+  YAML::Node laser_numbers = YAML::Clone(laser);
+  if (laser_numbers["values_confirmed"]) {
+    try {
+      c.laser.values_confirmed = laser_numbers["values_confirmed"].as<bool>();
+    } catch (const YAML::Exception&) {
+      throw InputError(Where(path, laser["values_confirmed"], "laser.values_confirmed"),
+                       "expected true or false for 'laser.values_confirmed'");
+    }
+    laser_numbers.remove("values_confirmed");
+  }
+  ReadNumbers(path, laser_numbers, "laser.", laser_fields);
+  ReadNumbers(path, Section(path, root, "lens"), "lens.",
+              {{"focal_length_mm", &c.lens.focal_length_mm},
+               {"focal_length_tolerance", &c.lens.focal_length_tolerance}});
+  ReadNumbers(path, Section(path, root, "placement"), "placement.",
+              {{"lens_distance_min_mm", &c.placement.lens_distance_min_mm},
+               {"lens_distance_max_mm", &c.placement.lens_distance_max_mm},
+               {"groove_width_mm", &c.placement.groove_width_mm}});
+  std::string error;
+  if (!c.Validate(&error)) throw InputError({path, 0, 0, ""}, error);
+  return c;
+}
+
+HarvesterConfig ReadHarvesterConfig(const std::string& path) {
+  const YAML::Node root = Load(path);
+  HarvesterConfig c;
+  ReadNumbers(path, root, "",
+              {{"lateral_speed_mm_s", &c.lateral_speed_mm_s},
+               {"lateral_stroke_mm", &c.lateral_stroke_mm},
+               {"max_stem_diameter_mm", &c.max_stem_diameter_mm},
+               {"typical_stem_diameter_mm", &c.typical_stem_diameter_mm},
+               {"on_time_safety_margin", &c.on_time_safety_margin},
+               {"approach_below_mm", &c.approach_below_mm},
+               {"approach_above_mm", &c.approach_above_mm},
+               {"trapper_open_deg", &c.trapper_open_deg},
+               {"trapper_closed_deg", &c.trapper_closed_deg},
+               {"beam_debounce_ms", &c.beam_debounce_ms}});
+  std::string error;
+  if (!c.Validate(&error)) throw InputError({path, 0, 0, ""}, error);
+  return c;
+}
+
+}  // namespace stemcut::tune
