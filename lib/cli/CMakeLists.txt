@@ -1,6 +1,6 @@
 stemcut_add_library(
   NAME cli
-  SOURCES src/cli.cc src/common.cc src/tabulate_command.cc
+  SOURCES src/cli.cc src/common.cc src/table_commands.cc
           src/synth_command.cc src/fit_command.cc src/tune_command.cc
   PUBLIC_DEPS stemcut::analysis stemcut::optimum stemcut::tune stemcut::synth
   PRIVATE_DEPS CLI11::CLI11 fmt::fmt)

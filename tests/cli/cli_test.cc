@@ -214,3 +214,25 @@ TEST(CliTune, TuneExportAndCheckThePaperSet) {
 
 }  // namespace
 }  // namespace stemcut::cli
+
+namespace stemcut::cli {
+namespace {
+
+TEST(CliFit, SessionAndExperimentFiltersSelectThePoints) {
+  const Result r =
+      RunArgs({"fit", stemcut::testing::SourcePath("data/paper/table2_spot_coarse.csv"),
+               stemcut::testing::SourcePath("data/paper/table3_spot_fine.csv"), "--session",
+               "paper_fine", "--model", "rational", "--no-profile", "--format", "json"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["data"]["n_points"], 6);
+  EXPECT_EQ(j["data"]["sessions"], nlohmann::json::array({"paper_fine"}));
+  const Result none =
+      RunArgs({"fit", stemcut::testing::SourcePath("data/paper/table2_spot_coarse.csv"),
+               "--experiment", "spot_fine"});
+  EXPECT_EQ(none.code, kExitBadInput);
+  EXPECT_THAT(none.err, HasSubstr("no pierce trials to fit"));
+}
+
+}  // namespace
+}  // namespace stemcut::cli

@@ -28,10 +28,10 @@ int CpData::num_distinct_diameters() const {
   return static_cast<int>(d.size());
 }
 
-std::vector<double> CpData::Weights() const {
+std::vector<double> CpData::WeightsOf(const std::vector<CpPoint>& sample) const {
   std::vector<double> w;
   if (weighting == "none") return w;
-  for (const auto& p : points) {
+  for (const auto& p : sample) {
     w.push_back(p.sigma ? 1.0 / *p.sigma : std::sqrt(static_cast<double>(p.n)));
   }
   return w;

@@ -68,14 +68,6 @@ fit::Problem BuildProblem(const std::vector<CpPoint>& points, const std::vector<
                                std::move(obs));
 }
 
-std::vector<double> PointWeights(const CpData& data, const std::vector<CpPoint>& points) {
-  if (data.weighting == "none") return {};
-  std::vector<double> w;
-  for (const auto& p : points)
-    w.push_back(p.sigma ? 1.0 / *p.sigma : std::sqrt(static_cast<double>(p.n)));
-  return w;
-}
-
 // Deterministic starts from the data: each level at the highest setting mean
 // of its session; D* at the best setting and on a geometric grid across the
 // tested range; each shape parameter at 0.5, 1, 2 and 4.
@@ -247,7 +239,7 @@ ModelFit FitModel(const Context& ctx) {
   m.num_levels = ctx.num_levels;
   const CpData& data = ctx.data;
 
-  const std::vector<double> weights = PointWeights(data, data.points);
+  const std::vector<double> weights = data.WeightsOf(data.points);
   const fit::Problem problem = BuildProblem<Model>(data.points, weights, data.sigma_known,
                                                    ctx.num_levels, ctx.joint, ctx.level_names);
   const int p = problem.num_params();
@@ -406,7 +398,7 @@ ModelFit FitModel(const Context& ctx) {
         continue;
       }
       const fit::Problem resampled =
-          BuildProblem<Model>(sample, PointWeights(data, sample), data.sigma_known, ctx.num_levels,
+          BuildProblem<Model>(sample, data.WeightsOf(sample), data.sigma_known, ctx.num_levels,
                               ctx.joint, ctx.level_names);
       const fit::FitResult r = fit::Fit(resampled, start, refit);
       if (!r.usable) {

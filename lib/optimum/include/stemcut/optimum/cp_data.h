@@ -33,7 +33,9 @@ struct CpData {
   std::vector<std::string> warnings;
 
   int num_distinct_diameters() const;
-  std::vector<double> Weights() const;  // empty when unweighted
+  // Fit weights of `points` (these data's points or a resample of them) under
+  // this data's weighting: 1/σ, √n, or none (empty).
+  std::vector<double> WeightsOf(const std::vector<CpPoint>& points) const;
 };
 
 struct CpDataOptions {

@@ -1,3 +1,4 @@
+// tabulate and lateral: the two commands that read trial tables and report on them.
 #include <ostream>
 
 #include "common.h"
