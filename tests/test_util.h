@@ -6,6 +6,8 @@
 #include <sstream>
 #include <string>
 
+#include "stemcut/core/error.h"
+
 namespace stemcut::testing {
 
 // A fresh scratch directory under the build tree, named after the test.
@@ -30,6 +32,17 @@ inline std::string ReadText(const std::filesystem::path& path) {
 
 inline std::string SourcePath(const std::string& relative) {
   return std::string(STEMCUT_SOURCE_DIR) + "/" + relative;
+}
+
+// The message of the InputError `f` throws, or "no error".
+template <typename F>
+std::string InputErrorMessage(F&& f) {
+  try {
+    f();
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "no error";
 }
 
 }  // namespace stemcut::testing

@@ -3,18 +3,15 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include "test_util.h"
+
 namespace stemcut {
 namespace {
 
 using ::testing::HasSubstr;
 
 std::string MessageOf(const std::string& text) {
-  try {
-    ParseCsv(text, "t.csv");
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "no error";
+  return stemcut::testing::InputErrorMessage([&] { ParseCsv(text, "t.csv"); });
 }
 
 TEST(Csv, ParsesHeaderRowsCommentsAndQuotes) {

@@ -18,12 +18,7 @@ TrialSet Read(const std::string& text, ReadReport* report = nullptr) {
 }
 
 std::string ErrorOf(const std::string& text) {
-  try {
-    Read(text);
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "no error";
+  return stemcut::testing::InputErrorMessage([&] { Read(text); });
 }
 
 TEST(TrialTable, ReadsPerTrialRowsAndDerives) {
@@ -155,6 +150,27 @@ TEST(PaperTables, AllThreeRead) {
   EXPECT_TRUE(report.warnings.empty());
   EXPECT_EQ(set.summaries.size(), 10u + 7u + 6u);
   for (const SummaryRow& s : set.summaries) EXPECT_EQ(s.n, 10);
+}
+
+}  // namespace
+}  // namespace stemcut
+
+namespace stemcut {
+namespace {
+
+TEST(TrialTable, MixedTablesSplitByTrialId) {
+  const TrialSet set = Read(
+      "trial_id,experiment,spot_diameter_mm,n,stem_diameter_mm,pierce_time_s\n"
+      "a1,spot_fine,0.5,,2.2,1.1\n"
+      "a2,spot_fine,0.5,1,2.3,1.2\n"
+      ",spot_coarse,0.71,10,2.3,0.96\n");
+  EXPECT_EQ(set.trials.size(), 2u);
+  ASSERT_EQ(set.summaries.size(), 1u);
+  EXPECT_EQ(set.summaries[0].n, 10);
+  EXPECT_EQ(set.summaries[0].where.ToString(), "t.csv:4");
+  EXPECT_EQ(ErrorOf("trial_id,experiment,spot_diameter_mm,n,stem_diameter_mm,pierce_time_s\n"
+                    "a1,spot_fine,0.5,3,2.2,1.1\n"),
+            "t.csv:2:4 (n): a trial row (trial_id set) must leave n empty or 1, got '3'");
 }
 
 }  // namespace

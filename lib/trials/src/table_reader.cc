@@ -98,8 +98,10 @@ std::set<std::string> KnownColumns(bool summary) {
   return known;
 }
 
-void WarnUnknownColumns(const CsvTable& table, bool summary, ReadReport* report) {
-  const std::set<std::string> known = KnownColumns(summary);
+void WarnUnknownColumns(const CsvTable& table, bool summary, ReadReport* report,
+                        bool also_trials = false) {
+  std::set<std::string> known = KnownColumns(summary);
+  if (also_trials) known.merge(KnownColumns(false));
   for (size_t c = 0; c < table.header.size(); ++c) {
     if (!known.count(table.header[c])) {
       report->warnings.push_back(table.path + ":" + std::to_string(table.header_line) + ":" +
@@ -234,11 +236,33 @@ void AppendSummaries(const CsvTable& table, TrialSet* set) {
 }  // namespace
 
 void AppendTable(const CsvTable& table, TrialSet* set, ReadReport* report) {
-  const bool summary = table.Find(col::kN).has_value();
-  WarnUnknownColumns(table, summary, report);
-  if (summary) {
+  const auto n_column = table.Find(col::kN);
+  const auto id_column = table.Find(col::kTrialId);
+  if (n_column && id_column) {
+    // A mixed table: rows with a trial_id are trials, rows without are summaries.
+    WarnUnknownColumns(table, /*summary=*/true, report, /*also_trials=*/true);
+    CsvTable trials = table, summaries = table;
+    trials.rows.clear();
+    summaries.rows.clear();
+    for (const CsvRow& row : table.rows) {
+      if (row.fields[*id_column].empty()) {
+        summaries.rows.push_back(row);
+        continue;
+      }
+      const std::string& n = row.fields[*n_column];
+      if (!n.empty() && n != "1") {
+        throw InputError(table.Where(row, *n_column),
+                         "a trial row (trial_id set) must leave n empty or 1, got " + Quoted(n));
+      }
+      trials.rows.push_back(row);
+    }
+    if (!trials.rows.empty()) AppendTrials(trials, set);
+    if (!summaries.rows.empty()) AppendSummaries(summaries, set);
+  } else if (n_column) {
+    WarnUnknownColumns(table, /*summary=*/true, report);
     AppendSummaries(table, set);
   } else {
+    WarnUnknownColumns(table, /*summary=*/false, report);
     AppendTrials(table, set);
   }
   set->files.push_back(table.path);

@@ -2,7 +2,9 @@
 //
 // A table whose header has an `n` column is a summary table (one row per
 // setting: published means over n trials); any other table is a per-trial
-// table (one row per trial). Both use the column names of the data vocabulary
+// table (one row per trial). A table with both `n` and `trial_id` may mix
+// them: a row with a trial_id is a trial (n empty or 1), one without is a
+// summary row. Both use the column names of the data vocabulary
 // (data/README.md). Every problem is an InputError naming file, line, column
 // and what was expected.
 #pragma once
