@@ -18,10 +18,6 @@ std::string Name(Quantity q, std::string_view suffix_text = {}) {
   return std::string(ColumnName(q)) + std::string(suffix_text);
 }
 
-bool MeasuresPierce(Experiment e) {
-  return e == Experiment::kSpotCoarse || e == Experiment::kSpotFine;
-}
-
 // A published number with the digits it was printed with ("2.00", "32.0").
 std::string FormatWritten(const WrittenNumber& n) {
   const int decimals = static_cast<int>(std::lround(-std::log10(2.0 * n.half_unit)));

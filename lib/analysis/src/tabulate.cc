@@ -18,8 +18,7 @@ RecomputedValue RatioOfWritten(const WrittenNumber& num, const WrittenNumber& de
   r.value = factor * num.value / den.value;
   const double den_lo = den.value - den.half_unit;
   r.lo = factor * (num.value - num.half_unit) / (den.value + den.half_unit);
-  r.hi = den_lo > 0.0 ? factor * (num.value + num.half_unit) / den_lo
-                      : kInfinity;
+  r.hi = den_lo > 0.0 ? factor * (num.value + num.half_unit) / den_lo : kInfinity;
   return r;
 }
 
@@ -63,17 +62,17 @@ TabulateResult Tabulate(const TrialSet& set) {
   // Per-trial groups, in order of first appearance.
   using Key = std::tuple<int, std::string, double, double>;
   std::map<Key, size_t> group_of;
-  std::vector<std::vector<const Trial*>> groups;
+  std::vector<std::vector<size_t>> groups;  // indices into result.per_trial
   for (const Trial& t : set.trials) {
-    result.per_trial.push_back({&t, QuantitiesOf(t)});
     const Key key{static_cast<int>(t.experiment), t.session, t.spot_diameter_mm,
                   t.lateral_speed_mm_s.value_or(-1.0)};
     auto [it, inserted] = group_of.emplace(key, groups.size());
     if (inserted) groups.emplace_back();
-    groups[it->second].push_back(&t);
+    groups[it->second].push_back(result.per_trial.size());
+    result.per_trial.push_back({&t, QuantitiesOf(t)});
   }
   for (const auto& members : groups) {
-    const Trial& first = *members.front();
+    const Trial& first = *result.per_trial[members.front()].trial;
     TabulateRow row;
     row.session = first.session;
     row.experiment = first.experiment;
@@ -83,8 +82,8 @@ TabulateResult Tabulate(const TrialSet& set) {
     row.where = first.where;
     for (Quantity q : kAllQuantities) {
       std::vector<double> values;
-      for (const Trial* t : members) {
-        if (auto v = QuantitiesOf(*t)[Index(q)]) values.push_back(*v);
+      for (size_t m : members) {
+        if (const auto& v = result.per_trial[m].quantities[Index(q)]) values.push_back(*v);
       }
       if (!values.empty()) row.stats[Index(q)] = stats::Summarize(values);
     }

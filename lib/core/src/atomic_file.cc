@@ -6,6 +6,8 @@
 #include <atomic>
 #include <cerrno>
 #include <cstring>
+#include <fstream>
+#include <sstream>
 #include <string>
 
 #include "stemcut/core/error.h"
@@ -18,6 +20,19 @@ std::string ErrnoText() {
 }
 
 }  // namespace
+
+std::string ReadFile(const std::string& path) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) {
+    throw InputError({path, 0, 0, ""}, "is a directory, expected a file");
+  }
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError({path, 0, 0, ""}, "cannot open file for reading");
+  std::ostringstream buffer;
+  buffer << in.rdbuf();
+  if (in.bad()) throw InputError({path, 0, 0, ""}, "read error");
+  return buffer.str();
+}
 
 void WriteFileAtomic(const std::filesystem::path& path, std::string_view content) {
   static std::atomic<unsigned> counter{0};

@@ -1,18 +1,12 @@
 #include "stemcut/core/csv.h"
 
-#include <filesystem>
-#include <fstream>
-#include <sstream>
 #include <unordered_set>
+
+#include "stemcut/core/atomic_file.h"
+#include "stemcut/core/number.h"
 
 namespace stemcut {
 namespace {
-
-std::string_view TrimSpaces(std::string_view s) {
-  while (!s.empty() && (s.front() == ' ' || s.front() == '\t')) s.remove_prefix(1);
-  while (!s.empty() && (s.back() == ' ' || s.back() == '\t')) s.remove_suffix(1);
-  return s;
-}
 
 // Splits one logical record starting at text[pos]. Advances pos past the
 // record's line end; counts the physical lines consumed in *lines.
@@ -26,7 +20,7 @@ std::vector<std::string> ReadRecord(std::string_view text, size_t* pos, int* lin
   size_t i = *pos;
   *lines = 1;
   auto finish_field = [&]() {
-    fields.push_back(was_quoted ? field : std::string(TrimSpaces(field)));
+    fields.push_back(was_quoted ? field : std::string(TrimBlanks(field)));
     field.clear();
     was_quoted = false;
     after_quote = false;
@@ -63,7 +57,7 @@ std::vector<std::string> ReadRecord(std::string_view text, size_t* pos, int* lin
       ++i;
       continue;
     }
-    if (c == '"' && TrimSpaces(field).empty() && !after_quote) {
+    if (c == '"' && TrimBlanks(field).empty() && !after_quote) {
       field.clear();
       quoted = true;
       was_quoted = true;
@@ -135,7 +129,7 @@ CsvTable ParseCsv(std::string_view text, const std::string& path) {
     if (!physical.empty() && physical.front() == '#') {
       std::string_view comment = physical.substr(1);
       if (!comment.empty() && comment.back() == '\r') comment.remove_suffix(1);
-      table.comments.emplace_back(TrimSpaces(comment));
+      table.comments.emplace_back(TrimBlanks(comment));
       pos = (eol == std::string_view::npos) ? text.size() : eol + 1;
       ++line;
       continue;
@@ -189,16 +183,7 @@ CsvTable ParseCsv(std::string_view text, const std::string& path) {
 }
 
 CsvTable ReadCsvFile(const std::string& path) {
-  std::error_code ec;
-  if (std::filesystem::is_directory(path, ec)) {
-    throw InputError({path, 0, 0, ""}, "is a directory, expected a CSV file");
-  }
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError({path, 0, 0, ""}, "cannot open file for reading");
-  std::ostringstream buffer;
-  buffer << in.rdbuf();
-  if (in.bad()) throw InputError({path, 0, 0, ""}, "read error");
-  return ParseCsv(buffer.str(), path);
+  return ParseCsv(ReadFile(path), path);
 }
 
 std::string CsvEscape(std::string_view field) {

@@ -2,11 +2,9 @@
 
 #include <openssl/evp.h>
 
-#include <fstream>
-#include <sstream>
 #include <stdexcept>
 
-#include "stemcut/core/error.h"
+#include "stemcut/core/atomic_file.h"
 
 namespace stemcut {
 
@@ -21,11 +19,7 @@ Sha256Digest Sha256(std::string_view bytes) {
 }
 
 Sha256Digest Sha256File(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError({path, 0, 0, ""}, "cannot open file for reading");
-  std::ostringstream buffer;
-  buffer << in.rdbuf();
-  return Sha256(buffer.str());
+  return Sha256(ReadFile(path));
 }
 
 std::string ToHex(const uint8_t* data, size_t size) {

@@ -67,6 +67,30 @@ void FillStatistics(const Problem& problem, FitResult* r) {
   r->aicc = (n - k - 1.0) > 0.0 ? r->aic + 2.0 * k * (k + 1.0) / (n - k - 1.0) : kInfinity;
 }
 
+// Fills r->residuals by evaluating `costs` (contiguous residual ranges) at q,
+// without any loss, and checks they are finite. False, with r->problem set,
+// when they are not.
+bool EvaluateResiduals(const std::vector<ceres::CostFunction*>& costs, const std::vector<double>& q,
+                       FitResult* r) {
+  r->residuals.assign(r->n, 0.0);
+  const double* blocks[] = {q.data()};
+  size_t offset = 0;
+  for (const ceres::CostFunction* cost : costs) {
+    if (!cost->Evaluate(blocks, r->residuals.data() + offset, nullptr)) {
+      r->problem = "the model could not be evaluated at the solution";
+      return false;
+    }
+    offset += static_cast<size_t>(cost->num_residuals());
+  }
+  for (double v : r->residuals) {
+    if (!std::isfinite(v)) {
+      r->problem = "the model is not finite at the solution";
+      return false;
+    }
+  }
+  return true;
+}
+
 }  // namespace
 
 const char* ToString(LossType loss) {
@@ -179,18 +203,7 @@ FitResult Fit(const Problem& problem, const std::vector<double>& start,
     r.iterations = outcome.iterations;
     for (int j = 0; j < np; ++j) r.params[j].value = ToValue(problem.params[j], q[j]);
     std::unique_ptr<ceres::CostFunction> all(problem.make_cost(0, r.n));
-    r.residuals.assign(r.n, 0.0);
-    const double* blocks[] = {q.data()};
-    if (!all->Evaluate(blocks, r.residuals.data(), nullptr)) {
-      r.problem = "the model could not be evaluated at the solution";
-      return r;
-    }
-    for (double v : r.residuals) {
-      if (!std::isfinite(v)) {
-        r.problem = "the model is not finite at the solution";
-        return r;
-      }
-    }
+    if (!EvaluateResiduals({all.get()}, q, &r)) return r;
     FillStatistics(problem, &r);
     r.loss_cost = 0.5 * r.chi2;
     if (!outcome.converged) {
@@ -244,21 +257,7 @@ FitResult Fit(const Problem& problem, const std::vector<double>& start,
   for (int j = 0; j < np; ++j) r.params[j].value = ToValue(problem.params[j], q[j]);
 
   // Residuals without the robust loss.
-  r.residuals.assign(r.n, 0.0);
-  const double* blocks[] = {q.data()};
-  for (size_t c = 0, offset = 0; c < costs.size(); ++c) {
-    if (!costs[c]->Evaluate(blocks, r.residuals.data() + offset, nullptr)) {
-      r.problem = "the model could not be evaluated at the solution";
-      return r;
-    }
-    offset += static_cast<size_t>(costs[c]->num_residuals());
-  }
-  for (double v : r.residuals) {
-    if (!std::isfinite(v)) {
-      r.problem = "the model is not finite at the solution";
-      return r;
-    }
-  }
+  if (!EvaluateResiduals(costs, q, &r)) return r;
   FillStatistics(problem, &r);
 
   if (summary.termination_type != ceres::CONVERGENCE) {

@@ -74,11 +74,6 @@ std::optional<double> ValueOf(const std::optional<WrittenNumber>& n) {
   return n->value;
 }
 
-// Which experiments measure which time.
-bool MeasuresPierce(Experiment e) {
-  return e == Experiment::kSpotCoarse || e == Experiment::kSpotFine;
-}
-
 std::set<std::string> KnownColumns(bool summary) {
   std::set<std::string> known = {std::string(col::kSession), std::string(col::kExperiment),
                                  std::string(col::kSpotDiameter), std::string(col::kLateralSpeed),

@@ -10,6 +10,7 @@
 #include <regex>
 #include <sstream>
 
+#include "stemcut/core/atomic_file.h"
 #include "stemcut/core/error.h"
 #include "stemcut/core/sha256.h"
 
@@ -261,11 +262,7 @@ ParamSet ParamsFromHeader(const std::string& text, const std::string& path) {
 }
 
 ParamSet ReadParamFile(const std::string& path, ParamForm* form) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError({path, 0, 0, ""}, "cannot open file for reading");
-  std::ostringstream buffer;
-  buffer << in.rdbuf();
-  const std::string bytes = buffer.str();
+  const std::string bytes = ReadFile(path);
   if (bytes.size() >= 4 && std::memcmp(bytes.data(), "SCP1", 4) == 0) {
     if (form) *form = ParamForm::kBin;
     return ParamsFromBlob(std::vector<uint8_t>(bytes.begin(), bytes.end()), path);

@@ -8,6 +8,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "stemcut/core/atomic_file.h"
 #include "stemcut/core/error.h"
 #include "stemcut/core/sha256.h"
 #include "stemcut/models/all_models.h"
@@ -19,10 +20,9 @@ namespace stemcut::tune {
 namespace {
 
 nlohmann::json ReadJson(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw InputError({path, 0, 0, ""}, "cannot open file for reading");
+  const std::string text = ReadFile(path);
   try {
-    return nlohmann::json::parse(in);
+    return nlohmann::json::parse(text);
   } catch (const nlohmann::json::parse_error& e) {
     throw InputError({path, 0, 0, ""}, std::string("not valid JSON: ") + e.what());
   }

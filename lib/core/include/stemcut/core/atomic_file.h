@@ -1,9 +1,11 @@
-// Every file stemcut writes goes through WriteFileAtomic: the content is
+// Reading whole files, and writing them safely. Every file stemcut writes goes
+// through WriteFileAtomic: the content is
 // written to a temporary file in the destination's directory and renamed over
 // the destination, so a reader (or a crash) never sees half a file.
 #pragma once
 
 #include <filesystem>
+#include <string>
 #include <string_view>
 
 namespace stemcut {
@@ -12,5 +14,9 @@ namespace stemcut {
 // Throws InputError naming the path when it cannot be written; the temporary
 // file is removed and any existing file at `path` is left as it was.
 void WriteFileAtomic(const std::filesystem::path& path, std::string_view content);
+
+// The bytes of a file. Throws InputError naming the path when it is missing,
+// a directory or unreadable.
+std::string ReadFile(const std::string& path);
 
 }  // namespace stemcut

@@ -27,6 +27,9 @@ struct NumberParse {
   WrittenNumber number;
 };
 
+// `s` without leading and trailing spaces and tabs.
+std::string_view TrimBlanks(std::string_view s);
+
 // Parses a decimal number (optional sign, digits, optional fraction and
 // exponent). Leading and trailing spaces are ignored; anything else is
 // kNotANumber. "nan", "inf" and values that overflow to infinity are kNotFinite.

@@ -47,6 +47,10 @@ enum class Experiment {
   kSpotFine,      // pierce trials, fine spot-diameter sweep (paper Table III)
   kHarvest,       // cut trials on the harvester itself
 };
+// Spot sweeps measure pierce times; lateral_speed and harvest measure cut times.
+constexpr bool MeasuresPierce(Experiment e) {
+  return e == Experiment::kSpotCoarse || e == Experiment::kSpotFine;
+}
 inline constexpr std::array<Experiment, 4> kAllExperiments = {
     Experiment::kLateralSpeed, Experiment::kSpotCoarse, Experiment::kSpotFine,
     Experiment::kHarvest};
