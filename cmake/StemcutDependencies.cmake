@@ -7,3 +7,12 @@ find_package(Ceres 2.1 REQUIRED)
 find_package(NLopt 2.7 CONFIG REQUIRED)
 find_package(yaml-cpp 0.7 REQUIRED)
 find_package(OpenSSL 3 REQUIRED)  # SHA-256 for provenance
+# OpenCV's image processing on frames; not imgcodecs, which loads about 80
+# shared libraries (GDAL, GDCM, ...) at every start: PNGs are written with libpng.
+find_package(OpenCV 4.6 REQUIRED COMPONENTS core imgproc)
+find_package(PNG REQUIRED)
+find_package(PkgConfig REQUIRED)
+# FFmpeg's libraries: decoding with container timestamps, no BGR conversion of every frame.
+pkg_check_modules(LIBAV REQUIRED IMPORTED_TARGET libavformat libavcodec libavutil libswscale)
+# PLplot: deterministic SVG and PNG figures.
+pkg_check_modules(PLPLOT REQUIRED IMPORTED_TARGET plplot-c++)

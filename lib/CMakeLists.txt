@@ -9,5 +9,7 @@ add_subdirectory(trials)    # trial and summary tables: parse, validate, derive
 add_subdirectory(analysis)  # tabulate, lateral-speed analysis
 add_subdirectory(optimum)   # C_p(D) fits, model ranking, D* with intervals
 add_subdirectory(tune)      # optics, robust lens placement (NLopt), cut-time model, parameter files
-add_subdirectory(synth)     # seeded synthetic study generator
+add_subdirectory(plot)      # figures (PLplot): SVG and PNG, deterministic
+add_subdirectory(video)     # video decoding with timestamps, event timing, review, accuracy
+add_subdirectory(synth)     # seeded synthetic studies and trial videos
 add_subdirectory(cli)       # subcommand table and argument parsing

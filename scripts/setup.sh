@@ -12,6 +12,9 @@ packages=(
   libcli11-dev nlohmann-json3-dev libyaml-cpp-dev libfmt-dev libboost-dev libssl-dev
   # tests
   libgtest-dev libgmock-dev
+  # video: FFmpeg libraries for decoding/encoding, PLplot (+ cairo driver, fonts) for figures
+  libavformat-dev libavcodec-dev libavutil-dev libswscale-dev
+  libplplot-dev plplot-driver-cairo fonts-dejavu-core libpng-dev
 )
 
 missing=()

@@ -22,7 +22,8 @@ stemcut_add_test(NAME trials_test SOURCES trials/table_reader_test.cc DEPS stemc
 stemcut_add_test(NAME analysis_test SOURCES analysis/tabulate_test.cc analysis/lateral_test.cc
                  DEPS stemcut::analysis stemcut::synth)
 stemcut_add_test(NAME synth_test SOURCES synth/synth_test.cc DEPS stemcut::synth stemcut::analysis)
-stemcut_add_test(NAME cli_test SOURCES cli/cli_test.cc cli/bad_input_test.cc DEPS stemcut::cli)
+stemcut_add_test(NAME cli_test SOURCES cli/cli_test.cc cli/bad_input_test.cc cli/time_command_test.cc
+                 DEPS stemcut::cli)
 
 # The real executable, end to end.
 add_test(NAME stemcut.version COMMAND stemcut --version)
@@ -54,3 +55,5 @@ stemcut_add_test(NAME optimum_test SOURCES optimum/cp_fit_test.cc optimum/covera
                  DEPS stemcut::optimum stemcut::synth)
 stemcut_add_test(NAME params_test SOURCES params/schema_test.cc DEPS stemcut::params)
 stemcut_add_test(NAME tune_test SOURCES tune/tune_test.cc DEPS stemcut::tune)
+stemcut_add_test(NAME video_test SOURCES video/reader_test.cc video/timing_test.cc
+                 DEPS stemcut::video stemcut::synth)

@@ -1,5 +1,5 @@
 stemcut_add_library(
   NAME synth
-  SOURCES src/study.cc
-  PUBLIC_DEPS stemcut::trials stemcut::models
+  SOURCES src/study.cc src/trial_video.cc
+  PUBLIC_DEPS stemcut::trials stemcut::models stemcut::video
   PRIVATE_DEPS fmt::fmt)

@@ -16,6 +16,9 @@ int FitMain(std::vector<std::string> args, Context& ctx);
 int TuneMain(std::vector<std::string> args, Context& ctx);
 int ExportMain(std::vector<std::string> args, Context& ctx);
 int ParamsMain(std::vector<std::string> args, Context& ctx);
+int TimeMain(std::vector<std::string> args, Context& ctx);
+int TimeMergeMain(std::vector<std::string> args, Context& ctx);
+int TimeAccuracyMain(std::vector<std::string> args, Context& ctx);
 
 namespace {
 
@@ -23,6 +26,10 @@ int HelpMain(std::vector<std::string> args, Context& ctx);
 int VersionMain(std::vector<std::string> args, Context& ctx);
 
 constexpr Command kCommands[] = {
+    {"time", "time laser_on, pierce, detach and laser_off in trial videos", &TimeMain},
+    {"time-merge", "merge the outputs of sharded `stemcut time` runs", &TimeMergeMain},
+    {"time-accuracy", "accuracy of `stemcut time` on synthetic videos with known truth",
+     &TimeAccuracyMain},
     {"tabulate", "derive v_p, C_p, v_c per trial and summarise per setting", &TabulateMain},
     {"lateral", "does lateral laser speed change cut velocity? (regression, ANOVA, verdict)",
      &LateralMain},
@@ -30,7 +37,7 @@ constexpr Command kCommands[] = {
     {"tune", "robust lens placement, cut-time model and laser on-time limit from a fit", &TuneMain},
     {"export", "write a tuned set as params.bin, params.json and params.h", &ExportMain},
     {"params", "show or check a parameter file (bin, json or header)", &ParamsMain},
-    {"synth", "generate seeded synthetic studies with a known truth", &SynthMain},
+    {"synth", "generate seeded synthetic studies and trial videos with a known truth", &SynthMain},
     {"help", "list commands, or show one command's help", &HelpMain},
     {"version", "print the version and git commit", &VersionMain},
 };
@@ -44,7 +51,7 @@ void PrintUsage(std::ostream& out) {
          "       stemcut <command> --help\n\n"
          "Laser stem-cutting trials in, harvester settings out.\n\ncommands:\n";
   for (const Command& c : kCommands) {
-    out << "  " << c.name << std::string(12 - c.name.size(), ' ') << c.summary << "\n";
+    out << "  " << c.name << std::string(15 - c.name.size(), ' ') << c.summary << "\n";
   }
   out << "\nExit codes: 0 success, 2 bad input or usage, 1 internal failure.\n"
          "Results go to stdout (--format csv|json|md), messages to stderr.\n";

@@ -1,9 +1,12 @@
 #include <fmt/format.h>
 
+#include <cstdio>
+#include <filesystem>
 #include <ostream>
 
 #include "common.h"
 #include "stemcut/cli/commands.h"
+#include "stemcut/core/atomic_file.h"
 #include "stemcut/core/error.h"
 
 namespace stemcut::cli {
@@ -17,6 +20,33 @@ int RunSynthStudy(const SynthStudyCommandOptions& options, Context& ctx) {
     Emit(synth::StudyToCsv(trials, truth, options.study), options.output, ctx);
     ctx.err << fmt::format("stemcut synth study: {} trials, truth {}\n", trials.size(),
                            truth.ToString());
+    return kExitOk;
+  });
+}
+
+int RunSynthVideo(const SynthVideoCommandOptions& options, Context& ctx) {
+  return Guarded("synth video", ctx, [&] {
+    if (options.output.empty() == options.suite_dir.empty()) {
+      throw InputError("give either an output video file or --suite DIR");
+    }
+    std::vector<synth::SuiteEntry> entries;
+    std::string dir;
+    if (!options.suite_dir.empty()) {
+      entries = synth::StandardSuite(options.video.seed);
+      dir = options.suite_dir;
+    } else {
+      synth::TrialVideoOptions video = options.video;
+      if (options.no_pierce) video.pierce_time_s.reset();
+      const std::filesystem::path out(options.output);
+      entries.push_back({out.filename().string(), video});
+      dir = out.parent_path().string();
+    }
+    for (const auto& entry : entries) {
+      const std::string path = (std::filesystem::path(dir) / entry.name).string();
+      const synth::VideoTruth truth = synth::WriteTrialVideo(path, entry.options);
+      WriteFileAtomic(video::TruthPathFor(path), truth.ToJson().dump(2) + "\n");
+      ctx.err << fmt::format("stemcut synth video: {} ({})\n", path, truth.description);
+    }
     return kExitOk;
   });
 }
@@ -57,7 +87,48 @@ int SynthMain(std::vector<std::string> args, Context& ctx) {
   study->add_option("--id-prefix", options.study.trial_id_prefix, "Prefix of trial ids");
   study->add_option("-o,--output", options.output,
                     "Write to this file (atomically) instead of stdout");
+  SynthVideoCommandOptions video_options;
+  synth::TrialVideoOptions& v = video_options.video;
+  std::string codec = video::ToString(v.codec), size;
+  double pierce = *v.pierce_time_s, cut = 0.0;
+  CLI::App* vid = app.add_subcommand(
+      "video", "Trial video with known event times, and its truth file <video>.truth.json");
+  vid->add_option("output", video_options.output, "Video to write (.mp4, .mkv or .avi)");
+  vid->add_option("--suite", video_options.suite_dir,
+                  "Write the standard suite (every case the timing must handle) into this directory");
+  vid->add_option("--size", size, "Frame size WxH, pixels (default 384x216)");
+  vid->add_option("--fps", v.fps, "Nominal frame rate");
+  vid->add_option("--duration", v.duration_s, "Length, s");
+  vid->add_option("--codec", codec, "h264 or mjpeg")->check(CLI::IsMember({"h264", "mjpeg"}));
+  vid->add_flag("--vfr", v.vfr, "Variable frame rate with dropped frames");
+  vid->add_option("--laser-on", v.laser_on_s, "Laser fires at, s");
+  vid->add_option("--pierce-time", pierce, "Pierce time t_p after laser_on, s");
+  vid->add_flag("--no-pierce", video_options.no_pierce, "The beam never emerges");
+  vid->add_option("--cut-time", cut, "Cut trial: the fruit detaches t_c after laser_on, s");
+  vid->add_option("--noise", v.noise_sigma, "Sensor noise sigma, 8-bit levels");
+  vid->add_option("--flicker", v.flicker, "Mains flicker amplitude (fraction)");
+  vid->add_option("--flicker-hz", v.flicker_hz, "Flicker frequency, Hz (100 or 120)");
+  vid->add_option("--shake", v.shake_px, "Camera shake amplitude, pixels");
+  vid->add_flag("--smoke", v.smoke, "Smoke rising from the spot");
+  vid->add_flag("--exposure-dip", v.exposure_dip, "Auto-exposure dips after laser_on");
+  vid->add_option("--seed", v.seed, "Random seed");
   if (int rc = ParseArgs(app, std::move(args), ctx); rc >= 0) return rc;
+  if (app.got_subcommand(vid)) {
+    video::FromString(codec, &v.codec);
+    v.pierce_time_s = pierce;
+    if (cut > 0.0) v.cut_time_s = cut;
+    if (!size.empty()) {
+      int w = 0, h = 0;
+      char x = 0;
+      if (std::sscanf(size.c_str(), "%d%c%d", &w, &x, &h) != 3 || x != 'x') {
+        ctx.err << "stemcut synth video: error: --size expects WxH, got '" << size << "'\n";
+        return kExitBadInput;
+      }
+      v.width = w;
+      v.height = h;
+    }
+    return RunSynthVideo(video_options, ctx);
+  }
   FromString(experiment, &options.study.experiment);
   return RunSynthStudy(options, ctx);
 }

@@ -8,56 +8,33 @@
 #include <set>
 
 #include "stemcut/core/error.h"
+#include "stemcut/core/yaml_input.h"
 
 namespace stemcut::tune {
 namespace {
-
-SourceLocation Where(const std::string& path, const YAML::Node& node, const std::string& key) {
-  const YAML::Mark mark = node.Mark();
-  return {path, mark.line >= 0 ? mark.line + 1 : 0, 0, key};
-}
-
-YAML::Node Load(const std::string& path) {
-  try {
-    YAML::Node root = YAML::LoadFile(path);
-    if (!root.IsMap()) throw InputError({path, 0, 0, ""}, "expected a YAML mapping of keys");
-    return root;
-  } catch (const YAML::BadFile&) {
-    throw InputError({path, 0, 0, ""}, "cannot open file for reading");
-  } catch (const YAML::ParserException& e) {
-    throw InputError({path, e.mark.line + 1, e.mark.column + 1, ""}, "YAML syntax error: " + e.msg);
-  }
-}
 
 // Reads the numbers of `fields` (key → target) from a mapping; every key of
 // the mapping must be known, every field present.
 void ReadNumbers(const std::string& path, const YAML::Node& map, const std::string& prefix,
                  const std::map<std::string, double*>& fields,
                  const std::set<std::string>& sections = {}) {
-  for (const auto& item : map) {
-    const std::string key = item.first.as<std::string>();
-    if (!fields.count(key) && !sections.count(key)) {
-      std::string known;
-      for (const auto& [k, v] : fields) known += (known.empty() ? "" : ", ") + k;
-      for (const auto& k : sections) known += (known.empty() ? "" : ", ") + k;
-      throw InputError(Where(path, item.first, prefix + key),
-                       "unknown key '" + prefix + key + "'; expected one of " + known);
-    }
-  }
+  std::set<std::string> known = sections;
+  for (const auto& [k, v] : fields) known.insert(k);
+  CheckYamlKeys(path, map, prefix, known);
   for (const auto& [key, target] : fields) {
     const YAML::Node node = map[key];
     if (!node) {
-      throw InputError(Where(path, map, prefix + key), "missing key '" + prefix + key + "'");
+      throw InputError(YamlWhere(path, map, prefix + key), "missing key '" + prefix + key + "'");
     }
     try {
       *target = node.as<double>();
     } catch (const YAML::Exception&) {
-      throw InputError(Where(path, node, prefix + key),
+      throw InputError(YamlWhere(path, node, prefix + key),
                        "expected a number for '" + prefix + key + "', got '" +
                            (node.IsScalar() ? node.Scalar() : std::string("a non-scalar")) + "'");
     }
     if (!std::isfinite(*target)) {
-      throw InputError(Where(path, node, prefix + key), "'" + prefix + key + "' must be finite");
+      throw InputError(YamlWhere(path, node, prefix + key), "'" + prefix + key + "' must be finite");
     }
   }
 }
@@ -65,7 +42,7 @@ void ReadNumbers(const std::string& path, const YAML::Node& map, const std::stri
 YAML::Node Section(const std::string& path, const YAML::Node& root, const std::string& name) {
   const YAML::Node node = root[name];
   if (!node || !node.IsMap()) {
-    throw InputError(Where(path, root, name), "missing section '" + name + "' (a mapping)");
+    throw InputError(YamlWhere(path, root, name), "missing section '" + name + "' (a mapping)");
   }
   return node;
 }
@@ -92,7 +69,7 @@ bool HarvesterConfig::Validate(std::string* error) const {
 }
 
 OpticsConfig ReadOpticsConfig(const std::string& path) {
-  const YAML::Node root = Load(path);
+  const YAML::Node root = LoadYamlMap(path);
   OpticsConfig c;
   ReadNumbers(path, root, "", {}, {"laser", "lens", "placement"});
   const YAML::Node laser = Section(path, root, "laser");
@@ -105,7 +82,7 @@ OpticsConfig ReadOpticsConfig(const std::string& path) {
     try {
       c.laser.values_confirmed = laser_numbers["values_confirmed"].as<bool>();
     } catch (const YAML::Exception&) {
-      throw InputError(Where(path, laser["values_confirmed"], "laser.values_confirmed"),
+      throw InputError(YamlWhere(path, laser["values_confirmed"], "laser.values_confirmed"),
                        "expected true or false for 'laser.values_confirmed'");
     }
     laser_numbers.remove("values_confirmed");
@@ -124,7 +101,7 @@ OpticsConfig ReadOpticsConfig(const std::string& path) {
 }
 
 HarvesterConfig ReadHarvesterConfig(const std::string& path) {
-  const YAML::Node root = Load(path);
+  const YAML::Node root = LoadYamlMap(path);
   HarvesterConfig c;
   ReadNumbers(path, root, "",
               {{"lateral_speed_mm_s", &c.lateral_speed_mm_s},

@@ -10,7 +10,9 @@
 #include "stemcut/optimum/cp_data.h"
 #include "stemcut/optimum/cp_fit.h"
 #include "stemcut/synth/study.h"
+#include "stemcut/synth/trial_video.h"
 #include "stemcut/tune/tune.h"
+#include "stemcut/video/batch.h"
 
 namespace stemcut::cli {
 
@@ -71,5 +73,41 @@ struct SynthStudyCommandOptions {
   std::string output;  // "" = stdout
 };
 int RunSynthStudy(const SynthStudyCommandOptions& options, Context& ctx);
+
+struct SynthVideoCommandOptions {
+  std::string output;     // the video to write (extension picks the container), or
+  std::string suite_dir;  // the standard suite's directory (one of the two)
+  synth::TrialVideoOptions video;
+  bool no_pierce = false;  // clears video.pierce_time_s
+};
+int RunSynthVideo(const SynthVideoCommandOptions& options, Context& ctx);
+
+struct TimeCommandOptions {
+  std::vector<std::string> videos;  // video files; a config's videos come after them
+  std::string config;               // YAML timing settings (+ videos); "" = none
+  std::vector<std::string> rois;    // "spot=x,y,w,h" etc.; win over the config
+  double capture_fps = -1.0;        // ≥ 0 overrides the config's capture_fps
+  video::BatchOptions batch;        // jobs, cache, review, shard (timing filled from the above)
+  OutputFormat format = OutputFormat::kJson;  // json or csv
+  std::string output;                         // "" = stdout
+};
+int RunTime(const TimeCommandOptions& options, Context& ctx);
+
+struct TimeMergeCommandOptions {
+  std::vector<std::string> inputs;  // shard documents (stemcut time --format json)
+  OutputFormat format = OutputFormat::kJson;
+  std::string output;
+};
+int RunTimeMerge(const TimeMergeCommandOptions& options, Context& ctx);
+
+struct TimeAccuracyCommandOptions {
+  std::string input;  // a stemcut time JSON document of synthetic videos with truth files
+  OutputFormat format = OutputFormat::kMd;
+  std::string output;
+  bool strict = false;  // exit 1 when the accuracy targets are missed
+};
+// Prints the accuracy table; *report (optional) receives the numbers.
+int RunTimeAccuracy(const TimeAccuracyCommandOptions& options, Context& ctx,
+                    video::AccuracyReport* report = nullptr);
 
 }  // namespace stemcut::cli

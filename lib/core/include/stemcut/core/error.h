@@ -20,6 +20,11 @@ struct SourceLocation {
   std::string ToString() const;
 };
 
+// A whole-file location (no line, no column).
+inline SourceLocation InFile(std::string file) {
+  return SourceLocation{std::move(file), 0, 0, ""};
+}
+
 class InputError : public std::runtime_error {
  public:
   InputError(SourceLocation where, const std::string& message);

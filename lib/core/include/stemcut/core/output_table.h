@@ -22,6 +22,17 @@ inline Cell OptionalCell(const std::optional<double>& value) {
   return value ? Cell(*value) : Cell(std::monostate{});
 }
 
+// An optional number as JSON: the number, or null.
+inline nlohmann::json OptionalJson(const std::optional<double>& value) {
+  return value ? nlohmann::json(*value) : nlohmann::json(nullptr);
+}
+
+// j[key] as an optional number: absent or null is nullopt.
+inline std::optional<double> OptionalFromJson(const nlohmann::json& j, const char* key) {
+  if (!j.contains(key) || j.at(key).is_null()) return std::nullopt;
+  return j.at(key).get<double>();
+}
+
 struct OutputTable {
   std::vector<std::string> columns;
   std::vector<std::vector<Cell>> rows;

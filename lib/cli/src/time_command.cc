@@ -1,0 +1,202 @@
+#include <fmt/format.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <ostream>
+
+#include "common.h"
+#include "stemcut/cli/commands.h"
+#include "stemcut/core/atomic_file.h"
+#include "stemcut/core/error.h"
+#include "stemcut/video/timing_config.h"
+
+namespace stemcut::cli {
+namespace {
+
+std::string DefaultCacheDir() {
+  if (const char* xdg = std::getenv("XDG_CACHE_HOME"); xdg && *xdg) {
+    return (std::filesystem::path(xdg) / "stemcut" / "time").string();
+  }
+  if (const char* home = std::getenv("HOME"); home && *home) {
+    return (std::filesystem::path(home) / ".cache" / "stemcut" / "time").string();
+  }
+  return "";
+}
+
+std::string Render(const nlohmann::json& document, const std::vector<video::VideoOutcome>& outcomes,
+                   OutputFormat format) {
+  if (format == OutputFormat::kCsv) return ToCsv(video::BatchTable(outcomes));
+  return document.dump(2) + "\n";
+}
+
+nlohmann::json ReadJsonFile(const std::string& path) {
+  try {
+    return nlohmann::json::parse(ReadFile(path));
+  } catch (const nlohmann::json::parse_error& e) {
+    throw InputError(InFile(path), std::string("not valid JSON: ") + e.what());
+  }
+}
+
+// A progress bar on stderr, redrawn in place.
+void DrawProgress(std::ostream& err, size_t done, size_t total, const std::string& path) {
+  constexpr int kWidth = 30;
+  const int filled = total ? static_cast<int>(kWidth * done / total) : kWidth;
+  err << "\r[" << std::string(filled, '#') << std::string(kWidth - filled, ' ') << "] " << done << "/"
+      << total << " " << std::filesystem::path(path).filename().string() << "\033[K";
+  if (done == total) err << "\n";
+  err.flush();
+}
+
+}  // namespace
+
+int RunTime(const TimeCommandOptions& options, Context& ctx) {
+  return Guarded("time", ctx, [&] {
+    video::BatchOptions batch = options.batch;
+    std::vector<std::string> videos = options.videos;
+    if (!options.config.empty()) {
+      const video::TimingConfig config = video::ReadTimingConfig(options.config);
+      batch.timing = config.timing;
+      videos.insert(videos.end(), config.videos.begin(), config.videos.end());
+    }
+    for (const std::string& spec : options.rois) {
+      const size_t eq = spec.find('=');
+      video::RoiKind kind;
+      if (eq == std::string::npos || !video::FromString(spec.substr(0, eq), &kind)) {
+        throw InputError("--roi expects spot=x,y,w,h, exit=x,y,w,h or fruit=x,y,w,h, got '" + spec + "'");
+      }
+      video::Roi roi;
+      std::string error;
+      if (!video::ParseRoi(spec.substr(eq + 1), &roi, &error)) throw InputError("--roi " + spec + ": " + error);
+      std::optional<video::Roi>* targets[] = {&batch.timing.spot, &batch.timing.exit, &batch.timing.fruit};
+      *targets[static_cast<int>(kind)] = roi;
+    }
+    if (options.capture_fps >= 0.0) batch.timing.capture_fps = options.capture_fps;
+    if (videos.empty()) throw InputError("no videos given (pass files, or a --config with a videos list)");
+    std::string error;
+    if (!batch.Validate(&error)) throw InputError(error);
+    video::ProgressFn progress;
+    if (ctx.err_is_terminal) {
+      progress = [&](size_t done, size_t total, const std::string& path) {
+        DrawProgress(ctx.err, done, total, path);
+      };
+    }
+    const auto outcomes = video::TimeVideos(videos, batch, progress);
+    const nlohmann::json document = video::BatchJson(outcomes, batch);
+    Emit(Render(document, outcomes, options.format), options.output, ctx);
+    if (!batch.review_dir.empty()) {
+      WriteFileAtomic(std::filesystem::path(batch.review_dir) / "settings.json", document.at("settings").dump(2) + "\n");
+    }
+    int failed = 0, cached = 0;
+    for (const auto& o : outcomes) {
+      if (!o.error.empty()) {
+        ctx.err << "stemcut time: error: " << o.error << "\n";
+        ++failed;
+      }
+      cached += o.from_cache ? 1 : 0;
+    }
+    ctx.err << fmt::format("stemcut time: {} videos timed ({} from cache), {} failed\n",
+                           outcomes.size() - failed, cached, failed);
+    return failed ? kExitBadInput : kExitOk;
+  });
+}
+
+int RunTimeMerge(const TimeMergeCommandOptions& options, Context& ctx) {
+  return Guarded("time-merge", ctx, [&] {
+    std::vector<nlohmann::json> documents;
+    for (const auto& path : options.inputs) documents.push_back(ReadJsonFile(path));
+    const nlohmann::json merged = video::MergeBatchJson(documents, options.inputs);
+    Emit(Render(merged, video::OutcomesFromJson(merged, "merged"), options.format), options.output, ctx);
+    ctx.err << fmt::format("stemcut time-merge: {} videos from {} documents\n", merged.at("videos").size(),
+                           documents.size());
+    return kExitOk;
+  });
+}
+
+int RunTimeAccuracy(const TimeAccuracyCommandOptions& options, Context& ctx, video::AccuracyReport* out) {
+  return Guarded("time-accuracy", ctx, [&] {
+    const auto outcomes = video::OutcomesFromJson(ReadJsonFile(options.input), options.input);
+    std::vector<video::VideoTiming> timings;
+    std::vector<video::VideoTruth> truths;
+    for (const auto& o : outcomes) {
+      if (!o.timing) throw InputError(InFile(options.input), o.path + " was not timed: " + o.error);
+      const std::string truth_path = video::TruthPathFor(o.path);
+      truths.push_back(video::VideoTruth::FromJson(ReadJsonFile(truth_path), truth_path));
+      timings.push_back(*o.timing);
+    }
+    const video::AccuracyReport report = video::MeasureAccuracy(timings, truths);
+    if (out) *out = report;
+    const OutputTable table = report.ToTable();
+    std::string text;
+    if (options.format == OutputFormat::kCsv) text = ToCsv(table);
+    else if (options.format == OutputFormat::kJson) text = ToJsonRows(table).dump(2) + "\n";
+    else text = ToMarkdown(table);
+    Emit(text, options.output, ctx);
+    ctx.err << fmt::format("stemcut time-accuracy: {} videos; {}\n", report.videos,
+                           report.Passes() ? "meets the targets (≥ 95% within 1 unit, none beyond 2, "
+                                             "no false events)"
+                                           : "MISSES the targets");
+    return options.strict && !report.Passes() ? kExitInternal : kExitOk;
+  });
+}
+
+int TimeMain(std::vector<std::string> args, Context& ctx) {
+  TimeCommandOptions options;
+  std::string shard;
+  bool no_cache = false;
+  options.batch.cache_dir = DefaultCacheDir();
+  CLI::App app("Time laser_on, pierce, detach and laser_off in trial videos.", "time");
+  app.add_option("videos", options.videos, "Video files");
+  app.add_option("--roi", options.rois,
+                 "Region in pixels of the decoded frame: spot=x,y,w,h, exit=x,y,w,h, fruit=x,y,w,h "
+                 "(repeatable; a given region wins over the automatic one)");
+  app.add_option("--config", options.config, "YAML timing settings (and a videos list), see docs");
+  app.add_option("--capture-fps", options.capture_fps,
+                 "Frame rate the scene was filmed at, for slow-motion files stored at a lower rate");
+  AddFormatOption(app, &options.format, {OutputFormat::kJson, OutputFormat::kCsv});
+  app.add_option("--review", options.batch.review_dir,
+                 "Write a signals plot (SVG, PNG) and a contact sheet per video into this directory");
+  app.add_option("-j,--jobs", options.batch.jobs, "Videos timed at once (threads)");
+  app.add_option("--cache", options.batch.cache_dir, "Result cache directory (default ~/.cache/stemcut/time)");
+  app.add_flag("--no-cache", no_cache, "Neither read nor write the cache");
+  app.add_option("--shard", shard, "Time only shard K of N (K/N): videos i with i mod N = K-1");
+  app.add_option("-o,--output", options.output, "Write to this file (atomically) instead of stdout");
+  if (int rc = ParseArgs(app, std::move(args), ctx); rc >= 0) return rc;
+  if (no_cache) options.batch.cache_dir.clear();
+  if (!shard.empty()) {
+    video::Shard s;
+    std::string error;
+    if (!video::ParseShard(shard, &s, &error)) {
+      ctx.err << "stemcut time: error: " << error << "\n";
+      return kExitBadInput;
+    }
+    options.batch.shard = s;
+  }
+  return RunTime(options, ctx);
+}
+
+int TimeMergeMain(std::vector<std::string> args, Context& ctx) {
+  TimeMergeCommandOptions options;
+  CLI::App app("Merge the JSON documents of `stemcut time --shard K/N` runs into one.", "time-merge");
+  app.add_option("inputs", options.inputs, "Shard documents")->required();
+  AddFormatOption(app, &options.format, {OutputFormat::kJson, OutputFormat::kCsv});
+  app.add_option("-o,--output", options.output, "Write to this file (atomically) instead of stdout");
+  if (int rc = ParseArgs(app, std::move(args), ctx); rc >= 0) return rc;
+  return RunTimeMerge(options, ctx);
+}
+
+int TimeAccuracyMain(std::vector<std::string> args, Context& ctx) {
+  TimeAccuracyCommandOptions options;
+  CLI::App app(
+      "Accuracy of `stemcut time` on synthetic videos against their truth files (<video>.truth.json): "
+      "per event, the share within one unit (a frame interval; for detach at least 10 ms) and the worst "
+      "error.",
+      "time-accuracy");
+  app.add_option("input", options.input, "stemcut time --format json output")->required();
+  AddFormatOption(app, &options.format, {OutputFormat::kMd, OutputFormat::kCsv, OutputFormat::kJson});
+  app.add_option("-o,--output", options.output, "Write to this file (atomically) instead of stdout");
+  app.add_flag("--strict", options.strict, "Exit 1 when the accuracy targets are missed");
+  if (int rc = ParseArgs(app, std::move(args), ctx); rc >= 0) return rc;
+  return RunTimeAccuracy(options, ctx);
+}
+
+}  // namespace stemcut::cli

@@ -1,0 +1,13 @@
+// PNG encoding of 8-bit images (libpng), deterministic: no time chunk, fixed
+// compression settings.
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+namespace stemcut::plot {
+
+// PNG bytes of a width × height image of 3-byte BGR pixels, rows `stride` bytes apart.
+std::string EncodePngBgr(const uint8_t* pixels, int width, int height, size_t stride);
+
+}  // namespace stemcut::plot

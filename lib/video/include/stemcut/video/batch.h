@@ -1,0 +1,79 @@
+// Timing many videos: worker threads, a per-video result cache, shards and
+// their merge, and the JSON document `stemcut time` writes.
+//
+// Cache: one file per video and settings, <cache_dir>/<key>.json, where key =
+// SHA-256 of (the video's bytes' SHA-256, the effective settings, the
+// algorithm version). A changed video or setting misses; an unchanged one is
+// read back instead of decoded. Review output needs the signals, so a run
+// with a review directory always decodes (and refreshes the cache).
+//
+// Shards: --shard K/N keeps the videos whose position i in the full input list
+// has i mod N = K-1. Every result carries its position, so merging the N shard
+// documents gives exactly the document of the unsharded run.
+#pragma once
+
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "stemcut/core/output_table.h"
+#include "stemcut/video/timing.h"
+
+namespace stemcut::video {
+
+// Bumped whenever the detection changes what it reports (invalidates caches).
+inline constexpr int kTimingAlgorithmVersion = 1;
+
+struct Shard {
+  int index = 1;  // K, 1-based
+  int count = 1;  // N
+  std::string ToString() const { return std::to_string(index) + "/" + std::to_string(count); }
+};
+// Parses "K/N" with 1 ≤ K ≤ N. False with *error set otherwise.
+bool ParseShard(const std::string& text, Shard* shard, std::string* error);
+
+struct BatchOptions {
+  TimingOptions timing;
+  FeatureOptions features;
+  int jobs = 1;               // videos timed at once (threads); ≥ 1
+  std::string cache_dir;      // "" = no cache
+  std::string review_dir;     // "" = no review files
+  std::optional<Shard> shard; // none = every video
+
+  bool Validate(std::string* error) const;
+};
+
+struct VideoOutcome {
+  std::string path;
+  int64_t input_index = 0;  // position in the full input list
+  std::optional<VideoTiming> timing;
+  std::string error;        // one-line message when the video could not be timed
+  bool from_cache = false;
+};
+
+// Called after each video finishes: (done, total, path). From one thread at a time.
+using ProgressFn = std::function<void(size_t, size_t, const std::string&)>;
+
+// Times the videos (the shard's subset). Bad videos give an outcome with an
+// error; the others are still timed. Results are in input order.
+std::vector<VideoOutcome> TimeVideos(const std::vector<std::string>& paths, const BatchOptions& options,
+                                     const ProgressFn& progress = nullptr);
+
+// The document: {"schema":"stemcut.time/1", "settings":{...}, "shard":"K/N"|null, "videos":[...]}.
+nlohmann::json BatchJson(const std::vector<VideoOutcome>& outcomes, const BatchOptions& options);
+
+// Merges shard documents (each named by `names` for errors) into one; throws
+// InputError when their settings differ or a video appears twice.
+nlohmann::json MergeBatchJson(const std::vector<nlohmann::json>& documents,
+                              const std::vector<std::string>& names);
+
+// Reads a document back (e.g. for accuracy). Errored videos have no timing.
+std::vector<VideoOutcome> OutcomesFromJson(const nlohmann::json& document, const std::string& name);
+
+// One row per video in the data vocabulary (joins the trial table on `video`).
+OutputTable BatchTable(const std::vector<VideoOutcome>& outcomes);
+
+}  // namespace stemcut::video

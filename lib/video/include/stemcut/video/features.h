@@ -1,0 +1,69 @@
+// What the timing needs from every frame, kept for the whole video: the mean
+// luma, Cb and Cr of each cell of a coarse grid (cells of cell_px × cell_px
+// pixels, about 160 cells across), and the frame's timestamp.
+//
+// One decode pass fills it; event detection and automatic region finding then
+// work on it without decoding again. Memory is 3 bytes per cell per frame
+// (about 43 KB per 720p frame, 100 MB for 10 s at 240 fps).
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "stemcut/video/reader.h"
+
+namespace stemcut::video {
+
+// A rectangle in pixels of the decoded frame.
+struct Roi {
+  int x = 0;
+  int y = 0;
+  int width = 0;
+  int height = 0;
+
+  bool empty() const { return width <= 0 || height <= 0; }
+  // "x,y,w,h"
+  std::string ToString() const;
+};
+
+// Parses "x,y,w,h" (integers, w and h > 0). False with *error set otherwise.
+bool ParseRoi(const std::string& text, Roi* roi, std::string* error);
+
+struct FeatureOptions {
+  int target_cells_across = 160;  // the grid has about this many cells across; 16..1024
+  int decoder_threads = 1;        // FFmpeg threads per video; ≥ 1
+
+  bool Validate(std::string* error) const;
+};
+
+struct VideoFeatures {
+  VideoInfo info;
+  int cell_px = 2;  // cell edge, pixels (even)
+  int cols = 0;     // cells across
+  int rows = 0;     // cells down
+  int64_t frames = 0;
+  std::vector<double> pts_s;       // per frame; unknown timestamps filled in (see pts_known)
+  std::vector<uint8_t> pts_known;  // per frame: 1 = from the container, 0 = interpolated
+  std::vector<uint8_t> luma;       // frames × rows × cols, mean Y of each cell
+  std::vector<uint8_t> cb;         // frames × rows × cols, mean Cb
+  std::vector<uint8_t> cr;         // frames × rows × cols, mean Cr
+  int64_t decode_errors = 0;
+
+  size_t cells() const { return static_cast<size_t>(cols) * rows; }
+  const uint8_t* Luma(int64_t frame) const { return luma.data() + frame * cells(); }
+  const uint8_t* Cb(int64_t frame) const { return cb.data() + frame * cells(); }
+  const uint8_t* Cr(int64_t frame) const { return cr.data() + frame * cells(); }
+};
+
+// Decodes `path` once and fills the grid. Throws InputError naming the file
+// when it cannot be read, has no frames or no frame has a timestamp.
+VideoFeatures ExtractFeatures(const std::string& path, const FeatureOptions& options = {});
+
+// Fills unknown timestamps by linear interpolation between the nearest known
+// neighbours (extrapolating with the median interval at the ends). Throws
+// InputError when no frame has a known timestamp.
+void FillUnknownTimestamps(const std::string& path, std::vector<double>* pts_s,
+                           const std::vector<uint8_t>& pts_known);
+
+}  // namespace stemcut::video

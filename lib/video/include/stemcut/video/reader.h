@@ -1,0 +1,74 @@
+// Reading trial videos frame by frame, with each frame's presentation timestamp.
+//
+// Frames are decoded through FFmpeg's libraries and handed out as planar YUV
+// (the decoder's own planes, no colour conversion): the timing work measures
+// brightness and redness in a few regions, so converting every full frame to
+// BGR, as cv::VideoCapture always does, would be wasted work. Images that a
+// person looks at (contact sheets) are converted one frame at a time.
+//
+// Timestamps come from the container, never from frame index / nominal fps. A
+// frame without a usable timestamp (missing, or not after the previous one) is
+// marked unknown rather than given a guessed time.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <string>
+
+namespace stemcut::video {
+
+struct VideoInfo {
+  std::string path;
+  int width = 0;                  // decoded frame width, pixels
+  int height = 0;                 // decoded frame height, pixels
+  double fps_nominal = 0.0;       // the stream's average frame rate (container), frames/s
+  int64_t container_frames = -1;  // frame count the container states, -1 when it does not
+  std::string codec;              // e.g. "h264", "mjpeg"
+  std::string pixel_format;       // the decoder's pixel format, e.g. "yuv420p"
+  double timestamp_tick_s = 0.0;  // resolution of the stream's timestamps (its time base), s
+};
+
+// One decoded frame, valid until the next call to VideoReader::Next.
+struct FrameView {
+  int64_t index = 0;       // 0-based decode-order index of the frame in presentation order
+  double pts_s = 0.0;      // presentation time relative to the stream start, s
+  bool pts_known = false;  // false: the container gave no usable timestamp
+  int width = 0;
+  int height = 0;
+  const uint8_t* y = nullptr;  // luma plane
+  int y_stride = 0;
+  const uint8_t* u = nullptr;  // Cb plane
+  const uint8_t* v = nullptr;  // Cr plane
+  int uv_stride = 0;
+  int chroma_shift_x = 1;  // log2 of horizontal chroma subsampling (1 for 4:2:0)
+  int chroma_shift_y = 1;  // log2 of vertical chroma subsampling (1 for 4:2:0)
+};
+
+struct ReaderOptions {
+  int decoder_threads = 1;  // FFmpeg decoder threads for this video; ≥ 1
+};
+
+class VideoReader {
+ public:
+  // Opens `path`. Throws InputError naming the file when it is missing, empty,
+  // not a video or has no decodable video stream.
+  explicit VideoReader(const std::string& path, const ReaderOptions& options = {});
+  ~VideoReader();
+  VideoReader(const VideoReader&) = delete;
+  VideoReader& operator=(const VideoReader&) = delete;
+
+  const VideoInfo& info() const;
+
+  // The next frame, or false at the end of the stream. Damaged packets are
+  // skipped and counted; the stream ends where the file ends.
+  bool Next(FrameView* frame);
+
+  // Packets the decoder rejected so far (a truncated or damaged file).
+  int64_t decode_errors() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace stemcut::video

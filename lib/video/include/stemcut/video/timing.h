@@ -1,0 +1,145 @@
+// Timing of laser-on, pierce, detach and laser-off in one trial video.
+//
+// The detection runs on the cell grid of VideoFeatures (one decode pass):
+//
+//  1. Global gain. Each frame's luma is divided by its gain, the median cell
+//     luma over the median of the baseline frames, so 100/120 Hz flicker and
+//     auto-exposure dips (which scale the whole frame) cancel.
+//  2. Baseline. The first baseline_s of the video (at least 5 frames) show the
+//     scene before the laser fires; each cell's median there is its baseline
+//     and the spread of all cells about theirs is the noise sigma.
+//  3. Regions, unless given. spot: the cells whose gain-corrected luma rises
+//     first and most (the glow). exit: cells on the beam line beside the spot
+//     that light up later (light emerging behind the stem). fruit: the largest
+//     red (Cr - Cb) blob below the spot in the baseline frames.
+//  4. Events. laser_on: first frame whose largest spot-cell rise exceeds the
+//     on threshold for two frames, walked back to the first frame clearly above
+//     noise. laser_off: after laser_on, the first frame that falls below half
+//     the glow's plateau and stays there. pierce: between laser_on and
+//     laser_off, the same step test on the exit region, against the level just
+//     after laser_on (so glow spill is not mistaken for a pierce). detach: the
+//     fruit's top edge (sub-cell, from the red mass per grid row) moving down
+//     beyond the shake seen at rest and still moving in the next frame.
+//  5. Refinement of detach. A fruit that lets go falls from rest, so its drop
+//     d(t) = a/2 (t - t0)^2 and sqrt(d) is linear in t: a straight-line fit of
+//     sqrt(d) on the frames of the fall gives the release time t0 between
+//     frames. With fewer than two usable frames the bracket's midpoint is used
+//     and the method says so.
+//
+// Times are presentation timestamps from the container. An event that does not
+// happen is reported as absent with the reason, never guessed.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "stemcut/video/features.h"
+
+namespace stemcut::video {
+
+enum class EventKind { kLaserOn, kPierce, kDetach, kLaserOff };
+inline constexpr std::array<EventKind, 4> kEventKinds = {EventKind::kLaserOn, EventKind::kPierce,
+                                                         EventKind::kDetach, EventKind::kLaserOff};
+const char* ToString(EventKind kind);  // "laser_on", "pierce", "detach", "laser_off"
+bool FromString(std::string_view name, EventKind* kind);
+
+enum class RoiKind { kSpot, kExit, kFruit };
+inline constexpr std::array<RoiKind, 3> kRoiKinds = {RoiKind::kSpot, RoiKind::kExit, RoiKind::kFruit};
+const char* ToString(RoiKind kind);  // "spot", "exit", "fruit"
+bool FromString(std::string_view name, RoiKind* kind);
+
+struct TimingOptions {
+  // Regions in pixels of the decoded frame; a given region always wins over
+  // the automatic one.
+  std::optional<Roi> spot;
+  std::optional<Roi> exit;
+  std::optional<Roi> fruit;
+  // Frame rate the scene was captured at, frames/s, for slow-motion files
+  // stored at a lower rate (240 fps played back at 30): times are scaled by
+  // stored/captured. 0 = times as stored.
+  double capture_fps = 0.0;
+  // Length of the scene before the laser fires that serves as baseline, s
+  // (at least 5 frames are used).
+  double baseline_s = 0.2;
+  // Smallest rise of gain-corrected luma over baseline that counts as glow,
+  // and as exit light, in 8-bit luma levels.
+  double on_min_rise = 40.0;
+  double exit_min_rise = 30.0;
+  // Thresholds are at least this many noise sigmas above baseline.
+  double threshold_sigmas = 8.0;
+  // Smallest fruit drop that counts as falling, pixels (the rest-shake
+  // allowance is added on top).
+  double fall_min_px = 2.0;
+  // Smallest Cr - Cb of a cell that counts as red fruit.
+  double red_min = 30.0;
+
+  bool Validate(std::string* error) const;
+  // Stable JSON of every field (cache key, effective configuration).
+  nlohmann::json ToJson() const;
+};
+
+struct Event {
+  int64_t frame = 0;             // first frame that shows the event
+  double time_s = 0.0;           // its presentation time
+  double time_lo_s = 0.0;        // previous frame's presentation time (= time_s for frame 0)
+  double time_hi_s = 0.0;        // = time_s: the event happened in (time_lo_s, time_hi_s]
+  double score = 0.0;            // step size over noise sigma (how clear the event is)
+  bool pts_estimated = false;    // the frame had no timestamp; time interpolated
+  std::optional<double> refined_time_s;  // sub-frame estimate where the physics allows
+  std::string refined_method;            // "ballistic_fit" or "bracket_mid" when refined
+};
+
+struct EventResult {
+  std::optional<Event> event;
+  std::string reason;  // why there is no event
+};
+
+// One signal the detector thresholded, for review plots.
+struct Signal {
+  std::string name;           // e.g. "spot rise (luma)"
+  std::vector<double> value;  // per frame, NaN where undefined
+  double baseline = 0.0;
+  double threshold = 0.0;     // the detection threshold, NaN when none
+};
+
+struct VideoTiming {
+  std::string path;
+  VideoInfo info;
+  int64_t frames = 0;
+  bool vfr = false;                   // frame intervals vary beyond timestamp rounding
+  double median_frame_interval_s = 0.0;
+  double max_frame_gap_s = 0.0;       // largest interval between consecutive frames
+  int64_t pts_unknown_frames = 0;     // frames whose timestamps were interpolated
+  int64_t decode_errors = 0;
+  double time_scale = 1.0;            // stored/captured frame rate applied to every time
+  std::array<std::optional<Roi>, 3> rois;  // by RoiKind; absent when none found
+  std::array<bool, 3> roi_given{};         // by RoiKind: from the options
+  std::array<EventResult, 4> events;       // by EventKind
+  std::optional<double> pierce_time_s;     // pierce - laser_on
+  std::optional<double> cut_time_s;        // detach (refined) - laser_on
+  std::vector<std::string> warnings;
+  std::vector<Signal> signals;             // spot, exit, fruit drop (not serialised)
+  std::vector<double> frame_times_s;       // per frame, scaled (not serialised)
+
+  const EventResult& at(EventKind k) const { return events[static_cast<int>(k)]; }
+};
+
+// Detects the events in a decoded video. Throws InputError when a given ROI
+// lies outside the frame.
+VideoTiming DetectEvents(const VideoFeatures& features, const TimingOptions& options);
+
+// Decodes and detects: ExtractFeatures + DetectEvents.
+VideoTiming TimeVideo(const std::string& path, const TimingOptions& options,
+                      const FeatureOptions& feature_options = {});
+
+// The JSON object of one video (schema in docs of `stemcut time`), and back.
+nlohmann::json ToJson(const VideoTiming& timing);
+VideoTiming VideoTimingFromJson(const nlohmann::json& j);
+
+}  // namespace stemcut::video

@@ -1,0 +1,238 @@
+#include "stemcut/video/batch.h"
+
+#include <atomic>
+#include <filesystem>
+#include <fmt/format.h>
+#include <map>
+#include <mutex>
+#include <opencv2/core/utility.hpp>
+#include <thread>
+
+#include "stemcut/core/atomic_file.h"
+#include "stemcut/core/error.h"
+#include "stemcut/core/sha256.h"
+#include "stemcut/core/vocabulary.h"
+#include "stemcut/video/review.h"
+
+namespace stemcut::video {
+
+bool ParseShard(const std::string& text, Shard* shard, std::string* error) {
+  const size_t slash = text.find('/');
+  int k = 0, n = 0;
+  try {
+    size_t used = 0;
+    if (slash == std::string::npos) throw std::invalid_argument("no slash");
+    k = std::stoi(text.substr(0, slash), &used);
+    if (used != slash) throw std::invalid_argument("junk");
+    n = std::stoi(text.substr(slash + 1), &used);
+    if (used != text.size() - slash - 1) throw std::invalid_argument("junk");
+  } catch (const std::exception&) {
+    *error = "expected --shard K/N (two integers, 1 ≤ K ≤ N), got '" + text + "'";
+    return false;
+  }
+  if (n < 1 || k < 1 || k > n) {
+    *error = "expected --shard K/N with 1 ≤ K ≤ N, got '" + text + "'";
+    return false;
+  }
+  *shard = Shard{k, n};
+  return true;
+}
+
+bool BatchOptions::Validate(std::string* error) const {
+  if (!timing.Validate(error) || !features.Validate(error)) return false;
+  if (jobs < 1 || jobs > 256) {
+    *error = "jobs must be in [1, 256]";
+    return false;
+  }
+  return true;
+}
+
+namespace {
+
+nlohmann::json SettingsJson(const BatchOptions& o) {
+  nlohmann::json j = o.timing.ToJson();
+  j["cells_across"] = o.features.target_cells_across;
+  j["algorithm_version"] = kTimingAlgorithmVersion;
+  return j;
+}
+
+std::string CacheKey(const std::string& path, const BatchOptions& o) {
+  const std::string video_digest = ToHex(Sha256File(path));
+  return ToHex(Sha256(video_digest + "\n" + SettingsJson(o).dump()));
+}
+
+VideoOutcome TimeOne(const std::string& path, int64_t index, const BatchOptions& o) {
+  VideoOutcome out;
+  out.path = path;
+  out.input_index = index;
+  try {
+    std::string cache_file;
+    if (!o.cache_dir.empty()) {
+      cache_file = (std::filesystem::path(o.cache_dir) / (CacheKey(path, o) + ".json")).string();
+      std::error_code ec;
+      if (o.review_dir.empty() && std::filesystem::exists(cache_file, ec)) {
+        try {
+          VideoTiming cached = VideoTimingFromJson(nlohmann::json::parse(ReadFile(cache_file)));
+          cached.path = path;
+          out.timing = std::move(cached);
+          out.from_cache = true;
+          return out;
+        } catch (const std::exception&) {
+          // An unreadable cache entry is recomputed and overwritten.
+        }
+      }
+    }
+    VideoTiming timing = TimeVideo(path, o.timing, o.features);
+    if (!o.review_dir.empty()) WriteReview(timing, o.review_dir);
+    if (!cache_file.empty()) WriteFileAtomic(cache_file, ToJson(timing).dump(1) + "\n");
+    out.timing = std::move(timing);
+  } catch (const InputError& e) {
+    out.error = e.what();
+  } catch (const std::exception& e) {
+    out.error = path + ": internal error: " + e.what();
+  }
+  return out;
+}
+
+}  // namespace
+
+std::vector<VideoOutcome> TimeVideos(const std::vector<std::string>& paths, const BatchOptions& options,
+                                     const ProgressFn& progress) {
+  std::string error;
+  if (!options.Validate(&error)) throw InputError(error);
+  std::vector<int64_t> selected;
+  for (size_t i = 0; i < paths.size(); ++i) {
+    if (!options.shard || static_cast<int>(i % options.shard->count) == options.shard->index - 1) {
+      selected.push_back(static_cast<int64_t>(i));
+    }
+  }
+  // One thread per video: the parallelism is across videos (jobs), so
+  // OpenCV's own worker pool would only oversubscribe the cores.
+  cv::setNumThreads(1);
+  std::vector<VideoOutcome> outcomes(selected.size());
+  std::atomic<size_t> next{0};
+  size_t done = 0;
+  std::mutex progress_mutex;
+  auto worker = [&] {
+    while (true) {
+      const size_t k = next++;
+      if (k >= selected.size()) return;
+      outcomes[k] = TimeOne(paths[selected[k]], selected[k], options);
+      if (progress) {
+        std::lock_guard<std::mutex> lock(progress_mutex);
+        progress(++done, selected.size(), outcomes[k].path);
+      }
+    }
+  };
+  const int threads = std::min<int>(options.jobs, static_cast<int>(std::max<size_t>(1, selected.size())));
+  std::vector<std::thread> pool;
+  for (int t = 1; t < threads; ++t) pool.emplace_back(worker);
+  worker();
+  for (auto& t : pool) t.join();
+  return outcomes;
+}
+
+nlohmann::json BatchJson(const std::vector<VideoOutcome>& outcomes, const BatchOptions& options) {
+  nlohmann::json videos = nlohmann::json::array();
+  for (const VideoOutcome& o : outcomes) {
+    nlohmann::json v = o.timing ? ToJson(*o.timing) : nlohmann::json{{"path", o.path}, {"error", o.error}};
+    v["input_index"] = o.input_index;
+    videos.push_back(std::move(v));
+  }
+  return {{"schema", "stemcut.time/1"},
+          {"settings", SettingsJson(options)},
+          {"shard", options.shard ? nlohmann::json(options.shard->ToString()) : nlohmann::json(nullptr)},
+          {"videos", videos}};
+}
+
+nlohmann::json MergeBatchJson(const std::vector<nlohmann::json>& documents, const std::vector<std::string>& names) {
+  if (documents.empty()) throw InputError("nothing to merge");
+  nlohmann::json settings;
+  std::map<int64_t, nlohmann::json> by_index;
+  for (size_t d = 0; d < documents.size(); ++d) {
+    const auto& doc = documents[d];
+    const SourceLocation where = InFile(names[d]);
+    if (!doc.is_object() || doc.value("schema", "") != "stemcut.time/1" || !doc.contains("videos")) {
+      throw InputError(where, "not a stemcut time document (schema stemcut.time/1)");
+    }
+    if (d == 0) settings = doc.at("settings");
+    else if (doc.at("settings") != settings) {
+      throw InputError(where, "its settings differ from " + names[0] + "'s; shards must share one setup");
+    }
+    for (const auto& v : doc.at("videos")) {
+      const int64_t index = v.at("input_index").get<int64_t>();
+      if (by_index.count(index)) {
+        throw InputError(where, fmt::format("video #{} ({}) is already in another document", index,
+                                            v.at("path").get<std::string>()));
+      }
+      by_index[index] = v;
+    }
+  }
+  nlohmann::json videos = nlohmann::json::array();
+  for (auto& [index, v] : by_index) videos.push_back(std::move(v));
+  return {{"schema", "stemcut.time/1"}, {"settings", settings}, {"shard", nullptr}, {"videos", videos}};
+}
+
+std::vector<VideoOutcome> OutcomesFromJson(const nlohmann::json& document, const std::string& name) {
+  const SourceLocation where = InFile(name);
+  if (!document.is_object() || document.value("schema", "") != "stemcut.time/1") {
+    throw InputError(where, "not a stemcut time document (schema stemcut.time/1)");
+  }
+  std::vector<VideoOutcome> out;
+  try {
+    for (const auto& v : document.at("videos")) {
+      VideoOutcome o;
+      o.path = v.at("path").get<std::string>();
+      o.input_index = v.at("input_index").get<int64_t>();
+      if (v.contains("error")) o.error = v.at("error").get<std::string>();
+      else o.timing = VideoTimingFromJson(v);
+      out.push_back(std::move(o));
+    }
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError(where, std::string("bad stemcut time document: ") + e.what());
+  }
+  return out;
+}
+
+OutputTable BatchTable(const std::vector<VideoOutcome>& outcomes) {
+  OutputTable t;
+  t.columns = {std::string(col::kVideo), "frames", "fps_nominal", "vfr", "max_frame_gap_s",
+               "laser_on_s", "laser_on_frame", "pierce_s", "pierce_frame", "detach_s", "detach_frame",
+               "detach_release_s", "laser_off_s", "laser_off_frame", std::string(col::kPierceTime),
+               std::string(col::kCutTime), "notes"};
+  for (const VideoOutcome& o : outcomes) {
+    std::vector<Cell> row{o.path};
+    if (!o.timing) {
+      row.resize(t.columns.size());
+      row.back() = "error: " + o.error;
+      t.AddRow(std::move(row));
+      continue;
+    }
+    const VideoTiming& v = *o.timing;
+    row.push_back(static_cast<long long>(v.frames));
+    row.push_back(v.info.fps_nominal);
+    row.push_back(v.vfr);
+    row.push_back(v.max_frame_gap_s);
+    std::string notes;
+    for (EventKind k : kEventKinds) {
+      const EventResult& r = v.at(k);
+      if (r.event) {
+        row.push_back(r.event->time_s);
+        row.push_back(static_cast<long long>(r.event->frame));
+        if (k == EventKind::kDetach) row.push_back(OptionalCell(r.event->refined_time_s));
+      } else {
+        row.push_back(std::monostate{});
+        row.push_back(std::monostate{});
+        if (k == EventKind::kDetach) row.push_back(std::monostate{});
+        notes += (notes.empty() ? "" : "; ") + std::string(ToString(k)) + ": " + r.reason;
+      }
+    }
+    row.push_back(OptionalCell(v.pierce_time_s));
+    row.push_back(OptionalCell(v.cut_time_s));
+    row.push_back(notes);
+    t.AddRow(std::move(row));
+  }
+  return t;
+}
+
+}  // namespace stemcut::video

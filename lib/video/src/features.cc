@@ -1,0 +1,172 @@
+#include "stemcut/video/features.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "stemcut/core/error.h"
+#include "stemcut/core/number.h"
+
+namespace stemcut::video {
+
+std::string Roi::ToString() const {
+  return std::to_string(x) + "," + std::to_string(y) + "," + std::to_string(width) + "," +
+         std::to_string(height);
+}
+
+bool ParseRoi(const std::string& text, Roi* roi, std::string* error) {
+  int values[4];
+  size_t start = 0;
+  for (int i = 0; i < 4; ++i) {
+    const size_t comma = text.find(',', start);
+    const bool last = i == 3;
+    if (last != (comma == std::string::npos)) {
+      *error = "expected x,y,w,h (four integers), got '" + text + "'";
+      return false;
+    }
+    const auto count = ParseCount(text.substr(start, last ? std::string::npos : comma - start));
+    if (!count || *count > 100000) {
+      *error = "expected x,y,w,h (four integers ≥ 0), got '" + text + "'";
+      return false;
+    }
+    values[i] = static_cast<int>(*count);
+    start = comma + 1;
+  }
+  if (values[2] == 0 || values[3] == 0) {
+    *error = "ROI '" + text + "' has zero width or height";
+    return false;
+  }
+  *roi = Roi{values[0], values[1], values[2], values[3]};
+  return true;
+}
+
+bool FeatureOptions::Validate(std::string* error) const {
+  if (target_cells_across < 16 || target_cells_across > 1024) {
+    *error = "target_cells_across must be in [16, 1024]";
+    return false;
+  }
+  if (decoder_threads < 1) {
+    *error = "decoder_threads must be ≥ 1";
+    return false;
+  }
+  return true;
+}
+
+void FillUnknownTimestamps(const std::string& path, std::vector<double>* pts_s,
+                           const std::vector<uint8_t>& pts_known) {
+  std::vector<double>& t = *pts_s;
+  const int64_t n = static_cast<int64_t>(t.size());
+  std::vector<int64_t> known;
+  for (int64_t i = 0; i < n; ++i) {
+    if (pts_known[i]) known.push_back(i);
+  }
+  if (known.empty()) {
+    throw InputError(InFile(path), "no frame has a presentation timestamp");
+  }
+  std::vector<double> intervals;
+  for (size_t k = 1; k < known.size(); ++k) {
+    intervals.push_back((t[known[k]] - t[known[k - 1]]) / static_cast<double>(known[k] - known[k - 1]));
+  }
+  double median_interval = 0.0;
+  if (!intervals.empty()) {
+    std::nth_element(intervals.begin(), intervals.begin() + intervals.size() / 2, intervals.end());
+    median_interval = intervals[intervals.size() / 2];
+  }
+  if (known.size() == 1 && n > 1) {
+    throw InputError(InFile(path),
+                     "only one frame has a presentation timestamp; frame times are unknown");
+  }
+  for (int64_t i = 0; i < n; ++i) {
+    if (pts_known[i]) continue;
+    const auto after = std::lower_bound(known.begin(), known.end(), i);
+    if (after == known.begin()) {
+      t[i] = t[*after] - static_cast<double>(*after - i) * median_interval;
+    } else if (after == known.end()) {
+      const int64_t before = known.back();
+      t[i] = t[before] + static_cast<double>(i - before) * median_interval;
+    } else {
+      const int64_t a = *(after - 1), b = *after;
+      t[i] = t[a] + (t[b] - t[a]) * static_cast<double>(i - a) / static_cast<double>(b - a);
+    }
+  }
+}
+
+namespace {
+
+// Mean of every cell_w × cell_h cell of a plane, rounded, into out (rows × cols).
+// Rows of a cell are first added column by column into 16-bit sums (a loop
+// compilers vectorise; 255 × cell_h fits for cell_h ≤ 257), then each cell's
+// columns are added: about one add per pixel, against OpenCV's INTER_AREA
+// resize which costs several times more on this shape.
+void CellMeans(const uint8_t* plane, int stride, int cell_w, int cell_h, int cols, int rows,
+               std::vector<uint16_t>* scratch, uint8_t* out) {
+  const int width = cols * cell_w;
+  scratch->assign(width, 0);
+  uint16_t* acc = scratch->data();
+  const uint32_t area = static_cast<uint32_t>(cell_w * cell_h);
+  for (int r = 0; r < rows; ++r) {
+    std::fill(acc, acc + width, 0);
+    for (int y = r * cell_h; y < (r + 1) * cell_h; ++y) {
+      const uint8_t* row = plane + static_cast<ptrdiff_t>(y) * stride;
+      for (int x = 0; x < width; ++x) acc[x] = static_cast<uint16_t>(acc[x] + row[x]);
+    }
+    for (int c = 0; c < cols; ++c) {
+      uint32_t sum = 0;
+      for (int x = c * cell_w; x < (c + 1) * cell_w; ++x) sum += acc[x];
+      out[r * cols + c] = static_cast<uint8_t>((sum + area / 2) / area);
+    }
+  }
+}
+
+}  // namespace
+
+VideoFeatures ExtractFeatures(const std::string& path, const FeatureOptions& options) {
+  std::string error;
+  if (!options.Validate(&error)) throw InputError(error);
+  VideoReader reader(path, ReaderOptions{options.decoder_threads});
+  VideoFeatures f;
+  f.info = reader.info();
+  const int across = static_cast<int>(std::lround(f.info.width / double(options.target_cells_across)));
+  f.cell_px = std::max(2, across + (across % 2));
+  f.cols = f.info.width / f.cell_px;
+  f.rows = f.info.height / f.cell_px;
+  if (f.cols < 1 || f.rows < 1) {
+    throw InputError(InFile(path), "frame too small (" + std::to_string(f.info.width) + "x" +
+                                               std::to_string(f.info.height) + ")");
+  }
+  const size_t cells = f.cells();
+  if (f.info.container_frames > 0) {  // one allocation instead of a growing copy
+    const size_t expected = static_cast<size_t>(f.info.container_frames + 2) * cells;
+    f.luma.reserve(expected);
+    f.cb.reserve(expected);
+    f.cr.reserve(expected);
+    f.pts_s.reserve(f.info.container_frames + 2);
+    f.pts_known.reserve(f.info.container_frames + 2);
+  }
+  std::vector<uint16_t> scratch;
+  FrameView frame;
+  while (reader.Next(&frame)) {
+    if (frame.width != f.info.width || frame.height != f.info.height) {
+      throw InputError(InFile(path), "frame size changes mid-stream at frame " + std::to_string(frame.index));
+    }
+    const size_t at = f.luma.size();
+    f.luma.resize(at + cells);
+    f.cb.resize(at + cells);
+    f.cr.resize(at + cells);
+    const int chroma_w = f.cell_px >> frame.chroma_shift_x, chroma_h = f.cell_px >> frame.chroma_shift_y;
+    CellMeans(frame.y, frame.y_stride, f.cell_px, f.cell_px, f.cols, f.rows, &scratch, &f.luma[at]);
+    CellMeans(frame.u, frame.uv_stride, chroma_w, chroma_h, f.cols, f.rows, &scratch, &f.cb[at]);
+    CellMeans(frame.v, frame.uv_stride, chroma_w, chroma_h, f.cols, f.rows, &scratch, &f.cr[at]);
+    f.pts_s.push_back(frame.pts_s);
+    f.pts_known.push_back(frame.pts_known ? 1 : 0);
+  }
+  f.frames = static_cast<int64_t>(f.pts_s.size());
+  f.decode_errors = reader.decode_errors();
+  if (f.frames == 0) {
+    throw InputError(InFile(path), "the video has no decodable frames" +
+                                               std::string(f.decode_errors ? " (damaged or truncated)" : ""));
+  }
+  FillUnknownTimestamps(path, &f.pts_s, f.pts_known);
+  return f;
+}
+
+}  // namespace stemcut::video

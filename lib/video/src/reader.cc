@@ -1,0 +1,202 @@
+#include "stemcut/video/reader.h"
+
+extern "C" {
+#include <libavcodec/avcodec.h>
+#include <libavformat/avformat.h>
+#include <libavutil/imgutils.h>
+#include <libavutil/pixdesc.h>
+#include <libswscale/swscale.h>
+}
+
+#include <cmath>
+#include <filesystem>
+#include <system_error>
+
+#include "stemcut/core/error.h"
+
+namespace stemcut::video {
+namespace {
+
+std::string AvError(int code) {
+  char buffer[AV_ERROR_MAX_STRING_SIZE] = {};
+  av_strerror(code, buffer, sizeof(buffer));
+  return buffer;
+}
+
+// Planar YUV layouts handed out as they are; anything else is converted.
+bool IsPlanarYuv(AVPixelFormat f) {
+  switch (f) {
+    case AV_PIX_FMT_YUV420P:
+    case AV_PIX_FMT_YUVJ420P:
+    case AV_PIX_FMT_YUV422P:
+    case AV_PIX_FMT_YUVJ422P:
+    case AV_PIX_FMT_YUV444P:
+    case AV_PIX_FMT_YUVJ444P:
+      return true;
+    default:
+      return false;
+  }
+}
+
+}  // namespace
+
+struct VideoReader::Impl {
+  VideoInfo info;
+  AVFormatContext* format = nullptr;
+  AVCodecContext* codec = nullptr;
+  AVPacket* packet = nullptr;
+  AVFrame* frame = nullptr;
+  AVFrame* converted = nullptr;  // for pixel formats that are not planar YUV
+  SwsContext* sws = nullptr;
+  int stream_index = -1;
+  AVRational time_base{0, 1};
+  int64_t start_pts = 0;
+  int64_t next_index = 0;
+  int64_t last_pts = INT64_MIN;
+  int64_t errors = 0;
+  bool flushing = false;
+  bool finished = false;
+
+  ~Impl() {
+    sws_freeContext(sws);
+    av_frame_free(&converted);
+    av_frame_free(&frame);
+    av_packet_free(&packet);
+    avcodec_free_context(&codec);
+    avformat_close_input(&format);
+  }
+
+  // Feeds the decoder until it yields a frame; false at the end of the stream.
+  bool Receive() {
+    while (true) {
+      const int rc = avcodec_receive_frame(codec, frame);
+      if (rc == 0) return true;
+      if (rc == AVERROR_EOF) return false;
+      if (rc != AVERROR(EAGAIN)) ++errors;  // a frame the decoder could not rebuild
+      if (flushing) return false;
+      SendNextPacket();
+    }
+  }
+
+  // Sends the next packet of the video stream, or the end-of-stream flush.
+  void SendNextPacket() {
+    while (true) {
+      if (av_read_frame(format, packet) < 0) {
+        avcodec_send_packet(codec, nullptr);  // drain the frames the decoder holds
+        flushing = true;
+        return;
+      }
+      const bool ours = packet->stream_index == stream_index;
+      const int sent = ours ? avcodec_send_packet(codec, packet) : 0;
+      av_packet_unref(packet);
+      if (sent < 0) ++errors;  // a damaged packet: skip it
+      if (ours) return;
+    }
+  }
+};
+
+VideoReader::VideoReader(const std::string& path, const ReaderOptions& options)
+    : impl_(std::make_unique<Impl>()) {
+  Impl& m = *impl_;
+  m.info.path = path;
+  const SourceLocation where = InFile(path);
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec)) throw InputError(where, "no such file");
+  if (std::filesystem::is_directory(path, ec)) throw InputError(where, "is a directory, not a video");
+  if (std::filesystem::file_size(path, ec) == 0) throw InputError(where, "empty file (0 bytes), not a video");
+  if (options.decoder_threads < 1) throw InputError("decoder threads must be ≥ 1");
+
+  av_log_set_level(AV_LOG_QUIET);
+  if (int rc = avformat_open_input(&m.format, path.c_str(), nullptr, nullptr); rc < 0) {
+    throw InputError(where, "not a readable video (" + AvError(rc) + ")");
+  }
+  if (int rc = avformat_find_stream_info(m.format, nullptr); rc < 0) {
+    throw InputError(where, "not a readable video: no stream information (" + AvError(rc) + ")");
+  }
+  const AVCodec* decoder = nullptr;
+  m.stream_index = av_find_best_stream(m.format, AVMEDIA_TYPE_VIDEO, -1, -1, &decoder, 0);
+  if (m.stream_index < 0 || decoder == nullptr) {
+    throw InputError(where, "not a video: the file has no decodable video stream");
+  }
+  AVStream* stream = m.format->streams[m.stream_index];
+  m.codec = avcodec_alloc_context3(decoder);
+  if (!m.codec) throw std::bad_alloc();
+  avcodec_parameters_to_context(m.codec, stream->codecpar);
+  m.codec->thread_count = options.decoder_threads;
+  if (int rc = avcodec_open2(m.codec, decoder, nullptr); rc < 0) {
+    throw InputError(where, "cannot open the video decoder (" + AvError(rc) + ")");
+  }
+  if (m.codec->width <= 0 || m.codec->height <= 0) {
+    throw InputError(where, "not a video: the video stream has no frame size");
+  }
+  m.packet = av_packet_alloc();
+  m.frame = av_frame_alloc();
+  if (!m.packet || !m.frame) throw std::bad_alloc();
+  m.time_base = stream->time_base;
+  m.start_pts = stream->start_time == AV_NOPTS_VALUE ? 0 : stream->start_time;
+
+  m.info.width = m.codec->width;
+  m.info.height = m.codec->height;
+  const AVRational rate = stream->avg_frame_rate.num > 0 ? stream->avg_frame_rate : stream->r_frame_rate;
+  m.info.fps_nominal = rate.den > 0 ? av_q2d(rate) : 0.0;
+  m.info.container_frames = stream->nb_frames > 0 ? stream->nb_frames : -1;
+  m.info.codec = decoder->name;
+  m.info.timestamp_tick_s = av_q2d(m.time_base);
+  const char* pix = av_get_pix_fmt_name(m.codec->pix_fmt);
+  m.info.pixel_format = pix ? pix : "unknown";
+}
+
+VideoReader::~VideoReader() = default;
+
+const VideoInfo& VideoReader::info() const { return impl_->info; }
+
+int64_t VideoReader::decode_errors() const { return impl_->errors; }
+
+bool VideoReader::Next(FrameView* out) {
+  Impl& m = *impl_;
+  if (m.finished) return false;
+  av_frame_unref(m.frame);
+  if (!m.Receive()) {
+    m.finished = true;
+    return false;
+  }
+  AVFrame* f = m.frame;
+  const auto format = static_cast<AVPixelFormat>(f->format);
+  if (!IsPlanarYuv(format)) {
+    if (!m.converted) {
+      m.converted = av_frame_alloc();
+      if (!m.converted) throw std::bad_alloc();
+      m.converted->format = AV_PIX_FMT_YUV444P;
+      m.converted->width = f->width;
+      m.converted->height = f->height;
+      if (av_frame_get_buffer(m.converted, 32) < 0) throw std::bad_alloc();
+    }
+    m.sws = sws_getCachedContext(m.sws, f->width, f->height, format, f->width, f->height,
+                                 AV_PIX_FMT_YUV444P, SWS_POINT, nullptr, nullptr, nullptr);
+    if (!m.sws) throw InputError(InFile(m.info.path), "unsupported pixel format");
+    sws_scale(m.sws, f->data, f->linesize, 0, f->height, m.converted->data, m.converted->linesize);
+    f = m.converted;
+  }
+  const AVPixFmtDescriptor* desc = av_pix_fmt_desc_get(static_cast<AVPixelFormat>(f->format));
+  out->index = m.next_index++;
+  out->width = f->width;
+  out->height = f->height;
+  out->y = f->data[0];
+  out->y_stride = f->linesize[0];
+  out->u = f->data[1];
+  out->v = f->data[2];
+  out->uv_stride = f->linesize[1];
+  out->chroma_shift_x = desc->log2_chroma_w;
+  out->chroma_shift_y = desc->log2_chroma_h;
+  const int64_t pts = m.frame->best_effort_timestamp;
+  out->pts_known = pts != AV_NOPTS_VALUE && pts > m.last_pts;
+  if (out->pts_known) {
+    m.last_pts = pts;
+    out->pts_s = static_cast<double>(pts - m.start_pts) * av_q2d(m.time_base);
+  } else {
+    out->pts_s = std::nan("");
+  }
+  return true;
+}
+
+}  // namespace stemcut::video

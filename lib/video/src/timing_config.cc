@@ -1,0 +1,61 @@
+#include "stemcut/video/timing_config.h"
+
+#include <filesystem>
+#include <map>
+
+#include "stemcut/core/yaml_input.h"
+
+namespace stemcut::video {
+
+void ReadTimingSection(const std::string& path, const YAML::Node& node, const std::string& prefix,
+                       TimingOptions* options) {
+  if (!node.IsMap()) throw InputError(YamlWhere(path, node, prefix), "expected a mapping for '" + prefix + "'");
+  const std::map<std::string, double*> numbers = {
+      {"capture_fps", &options->capture_fps},     {"baseline_s", &options->baseline_s},
+      {"on_min_rise", &options->on_min_rise},     {"exit_min_rise", &options->exit_min_rise},
+      {"threshold_sigmas", &options->threshold_sigmas}, {"fall_min_px", &options->fall_min_px},
+      {"red_min", &options->red_min}};
+  std::set<std::string> known = {"roi"};
+  for (const auto& [k, v] : numbers) known.insert(k);
+  CheckYamlKeys(path, node, prefix + ".", known);
+  for (const auto& [key, target] : numbers) {
+    if (node[key]) *target = YamlAs<double>(path, node[key], prefix + "." + key, "a number");
+  }
+  if (const YAML::Node roi = node["roi"]) {
+    const std::string roi_key = prefix + ".roi";
+    if (!roi.IsMap()) throw InputError(YamlWhere(path, roi, roi_key), "expected a mapping of spot, exit, fruit");
+    CheckYamlKeys(path, roi, roi_key + ".", {"spot", "exit", "fruit"});
+    std::optional<Roi>* targets[] = {&options->spot, &options->exit, &options->fruit};
+    for (RoiKind k : kRoiKinds) {
+      const std::string name = ToString(k);
+      const YAML::Node r = roi[name];
+      if (!r) continue;
+      const auto v = YamlAs<std::vector<int>>(path, r, roi_key + "." + name, "[x, y, w, h]");
+      if (v.size() != 4 || v[0] < 0 || v[1] < 0 || v[2] <= 0 || v[3] <= 0) {
+        throw InputError(YamlWhere(path, r, roi_key + "." + name),
+                         "expected [x, y, w, h] with x, y ≥ 0 and w, h > 0 for '" + roi_key + "." + name + "'");
+      }
+      *targets[static_cast<int>(k)] = Roi{v[0], v[1], v[2], v[3]};
+    }
+  }
+  std::string error;
+  if (!options->Validate(&error)) throw InputError(YamlWhere(path, node, prefix), error);
+}
+
+TimingConfig ReadTimingConfig(const std::string& path) {
+  const YAML::Node root = LoadYamlMap(path);
+  CheckYamlKeys(path, root, "", {"timing", "videos"});
+  TimingConfig config;
+  if (root["timing"]) ReadTimingSection(path, root["timing"], "timing", &config.timing);
+  if (const YAML::Node videos = root["videos"]) {
+    const auto list = YamlAs<std::vector<std::string>>(path, videos, "videos", "a list of video paths");
+    const std::filesystem::path dir = std::filesystem::path(path).parent_path();
+    for (const auto& v : list) {
+      const std::filesystem::path p(v);
+      config.videos.push_back(p.is_absolute() || dir.empty() ? p.string() : (dir / p).string());
+    }
+  }
+  return config;
+}
+
+}  // namespace stemcut::video
