@@ -31,5 +31,14 @@ tune_args=(--fit fits/paper/joint.json --optics data/config/optics.yaml
 "$stemcut" tune "${tune_args[@]}" --format text --output reports/paper/tune.md 2>/dev/null
 "$stemcut" export fits/paper/tuned.json --out-dir fits/paper
 "$stemcut" params check fits/paper/params.bin
+# Trial videos: time laser_on, pierce, detach and laser_off in the shipped
+# synthetic videos and check the result against their truth files.
+videos=(data/videos/trial01_pierce_30fps.mp4 data/videos/trial02_pierce_60fps_vfr.mp4
+  data/videos/trial03_cut_120fps.mp4 data/videos/trial04_nopierce_30fps.mkv)
+"$stemcut" time "${videos[@]}" -j 2 --no-cache --output reports/videos/timing.json
+"$stemcut" time "${videos[@]}" -j 2 --no-cache --format csv --output reports/videos/timing.csv 2>/dev/null
+"$stemcut" time-accuracy reports/videos/timing.json --strict --output reports/videos/accuracy.md
+echo "main: wrote reports/videos/ (timing.json, timing.csv, accuracy.md)" >&2
 echo "main: wrote reports/paper/ (tables, lateral, fit_joint.txt) and fits/paper/ (table2_lognormal.json, joint.json)" >&2
-cat reports/paper/tables.md reports/paper/lateral.md reports/paper/fit_joint.txt reports/paper/tune.md
+cat reports/paper/tables.md reports/paper/lateral.md reports/paper/fit_joint.txt reports/paper/tune.md \
+  reports/videos/accuracy.md

@@ -120,6 +120,20 @@ TEST(VideoReaderBadInput, EachCaseNamesTheFileAndSaysWhatIsWrong) {
   EXPECT_NE(InputErrorMessage([&] { ExtractFeatures(header_only); }).find(header_only + ": "), std::string::npos);
 }
 
+TEST(VideoReaderBadInput, AVideoStreamWithNoFramesIsAnError) {
+  const auto dir = ScratchDir("reader_no_frames");
+  for (const char* name : {"none.mkv", "none.mp4"}) {
+    const std::string path =
+        WriteVideo(dir / name, name[5] == 'k' ? VideoCodec::kMjpeg : VideoCodec::kH264, {});
+    // The muxers leave no usable stream behind: either message names the file.
+    const std::string message = InputErrorMessage([&] { ExtractFeatures(path); });
+    EXPECT_EQ(message.rfind(path + ": ", 0), 0u) << message;
+    EXPECT_TRUE(message.find("no decodable") != std::string::npos ||
+                message.find("not a readable video") != std::string::npos)
+        << message;
+  }
+}
+
 TEST(VideoReaderBadInput, TruncatedMatroskaDecodesWhatIsThereOrSaysSo) {
   const auto dir = ScratchDir("reader_truncated_mkv");
   const std::string whole = WriteVideo(dir / "whole.mkv", VideoCodec::kMjpeg, VfrTimes());

@@ -110,7 +110,9 @@ VideoReader::VideoReader(const std::string& path, const ReaderOptions& options)
   if (int rc = avformat_open_input(&m.format, path.c_str(), nullptr, nullptr); rc < 0) {
     throw InputError(where, "not a readable video (" + AvError(rc) + ")");
   }
-  if (int rc = avformat_find_stream_info(m.format, nullptr); rc < 0) {
+  if (int rc = avformat_find_stream_info(m.format, nullptr); rc == AVERROR_EOF) {
+    throw InputError(where, "the video has no decodable frames");
+  } else if (rc < 0) {
     throw InputError(where, "not a readable video: no stream information (" + AvError(rc) + ")");
   }
   const AVCodec* decoder = nullptr;
