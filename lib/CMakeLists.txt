@@ -12,4 +12,5 @@ add_subdirectory(tune)      # optics, robust lens placement (NLopt), cut-time mo
 add_subdirectory(plot)      # figures (PLplot): SVG and PNG, deterministic
 add_subdirectory(video)     # video decoding with timestamps, event timing, review, accuracy
 add_subdirectory(synth)     # seeded synthetic studies and trial videos
+add_subdirectory(study)     # stemcut run: manifest, pipeline, reproducible report
 add_subdirectory(cli)       # subcommand table and argument parsing

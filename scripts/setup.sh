@@ -15,6 +15,8 @@ packages=(
   # video: FFmpeg libraries for decoding/encoding, PLplot (+ cairo driver, fonts) for figures
   libavformat-dev libavcodec-dev libavutil-dev libswscale-dev
   libplplot-dev plplot-driver-cairo fonts-dejavu-core libpng-dev
+  # the report's browser test
+  chromium
 )
 
 missing=()

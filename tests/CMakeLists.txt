@@ -57,3 +57,5 @@ stemcut_add_test(NAME params_test SOURCES params/schema_test.cc DEPS stemcut::pa
 stemcut_add_test(NAME tune_test SOURCES tune/tune_test.cc DEPS stemcut::tune)
 stemcut_add_test(NAME video_test SOURCES video/reader_test.cc video/timing_test.cc
                  DEPS stemcut::video stemcut::synth)
+stemcut_add_test(NAME study_test SOURCES study/study_test.cc DEPS stemcut::study)
+stemcut_add_test(NAME browser_test SOURCES study/browser_test.cc DEPS stemcut::core PNG::PNG)

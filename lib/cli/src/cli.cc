@@ -17,6 +17,7 @@ int TuneMain(std::vector<std::string> args, Context& ctx);
 int ExportMain(std::vector<std::string> args, Context& ctx);
 int ParamsMain(std::vector<std::string> args, Context& ctx);
 int TimeMain(std::vector<std::string> args, Context& ctx);
+int RunMain(std::vector<std::string> args, Context& ctx);
 int TimeMergeMain(std::vector<std::string> args, Context& ctx);
 int TimeAccuracyMain(std::vector<std::string> args, Context& ctx);
 
@@ -26,6 +27,7 @@ int HelpMain(std::vector<std::string> args, Context& ctx);
 int VersionMain(std::vector<std::string> args, Context& ctx);
 
 constexpr Command kCommands[] = {
+    {"run", "run a study from its manifest: videos, tables, fits, tuning, export, report", &RunMain},
     {"time", "time laser_on, pierce, detach and laser_off in trial videos", &TimeMain},
     {"time-merge", "merge the outputs of sharded `stemcut time` runs", &TimeMergeMain},
     {"time-accuracy", "accuracy of `stemcut time` on synthetic videos with known truth",

@@ -61,16 +61,9 @@ int RunExport(const ExportCommandOptions& options, Context& ctx) {
   return Guarded("export", ctx, [&] {
     const params::ParamSet set = tune::ParamsFromTuneJson(options.tuned);
     const std::filesystem::path dir(options.out_dir);
-    const std::vector<uint8_t> blob = tune::ParamsToBlob(set);
-    // Everything is encoded before anything is written: a bad set writes nothing.
-    const std::string json = tune::ParamsToJson(set);
-    const std::string header =
-        tune::ParamsToHeader(set, std::filesystem::path(options.tuned).filename().string());
-    WriteFileAtomic(dir / "params.bin",
-                    std::string_view(reinterpret_cast<const char*>(blob.data()), blob.size()));
-    WriteFileAtomic(dir / "params.json", json);
-    WriteFileAtomic(dir / "params.h", header);
-    ctx.err << "stemcut export: wrote " << (dir / "params.bin").string() << " (" << blob.size()
+    const size_t bytes = tune::WriteParamFiles(set, options.out_dir,
+                                               std::filesystem::path(options.tuned).filename().string());
+    ctx.err << "stemcut export: wrote " << (dir / "params.bin").string() << " (" << bytes
             << " bytes), params.json and params.h\n";
     return kExitOk;
   });
@@ -100,16 +93,7 @@ int RunParams(const ParamsCommandOptions& options, Context& ctx) {
               << params::kSchemaVersion << ")\n";
       return kExitOk;
     }
-    OutputTable table;
-    table.columns = {"field", "value", "unit", "min", "max", "default", "meaning"};
-    for (size_t i = 0; i < params::FieldCount(); ++i) {
-      const params::FieldSpec& f = params::Fields()[i];
-      table.AddRow({std::string(f.name), params::GetField(set, f), std::string(f.unit), f.min,
-                    f.max, f.default_value, std::string(f.meaning)});
-    }
-    table.AddRow({std::string("provenance"), ToHex(set.provenance, params::kProvenanceSize),
-                  std::string(), Cell(), Cell(), Cell(),
-                  std::string("SHA-256 (first 16 bytes) of the tuning inputs")});
+    const OutputTable table = tune::ParamsTable(set);
     std::string content;
     switch (options.format) {
       case OutputFormat::kJson:

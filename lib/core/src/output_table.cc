@@ -119,4 +119,35 @@ std::string ToMarkdown(const OutputTable& table, int significant) {
   return out;
 }
 
+std::string HtmlEscape(std::string_view text) {
+  std::string out;
+  out.reserve(text.size());
+  for (char ch : text) {
+    switch (ch) {
+      case '&': out += "&amp;"; break;
+      case '<': out += "&lt;"; break;
+      case '>': out += "&gt;"; break;
+      case '"': out += "&quot;"; break;
+      default: out += ch;
+    }
+  }
+  return out;
+}
+
+std::string ToHtml(const OutputTable& table, int significant) {
+  std::string out = "<table>\n<thead><tr>";
+  for (const auto& name : table.columns) out += "<th>" + HtmlEscape(name) + "</th>";
+  out += "</tr></thead>\n<tbody>\n";
+  for (const auto& row : table.rows) {
+    out += "<tr>";
+    for (const auto& cell : row) {
+      const bool number = std::holds_alternative<double>(cell) || std::holds_alternative<long long>(cell);
+      out += number ? "<td class=\"num\">" : "<td>";
+      out += HtmlEscape(CellText(cell, significant)) + "</td>";
+    }
+    out += "</tr>\n";
+  }
+  return out + "</tbody>\n</table>\n";
+}
+
 }  // namespace stemcut

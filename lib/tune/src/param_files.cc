@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <cctype>
+#include <filesystem>
 #include <cmath>
 #include <cstring>
 #include <fstream>
@@ -280,6 +281,30 @@ ParamSet ReadParamFile(const std::string& path, ParamForm* form) {
       {path, 0, 0, ""},
       "not a parameter file: expected a params.bin blob (magic SCP1), params.json or a "
       "generated params.h");
+}
+
+OutputTable ParamsTable(const params::ParamSet& set) {
+  OutputTable table;
+  table.columns = {"field", "value", "unit", "min", "max", "default", "meaning"};
+  for (size_t i = 0; i < params::FieldCount(); ++i) {
+    const params::FieldSpec& f = params::Fields()[i];
+    table.AddRow({std::string(f.name), params::GetField(set, f), std::string(f.unit), f.min, f.max,
+                  f.default_value, std::string(f.meaning)});
+  }
+  table.AddRow({std::string("provenance"), ToHex(set.provenance, params::kProvenanceSize), std::string(), Cell(),
+                Cell(), Cell(), std::string("SHA-256 (first 16 bytes) of the tuning inputs")});
+  return table;
+}
+
+size_t WriteParamFiles(const params::ParamSet& set, const std::string& dir, const std::string& source) {
+  const std::filesystem::path d(dir);
+  const std::vector<uint8_t> blob = ParamsToBlob(set);
+  const std::string json = ParamsToJson(set);
+  const std::string header = ParamsToHeader(set, source);
+  WriteFileAtomic(d / "params.bin", std::string_view(reinterpret_cast<const char*>(blob.data()), blob.size()));
+  WriteFileAtomic(d / "params.json", json);
+  WriteFileAtomic(d / "params.h", header);
+  return blob.size();
 }
 
 }  // namespace stemcut::tune

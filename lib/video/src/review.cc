@@ -87,6 +87,7 @@ std::string ContactSheetPng(const VideoTiming& timing, int thumbnail_width_px) {
   // Which frames to show, and for which event row.
   std::vector<std::pair<EventKind, int64_t>> rows;
   std::map<int64_t, cv::Mat> wanted;
+  std::map<int64_t, double> times;  // from the decode: a cached timing has no frame times
   for (EventKind k : kEventKinds) {
     const auto& e = timing.at(k).event;
     if (!e) continue;
@@ -112,6 +113,7 @@ std::string ContactSheetPng(const VideoTiming& timing, int thumbnail_width_px) {
         if (r) cv::rectangle(bgr, cv::Rect(r->x, r->y, r->width, r->height), RoiColor(k), 1);
       }
       cv::resize(bgr, it->second, cv::Size(tw, th), 0, 0, cv::INTER_AREA);
+      times[f.index] = f.pts_s * timing.time_scale;
     }
   }
   const int n_rows = std::max<int>(1, static_cast<int>(rows.size()));
@@ -132,7 +134,7 @@ std::string ContactSheetPng(const VideoTiming& timing, int thumbnail_width_px) {
       if (it == wanted.end() || it->second.empty()) continue;
       it->second.copyTo(sheet(cv::Rect(x0, y0 + label_h, tw, th)));
       if (d == 0) cv::rectangle(sheet, cv::Rect(x0 - 2, y0 + label_h - 2, tw + 4, th + 4), cv::Scalar(0, 0, 220), 2);
-      const std::string label = fmt::format("#{}  {:.4f} s", index, timing.frame_times_s[index]);
+      const std::string label = fmt::format("#{}  {:.4f} s", index, times[index]);
       cv::putText(sheet, label, cv::Point(x0 + 2, y0 + label_h - 5), cv::FONT_HERSHEY_SIMPLEX, 0.4,
                   cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
     }

@@ -10,6 +10,7 @@
 #include "stemcut/optimum/cp_data.h"
 #include "stemcut/optimum/cp_fit.h"
 #include "stemcut/synth/study.h"
+#include "stemcut/study/run.h"
 #include "stemcut/synth/trial_video.h"
 #include "stemcut/tune/tune.h"
 #include "stemcut/video/batch.h"
@@ -109,5 +110,11 @@ struct TimeAccuracyCommandOptions {
 // Prints the accuracy table; *report (optional) receives the numbers.
 int RunTimeAccuracy(const TimeAccuracyCommandOptions& options, Context& ctx,
                     video::AccuracyReport* report = nullptr);
+
+struct RunCommandOptions {
+  std::string manifest = "data/studies/paper/study.yaml";  // the shipped default study
+  study::RunOptions run;                                   // cache, jobs, output overrides
+};
+int RunRun(const RunCommandOptions& options, Context& ctx);
 
 }  // namespace stemcut::cli

@@ -47,5 +47,9 @@ std::string ToCsv(const OutputTable& table);
 nlohmann::json ToJsonRows(const OutputTable& table);
 // A GitHub-flavoured Markdown table; numbers with `significant` digits.
 std::string ToMarkdown(const OutputTable& table, int significant = 4);
+// An HTML <table> (numbers right-aligned through class "num"), with `significant` digits.
+std::string ToHtml(const OutputTable& table, int significant = 4);
+// `text` with &, <, > and " escaped for HTML.
+std::string HtmlEscape(std::string_view text);
 
 }  // namespace stemcut

@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "stemcut/core/output_table.h"
 #include "stemcut/params/schema.h"
 
 namespace stemcut::tune {
@@ -32,6 +33,14 @@ params::ParamSet ReadParamFile(const std::string& path, ParamForm* form = nullpt
 // The C++ constant name of a field: "laser_on_time_limit_s" → "kLaserOnTimeLimitS".
 std::string ConstantName(const char* field_name);
 // "field laser_on_time_limit_s = 45 is out of range [0.5, 30] s" etc.
+// The set as a table: field, value, unit, min, max, default, meaning (and provenance).
+OutputTable ParamsTable(const params::ParamSet& set);
+
+// Writes params.bin, params.json and params.h into `dir` (atomically; all three
+// are encoded before any is written). `source` names the tuned file in params.h.
+// Returns the blob's size in bytes.
+size_t WriteParamFiles(const params::ParamSet& set, const std::string& dir, const std::string& source);
+
 std::string DescribeProblem(const params::Result& result, const params::ParamSet* set);
 
 }  // namespace stemcut::tune

@@ -1,0 +1,75 @@
+// A study manifest (YAML): everything one `stemcut run` needs. Paths are
+// relative to the manifest's directory.
+//
+//   study: paper                      # name: [a-z0-9_-]+
+//   title: The paper's published tables
+//   tables: [trials.csv, ...]         # trial or summary tables (the study's data)
+//   videos:                           # optional
+//     timing: {roi: {...}, capture_fps: 0, ...}   # as in `stemcut time --config`
+//     files: [extra.mp4]              # besides those named in the tables' `video` column
+//   lateral: {tables: [table1.csv], alpha: 0.05}  # optional lateral-speed analysis
+//   fits:                             # one or more C_p(D) fits
+//     - name: joint                   # [a-z0-9_-]+; the output is <fits>/<name>.json
+//       tables: [table2.csv, table3.csv]
+//       model: auto                   # or lognormal, gamma, rational, blowoff
+//       joint: true
+//       loss: none                    # none, huber, cauchy
+//       bootstrap: 1000
+//       seed: 1
+//   tune:                             # optional
+//     fit: joint                      # which fit to tune from
+//     optics: optics.yaml
+//     harvester: harvester.yaml
+//     cut_tables: [table1.csv]
+//     objective: worst_case           # or expected_worst_case
+//   outputs: {fits: ../../fits/paper, reports: ../../reports/paper}
+//
+// A table row with a `video` and no time of its own gets the time measured in
+// that video (pierce_time_s for spot sweeps, cut_time_s for cut trials).
+#pragma once
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "stemcut/optimum/cp_fit.h"
+#include "stemcut/tune/placement.h"
+#include "stemcut/video/timing.h"
+
+namespace stemcut::study {
+
+struct FitSpec {
+  std::string name;
+  std::vector<std::string> tables;  // relative to the manifest
+  optimum::CpFitOptions options;
+};
+
+struct TuneSpec {
+  std::string fit;  // a FitSpec name
+  std::string optics;
+  std::string harvester;
+  std::vector<std::string> cut_tables;
+  tune::PlacementObjective objective = tune::PlacementObjective::kWorstCase;
+};
+
+struct Manifest {
+  std::string path;      // the manifest file as given
+  std::string dir;       // its directory ("" = current); every other path is relative to it
+  std::string study;     // name
+  std::string title;
+  std::vector<std::string> tables;      
+  video::TimingOptions timing;
+  std::vector<std::string> video_files;  // besides the tables' video column
+  std::vector<std::string> lateral_tables;
+  double lateral_alpha = 0.05;
+  std::vector<FitSpec> fits;
+  std::optional<TuneSpec> tune;
+  std::string fits_dir;
+  std::string reports_dir;
+};
+
+// Reads and checks a manifest. Throws InputError naming the file, line and
+// key for unknown keys, bad values, missing files and fits the tune refers to.
+Manifest ReadManifest(const std::string& path);
+
+}  // namespace stemcut::study

@@ -1,0 +1,58 @@
+// `stemcut run`: a study from its manifest to fits, parameters and a report.
+//
+// Stages, in order: time the videos (cached per video) → join the measured
+// times to the tables' rows that name a video → tabulate → lateral-speed
+// analysis → each fit → tune → export → report. The run works from the
+// manifest's directory, so every path it writes into an output is relative
+// to the manifest and the outputs do not depend on where it is run from.
+// The first bad input stops it with the usual InputError.
+#pragma once
+
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "stemcut/analysis/lateral.h"
+#include "stemcut/analysis/tabulate.h"
+#include "stemcut/optimum/cp_fit.h"
+#include "stemcut/study/manifest.h"
+#include "stemcut/trials/trial.h"
+#include "stemcut/tune/tune.h"
+#include "stemcut/video/batch.h"
+
+namespace stemcut::study {
+
+struct RunOptions {
+  std::string cache_dir;    // per-video timing cache; "" = none
+  int jobs = 2;             // videos timed at once
+  std::string fits_dir;     // overrides the manifest's outputs.fits ("" = keep)
+  std::string reports_dir;  // overrides outputs.reports ("" = keep)
+  // Called at the start of each stage: (stage number from 1, stage count, what).
+  std::function<void(int, int, const std::string&)> progress;
+};
+
+struct FitRun {
+  FitSpec spec;
+  std::vector<std::string> tables;  // as read (joined tables where videos gave times)
+  optimum::CpFitResult result;
+  std::string output;  // <fits>/<name>.json
+};
+
+struct StudyResult {
+  Manifest manifest;
+  std::vector<video::VideoOutcome> videos;
+  std::vector<std::string> tables;  // the study's tables as read
+  std::vector<std::pair<std::string, std::string>> inputs;  // path, SHA-256 hex, sorted by path
+  TrialSet trials;                  // all of the study's tables
+  TabulateResult tabulate;
+  std::optional<LateralResult> lateral;
+  std::vector<FitRun> fits;
+  std::optional<tune::TuneResult> tune;
+  std::vector<std::string> written;  // output files, relative to the manifest
+};
+
+// Runs the study and writes its outputs. Throws InputError on bad input.
+StudyResult RunStudy(const Manifest& manifest, const RunOptions& options);
+
+}  // namespace stemcut::study

@@ -1,0 +1,146 @@
+#include "stemcut/study/manifest.h"
+
+#include <filesystem>
+#include <regex>
+
+#include "stemcut/core/yaml_input.h"
+#include "stemcut/video/timing_config.h"
+
+namespace stemcut::study {
+namespace {
+
+namespace fs = std::filesystem;
+
+bool ValidName(const std::string& s) {
+  static const std::regex pattern("[a-z0-9_-]+");
+  return std::regex_match(s, pattern);
+}
+
+class Reader {
+ public:
+  explicit Reader(Manifest* m) : m_(*m) {}
+
+  std::string Resolve(const YAML::Node& node, const std::string& key, bool must_exist = true) {
+    const auto value = YamlAs<std::string>(m_.path, node, key, "a path");
+    const fs::path p = fs::path(value).lexically_normal();
+    const fs::path on_disk = p.is_absolute() || m_.dir.empty() ? p : fs::path(m_.dir) / p;
+    std::error_code ec;
+    if (must_exist && !fs::exists(on_disk, ec)) {
+      throw InputError(YamlWhere(m_.path, node, key), "'" + key + "': no such file: " + value);
+    }
+    return p.generic_string();  // relative to the manifest: the run works from its directory
+  }
+
+  std::vector<std::string> Paths(const YAML::Node& node, const std::string& key) {
+    if (!node.IsSequence() || node.size() == 0) {
+      throw InputError(YamlWhere(m_.path, node, key), "expected a non-empty list of paths for '" + key + "'");
+    }
+    std::vector<std::string> out;
+    for (size_t i = 0; i < node.size(); ++i) out.push_back(Resolve(node[i], key));
+    return out;
+  }
+
+  template <typename T>
+  T Get(const YAML::Node& map, const std::string& prefix, const char* key, T fallback, const char* expected) {
+    const YAML::Node n = map[key];
+    return n ? YamlAs<T>(m_.path, n, prefix + key, expected) : fallback;
+  }
+
+  YAML::Node Required(const YAML::Node& map, const std::string& key) {
+    const YAML::Node n = map[key];
+    if (!n) throw InputError(YamlWhere(m_.path, map, key), "missing key '" + key + "'");
+    return n;
+  }
+
+  void Read() {
+    const YAML::Node root = LoadYamlMap(m_.path);
+    CheckYamlKeys(m_.path, root, "", {"study", "title", "tables", "videos", "lateral", "fits", "tune", "outputs"});
+    m_.study = YamlAs<std::string>(m_.path, Required(root, "study"), "study", "a name");
+    if (!ValidName(m_.study)) {
+      throw InputError(YamlWhere(m_.path, root["study"], "study"), "study name must match [a-z0-9_-]+");
+    }
+    m_.title = Get<std::string>(root, "", "title", m_.study, "text");
+    m_.tables = Paths(Required(root, "tables"), "tables");
+    if (const YAML::Node v = root["videos"]) {
+      CheckYamlKeys(m_.path, v, "videos.", {"timing", "files"});
+      if (v["timing"]) video::ReadTimingSection(m_.path, v["timing"], "videos.timing", &m_.timing);
+      if (v["files"]) m_.video_files = Paths(v["files"], "videos.files");
+    }
+    if (const YAML::Node l = root["lateral"]) {
+      CheckYamlKeys(m_.path, l, "lateral.", {"tables", "alpha"});
+      m_.lateral_tables = Paths(Required(l, "tables"), "lateral.tables");
+      m_.lateral_alpha = Get<double>(l, "lateral.", "alpha", 0.05, "a number");
+      if (!(m_.lateral_alpha > 0 && m_.lateral_alpha < 0.5)) {
+        throw InputError(YamlWhere(m_.path, l["alpha"], "lateral.alpha"), "lateral.alpha must be in (0, 0.5)");
+      }
+    }
+    const YAML::Node fits = Required(root, "fits");
+    if (!fits.IsSequence() || fits.size() == 0) {
+      throw InputError(YamlWhere(m_.path, fits, "fits"), "expected a non-empty list of fits");
+    }
+    for (size_t i = 0; i < fits.size(); ++i) {
+      const YAML::Node f = fits[i];
+      const std::string prefix = "fits[" + std::to_string(i) + "].";
+      CheckYamlKeys(m_.path, f, prefix, {"name", "tables", "model", "joint", "loss", "bootstrap", "seed", "profile"});
+      FitSpec spec;
+      spec.name = YamlAs<std::string>(m_.path, Required(f, "name"), prefix + "name", "a name");
+      if (!ValidName(spec.name)) {
+        throw InputError(YamlWhere(m_.path, f["name"], prefix + "name"), "fit name must match [a-z0-9_-]+");
+      }
+      for (const auto& other : m_.fits) {
+        if (other.name == spec.name) {
+          throw InputError(YamlWhere(m_.path, f["name"], prefix + "name"), "two fits are named '" + spec.name + "'");
+        }
+      }
+      spec.tables = Paths(Required(f, "tables"), prefix + "tables");
+      spec.options.model = Get<std::string>(f, prefix, "model", "auto", "a model name");
+      spec.options.joint = Get<bool>(f, prefix, "joint", false, "true or false");
+      const std::string loss = Get<std::string>(f, prefix, "loss", "none", "none, huber or cauchy");
+      if (!fit::FromString(loss, &spec.options.loss)) {
+        throw InputError(YamlWhere(m_.path, f["loss"], prefix + "loss"), "loss must be none, huber or cauchy");
+      }
+      spec.options.bootstrap = Get<int>(f, prefix, "bootstrap", 0, "a count");
+      spec.options.seed = Get<uint64_t>(f, prefix, "seed", 1, "a seed (integer ≥ 0)");
+      spec.options.profile = Get<bool>(f, prefix, "profile", true, "true or false");
+      std::string error;
+      if (!spec.options.Validate(&error)) throw InputError(YamlWhere(m_.path, f, prefix), error);
+      m_.fits.push_back(std::move(spec));
+    }
+    if (const YAML::Node t = root["tune"]) {
+      CheckYamlKeys(m_.path, t, "tune.", {"fit", "optics", "harvester", "cut_tables", "objective"});
+      TuneSpec spec;
+      spec.fit = YamlAs<std::string>(m_.path, Required(t, "fit"), "tune.fit", "a fit name");
+      bool known = false;
+      for (const auto& f : m_.fits) known = known || f.name == spec.fit;
+      if (!known) throw InputError(YamlWhere(m_.path, t["fit"], "tune.fit"), "no fit named '" + spec.fit + "'");
+      spec.optics = Resolve(Required(t, "optics"), "tune.optics");
+      spec.harvester = Resolve(Required(t, "harvester"), "tune.harvester");
+      spec.cut_tables = Paths(Required(t, "cut_tables"), "tune.cut_tables");
+      const std::string objective = Get<std::string>(t, "tune.", "objective", "worst_case", "an objective");
+      if (!tune::FromString(objective, &spec.objective)) {
+        throw InputError(YamlWhere(m_.path, t["objective"], "tune.objective"),
+                         "tune.objective must be worst_case or expected_worst_case");
+      }
+      m_.tune = spec;
+    }
+    const YAML::Node out = Required(root, "outputs");
+    CheckYamlKeys(m_.path, out, "outputs.", {"fits", "reports"});
+    m_.fits_dir = Resolve(Required(out, "fits"), "outputs.fits", false);
+    m_.reports_dir = Resolve(Required(out, "reports"), "outputs.reports", false);
+  }
+
+ private:
+  Manifest& m_;
+};
+
+}  // namespace
+
+Manifest ReadManifest(const std::string& path) {
+  Manifest m;
+  m.path = path;
+  m.dir = fs::path(path).parent_path().string();
+  Reader(&m).Read();
+  return m;
+}
+
+}  // namespace stemcut::study

@@ -1,0 +1,437 @@
+#include "stemcut/study/report.h"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fmt/format.h>
+#include <map>
+
+#include "stemcut/analysis/render.h"
+#include "stemcut/core/atomic_file.h"
+#include "stemcut/core/output_table.h"
+#include "stemcut/core/vocabulary.h"
+#include "stemcut/plot/figure.h"
+#include "stemcut/stats/distributions.h"
+#include "stemcut/study/run.h"
+#include "stemcut/tune/optics.h"
+#include "stemcut/tune/param_files.h"
+#include "stemcut/version.h"
+#include "stemcut/video/review.h"
+
+namespace stemcut::study {
+namespace {
+
+namespace fs = std::filesystem;
+using plot::Color;
+
+constexpr Color kSessionColors[] = {Color::kBlue, Color::kVermilion, Color::kGreen, Color::kPurple};
+constexpr Color kModelColors[] = {Color::kOrange, Color::kSkyBlue, Color::kYellow, Color::kGray};
+
+std::string Num(double v, int digits = 4) { return fmt::format("{:.{}g}", v, digits); }
+
+std::string IntervalText(const optimum::Interval& i) {
+  if (!i.lo && !i.hi) return i.note.empty() ? "—" : i.note;
+  return "[" + (i.lo ? Num(*i.lo) : "−∞") + ", " + (i.hi ? Num(*i.hi) : "∞") + "]";
+}
+
+// A report under construction: HTML and Markdown side by side.
+class Report {
+ public:
+  explicit Report(std::string dir) : dir_(std::move(dir)) {}
+
+  void Heading(const std::string& text, int level = 2) {
+    html_ += fmt::format("<h{0}>{1}</h{0}>\n", level, HtmlEscape(text));
+    md_ += std::string(level, '#') + " " + text + "\n\n";
+  }
+  void Paragraph(const std::string& text) {
+    html_ += "<p>" + HtmlEscape(text) + "</p>\n";
+    md_ += text + "\n\n";
+  }
+  void Preformatted(const std::string& text) {
+    html_ += "<pre>" + HtmlEscape(text) + "</pre>\n";
+    md_ += "```\n" + text + (text.empty() || text.back() == '\n' ? "" : "\n") + "```\n\n";
+  }
+  void Table(const OutputTable& table, int digits = 4) {
+    html_ += "<div class=\"scroll\">" + ToHtml(table, digits) + "</div>\n";
+    md_ += ToMarkdown(table, digits) + "\n";
+  }
+  void Figure(const std::string& name, const std::string& caption, const plot::Figure& figure) {
+    std::string svg = plot::RenderSvg(figure);
+    const std::string file = "figures/" + name + ".svg";
+    WriteFileAtomic(fs::path(dir_) / file, svg);
+    written_.push_back((fs::path(dir_) / file).generic_string());
+    // Inline: drop the XML prolog and doctype, keep the <svg> element.
+    const size_t start = svg.find("<svg");
+    html_ += "<figure id=\"fig-" + name + "\">" + svg.substr(start == std::string::npos ? 0 : start) +
+             "<figcaption>" + HtmlEscape(caption) + "</figcaption></figure>\n";
+    md_ += "![" + caption + "](" + file + ")\n\n";
+    ++figures_;
+  }
+  void Image(const std::string& alt, const std::string& png, const std::string& file) {
+    WriteFileAtomic(fs::path(dir_) / file, png);
+    written_.push_back((fs::path(dir_) / file).generic_string());
+    html_ += "<img class=\"sheet\" alt=\"" + HtmlEscape(alt) + "\" src=\"data:image/png;base64," + Base64(png) +
+             "\">\n";
+    md_ += "![" + alt + "](" + file + ")\n\n";
+  }
+
+  std::vector<std::string> Finish(const std::string& title) {
+    const std::string page =
+        "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>" + HtmlEscape(title) +
+        "</title>\n<style>\n"
+        "body{font-family:DejaVu Sans,Arial,sans-serif;max-width:1100px;margin:2em auto;padding:0 1em;color:#222}\n"
+        "table{border-collapse:collapse;margin:1em 0;font-size:0.85em}\n"
+        "th,td{border:1px solid #bbb;padding:0.2em 0.5em;white-space:nowrap}th{background:#eee}td.num{text-align:right}\n"
+        "div.scroll{overflow-x:auto}\n"
+        "figure{margin:1em 0}figure svg{width:100%;height:auto}figcaption{font-size:0.9em;color:#444}\n"
+        "pre{background:#f6f6f6;padding:0.6em;overflow-x:auto;font-size:0.8em}\n"
+        "img.sheet{max-width:100%;border:1px solid #ccc}\n"
+        "</style>\n</head>\n<body>\n" +
+        html_ + "</body>\n</html>\n";
+    WriteFileAtomic(fs::path(dir_) / "index.html", page);
+    WriteFileAtomic(fs::path(dir_) / "report.md", md_);
+    written_.push_back((fs::path(dir_) / "index.html").generic_string());
+    written_.push_back((fs::path(dir_) / "report.md").generic_string());
+    return written_;
+  }
+
+  int figures() const { return figures_; }
+
+ private:
+  static std::string Base64(const std::string& bytes) {
+    static const char* kAlphabet = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+    std::string out;
+    out.reserve((bytes.size() + 2) / 3 * 4);
+    for (size_t i = 0; i < bytes.size(); i += 3) {
+      uint32_t v = static_cast<uint8_t>(bytes[i]) << 16;
+      if (i + 1 < bytes.size()) v |= static_cast<uint8_t>(bytes[i + 1]) << 8;
+      if (i + 2 < bytes.size()) v |= static_cast<uint8_t>(bytes[i + 2]);
+      out += kAlphabet[(v >> 18) & 63];
+      out += kAlphabet[(v >> 12) & 63];
+      out += i + 1 < bytes.size() ? kAlphabet[(v >> 6) & 63] : '=';
+      out += i + 2 < bytes.size() ? kAlphabet[v & 63] : '=';
+    }
+    return out;
+  }
+
+  std::string dir_;
+  std::string html_, md_;
+  std::vector<std::string> written_;
+  int figures_ = 0;
+};
+
+// The rows of `table` whose column `column` equals `value`, without columns
+// that are empty in every kept row.
+OutputTable Subset(const OutputTable& table, const std::string& column, const std::string& value) {
+  const auto it = std::find(table.columns.begin(), table.columns.end(), column);
+  const size_t c = static_cast<size_t>(it - table.columns.begin());
+  std::vector<std::vector<Cell>> rows;
+  for (const auto& row : table.rows) {
+    if (it != table.columns.end() && std::holds_alternative<std::string>(row[c]) &&
+        std::get<std::string>(row[c]) == value) {
+      rows.push_back(row);
+    }
+  }
+  OutputTable out;
+  std::vector<size_t> keep;
+  for (size_t k = 0; k < table.columns.size(); ++k) {
+    bool any = false;
+    for (const auto& row : rows) any = any || !std::holds_alternative<std::monostate>(row[k]);
+    if (any) keep.push_back(k);
+  }
+  for (size_t k : keep) out.columns.push_back(table.columns[k]);
+  for (const auto& row : rows) {
+    std::vector<Cell> cells;
+    for (size_t k : keep) cells.push_back(row[k]);
+    out.AddRow(std::move(cells));
+  }
+  return out;
+}
+
+std::vector<double> Grid(double lo, double hi, int n) {
+  std::vector<double> x(n);
+  for (int i = 0; i < n; ++i) x[i] = lo + (hi - lo) * i / (n - 1);
+  return x;
+}
+
+void FitSection(Report& report, const FitRun& run) {
+  const optimum::CpFitResult& r = run.result;
+  const optimum::ModelFit* best = r.Best();
+  report.Heading("Fit " + run.spec.name + ": C_p against spot diameter");
+  report.Paragraph(fmt::format("Tables: {}. Model: {}{}, loss {}, {} bootstrap resamples (seed {}). Best: {} ({}).",
+                               fmt::join(run.tables, ", "), run.spec.options.model,
+                               run.spec.options.joint ? " (joint over sessions)" : "",
+                               fit::ToString(run.spec.options.loss), run.spec.options.bootstrap,
+                               run.spec.options.seed, best->name, r.rule));
+  // Ranking.
+  OutputTable ranking;
+  ranking.columns = {"rank", "model", "AICc", "ΔAICc", "Akaike weight", "BIC", "D* (mm)", "D* se",
+                     "D* 95% CI", "D* 95% profile", "D* 95% bootstrap", "C* (mm²/s)"};
+  for (const auto& m : r.models) {
+    ranking.AddRow({m.rank ? Cell(static_cast<long long>(m.rank)) : Cell(std::string("unusable")), m.name,
+                    m.rank ? Cell(m.fit.aicc) : Cell(), OptionalCell(m.delta_aicc), OptionalCell(m.akaike_weight),
+                    m.rank ? Cell(m.fit.bic) : Cell(), m.rank ? Cell(m.d_star.value) : Cell(),
+                    OptionalCell(m.d_star.standard_error), IntervalText(m.d_star.ci95),
+                    IntervalText(m.d_star.ci95_profile), IntervalText(m.d_star.ci95_bootstrap),
+                    m.rank ? Cell(m.c_star.value) : Cell()});
+  }
+  report.Table(ranking);
+  if (run.spec.options.joint) {
+    OutputTable levels;
+    levels.columns = {"session", "C* (mm²/s)", "C* se", "factor vs first session", "factor se"};
+    for (const auto& s : best->sessions) {
+      levels.AddRow({s.session, s.c_star.value, OptionalCell(s.c_star.standard_error), s.factor,
+                     OptionalCell(s.factor_se)});
+    }
+    report.Table(levels);
+  }
+  report.Paragraph(fmt::format("Optimum spot diameter ({}): D* = {} mm, 95% CI {} (covariance), {} (profile), {} "
+                               "(bootstrap).",
+                               best->name, Num(best->d_star.value), IntervalText(best->d_star.ci95),
+                               IntervalText(best->d_star.ci95_profile), IntervalText(best->d_star.ci95_bootstrap)));
+
+  // The figure: data per session, every model, the best with its band, D*.
+  const auto& points = r.data.points;
+  double dmin = INFINITY, dmax = -INFINITY;
+  for (const auto& p : points) dmin = std::min(dmin, p.spot_diameter_mm), dmax = std::max(dmax, p.spot_diameter_mm);
+  const std::vector<double> grid = Grid(std::max(1e-3, dmin * 0.9), dmax * 1.05, 160);
+  plot::Panel panel;
+  panel.title = "C_p against spot diameter";
+  panel.y_label = "C_p (mm²/s)";
+  if (!best->bootstrap_params.empty()) {
+    plot::Band band;
+    band.label = best->name + " 95% band (bootstrap)";
+    band.x = grid;
+    for (double d : grid) {
+      std::vector<double> values;
+      for (const auto& p : best->bootstrap_params) values.push_back(best->EvaluateWith(p, d, 0));
+      std::sort(values.begin(), values.end());
+      band.lo.push_back(values[static_cast<size_t>(0.025 * (values.size() - 1))]);
+      band.hi.push_back(values[static_cast<size_t>(0.975 * (values.size() - 1))]);
+    }
+    panel.bands.push_back(band);
+  }
+  int model_index = 0;
+  for (const auto& m : r.models) {
+    if (!m.rank || &m == best) continue;
+    plot::Series s;
+    s.label = m.name;
+    s.x = grid;
+    for (double d : grid) s.y.push_back(m.Evaluate(d, 0));
+    s.color = kModelColors[model_index++ % 4];
+    s.dashed = true;
+    s.line_width = 1.0;
+    panel.series.push_back(s);
+  }
+  for (size_t session = 0; session < r.data.sessions.size(); ++session) {
+    const Color color = kSessionColors[session % 4];
+    plot::Series data;
+    data.label = r.data.sessions[session];
+    data.style = plot::Series::Style::kPoints;
+    data.color = color;
+    // Per setting: mean ± 95% CI (per-trial data), or the published mean ± t·σ.
+    std::map<double, std::vector<const optimum::CpPoint*>> by_spot;
+    for (const auto& p : points) {
+      if (p.session != static_cast<int>(session)) continue;
+      data.x.push_back(p.spot_diameter_mm);
+      data.y.push_back(p.pierce_constant_mm2_s);
+      by_spot[p.spot_diameter_mm].push_back(&p);
+    }
+    panel.series.push_back(data);
+    plot::ErrorBars bars;
+    bars.color = color;
+    for (const auto& [spot, ps] : by_spot) {
+      double mean = 0, sd = 0;
+      for (const auto* p : ps) mean += p->pierce_constant_mm2_s;
+      mean /= ps.size();
+      if (ps.size() >= 2) {
+        for (const auto* p : ps) sd += (p->pierce_constant_mm2_s - mean) * (p->pierce_constant_mm2_s - mean);
+        const double half = stats::StudentTQuantile(0.975, ps.size() - 1.0) * std::sqrt(sd / (ps.size() - 1.0)) /
+                            std::sqrt(static_cast<double>(ps.size()));
+        bars.x.push_back(spot), bars.lo.push_back(mean - half), bars.hi.push_back(mean + half);
+      } else if (ps[0]->sigma && ps[0]->n >= 2) {
+        const double half = stats::StudentTQuantile(0.975, ps[0]->n - 1.0) * *ps[0]->sigma;
+        bars.x.push_back(spot), bars.lo.push_back(mean - half), bars.hi.push_back(mean + half);
+      }
+    }
+    panel.error_bars.push_back(bars);
+    plot::Series curve;
+    curve.label = best->name + (r.data.sessions.size() > 1 ? " (" + r.data.sessions[session] + ")" : "");
+    curve.x = grid;
+    for (double d : grid) curve.y.push_back(best->Evaluate(d, static_cast<int>(session)));
+    curve.color = color;
+    curve.line_width = 2.0;
+    panel.series.push_back(curve);
+  }
+  panel.markers.push_back({plot::Marker::Axis::kVertical, best->d_star.value, "D*", Color::kBlack, false});
+  if (best->d_star.ci95.lo) panel.markers.push_back({plot::Marker::Axis::kVertical, *best->d_star.ci95.lo, "", Color::kBlack, true});
+  if (best->d_star.ci95.hi) panel.markers.push_back({plot::Marker::Axis::kVertical, *best->d_star.ci95.hi, "", Color::kBlack, true});
+  // Residuals of the best model.
+  plot::Panel residuals;
+  residuals.title = "residuals of " + best->name;
+  residuals.y_label = "data − model (mm²/s)";
+  for (size_t session = 0; session < r.data.sessions.size(); ++session) {
+    plot::Series s;
+    s.style = plot::Series::Style::kPoints;
+    s.color = kSessionColors[session % 4];
+    for (const auto& p : points) {
+      if (p.session != static_cast<int>(session)) continue;
+      s.x.push_back(p.spot_diameter_mm);
+      s.y.push_back(p.pierce_constant_mm2_s - best->Evaluate(p.spot_diameter_mm, p.session));
+    }
+    residuals.series.push_back(s);
+  }
+  residuals.markers.push_back({plot::Marker::Axis::kHorizontal, 0.0, "", Color::kGray, true});
+  plot::Figure figure;
+  figure.title = "Fit " + run.spec.name;
+  figure.x_label = "spot diameter (mm)";
+  figure.panels = {panel, residuals};
+  figure.height_px = 720;
+  report.Figure("fit_" + run.spec.name, "C_p against spot diameter: data (per setting mean ± 95% CI), every model, " +
+                                            best->name + " with its 95% bootstrap band, D* and its 95% interval; "
+                                            "residuals below.",
+                figure);
+}
+
+void TuneSection(Report& report, const tune::TuneResult& t) {
+  report.Heading("Tuning: lens placement, cut time, on-time limit");
+  OutputTable placements;
+  placements.columns = {"placement", "L (mm)", "side", "nominal spot (mm)", "spot range (mm)", "worst-case C_p (mm²/s)",
+                        "nominal C_p (mm²/s)"};
+  for (const auto& [name, p] : {std::pair{"nominal", t.placement.nominal}, std::pair{"robust", t.placement.robust}}) {
+    placements.AddRow({std::string(name), p.lens_distance_mm, std::string(p.beyond_focus ? "beyond focus" : "before focus"),
+                       p.nominal_spot_mm, Num(p.spot_range.lo_mm) + " – " + Num(p.spot_range.hi_mm),
+                       p.worst_cp_mm2_s, p.nominal_cp_mm2_s});
+  }
+  report.Table(placements, 5);
+  report.Paragraph("Curve: " + t.curve.model + (t.curve.session.empty() ? "" : " (" + t.curve.session + ")") +
+                   ", D* = " + Num(t.curve.d_star_mm) + " mm. " + t.placement.algorithm + ".");
+  // Optics figure: spot against lens distance, tolerance band, both placements.
+  const double f = t.optics.lens.focal_length_mm;
+  const double lo = std::max(t.optics.placement.lens_distance_min_mm,
+                             std::min(t.placement.nominal.lens_distance_mm, t.placement.robust.lens_distance_mm) - 8.0);
+  const double hi = std::min(t.optics.placement.lens_distance_max_mm, 2 * f - lo);
+  const std::vector<double> grid = Grid(lo, hi, 161);
+  plot::Panel optics;
+  optics.title = "spot diameter against lens-to-stem distance";
+  optics.y_label = "spot diameter (mm)";
+  plot::Band band;
+  band.label = "range over tolerances";
+  band.x = grid;
+  plot::Series nominal;
+  nominal.label = "nominal focal length, stem centred";
+  nominal.x = grid;
+  for (double L : grid) {
+    const tune::SpotRange range = tune::SpotRangeOverTolerance(t.optics, L, 201);
+    band.lo.push_back(range.lo_mm);
+    band.hi.push_back(range.hi_mm);
+    nominal.y.push_back(tune::SpotDiameter(t.optics.laser, f, L));
+  }
+  optics.bands.push_back(band);
+  optics.series.push_back(nominal);
+  optics.markers.push_back({plot::Marker::Axis::kHorizontal, t.curve.d_star_mm, "D*", Color::kBlack, true});
+  optics.markers.push_back({plot::Marker::Axis::kVertical, t.placement.nominal.lens_distance_mm, "nominal", Color::kOrange, true});
+  optics.markers.push_back({plot::Marker::Axis::kVertical, t.placement.robust.lens_distance_mm, "robust", Color::kGreen, false});
+  plot::Figure of;
+  of.x_label = "lens-to-stem distance L (mm)";
+  of.panels = {optics};
+  of.height_px = 420;
+  report.Figure("optics", "Spot diameter against lens distance with the band the focal tolerance and the groove span; "
+                          "the nominal and robust placements.",
+                of);
+  // Cut-time model.
+  const tune::CutTimeModel& c = t.cut;
+  if (c.usable) {
+    report.Paragraph(fmt::format("Cut-time model t_c = k · (π φ_s² / 4) / C_p(D): k = {}, {} points ({} trials), "
+                                 "R² of ln t_c = {}, per-trial sd of ln t = {}. Laser on-time limit {} s{}.",
+                                 Num(c.k), c.points, c.trials, Num(c.r2_log, 3), Num(c.log_sd, 3),
+                                 Num(t.params.laser_on_time_limit_s, 4),
+                                 t.on_time_clamped ? " (clamped to the controller's hard limit)" : ""));
+    plot::Panel cut;
+    cut.title = "cut-time model against the data";
+    cut.y_label = "log10 observed t_c (s)";
+    plot::Series points;
+    points.label = "cut trials / means";
+    points.style = plot::Series::Style::kPoints;
+    plot::Series identity;
+    identity.label = "observed = predicted";
+    identity.dashed = true;
+    identity.color = Color::kGray;
+    double a = INFINITY, b = -INFINITY;
+    for (const auto& r : c.residuals) {
+      points.x.push_back(std::log10(r.predicted_s));
+      points.y.push_back(std::log10(r.point.cut_time_s));
+      a = std::min({a, points.x.back(), points.y.back()});
+      b = std::max({b, points.x.back(), points.y.back()});
+    }
+    identity.x = {a, b};
+    identity.y = {a, b};
+    cut.series = {identity, points};
+    plot::Figure cf;
+    cf.x_label = "log10 predicted t_c (s)";
+    cf.panels = {cut};
+    cf.height_px = 420;
+    report.Figure("cut_time", "Observed against predicted cut times (log10), with the identity line.", cf);
+  }
+  report.Heading("Exported parameters", 3);
+  report.Table(tune::ParamsTable(t.params), 6);
+  for (const auto& w : t.warnings) report.Paragraph("Warning: " + w);
+}
+
+void VideoSection(Report& report, const std::vector<video::VideoOutcome>& videos) {
+  report.Heading("Trial videos");
+  report.Table(video::BatchTable(videos), 6);
+  for (const auto& o : videos) {
+    if (!o.timing) continue;
+    const std::string stem = fs::path(o.path).stem().string();
+    report.Heading(o.path, 3);
+    report.Image("contact sheet of " + o.path, video::ContactSheetPng(*o.timing, 150),
+                 "figures/sheet_" + stem + ".png");
+  }
+}
+
+}  // namespace
+
+std::vector<std::string> WriteReport(const StudyResult& r, const std::string& dir) {
+  const Manifest& m = r.manifest;
+  Report report(dir);
+  report.Heading(m.title, 1);
+  report.Paragraph("Study '" + m.study + "', made by stemcut " + std::string(kVersion) + " from " +
+                   fs::path(m.path).filename().generic_string() + ".");
+  report.Heading("Provenance");
+  OutputTable inputs;
+  inputs.columns = {"input", "SHA-256"};
+  for (const auto& [path, digest] : r.inputs) inputs.AddRow({path, digest});
+  report.Table(inputs);
+  report.Paragraph("Paths are relative to the manifest. The build's git commit is not recorded here: a committed report "
+                   "cannot name the commit that contains it, so the tool version and the digests above identify the "
+                   "run; `stemcut --version` prints the commit of a build. Effective settings: " +
+                   fs::path(m.fits_dir).generic_string() + "/run.json. Bootstrap seeds are listed with each fit.");
+
+  report.Heading("Tables");
+  const OutputTable all = TabulateTable(r.tabulate);
+  const std::pair<Experiment, const char*> layouts[] = {
+      {Experiment::kLateralSpeed, "Table I layout: cut trials across lateral laser speed"},
+      {Experiment::kSpotCoarse, "Table II layout: pierce trials, coarse spot-diameter sweep"},
+      {Experiment::kSpotFine, "Table III layout: pierce trials, fine spot-diameter sweep"},
+      {Experiment::kHarvest, "Cut trials on the harvester"}};
+  for (const auto& [experiment, caption] : layouts) {
+    const OutputTable t = Subset(all, std::string(col::kExperiment), ToString(experiment));
+    if (t.rows.empty()) continue;
+    report.Heading(caption, 3);
+    report.Table(t);
+  }
+  for (const auto& flag : r.tabulate.flags) report.Paragraph("Check: " + flag);
+
+  if (r.lateral) {
+    report.Heading("Does lateral laser speed change the cut velocity?");
+    report.Table(LateralTable(*r.lateral));
+    report.Preformatted(r.lateral->verdict);
+  }
+  for (const auto& fit : r.fits) FitSection(report, fit);
+  if (r.tune) TuneSection(report, *r.tune);
+  if (!r.videos.empty()) VideoSection(report, r.videos);
+  return report.Finish(m.title);
+}
+
+}  // namespace stemcut::study

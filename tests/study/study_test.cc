@@ -1,0 +1,108 @@
+// `stemcut run`: manifests, the join of video times, and the reproducibility
+// of the committed outputs of the shipped studies, byte for byte.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <set>
+
+#include "stemcut/study/run.h"
+#include "test_util.h"
+
+namespace stemcut::study {
+namespace {
+
+namespace fs = std::filesystem;
+using stemcut::testing::InputErrorMessage;
+using stemcut::testing::ReadText;
+using stemcut::testing::ScratchDir;
+using stemcut::testing::SourcePath;
+using stemcut::testing::WriteText;
+
+std::set<std::string> FilesUnder(const fs::path& dir) {
+  std::set<std::string> files;
+  for (const auto& e : fs::recursive_directory_iterator(dir)) {
+    if (e.is_regular_file()) files.insert(fs::relative(e.path(), dir).generic_string());
+  }
+  return files;
+}
+
+// A copy of the repository's data/ in a scratch tree, run there, compared
+// with the committed fits/<study> and reports/<study>.
+void ExpectReproduces(const std::string& study) {
+  const fs::path root = ScratchDir("reproduce_" + study);
+  fs::copy(SourcePath("data"), root / "data", fs::copy_options::recursive);
+  const Manifest manifest = ReadManifest((root / "data/studies" / study / "study.yaml").string());
+  RunOptions options;  // no cache: every video decoded
+  const StudyResult result = RunStudy(manifest, options);
+  EXPECT_FALSE(result.written.empty());
+  for (const char* kind : {"fits", "reports"}) {
+    const fs::path committed = SourcePath(std::string(kind) + "/" + study);
+    const fs::path fresh = root / kind / study;
+    const auto want = FilesUnder(committed), got = FilesUnder(fresh);
+    EXPECT_EQ(want, got) << kind << "/" << study << ": the run writes other files than are committed";
+    for (const auto& f : want) {
+      if (!got.count(f)) continue;
+      EXPECT_TRUE(ReadText(committed / f) == ReadText(fresh / f))
+          << kind << "/" << study << "/" << f << " differs from a fresh run (rerun scripts/main.sh and commit)";
+    }
+  }
+}
+
+TEST(Reproducibility, PaperStudyGivesTheCommittedFilesByteForByte) { ExpectReproduces("paper"); }
+
+TEST(Reproducibility, SyntheticStudyGivesTheCommittedFilesByteForByte) { ExpectReproduces("synthetic"); }
+
+TEST(RunStudy, VideoTimesFillTheRowsThatNameAVideo) {
+  const fs::path root = ScratchDir("run_join");
+  fs::copy(SourcePath("data"), root / "data", fs::copy_options::recursive);
+  const StudyResult r = RunStudy(ReadManifest((root / "data/studies/synthetic/study.yaml").string()), {});
+  ASSERT_EQ(r.videos.size(), 4u);
+  const video::VideoTiming* pierce = nullptr;
+  for (const auto& v : r.videos) {
+    if (v.path.find("trial01") != std::string::npos) pierce = &*v.timing;
+  }
+  ASSERT_TRUE(pierce && pierce->pierce_time_s);
+  bool found = false;
+  for (const Trial& t : r.trials.trials) {
+    if (t.trial_id != "v0001") continue;
+    found = true;
+    ASSERT_TRUE(t.pierce_time_s);
+    EXPECT_NEAR(*t.pierce_time_s, *pierce->pierce_time_s, 1e-5);
+  }
+  EXPECT_TRUE(found);
+  // The report shows the optimum and the robust placement.
+  const std::string html = ReadText(root / "reports/synthetic/index.html");
+  EXPECT_NE(html.find("Optimum spot diameter"), std::string::npos);
+  EXPECT_NE(html.find("robust"), std::string::npos);
+  EXPECT_EQ(html.find("src=\"http"), std::string::npos);
+  EXPECT_EQ(html.find("href=\"http"), std::string::npos);
+}
+
+TEST(Manifest, ErrorsNameFileLineAndKey) {
+  const fs::path dir = ScratchDir("manifest_errors");
+  WriteText(dir / "t.csv", "trial_id,experiment,spot_diameter_mm,stem_diameter_mm,pierce_time_s\nt1,spot_fine,0.5,2.2,1\n");
+  const std::string base = "study: s\ntables: [t.csv]\nfits:\n  - name: f\n    tables: [t.csv]\n";
+  const std::string outputs = "outputs: {fits: out/fits, reports: out/reports}\n";
+  auto message = [&](const std::string& name, const std::string& text) {
+    const std::string path = WriteText(dir / name, text);
+    return InputErrorMessage([&] { ReadManifest(path); });
+  };
+  EXPECT_EQ(message("typo.yaml", base + outputs + "tabels: [t.csv]\n").find((dir / "typo.yaml").string() + ":7 (tabels): unknown key"), 0u);
+  EXPECT_NE(message("missing.yaml", "study: s\ntables: [nope.csv]\nfits: []\n" + outputs).find(":2 (tables): 'tables': no such file: nope.csv"),
+            std::string::npos);
+  EXPECT_NE(message("tune.yaml", base + outputs + "tune: {fit: g, optics: t.csv, harvester: t.csv, cut_tables: [t.csv]}\n")
+                .find("no fit named 'g'"),
+            std::string::npos);
+  EXPECT_NE(message("name.yaml", "study: Bad Name\n" + base.substr(9) + outputs).find("study name must match"),
+            std::string::npos);
+  EXPECT_NE(message("loss.yaml", base + "    loss: l2\n" + outputs).find("loss must be none, huber or cauchy"),
+            std::string::npos);
+  const std::string ok = WriteText(dir / "ok.yaml", base + outputs);
+  const Manifest m = ReadManifest(ok);
+  EXPECT_EQ(m.study, "s");
+  EXPECT_EQ(m.fits[0].options.model, "auto");
+  EXPECT_EQ(m.fits_dir, "out/fits");
+}
+
+}  // namespace
+}  // namespace stemcut::study
