@@ -97,6 +97,10 @@ TEST(Manifest, ErrorsNameFileLineAndKey) {
             std::string::npos);
   EXPECT_NE(message("loss.yaml", base + "    loss: l2\n" + outputs).find("loss must be none, huber or cauchy"),
             std::string::npos);
+  EXPECT_NE(message("exp.yaml", base + "    experiments: [harvest]\n" + outputs).find("not a pierce experiment"),
+            std::string::npos);
+  const Manifest kept = ReadManifest(WriteText(dir / "kept.yaml", base + "    sessions: [a, b]\n" + outputs));
+  EXPECT_EQ(kept.fits[0].data.sessions, (std::vector<std::string>{"a", "b"}));
   const std::string ok = WriteText(dir / "ok.yaml", base + outputs);
   const Manifest m = ReadManifest(ok);
   EXPECT_EQ(m.study, "s");

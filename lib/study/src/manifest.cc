@@ -3,6 +3,7 @@
 #include <filesystem>
 #include <regex>
 
+#include "stemcut/core/vocabulary.h"
 #include "stemcut/core/yaml_input.h"
 #include "stemcut/video/timing_config.h"
 
@@ -81,7 +82,8 @@ class Reader {
     for (size_t i = 0; i < fits.size(); ++i) {
       const YAML::Node f = fits[i];
       const std::string prefix = "fits[" + std::to_string(i) + "].";
-      CheckYamlKeys(m_.path, f, prefix, {"name", "tables", "model", "joint", "loss", "bootstrap", "seed", "profile"});
+      CheckYamlKeys(m_.path, f, prefix, {"name", "tables", "sessions", "experiments", "model", "joint", "loss", "bootstrap",
+                                         "seed", "profile"});
       FitSpec spec;
       spec.name = YamlAs<std::string>(m_.path, Required(f, "name"), prefix + "name", "a name");
       if (!ValidName(spec.name)) {
@@ -93,6 +95,22 @@ class Reader {
         }
       }
       spec.tables = Paths(Required(f, "tables"), prefix + "tables");
+      if (f["sessions"]) {
+        spec.data.sessions = YamlAs<std::vector<std::string>>(m_.path, f["sessions"], prefix + "sessions",
+                                                               "a list of session names");
+      }
+      if (f["experiments"]) {
+        spec.data.experiments.clear();
+        for (const auto& name : YamlAs<std::vector<std::string>>(m_.path, f["experiments"], prefix + "experiments",
+                                                                 "a list of experiments")) {
+          Experiment e;
+          if (!FromString(name, &e) || !MeasuresPierce(e)) {
+            throw InputError(YamlWhere(m_.path, f["experiments"], prefix + "experiments"),
+                             "'" + name + "' is not a pierce experiment (spot_coarse or spot_fine)");
+          }
+          spec.data.experiments.push_back(e);
+        }
+      }
       spec.options.model = Get<std::string>(f, prefix, "model", "auto", "a model name");
       spec.options.joint = Get<bool>(f, prefix, "joint", false, "true or false");
       const std::string loss = Get<std::string>(f, prefix, "loss", "none", "none, huber or cauchy");

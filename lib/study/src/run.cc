@@ -211,7 +211,7 @@ StudyResult RunStudy(const Manifest& manifest, const RunOptions& options) {
     run.spec = spec;
     run.tables = mapped(spec.tables);
     const TrialSet set = Read(run.tables);
-    run.result = optimum::FitCp(optimum::CollectCpData(set), spec.options);
+    run.result = optimum::FitCp(optimum::CollectCpData(set, spec.data), spec.options);
     if (run.result.best.empty()) {
       throw InputError(InFile(m.path), "fit '" + spec.name + "': no model gave a usable fit");
     }
@@ -255,7 +255,10 @@ StudyResult RunStudy(const Manifest& manifest, const RunOptions& options) {
   run_json["timing_settings"] = m.timing.ToJson();
   nlohmann::ordered_json fits = nlohmann::ordered_json::array();
   for (const auto& f : r.fits) {
-    fits.push_back({{"name", f.spec.name}, {"tables", f.tables}, {"model", f.spec.options.model},
+    std::vector<std::string> experiments;
+    for (Experiment e : f.spec.data.experiments) experiments.emplace_back(ToString(e));
+    fits.push_back({{"name", f.spec.name}, {"tables", f.tables}, {"sessions", f.spec.data.sessions},
+                    {"experiments", experiments}, {"model", f.spec.options.model},
                     {"joint", f.spec.options.joint}, {"loss", fit::ToString(f.spec.options.loss)},
                     {"bootstrap", f.spec.options.bootstrap}, {"seed", f.spec.options.seed}});
   }

@@ -11,6 +11,8 @@
 //   fits:                             # one or more C_p(D) fits
 //     - name: joint                   # [a-z0-9_-]+; the output is <fits>/<name>.json
 //       tables: [table2.csv, table3.csv]
+//       sessions: [paper_coarse, paper_fine]   # optional: keep only these sessions
+//       experiments: [spot_coarse, spot_fine]  # optional: which pierce experiments (default both sweeps)
 //       model: auto                   # or lognormal, gamma, rational, blowoff
 //       joint: true
 //       loss: none                    # none, huber, cauchy
@@ -32,6 +34,7 @@
 #include <string>
 #include <vector>
 
+#include "stemcut/optimum/cp_data.h"
 #include "stemcut/optimum/cp_fit.h"
 #include "stemcut/tune/placement.h"
 #include "stemcut/video/timing.h"
@@ -41,6 +44,7 @@ namespace stemcut::study {
 struct FitSpec {
   std::string name;
   std::vector<std::string> tables;  // relative to the manifest
+  optimum::CpDataOptions data;      // sessions and experiments to fit
   optimum::CpFitOptions options;
 };
 
