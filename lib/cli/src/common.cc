@@ -1,6 +1,8 @@
 #include "common.h"
 
 #include <algorithm>
+#include <cstdlib>
+#include <filesystem>
 #include <exception>
 #include <ostream>
 
@@ -46,6 +48,16 @@ void Emit(const std::string& content, const std::string& path, Context& ctx) {
   } else {
     WriteFileAtomic(path, content);
   }
+}
+
+std::string DefaultCacheDir() {
+  if (const char* xdg = std::getenv("XDG_CACHE_HOME"); xdg && *xdg) {
+    return (std::filesystem::path(xdg) / "stemcut" / "time").string();
+  }
+  if (const char* home = std::getenv("HOME"); home && *home) {
+    return (std::filesystem::path(home) / ".cache" / "stemcut" / "time").string();
+  }
+  return "";
 }
 
 CLI::Option* AddFormatOption(CLI::App& app, OutputFormat* format,

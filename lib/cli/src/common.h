@@ -22,6 +22,10 @@ int Guarded(std::string_view command, Context& ctx, const std::function<int()>& 
 // Writes `content` to `path` atomically, or to ctx.out when path is empty.
 void Emit(const std::string& content, const std::string& path, Context& ctx);
 
+// The per-video timing cache: $XDG_CACHE_HOME/stemcut/time, else
+// ~/.cache/stemcut/time ("" when neither is set).
+std::string DefaultCacheDir();
+
 // Adds --format with the given choices, bound to *format.
 CLI::Option* AddFormatOption(CLI::App& app, OutputFormat* format,
                              const std::vector<OutputFormat>& allowed);

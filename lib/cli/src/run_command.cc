@@ -31,11 +31,7 @@ int RunRun(const RunCommandOptions& options, Context& ctx) {
 int RunMain(std::vector<std::string> args, Context& ctx) {
   RunCommandOptions options;
   bool no_cache = false;
-  if (const char* xdg = std::getenv("XDG_CACHE_HOME"); xdg && *xdg) {
-    options.run.cache_dir = (std::filesystem::path(xdg) / "stemcut" / "time").string();
-  } else if (const char* home = std::getenv("HOME"); home && *home) {
-    options.run.cache_dir = (std::filesystem::path(home) / ".cache" / "stemcut" / "time").string();
-  }
+  options.run.cache_dir = DefaultCacheDir();
   CLI::App app(
       "Run a study from its manifest: time the videos, join the times to the tables, tabulate, analyse "
       "lateral speed, fit, tune, export and write the report.",

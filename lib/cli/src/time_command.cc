@@ -13,16 +13,6 @@
 namespace stemcut::cli {
 namespace {
 
-std::string DefaultCacheDir() {
-  if (const char* xdg = std::getenv("XDG_CACHE_HOME"); xdg && *xdg) {
-    return (std::filesystem::path(xdg) / "stemcut" / "time").string();
-  }
-  if (const char* home = std::getenv("HOME"); home && *home) {
-    return (std::filesystem::path(home) / ".cache" / "stemcut" / "time").string();
-  }
-  return "";
-}
-
 std::string Render(const nlohmann::json& document, const std::vector<video::VideoOutcome>& outcomes,
                    OutputFormat format) {
   if (format == OutputFormat::kCsv) return ToCsv(video::BatchTable(outcomes));

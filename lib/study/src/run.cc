@@ -47,15 +47,10 @@ std::string RelativeTo(const fs::path& path, const fs::path& base_dir) {
   return fs::relative(fs::absolute(path), fs::absolute(base_dir)).generic_string();
 }
 
-struct VideoRef {
-  std::string table;  // the table naming it
-  int line = 0;
-  std::string path;   // relative to the manifest
-};
-
-// Videos named in the tables' `video` column (relative to each table's directory).
-std::vector<VideoRef> VideosInTables(const std::vector<std::string>& tables) {
-  std::vector<VideoRef> refs;
+// Videos named in the tables' `video` column (written relative to each
+// table's directory), as paths relative to the manifest.
+std::vector<std::string> VideosInTables(const std::vector<std::string>& tables) {
+  std::vector<std::string> refs;
   for (const auto& table : tables) {
     const CsvTable csv = ReadCsvFile(table);
     const auto column = csv.Find(col::kVideo);
@@ -66,7 +61,7 @@ std::vector<VideoRef> VideosInTables(const std::vector<std::string>& tables) {
       const fs::path p = fs::path(table).parent_path() / v;
       std::error_code ec;
       if (!fs::exists(p, ec)) throw InputError(csv.Where(row, *column), "no such video: " + v);
-      refs.push_back({table, row.line, p.lexically_normal().generic_string()});
+      refs.push_back(p.lexically_normal().generic_string());
     }
   }
   return refs;
@@ -154,7 +149,7 @@ StudyResult RunStudy(const Manifest& manifest, const RunOptions& options) {
   std::sort(all_tables.begin(), all_tables.end());
   all_tables.erase(std::unique(all_tables.begin(), all_tables.end()), all_tables.end());
   std::vector<std::string> videos = m.video_files;
-  for (const auto& ref : VideosInTables(all_tables)) videos.push_back(ref.path);
+  for (const auto& path : VideosInTables(all_tables)) videos.push_back(path);
   std::sort(videos.begin(), videos.end());
   videos.erase(std::unique(videos.begin(), videos.end()), videos.end());
   std::map<std::string, const video::VideoTiming*> timings;

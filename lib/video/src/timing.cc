@@ -447,7 +447,6 @@ void Detector::DetectGlow(VideoTiming* out) {
       break;
     }
   }
-  out->signals.back().threshold = b + rise;
   if (off_frame_ < 0) {
     off.reason = "the glow lasts to the end of the video";
   } else {

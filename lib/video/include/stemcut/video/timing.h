@@ -13,13 +13,16 @@
 //     that light up later (light emerging behind the stem). fruit: the largest
 //     red (Cr - Cb) blob below the spot in the baseline frames.
 //  4. Events. laser_on: first frame whose largest spot-cell rise exceeds the
-//     on threshold for two frames, walked back to the first frame clearly above
-//     noise. laser_off: after laser_on, the first frame that falls below half
-//     the glow's plateau and stays there. pierce: between laser_on and
-//     laser_off, the same step test on the exit region, against the level just
-//     after laser_on (so glow spill is not mistaken for a pierce). detach: the
-//     fruit's top edge (sub-cell, from the red mass per grid row) moving down
-//     beyond the shake seen at rest and still moving in the next frame.
+//     on threshold in it and the next frame, walked back over frames that
+//     already show 40% of the step (inter-frame codecs leak a faint trace of a
+//     sudden change into the frames before it; that trace is not the event).
+//     laser_off: after laser_on, the first of three frames below 70% of the
+//     glow's plateau (a saturated glow falls only to about half its rise).
+//     pierce: between laser_on and laser_off, the same step test on the exit
+//     region, against the level just after laser_on (so glow spill is not
+//     mistaken for a pierce). detach: the fruit's top edge (sub-cell, from the
+//     red mass per grid row) moving down beyond the shake seen at rest and
+//     still moving in the next frame.
 //  5. Refinement of detach. A fruit that lets go falls from rest, so its drop
 //     d(t) = a/2 (t - t0)^2 and sqrt(d) is linear in t: a straight-line fit of
 //     sqrt(d) on the frames of the fall gives the release time t0 between
