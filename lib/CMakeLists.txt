@@ -1,6 +1,7 @@
 # Layers, lowest first; each depends only on layers above it in this list.
 # ARCHITECTURE.md draws the same graph.
 add_subdirectory(params)    # freestanding parameter schema, blob codec, CRC-32, hard limits
+add_subdirectory(controller)  # freestanding controller logic: parameter storage (power-loss safe)
 add_subdirectory(core)      # vocabulary, errors, CSV reading, atomic writes, output tables
 add_subdirectory(stats)     # descriptive statistics, t/F distributions, regression, ANOVA
 add_subdirectory(models)    # C_p(D) model library (header-only templates)

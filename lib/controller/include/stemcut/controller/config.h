@@ -1,0 +1,34 @@
+// Compile-time limits of the controller logic, each with its unit and why.
+// The parameter limits (laser on-time, spot, speeds, angles) live in
+// stemcut/params/limits.h and are shared with the host tools; a parameter set
+// can tighten them, never loosen them.
+#pragma once
+
+#include <cstdint>
+
+#include "stemcut/params/limits.h"
+
+namespace stemcut::controller::config {
+
+// Control tick, ms (1 kHz SysTick). Every safety reaction happens within one tick.
+inline constexpr uint32_t kTickMs = 1;
+// Lens homing: seek speed toward the switch, mm/s, and the longest seek, ms.
+// The stroke is 5 mm (limits::kMaxLateralStrokeMm); at 10 mm/s a seek that
+// has not met the switch after 1.0 s (10 mm) never will.
+inline constexpr float kHomeSeekSpeedMmS = 10.0f;
+inline constexpr uint32_t kHomeSeekTimeoutMs = 1000;
+// Pull-off: back off the switch at 2 mm/s; it must clear within 1 mm (500 ms).
+inline constexpr float kHomePullOffSpeedMmS = 2.0f;
+inline constexpr uint32_t kHomePullOffTimeoutMs = 500;
+// Trapper servo: time to travel between open and closed (a mini servo
+// turns 60° in about 0.1 s; 250 ms with margin). The laser waits for it.
+inline constexpr uint32_t kTrapperSettleMs = 250;
+// Longest gantry move before kMoveTimeout, ms: 480 mm at the slowest
+// plausible 200 mm/s plus margin.
+inline constexpr uint32_t kMoveTimeoutMs = 4000;
+// Retract after the rise, mm along -y: brings the fruit's stem into the V-groove.
+inline constexpr float kRetractMm = 25.0f;
+// Harvest targets one start command can carry.
+inline constexpr uint32_t kMaxTargets = 32;
+
+}  // namespace stemcut::controller::config
