@@ -60,4 +60,5 @@ stemcut_add_test(NAME video_test SOURCES video/reader_test.cc video/timing_test.
 stemcut_add_test(NAME study_test SOURCES study/study_test.cc DEPS stemcut::study)
 stemcut_add_test(NAME browser_test SOURCES study/browser_test.cc DEPS stemcut::core PNG::PNG)
 stemcut_add_test(NAME controller_test SOURCES controller/param_store_test.cc controller/controller_test.cc
+                 controller/link_test.cc
                  DEPS stemcut::controller)
