@@ -3,6 +3,7 @@
 #include <cstring>
 
 #include "stemcut/controller/param_store.h"
+#include "stemcut/params/byte_order.h"
 #include "stemcut/params/crc32.h"
 
 namespace stemcut::controller {
@@ -63,8 +64,7 @@ size_t EncodeFrame(const Message& m, uint8_t* out) {
   payload[0] = m.type;
   payload[1] = m.seq;
   std::memcpy(payload + 2, m.body, length);
-  const uint32_t crc = params::Crc32(payload, 2 + length);
-  for (int i = 0; i < 4; ++i) payload[2 + length + i] = static_cast<uint8_t>(crc >> (8 * i));
+  params::PutU32(payload + 2 + length, params::Crc32(payload, 2 + length));
   const size_t n = CobsEncode(payload, 2 + length + 4, out);
   out[n] = 0;
   return n + 1;
@@ -87,9 +87,7 @@ FrameDecoder::Result FrameDecoder::Feed(uint8_t byte, Message* message, Reply* e
     *error = Reply::kBadFrame;
     return Result::kError;
   }
-  const uint32_t crc = static_cast<uint32_t>(payload[n - 4]) | static_cast<uint32_t>(payload[n - 3]) << 8 |
-                       static_cast<uint32_t>(payload[n - 2]) << 16 | static_cast<uint32_t>(payload[n - 1]) << 24;
-  if (params::Crc32(payload, n - 4) != crc) {
+  if (params::Crc32(payload, n - 4) != params::GetU32(payload + n - 4)) {
     *error = Reply::kBadCrc;
     return Result::kError;
   }
@@ -103,8 +101,7 @@ FrameDecoder::Result FrameDecoder::Feed(uint8_t byte, Message* message, Reply* e
 namespace {
 
 float GetF32(const uint8_t* p) {
-  uint32_t bits = static_cast<uint32_t>(p[0]) | static_cast<uint32_t>(p[1]) << 8 |
-                  static_cast<uint32_t>(p[2]) << 16 | static_cast<uint32_t>(p[3]) << 24;
+  const uint32_t bits = params::GetU32(p);
   float f;
   std::memcpy(&f, &bits, 4);
   return f;
@@ -189,7 +186,7 @@ Message HandleMessage(const Message& m, Controller& controller, Flash& flash, Co
       r.body[3] = static_cast<uint8_t>(s.target);
       r.body[4] = static_cast<uint8_t>(s.targets);
       r.body[5] = static_cast<uint8_t>(s.harvested);
-      for (int i = 0; i < 4; ++i) r.body[6 + i] = static_cast<uint8_t>(s.last_on_time_ms >> (8 * i));
+      params::PutU32(r.body + 6, s.last_on_time_ms);
       r.length = 10;
       break;
     }

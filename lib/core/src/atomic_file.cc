@@ -7,6 +7,7 @@
 #include <cerrno>
 #include <cstring>
 #include <fstream>
+#include <vector>
 #include <sstream>
 #include <string>
 
@@ -21,17 +22,25 @@ std::string ErrnoText() {
 
 }  // namespace
 
-std::string ReadFile(const std::string& path) {
+void ReadFileInChunks(const std::string& path, const std::function<void(std::string_view)>& consume) {
   std::error_code ec;
   if (std::filesystem::is_directory(path, ec)) {
     throw InputError({path, 0, 0, ""}, "is a directory, expected a file");
   }
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError({path, 0, 0, ""}, "cannot open file for reading");
-  std::ostringstream buffer;
-  buffer << in.rdbuf();
+  std::vector<char> chunk(1 << 20);
+  while (in) {
+    in.read(chunk.data(), static_cast<std::streamsize>(chunk.size()));
+    if (in.gcount() > 0) consume(std::string_view(chunk.data(), static_cast<size_t>(in.gcount())));
+  }
   if (in.bad()) throw InputError({path, 0, 0, ""}, "read error");
-  return buffer.str();
+}
+
+std::string ReadFile(const std::string& path) {
+  std::string content;
+  ReadFileInChunks(path, [&](std::string_view bytes) { content.append(bytes); });
+  return content;
 }
 
 void WriteFileAtomic(const std::filesystem::path& path, std::string_view content) {

@@ -1,5 +1,7 @@
 #include "stemcut/params/schema.h"
 
+#include "stemcut/params/byte_order.h"
+
 #include <cmath>
 #include <cstring>
 
@@ -46,21 +48,6 @@ constexpr FieldSpec kFields[] = {
      "photo-interrupter debounce"},
 };
 constexpr size_t kFieldCount = sizeof(kFields) / sizeof(kFields[0]);
-
-void PutU32(uint8_t* p, uint32_t v) {
-  for (int i = 0; i < 4; ++i) p[i] = static_cast<uint8_t>(v >> (8 * i));
-}
-void PutU16(uint8_t* p, uint16_t v) {
-  p[0] = static_cast<uint8_t>(v);
-  p[1] = static_cast<uint8_t>(v >> 8);
-}
-uint32_t GetU32(const uint8_t* p) {
-  return static_cast<uint32_t>(p[0]) | static_cast<uint32_t>(p[1]) << 8 |
-         static_cast<uint32_t>(p[2]) << 16 | static_cast<uint32_t>(p[3]) << 24;
-}
-uint16_t GetU16(const uint8_t* p) {
-  return static_cast<uint16_t>(p[0] | p[1] << 8);
-}
 
 }  // namespace
 

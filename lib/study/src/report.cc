@@ -11,6 +11,7 @@
 #include "stemcut/core/output_table.h"
 #include "stemcut/core/vocabulary.h"
 #include "stemcut/plot/figure.h"
+#include "stemcut/stats/descriptive.h"
 #include "stemcut/stats/distributions.h"
 #include "stemcut/study/run.h"
 #include "stemcut/tune/optics.h"
@@ -241,17 +242,14 @@ void FitSection(Report& report, const FitRun& run) {
     plot::ErrorBars bars;
     bars.color = color;
     for (const auto& [spot, ps] : by_spot) {
-      double mean = 0, sd = 0;
-      for (const auto* p : ps) mean += p->pierce_constant_mm2_s;
-      mean /= ps.size();
-      if (ps.size() >= 2) {
-        for (const auto* p : ps) sd += (p->pierce_constant_mm2_s - mean) * (p->pierce_constant_mm2_s - mean);
-        const double half = stats::StudentTQuantile(0.975, ps.size() - 1.0) * std::sqrt(sd / (ps.size() - 1.0)) /
-                            std::sqrt(static_cast<double>(ps.size()));
-        bars.x.push_back(spot), bars.lo.push_back(mean - half), bars.hi.push_back(mean + half);
-      } else if (ps[0]->sigma && ps[0]->n >= 2) {
+      std::vector<double> values;
+      for (const auto* p : ps) values.push_back(p->pierce_constant_mm2_s);
+      const stats::SampleSummary summary = stats::Summarize(values);
+      if (summary.ci95_lo) {
+        bars.x.push_back(spot), bars.lo.push_back(*summary.ci95_lo), bars.hi.push_back(*summary.ci95_hi);
+      } else if (ps[0]->sigma && ps[0]->n >= 2) {  // a published mean: ± t · sd/√n
         const double half = stats::StudentTQuantile(0.975, ps[0]->n - 1.0) * *ps[0]->sigma;
-        bars.x.push_back(spot), bars.lo.push_back(mean - half), bars.hi.push_back(mean + half);
+        bars.x.push_back(spot), bars.lo.push_back(summary.mean - half), bars.hi.push_back(summary.mean + half);
       }
     }
     panel.error_bars.push_back(bars);

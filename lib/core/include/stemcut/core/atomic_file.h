@@ -5,6 +5,7 @@
 #pragma once
 
 #include <filesystem>
+#include <functional>
 #include <string>
 #include <string_view>
 
@@ -18,5 +19,9 @@ void WriteFileAtomic(const std::filesystem::path& path, std::string_view content
 // The bytes of a file. Throws InputError naming the path when it is missing,
 // a directory or unreadable.
 std::string ReadFile(const std::string& path);
+
+// The bytes of a file, handed to `consume` in pieces of up to 1 MiB (for files
+// too large to hold, e.g. videos being hashed). Throws as ReadFile does.
+void ReadFileInChunks(const std::string& path, const std::function<void(std::string_view)>& consume);
 
 }  // namespace stemcut
