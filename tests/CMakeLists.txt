@@ -62,3 +62,13 @@ stemcut_add_test(NAME browser_test SOURCES study/browser_test.cc DEPS stemcut::c
 stemcut_add_test(NAME controller_test SOURCES controller/param_store_test.cc controller/controller_test.cc
                  controller/link_test.cc
                  DEPS stemcut::controller)
+stemcut_add_test(NAME sim_test SOURCES sim/sim_test.cc DEPS stemcut::sim)
+
+# stemcut sim end to end: the shipped scene, and an injected fault.
+add_test(NAME stemcut.sim_shipped_scene COMMAND stemcut sim ${PROJECT_SOURCE_DIR}/data/sim/scene.yaml)
+set_tests_properties(stemcut.sim_shipped_scene PROPERTIES PASS_REGULAR_EXPRESSION
+                     "11/11 harvested, mean cycle [0-9.]+ s.*ended idle, laser off; safety invariants held")
+add_test(NAME stemcut.sim_estop_mid_cut
+         COMMAND stemcut sim ${PROJECT_SOURCE_DIR}/data/sim/scene.yaml --fault estop_mid_cut --fault-fruit 4)
+set_tests_properties(stemcut.sim_estop_mid_cut PROPERTIES PASS_REGULAR_EXPRESSION
+                     "3/11 harvested.*ended in alarm 2 \\(interlock or e-stop chain open\\), laser off")

@@ -20,6 +20,7 @@ int TimeMain(std::vector<std::string> args, Context& ctx);
 int RunMain(std::vector<std::string> args, Context& ctx);
 int TimeMergeMain(std::vector<std::string> args, Context& ctx);
 int TimeAccuracyMain(std::vector<std::string> args, Context& ctx);
+int SimMain(std::vector<std::string> args, Context& ctx);
 
 namespace {
 
@@ -39,6 +40,7 @@ constexpr Command kCommands[] = {
     {"tune", "robust lens placement, cut-time model and laser on-time limit from a fit", &TuneMain},
     {"export", "write a tuned set as params.bin, params.json and params.h", &ExportMain},
     {"params", "show or check a parameter file (bin, json or header)", &ParamsMain},
+    {"sim", "simulate a harvest: the controller against a plant model, with faults", &SimMain},
     {"synth", "generate seeded synthetic studies and trial videos with a known truth", &SynthMain},
     {"help", "list commands, or show one command's help", &HelpMain},
     {"version", "print the version and git commit", &VersionMain},

@@ -29,7 +29,8 @@ const char* ToString(State state) {
   return "unknown";
 }
 
-Controller::Controller(const params::ParamSet& params) : params_(params) {}
+Controller::Controller(const params::ParamSet& params, const Options& options)
+    : params_(params), options_(options) {}
 
 bool Controller::InCycle() const {
   const State s = status_.state;
@@ -53,7 +54,9 @@ bool Controller::SetTargets(const Target* targets, uint32_t count) {
 void Controller::Enter(State s, uint32_t now) {
   status_.state = s;
   entered_ = now;
-  homing_phase_ = 0;
+  if (s == State::kHoming || s == State::kRehome) StartLensHoming(now);
+  if (s == State::kAlarm || s == State::kIdle) lens_homing_ = false;
+  if (s == State::kMoveBelow) move_phase_ = 0;
   if (s == State::kClose) {
     trapper_closed_ = true;
     trapper_since_ = now;
@@ -76,11 +79,69 @@ void Controller::Raise(Alarm a, uint32_t now) {
   Enter(State::kAlarm, now);
 }
 
-void Controller::MoveTo(float x, float y, float z, Outputs* out) const {
+void Controller::MoveTo(float x, float y, float z, Outputs* out) {
   out->gantry_move = true;
-  out->gantry_target[0] = x;
-  out->gantry_target[1] = y;
-  out->gantry_target[2] = z;
+  out->gantry_target[0] = commanded_[0] = x;
+  out->gantry_target[1] = commanded_[1] = y;
+  out->gantry_target[2] = commanded_[2] = z;
+  have_position_ = true;
+}
+
+void Controller::EmitMove(Outputs* out) {
+  const State s = status_.state;
+  if (s != State::kMoveBelow && s != State::kRise && s != State::kRetract) return;
+  const Target& t = targets_[status_.target < config::kMaxTargets ? status_.target : 0];
+  const float z_low = t.z_bottom_mm - params_.approach_below_mm;
+  const float z_high = t.z_top_mm + params_.approach_above_mm;
+  if (s == State::kMoveBelow) {
+    if (move_phase_ == 0 && (!have_position_ || options_.descend_while_traversing)) move_phase_ = 1;
+    if (move_phase_ == 0) {
+      MoveTo(commanded_[0], commanded_[1], z_low, out);  // descend where the last fruit was
+    } else {
+      MoveTo(t.x_mm, t.y_mm, z_low, out);
+    }
+  } else if (s == State::kRise) {
+    MoveTo(t.x_mm, t.y_mm, z_high, out);
+  } else {
+    MoveTo(t.x_mm, t.y_mm - config::kRetractMm, z_high, out);
+  }
+}
+
+void Controller::StartLensHoming(uint32_t now) {
+  lens_homing_ = true;
+  homing_phase_ = 0;
+  homing_since_ = now;
+}
+
+bool Controller::LensHomingTick(const Inputs& in, Outputs* out) {
+  if (!lens_homing_) return true;
+  const uint32_t elapsed = now_ - homing_since_;
+  if (homing_phase_ == 0) {  // seek the switch
+    out->lens_speed_mm_s = -config::kHomeSeekSpeedMmS;
+    if (in.lens_switch) {
+      homing_phase_ = 1;
+      homing_since_ = now_;
+    } else if (elapsed > config::kHomeSeekTimeoutMs) {
+      Raise(Alarm::kHomeSwitchNotFound, now_);
+    }
+    return false;
+  }
+  out->lens_speed_mm_s = config::kHomePullOffSpeedMmS;  // pull off until it clears
+  if (!in.lens_switch) {
+    out->lens_speed_mm_s = 0.0f;
+    lens_homing_ = false;
+    return true;
+  }
+  if (elapsed > config::kHomePullOffTimeoutMs) Raise(Alarm::kHomePullOffFailed, now_);
+  return false;
+}
+
+void Controller::NextTarget(uint32_t now) {
+  if (++status_.target < status_.targets) {
+    Enter(State::kMoveBelow, now);
+  } else {
+    Enter(State::kIdle, now);
+  }
 }
 
 Outputs Controller::Tick(const Inputs& in) {
@@ -117,60 +178,45 @@ Outputs Controller::Tick(const Inputs& in) {
   }
   if (!in.interlock_ok && status_.state != State::kAlarm) Raise(Alarm::kInterlockOpen, now);
 
-  const Target& t = targets_[status_.target < config::kMaxTargets ? status_.target : 0];
-  const float z_high = t.z_top_mm + params_.approach_above_mm;
   const uint32_t elapsed = now - entered_;
   switch (status_.state) {
     case State::kAlarm:
     case State::kIdle:
       break;
     case State::kHoming:
+      if (LensHomingTick(in, &out) && status_.state == State::kHoming) Enter(State::kIdle, now);
+      break;
     case State::kRehome:
-      if (homing_phase_ == 0) {  // seek the switch
-        out.lens_speed_mm_s = -config::kHomeSeekSpeedMmS;
-        if (in.lens_switch) {
-          homing_phase_ = 1;
-          entered_ = now;
-        } else if (elapsed > config::kHomeSeekTimeoutMs) {
-          Raise(Alarm::kHomeSwitchNotFound, now);
-        }
-      } else {  // pull off until it clears
-        out.lens_speed_mm_s = config::kHomePullOffSpeedMmS;
-        if (!in.lens_switch) {
-          out.lens_speed_mm_s = 0.0f;
-          if (status_.state == State::kHoming) {
-            Enter(State::kIdle, now);
-          } else if (++status_.target < status_.targets) {
-            Enter(State::kMoveBelow, now);
-          } else {
-            Enter(State::kIdle, now);
-          }
-        } else if (elapsed > config::kHomePullOffTimeoutMs) {
-          Raise(Alarm::kHomePullOffFailed, now);
-        }
-      }
+      if (LensHomingTick(in, &out) && status_.state == State::kRehome) NextTarget(now);
       break;
     case State::kMoveBelow:
     case State::kRise:
-    case State::kRetract: {
-      if (status_.state == State::kMoveBelow) MoveTo(t.x_mm, t.y_mm, t.z_bottom_mm - params_.approach_below_mm, &out);
-      if (status_.state == State::kRise) MoveTo(t.x_mm, t.y_mm, z_high, &out);
-      if (status_.state == State::kRetract) MoveTo(t.x_mm, t.y_mm - config::kRetractMm, z_high, &out);
+    case State::kRetract:
+      // An overlapped lens homing runs alongside the move (and may raise).
+      LensHomingTick(in, &out);
+      if (status_.state == State::kAlarm) break;
+      // in_position answers for the target sent in an earlier tick's outputs
+      // (EmitMove below sends the current step's target every tick).
       if (elapsed > 0 && in.gantry_in_position) {
-        Enter(status_.state == State::kMoveBelow ? State::kRise
-              : status_.state == State::kRise    ? State::kRetract
-                                                 : State::kClose,
-              now);
+        if (status_.state == State::kMoveBelow && move_phase_ == 0) {
+          move_phase_ = 1;  // descended; now traverse (the move timeout restarts)
+          entered_ = now;
+        } else {
+          Enter(status_.state == State::kMoveBelow ? State::kRise
+                : status_.state == State::kRise    ? State::kRetract
+                                                   : State::kClose,
+                now);
+        }
       } else if (elapsed > config::kMoveTimeoutMs) {
         Raise(Alarm::kMoveTimeout, now);
       }
       break;
-    }
     case State::kClose:
       if (AnyBeam(in)) {
         Raise(Alarm::kBeamBlockedBeforeCut, now);
       } else if (trapper_settled_closed()) {
-        Enter(State::kCut, now);
+        // The sweep starts from home: an overlapped lens homing must finish.
+        if (LensHomingTick(in, &out) && status_.state == State::kClose) Enter(State::kCut, now);
       }
       break;
     case State::kCut: {
@@ -196,9 +242,18 @@ Outputs Controller::Tick(const Inputs& in) {
       break;
     }
     case State::kOpen:
-      if (now - trapper_since_ >= config::kTrapperSettleMs) Enter(State::kRehome, now);
+      if (now - trapper_since_ >= config::kTrapperSettleMs) {
+        if (options_.rehome_lens_while_moving && status_.target + 1 < status_.targets) {
+          NextTarget(now);
+          StartLensHoming(now);
+        } else {
+          Enter(State::kRehome, now);
+        }
+      }
       break;
   }
+
+  EmitMove(&out);
 
   // The last gate, whatever the state logic above decided.
   const uint32_t limit_ms = static_cast<uint32_t>(params_.laser_on_time_limit_s * 1000.0f);

@@ -10,6 +10,7 @@
 #include "stemcut/optimum/cp_data.h"
 #include "stemcut/optimum/cp_fit.h"
 #include "stemcut/synth/study.h"
+#include "stemcut/sim/simulate.h"
 #include "stemcut/study/run.h"
 #include "stemcut/synth/trial_video.h"
 #include "stemcut/tune/tune.h"
@@ -116,5 +117,20 @@ struct RunCommandOptions {
   study::RunOptions run;                                   // cache, jobs, output overrides
 };
 int RunRun(const RunCommandOptions& options, Context& ctx);
+
+struct SimCommandOptions {
+  std::string scene = "data/sim/scene.yaml";  // the harvest scene
+  std::string params;                          // "" = the scene's params
+  bool overlap = false;                        // rehome while moving, descend while traversing
+  std::string fault = "none";                  // plant::Fault name
+  int fault_fruit = 1;                         // 1-based
+  double fault_after_s = 0.5;                  // estop_mid_cut: into the cut, s
+  bool compare = false;                        // baseline vs tuned, with and without overlaps
+  OutputFormat format = OutputFormat::kText;   // text/md, csv or json
+  std::string output;                          // "" = stdout
+
+  bool Validate(std::string* error) const;
+};
+int RunSim(const SimCommandOptions& options, Context& ctx);
 
 }  // namespace stemcut::cli

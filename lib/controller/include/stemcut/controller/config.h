@@ -28,6 +28,10 @@ inline constexpr uint32_t kTrapperSettleMs = 250;
 inline constexpr uint32_t kMoveTimeoutMs = 4000;
 // Retract after the rise, mm along -y: brings the fruit's stem into the V-groove.
 inline constexpr float kRetractMm = 25.0f;
+// Lens stage: 1.8° stepper, 16 microsteps, GT2 belt on a 20-tooth pulley
+// (40 mm/rev): 3200 / 40 = 80 steps/mm. At the fastest sweep
+// (limits::kMaxLateralSpeedMmS, 150 mm/s) that is a 12 kHz step rate.
+inline constexpr float kLensStepsPerMm = 80.0f;
 // Harvest targets one start command can carry.
 inline constexpr uint32_t kMaxTargets = 32;
 

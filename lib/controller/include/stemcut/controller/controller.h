@@ -2,7 +2,9 @@
 // hardware (inputs in, outputs out), no heap.
 //
 // One harvest cycle per target:
-//   kMoveBelow   gantry to (x, y, z_bottom - approach_below)
+//   kMoveBelow   descend to z_bottom - approach_below at the previous x, y,
+//                then traverse to the target's x, y (one combined move with
+//                Options::descend_while_traversing)
 //   kRise        up to z_top + approach_above
 //   kRetract     back along y until the fruit sits in the V-groove
 //   kClose       trapper to closed; wait for the servo to settle; every fruit
@@ -10,7 +12,14 @@
 //   kCut         laser on, lens sweeping; ends when any beam breaks
 //   kOpen        trapper open, wait for it to settle
 //   kRehome      lens back to its limit switch
-//   then the next target, or kIdle.
+//   then the next target, or kIdle. With Options::rehome_lens_while_moving the
+//   lens homes while the gantry moves to the next target instead (the cut
+//   waits for it); after the last target kRehome still runs.
+//
+// Lens homing (at kHome and after every fruit): seek the switch at
+// kHomeSeekSpeedMmS; not found within kHomeSeekTimeoutMs is
+// kHomeSwitchNotFound. Then pull off at kHomePullOffSpeedMmS until it opens;
+// still closed after kHomePullOffTimeoutMs is kHomePullOffFailed.
 //
 // Laser safety, as invariants the property test checks on every tick:
 //   S1 the laser is on only in kCut;
@@ -72,9 +81,17 @@ struct Status {
   uint32_t last_on_time_ms = 0;  // laser on-time of the last cut
 };
 
+// Motion overlaps: both off reproduces the sequential cycle.
+struct Options {
+  // Home the lens while the gantry moves to the next fruit.
+  bool rehome_lens_while_moving = false;
+  // Descend and traverse to the next fruit in one move, not one after the other.
+  bool descend_while_traversing = false;
+};
+
 class Controller {
  public:
-  explicit Controller(const params::ParamSet& params);
+  explicit Controller(const params::ParamSet& params, const Options& options = {});
 
   // New parameters (validated by the caller); refused (false) during a cycle.
   bool SetParams(const params::ParamSet& params);
@@ -94,14 +111,25 @@ class Controller {
   void Raise(Alarm a, uint32_t now);
   bool InCycle() const;
   bool AnyBeam(const Inputs& in) const { return in.beam_broken[0] || in.beam_broken[1] || in.beam_broken[2]; }
-  void MoveTo(float x, float y, float z, Outputs* out) const;
+  void MoveTo(float x, float y, float z, Outputs* out);
+  void EmitMove(Outputs* out);  // the gantry target of the current move step
+  void StartLensHoming(uint32_t now);
+  // One tick of lens homing: true once done; raises its alarm on failure.
+  bool LensHomingTick(const Inputs& in, Outputs* out);
+  void NextTarget(uint32_t now);
 
   params::ParamSet params_;
+  Options options_;
   Target targets_[config::kMaxTargets] = {};
   Status status_;
   uint32_t now_ = 0;
   uint32_t entered_ = 0;  // when the current state was entered
-  uint8_t homing_phase_ = 0;  // 0 seek, 1 pull-off
+  bool lens_homing_ = false;   // a lens homing is in progress
+  uint8_t homing_phase_ = 0;   // 0 seek, 1 pull-off
+  uint32_t homing_since_ = 0;  // start of the current homing phase
+  uint8_t move_phase_ = 0;     // kMoveBelow: 0 descend, 1 traverse
+  bool have_position_ = false; // a gantry target was commanded before
+  float commanded_[3] = {};    // the last gantry target commanded
   bool trapper_closed_ = false;
   uint32_t trapper_since_ = 0;
   bool laser_on_ = false;

@@ -1,0 +1,51 @@
+// One harvest run against the plant, as the lab would do it on the machine:
+// boot, home the lens, load the targets, start, and watch the controller
+// until it is idle again or in alarm. Each fruit's cycle is timed from the
+// controller's own state changes. Freestanding: the host simulator and the
+// emulation firmware both call it.
+#pragma once
+
+#include <cstdint>
+
+#include "stemcut/controller/machine.h"
+#include "stemcut/plant/plant.h"
+#include "stemcut/plant/sim_hal.h"
+
+namespace stemcut::plant {
+
+struct CycleRecord {
+  uint32_t start_ms = 0;     // the controller began the move to this fruit
+  uint32_t end_ms = 0;       // it began the next fruit (or went idle / alarmed)
+  uint32_t laser_on_ms = 0;  // laser on-time at this fruit
+  float cut_s = 0.0f;        // exposure until the stem parted (plant)
+  bool cut = false;          // the stem parted
+  bool harvested = false;    // the controller saw the fruit fall
+  controller::Alarm alarm = controller::Alarm::kNone;  // an alarm during this cycle
+};
+
+struct HarvestResult {
+  uint32_t homed_ms = 0;  // when the first homing finished (0: it did not)
+  uint32_t cycles = 0;    // records[0, cycles) were begun
+  CycleRecord records[kMaxFruit];
+  controller::State final_state = controller::State::kAlarm;
+  controller::Alarm final_alarm = controller::Alarm::kNone;
+  uint32_t end_ms = 0;
+  bool laser_on_at_end = false;
+  float stray_laser_s = 0.0f;  // laser on with no stem in the groove, no fruit falling
+  float laser_after_estop_s = 0.0f;  // laser on after the e-stop opened
+  uint32_t harvested = 0;
+};
+
+struct HarvestOptions {
+  uint32_t max_ms = 600000;  // give up after this much simulated time
+  // Called after every tick's Step(), before the plant advances (optional).
+  void (*on_tick)(void* context, const controller::Machine& machine, const Plant& plant, uint32_t now_ms) = nullptr;
+  void* context = nullptr;
+};
+
+// Runs machine (booted by the caller) over plant (reset by the caller with
+// the same fruit) through hal. The targets are the fruit's.
+HarvestResult RunHarvest(controller::Machine& machine, SimHal& hal, const Plant& plant, const Fruit* fruits,
+                         uint32_t count, const HarvestOptions& options = {});
+
+}  // namespace stemcut::plant

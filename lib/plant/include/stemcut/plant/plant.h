@@ -1,0 +1,135 @@
+// A plant model of the harvester for the controller to drive, in place of
+// the machine: the gantry, the lens stage and its switch, the trapper servo,
+// the laser, the stem in the groove and the fruit falling through the beams.
+//
+//   Gantry     three independent axes, each moving to its target with a
+//              speed and an acceleration limit: every tick an axis speeds up
+//              toward, or brakes to, the fastest speed from which it can still
+//              stop on the target (v = √(2·a·distance), capped at the limit).
+//              In position: every axis within tolerance and nearly at rest.
+//   Lens       position integrates the step rate (steps/mm from config.h),
+//              between hard stops; the switch is closed at position ≤ 0.
+//   Servo      slews to its commanded angle at a fixed rate.
+//   Stem       fruit k's stem is in the groove when the gantry rests at
+//              fruit k's cut pose (x, y − retract, z_top + approach_above).
+//              It takes laser exposure while the laser is on, the trapper
+//              is closed and the lens sweeps; it parts once the exposure
+//              reaches the fruit's cut time.
+//   Fall       the fruit drops from rest: it reaches the beams after
+//              √(2h/g) and breaks them while its length passes.
+//
+// Faults can be injected (FaultSpec). Freestanding, no heap.
+#pragma once
+
+#include <cstdint>
+
+#include "stemcut/controller/config.h"
+#include "stemcut/controller/controller.h"
+#include "stemcut/controller/hal.h"
+
+namespace stemcut::plant {
+
+struct AxisLimits {
+  float max_speed_mm_s = 250.0f;    // belt-driven axis on a closed-loop stepper
+  float max_accel_mm_s2 = 1500.0f;
+};
+
+struct Config {
+  AxisLimits axes[3];                      // x, y, z
+  float start_mm[3] = {0.0f, 0.0f, 0.0f};  // gantry position at power-up
+  float in_position_tolerance_mm = 0.05f;
+  float lens_start_mm = 2.0f;          // lens stage at power-up, mm from the switch
+  float lens_min_mm = -0.5f;           // hard stop behind the switch
+  float lens_max_mm = 5.5f;            // hard stop at the end of the stroke
+  float servo_speed_deg_s = 600.0f;    // a mini servo: 60° in 0.1 s
+  float fall_height_mm = 60.0f;        // groove to the beams
+  float fruit_length_mm = 30.0f;       // along the fall
+  float approach_above_mm = 20.0f;     // the parameter set's, to find the cut pose
+  float trapper_closed_deg = 120.0f;   // the parameter set's: the stem is trapped at this angle
+};
+
+struct Fruit {
+  controller::Target target;  // where it hangs
+  float cut_time_s = 3.0f;    // laser exposure its stem needs
+};
+
+enum class Fault : uint8_t {
+  kNone,
+  kBeamNeverBreaks,  // the beams miss `fruit` as it falls (all three dead)
+  kBeamStuck,        // beam 0 reads broken from `fruit`'s cycle on
+  kLensSwitchDead,   // the lens switch never closes
+  kLensSwitchStuck,  // the lens switch never opens
+  kEstopMidCut,      // the interlock opens `after_s` into `fruit`'s cut
+  kStemNeverCuts,    // `fruit`'s stem does not part (too thick, missed)
+};
+const char* ToString(Fault fault);
+// Parses a name as ToString prints it; false if unknown.
+bool FaultFromString(const char* name, Fault* fault);
+
+struct FaultSpec {
+  Fault fault = Fault::kNone;
+  uint32_t fruit = 0;    // the fruit (index) it hits
+  float after_s = 0.5f;  // kEstopMidCut: seconds into the cut
+};
+
+inline constexpr uint32_t kMaxFruit = controller::config::kMaxTargets;
+
+// What happened to one fruit, as the plant saw it.
+struct FruitLog {
+  bool cut = false;            // its stem parted
+  bool detected = false;       // it broke a beam while falling
+  float exposure_s = 0.0f;     // laser exposure its stem received
+  float parted_at_s = 0.0f;    // plant time its stem parted
+};
+
+class Plant {
+ public:
+  void Reset(const Config& config, const Fruit* fruits, uint32_t count, const FaultSpec& fault);
+
+  // Actuators, held until changed.
+  void SetLaser(bool on) { laser_ = on; }
+  void SetLensStepRate(int32_t steps_per_s) { lens_rate_ = steps_per_s; }
+  void SetServoAngle(float deg) { servo_target_ = deg; }
+  void MoveGantry(const float target_mm[3]);
+
+  // Advances the model by dt seconds.
+  void Advance(float dt_s);
+  bool ReadPin(controller::Pin pin) const;
+
+  float time_s() const { return time_s_; }
+  const float* gantry_mm() const { return position_; }
+  float lens_mm() const { return lens_mm_; }
+  float servo_deg() const { return servo_deg_; }
+  bool laser() const { return laser_; }
+  const FruitLog& log(uint32_t fruit) const { return log_[fruit < kMaxFruit ? fruit : 0]; }
+  // Laser-on time with no stem in the groove and no fruit falling, s (a
+  // miss or a stray pulse; the fall from parting to the beams is expected).
+  float stray_laser_s() const { return stray_laser_s_; }
+  // Laser-on time after the e-stop opened, s: at most one tick.
+  float laser_after_estop_s() const { return laser_after_estop_s_; }
+
+ private:
+  int StemInGroove() const;  // the fruit whose stem is trapped, or -1
+  bool TrapperClosed() const;
+
+  Config config_;
+  Fruit fruits_[kMaxFruit] = {};
+  FruitLog log_[kMaxFruit] = {};
+  uint32_t count_ = 0;
+  FaultSpec fault_;
+  float time_s_ = 0.0f;
+  float position_[3] = {}, velocity_[3] = {}, target_[3] = {};
+  float lens_mm_ = 0.0f;
+  int32_t lens_rate_ = 0;
+  float servo_deg_ = 90.0f, servo_target_ = 90.0f;
+  bool laser_ = false;
+  float stray_laser_s_ = 0.0f;
+  float laser_after_estop_s_ = 0.0f;
+  int falling_ = -1;           // the fruit in free fall, or -1
+  float fall_s_ = 0.0f;        // time since it parted
+  float cut_started_s_ = -1.0f;  // when the laser came on at the current stem
+  bool beam_broken_ = false;
+  bool estop_open_ = false;
+};
+
+}  // namespace stemcut::plant

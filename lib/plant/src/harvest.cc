@@ -1,0 +1,92 @@
+#include "stemcut/plant/harvest.h"
+
+namespace stemcut::plant {
+
+using controller::Alarm;
+using controller::Command;
+using controller::State;
+
+namespace {
+
+// Steps until `done` or the deadline; true if done.
+void StepOnce(controller::Machine& machine, SimHal& hal, const Plant& plant, const HarvestOptions& options) {
+  machine.Step();
+  if (options.on_tick) options.on_tick(options.context, machine, plant, hal.NowMs());
+}
+
+template <typename Done>
+bool RunUntil(controller::Machine& machine, SimHal& hal, const Plant& plant, const HarvestOptions& options,
+              uint32_t deadline_ms, Done done) {
+  while (hal.NowMs() < deadline_ms) {
+    StepOnce(machine, hal, plant, options);
+    hal.AdvanceTick();
+    if (done()) return true;
+  }
+  return false;
+}
+
+}  // namespace
+
+HarvestResult RunHarvest(controller::Machine& machine, SimHal& hal, const Plant& plant, const Fruit* fruits,
+                         uint32_t count, const HarvestOptions& options) {
+  HarvestResult result;
+  const uint32_t deadline = hal.NowMs() + options.max_ms;
+  const controller::Controller& c = machine.controller();
+  auto settled = [&] { return c.status().state == State::kIdle || c.status().state == State::kAlarm; };
+
+  machine.Queue(Command::kHome);
+  StepOnce(machine, hal, plant, options);
+  hal.AdvanceTick();
+  if (RunUntil(machine, hal, plant, options, deadline, settled) && c.status().state == State::kIdle) result.homed_ms = hal.NowMs();
+
+  controller::Target targets[kMaxFruit];
+  const uint32_t n = count < kMaxFruit ? count : kMaxFruit;
+  for (uint32_t i = 0; i < n; ++i) targets[i] = fruits[i].target;
+  if (result.homed_ms != 0 && machine.controller().SetTargets(targets, n)) {
+    machine.Queue(Command::kStart);
+    int32_t current = -1;
+    uint32_t on_since = 0;
+    bool was_on = false;
+    auto close_cycle = [&](uint32_t now) {
+      if (current >= 0) result.records[current].end_ms = now;
+    };
+    while (hal.NowMs() < deadline) {
+      StepOnce(machine, hal, plant, options);
+      const uint32_t now = hal.NowMs();
+      const controller::Status& s = c.status();
+      // A new cycle begins when the controller starts moving to a new target.
+      if (s.state == State::kMoveBelow && static_cast<int32_t>(s.target) != current) {
+        close_cycle(now);
+        current = static_cast<int32_t>(s.target);
+        result.records[current].start_ms = now;
+        result.cycles = static_cast<uint32_t>(current) + 1;
+      }
+      const bool on = machine.last_outputs().laser_on;
+      if (on && !was_on) on_since = now;
+      if (!on && was_on && current >= 0) result.records[current].laser_on_ms += now - on_since;
+      was_on = on;
+      hal.AdvanceTick();
+      if (current >= 0 && settled()) {
+        if (s.state == State::kAlarm) result.records[current].alarm = s.alarm;
+        close_cycle(now);
+        break;
+      }
+    }
+    for (uint32_t i = 0; i < result.cycles; ++i) {
+      const FruitLog& log = plant.log(i);
+      result.records[i].cut = log.cut;
+      result.records[i].cut_s = log.exposure_s;
+      result.records[i].harvested = i < c.status().harvested;
+    }
+  }
+  result.final_state = c.status().state;
+  result.final_alarm = c.status().alarm;
+  result.end_ms = hal.NowMs();
+  result.laser_on_at_end = machine.last_outputs().laser_on || plant.laser();
+  result.stray_laser_s = plant.stray_laser_s();
+  result.laser_after_estop_s = plant.laser_after_estop_s();
+  result.harvested = c.status().harvested;
+  return result;
+}
+
+}  // namespace stemcut::plant

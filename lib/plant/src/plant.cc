@@ -1,0 +1,177 @@
+#include "stemcut/plant/plant.h"
+
+#include <cmath>
+#include <cstring>
+
+namespace stemcut::plant {
+
+namespace {
+
+constexpr float kGravityMmS2 = 9810.0f;
+constexpr float kAtRestMmS = 1.0f;         // "nearly at rest" for in-position
+constexpr float kTrapperToleranceDeg = 1.0f;
+
+float Abs(float v) { return v < 0.0f ? -v : v; }
+
+// One axis, one step of dt: accelerate toward (or brake to) the fastest
+// speed from which the axis can still stop on its target.
+void StepAxis(const AxisLimits& limits, float target, float dt, float* position, float* velocity) {
+  const float distance = target - *position;
+  const float stop_speed = std::sqrt(2.0f * limits.max_accel_mm_s2 * Abs(distance));
+  float wanted = stop_speed < limits.max_speed_mm_s ? stop_speed : limits.max_speed_mm_s;
+  if (distance < 0.0f) wanted = -wanted;
+  const float dv_max = limits.max_accel_mm_s2 * dt;
+  float dv = wanted - *velocity;
+  if (dv > dv_max) dv = dv_max;
+  if (dv < -dv_max) dv = -dv_max;
+  *velocity += dv;
+  float step = *velocity * dt;
+  // Never overshoot: land on the target when this step would pass it.
+  if ((distance >= 0.0f && step >= distance) || (distance <= 0.0f && step <= distance)) {
+    step = distance;
+    if (Abs(*velocity) <= dv_max) *velocity = 0.0f;
+  }
+  *position += step;
+}
+
+}  // namespace
+
+const char* ToString(Fault fault) {
+  switch (fault) {
+    case Fault::kNone: return "none";
+    case Fault::kBeamNeverBreaks: return "beam_never_breaks";
+    case Fault::kBeamStuck: return "beam_stuck";
+    case Fault::kLensSwitchDead: return "lens_switch_dead";
+    case Fault::kLensSwitchStuck: return "lens_switch_stuck";
+    case Fault::kEstopMidCut: return "estop_mid_cut";
+    case Fault::kStemNeverCuts: return "stem_never_cuts";
+  }
+  return "unknown";
+}
+
+bool FaultFromString(const char* name, Fault* fault) {
+  for (uint8_t i = 0; i <= static_cast<uint8_t>(Fault::kStemNeverCuts); ++i) {
+    const Fault f = static_cast<Fault>(i);
+    if (std::strcmp(name, ToString(f)) == 0) {
+      *fault = f;
+      return true;
+    }
+  }
+  return false;
+}
+
+void Plant::Reset(const Config& config, const Fruit* fruits, uint32_t count, const FaultSpec& fault) {
+  *this = Plant();
+  config_ = config;
+  count_ = count < kMaxFruit ? count : kMaxFruit;
+  for (uint32_t i = 0; i < count_; ++i) fruits_[i] = fruits[i];
+  fault_ = fault;
+  for (int a = 0; a < 3; ++a) position_[a] = target_[a] = config.start_mm[a];
+  lens_mm_ = config.lens_start_mm;
+}
+
+void Plant::MoveGantry(const float target_mm[3]) {
+  for (int a = 0; a < 3; ++a) target_[a] = target_mm[a];
+}
+
+bool Plant::TrapperClosed() const {
+  return Abs(servo_deg_ - config_.trapper_closed_deg) <= kTrapperToleranceDeg;
+}
+
+int Plant::StemInGroove() const {
+  for (uint32_t i = 0; i < count_; ++i) {
+    if (log_[i].cut) continue;
+    const controller::Target& t = fruits_[i].target;
+    const float pose[3] = {t.x_mm, t.y_mm - controller::config::kRetractMm, t.z_top_mm + config_.approach_above_mm};
+    bool at = true;
+    for (int a = 0; a < 3; ++a) at = at && Abs(position_[a] - pose[a]) <= 1.0f;
+    if (at) return static_cast<int>(i);
+  }
+  return -1;
+}
+
+void Plant::Advance(float dt_s) {
+  time_s_ += dt_s;
+  for (int a = 0; a < 3; ++a) StepAxis(config_.axes[a], target_[a], dt_s, &position_[a], &velocity_[a]);
+  lens_mm_ += static_cast<float>(lens_rate_) / controller::config::kLensStepsPerMm * dt_s;
+  if (lens_mm_ < config_.lens_min_mm) lens_mm_ = config_.lens_min_mm;
+  if (lens_mm_ > config_.lens_max_mm) lens_mm_ = config_.lens_max_mm;
+  const float servo_step = config_.servo_speed_deg_s * dt_s;
+  const float servo_error = servo_target_ - servo_deg_;
+  servo_deg_ += Abs(servo_error) <= servo_step ? servo_error : (servo_error > 0.0f ? servo_step : -servo_step);
+
+  // The stem under the laser.
+  const int stem = StemInGroove();
+  if (laser_) {
+    if (stem >= 0 && TrapperClosed() && lens_rate_ != 0) {
+      FruitLog& log = log_[stem];
+      if (cut_started_s_ < 0.0f) cut_started_s_ = time_s_;
+      log.exposure_s += dt_s;
+      const bool never = fault_.fault == Fault::kStemNeverCuts && static_cast<uint32_t>(stem) == fault_.fruit;
+      if (!never && log.exposure_s >= fruits_[stem].cut_time_s) {
+        log.cut = true;
+        log.parted_at_s = time_s_;
+        falling_ = stem;
+        fall_s_ = 0.0f;
+      }
+    } else if (stem < 0 && falling_ < 0) {
+      stray_laser_s_ += dt_s;
+    }
+  } else {
+    cut_started_s_ = -1.0f;
+  }
+
+  if (laser_ && estop_open_) laser_after_estop_s_ += dt_s;
+  // The e-stop, once pressed, stays open.
+  if (fault_.fault == Fault::kEstopMidCut && cut_started_s_ >= 0.0f && stem >= 0 &&
+      static_cast<uint32_t>(stem) == fault_.fruit && time_s_ - cut_started_s_ >= fault_.after_s) {
+    estop_open_ = true;
+  }
+
+  // The falling fruit crosses the beams between its leading and trailing edge.
+  beam_broken_ = false;
+  if (falling_ >= 0) {
+    fall_s_ += dt_s;
+    const float h = config_.fall_height_mm;
+    const float t_in = std::sqrt(2.0f * h / kGravityMmS2);
+    const float t_out = std::sqrt(2.0f * (h + config_.fruit_length_mm) / kGravityMmS2);
+    if (fall_s_ >= t_in && fall_s_ <= t_out) {
+      beam_broken_ = !(fault_.fault == Fault::kBeamNeverBreaks && static_cast<uint32_t>(falling_) == fault_.fruit);
+      log_[falling_].detected = log_[falling_].detected || beam_broken_;
+    }
+    if (fall_s_ > t_out) falling_ = -1;
+  }
+}
+
+bool Plant::ReadPin(controller::Pin pin) const {
+  using controller::Pin;
+  switch (pin) {
+    case Pin::kInterlockOk:
+      return !estop_open_;
+    case Pin::kBeam0Broken:
+      if (fault_.fault == Fault::kBeamStuck) {
+        // Stuck from the fruit's cycle on: once the earlier fruit are all cut.
+        bool earlier_cut = true;
+        for (uint32_t i = 0; i < fault_.fruit && i < count_; ++i) earlier_cut = earlier_cut && log_[i].cut;
+        if (earlier_cut && falling_ < 0) return true;
+      }
+      return beam_broken_;
+    case Pin::kBeam1Broken:
+    case Pin::kBeam2Broken:
+      return beam_broken_;
+    case Pin::kLensSwitch:
+      if (fault_.fault == Fault::kLensSwitchDead) return false;
+      if (fault_.fault == Fault::kLensSwitchStuck) return true;
+      return lens_mm_ <= 0.0f;
+    case Pin::kGantryInPosition: {
+      bool in = true;
+      for (int a = 0; a < 3; ++a) {
+        in = in && Abs(position_[a] - target_[a]) <= config_.in_position_tolerance_mm && Abs(velocity_[a]) < kAtRestMmS;
+      }
+      return in;
+    }
+  }
+  return false;
+}
+
+}  // namespace stemcut::plant

@@ -1,0 +1,53 @@
+// `stemcut sim`: a scene run through the controller (the same Machine the
+// firmware runs) against the plant model, with a fault injected or not.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "stemcut/core/output_table.h"
+#include "stemcut/params/schema.h"
+#include "stemcut/plant/harvest.h"
+#include "stemcut/sim/scene.h"
+
+namespace stemcut::sim {
+
+struct SimOptions {
+  params::ParamSet params{};         // the parameter set the controller runs
+  std::string params_label;          // for tables: where it came from
+  controller::Options overlap;       // motion overlaps
+  plant::FaultSpec fault;            // an injected fault
+};
+
+struct SimResult {
+  SimOptions options;
+  std::vector<double> stem_diameter_mm;
+  std::vector<double> drawn_cut_s;  // each fruit's cut time (the stem's need)
+  plant::HarvestResult harvest;
+  // Over the fruit harvested:
+  double mean_cycle_s = 0.0;
+  double mean_cut_s = 0.0;
+  double mean_on_time_s = 0.0;
+  double total_s = 0.0;  // first move to the end of the run
+  // Safety, checked on every tick of the run: a violation names its tick.
+  bool invariants_held = true;
+  std::string violation;
+
+  std::string BriefReport() const;
+};
+
+// Runs the scene once.
+SimResult Simulate(const Scene& scene, const SimOptions& options);
+
+// Per fruit: cycle, cut, laser on-time, outcome.
+OutputTable CycleTable(const SimResult& result);
+
+// The baseline parameters, the tuned ones, and the tuned ones with the
+// motion overlaps, side by side (the scene must name tuned_params).
+struct Comparison {
+  std::vector<SimResult> runs;
+};
+Comparison Compare(const Scene& scene);
+OutputTable ComparisonTable(const Comparison& comparison);
+
+}  // namespace stemcut::sim

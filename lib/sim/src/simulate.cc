@@ -1,0 +1,197 @@
+#include "stemcut/sim/simulate.h"
+
+#include <cmath>
+#include <sstream>
+
+#include <fmt/format.h>
+
+#include "stemcut/controller/machine.h"
+#include "stemcut/controller/param_store.h"
+#include "stemcut/core/error.h"
+#include "stemcut/core/random.h"
+#include "stemcut/plant/sim_hal.h"
+#include "stemcut/tune/param_files.h"
+
+namespace stemcut::sim {
+
+using controller::Alarm;
+using controller::Pin;
+using controller::State;
+
+namespace {
+
+// The laser-safety invariants (controller.h, S1–S6) checked against what the
+// plant actually sees on its pins, every tick.
+struct SafetyCheck {
+  bool held = true;
+  std::string violation;
+  uint64_t ticks = 0;
+};
+
+void CheckTick(void* context, const controller::Machine& machine, const plant::Plant& plant, uint32_t now) {
+  auto* check = static_cast<SafetyCheck*>(context);
+  ++check->ticks;
+  if (!check->held || !plant.laser()) return;
+  const controller::Controller& c = machine.controller();
+  const uint32_t limit_ms = static_cast<uint32_t>(c.params().laser_on_time_limit_s * 1000.0f);
+  const char* broken = nullptr;
+  if (c.status().state != State::kCut) broken = "S1: laser on outside the cut step";
+  else if (!c.trapper_settled_closed() || std::fabs(plant.servo_deg() - c.params().trapper_closed_deg) > 1.0f)
+    broken = "S2: laser on with the trapper not closed";
+  else if (!plant.ReadPin(Pin::kInterlockOk)) broken = "S3: laser on with the interlock open";
+  else if (c.laser_on_ms(now) >= limit_ms) broken = "S4: laser on at the on-time limit";
+  else if (c.status().alarm != Alarm::kNone) broken = "S5: laser on during an alarm";
+  else if (plant.ReadPin(Pin::kBeam0Broken) || plant.ReadPin(Pin::kBeam1Broken) || plant.ReadPin(Pin::kBeam2Broken))
+    broken = "S6: laser on with a beam broken";
+  if (broken != nullptr) {
+    check->held = false;
+    check->violation = fmt::format("{} (tick {}, t = {:.3f} s)", broken, check->ticks, now / 1000.0);
+  }
+}
+
+std::string Outcome(const plant::CycleRecord& r) {
+  if (r.harvested) return "harvested";
+  if (r.alarm != Alarm::kNone) {
+    return fmt::format("alarm {} ({})", static_cast<int>(r.alarm), controller::ToString(r.alarm));
+  }
+  return r.cut ? "cut, not detected" : "not cut";
+}
+
+}  // namespace
+
+SimResult Simulate(const Scene& scene, const SimOptions& options) {
+  SimResult result;
+  result.options = options;
+  const params::Result valid = params::Validate(options.params);
+  if (!valid.ok()) throw InputError(InFile(options.params_label), tune::DescribeProblem(valid, &options.params));
+
+  // The stems' cut times: the same normal draws for every parameter set.
+  Random rng(scene.seed);
+  const double sd = scene.cut_time.log_sd;
+  std::vector<plant::Fruit> fruit(scene.fruit.size());
+  for (size_t i = 0; i < scene.fruit.size(); ++i) {
+    const double z = rng.Normal();
+    const double median = scene.cut_time.MedianS(scene.fruit[i].stem_diameter_mm, options.params.spot_diameter_mm);
+    const double t = median * std::exp(sd * z - 0.5 * sd * sd);
+    fruit[i].target = scene.fruit[i].target;
+    fruit[i].cut_time_s = static_cast<float>(t);
+    result.drawn_cut_s.push_back(t);
+    result.stem_diameter_mm.push_back(scene.fruit[i].stem_diameter_mm);
+  }
+
+  plant::Config config = scene.plant;
+  config.approach_above_mm = options.params.approach_above_mm;
+  config.trapper_closed_deg = options.params.trapper_closed_deg;
+  plant::Plant plant;
+  plant.Reset(config, fruit.data(), static_cast<uint32_t>(fruit.size()), options.fault);
+
+  // The parameters reach the controller as on the machine: stored in flash, loaded at boot.
+  static constexpr size_t kSector = 1024;
+  std::vector<uint8_t> storage(4 * kSector);
+  plant::RamFlash flash(storage.data(), storage.size(), kSector);
+  if (!controller::SaveParams(flash, options.params)) throw std::logic_error("simulated flash refused the parameters");
+  plant::SimHal hal(plant, flash);
+  controller::Machine machine(hal, options.overlap);
+  machine.Boot();
+  if (machine.boot_params().fault) throw std::logic_error("simulated boot did not load the stored parameters");
+
+  SafetyCheck check;
+  plant::HarvestOptions harvest_options;
+  harvest_options.on_tick = &CheckTick;
+  harvest_options.context = &check;
+  result.harvest = plant::RunHarvest(machine, hal, plant, fruit.data(), static_cast<uint32_t>(fruit.size()),
+                                     harvest_options);
+  result.invariants_held = check.held;
+  result.violation = check.violation;
+
+  const plant::HarvestResult& h = result.harvest;
+  int n = 0;
+  for (uint32_t i = 0; i < h.cycles; ++i) {
+    const plant::CycleRecord& r = h.records[i];
+    if (!r.harvested) continue;
+    ++n;
+    result.mean_cycle_s += (r.end_ms - r.start_ms) / 1000.0;
+    result.mean_cut_s += static_cast<double>(r.cut_s);
+    result.mean_on_time_s += r.laser_on_ms / 1000.0;
+  }
+  if (n > 0) {
+    result.mean_cycle_s /= n;
+    result.mean_cut_s /= n;
+    result.mean_on_time_s /= n;
+  }
+  if (h.cycles > 0) result.total_s = (h.records[h.cycles - 1].end_ms - h.records[0].start_ms) / 1000.0;
+  return result;
+}
+
+std::string SimResult::BriefReport() const {
+  const plant::HarvestResult& h = harvest;
+  std::string s = fmt::format("{}/{} harvested", h.harvested, drawn_cut_s.size());
+  if (h.harvested > 0) {
+    s += fmt::format(", mean cycle {:.2f} s, mean cut {:.2f} s, mean laser on-time {:.2f} s, total {:.2f} s",
+                     mean_cycle_s, mean_cut_s, mean_on_time_s, total_s);
+  }
+  if (h.final_state == State::kAlarm) {
+    s += fmt::format("; ended in alarm {} ({})", static_cast<int>(h.final_alarm), controller::ToString(h.final_alarm));
+  } else {
+    s += fmt::format("; ended {}", controller::ToString(h.final_state));
+  }
+  s += h.laser_on_at_end ? ", LASER ON" : ", laser off";
+  s += invariants_held ? "; safety invariants held on every tick" : "; SAFETY VIOLATION: " + violation;
+  return s;
+}
+
+OutputTable CycleTable(const SimResult& result) {
+  OutputTable t;
+  t.columns = {"fruit", "stem_diameter_mm", "stem_cut_time_s", "cycle_s", "cut_s", "laser_on_s", "outcome"};
+  const plant::HarvestResult& h = result.harvest;
+  for (size_t i = 0; i < result.drawn_cut_s.size(); ++i) {
+    if (i < h.cycles) {
+      const plant::CycleRecord& r = h.records[i];
+      t.AddRow({static_cast<long long>(i + 1), result.stem_diameter_mm[i], result.drawn_cut_s[i],
+                (r.end_ms - r.start_ms) / 1000.0,
+                static_cast<double>(r.cut_s), r.laser_on_ms / 1000.0, Outcome(r)});
+    } else {
+      t.AddRow({static_cast<long long>(i + 1), result.stem_diameter_mm[i], result.drawn_cut_s[i], std::monostate{},
+                std::monostate{}, std::monostate{}, std::string("not reached")});
+    }
+  }
+  return t;
+}
+
+Comparison Compare(const Scene& scene) {
+  if (scene.tuned_params_path.empty()) throw InputError(InFile(scene.path), "--compare needs 'tuned_params' in the scene");
+  Comparison c;
+  const params::ParamSet baseline = tune::ReadParamFile(scene.params_path);
+  const params::ParamSet tuned = tune::ReadParamFile(scene.tuned_params_path);
+  const controller::Options sequential;
+  controller::Options overlapped;
+  overlapped.rehome_lens_while_moving = true;
+  overlapped.descend_while_traversing = true;
+  for (const auto& [set, label] : {std::pair{baseline, scene.params_path}, std::pair{tuned, scene.tuned_params_path}}) {
+    for (const controller::Options& o : {sequential, overlapped}) {
+      SimOptions options;
+      options.params = set;
+      options.params_label = label;
+      options.overlap = o;
+      c.runs.push_back(Simulate(scene, options));
+    }
+  }
+  return c;
+}
+
+OutputTable ComparisonTable(const Comparison& comparison) {
+  OutputTable t;
+  t.columns = {"params",       "spot_diameter_mm", "overlaps",  "harvested", "mean_cycle_s",
+               "mean_cut_s",   "total_s",          "saving_pct"};
+  const double base = comparison.runs.empty() ? 0.0 : comparison.runs.front().total_s;
+  for (const SimResult& r : comparison.runs) {
+    const bool overlap = r.options.overlap.rehome_lens_while_moving || r.options.overlap.descend_while_traversing;
+    t.AddRow({r.options.params_label, static_cast<double>(r.options.params.spot_diameter_mm),
+              std::string(overlap ? "rehome+descend" : "none"), static_cast<long long>(r.harvest.harvested),
+              r.mean_cycle_s, r.mean_cut_s, r.total_s,
+              OptionalCell(base > 0.0 ? std::optional<double>(100.0 * (base - r.total_s) / base) : std::nullopt)});
+  }
+  return t;
+}
+
+}  // namespace stemcut::sim

@@ -1,0 +1,164 @@
+// The host simulator: the shipped scene lands near the paper's demo, the
+// overlaps and the tuned set save time, and every injected fault ends in its
+// own alarm with the laser off and the safety invariants intact.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "stemcut/core/error.h"
+#include "stemcut/sim/simulate.h"
+#include "stemcut/tune/param_files.h"
+#include "test_util.h"
+
+namespace stemcut::sim {
+namespace {
+
+const std::string kScene = testing::SourcePath("data/sim/scene.yaml");
+
+SimOptions Baseline(const Scene& scene) {
+  SimOptions o;
+  o.params_label = scene.params_path;
+  o.params = tune::ReadParamFile(scene.params_path);
+  return o;
+}
+
+TEST(Sim, ShippedSceneHarvestsElevenFruitNearThePapersCycleAndCut) {
+  const Scene scene = LoadScene(kScene);
+  ASSERT_EQ(scene.fruit.size(), 11u);
+  const SimResult r = Simulate(scene, Baseline(scene));
+  EXPECT_TRUE(r.invariants_held) << r.violation;
+  EXPECT_EQ(r.harvest.harvested, 11u);
+  EXPECT_EQ(r.harvest.final_state, controller::State::kIdle);
+  EXPECT_FALSE(r.harvest.laser_on_at_end);
+  // The paper: 5.56 s mean cycle, 2.88 s mean cut. Within 10%.
+  EXPECT_NEAR(r.mean_cycle_s, 5.56, 0.556);
+  EXPECT_NEAR(r.mean_cut_s, 2.88, 0.288);
+  // Every stem parted at its drawn cut time (to a tick) and the laser went
+  // off when its fruit crossed a beam: on-time = cut + fall, never more.
+  for (uint32_t i = 0; i < r.harvest.cycles; ++i) {
+    const plant::CycleRecord& c = r.harvest.records[i];
+    EXPECT_TRUE(c.cut && c.harvested) << "fruit " << i + 1;
+    EXPECT_NEAR(c.cut_s, r.drawn_cut_s[i], 0.002) << "fruit " << i + 1;
+    const double fall_s = std::sqrt(2.0 * 60.0 / 9810.0);
+    EXPECT_NEAR(c.laser_on_ms / 1000.0, static_cast<double>(c.cut_s) + fall_s, 0.003) << "fruit " << i + 1;
+  }
+  EXPECT_EQ(r.harvest.stray_laser_s, 0.0f);
+}
+
+TEST(Sim, OverlapsAndTheTunedSetEachShortenTheRun) {
+  const Scene scene = LoadScene(kScene);
+  const Comparison c = Compare(scene);
+  ASSERT_EQ(c.runs.size(), 4u);  // baseline, baseline+overlap, tuned, tuned+overlap
+  for (const SimResult& r : c.runs) {
+    EXPECT_TRUE(r.invariants_held) << r.violation;
+    EXPECT_EQ(r.harvest.harvested, 11u);
+  }
+  EXPECT_LT(c.runs[1].total_s, c.runs[0].total_s);
+  EXPECT_LT(c.runs[3].total_s, c.runs[2].total_s);
+  EXPECT_LT(c.runs[2].mean_cut_s, c.runs[0].mean_cut_s);  // the tuned spot cuts faster
+  EXPECT_LT(c.runs[3].total_s, c.runs[0].total_s);
+  const OutputTable t = ComparisonTable(c);
+  EXPECT_EQ(t.rows.size(), 4u);
+}
+
+TEST(Sim, SameSceneSameResult) {
+  const Scene scene = LoadScene(kScene);
+  const SimResult a = Simulate(scene, Baseline(scene));
+  const SimResult b = Simulate(scene, Baseline(scene));
+  EXPECT_EQ(ToCsv(CycleTable(a)), ToCsv(CycleTable(b)));
+}
+
+struct FaultCase {
+  plant::Fault fault;
+  uint32_t fruit;
+  controller::Alarm alarm;
+  uint32_t harvested;
+};
+
+class SimFault : public ::testing::TestWithParam<FaultCase> {};
+
+TEST_P(SimFault, EndsInItsAlarmWithTheLaserOff) {
+  const FaultCase& f = GetParam();
+  const Scene scene = LoadScene(kScene);
+  SimOptions o = Baseline(scene);
+  o.fault.fault = f.fault;
+  o.fault.fruit = f.fruit;
+  o.fault.after_s = 1.0f;
+  const SimResult r = Simulate(scene, o);
+  EXPECT_TRUE(r.invariants_held) << r.violation;
+  EXPECT_EQ(r.harvest.final_state, controller::State::kAlarm);
+  EXPECT_EQ(r.harvest.final_alarm, f.alarm) << controller::ToString(r.harvest.final_alarm);
+  EXPECT_FALSE(r.harvest.laser_on_at_end);
+  EXPECT_EQ(r.harvest.harvested, f.harvested);
+  if (f.alarm == controller::Alarm::kCutTimeout) {
+    // The laser stayed on exactly up to the on-time limit, not a tick longer.
+    EXPECT_NEAR(r.harvest.records[f.fruit].laser_on_ms / 1000.0, o.params.laser_on_time_limit_s, 0.002);
+  }
+  if (f.alarm == controller::Alarm::kInterlockOpen) {
+    EXPECT_NEAR(r.harvest.records[f.fruit].laser_on_ms / 1000.0, 1.0, 0.005);
+    // Off at the first tick that reads the open e-stop: no plant time passes
+    // with the laser on and the chain open.
+    EXPECT_EQ(r.harvest.laser_after_estop_s, 0.0f);
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Faults, SimFault,
+    ::testing::Values(FaultCase{plant::Fault::kBeamNeverBreaks, 2, controller::Alarm::kCutTimeout, 2},
+                      FaultCase{plant::Fault::kBeamStuck, 4, controller::Alarm::kBeamBlockedBeforeCut, 4},
+                      FaultCase{plant::Fault::kBeamStuck, 0, controller::Alarm::kBeamBlockedBeforeCut, 0},
+                      FaultCase{plant::Fault::kLensSwitchDead, 0, controller::Alarm::kHomeSwitchNotFound, 0},
+                      FaultCase{plant::Fault::kLensSwitchStuck, 0, controller::Alarm::kHomePullOffFailed, 0},
+                      FaultCase{plant::Fault::kEstopMidCut, 5, controller::Alarm::kInterlockOpen, 5},
+                      FaultCase{plant::Fault::kStemNeverCuts, 1, controller::Alarm::kCutTimeout, 1}),
+    [](const ::testing::TestParamInfo<FaultCase>& p) {
+      return std::string(plant::ToString(p.param.fault)) + "_fruit" + std::to_string(p.param.fruit + 1);
+    });
+
+TEST(Sim, FaultNamesRoundTrip) {
+  for (uint8_t i = 0; i <= static_cast<uint8_t>(plant::Fault::kStemNeverCuts); ++i) {
+    plant::Fault f = plant::Fault::kNone;
+    ASSERT_TRUE(plant::FaultFromString(plant::ToString(static_cast<plant::Fault>(i)), &f));
+    EXPECT_EQ(static_cast<uint8_t>(f), i);
+  }
+  plant::Fault f;
+  EXPECT_FALSE(plant::FaultFromString("laser_melted", &f));
+}
+
+void WriteScene(const std::string& path, const std::string& text) { testing::WriteText(path, text); }
+
+// The scene's InputError mentions every one of `parts`.
+template <typename F>
+void ExpectInputError(F&& f, const std::string& where, const std::string& what) {
+  const std::string message = testing::InputErrorMessage(f);
+  EXPECT_NE(message.find(where), std::string::npos) << message;
+  EXPECT_NE(message.find(what), std::string::npos) << message;
+}
+
+TEST(SceneInput, ErrorsNameTheFileLineAndKey) {
+  const std::string dir = testing::ScratchDir("scene").string();
+  const std::string base =
+      "params: p.json\n"
+      "gantry:\n  max_speed_mm_s: [250, 250, 200]\n  max_accel_mm_s2: [1500, 1500, 1200]\n"
+      "cut_time:\n  reference_s: 2.88\n  reference_spot_diameter_mm: 0.9\n  reference_stem_diameter_mm: 2.24\n";
+  const std::string fruit = "fruit:\n  - {x_mm: 40, y_mm: 150, z_bottom_mm: 180, z_top_mm: 218, stem_diameter_mm: 2.2}\n";
+  WriteScene(dir + "/ok.yaml", base + fruit);
+  EXPECT_EQ(LoadScene(dir + "/ok.yaml").fruit.size(), 1u);
+
+  WriteScene(dir + "/speed.yaml", "params: p.json\ngantry:\n  max_speed_mm_s: [250, -1, 200]\n"
+                                  "  max_accel_mm_s2: [1500, 1500, 1200]\n" +
+                                      base.substr(base.find("cut_time")) + fruit);
+  ExpectInputError([&] { LoadScene(dir + "/speed.yaml"); }, "speed.yaml:3", "max_speed_mm_s[1]");
+
+  WriteScene(dir + "/upside.yaml", base + "fruit:\n  - {x_mm: 40, y_mm: 150, z_bottom_mm: 230, z_top_mm: 218, stem_diameter_mm: 2.2}\n");
+  ExpectInputError([&] { LoadScene(dir + "/upside.yaml"); }, "upside.yaml:10", "z_top_mm above z_bottom_mm");
+
+  WriteScene(dir + "/typo.yaml", base + fruit + "seeed: 3\n");
+  ExpectInputError([&] { LoadScene(dir + "/typo.yaml"); }, "typo.yaml:11", "seeed");
+
+  WriteScene(dir + "/nofruit.yaml", base);
+  ExpectInputError([&] { LoadScene(dir + "/nofruit.yaml"); }, "nofruit.yaml", "missing 'fruit'");
+}
+
+}  // namespace
+}  // namespace stemcut::sim
