@@ -14,6 +14,10 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 option(STEMCUT_BUILD_TESTS "Build the stemcut tests" ${PROJECT_IS_TOP_LEVEL})
 option(STEMCUT_WARNINGS_AS_ERRORS "Treat compiler warnings as errors on stemcut targets" OFF)
 option(STEMCUT_SANITIZE "Build stemcut targets with AddressSanitizer and UBSan" OFF)
+# The Cortex-M firmware (apps/firmware) needs arm-none-eabi-g++; its tests need
+# qemu-system-arm. AUTO builds it when the cross compiler is found, ON requires it.
+set(STEMCUT_FIRMWARE AUTO CACHE STRING "Build the firmware: AUTO, ON or OFF")
+set_property(CACHE STEMCUT_FIRMWARE PROPERTY STRINGS AUTO ON OFF)
 
 list(APPEND CMAKE_MODULE_PATH "${PROJECT_SOURCE_DIR}/cmake")
 include(GNUInstallDirs)

@@ -16,4 +16,5 @@ add_subdirectory(video)     # video decoding with timestamps, event timing, revi
 add_subdirectory(synth)     # seeded synthetic studies and trial videos
 add_subdirectory(study)     # stemcut run: manifest, pipeline, reproducible report
 add_subdirectory(sim)       # stemcut sim: scenes through the controller and the plant model
+add_subdirectory(device)    # host end of the serial link: serial port, request/reply client
 add_subdirectory(cli)       # subcommand table and argument parsing

@@ -17,6 +17,10 @@ packages=(
   libplplot-dev plplot-driver-cairo fonts-dejavu-core libpng-dev
   # the report's browser test
   chromium
+  # the Cortex-M firmware: cross compiler, newlib and libstdc++ headers, and QEMU to run it
+  gcc-arm-none-eabi libnewlib-arm-none-eabi libstdc++-arm-none-eabi-newlib qemu-system-arm
+  # the serial-link fuzz target (clang's libFuzzer)
+  clang libclang-rt-14-dev
 )
 
 missing=()

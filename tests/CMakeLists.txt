@@ -72,3 +72,22 @@ add_test(NAME stemcut.sim_estop_mid_cut
          COMMAND stemcut sim ${PROJECT_SOURCE_DIR}/data/sim/scene.yaml --fault estop_mid_cut --fault-fruit 4)
 set_tests_properties(stemcut.sim_estop_mid_cut PROPERTIES PASS_REGULAR_EXPRESSION
                      "3/11 harvested.*ended in alarm 2 \\(interlock or e-stop chain open\\), laser off")
+
+# The firmware under QEMU (lm3s6965evb), when the firmware is built.
+if(STEMCUT_FIRMWARE_ENABLED)
+  find_program(STEMCUT_QEMU qemu-system-arm)
+  if(NOT STEMCUT_QEMU AND STEMCUT_FIRMWARE STREQUAL "ON")
+    message(FATAL_ERROR "STEMCUT_FIRMWARE=ON but qemu-system-arm was not found (scripts/setup.sh installs it)")
+  endif()
+  if(STEMCUT_QEMU)
+    add_test(NAME firmware.qemu_harvest
+             COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/firmware/qemu_harvest.sh ${STEMCUT_QEMU}
+                     ${STEMCUT_FIRMWARE_DIR}/stemcut-fw-harvest.elf $<TARGET_FILE:stemcut>
+                     ${PROJECT_SOURCE_DIR}/data/sim/scene.yaml ${CMAKE_CURRENT_BINARY_DIR}/qemu_harvest)
+    add_test(NAME firmware.qemu_push
+             COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/firmware/qemu_push.sh ${STEMCUT_QEMU}
+                     ${STEMCUT_FIRMWARE_DIR}/stemcut-fw-serve.elf $<TARGET_FILE:stemcut> ${PROJECT_SOURCE_DIR}
+                     ${CMAKE_CURRENT_BINARY_DIR}/qemu_push)
+    set_tests_properties(firmware.qemu_harvest firmware.qemu_push PROPERTIES TIMEOUT 180)
+  endif()
+endif()

@@ -20,7 +20,8 @@ params::ParamSet Params() {
 
 // A little plant: the lens stage's position (the switch at ≤ 0) and time.
 struct Bench {
-  Controller c{Params()};
+  explicit Bench(const Options& options = {}) : c(Params(), options) {}
+  Controller c;
   Inputs in;
   double lens_mm = 2.0;
   Outputs Step(Command cmd = Command::kNone) {
@@ -46,10 +47,11 @@ void CheckInvariants(const Controller& c, const Inputs& in, const Outputs& out, 
   ASSERT_NE(in.command, Command::kStop) << "stop at step " << step;
 }
 
-TEST(ControllerProperty, SafetyInvariantsHoldOnEveryTickOfAMillionRandomSteps) {
-  std::mt19937_64 rng(20261212);
+// A million random steps of one controller configuration.
+void RandomWalk(const Options& options, uint64_t seed) {
+  std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> u(0.0, 1.0);
-  Bench b;
+  Bench b(options);
   const Target targets[3] = {{100, 200, 50, 80}, {150, 220, 40, 75}, {60, 180, 55, 90}};
   ASSERT_TRUE(b.c.SetTargets(targets, 3));
   uint64_t laser_ticks = 0, cuts = 0, alarms = 0, boots = 0;
@@ -76,7 +78,7 @@ TEST(ControllerProperty, SafetyInvariantsHoldOnEveryTickOfAMillionRandomSteps) {
     else if (r < 0.00412) cmd = Command::kStop;
     if (switch_dead) b.lens_mm = std::max(b.lens_mm, 0.1);  // the switch never closes
     if (u(rng) < 1e-6) {  // power cycle: a new controller, as at boot
-      b.c = Controller(Params());
+      b.c = Controller(Params(), options);
       ASSERT_TRUE(b.c.SetTargets(targets, 3));
       ++boots;
     }
@@ -99,10 +101,19 @@ TEST(ControllerProperty, SafetyInvariantsHoldOnEveryTickOfAMillionRandomSteps) {
   EXPECT_GT(cuts, 20u);
   EXPECT_GT(laser_ticks, 10'000u);
   EXPECT_GT(alarms, 50u);
-  RecordProperty("cuts", static_cast<int>(cuts));
-  RecordProperty("alarms", static_cast<int>(alarms));
-  RecordProperty("laser_ticks", static_cast<int>(laser_ticks));
-  RecordProperty("boots", static_cast<int>(boots));
+  ::testing::Test::RecordProperty("cuts", static_cast<int>(cuts));
+  ::testing::Test::RecordProperty("alarms", static_cast<int>(alarms));
+  ::testing::Test::RecordProperty("laser_ticks", static_cast<int>(laser_ticks));
+  ::testing::Test::RecordProperty("boots", static_cast<int>(boots));
+}
+
+TEST(ControllerProperty, SafetyInvariantsHoldOnEveryTickOfAMillionRandomSteps) { RandomWalk(Options{}, 20261212); }
+
+TEST(ControllerProperty, SafetyInvariantsHoldOnEveryTickOfAMillionRandomStepsWithOverlaps) {
+  Options overlapped;
+  overlapped.rehome_lens_while_moving = true;
+  overlapped.descend_while_traversing = true;
+  RandomWalk(overlapped, 20261213);
 }
 
 // Drives a bench to the cut of its first target; false if it never gets there.

@@ -21,6 +21,8 @@ int RunMain(std::vector<std::string> args, Context& ctx);
 int TimeMergeMain(std::vector<std::string> args, Context& ctx);
 int TimeAccuracyMain(std::vector<std::string> args, Context& ctx);
 int SimMain(std::vector<std::string> args, Context& ctx);
+int PushMain(std::vector<std::string> args, Context& ctx);
+int StatusMain(std::vector<std::string> args, Context& ctx);
 
 namespace {
 
@@ -41,6 +43,8 @@ constexpr Command kCommands[] = {
     {"export", "write a tuned set as params.bin, params.json and params.h", &ExportMain},
     {"params", "show or check a parameter file (bin, json or header)", &ParamsMain},
     {"sim", "simulate a harvest: the controller against a plant model, with faults", &SimMain},
+    {"push", "send a parameter set to the controller over its serial port", &PushMain},
+    {"status", "the controller's state, alarm and parameters, over its serial port", &StatusMain},
     {"synth", "generate seeded synthetic studies and trial videos with a known truth", &SynthMain},
     {"help", "list commands, or show one command's help", &HelpMain},
     {"version", "print the version and git commit", &VersionMain},
@@ -57,7 +61,8 @@ void PrintUsage(std::ostream& out) {
   for (const Command& c : kCommands) {
     out << "  " << c.name << std::string(15 - c.name.size(), ' ') << c.summary << "\n";
   }
-  out << "\nExit codes: 0 success, 2 bad input or usage, 1 internal failure.\n"
+  out << "\nExit codes: 0 success, 2 bad input or usage, 3 the controller refused or did not answer,\n"
+         "1 internal failure.\n"
          "Results go to stdout (--format csv|json|md), messages to stderr.\n";
 }
 

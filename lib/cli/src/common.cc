@@ -8,6 +8,7 @@
 
 #include "stemcut/core/atomic_file.h"
 #include "stemcut/core/error.h"
+#include "stemcut/device/serial_port.h"
 
 namespace stemcut::cli {
 
@@ -32,6 +33,9 @@ int Guarded(std::string_view command, Context& ctx, const std::function<int()>& 
   } catch (const InputError& e) {
     ctx.err << "stemcut " << command << ": error: " << e.what() << "\n";
     return kExitBadInput;
+  } catch (const device::DeviceError& e) {
+    ctx.err << "stemcut " << command << ": error: " << e.what() << "\n";
+    return kExitDevice;
   } catch (const std::exception& e) {
     ctx.err << "stemcut " << command << ": internal error: " << e.what() << "\n";
     return kExitInternal;

@@ -99,10 +99,16 @@ int RunSim(const SimCommandOptions& options, Context& ctx) {
       plant::FaultFromString(options.fault.c_str(), &o.fault.fault);
       o.fault.fruit = static_cast<uint32_t>(options.fault_fruit - 1);
       o.fault.after_s = static_cast<float>(options.fault_after_s);
+      if (!options.emit_header.empty()) {
+        Emit(sim::FirmwareSceneHeader(scene, o), options.emit_header, ctx);
+        return kExitOk;
+      }
       const sim::SimResult r = sim::Simulate(scene, o);
       safe = r.invariants_held && !r.harvest.laser_on_at_end;
       const OutputTable table = sim::CycleTable(r);
-      if (options.format == OutputFormat::kJson) {
+      if (options.report_lines) {
+        content = sim::ReportLines(r);
+      } else if (options.format == OutputFormat::kJson) {
         nlohmann::json j = ResultJson(r);
         j["scene"] = options.scene;
         content = j.dump(2) + "\n";
@@ -139,6 +145,11 @@ int SimMain(std::vector<std::string> args, Context& ctx) {
   app.add_option("--fault-after", options.fault_after_s, "estop_mid_cut: seconds into the cut")->default_val(0.5);
   app.add_flag("--compare", options.compare,
                "Run the scene's params and tuned_params, each with and without the overlaps, side by side");
+  app.add_flag("--report-lines", options.report_lines,
+               "Print the run as the firmware reports it over its UART (one line per fruit and a summary)");
+  app.add_option("--emit-header", options.emit_header,
+                 "Write the run (fruit, cut times, plant constants, parameter blob, overlaps) as the C++ header "
+                 "the firmware's emulation build compiles in, instead of simulating");
   AddFormatOption(app, &options.format, {OutputFormat::kText, OutputFormat::kMd, OutputFormat::kCsv, OutputFormat::kJson});
   app.add_option("-o,--output", options.output, "Write here instead of stdout (atomically)");
   if (int rc = ParseArgs(app, std::move(args), ctx); rc >= 0) return rc;

@@ -40,12 +40,26 @@ bool Controller::InCycle() const {
 bool Controller::SetParams(const params::ParamSet& params) {
   if (InCycle() || status_.state == State::kHoming) return false;
   if (params::Validate(params).status != params::Status::kOk) return false;
+  // The loaded targets must stay reachable with the new approach offsets.
+  for (uint32_t i = 0; i < status_.targets; ++i) {
+    if (!TargetInTravel(targets_[i], params)) return false;
+  }
   params_ = params;
   return true;
 }
 
+bool TargetInTravel(const Target& t, const params::ParamSet& params) {
+  auto inside = [](float v, int axis) { return v >= 0.0f && v <= config::kGantryTravelMm[axis]; };  // NaN fails
+  return inside(t.x_mm, 0) && inside(t.y_mm, 1) && inside(t.y_mm - config::kRetractMm, 1) &&
+         inside(t.z_bottom_mm - params.approach_below_mm, 2) && inside(t.z_top_mm + params.approach_above_mm, 2) &&
+         t.z_top_mm >= t.z_bottom_mm;
+}
+
 bool Controller::SetTargets(const Target* targets, uint32_t count) {
   if (InCycle() || count > config::kMaxTargets) return false;
+  for (uint32_t i = 0; i < count; ++i) {
+    if (!TargetInTravel(targets[i], params_)) return false;
+  }
   for (uint32_t i = 0; i < count; ++i) targets_[i] = targets[i];
   status_.targets = count;
   return true;

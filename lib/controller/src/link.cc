@@ -156,7 +156,10 @@ Message HandleMessage(const Message& m, Controller& controller, Flash& flash, Co
           const uint8_t* p = m.body + 1 + 16 * i;
           targets[i] = Target{GetF32(p), GetF32(p + 4), GetF32(p + 8), GetF32(p + 12)};
         }
-        if (!controller.SetTargets(targets, static_cast<uint32_t>(n))) code = Reply::kBusy;
+        bool in_travel = true;
+        for (size_t i = 0; i < n; ++i) in_travel = in_travel && TargetInTravel(targets[i], controller.params());
+        if (!in_travel) code = Reply::kTargetOutOfTravel;
+        else if (!controller.SetTargets(targets, static_cast<uint32_t>(n))) code = Reply::kBusy;
       }
       break;
     }

@@ -89,4 +89,26 @@ HarvestResult RunHarvest(controller::Machine& machine, SimHal& hal, const Plant&
   return result;
 }
 
+void FormatCycle(uint32_t index, const CycleRecord& record, controller::TextLine* line) {
+  const uint32_t cut_ms = static_cast<uint32_t>(record.cut_s * 1000.0f + 0.5f);
+  line->Text("fruit ").U32(index + 1).Text(": cycle ").Ms(record.end_ms - record.start_ms);
+  line->Text(" s, cut ").Ms(cut_ms).Text(" s, laser ").Ms(record.laser_on_ms).Text(" s, ");
+  if (record.harvested) {
+    line->Text("harvested");
+  } else if (record.alarm != Alarm::kNone) {
+    line->Text("alarm ").U32(static_cast<uint32_t>(record.alarm));
+  } else {
+    line->Text(record.cut ? "cut, not detected" : "not cut");
+  }
+}
+
+void FormatSummary(const HarvestResult& result, uint32_t count, controller::TextLine* line) {
+  const uint32_t total_ms =
+      result.cycles > 0 ? result.records[result.cycles - 1].end_ms - result.records[0].start_ms : 0;
+  line->Text("run: ").U32(result.harvested).Text("/").U32(count).Text(" harvested, total ").Ms(total_ms);
+  line->Text(" s, ").Text(controller::ToString(result.final_state)).Text(", alarm ");
+  line->U32(static_cast<uint32_t>(result.final_alarm));
+  line->Text(result.laser_on_at_end ? ", LASER ON" : ", laser off");
+}
+
 }  // namespace stemcut::plant

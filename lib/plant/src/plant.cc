@@ -3,6 +3,8 @@
 #include <cmath>
 #include <cstring>
 
+#include "stemcut/controller/motion.h"
+
 namespace stemcut::plant {
 
 namespace {
@@ -12,27 +14,6 @@ constexpr float kAtRestMmS = 1.0f;         // "nearly at rest" for in-position
 constexpr float kTrapperToleranceDeg = 1.0f;
 
 float Abs(float v) { return v < 0.0f ? -v : v; }
-
-// One axis, one step of dt: accelerate toward (or brake to) the fastest
-// speed from which the axis can still stop on its target.
-void StepAxis(const AxisLimits& limits, float target, float dt, float* position, float* velocity) {
-  const float distance = target - *position;
-  const float stop_speed = std::sqrt(2.0f * limits.max_accel_mm_s2 * Abs(distance));
-  float wanted = stop_speed < limits.max_speed_mm_s ? stop_speed : limits.max_speed_mm_s;
-  if (distance < 0.0f) wanted = -wanted;
-  const float dv_max = limits.max_accel_mm_s2 * dt;
-  float dv = wanted - *velocity;
-  if (dv > dv_max) dv = dv_max;
-  if (dv < -dv_max) dv = -dv_max;
-  *velocity += dv;
-  float step = *velocity * dt;
-  // Never overshoot: land on the target when this step would pass it.
-  if ((distance >= 0.0f && step >= distance) || (distance <= 0.0f && step <= distance)) {
-    step = distance;
-    if (Abs(*velocity) <= dv_max) *velocity = 0.0f;
-  }
-  *position += step;
-}
 
 }  // namespace
 
@@ -92,7 +73,7 @@ int Plant::StemInGroove() const {
 
 void Plant::Advance(float dt_s) {
   time_s_ += dt_s;
-  for (int a = 0; a < 3; ++a) StepAxis(config_.axes[a], target_[a], dt_s, &position_[a], &velocity_[a]);
+  for (int a = 0; a < 3; ++a) controller::StepToward(config_.axes[a], target_[a], dt_s, &position_[a], &velocity_[a]);
   lens_mm_ += static_cast<float>(lens_rate_) / controller::config::kLensStepsPerMm * dt_s;
   if (lens_mm_ < config_.lens_min_mm) lens_mm_ = config_.lens_min_mm;
   if (lens_mm_ > config_.lens_max_mm) lens_mm_ = config_.lens_max_mm;

@@ -59,29 +59,99 @@ std::string Outcome(const plant::CycleRecord& r) {
 
 }  // namespace
 
+PreparedRun Prepare(const Scene& scene, const params::ParamSet& params) {
+  PreparedRun run;
+  Random rng(scene.seed);
+  const double sd = scene.cut_time.log_sd;
+  for (const SceneFruit& f : scene.fruit) {
+    const double z = rng.Normal();
+    const double median = scene.cut_time.MedianS(f.stem_diameter_mm, params.spot_diameter_mm);
+    plant::Fruit pf;
+    pf.target = f.target;
+    pf.cut_time_s = static_cast<float>(median * std::exp(sd * z - 0.5 * sd * sd));
+    run.fruit.push_back(pf);
+  }
+  run.config = scene.plant;
+  run.config.approach_above_mm = params.approach_above_mm;
+  run.config.trapper_closed_deg = params.trapper_closed_deg;
+  return run;
+}
+
+namespace {
+
+// A float as a C++ literal that reads back to the same bits.
+std::string F(float v) {
+  std::string s = fmt::format("{:.9g}", v);
+  if (s.find_first_of(".e") == std::string::npos) s += ".0";
+  return s + "f";
+}
+
+}  // namespace
+
+std::string FirmwareSceneHeader(const Scene& scene, const SimOptions& options) {
+  const PreparedRun run = Prepare(scene, options.params);
+  const std::vector<uint8_t> blob = tune::ParamsToBlob(options.params);
+  const plant::Config& c = run.config;
+  std::string h = fmt::format(
+      "// The harvest run for the firmware's emulation build, written by\n"
+      "// `stemcut sim --emit-header` from {} with {}.\n"
+      "#pragma once\n\n#include <cstdint>\n\n#include \"stemcut/controller/controller.h\"\n"
+      "#include \"stemcut/plant/plant.h\"\n\nnamespace stemcut::firmware::scene {{\n\n",
+      scene.path, options.params_label);
+  h += fmt::format("inline constexpr uint32_t kFruitCount = {};\n", run.fruit.size());
+  h += "inline const plant::Fruit kFruit[kFruitCount] = {\n";
+  for (const plant::Fruit& f : run.fruit) {
+    h += fmt::format("    {{{{{}, {}, {}, {}}}, {}}},\n", F(f.target.x_mm), F(f.target.y_mm), F(f.target.z_bottom_mm),
+                     F(f.target.z_top_mm), F(f.cut_time_s));
+  }
+  h += "};\n\ninline plant::Config PlantConfig() {\n  plant::Config c;\n";
+  for (int a = 0; a < 3; ++a) {
+    h += fmt::format("  c.axes[{}] = {{{}, {}}};\n  c.start_mm[{}] = {};\n", a, F(c.axes[a].max_speed_mm_s),
+                     F(c.axes[a].max_accel_mm_s2), a, F(c.start_mm[a]));
+  }
+  h += fmt::format(
+      "  c.in_position_tolerance_mm = {};\n  c.lens_start_mm = {};\n  c.lens_min_mm = {};\n  c.lens_max_mm = {};\n"
+      "  c.servo_speed_deg_s = {};\n  c.fall_height_mm = {};\n  c.fruit_length_mm = {};\n"
+      "  c.approach_above_mm = {};\n  c.trapper_closed_deg = {};\n  return c;\n}}\n\n",
+      F(c.in_position_tolerance_mm), F(c.lens_start_mm), F(c.lens_min_mm), F(c.lens_max_mm), F(c.servo_speed_deg_s),
+      F(c.fall_height_mm), F(c.fruit_length_mm), F(c.approach_above_mm), F(c.trapper_closed_deg));
+  h += fmt::format("inline constexpr uint8_t kParamsBlob[{}] = {{", blob.size());
+  for (size_t i = 0; i < blob.size(); ++i) {
+    h += fmt::format("{}{}0x{:02x}", i ? "," : "", i % 12 ? " " : "\n    ", blob[i]);
+  }
+  h += "};\n\n";
+  h += fmt::format("inline constexpr controller::Options kOptions = {{{}, {}}};\n\n",
+                   options.overlap.rehome_lens_while_moving, options.overlap.descend_while_traversing);
+  h += "}  // namespace stemcut::firmware::scene\n";
+  return h;
+}
+
+std::string ReportLines(const SimResult& result) {
+  std::string out;
+  controller::TextLine line;
+  for (uint32_t i = 0; i < result.harvest.cycles; ++i) {
+    line.Clear();
+    plant::FormatCycle(i, result.harvest.records[i], &line);
+    out += std::string(line.c_str()) + "\n";
+  }
+  line.Clear();
+  plant::FormatSummary(result.harvest, static_cast<uint32_t>(result.drawn_cut_s.size()), &line);
+  return out + line.c_str() + "\n";
+}
+
 SimResult Simulate(const Scene& scene, const SimOptions& options) {
   SimResult result;
   result.options = options;
   const params::Result valid = params::Validate(options.params);
   if (!valid.ok()) throw InputError(InFile(options.params_label), tune::DescribeProblem(valid, &options.params));
 
-  // The stems' cut times: the same normal draws for every parameter set.
-  Random rng(scene.seed);
-  const double sd = scene.cut_time.log_sd;
-  std::vector<plant::Fruit> fruit(scene.fruit.size());
-  for (size_t i = 0; i < scene.fruit.size(); ++i) {
-    const double z = rng.Normal();
-    const double median = scene.cut_time.MedianS(scene.fruit[i].stem_diameter_mm, options.params.spot_diameter_mm);
-    const double t = median * std::exp(sd * z - 0.5 * sd * sd);
-    fruit[i].target = scene.fruit[i].target;
-    fruit[i].cut_time_s = static_cast<float>(t);
-    result.drawn_cut_s.push_back(t);
+  const PreparedRun run = Prepare(scene, options.params);
+  for (size_t i = 0; i < run.fruit.size(); ++i) {
+    result.drawn_cut_s.push_back(static_cast<double>(run.fruit[i].cut_time_s));
     result.stem_diameter_mm.push_back(scene.fruit[i].stem_diameter_mm);
   }
-
-  plant::Config config = scene.plant;
-  config.approach_above_mm = options.params.approach_above_mm;
-  config.trapper_closed_deg = options.params.trapper_closed_deg;
+  const std::vector<plant::Fruit>& fruit = run.fruit;
+  const plant::Config& config = run.config;
   plant::Plant plant;
   plant.Reset(config, fruit.data(), static_cast<uint32_t>(fruit.size()), options.fault);
 

@@ -16,6 +16,7 @@ namespace stemcut::cli {
 inline constexpr int kExitOk = 0;
 inline constexpr int kExitInternal = 1;  // a bug or an environment failure
 inline constexpr int kExitBadInput = 2;  // bad input file, option or usage
+inline constexpr int kExitDevice = 3;    // the controller refused a command or did not answer
 
 struct Context {
   std::ostream& out;

@@ -10,6 +10,7 @@
 #include "stemcut/optimum/cp_data.h"
 #include "stemcut/optimum/cp_fit.h"
 #include "stemcut/synth/study.h"
+#include "stemcut/device/link_client.h"
 #include "stemcut/sim/simulate.h"
 #include "stemcut/study/run.h"
 #include "stemcut/synth/trial_video.h"
@@ -126,11 +127,32 @@ struct SimCommandOptions {
   int fault_fruit = 1;                         // 1-based
   double fault_after_s = 0.5;                  // estop_mid_cut: into the cut, s
   bool compare = false;                        // baseline vs tuned, with and without overlaps
+  bool report_lines = false;                   // the firmware's UART report format
+  std::string emit_header;                     // write the firmware scene header here instead
   OutputFormat format = OutputFormat::kText;   // text/md, csv or json
   std::string output;                          // "" = stdout
 
   bool Validate(std::string* error) const;
 };
 int RunSim(const SimCommandOptions& options, Context& ctx);
+
+struct DeviceOptions {
+  std::string port;            // serial device
+  int baud = 115200;
+  device::LinkOptions link;    // reply timeout and attempts
+};
+
+struct PushCommandOptions {
+  std::string file;            // params.bin, params.json or params.h
+  DeviceOptions device;
+  bool unchecked = false;      // send the file's bytes unvalidated
+};
+int RunPush(const PushCommandOptions& options, Context& ctx);
+
+struct StatusCommandOptions {
+  DeviceOptions device;
+  OutputFormat format = OutputFormat::kText;  // text or json
+};
+int RunStatus(const StatusCommandOptions& options, Context& ctx);
 
 }  // namespace stemcut::cli

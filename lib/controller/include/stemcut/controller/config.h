@@ -32,6 +32,18 @@ inline constexpr float kRetractMm = 25.0f;
 // (40 mm/rev): 3200 / 40 = 80 steps/mm. At the fastest sweep
 // (limits::kMaxLateralSpeedMmS, 150 mm/s) that is a 12 kHz step rate.
 inline constexpr float kLensStepsPerMm = 80.0f;
+// Gantry travel from its home corner, mm: x 480 (the harvester's working
+// stroke), y and z 300 (the frame; assumed). Every pose of a cycle must lie
+// in [0, travel]: SetTargets refuses targets that would leave it.
+inline constexpr float kGantryTravelMm[3] = {480.0f, 300.0f, 300.0f};
+// Gantry axis limits the board build profiles its moves with (belt-driven
+// axes on closed-loop steppers; z slower, it lifts the tool), mm/s and mm/s².
+// The shipped simulator scene assumes the same values.
+inline constexpr float kGantryMaxSpeedMmS[3] = {250.0f, 250.0f, 200.0f};
+inline constexpr float kGantryMaxAccelMmS2[3] = {1500.0f, 1500.0f, 1200.0f};
+// Gantry drives: 1600 steps/rev on a 20-tooth GT2 pulley (40 mm/rev); at
+// 250 mm/s that is a 10 kHz step rate.
+inline constexpr float kGantryStepsPerMm = 40.0f;
 // Harvest targets one start command can carry.
 inline constexpr uint32_t kMaxTargets = 32;
 

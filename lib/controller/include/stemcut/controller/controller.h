@@ -53,6 +53,10 @@ struct Target {
   float z_bottom_mm = 0.0f, z_top_mm = 0.0f;  // the fruit's lower bound and top
 };
 
+// True when every pose of a cycle at `t` (below, above, retracted) lies
+// inside the gantry's travel (config::kGantryTravelMm) and t is finite.
+bool TargetInTravel(const Target& t, const params::ParamSet& params);
+
 enum class Command : uint8_t { kNone, kHome, kStart, kStop, kReset };
 
 struct Inputs {
@@ -95,7 +99,8 @@ class Controller {
 
   // New parameters (validated by the caller); refused (false) during a cycle.
   bool SetParams(const params::ParamSet& params);
-  // New targets for the next start; refused during a cycle or beyond capacity.
+  // New targets for the next start; refused during a cycle, beyond capacity,
+  // or when one lies outside the travel (TargetInTravel).
   bool SetTargets(const Target* targets, uint32_t count);
 
   // One control tick: outputs from this tick's inputs.

@@ -44,7 +44,8 @@ enum class MessageType : uint8_t {
   X(5, kBusy, "not allowed during a cycle")                                 \
   X(6, kParamsRejected, "parameter blob rejected (magic, version, CRC or range)") \
   X(7, kStoreFailed, "flash write failed; the previous parameters remain")  \
-  X(8, kTooManyTargets, "more targets than the controller holds")
+  X(8, kTooManyTargets, "more targets than the controller holds")          \
+  X(9, kTargetOutOfTravel, "a target's cycle would leave the gantry's travel")
 
 enum class Reply : uint8_t {
 #define STEMCUT_REPLY_ENUM(number, name, text) name = number,

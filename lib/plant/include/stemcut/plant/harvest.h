@@ -8,6 +8,7 @@
 #include <cstdint>
 
 #include "stemcut/controller/machine.h"
+#include "stemcut/controller/text_line.h"
 #include "stemcut/plant/plant.h"
 #include "stemcut/plant/sim_hal.h"
 
@@ -47,5 +48,12 @@ struct HarvestOptions {
 // the same fruit) through hal. The targets are the fruit's.
 HarvestResult RunHarvest(controller::Machine& machine, SimHal& hal, const Plant& plant, const Fruit* fruits,
                          uint32_t count, const HarvestOptions& options = {});
+
+// The run as report lines, the same on the firmware's UART and from
+// `stemcut sim --report-lines`:
+//   fruit 1: cycle 4.895 s, cut 2.731 s, laser 2.842 s, harvested
+//   run: 11/11 harvested, total 60.553 s, idle, alarm 0, laser off
+void FormatCycle(uint32_t index, const CycleRecord& record, controller::TextLine* line);
+void FormatSummary(const HarvestResult& result, uint32_t count, controller::TextLine* line);
 
 }  // namespace stemcut::plant

@@ -2,11 +2,10 @@
 // the machine: the gantry, the lens stage and its switch, the trapper servo,
 // the laser, the stem in the groove and the fruit falling through the beams.
 //
-//   Gantry     three independent axes, each moving to its target with a
-//              speed and an acceleration limit: every tick an axis speeds up
-//              toward, or brakes to, the fastest speed from which it can still
-//              stop on the target (v = √(2·a·distance), capped at the limit).
-//              In position: every axis within tolerance and nearly at rest.
+//   Gantry     three independent axes, each following its target with a
+//              speed and an acceleration limit (controller/motion.h, the
+//              profile the board build steps the drives with). In position:
+//              every axis within tolerance and nearly at rest.
 //   Lens       position integrates the step rate (steps/mm from config.h),
 //              between hard stops; the switch is closed at position ≤ 0.
 //   Servo      slews to its commanded angle at a fixed rate.
@@ -26,13 +25,11 @@
 #include "stemcut/controller/config.h"
 #include "stemcut/controller/controller.h"
 #include "stemcut/controller/hal.h"
+#include "stemcut/controller/motion.h"
 
 namespace stemcut::plant {
 
-struct AxisLimits {
-  float max_speed_mm_s = 250.0f;    // belt-driven axis on a closed-loop stepper
-  float max_accel_mm_s2 = 1500.0f;
-};
+using controller::AxisLimits;  // stemcut/controller/motion.h
 
 struct Config {
   AxisLimits axes[3];                      // x, y, z

@@ -36,6 +36,24 @@ struct SimResult {
   std::string BriefReport() const;
 };
 
+// The plant's inputs for a run: the fruit with their drawn cut times (the
+// same normal draws for every parameter set, so runs compare fruit for
+// fruit) and the plant constants, with the parameter set's approach and
+// trapper angle.
+struct PreparedRun {
+  std::vector<plant::Fruit> fruit;
+  plant::Config config;
+};
+PreparedRun Prepare(const Scene& scene, const params::ParamSet& params);
+
+// The run as the firmware's emulation build takes it: a C++ header with the
+// fruit, the plant constants, the parameter blob to program into flash and
+// the overlaps.
+std::string FirmwareSceneHeader(const Scene& scene, const SimOptions& options);
+
+// The firmware-format report lines of a run (plant::FormatCycle, FormatSummary).
+std::string ReportLines(const SimResult& result);
+
 // Runs the scene once.
 SimResult Simulate(const Scene& scene, const SimOptions& options);
 

@@ -1,0 +1,40 @@
+// The LM3S6965's peripherals the firmware uses, at register level: UART0/1
+// (PL011), SysTick, GPIO (PL061), and semihosting for the exit status under
+// emulation. Only what the firmware needs; no vendor library.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+
+namespace stemcut::firmware {
+
+// UART, polled. UART0 at 0x4000C000 carries the link (or the harvest report);
+// UART1 at 0x4000D000 carries the log.
+class Uart {
+ public:
+  explicit constexpr Uart(uintptr_t base) : base_(base) {}
+  void Init() const;
+  void Put(uint8_t byte) const;
+  void Write(const uint8_t* data, size_t count) const;
+  void Print(const char* text) const;
+  void PrintLine(const char* text) const;  // text and a newline
+  int Get() const;  // -1 when the receive FIFO is empty
+
+ private:
+  uintptr_t base_;
+};
+
+inline constexpr Uart kUart0{0x4000C000u};
+inline constexpr Uart kUart1{0x4000D000u};
+
+// SysTick: a 1 kHz interrupt counting milliseconds (the core clock from
+// the PLL at 50 MHz).
+void InitClockAndSysTick();
+uint32_t Millis();
+// Waits for the next SysTick interrupt (wfi).
+void WaitForTick();
+
+// Semihosting SYS_EXIT_EXTENDED: ends the emulation with `status`.
+[[noreturn]] void Exit(uint32_t status);
+
+}  // namespace stemcut::firmware
