@@ -14,7 +14,6 @@ constexpr uint32_t kFrTxff = 1u << 5, kFrRxfe = 1u << 4;
 constexpr uintptr_t kRcc = 0x400FE060u, kRcgc1 = 0x400FE104u;
 // SysTick.
 constexpr uintptr_t kSystCsr = 0xE000E010u, kSystRvr = 0xE000E014u, kSystCvr = 0xE000E018u;
-constexpr uint32_t kCoreClockHz = 50000000u;
 
 volatile uint32_t g_millis = 0;
 
@@ -56,12 +55,14 @@ int Uart::Get() const {
 void InitClockAndSysTick() {
   // RCC: main oscillator 8 MHz crystal, PLL on, SYSDIV /4 → 50 MHz.
   Reg(kRcc) = (Reg(kRcc) & ~((0xFu << 23) | (1u << 11) | (1u << 13))) | (0x3u << 23) | (1u << 22);
-  Reg(kSystRvr) = kCoreClockHz / 1000u - 1u;
+  Reg(kSystRvr) = kSysTickReload;
   Reg(kSystCvr) = 0;
   Reg(kSystCsr) = 0x7;  // core clock, interrupt, enabled
 }
 
 uint32_t Millis() { return g_millis; }
+
+uint32_t SysTickCount() { return Reg(kSystCvr); }
 
 void WaitForTick() {
   const uint32_t now = g_millis;

@@ -31,6 +31,10 @@ inline constexpr Uart kUart1{0x4000D000u};
 // the PLL at 50 MHz).
 void InitClockAndSysTick();
 uint32_t Millis();
+// SysTick's current count (counts down from kSysTickReload at the core clock).
+uint32_t SysTickCount();
+inline constexpr uint32_t kCoreClockHz = 50000000u;
+inline constexpr uint32_t kSysTickReload = kCoreClockHz / 1000u - 1u;
 // Waits for the next SysTick interrupt (wfi).
 void WaitForTick();
 

@@ -41,13 +41,27 @@ class EmuHal final : public controller::Hal {
   void SetLensStepRate(int32_t steps_per_s) override { sim_.SetLensStepRate(steps_per_s); }
   void SetServoAngle(float deg) override { sim_.SetServoAngle(deg); }
   void MoveGantry(const float target_mm[3]) override { sim_.MoveGantry(target_mm); }
-  int UartRead() override { return kUart0.Get(); }
-  void UartWrite(const uint8_t* data, size_t count) override { kUart0.Write(data, count); }
+  // The serial link: UART0, or (harvest build) a frame queued in memory,
+  // with its reply kept for the report instead of going out as binary.
+  int UartRead() override { return queued_in_.size() ? queued_in_.Pop() : kUart0.Get(); }
+  void UartWrite(const uint8_t* data, size_t count) override {
+    for (size_t i = 0; i < count; ++i) {
+      if (capture_) replies_.Push(data[i]);
+      else kUart0.Put(data[i]);
+    }
+  }
+  void QueueFrame(const uint8_t* frame, size_t n) {
+    capture_ = true;
+    for (size_t i = 0; i < n; ++i) queued_in_.Push(frame[i]);
+  }
+  plant::ByteQueue& replies() { return replies_; }
   controller::Flash& flash() override { return sim_.flash(); }
   plant::SimHal& sim() { return sim_; }
 
  private:
   plant::SimHal sim_{g_plant, g_flash};
+  plant::ByteQueue queued_in_, replies_;
+  bool capture_ = false;
 };
 
 EmuHal g_hal;
@@ -86,12 +100,27 @@ void LogBoot(const Uart& uart) {
 }
 
 #if !STEMCUT_FW_SERVE
-// The laser-safety invariants against the plant's own pins, every tick.
+// The laser-safety invariants against the plant's own pins, every tick, and
+// the cost of each tick's Step() in SysTick counts (core clocks). Under
+// `qemu -icount shift=0` one instruction takes 1 ns of virtual time, so at
+// 50 MHz one count is 20 instructions.
 struct SafetyCheck {
   uint32_t violations = 0;
+  uint32_t started = 0;
+  uint32_t max_counts = 0;
+  uint64_t sum_counts = 0;
+  uint32_t ticks = 0;
 };
 
+void StartTick(void* context) { static_cast<SafetyCheck*>(context)->started = SysTickCount(); }
+
 void CheckTick(void* context, const controller::Machine& machine, const plant::Plant& plant, uint32_t now) {
+  auto* check = static_cast<SafetyCheck*>(context);
+  const uint32_t end = SysTickCount();
+  const uint32_t counts = check->started >= end ? check->started - end : check->started + kSysTickReload + 1 - end;
+  if (counts > check->max_counts) check->max_counts = counts;
+  check->sum_counts += counts;
+  ++check->ticks;
   if (!plant.laser()) return;
   const controller::Controller& c = machine.controller();
   const uint32_t limit_ms = static_cast<uint32_t>(c.params().laser_on_time_limit_s * 1000.0f);
@@ -100,7 +129,7 @@ void CheckTick(void* context, const controller::Machine& machine, const plant::P
                   plant.ReadPin(Pin::kInterlockOk) && c.laser_on_ms(now) < limit_ms &&
                   c.status().alarm == controller::Alarm::kNone && !plant.ReadPin(Pin::kBeam0Broken) &&
                   !plant.ReadPin(Pin::kBeam1Broken) && !plant.ReadPin(Pin::kBeam2Broken);
-  if (!ok) ++static_cast<SafetyCheck*>(context)->violations;
+  if (!ok) ++check->violations;
 }
 
 int Harvest() {
@@ -117,13 +146,35 @@ int Harvest() {
   g_machine.Boot();
   LogBoot(kUart0);
 
+  // The same set once more over the serial link, handled in the first tick
+  // of the run: stored in the other slot, and the costliest tick measured.
+  controller::Message write;
+  write.type = static_cast<uint8_t>(controller::MessageType::kWriteParams);
+  write.seq = 1;
+  write.length = sizeof scene::kParamsBlob;
+  std::memcpy(write.body, scene::kParamsBlob, sizeof scene::kParamsBlob);
+  uint8_t frame[controller::kMaxFrame];
+  g_hal.QueueFrame(frame, controller::EncodeFrame(write, frame));
+
   SafetyCheck check;
   plant::HarvestOptions options;
+  options.before_tick = &StartTick;
   options.on_tick = &CheckTick;
   options.context = &check;
   const uint32_t started = Millis();
   static plant::HarvestResult result;  // 1 KB: kept off the stack
   result = plant::RunHarvest(g_machine, g_hal.sim(), g_plant, scene::kFruit, scene::kFruitCount, options);
+  controller::FrameDecoder decoder;
+  controller::Message reply;
+  controller::Reply error;
+  bool replied = false;
+  for (int b = g_hal.replies().Pop(); b >= 0 && !replied; b = g_hal.replies().Pop()) {
+    replied = decoder.Feed(static_cast<uint8_t>(b), &reply, &error) == controller::FrameDecoder::Result::kMessage;
+  }
+  const controller::LoadResult stored = controller::LoadParams(g_flash);
+  line.Text("link: write params reply ").U32(replied ? reply.body[0] : 255u).Text(", store now slot ");
+  line.U32(static_cast<uint32_t>(stored.source)).Text(" sequence ").U32(stored.sequence);
+  Log(kUart0, line);
   for (uint32_t i = 0; i < result.cycles; ++i) {
     plant::FormatCycle(i, result.records[i], &line);
     Log(kUart0, line);
@@ -133,7 +184,12 @@ int Harvest() {
   line.Text("ticks: ").U32(result.end_ms).Text(" simulated ms in ").U32(Millis() - started);
   line.Text(" SysTick ms; safety violations ").U32(check.violations);
   Log(kUart0, line);
-  const bool ok = result.harvested == scene::kFruitCount && !result.laser_on_at_end && check.violations == 0;
+  line.Text("tick cost: max ").U32(check.max_counts).Text(", mean ");
+  line.U32(static_cast<uint32_t>(check.sum_counts / (check.ticks ? check.ticks : 1))).Text(" SysTick counts over ");
+  line.U32(check.ticks).Text(" ticks");
+  Log(kUart0, line);
+  const bool ok = result.harvested == scene::kFruitCount && !result.laser_on_at_end && check.violations == 0 &&
+                  replied && reply.body[0] == 0 && stored.sequence == 2;
   return ok ? 0 : 1;
 }
 

@@ -31,19 +31,29 @@ extern "C" [[noreturn]] void Reset_Handler() {
 
 // Hard fault, NMI, and any other exception: laser off, then stop with a
 // status that names a fault (0x80 | exception number).
+// On the board (no debugger to take a semihosting call) it waits, laser
+// off, for the watchdog to reset the MCU.
 extern "C" [[noreturn]] void Fault_Handler() {
   stemcut::firmware::EmergencyLaserOff();
+#if STEMCUT_FW_BOARD
+  for (;;) {
+  }
+#else
   uint32_t ipsr;
   __asm volatile("mrs %0, ipsr" : "=r"(ipsr));
   stemcut::firmware::Exit(0x80u | (ipsr & 0x1FFu));
+#endif
 }
+
+// Interrupts a build does not use end in Fault_Handler.
+extern "C" [[noreturn]] void Timer1A_Handler() __attribute__((weak, alias("Fault_Handler")));
 
 // A pure virtual call can only be a bug: treat it as a fault.
 extern "C" [[noreturn]] void __cxa_pure_virtual() { Fault_Handler(); }
 
 using Vector = void (*)();
 
-__attribute__((section(".vectors"), used)) const Vector kVectors[16 + 8] = {
+__attribute__((section(".vectors"), used)) const Vector kVectors[16 + 22] = {
     reinterpret_cast<Vector>(&_stack_top),
     Reset_Handler,
     Fault_Handler,  // NMI
@@ -57,7 +67,9 @@ __attribute__((section(".vectors"), used)) const Vector kVectors[16 + 8] = {
     nullptr,
     Fault_Handler,  // PendSV
     SysTick_Handler,
-    // External interrupts 0–7 (GPIO, UART0/1, SSI, I2C, ...): none enabled.
-    Fault_Handler, Fault_Handler, Fault_Handler, Fault_Handler,
-    Fault_Handler, Fault_Handler, Fault_Handler, Fault_Handler,
+    // External interrupts 0–20 (GPIO, UART, SSI, I2C, PWM, QEI, ADC, watchdog, Timer0): not enabled.
+    Fault_Handler, Fault_Handler, Fault_Handler, Fault_Handler, Fault_Handler, Fault_Handler, Fault_Handler,
+    Fault_Handler, Fault_Handler, Fault_Handler, Fault_Handler, Fault_Handler, Fault_Handler, Fault_Handler,
+    Fault_Handler, Fault_Handler, Fault_Handler, Fault_Handler, Fault_Handler, Fault_Handler, Fault_Handler,
+    Timer1A_Handler,  // 21: the board build's step generators
 };

@@ -17,6 +17,8 @@ if [ "$status" -ne 0 ]; then
   exit 1
 fi
 grep -q '^params: slot [01], sequence 1' "$work/uart.txt" || { echo "FAIL: parameters not loaded from the store" >&2; exit 1; }
+grep -q '^link: write params reply 0, store now slot 1 sequence 2' "$work/uart.txt" ||
+  { echo "FAIL: the parameter write over the link was not stored" >&2; exit 1; }
 grep -E '^(fruit [0-9]+|run):' "$work/uart.txt" | tr -d '\r' > "$work/firmware.txt"
 "$stemcut" sim "$scene" --report-lines > "$work/host.txt"
 if ! diff -u "$work/host.txt" "$work/firmware.txt"; then

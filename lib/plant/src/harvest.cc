@@ -10,6 +10,7 @@ namespace {
 
 // Steps until `done` or the deadline; true if done.
 void StepOnce(controller::Machine& machine, SimHal& hal, const Plant& plant, const HarvestOptions& options) {
+  if (options.before_tick) options.before_tick(options.context);
   machine.Step();
   if (options.on_tick) options.on_tick(options.context, machine, plant, hal.NowMs());
 }

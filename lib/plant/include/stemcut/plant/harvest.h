@@ -39,6 +39,9 @@ struct HarvestResult {
 
 struct HarvestOptions {
   uint32_t max_ms = 600000;  // give up after this much simulated time
+  // Called before every tick's Step() (optional): with on_tick, it brackets
+  // the controller's own work, without the plant's.
+  void (*before_tick)(void* context) = nullptr;
   // Called after every tick's Step(), before the plant advances (optional).
   void (*on_tick)(void* context, const controller::Machine& machine, const Plant& plant, uint32_t now_ms) = nullptr;
   void* context = nullptr;

@@ -1,0 +1,74 @@
+// stemcut push and status: clear errors for a missing port, something that is
+// not a serial port, a controller that does not answer, and a file the host
+// refuses before anything is sent.
+#include <gtest/gtest.h>
+
+#include <fcntl.h>
+#include <stdlib.h>
+#include <unistd.h>
+
+#include <sstream>
+
+#include "stemcut/cli/cli.h"
+#include "test_util.h"
+
+namespace stemcut::cli {
+namespace {
+
+struct Result {
+  int code;
+  std::string out, err;
+};
+
+Result RunCli(std::vector<std::string> args) {
+  std::ostringstream out, err;
+  Context ctx{out, err};
+  const int code = cli::Run(std::move(args), ctx);
+  return {code, out.str(), err.str()};
+}
+
+const std::string kParams = stemcut::testing::SourcePath("fits/paper/params.bin");
+
+TEST(DeviceCommands, AMissingPortIsBadInputNamingIt) {
+  const Result r = RunCli({"status", "--port", "/dev/no-such-port"});
+  EXPECT_EQ(r.code, kExitBadInput);
+  EXPECT_NE(r.err.find("/dev/no-such-port: cannot open the serial port"), std::string::npos) << r.err;
+}
+
+TEST(DeviceCommands, AFileThatIsNotATerminalIsRefused) {
+  const Result r = RunCli({"push", kParams, "--port", "/dev/null"});
+  EXPECT_EQ(r.code, kExitBadInput);
+  EXPECT_NE(r.err.find("/dev/null: not a serial port"), std::string::npos) << r.err;
+}
+
+TEST(DeviceCommands, AControllerThatDoesNotAnswerTimesOut) {
+  // A pseudo-terminal with nobody on the other end.
+  const int master = posix_openpt(O_RDWR | O_NOCTTY);
+  ASSERT_GE(master, 0);
+  ASSERT_EQ(grantpt(master), 0);
+  ASSERT_EQ(unlockpt(master), 0);
+  const std::string slave = ptsname(master);
+  const Result r = RunCli({"status", "--port", slave, "--timeout-ms", "50", "--attempts", "2"});
+  close(master);
+  EXPECT_EQ(r.code, kExitDevice);
+  EXPECT_NE(r.err.find("no reply to command 0x08 after 2 attempts of 50 ms"), std::string::npos) << r.err;
+}
+
+TEST(DeviceCommands, ACorruptedFileIsRefusedBeforeAnythingIsSent) {
+  const auto dir = stemcut::testing::ScratchDir("push_corrupted");
+  std::string blob = stemcut::testing::ReadText(kParams);
+  blob[20] ^= 0x55;
+  const std::string path = stemcut::testing::WriteText(dir / "bad.bin", blob);
+  const Result r = RunCli({"push", path, "--port", "/dev/no-such-port"});
+  EXPECT_EQ(r.code, kExitBadInput);
+  EXPECT_NE(r.err.find("bad.bin: CRC-32 mismatch"), std::string::npos) << r.err;
+}
+
+TEST(DeviceCommands, OutOfRangeLinkOptionsAreBadInput) {
+  const Result r = RunCli({"status", "--port", "/dev/null", "--timeout-ms", "0"});
+  EXPECT_EQ(r.code, kExitBadInput);
+  EXPECT_NE(r.err.find("timeout_ms: expected 1 to 60000 ms"), std::string::npos) << r.err;
+}
+
+}  // namespace
+}  // namespace stemcut::cli
