@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Fresh machine to results: installs what is missing, builds the release
-# preset, and runs the main job, `stemcut run`, on the shipped studies.
+# preset, and runs the main job, `stemcut run`, on the shipped studies, then
+# simulates the shipped harvest scene.
 # Outputs are written under fits/ and reports/ (committed; a rerun changes nothing).
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -16,4 +17,7 @@ stemcut=build/release/stemcut
 # reports/<study>/ (index.html, report.md).
 "$stemcut" run
 "$stemcut" run data/studies/synthetic/study.yaml
+# The harvest on the controller and the plant model: the demo's parameters
+# and the tuned ones, with and without overlapped motions.
+"$stemcut" sim data/sim/scene.yaml --compare
 echo "main: open reports/paper/index.html and reports/synthetic/index.html" >&2

@@ -107,7 +107,8 @@ void LogBoot(const Uart& uart) {
 struct SafetyCheck {
   uint32_t violations = 0;
   uint32_t started = 0;
-  uint32_t max_counts = 0;
+  uint32_t max_counts = 0;      // over every tick
+  uint32_t max_run_counts = 0;  // over the ticks after the first (which stores the set sent over the link)
   uint64_t sum_counts = 0;
   uint32_t ticks = 0;
 };
@@ -119,6 +120,7 @@ void CheckTick(void* context, const controller::Machine& machine, const plant::P
   const uint32_t end = SysTickCount();
   const uint32_t counts = check->started >= end ? check->started - end : check->started + kSysTickReload + 1 - end;
   if (counts > check->max_counts) check->max_counts = counts;
+  if (check->ticks > 0 && counts > check->max_run_counts) check->max_run_counts = counts;
   check->sum_counts += counts;
   ++check->ticks;
   if (!plant.laser()) return;
@@ -184,7 +186,8 @@ int Harvest() {
   line.Text("ticks: ").U32(result.end_ms).Text(" simulated ms in ").U32(Millis() - started);
   line.Text(" SysTick ms; safety violations ").U32(check.violations);
   Log(kUart0, line);
-  line.Text("tick cost: max ").U32(check.max_counts).Text(", mean ");
+  line.Text("tick cost: max ").U32(check.max_counts).Text(" (storing a set), max ").U32(check.max_run_counts);
+  line.Text(" harvesting, mean ");
   line.U32(static_cast<uint32_t>(check.sum_counts / (check.ticks ? check.ticks : 1))).Text(" SysTick counts over ");
   line.U32(check.ticks).Text(" ticks");
   Log(kUart0, line);

@@ -1,4 +1,11 @@
 # Freestanding plant model of the harvester (no heap, no exceptions, no RTTI):
 # the host simulator and the emulation firmware build link the same sources.
 stemcut_add_library(NAME plant SOURCES src/plant.cc src/sim_hal.cc src/harvest.cc PUBLIC_DEPS stemcut::controller)
-target_compile_options(stemcut_plant PRIVATE -fno-exceptions -fno-rtti)
+# Its HAL and flash classes have their key functions here, so under UBSan's
+# vptr check the host callers need their typeinfo: RTTI stays on in
+# sanitizer builds (the firmware build, -fno-rtti, still checks the code).
+if(STEMCUT_SANITIZE)
+  target_compile_options(stemcut_plant PRIVATE -fno-exceptions)
+else()
+  target_compile_options(stemcut_plant PRIVATE -fno-exceptions -fno-rtti)
+endif()

@@ -64,6 +64,10 @@ std::vector<uint8_t> Blob(const params::ParamSet& set) {
 TEST(Machine, BootsOnDefaultsWithAFaultFromEmptyFlashWithTheLaserOff) {
   Rig rig;
   EXPECT_TRUE(rig.machine.boot_params().fault);
+  EXPECT_TRUE(rig.machine.controller().status().params_fault);  // visible in the status reply
+  const Message status = rig.Send(MessageType::kStatus, {}, 3);
+  ASSERT_EQ(status.length, 11u);
+  EXPECT_EQ(status.body[10], 1);
   rig.machine.Step();
   EXPECT_FALSE(rig.plant.laser());
   EXPECT_EQ(rig.machine.controller().status().state, State::kAlarm);
@@ -80,6 +84,7 @@ TEST(Machine, ParametersWrittenOverTheLinkAreInUseAndSurviveAReboot) {
   EXPECT_EQ(reply.seq, 42);
   EXPECT_EQ(reply.body[0], static_cast<uint8_t>(Reply::kOk));
   EXPECT_EQ(rig.machine.controller().params().spot_diameter_mm, 0.77f);
+  EXPECT_FALSE(rig.machine.controller().status().params_fault);
 
   // A reboot: a new machine on the same flash loads the stored set.
   Machine rebooted(rig.hal);

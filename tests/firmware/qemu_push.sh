@@ -33,7 +33,7 @@ expect() {  # expect RC PATTERN -- stemcut args...
 
 zeros=00000000000000000000000000000000
 expect 0 "state alarm, alarm 1 .*" -- status --port "$pty"
-expect 0 "provenance $zeros" -- status --port "$pty"
+expect 0 "params \(compiled-in defaults: no valid set in flash\): .*provenance $zeros" -- status --port "$pty"
 
 # The tuned set exported from the paper's tables.
 tuned=$src/fits/paper/params.bin

@@ -156,6 +156,13 @@ TEST(SceneInput, ErrorsNameTheFileLineAndKey) {
   WriteScene(dir + "/typo.yaml", base + fruit + "seeed: 3\n");
   ExpectInputError([&] { LoadScene(dir + "/typo.yaml"); }, "typo.yaml:11", "seeed");
 
+  // A fruit the gantry cannot reach: refused, not silently skipped.
+  const std::string far = base + "fruit:\n  - {x_mm: 600, y_mm: 150, z_bottom_mm: 180, z_top_mm: 218, stem_diameter_mm: 2.2}\n";
+  WriteScene(dir + "/far.yaml", far);
+  WriteScene(dir + "/p.json", testing::ReadText(testing::SourcePath("data/sim/paper_demo_params.json")));
+  const Scene far_scene = LoadScene(dir + "/far.yaml");
+  ExpectInputError([&] { Simulate(far_scene, Baseline(far_scene)); }, "far.yaml", "fruit[0]: its cycle would leave");
+
   WriteScene(dir + "/nofruit.yaml", base);
   ExpectInputError([&] { LoadScene(dir + "/nofruit.yaml"); }, "nofruit.yaml", "missing 'fruit'");
 }

@@ -94,13 +94,15 @@ int RunStatus(const StatusCommandOptions& options, Context& ctx) {
       j["targets"] = s.targets;
       j["harvested"] = s.harvested;
       j["last_laser_on_ms"] = s.last_on_time_ms;
+      j["params_fault"] = s.params_fault;
       j["params"] = nlohmann::json::parse(tune::ParamsToJson(set));
       ctx.out << j.dump(2) << "\n";
     } else {
       ctx.out << fmt::format("{}: state {}, alarm {} ({}), target {}/{}, harvested {}, last laser on-time {} ms\n",
                              options.device.port, controller::ToString(s.state), static_cast<int>(s.alarm),
                              controller::ToString(s.alarm), s.target, s.targets, s.harvested, s.last_on_time_ms);
-      ctx.out << "params: " << Brief(set) << "\n";
+      ctx.out << (s.params_fault ? "params (compiled-in defaults: no valid set in flash): " : "params: ") << Brief(set)
+              << "\n";
     }
     return kExitOk;
   });

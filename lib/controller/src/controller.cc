@@ -45,6 +45,7 @@ bool Controller::SetParams(const params::ParamSet& params) {
     if (!TargetInTravel(targets_[i], params)) return false;
   }
   params_ = params;
+  status_.params_fault = false;
   return true;
 }
 

@@ -190,7 +190,8 @@ Message HandleMessage(const Message& m, Controller& controller, Flash& flash, Co
       r.body[4] = static_cast<uint8_t>(s.targets);
       r.body[5] = static_cast<uint8_t>(s.harvested);
       params::PutU32(r.body + 6, s.last_on_time_ms);
-      r.length = 10;
+      r.body[10] = s.params_fault ? 1 : 0;
+      r.length = 11;
       break;
     }
     default:

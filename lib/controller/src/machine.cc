@@ -9,6 +9,7 @@ void Machine::Boot() {
   hal_.SetLensStepRate(0);
   boot_ = LoadParams(hal_.flash());
   controller_.SetParams(boot_.set);
+  if (boot_.fault) controller_.MarkParamsFault();
   hal_.SetServoAngle(controller_.params().trapper_open_deg);
 }
 

@@ -85,7 +85,7 @@ controller::Reply LinkClient::WriteParamsBlob(const std::vector<uint8_t>& blob) 
 DeviceStatus LinkClient::Status() {
   const Reply r = Request(MessageType::kStatus);
   ExpectOk(r, "status");
-  if (r.body.size() < 9) throw DeviceError("status: reply too short (" + std::to_string(r.body.size()) + " bytes)");
+  if (r.body.size() < 10) throw DeviceError("status: reply too short (" + std::to_string(r.body.size()) + " bytes)");
   DeviceStatus s;
   s.state = static_cast<controller::State>(r.body[0]);
   s.alarm = static_cast<controller::Alarm>(r.body[1]);
@@ -93,6 +93,7 @@ DeviceStatus LinkClient::Status() {
   s.targets = r.body[3];
   s.harvested = r.body[4];
   s.last_on_time_ms = params::GetU32(r.body.data() + 5);
+  s.params_fault = r.body[9] != 0;
   return s;
 }
 

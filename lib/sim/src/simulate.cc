@@ -145,6 +145,16 @@ SimResult Simulate(const Scene& scene, const SimOptions& options) {
   const params::Result valid = params::Validate(options.params);
   if (!valid.ok()) throw InputError(InFile(options.params_label), tune::DescribeProblem(valid, &options.params));
 
+  for (size_t i = 0; i < scene.fruit.size(); ++i) {
+    if (!controller::TargetInTravel(scene.fruit[i].target, options.params)) {
+      const float* travel = controller::config::kGantryTravelMm;
+      throw InputError(InFile(scene.path),
+                       fmt::format("fruit[{}]: its cycle would leave the gantry's travel (x 0–{} mm, y {}–{} mm, "
+                                   "z 0–{} mm, with the approach {} mm below and {} mm above)",
+                                   i, travel[0], controller::config::kRetractMm, travel[1], travel[2],
+                                   options.params.approach_below_mm, options.params.approach_above_mm));
+    }
+  }
   const PreparedRun run = Prepare(scene, options.params);
   for (size_t i = 0; i < run.fruit.size(); ++i) {
     result.drawn_cut_s.push_back(static_cast<double>(run.fruit[i].cut_time_s));

@@ -83,6 +83,7 @@ struct Status {
   uint32_t targets = 0;
   uint32_t harvested = 0;
   uint32_t last_on_time_ms = 0;  // laser on-time of the last cut
+  bool params_fault = false;     // running on compiled-in defaults: flash held no valid set
 };
 
 // Motion overlaps: both off reproduces the sequential cycle.
@@ -98,7 +99,10 @@ class Controller {
   explicit Controller(const params::ParamSet& params, const Options& options = {});
 
   // New parameters (validated by the caller); refused (false) during a cycle.
+  // A set accepted clears params_fault.
   bool SetParams(const params::ParamSet& params);
+  // At boot: the compiled-in defaults are in use (no valid set in flash).
+  void MarkParamsFault() { status_.params_fault = true; }
   // New targets for the next start; refused during a cycle, beyond capacity,
   // or when one lies outside the travel (TargetInTravel).
   bool SetTargets(const Target* targets, uint32_t count);

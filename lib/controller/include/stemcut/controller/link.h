@@ -14,7 +14,8 @@
 //   kLoadTargets   n (1), n × 4 float32 LE   reply: -
 //   kHome, kStart, kStop, kReset  -          reply: - (acted on at the next tick)
 //   kStatus        -                         reply: state, alarm, target, targets,
-//                                                   harvested (1 each), last on-time ms (4)
+//                                                   harvested (1 each), last on-time ms (4),
+//                                                   params fault (1: on compiled-in defaults)
 // Freestanding, no heap: fixed buffers.
 #pragma once
 

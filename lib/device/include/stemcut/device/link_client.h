@@ -31,6 +31,7 @@ struct DeviceStatus {
   controller::Alarm alarm = controller::Alarm::kNone;
   uint32_t target = 0, targets = 0, harvested = 0;
   uint32_t last_on_time_ms = 0;
+  bool params_fault = false;  // running on compiled-in defaults (no valid set in its flash)
 };
 
 class LinkClient {
