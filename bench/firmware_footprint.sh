@@ -16,10 +16,12 @@ for elf in stemcut-fw.elf stemcut-fw-harvest.elf stemcut-fw-serve.elf; do
   read -r text data bss _ < <(arm-none-eabi-size "$fw/$elf" | tail -n1)
   echo "$elf: flash $((text + data)) B, RAM $((data + bss)) B"
 done
-echo "## tick cost (qemu -icount shift=0)"
-line=$(timeout 120 qemu-system-arm -M lm3s6965evb -nographic -icount shift=0 \
-  -semihosting-config enable=on,target=native -kernel "$fw/stemcut-fw-harvest.elf" 2>/dev/null | grep '^tick cost')
-echo "$line"
+echo "## tick cost (qemu -icount shift=0,sleep=off), 3 runs"
+for run in 1 2 3; do
+  line=$(timeout 120 qemu-system-arm -M lm3s6965evb -nographic -icount shift=0,sleep=off \
+    -semihosting-config enable=on,target=native -kernel "$fw/stemcut-fw-harvest.elf" 2>/dev/null | grep '^tick cost')
+  echo "$line"
+done
 max=$(sed -E 's/.*max ([0-9]+) \(storing.*/\1/' <<< "$line")
 run=$(sed -E 's/.*max ([0-9]+) harvesting.*/\1/' <<< "$line")
 mean=$(sed -E 's/.*mean ([0-9]+).*/\1/' <<< "$line")

@@ -67,7 +67,7 @@ TEST(DeviceCommands, ACorruptedFileIsRefusedBeforeAnythingIsSent) {
 TEST(DeviceCommands, OutOfRangeLinkOptionsAreBadInput) {
   const Result r = RunCli({"status", "--port", "/dev/null", "--timeout-ms", "0"});
   EXPECT_EQ(r.code, kExitBadInput);
-  EXPECT_NE(r.err.find("timeout_ms: expected 1 to 60000 ms"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("status: error: --timeout-ms: expected 1 to 60000 ms"), std::string::npos) << r.err;
 }
 
 }  // namespace

@@ -37,7 +37,7 @@ void AddPortOptions(CLI::App& app, DeviceOptions* o) {
 
 void ValidateDevice(const DeviceOptions& o) {
   std::string error;
-  if (!o.link.Validate(&error)) throw InputError(InFile(o.port), error);
+  if (!o.link.Validate(&error)) throw InputError("--" + error);
 }
 
 }  // namespace

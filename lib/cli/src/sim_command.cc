@@ -68,7 +68,7 @@ nlohmann::json ResultJson(const sim::SimResult& r) {
 int RunSim(const SimCommandOptions& options, Context& ctx) {
   return Guarded("sim", ctx, [&] {
     std::string error;
-    if (!options.Validate(&error)) throw InputError(InFile(options.scene), error);
+    if (!options.Validate(&error)) throw InputError(error);
     const sim::Scene scene = sim::LoadScene(options.scene);
     std::string content;
     bool safe = true;

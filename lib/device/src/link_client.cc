@@ -11,7 +11,7 @@ using controller::MessageType;
 
 bool LinkOptions::Validate(std::string* error) const {
   if (timeout_ms < 1 || timeout_ms > 60000) {
-    *error = "timeout_ms: expected 1 to 60000 ms, got " + std::to_string(timeout_ms);
+    *error = "timeout-ms: expected 1 to 60000 ms, got " + std::to_string(timeout_ms);
     return false;
   }
   if (attempts < 1 || attempts > 10) {
