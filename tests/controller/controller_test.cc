@@ -156,6 +156,59 @@ TEST(Controller, AFullCycleCutsUntilABeamBreaksThenRehomesAndMovesOn) {
   EXPECT_EQ(b.c.status().state, State::kMoveBelow);
 }
 
+// Runs a bench through the first fruit's cut to the first tick of the move
+// to the second, and returns that tick's outputs.
+Outputs FirstMoveToSecondTarget(Bench& b) {
+  EXPECT_TRUE(RunToCut(b));
+  b.in.beam_broken[0] = true;
+  b.Step();
+  b.in.beam_broken[0] = false;
+  Outputs out;
+  for (int i = 0; i < 3000 && b.c.status().target == 0; ++i) out = b.Step();
+  EXPECT_EQ(b.c.status().state, State::kMoveBelow);
+  return out;
+}
+
+TEST(Controller, TheMoveToTheNextFruitDescendsFirstThenTraverses) {
+  Bench b;
+  const Target targets[2] = {{100, 200, 50, 80}, {150, 220, 40, 75}};
+  ASSERT_TRUE(b.c.SetTargets(targets, 2));
+  Outputs out = FirstMoveToSecondTarget(b);
+  // Descend where the last fruit was (retracted), to 30 mm below the next one.
+  ASSERT_TRUE(out.gantry_move);
+  EXPECT_FLOAT_EQ(out.gantry_target[0], 100.0f);
+  EXPECT_FLOAT_EQ(out.gantry_target[1], 200.0f - config::kRetractMm);
+  EXPECT_FLOAT_EQ(out.gantry_target[2], 40.0f - 30.0f);
+  b.in.gantry_in_position = false;
+  for (int i = 0; i < 50; ++i) {  // the descent holds until the gantry reports it done
+    out = b.Step();
+    ASSERT_FLOAT_EQ(out.gantry_target[0], 100.0f) << "tick " << i;
+    ASSERT_FLOAT_EQ(out.gantry_target[2], 10.0f) << "tick " << i;
+  }
+  b.in.gantry_in_position = true;
+  out = b.Step();
+  b.in.gantry_in_position = false;
+  out = b.Step();
+  EXPECT_FLOAT_EQ(out.gantry_target[0], 150.0f);  // then across at that height
+  EXPECT_FLOAT_EQ(out.gantry_target[1], 220.0f);
+  EXPECT_FLOAT_EQ(out.gantry_target[2], 10.0f);
+}
+
+TEST(Controller, ADescentNeverMovesUpAndTheOverlapGoesStraight) {
+  // The next fruit's approach height (200 - 30) is above the gantry (80 + 20).
+  for (const bool overlap : {false, true}) {
+    Options options;
+    options.descend_while_traversing = overlap;
+    Bench b(options);
+    const Target high[2] = {{100, 200, 50, 80}, {150, 220, 200, 240}};
+    const Target low[2] = {{100, 200, 50, 80}, {150, 220, 40, 75}};
+    ASSERT_TRUE(b.c.SetTargets(overlap ? low : high, 2));
+    const Outputs out = FirstMoveToSecondTarget(b);
+    EXPECT_FLOAT_EQ(out.gantry_target[0], 150.0f) << "overlap " << overlap;
+    EXPECT_FLOAT_EQ(out.gantry_target[1], 220.0f) << "overlap " << overlap;
+  }
+}
+
 TEST(Controller, EachFaultEndsInItsAlarmWithTheLaserOff) {
   {  // the on-time limit
     Bench b;

@@ -71,7 +71,7 @@ void Controller::Enter(State s, uint32_t now) {
   entered_ = now;
   if (s == State::kHoming || s == State::kRehome) StartLensHoming(now);
   if (s == State::kAlarm || s == State::kIdle) lens_homing_ = false;
-  if (s == State::kMoveBelow) move_phase_ = 0;
+  if (s == State::kMoveBelow) move_phase_ = kMoveUndecided;
   if (s == State::kClose) {
     trapper_closed_ = true;
     trapper_since_ = now;
@@ -109,8 +109,14 @@ void Controller::EmitMove(Outputs* out) {
   const float z_low = t.z_bottom_mm - params_.approach_below_mm;
   const float z_high = t.z_top_mm + params_.approach_above_mm;
   if (s == State::kMoveBelow) {
-    if (move_phase_ == 0 && (!have_position_ || options_.descend_while_traversing)) move_phase_ = 1;
-    if (move_phase_ == 0) {
+    // Decided once, at the start: descend first only when it is a descent.
+    // The first fruit's move, the overlap, or a next approach height not
+    // below the gantry go straight to the target.
+    if (move_phase_ == kMoveUndecided) {
+      const bool straight = !have_position_ || options_.descend_while_traversing || z_low >= commanded_[2];
+      move_phase_ = straight ? kTraversing : kDescending;
+    }
+    if (move_phase_ == kDescending) {
       MoveTo(commanded_[0], commanded_[1], z_low, out);  // descend where the last fruit was
     } else {
       MoveTo(t.x_mm, t.y_mm, z_low, out);
@@ -213,8 +219,8 @@ Outputs Controller::Tick(const Inputs& in) {
       // in_position answers for the target sent in an earlier tick's outputs
       // (EmitMove below sends the current step's target every tick).
       if (elapsed > 0 && in.gantry_in_position) {
-        if (status_.state == State::kMoveBelow && move_phase_ == 0) {
-          move_phase_ = 1;  // descended; now traverse (the move timeout restarts)
+        if (status_.state == State::kMoveBelow && move_phase_ == kDescending) {
+          move_phase_ = kTraversing;  // descended; now traverse (the move timeout restarts)
           entered_ = now;
         } else {
           Enter(status_.state == State::kMoveBelow ? State::kRise

@@ -4,7 +4,8 @@
 // One harvest cycle per target:
 //   kMoveBelow   descend to z_bottom - approach_below at the previous x, y,
 //                then traverse to the target's x, y (one combined move with
-//                Options::descend_while_traversing)
+//                Options::descend_while_traversing, or when that height is
+//                not below the gantry: a descent never moves up)
 //   kRise        up to z_top + approach_above
 //   kRetract     back along y until the fruit sits in the V-groove
 //   kClose       trapper to closed; wait for the servo to settle; every fruit
@@ -136,7 +137,10 @@ class Controller {
   bool lens_homing_ = false;   // a lens homing is in progress
   uint8_t homing_phase_ = 0;   // 0 seek, 1 pull-off
   uint32_t homing_since_ = 0;  // start of the current homing phase
-  uint8_t move_phase_ = 0;     // kMoveBelow: 0 descend, 1 traverse
+  // kMoveBelow's two legs: undecided at entry, then descending (at the
+  // previous x, y) and traversing, or traversing straight away.
+  static constexpr uint8_t kMoveUndecided = 0, kDescending = 1, kTraversing = 2;
+  uint8_t move_phase_ = kMoveUndecided;
   bool have_position_ = false; // a gantry target was commanded before
   float commanded_[3] = {};    // the last gantry target commanded
   bool trapper_closed_ = false;
