@@ -47,31 +47,36 @@ std::string RelativeTo(const fs::path& path, const fs::path& base_dir) {
   return fs::relative(fs::absolute(path), fs::absolute(base_dir)).generic_string();
 }
 
-// Videos named in the tables' `video` column (written relative to each
-// table's directory), as paths relative to the manifest.
-std::vector<std::string> VideosInTables(const std::vector<std::string>& tables) {
+// A video named in `table`'s `video` column (written relative to the
+// table's directory), as a path relative to the manifest.
+std::string VideoPath(const std::string& table, const std::string& video) {
+  return (fs::path(table).parent_path() / video).lexically_normal().generic_string();
+}
+
+// Videos named in the tables' `video` column, as paths relative to the manifest.
+std::vector<std::string> VideosInTables(const std::map<std::string, CsvTable>& tables) {
   std::vector<std::string> refs;
-  for (const auto& table : tables) {
-    const CsvTable csv = ReadCsvFile(table);
+  for (const auto& [table, csv] : tables) {
     const auto column = csv.Find(col::kVideo);
     if (!column) continue;
     for (const CsvRow& row : csv.rows) {
       const std::string& v = row.fields[*column];
       if (v.empty()) continue;
-      const fs::path p = fs::path(table).parent_path() / v;
+      const std::string p = VideoPath(table, v);
       std::error_code ec;
       if (!fs::exists(p, ec)) throw InputError(csv.Where(row, *column), "no such video: " + v);
-      refs.push_back(p.lexically_normal().generic_string());
+      refs.push_back(p);
     }
   }
   return refs;
 }
 
-// Writes a copy of `table` with the times measured in its videos filled in
-// where a row has a video and no time; returns the path read from then on.
-std::string JoinTimes(const std::string& table, const std::map<std::string, const video::VideoTiming*>& timings,
-                      const std::string& out_dir, std::vector<std::string>* written) {
-  CsvTable csv = ReadCsvFile(table);
+// Writes a copy of `table` (read as `csv`) with the times measured in its
+// videos filled in where a row has a video and no time; returns the path
+// read from then on.
+std::string JoinTimes(const std::string& table, CsvTable csv,
+                      const std::map<std::string, const video::VideoTiming*>& timings, const std::string& out_dir,
+                      std::vector<std::string>* written) {
   const auto video_col = csv.Find(col::kVideo);
   if (!video_col) return table;
   const int experiment_col = csv.Require(col::kExperiment, "rows with a video need their experiment");
@@ -92,8 +97,7 @@ std::string JoinTimes(const std::string& table, const std::map<std::string, cons
     const bool pierce = MeasuresPierce(e);
     std::string& field = row.fields[pierce ? pierce_col : cut_col];
     if (!field.empty()) continue;  // a time typed in wins
-    const std::string path = (fs::path(table).parent_path() / v).lexically_normal().generic_string();
-    const video::VideoTiming& t = *timings.at(path);
+    const video::VideoTiming& t = *timings.at(VideoPath(table, v));
     const std::optional<double> time = pierce ? t.pierce_time_s : t.cut_time_s;
     if (!time) {
       const video::EventKind k = pierce ? video::EventKind::kPierce : video::EventKind::kDetach;
@@ -148,8 +152,10 @@ StudyResult RunStudy(const Manifest& manifest, const RunOptions& options) {
   if (m.tune) all_tables.insert(all_tables.end(), m.tune->cut_tables.begin(), m.tune->cut_tables.end());
   std::sort(all_tables.begin(), all_tables.end());
   all_tables.erase(std::unique(all_tables.begin(), all_tables.end()), all_tables.end());
+  std::map<std::string, CsvTable> csvs;  // each table read once, for its videos and the join
+  for (const auto& t : all_tables) csvs.emplace(t, ReadCsvFile(t));
   std::vector<std::string> videos = m.video_files;
-  for (const auto& path : VideosInTables(all_tables)) videos.push_back(path);
+  for (const auto& path : VideosInTables(csvs)) videos.push_back(path);
   std::sort(videos.begin(), videos.end());
   videos.erase(std::unique(videos.begin(), videos.end()), videos.end());
   std::map<std::string, const video::VideoTiming*> timings;
@@ -171,7 +177,7 @@ StudyResult RunStudy(const Manifest& manifest, const RunOptions& options) {
   // 2. Join measured times to the tables.
   stage(2, "joining video times to the tables");
   std::map<std::string, std::string> read_as;
-  for (const auto& t : all_tables) read_as[t] = JoinTimes(t, timings, m.fits_dir, &r.written);
+  for (const auto& t : all_tables) read_as[t] = JoinTimes(t, csvs.at(t), timings, m.fits_dir, &r.written);
   auto mapped = [&](const std::vector<std::string>& tables) {
     std::vector<std::string> out;
     for (const auto& t : tables) out.push_back(read_as.at(t));
