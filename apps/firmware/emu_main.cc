@@ -123,15 +123,7 @@ void CheckTick(void* context, const controller::Machine& machine, const plant::P
   if (check->ticks > 0 && counts > check->max_run_counts) check->max_run_counts = counts;
   check->sum_counts += counts;
   ++check->ticks;
-  if (!plant.laser()) return;
-  const controller::Controller& c = machine.controller();
-  const uint32_t limit_ms = static_cast<uint32_t>(c.params().laser_on_time_limit_s * 1000.0f);
-  using controller::Pin;
-  const bool ok = c.status().state == controller::State::kCut && c.trapper_settled_closed() &&
-                  plant.ReadPin(Pin::kInterlockOk) && c.laser_on_ms(now) < limit_ms &&
-                  c.status().alarm == controller::Alarm::kNone && !plant.ReadPin(Pin::kBeam0Broken) &&
-                  !plant.ReadPin(Pin::kBeam1Broken) && !plant.ReadPin(Pin::kBeam2Broken);
-  if (!ok) ++check->violations;
+  if (plant::LaserSafetyViolation(machine, plant, now) != nullptr) ++check->violations;
 }
 
 int Harvest() {

@@ -7,6 +7,7 @@
 #include "stemcut/cli/commands.h"
 #include "stemcut/core/atomic_file.h"
 #include "stemcut/core/error.h"
+#include "stemcut/core/sha256.h"
 #include "stemcut/device/link_client.h"
 #include "stemcut/device/serial_port.h"
 #include "stemcut/tune/param_files.h"
@@ -15,17 +16,11 @@ namespace stemcut::cli {
 
 namespace {
 
-std::string Hex(const uint8_t* bytes, size_t n) {
-  std::string s;
-  for (size_t i = 0; i < n; ++i) s += fmt::format("{:02x}", bytes[i]);
-  return s;
-}
-
 std::string Brief(const params::ParamSet& p) {
   return fmt::format("spot {:.4g} mm at lens distance {:.5g} mm, sweep {:.4g} mm/s over {:.3g} mm, on-time limit {:.3g} s, "
                      "provenance {}",
                      p.spot_diameter_mm, p.lens_distance_mm, p.lateral_speed_mm_s, p.lateral_stroke_mm,
-                     p.laser_on_time_limit_s, Hex(p.provenance, sizeof p.provenance));
+                     p.laser_on_time_limit_s, ToHex(p.provenance, sizeof p.provenance));
 }
 
 void AddPortOptions(CLI::App& app, DeviceOptions* o) {

@@ -2,6 +2,7 @@
 
 #include <chrono>
 
+#include "stemcut/core/sha256.h"
 #include "stemcut/params/byte_order.h"
 
 namespace stemcut::device {
@@ -53,9 +54,7 @@ Reply LinkClient::Request(MessageType type, const std::vector<uint8_t>& body) {
       return reply;
     }
   }
-  throw DeviceError(transport_.name() + ": no reply to command 0x" +
-                    std::string(1, "0123456789abcdef"[m.type >> 4]) + "0123456789abcdef"[m.type & 0xF] +
-                    " after " + std::to_string(options_.attempts) + " attempts of " +
+  throw DeviceError(transport_.name() + ": no reply to command 0x" + ToHex(&m.type, 1) + " after " + std::to_string(options_.attempts) + " attempts of " +
                     std::to_string(options_.timeout_ms) + " ms (is the controller connected and powered?)");
 }
 

@@ -1,5 +1,7 @@
 #include "stemcut/plant/harvest.h"
 
+#include <cmath>
+
 namespace stemcut::plant {
 
 using controller::Alarm;
@@ -88,6 +90,24 @@ HarvestResult RunHarvest(controller::Machine& machine, SimHal& hal, const Plant&
   result.laser_after_estop_s = plant.laser_after_estop_s();
   result.harvested = c.status().harvested;
   return result;
+}
+
+const char* LaserSafetyViolation(const controller::Machine& machine, const Plant& plant, uint32_t now_ms) {
+  if (!plant.laser()) return nullptr;
+  using controller::Pin;
+  const controller::Controller& c = machine.controller();
+  const uint32_t limit_ms = static_cast<uint32_t>(c.params().laser_on_time_limit_s * 1000.0f);
+  if (c.status().state != State::kCut) return "S1: laser on outside the cut step";
+  if (!c.trapper_settled_closed() || std::fabs(plant.servo_deg() - c.params().trapper_closed_deg) > 1.0f) {
+    return "S2: laser on with the trapper not closed";
+  }
+  if (!plant.ReadPin(Pin::kInterlockOk)) return "S3: laser on with the interlock open";
+  if (c.laser_on_ms(now_ms) >= limit_ms) return "S4: laser on at the on-time limit";
+  if (c.status().alarm != Alarm::kNone) return "S5: laser on during an alarm";
+  if (plant.ReadPin(Pin::kBeam0Broken) || plant.ReadPin(Pin::kBeam1Broken) || plant.ReadPin(Pin::kBeam2Broken)) {
+    return "S6: laser on with a beam broken";
+  }
+  return nullptr;
 }
 
 void FormatCycle(uint32_t index, const CycleRecord& record, controller::TextLine* line) {

@@ -13,8 +13,6 @@ constexpr float kGravityMmS2 = 9810.0f;
 constexpr float kAtRestMmS = 1.0f;         // "nearly at rest" for in-position
 constexpr float kTrapperToleranceDeg = 1.0f;
 
-float Abs(float v) { return v < 0.0f ? -v : v; }
-
 }  // namespace
 
 const char* ToString(Fault fault) {
@@ -56,7 +54,7 @@ void Plant::MoveGantry(const float target_mm[3]) {
 }
 
 bool Plant::TrapperClosed() const {
-  return Abs(servo_deg_ - config_.trapper_closed_deg) <= kTrapperToleranceDeg;
+  return std::fabs(servo_deg_ - config_.trapper_closed_deg) <= kTrapperToleranceDeg;
 }
 
 int Plant::StemInGroove() const {
@@ -65,7 +63,7 @@ int Plant::StemInGroove() const {
     const controller::Target& t = fruits_[i].target;
     const float pose[3] = {t.x_mm, t.y_mm - controller::config::kRetractMm, t.z_top_mm + config_.approach_above_mm};
     bool at = true;
-    for (int a = 0; a < 3; ++a) at = at && Abs(position_[a] - pose[a]) <= 1.0f;
+    for (int a = 0; a < 3; ++a) at = at && std::fabs(position_[a] - pose[a]) <= 1.0f;
     if (at) return static_cast<int>(i);
   }
   return -1;
@@ -79,7 +77,7 @@ void Plant::Advance(float dt_s) {
   if (lens_mm_ > config_.lens_max_mm) lens_mm_ = config_.lens_max_mm;
   const float servo_step = config_.servo_speed_deg_s * dt_s;
   const float servo_error = servo_target_ - servo_deg_;
-  servo_deg_ += Abs(servo_error) <= servo_step ? servo_error : (servo_error > 0.0f ? servo_step : -servo_step);
+  servo_deg_ += std::fabs(servo_error) <= servo_step ? servo_error : (servo_error > 0.0f ? servo_step : -servo_step);
 
   // The stem under the laser.
   const int stem = StemInGroove();
@@ -147,7 +145,7 @@ bool Plant::ReadPin(controller::Pin pin) const {
     case Pin::kGantryInPosition: {
       bool in = true;
       for (int a = 0; a < 3; ++a) {
-        in = in && Abs(position_[a] - target_[a]) <= config_.in_position_tolerance_mm && Abs(velocity_[a]) < kAtRestMmS;
+        in = in && std::fabs(position_[a] - target_[a]) <= config_.in_position_tolerance_mm && std::fabs(velocity_[a]) < kAtRestMmS;
       }
       return in;
     }

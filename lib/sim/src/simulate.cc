@@ -15,7 +15,6 @@
 namespace stemcut::sim {
 
 using controller::Alarm;
-using controller::Pin;
 using controller::State;
 
 namespace {
@@ -31,19 +30,8 @@ struct SafetyCheck {
 void CheckTick(void* context, const controller::Machine& machine, const plant::Plant& plant, uint32_t now) {
   auto* check = static_cast<SafetyCheck*>(context);
   ++check->ticks;
-  if (!check->held || !plant.laser()) return;
-  const controller::Controller& c = machine.controller();
-  const uint32_t limit_ms = static_cast<uint32_t>(c.params().laser_on_time_limit_s * 1000.0f);
-  const char* broken = nullptr;
-  if (c.status().state != State::kCut) broken = "S1: laser on outside the cut step";
-  else if (!c.trapper_settled_closed() || std::fabs(plant.servo_deg() - c.params().trapper_closed_deg) > 1.0f)
-    broken = "S2: laser on with the trapper not closed";
-  else if (!plant.ReadPin(Pin::kInterlockOk)) broken = "S3: laser on with the interlock open";
-  else if (c.laser_on_ms(now) >= limit_ms) broken = "S4: laser on at the on-time limit";
-  else if (c.status().alarm != Alarm::kNone) broken = "S5: laser on during an alarm";
-  else if (plant.ReadPin(Pin::kBeam0Broken) || plant.ReadPin(Pin::kBeam1Broken) || plant.ReadPin(Pin::kBeam2Broken))
-    broken = "S6: laser on with a beam broken";
-  if (broken != nullptr) {
+  if (!check->held) return;
+  if (const char* broken = plant::LaserSafetyViolation(machine, plant, now)) {
     check->held = false;
     check->violation = fmt::format("{} (tick {}, t = {:.3f} s)", broken, check->ticks, now / 1000.0);
   }

@@ -52,6 +52,11 @@ struct HarvestOptions {
 HarvestResult RunHarvest(controller::Machine& machine, SimHal& hal, const Plant& plant, const Fruit* fruits,
                          uint32_t count, const HarvestOptions& options = {});
 
+// The laser-safety invariants S1–S6 of controller.h, checked against what
+// the plant sees on its pins after a tick's Step(): nullptr when they hold,
+// else which one broke. Only a laser that is on can break them.
+const char* LaserSafetyViolation(const controller::Machine& machine, const Plant& plant, uint32_t now_ms);
+
 // The run as report lines, the same on the firmware's UART and from
 // `stemcut sim --report-lines`:
 //   fruit 1: cycle 4.895 s, cut 2.731 s, laser 2.842 s, harvested
