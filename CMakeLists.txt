@@ -19,6 +19,16 @@ option(STEMCUT_SANITIZE "Build stemcut targets with AddressSanitizer and UBSan" 
 set(STEMCUT_FIRMWARE AUTO CACHE STRING "Build the firmware: AUTO, ON or OFF")
 set_property(CACHE STEMCUT_FIRMWARE PROPERTY STRINGS AUTO ON OFF)
 
+# Rebuilds of unchanged sources come from ccache when it is installed (a
+# developer convenience: a fresh machine without it builds the same).
+option(STEMCUT_CCACHE "Compile through ccache when it is found" ON)
+if(STEMCUT_CCACHE AND PROJECT_IS_TOP_LEVEL AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
+  find_program(STEMCUT_CCACHE_PROGRAM ccache)
+  if(STEMCUT_CCACHE_PROGRAM)
+    set(CMAKE_CXX_COMPILER_LAUNCHER ${STEMCUT_CCACHE_PROGRAM})
+  endif()
+endif()
+
 list(APPEND CMAKE_MODULE_PATH "${PROJECT_SOURCE_DIR}/cmake")
 include(GNUInstallDirs)
 include(StemcutOptions)   # stemcut::warnings, stemcut::sanitizers
