@@ -16,12 +16,12 @@ ParamSet Varied() {
   ParamSet set = Defaults();
   for (size_t i = 0; i < FieldCount(); ++i) {
     const FieldSpec& f = Fields()[i];
-    SetField(&set, f, f.min + (f.max - f.min) * (0.3 + 0.05 * static_cast<double>(i)));
+    SetFieldUnchecked(&set, f, f.min + (f.max - f.min) * (0.3 + 0.05 * static_cast<double>(i)));
   }
-  SetField(&set, *FindField("trapper_open_deg"), 85.5);
-  SetField(&set, *FindField("trapper_closed_deg"), 121.25);
-  SetField(&set, *FindField("expected_cut_time_s"), 3.5);
-  SetField(&set, *FindField("laser_on_time_limit_s"), 12.75);
+  EXPECT_TRUE(SetField(&set, *FindField("trapper_open_deg"), 85.5).ok());
+  EXPECT_TRUE(SetField(&set, *FindField("trapper_closed_deg"), 121.25).ok());
+  EXPECT_TRUE(SetField(&set, *FindField("expected_cut_time_s"), 3.5).ok());
+  EXPECT_TRUE(SetField(&set, *FindField("laser_on_time_limit_s"), 12.75).ok());
   for (size_t i = 0; i < kProvenanceSize; ++i) set.provenance[i] = static_cast<uint8_t>(17 * i + 3);
   return set;
 }
@@ -107,7 +107,7 @@ TEST(Schema, OutOfRangeFieldsAreNamed) {
   for (size_t i = 0; i < FieldCount(); ++i) {
     const FieldSpec& f = Fields()[i];
     ParamSet set = Varied();
-    SetField(&set, f, f.max + (f.type == FieldType::kF32 ? 1.0 : 1.0));
+    SetFieldUnchecked(&set, f, f.max + 1.0);
     const Result r = Validate(set);
     ASSERT_FALSE(r.ok()) << f.name;
     ASSERT_NE(r.field, nullptr) << f.name;
@@ -118,11 +118,12 @@ TEST(Schema, OutOfRangeFieldsAreNamed) {
     EXPECT_FALSE(Encode(set, buffer, sizeof buffer, &n).ok());
   }
   ParamSet nan_set = Varied();
-  SetField(&nan_set, *FindField("lens_distance_mm"), __builtin_nan(""));
+  SetFieldUnchecked(&nan_set, *FindField("lens_distance_mm"), __builtin_nan(""));
   EXPECT_EQ(Validate(nan_set).status, Status::kNotFinite);
   ParamSet swapped = Varied();
-  SetField(&swapped, *FindField("trapper_open_deg"), 130);
+  SetFieldUnchecked(&swapped, *FindField("trapper_open_deg"), 130);
   EXPECT_EQ(Validate(swapped).status, Status::kInconsistent);
+  EXPECT_EQ(Validate(swapped).rule, static_cast<uint8_t>(Rule::kTrapperOpensBelowClosed));
 }
 
 TEST(Schema, ValidCrcButOutOfRangeValueIsRejectedNamingTheField) {
@@ -140,6 +141,40 @@ TEST(Schema, ValidCrcButOutOfRangeValueIsRejectedNamingTheField) {
   EXPECT_EQ(r.status, Status::kFieldOutOfRange);
   ASSERT_NE(r.field, nullptr);
   EXPECT_STREQ(r.field->name, "laser_on_time_limit_s");
+}
+
+// A value is checked as the number it is, before it becomes the field's
+// type: 257 is not the uint8_t 1, 65541 not the uint16_t 5.
+TEST(Schema, ValuesAreCheckedBeforeTheyAreConverted) {
+  const FieldSpec& focus = *FindField("focus_side");
+  const FieldSpec& debounce = *FindField("beam_debounce_ms");
+  const FieldSpec& spot = *FindField("spot_diameter_mm");
+  EXPECT_EQ(CheckFieldValue(focus, 257).status, Status::kFieldOutOfRange);
+  EXPECT_EQ(CheckFieldValue(focus, -255).status, Status::kFieldOutOfRange);
+  EXPECT_EQ(CheckFieldValue(debounce, 65541).status, Status::kFieldOutOfRange);
+  EXPECT_EQ(CheckFieldValue(debounce, 5.5).status, Status::kNotIntegral);
+  EXPECT_EQ(CheckFieldValue(debounce, __builtin_inf()).status, Status::kNotFinite);
+  EXPECT_EQ(CheckFieldValue(spot, 1e39).status, Status::kFieldOutOfRange);  // beyond float: not infinity
+  EXPECT_EQ(CheckFieldValue(spot, __builtin_nan("")).status, Status::kNotFinite);
+  EXPECT_TRUE(CheckFieldValue(focus, 1).ok());
+  EXPECT_TRUE(CheckFieldValue(debounce, 10).ok());
+  EXPECT_TRUE(CheckFieldValue(*FindField("expected_cut_time_s"), 0.1).ok());  // the limit as written admits itself
+  ParamSet set = Defaults();
+  const ParamSet before = set;
+  EXPECT_FALSE(SetField(&set, focus, 257).ok());
+  EXPECT_EQ(std::memcmp(&set, &before, sizeof set), 0);  // refused: unchanged
+  EXPECT_EQ(FieldIndex(&focus), 2);
+  EXPECT_EQ(FieldIndex(nullptr), kNoIndex);
+}
+
+TEST(Schema, TheExpectedCutTimeRuleIsNamedNotCalledARange) {
+  ParamSet set = Defaults();
+  set.expected_cut_time_s = 12.0f;  // inside its own range, past the 10 s on-time limit
+  const Result r = Validate(set);
+  EXPECT_EQ(r.status, Status::kInconsistent);
+  EXPECT_EQ(r.rule, static_cast<uint8_t>(Rule::kExpectedCutWithinOnTimeLimit));
+  EXPECT_STREQ(ToString(Rule::kExpectedCutWithinOnTimeLimit),
+               "expected_cut_time_s must not exceed laser_on_time_limit_s");
 }
 
 }  // namespace

@@ -155,11 +155,11 @@ TEST(CutTime, RecoversKAndItsPredictionBound) {
 
 TEST(ParamFiles, RoundTripEveryFormBitExact) {
   params::ParamSet set = params::Defaults();
-  params::SetField(&set, *params::FindField("spot_diameter_mm"), 0.7656636);
-  params::SetField(&set, *params::FindField("lens_distance_mm"), 267.3988);
-  params::SetField(&set, *params::FindField("focus_side"), 0);
-  params::SetField(&set, *params::FindField("laser_on_time_limit_s"), 12.3456789);
-  params::SetField(&set, *params::FindField("beam_debounce_ms"), 7);
+  ASSERT_TRUE(params::SetField(&set, *params::FindField("spot_diameter_mm"), 0.7656636).ok());
+  ASSERT_TRUE(params::SetField(&set, *params::FindField("lens_distance_mm"), 267.3988).ok());
+  ASSERT_TRUE(params::SetField(&set, *params::FindField("focus_side"), 0).ok());
+  ASSERT_TRUE(params::SetField(&set, *params::FindField("laser_on_time_limit_s"), 12.3456789).ok());
+  ASSERT_TRUE(params::SetField(&set, *params::FindField("beam_debounce_ms"), 7).ok());
   for (size_t i = 0; i < params::kProvenanceSize; ++i)
     set.provenance[i] = static_cast<uint8_t>(250 - 9 * i);
   const auto dir = stemcut::testing::ScratchDir("param_files");

@@ -9,6 +9,8 @@
 
 #include "stemcut/core/error.h"
 #include "stemcut/core/yaml_input.h"
+#include "stemcut/params/schema.h"
+#include "stemcut/tune/param_files.h"
 
 namespace stemcut::tune {
 namespace {
@@ -114,6 +116,14 @@ HarvesterConfig ReadHarvesterConfig(const std::string& path) {
                {"trapper_open_deg", &c.trapper_open_deg},
                {"trapper_closed_deg", &c.trapper_closed_deg},
                {"beam_debounce_ms", &c.beam_debounce_ms}});
+  // Keys that become controller parameters are held to the controller's
+  // schema here, on the number as written, with its line.
+  for (const char* key : {"lateral_speed_mm_s", "lateral_stroke_mm", "approach_below_mm", "approach_above_mm",
+                          "trapper_open_deg", "trapper_closed_deg", "beam_debounce_ms"}) {
+    const params::FieldSpec* field = params::FindField(key);
+    const std::string problem = DescribeValueProblem(*field, root[key].as<double>());
+    if (!problem.empty()) throw InputError(YamlWhere(path, root[key], key), problem);
+  }
   std::string error;
   if (!c.Validate(&error)) throw InputError({path, 0, 0, ""}, error);
   return c;

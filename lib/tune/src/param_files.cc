@@ -72,17 +72,35 @@ std::string ConstantName(const char* field_name) {
 }
 
 std::string DescribeProblem(const params::Result& result, const params::ParamSet* set) {
+  if (result.status == params::Status::kInconsistent && result.rule != params::kNoIndex) {
+    return fmt::format("the rule \"{}\" is broken{}", params::ToString(static_cast<params::Rule>(result.rule)),
+                       set ? fmt::format(" (trapper_open_deg {}, trapper_closed_deg {}, expected_cut_time_s {}, "
+                                         "laser_on_time_limit_s {})",
+                                         set->trapper_open_deg, set->trapper_closed_deg, set->expected_cut_time_s,
+                                         set->laser_on_time_limit_s)
+                           : std::string());
+  }
   if (result.field && set &&
-      (result.status == params::Status::kFieldOutOfRange ||
-       result.status == params::Status::kNotFinite)) {
-    return fmt::format("field {} = {} is {} (expected {})", result.field->name,
-                       FieldText(*set, *result.field),
+      (result.status == params::Status::kFieldOutOfRange || result.status == params::Status::kNotFinite)) {
+    return fmt::format("field {} = {} is {} (expected {})", result.field->name, FieldText(*set, *result.field),
                        result.status == params::Status::kNotFinite ? "not finite" : "out of range",
                        Range(*result.field));
   }
-  if (result.field)
-    return fmt::format("{} ({})", params::ToString(result.status), result.field->name);
+  if (result.field) {
+    return fmt::format("field {}: {} (expected {}{})", result.field->name, params::ToString(result.status),
+                       result.field->type == FieldType::kF32 ? "" : "a whole number in ", Range(*result.field));
+  }
   return params::ToString(result.status);
+}
+
+std::string DescribeValueProblem(const params::FieldSpec& field, double value) {
+  const params::Result r = params::CheckFieldValue(field, value);
+  if (r.ok()) return {};
+  const char* what = r.status == params::Status::kNotFinite      ? "not a finite number"
+                     : r.status == params::Status::kNotIntegral ? "not a whole number"
+                                                                : "out of range";
+  return fmt::format("{} = {} is {} (expected {}{})", field.name, value, what,
+                     field.type == FieldType::kF32 ? "" : "a whole number in ", Range(field));
 }
 
 const char* ToString(ParamForm form) {
@@ -206,16 +224,11 @@ ParamSet ParamsFromJson(const std::string& text, const std::string& path) {
     if (!v.is_number())
       throw InputError({path, 0, 0, f.name}, std::string("field ") + f.name + " must be a number");
     const double x = v.get<double>();
-    if (f.type != FieldType::kF32 && (x != std::floor(x) || x < 0 || x > 65535)) {
-      throw InputError({path, 0, 0, f.name},
-                       std::string("field ") + f.name + " must be a whole number");
+    // Checked as the number it is, before any conversion to the field's type.
+    if (const std::string problem = DescribeValueProblem(f, x); !problem.empty()) {
+      throw InputError(InFile(path), "field " + problem);
     }
-    if (f.type != FieldType::kF32 && (x < f.min || x > f.max)) {
-      throw InputError(
-          {path, 0, 0, f.name},
-          fmt::format("field {} = {} is out of range (expected {})", f.name, x, Range(f)));
-    }
-    params::SetField(&set, f, x);
+    (void)params::SetField(&set, f, x);
   }
   const std::string hex = j.value("provenance", "");
   if (!ParseHexBytes(hex, set.provenance, params::kProvenanceSize)) {
@@ -235,7 +248,17 @@ ParamSet ParamsFromHeader(const std::string& text, const std::string& path) {
     for (size_t i = 0; i < params::FieldCount(); ++i) {
       const FieldSpec& f = params::Fields()[i];
       if (ConstantName(f.name) == name) {
-        params::SetField(&set, f, std::stod((*it)[3]));
+        const std::string literal = (*it)[3];
+        double x = 0.0;
+        try {
+          x = std::stod(literal);
+        } catch (const std::exception&) {
+          throw InputError({path, 0, 0, f.name}, "constant " + name + " = " + literal + " is not a number a double holds");
+        }
+        if (const std::string problem = DescribeValueProblem(f, x); !problem.empty()) {
+          throw InputError(InFile(path), "constant " + name + ": " + problem);
+        }
+        (void)params::SetField(&set, f, x);
         seen[i] = true;
       }
     }

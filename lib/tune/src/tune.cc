@@ -173,21 +173,28 @@ TuneResult Tune(const TuneOptions& options) {
 
   params::ParamSet& p = r.params;
   p = params::Defaults();
-  auto set = [&](const char* name, double value) {
-    params::SetField(&p, *params::FindField(name), value);
+  // Each value is checked against the controller's schema as it is set; a
+  // refusal names the input it came from.
+  auto set = [&](const char* name, double value, const std::string& from) {
+    const params::Result result = params::SetField(&p, *params::FindField(name), value);
+    if (!result.ok()) {
+      throw InputError(InFile(from), fmt::format("the tuned {} = {} is refused by the controller's schema: {}", name,
+                                                  value, DescribeProblem(result, nullptr)));
+    }
   };
-  set("spot_diameter_mm", robust.nominal_spot_mm);
-  set("lens_distance_mm", robust.lens_distance_mm);
-  set("focus_side", robust.beyond_focus ? 1 : 0);
-  set("lateral_speed_mm_s", r.harvester.lateral_speed_mm_s);
-  set("lateral_stroke_mm", r.harvester.lateral_stroke_mm);
-  set("expected_cut_time_s", std::min(expected, limit));
-  set("laser_on_time_limit_s", limit);
-  set("approach_below_mm", r.harvester.approach_below_mm);
-  set("approach_above_mm", r.harvester.approach_above_mm);
-  set("trapper_open_deg", r.harvester.trapper_open_deg);
-  set("trapper_closed_deg", r.harvester.trapper_closed_deg);
-  set("beam_debounce_ms", r.harvester.beam_debounce_ms);
+  const std::string tuned_from = options.fit_path + " with " + options.optics_path;
+  set("spot_diameter_mm", robust.nominal_spot_mm, tuned_from);
+  set("lens_distance_mm", robust.lens_distance_mm, tuned_from);
+  set("focus_side", robust.beyond_focus ? 1 : 0, tuned_from);
+  set("lateral_speed_mm_s", r.harvester.lateral_speed_mm_s, options.harvester_path);
+  set("lateral_stroke_mm", r.harvester.lateral_stroke_mm, options.harvester_path);
+  set("expected_cut_time_s", std::min(expected, limit), options.harvester_path);
+  set("laser_on_time_limit_s", limit, options.harvester_path);
+  set("approach_below_mm", r.harvester.approach_below_mm, options.harvester_path);
+  set("approach_above_mm", r.harvester.approach_above_mm, options.harvester_path);
+  set("trapper_open_deg", r.harvester.trapper_open_deg, options.harvester_path);
+  set("trapper_closed_deg", r.harvester.trapper_closed_deg, options.harvester_path);
+  set("beam_debounce_ms", r.harvester.beam_debounce_ms, options.harvester_path);
 
   // Provenance: SHA-256 over "path digest" lines of every input, in the order given.
   std::vector<std::string> inputs = {options.fit_path, options.optics_path, options.harvester_path};
@@ -202,7 +209,10 @@ TuneResult Tune(const TuneOptions& options) {
   std::memcpy(p.provenance, digest.data(), params::kProvenanceSize);
 
   const params::Result valid = params::Validate(p);
-  if (!valid.ok()) throw InputError("the tuned set is invalid: " + DescribeProblem(valid, &p));
+  if (!valid.ok()) {
+    throw InputError(InFile(options.harvester_path), "the tuned set breaks a rule of the controller's schema: " +
+                                                         DescribeProblem(valid, &p));
+  }
   return r;
 }
 

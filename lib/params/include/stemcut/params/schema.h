@@ -59,6 +59,10 @@ struct FieldSpec {
   double default_value;
   size_t offset;        // offsetof(ParamSet, field)
   const char* meaning;  // one line
+  // The range in the field's own precision, for the checks on the MCU (no
+  // double arithmetic there): min/max rounded to float for kF32 fields.
+  float min_f32;
+  float max_f32;
 };
 
 // The numeric fields in blob order (the provenance bytes follow them).
@@ -77,35 +81,67 @@ inline size_t BlobSize() {
 }
 inline constexpr size_t kMaxBlobSize = 128;
 
-// A field's value as a double, and setting it (rounded for integer fields).
+// A field's value as a double.
 double GetField(const ParamSet& set, const FieldSpec& field);
-void SetField(ParamSet* set, const FieldSpec& field, double value);
 
 // The compiled-in defaults (every field's default, zero provenance).
 ParamSet Defaults();
 
+// Why a blob or a set was refused. The numbers go over the serial link
+// (a refused parameter write carries them), so they never change meaning.
 enum class Status : uint8_t {
   kOk = 0,
-  kTooShort,  // fewer bytes than a header, or than the header's length implies
-  kTooLong,   // more bytes than the header's length implies
-  kBadMagic,
-  kBadVersion,
-  kBadLength,  // payload length differs from this schema's
-  kBadCrc,
-  kFieldOutOfRange,  // a field lies outside [min, max]; `field` names it
-  kNotFinite,        // a float field is NaN or infinite; `field` names it
-  kInconsistent,     // fields contradict each other (trapper open >= closed)
-  kBufferTooSmall,
+  kTooShort = 1,  // fewer bytes than a header, or than the header's length implies
+  kTooLong = 2,   // more bytes than the header's length implies
+  kBadMagic = 3,
+  kBadVersion = 4,
+  kBadLength = 5,  // payload length differs from this schema's
+  kBadCrc = 6,
+  kFieldOutOfRange = 7,  // a field lies outside [min, max]; `field` names it
+  kNotFinite = 8,        // a float field is NaN or infinite; `field` names it
+  kInconsistent = 9,     // a cross-field rule is broken; `rule` names it
+  kBufferTooSmall = 10,
+  kNotIntegral = 11,  // an integer field was given a fractional value; `field` names it
 };
 const char* ToString(Status status);
+
+// Rules between fields, each with a number (sent over the link with a
+// refusal) and the text that states it.
+#define STEMCUT_PARAM_RULES(X)                                                        \
+  X(0, kTrapperOpensBelowClosed, "trapper_open_deg must be below trapper_closed_deg") \
+  X(1, kExpectedCutWithinOnTimeLimit, "expected_cut_time_s must not exceed laser_on_time_limit_s")
+
+enum class Rule : uint8_t {
+#define STEMCUT_PARAM_RULE_ENUM(number, name, text) name = number,
+  STEMCUT_PARAM_RULES(STEMCUT_PARAM_RULE_ENUM)
+#undef STEMCUT_PARAM_RULE_ENUM
+};
+const char* ToString(Rule rule);
+inline constexpr uint8_t kNoIndex = 0xFF;  // "no field" / "no rule" on the wire
 
 struct Result {
   Status status = Status::kOk;
   const FieldSpec* field = nullptr;  // the offending field, when there is one
+  uint8_t rule = kNoIndex;           // the broken Rule, for kInconsistent
   bool ok() const { return status == Status::kOk; }
 };
 
-// Checks every field against its range (and the cross-field rules).
+// Index of `field` in Fields(), or kNoIndex for nullptr.
+uint8_t FieldIndex(const FieldSpec* field);
+
+// A value for `field` as any reader gets it (a double from JSON, YAML or a
+// header): finite, a whole number for integer fields, and within [min, max]
+// in the field's own precision. Checked on the value, before any conversion,
+// so 257 is never taken for the uint8_t 1.
+[[nodiscard]] Result CheckFieldValue(const FieldSpec& field, double value);
+// Sets a field from a checked value; refuses (and leaves `set` unchanged)
+// what CheckFieldValue refuses.
+[[nodiscard]] Result SetField(ParamSet* set, const FieldSpec& field, double value);
+// Sets a field without any check (rounding integer fields, wrapping as the
+// C++ conversion does): for decoders and tests that build invalid sets.
+void SetFieldUnchecked(ParamSet* set, const FieldSpec& field, double value);
+
+// Checks every field against its range, then the cross-field rules.
 Result Validate(const ParamSet& set);
 // Writes the blob into out[0, capacity); *written gets its size. Validates first.
 Result Encode(const ParamSet& set, uint8_t* out, size_t capacity, size_t* written);

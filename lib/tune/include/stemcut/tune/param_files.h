@@ -42,5 +42,8 @@ OutputTable ParamsTable(const params::ParamSet& set);
 size_t WriteParamFiles(const params::ParamSet& set, const std::string& dir, const std::string& source);
 
 std::string DescribeProblem(const params::Result& result, const params::ParamSet* set);
+// Empty when `value` is acceptable for `field` (params::CheckFieldValue),
+// else "name = value is out of range (expected [min, max] unit)" or the like.
+std::string DescribeValueProblem(const params::FieldSpec& field, double value);
 
 }  // namespace stemcut::tune
