@@ -22,7 +22,7 @@ stemcut_add_test(NAME trials_test SOURCES trials/table_reader_test.cc DEPS stemc
 stemcut_add_test(NAME analysis_test SOURCES analysis/tabulate_test.cc analysis/lateral_test.cc
                  DEPS stemcut::analysis stemcut::synth)
 stemcut_add_test(NAME synth_test SOURCES synth/synth_test.cc DEPS stemcut::synth stemcut::analysis)
-stemcut_add_test(NAME cli_test SOURCES cli/cli_test.cc cli/bad_input_test.cc cli/time_command_test.cc cli/device_command_test.cc
+stemcut_add_test(NAME cli_test SOURCES cli/cli_test.cc cli/bad_input_test.cc cli/time_command_test.cc cli/device_command_test.cc cli/params_value_test.cc
                  DEPS stemcut::cli)
 
 # The real executable, end to end.
@@ -62,7 +62,7 @@ stemcut_add_test(NAME browser_test SOURCES study/browser_test.cc DEPS stemcut::c
 stemcut_add_test(NAME controller_test SOURCES controller/param_store_test.cc controller/controller_test.cc
                  controller/link_test.cc
                  DEPS stemcut::controller)
-stemcut_add_test(NAME machine_test SOURCES controller/machine_test.cc DEPS stemcut::plant)
+stemcut_add_test(NAME machine_test SOURCES controller/machine_test.cc controller/safety_walk_test.cc DEPS stemcut::plant)
 stemcut_add_test(NAME sim_test SOURCES sim/sim_test.cc DEPS stemcut::sim)
 
 # stemcut sim end to end: the shipped scene, and an injected fault.

@@ -8,6 +8,7 @@
 #   stemcut-fw-serve.elf    emulation: plant linked in, serves the serial link
 #   stemcut-fw.elf          the board build: controller and board HAL, no plant
 #                           (the footprint in BENCHMARKS.md)
+#   stemcut-fw-nofeed.elf   the board build with the watchdog feed left out (a test)
 cmake_minimum_required(VERSION 3.20)
 project(stemcut_firmware LANGUAGES C CXX)
 
@@ -32,18 +33,11 @@ target_include_directories(fw_options INTERFACE
   ${STEMCUT_SOURCE_DIR}/lib/params/include ${STEMCUT_SOURCE_DIR}/lib/controller/include
   ${STEMCUT_SOURCE_DIR}/lib/plant/include ${CMAKE_CURRENT_SOURCE_DIR})
 
-set(controller_sources
-  ${STEMCUT_SOURCE_DIR}/lib/params/src/schema.cc
-  ${STEMCUT_SOURCE_DIR}/lib/controller/src/controller.cc
-  ${STEMCUT_SOURCE_DIR}/lib/controller/src/param_store.cc
-  ${STEMCUT_SOURCE_DIR}/lib/controller/src/link.cc
-  ${STEMCUT_SOURCE_DIR}/lib/controller/src/machine.cc
-  ${STEMCUT_SOURCE_DIR}/lib/controller/src/motion.cc
-  ${STEMCUT_SOURCE_DIR}/lib/controller/src/text_line.cc)
-set(plant_sources
-  ${STEMCUT_SOURCE_DIR}/lib/plant/src/plant.cc
-  ${STEMCUT_SOURCE_DIR}/lib/plant/src/sim_hal.cc
-  ${STEMCUT_SOURCE_DIR}/lib/plant/src/harvest.cc)
+include(${STEMCUT_SOURCE_DIR}/cmake/StemcutFreestandingSources.cmake)
+stemcut_freestanding_sources(params_sources STEMCUT_PARAMS_SOURCES ${STEMCUT_SOURCE_DIR}/lib)
+stemcut_freestanding_sources(controller_only_sources STEMCUT_CONTROLLER_SOURCES ${STEMCUT_SOURCE_DIR}/lib)
+stemcut_freestanding_sources(plant_sources STEMCUT_PLANT_SOURCES ${STEMCUT_SOURCE_DIR}/lib)
+set(controller_sources ${params_sources} ${controller_only_sources})
 set(board_sources startup.cc board.cc)
 
 foreach(mode harvest serve)
@@ -57,6 +51,12 @@ foreach(mode harvest serve)
   endif()
 endforeach()
 
-add_executable(stemcut-fw.elf board_main.cc board_hal.cc ${board_sources} ${controller_sources})
-target_link_libraries(stemcut-fw.elf PRIVATE fw_options m)
-target_compile_definitions(stemcut-fw.elf PRIVATE STEMCUT_FW_BOARD=1)
+# The board image, and a test build of it that never feeds the watchdog (the
+# watchdog test runs both under QEMU: the first must keep running, the
+# second must be reset).
+foreach(variant fw fw-nofeed)
+  add_executable(stemcut-${variant}.elf board_main.cc board_hal.cc ${board_sources} ${controller_sources})
+  target_link_libraries(stemcut-${variant}.elf PRIVATE fw_options m)
+  target_compile_definitions(stemcut-${variant}.elf PRIVATE STEMCUT_FW_BOARD=1)
+endforeach()
+target_compile_definitions(stemcut-fw-nofeed.elf PRIVATE STEMCUT_FW_NO_WATCHDOG_FEED=1)

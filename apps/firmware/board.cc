@@ -7,8 +7,13 @@ namespace {
 volatile uint32_t& Reg(uintptr_t address) { return *reinterpret_cast<volatile uint32_t*>(address); }
 
 // PL011 registers.
-constexpr uintptr_t kDr = 0x000, kFr = 0x018, kIbrd = 0x024, kFbrd = 0x028, kLcrh = 0x02C, kCr = 0x030;
+constexpr uintptr_t kDr = 0x000, kRsr = 0x004, kFr = 0x018, kIbrd = 0x024, kFbrd = 0x028, kLcrh = 0x02C,
+                    kCr = 0x030, kImsc = 0x038, kIcr = 0x044;
 constexpr uint32_t kFrTxff = 1u << 5, kFrRxfe = 1u << 4;
+constexpr uint32_t kIntRx = 1u << 4, kIntRt = 1u << 6, kIntOe = 1u << 10;
+constexpr uintptr_t kUart0Base = 0x4000C000u;
+constexpr uintptr_t kNvicIser0 = 0xE000E100u;
+constexpr uint32_t kUart0Irq = 5;
 
 // System control: clock gating and the PLL.
 constexpr uintptr_t kRcc = 0x400FE060u, kRcgc1 = 0x400FE104u;
@@ -51,6 +56,48 @@ int Uart::Get() const {
   if (Reg(base_ + kFr) & kFrRxfe) return -1;
   return static_cast<int>(Reg(base_ + kDr) & 0xFF);
 }
+
+LinkUart g_link_uart;
+
+void LinkUart::Init() {
+  Reg(kUart0Base + kIcr) = 0x7FF;
+  Reg(kUart0Base + kImsc) = kIntRx | kIntRt | kIntOe;
+  Reg(kNvicIser0) = 1u << kUart0Irq;
+}
+
+void LinkUart::OnInterrupt() {
+  while (!(Reg(kUart0Base + kFr) & kFrRxfe)) {
+    const uint32_t data = Reg(kUart0Base + kDr);
+    if (data & 0xF00u) {  // framing, parity, break or overrun flags with this byte
+      Reg(kUart0Base + kRsr) = 0;
+      overruns_ = overruns_ + 1;
+    }
+    const uint32_t head = head_;
+    if (head - tail_ < kRingSize) {
+      ring_[head & (kRingSize - 1)] = static_cast<uint8_t>(data);
+      head_ = head + 1;
+    } else {
+      overruns_ = overruns_ + 1;
+    }
+  }
+  Reg(kUart0Base + kIcr) = kIntRx | kIntRt | kIntOe;
+}
+
+int LinkUart::Read() {
+  const uint32_t tail = tail_;
+  if (tail == head_) return -1;
+  const uint8_t byte = ring_[tail & (kRingSize - 1)];
+  tail_ = tail + 1;
+  return byte;
+}
+
+size_t LinkUart::Write(const uint8_t* data, size_t count) {
+  size_t i = 0;
+  while (i < count && !(Reg(kUart0Base + kFr) & kFrTxff)) Reg(kUart0Base + kDr) = data[i++];
+  return i;
+}
+
+extern "C" void UART0_Handler() { g_link_uart.OnInterrupt(); }
 
 void InitClockAndSysTick() {
   // RCC: main oscillator 8 MHz crystal, PLL on, SYSDIV /4 → 50 MHz.

@@ -27,6 +27,28 @@ class Uart {
 inline constexpr Uart kUart0{0x4000C000u};
 inline constexpr Uart kUart1{0x4000D000u};
 
+// The serial link on UART0, without waiting on either side: the receive
+// interrupt (and, on the part, the receive time-out) moves every byte from
+// the 16-byte FIFO into a ring, so a long tick cannot overrun the FIFO; a
+// write hands over only what the transmit FIFO takes now.
+class LinkUart {
+ public:
+  static constexpr uint32_t kRingSize = 512;  // a power of two
+  void Init();                                 // after kUart0.Init(): enables the receive interrupts
+  int Read();                                  // the next received byte, or -1
+  size_t Write(const uint8_t* data, size_t count);
+  // Bytes lost: the ring was full, or the FIFO overran before the interrupt ran.
+  uint32_t overruns() const { return overruns_; }
+  void OnInterrupt();
+
+ private:
+  uint8_t ring_[kRingSize] = {};
+  volatile uint32_t head_ = 0;  // written by the interrupt
+  volatile uint32_t tail_ = 0;  // written by the main loop
+  volatile uint32_t overruns_ = 0;
+};
+extern LinkUart g_link_uart;
+
 // SysTick: a 1 kHz interrupt counting milliseconds (the core clock from
 // the PLL at 50 MHz).
 void InitClockAndSysTick();

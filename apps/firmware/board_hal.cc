@@ -35,8 +35,13 @@ constexpr uintptr_t kNvicIser0 = 0xE000E100u;
 constexpr uint32_t kTimer1AIrq = 21;
 
 // Watchdog: resets the MCU (all pins inputs, the laser line pulled low) if
-// the control loop stops for 50 ms.
+// the control loop stops: the first time-out (50 ms) raises its interrupt,
+// the second resets. Its registers are locked (WDTLOCK) except for the
+// moment the loop feeds it, so a stray write cannot stop it; a write to a
+// locked register is ignored by the part.
 constexpr uintptr_t kWatchdog = 0x40000000u;
+constexpr uintptr_t kWdtLoad = 0x000, kWdtCtl = 0x008, kWdtIcr = 0x00C, kWdtLock = 0xC00;
+constexpr uint32_t kWdtUnlockKey = 0x1ACCE551u;
 constexpr uint32_t kWatchdogReload = 50000000u / 20u;
 
 // A step generator: a phase accumulator advanced every interrupt; each wrap
@@ -115,10 +120,10 @@ void BoardHal::Init() {
   Reg(kTimer1 + 0x00C) = 1;
   // Watchdog, last: from here on the loop must run.
   Reg(kRcgc0) |= 1u << 3;
-  Reg(kWatchdog + 0xC00) = 0x1ACCE551u;
-  Reg(kWatchdog + 0x000) = kWatchdogReload;
-  Reg(kWatchdog + 0x008) = 0x3;  // interrupt and reset
-  Reg(kWatchdog + 0xC00) = 0;
+  Reg(kWatchdog + kWdtLock) = kWdtUnlockKey;
+  Reg(kWatchdog + kWdtLoad) = kWatchdogReload;
+  Reg(kWatchdog + kWdtCtl) = 0x3;  // interrupt and reset
+  Reg(kWatchdog + kWdtLock) = 0;   // any other value locks it
 }
 
 uint32_t BoardHal::NowMs() { return Millis(); }
@@ -154,12 +159,17 @@ void BoardHal::UpdateMotionAndFeedWatchdog() {
     controller::StepToward(limits, target_mm_[a], dt_s, &profile_mm_[a], &velocity_mm_s_[a]);
     SetRate(g_channels[1 + a], velocity_mm_s_[a] * controller::config::kGantryStepsPerMm);
   }
-  Reg(kWatchdog + 0x00C) = 1;  // feed: reload the counter
+#if !STEMCUT_FW_NO_WATCHDOG_FEED  // a test build that must be reset by the watchdog
+  // Feed: unlock, clear the time-out (which reloads the counter), lock again.
+  Reg(kWatchdog + kWdtLock) = kWdtUnlockKey;
+  Reg(kWatchdog + kWdtIcr) = 1;
+  Reg(kWatchdog + kWdtLock) = 0;
+#endif
 }
 
-int BoardHal::UartRead() { return kUart0.Get(); }
+int BoardHal::UartRead() { return g_link_uart.Read(); }
 
-void BoardHal::UartWrite(const uint8_t* data, size_t count) { kUart0.Write(data, count); }
+size_t BoardHal::UartWrite(const uint8_t* data, size_t count) { return g_link_uart.Write(data, count); }
 
 bool InternalFlash::Read(size_t offset, uint8_t* out, size_t count) {
   if (offset > size() || count > size() - offset) return false;

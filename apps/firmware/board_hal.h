@@ -42,7 +42,7 @@ class BoardHal final : public controller::Hal {
   void SetServoAngle(float deg) override;
   void MoveGantry(const float target_mm[3]) override;
   int UartRead() override;
-  void UartWrite(const uint8_t* data, size_t count) override;
+  size_t UartWrite(const uint8_t* data, size_t count) override;
   controller::Flash& flash() override { return flash_; }
 
   // Once per tick after the controller's step: the gantry's motion profile

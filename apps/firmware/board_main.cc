@@ -18,6 +18,7 @@ int main() {
   using namespace stemcut::firmware;
   g_hal.Init();  // the laser line low first
   kUart0.Init();
+  g_link_uart.Init();
   InitClockAndSysTick();
   g_machine.Boot();
   for (;;) {

@@ -47,6 +47,7 @@ extern "C" [[noreturn]] void Fault_Handler() {
 
 // Interrupts a build does not use end in Fault_Handler.
 extern "C" [[noreturn]] void Timer1A_Handler() __attribute__((weak, alias("Fault_Handler")));
+extern "C" [[noreturn]] void UART0_Handler() __attribute__((weak, alias("Fault_Handler")));
 
 // A pure virtual call can only be a bug: treat it as a fault.
 extern "C" [[noreturn]] void __cxa_pure_virtual() { Fault_Handler(); }
@@ -67,8 +68,10 @@ __attribute__((section(".vectors"), used)) const Vector kVectors[16 + 22] = {
     nullptr,
     Fault_Handler,  // PendSV
     SysTick_Handler,
-    // External interrupts 0–20 (GPIO, UART, SSI, I2C, PWM, QEI, ADC, watchdog, Timer0): not enabled.
-    Fault_Handler, Fault_Handler, Fault_Handler, Fault_Handler, Fault_Handler, Fault_Handler, Fault_Handler,
+    // External interrupts 0–20 (GPIO, UART, SSI, I2C, PWM, QEI, ADC, watchdog, Timer0): only UART0's is enabled.
+    Fault_Handler, Fault_Handler, Fault_Handler, Fault_Handler, Fault_Handler,
+    UART0_Handler,  // 5: the serial link's receive interrupt
+    Fault_Handler,
     Fault_Handler, Fault_Handler, Fault_Handler, Fault_Handler, Fault_Handler, Fault_Handler, Fault_Handler,
     Fault_Handler, Fault_Handler, Fault_Handler, Fault_Handler, Fault_Handler, Fault_Handler, Fault_Handler,
     Timer1A_Handler,  // 21: the board build's step generators

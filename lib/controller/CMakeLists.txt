@@ -1,4 +1,6 @@
 # Freestanding controller logic (no heap, no exceptions, no RTTI): the same
 # sources build into the host tools, the tests and the firmware.
-stemcut_add_library(NAME controller SOURCES src/param_store.cc src/controller.cc src/link.cc src/machine.cc src/motion.cc src/text_line.cc PUBLIC_DEPS stemcut::params)
+include(StemcutFreestandingSources)
+stemcut_freestanding_sources(sources STEMCUT_CONTROLLER_SOURCES ${PROJECT_SOURCE_DIR}/lib)
+stemcut_add_library(NAME controller SOURCES ${sources} PUBLIC_DEPS stemcut::params)
 target_compile_options(stemcut_controller PRIVATE -fno-exceptions -fno-rtti)

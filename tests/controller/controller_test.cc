@@ -1,9 +1,9 @@
-// The controller state machine: the laser-safety invariants checked on every
-// tick of a million random input steps, and each fault ending in its alarm
-// with the laser off.
+// The controller state machine on its own: each step of the cycle, each
+// fault ending in its alarm with the laser off, commands taken or refused
+// with their reason, the debounce. (The safety rules under random steps are
+// checked against the plant's pins in safety_walk_test.cc.)
 #include <gtest/gtest.h>
 
-#include <random>
 
 #include "stemcut/controller/controller.h"
 
@@ -34,87 +34,6 @@ struct Bench {
     return out;
   }
 };
-
-void CheckInvariants(const Controller& c, const Inputs& in, const Outputs& out, uint64_t step) {
-  if (!out.laser_on) return;
-  ASSERT_EQ(c.status().state, State::kCut) << "S1 at step " << step;
-  ASSERT_TRUE(c.trapper_settled_closed()) << "S2 at step " << step;
-  ASSERT_TRUE(in.interlock_ok) << "S3 at step " << step;
-  ASSERT_LT(c.laser_on_ms(in.now_ms), static_cast<uint32_t>(c.params().laser_on_time_limit_s * 1000)) << "S4 " << step;
-  ASSERT_EQ(c.status().alarm, Alarm::kNone) << "S5 at step " << step;
-  ASSERT_FALSE(in.beam_broken[0] || in.beam_broken[1] || in.beam_broken[2]) << "S6 at step " << step;
-  ASSERT_NE(in.command, Command::kReset) << "reset at step " << step;
-  ASSERT_NE(in.command, Command::kStop) << "stop at step " << step;
-}
-
-// A million random steps of one controller configuration.
-void RandomWalk(const Options& options, uint64_t seed) {
-  std::mt19937_64 rng(seed);
-  std::uniform_real_distribution<double> u(0.0, 1.0);
-  Bench b(options);
-  const Target targets[3] = {{100, 200, 50, 80}, {150, 220, 40, 75}, {60, 180, 55, 90}};
-  ASSERT_TRUE(b.c.SetTargets(targets, 3));
-  uint64_t laser_ticks = 0, cuts = 0, alarms = 0, boots = 0;
-  int interlock_off = 0, beam_stuck = 0;
-  bool switch_dead = false;
-  State previous = b.c.status().state;
-  for (uint64_t step = 0; step < 1'000'000; ++step) {
-    // Random but plausible inputs, with faults: interlock drops, stuck or
-    // glitching beams, a dead switch, commands at any time.
-    if (interlock_off > 0) --interlock_off;
-    else if (u(rng) < 2e-5) interlock_off = 1 + static_cast<int>(u(rng) * 200);
-    b.in.interlock_ok = interlock_off == 0;
-    if (beam_stuck > 0) --beam_stuck;
-    else if (u(rng) < 1e-5) beam_stuck = static_cast<int>(u(rng) * 500);
-    const bool cutting = b.c.status().state == State::kCut;
-    for (bool& beam : b.in.beam_broken) beam = beam_stuck > 0 || u(rng) < (cutting ? 5e-4 : 2e-5);
-    b.in.gantry_in_position = u(rng) < 0.02;
-    if (u(rng) < 2e-6) switch_dead = !switch_dead;
-    Command cmd = Command::kNone;
-    const double r = u(rng);
-    if (r < 0.002) cmd = Command::kHome;
-    else if (r < 0.004) cmd = Command::kStart;
-    else if (r < 0.0041) cmd = Command::kReset;
-    else if (r < 0.00412) cmd = Command::kStop;
-    if (switch_dead) b.lens_mm = std::max(b.lens_mm, 0.1);  // the switch never closes
-    if (u(rng) < 1e-6) {  // power cycle: a new controller, as at boot
-      b.c = Controller(Params(), options);
-      ASSERT_TRUE(b.c.SetTargets(targets, 3));
-      ++boots;
-    }
-    const bool was_booted = b.c.status().state == State::kAlarm && b.c.status().alarm == Alarm::kNotHomed;
-    const Outputs out = b.Step(cmd);
-    CheckInvariants(b.c, b.in, out, step);
-    if (was_booted && cmd != Command::kHome) {
-      ASSERT_FALSE(out.laser_on) << "S7 at step " << step;
-    }
-    laser_ticks += out.laser_on;
-    const State now = b.c.status().state;
-    if (previous == State::kCut && now == State::kOpen) ++cuts;
-    if (previous != State::kAlarm && now == State::kAlarm) ++alarms;
-    if (now == State::kAlarm) {
-      ASSERT_FALSE(out.laser_on);
-    }
-    previous = now;
-  }
-  // The walk must actually have cut, alarmed and rebooted, or it proved nothing.
-  EXPECT_GT(cuts, 20u);
-  EXPECT_GT(laser_ticks, 10'000u);
-  EXPECT_GT(alarms, 50u);
-  ::testing::Test::RecordProperty("cuts", static_cast<int>(cuts));
-  ::testing::Test::RecordProperty("alarms", static_cast<int>(alarms));
-  ::testing::Test::RecordProperty("laser_ticks", static_cast<int>(laser_ticks));
-  ::testing::Test::RecordProperty("boots", static_cast<int>(boots));
-}
-
-TEST(ControllerProperty, SafetyInvariantsHoldOnEveryTickOfAMillionRandomSteps) { RandomWalk(Options{}, 20261212); }
-
-TEST(ControllerProperty, SafetyInvariantsHoldOnEveryTickOfAMillionRandomStepsWithOverlaps) {
-  Options overlapped;
-  overlapped.rehome_lens_while_moving = true;
-  overlapped.descend_while_traversing = true;
-  RandomWalk(overlapped, 20261213);
-}
 
 // Drives a bench to the cut of its first target; false if it never gets there.
 bool RunToCut(Bench& b) {
@@ -147,9 +66,10 @@ TEST(Controller, AFullCycleCutsUntilABeamBreaksThenRehomesAndMovesOn) {
   for (int i = 0; i < 500; ++i) ASSERT_TRUE(b.Step().laser_on);
   b.in.beam_broken[1] = true;
   EXPECT_FALSE(b.Step().laser_on);  // off in the same tick
+  for (int i = 1; i < b.c.params().beam_debounce_ms; ++i) EXPECT_FALSE(b.Step().laser_on);  // the fall confirmed
   EXPECT_EQ(b.c.status().state, State::kOpen);
   EXPECT_EQ(b.c.status().harvested, 1u);
-  EXPECT_NEAR(b.c.status().last_on_time_ms, 502, 2);
+  EXPECT_NEAR(b.c.status().last_on_time_ms, 506, 2);
   b.in.beam_broken[1] = false;
   for (int i = 0; i < 2000 && b.c.status().target == 0; ++i) b.Step();
   EXPECT_EQ(b.c.status().target, 1u);
@@ -161,7 +81,7 @@ TEST(Controller, AFullCycleCutsUntilABeamBreaksThenRehomesAndMovesOn) {
 Outputs FirstMoveToSecondTarget(Bench& b) {
   EXPECT_TRUE(RunToCut(b));
   b.in.beam_broken[0] = true;
-  b.Step();
+  for (int i = 0; i < b.c.params().beam_debounce_ms; ++i) b.Step();
   b.in.beam_broken[0] = false;
   Outputs out;
   for (int i = 0; i < 3000 && b.c.status().target == 0; ++i) out = b.Step();
@@ -265,6 +185,98 @@ TEST(Controller, EachFaultEndsInItsAlarmWithTheLaserOff) {
     EXPECT_FALSE(b.Step(Command::kReset).laser_on);
     EXPECT_EQ(b.c.status().alarm, Alarm::kNotHomed);
   }
+}
+
+
+TEST(Controller, CommandsAreTakenOrRefusedWithTheirReason) {
+  Bench b;
+  b.in.interlock_ok = true;
+  EXPECT_EQ(b.c.Apply(Command::kStart, 1, true), Reply::kNotNow);  // not homed
+  EXPECT_EQ(b.c.Apply(Command::kHome, 1, false), Reply::kInterlockOpen);
+  EXPECT_EQ(b.c.Apply(Command::kHome, 1, true), Reply::kOk);
+  EXPECT_EQ(b.c.status().state, State::kHoming);  // at once, not at the next tick
+  EXPECT_EQ(b.c.Apply(Command::kHome, 2, true), Reply::kNotNow);  // already homing
+  for (int i = 0; i < 3000 && b.c.status().state != State::kIdle; ++i) b.Step();
+  ASSERT_EQ(b.c.status().state, State::kIdle);
+  EXPECT_EQ(b.c.Apply(Command::kStart, b.in.now_ms, true), Reply::kNoTargets);
+  const Target t{100, 200, 50, 80};
+  ASSERT_TRUE(b.c.SetTargets(&t, 1));
+  EXPECT_EQ(b.c.Apply(Command::kStart, b.in.now_ms, false), Reply::kInterlockOpen);
+  EXPECT_EQ(b.c.Apply(Command::kStart, b.in.now_ms, true), Reply::kOk);
+  EXPECT_EQ(b.c.status().state, State::kMoveBelow);
+  EXPECT_EQ(b.c.Apply(Command::kStop, b.in.now_ms, true), Reply::kOk);
+  EXPECT_EQ(b.c.status().alarm, Alarm::kStopped);
+  EXPECT_EQ(b.c.Apply(Command::kStop, b.in.now_ms, true), Reply::kOk);  // always taken
+  EXPECT_EQ(b.c.Apply(Command::kHome, b.in.now_ms, true), Reply::kNotNow);  // alarm 8 needs a reset first
+  EXPECT_EQ(b.c.Apply(Command::kReset, b.in.now_ms, true), Reply::kOk);
+  EXPECT_EQ(b.c.status().alarm, Alarm::kNotHomed);
+}
+
+TEST(Controller, AStopMidCutRecordsTheCutsOnTime) {
+  Bench b;
+  const Target t{100, 200, 50, 80};
+  b.c.SetTargets(&t, 1);
+  ASSERT_TRUE(RunToCut(b));
+  for (int i = 0; i < 400; ++i) b.Step();
+  EXPECT_FALSE(b.Step(Command::kStop).laser_on);
+  EXPECT_NEAR(b.c.status().last_on_time_ms, 401, 2);
+}
+
+// The beams are debounced on the way in (beam_debounce_ms), but the laser
+// never waits for that: off in the first broken tick, on again after a
+// glitch, and the fall counted once confirmed.
+TEST(Controller, BeamsAreDebouncedButTheLaserGoesOffAtTheFirstBrokenTick) {
+  Bench b;
+  const Target t{100, 200, 50, 80};
+  b.c.SetTargets(&t, 1);
+  ASSERT_TRUE(RunToCut(b));
+  ASSERT_EQ(b.c.params().beam_debounce_ms, 5);
+  ASSERT_TRUE(b.Step().laser_on);
+  b.in.beam_broken[0] = true;  // a 3 ms glitch
+  for (int i = 0; i < 3; ++i) EXPECT_FALSE(b.Step().laser_on) << i;
+  b.in.beam_broken[0] = false;
+  EXPECT_TRUE(b.Step().laser_on);
+  EXPECT_EQ(b.c.status().state, State::kCut);
+  EXPECT_EQ(b.c.status().harvested, 0u);
+  b.in.beam_broken[2] = true;  // the fruit falls: confirmed at the 5th broken tick
+  for (int i = 0; i < 4; ++i) {
+    EXPECT_FALSE(b.Step().laser_on);
+    EXPECT_EQ(b.c.status().state, State::kCut) << i;
+  }
+  EXPECT_FALSE(b.Step().laser_on);
+  EXPECT_EQ(b.c.status().state, State::kOpen);
+  EXPECT_EQ(b.c.status().harvested, 1u);
+}
+
+TEST(Controller, ABeamGlitchBeforeTheCutIsNoAlarmButABlockedBeamIs) {
+  Bench b;
+  const Target t{100, 200, 50, 80};
+  b.c.SetTargets(&t, 1);
+  b.in.interlock_ok = true;
+  b.Step(Command::kHome);
+  for (int i = 0; i < 3000 && b.c.status().state != State::kIdle; ++i) b.Step();
+  b.Step(Command::kStart);
+  for (int i = 0; i < 5000 && b.c.status().state != State::kClose; ++i) {
+    b.in.gantry_in_position = true;
+    b.Step();
+  }
+  ASSERT_EQ(b.c.status().state, State::kClose);
+  b.in.beam_broken[1] = true;
+  for (int i = 0; i < 3; ++i) b.Step();
+  b.in.beam_broken[1] = false;
+  EXPECT_EQ(b.c.status().state, State::kClose);  // a glitch: no alarm
+  b.in.beam_broken[1] = true;
+  for (int i = 0; i < 6; ++i) b.Step();
+  EXPECT_EQ(b.c.status().alarm, Alarm::kBeamBlockedBeforeCut);
+}
+
+TEST(States, EveryStateHasItsWireNumberAndName) {
+  EXPECT_EQ(static_cast<int>(State::kAlarm), 0);
+  EXPECT_EQ(static_cast<int>(State::kCut), 7);
+  EXPECT_EQ(static_cast<int>(State::kRehome), 9);
+  EXPECT_STREQ(ToString(State::kClose), "close_trapper");
+  EXPECT_STREQ(ToString(static_cast<State>(200)), "unknown");
+  EXPECT_STREQ(ToString(static_cast<Reply>(13)), "a stop was taken in this tick; nothing else is until the next");
 }
 
 TEST(Alarms, EveryCodeHasItsText) {

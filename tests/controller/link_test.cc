@@ -3,12 +3,14 @@
 // parameter write path refusing a corrupted blob.
 #include <gtest/gtest.h>
 
+#include <cstring>
 #include <random>
 #include <vector>
 
 #include "fake_flash.h"
 #include "stemcut/controller/link.h"
 #include "stemcut/controller/param_store.h"
+#include "stemcut/params/crc32.h"
 
 namespace stemcut::controller {
 namespace {
@@ -102,7 +104,7 @@ TEST(LinkFuzz, RandomBytesNeverCrashTheDecoderOrTheHandler) {
     std::vector<uint8_t> chunk;
     if (rng() % 50 == 0) {
       Message m;
-      m.type = static_cast<uint8_t>(rng() % 12);
+      m.type = static_cast<uint8_t>(rng() % 12 == 0 ? rng() : rng() % 12);
       m.seq = static_cast<uint8_t>(rng());
       m.length = rng() % (kMaxBody + 1);
       for (size_t k = 0; k < m.length; ++k) m.body[k] = static_cast<uint8_t>(rng());
@@ -118,12 +120,14 @@ TEST(LinkFuzz, RandomBytesNeverCrashTheDecoderOrTheHandler) {
       if (result != FrameDecoder::Result::kMessage) continue;
       ++messages;
       ASSERT_LE(m.length, kMaxBody);
-      Command cmd;
-      const Message reply = HandleMessage(m, controller, flash, &cmd);
+      LinkContext context;
+      context.now_ms = static_cast<uint32_t>(i);
+      context.interlock_ok = true;
+      const Message reply = HandleMessage(m, controller, flash, &context);
       ASSERT_LE(reply.length, kMaxBody);
-      ASSERT_EQ(reply.type, 0x80 | m.type);
+      ASSERT_EQ(reply.type, m.type == 0 || m.type >= 0x80 ? kErrorReply : 0x80 | m.type);
       ASSERT_EQ(reply.seq, m.seq);
-      controller.Tick(Inputs{static_cast<uint32_t>(i), true, {}, false, false, cmd});
+      controller.Tick(Inputs{static_cast<uint32_t>(i), true, {}, false, false, Command::kNone});
     }
   }
   EXPECT_GT(messages, 200);  // frames that follow garbage without a delimiter are (rightly) lost
@@ -139,7 +143,8 @@ TEST(Link, WriteParamsStoresAGoodBlobAndRefusesACorruptedOne) {
   Message w;
   w.type = static_cast<uint8_t>(MessageType::kWriteParams);
   params::Encode(set, w.body, kMaxBody, &w.length);
-  Command cmd;
+  LinkContext cmd;
+  cmd.interlock_ok = true;
   Message r = HandleMessage(w, controller, flash, &cmd);
   ASSERT_EQ(r.body[0], static_cast<uint8_t>(Reply::kOk)) << ToString(static_cast<Reply>(r.body[0]));
   EXPECT_FLOAT_EQ(controller.params().spot_diameter_mm, 0.766f);
@@ -165,13 +170,61 @@ TEST(Link, WriteParamsStoresAGoodBlobAndRefusesACorruptedOne) {
   EXPECT_EQ(HandleMessage(unknown, controller, flash, &cmd).body[0], static_cast<uint8_t>(Reply::kUnknownCommand));
   Message targets;
   targets.type = static_cast<uint8_t>(MessageType::kLoadTargets);
-  targets.length = 2;
+  targets.length = 4;
   targets.body[0] = 1;
+  targets.body[2] = 1;  // one target announced, none carried
   EXPECT_EQ(HandleMessage(targets, controller, flash, &cmd).body[0], static_cast<uint8_t>(Reply::kBadLength));
   Message home;
   home.type = static_cast<uint8_t>(MessageType::kHome);
   EXPECT_EQ(HandleMessage(home, controller, flash, &cmd).body[0], 0);
-  EXPECT_EQ(cmd, Command::kHome);
+  EXPECT_EQ(controller.status().state, State::kHoming);  // taken at once
+  Message start;
+  start.type = static_cast<uint8_t>(MessageType::kStart);
+  EXPECT_EQ(HandleMessage(start, controller, flash, &cmd).body[0], static_cast<uint8_t>(Reply::kNotNow));
+}
+
+TEST(Link, TypesOutsideTheCommandRangeGetTheErrorReplyNotAnotherCommandsReply) {
+  FakeFlash flash;
+  Controller controller(params::Defaults());
+  for (const int type : {0x00, 0x80, 0x81, 0x88, 0xFF}) {
+    Message m;
+    m.type = static_cast<uint8_t>(type);
+    m.seq = 77;
+    LinkContext context;
+    const Message r = HandleMessage(m, controller, flash, &context);
+    EXPECT_EQ(r.type, kErrorReply) << type;
+    EXPECT_EQ(r.seq, 77) << type;
+    ASSERT_EQ(r.length, 2u);
+    EXPECT_EQ(r.body[0], static_cast<uint8_t>(Reply::kUnknownCommand));
+    EXPECT_EQ(r.body[1], type);
+  }
+}
+
+TEST(Link, ARefusedBlobSaysWhichCheckFailed) {
+  FakeFlash flash;
+  Controller controller(params::Defaults());
+  params::ParamSet set = params::Defaults();
+  set.expected_cut_time_s = 12.0f;  // within its own range, beyond the on-time limit (10 s)
+  // Encode refuses an invalid set, so build the blob by hand: valid CRC, broken rule.
+  Message w;
+  w.type = static_cast<uint8_t>(MessageType::kWriteParams);
+  params::ParamSet valid = params::Defaults();
+  ASSERT_TRUE(params::Encode(valid, w.body, kMaxBody, &w.length).ok());
+  size_t offset = params::kHeaderSize;
+  const params::FieldSpec* field = params::FindField("expected_cut_time_s");
+  for (size_t i = 0; &params::Fields()[i] != field; ++i) offset += params::FieldSize(params::Fields()[i].type);
+  std::memcpy(w.body + offset, &set.expected_cut_time_s, 4);
+  const uint32_t crc = params::Crc32(w.body, w.length - 4);
+  for (int i = 0; i < 4; ++i) w.body[w.length - 4 + i] = static_cast<uint8_t>(crc >> (8 * i));
+  const std::vector<uint8_t> before = flash.bytes();
+  LinkContext context;
+  const Message r = HandleMessage(w, controller, flash, &context);
+  ASSERT_EQ(r.length, 4u);
+  EXPECT_EQ(r.body[0], static_cast<uint8_t>(Reply::kParamsRejected));
+  EXPECT_EQ(r.body[1], static_cast<uint8_t>(params::Status::kInconsistent));
+  EXPECT_EQ(r.body[2], params::FieldIndex(field));
+  EXPECT_EQ(r.body[3], static_cast<uint8_t>(params::Rule::kExpectedCutWithinOnTimeLimit));
+  EXPECT_EQ(flash.bytes(), before);
 }
 
 }  // namespace

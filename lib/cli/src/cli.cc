@@ -23,6 +23,9 @@ int TimeAccuracyMain(std::vector<std::string> args, Context& ctx);
 int SimMain(std::vector<std::string> args, Context& ctx);
 int PushMain(std::vector<std::string> args, Context& ctx);
 int StatusMain(std::vector<std::string> args, Context& ctx);
+int TargetsMain(std::vector<std::string> args, Context& ctx);
+int ControlMain(std::vector<std::string> args, Context& ctx);
+int HarvestMain(std::vector<std::string> args, Context& ctx);
 
 namespace {
 
@@ -45,6 +48,9 @@ constexpr Command kCommands[] = {
     {"sim", "simulate a harvest: the controller against a plant model, with faults", &SimMain},
     {"push", "send a parameter set to the controller over its serial port", &PushMain},
     {"status", "the controller's state, alarm and parameters, over its serial port", &StatusMain},
+    {"targets", "send a list of harvest targets to the controller", &TargetsMain},
+    {"control", "send home, start, stop or reset to the controller", &ControlMain},
+    {"harvest", "load targets, home, start and follow the controller's harvest", &HarvestMain},
     {"synth", "generate seeded synthetic studies and trial videos with a known truth", &SynthMain},
     {"help", "list commands, or show one command's help", &HelpMain},
     {"version", "print the version and git commit", &VersionMain},

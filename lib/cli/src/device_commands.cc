@@ -1,6 +1,11 @@
 // stemcut push and stemcut status: the controller over its serial link.
 #include <fmt/format.h>
 
+#include <chrono>
+#include <filesystem>
+#include <optional>
+#include <thread>
+
 #include <nlohmann/json.hpp>
 
 #include "common.h"
@@ -10,6 +15,8 @@
 #include "stemcut/core/sha256.h"
 #include "stemcut/device/link_client.h"
 #include "stemcut/device/serial_port.h"
+#include "stemcut/device/targets_file.h"
+#include "stemcut/sim/scene.h"
 #include "stemcut/tune/param_files.h"
 
 namespace stemcut::cli {
@@ -55,11 +62,10 @@ int RunPush(const PushCommandOptions& options, Context& ctx) {
     device::SerialPort port(options.device.port, options.device.baud);
     device::LinkClient link(port, options.device.link);
     link.Ping();
-    const controller::Reply code = link.WriteParamsBlob(blob);
-    if (code != controller::Reply::kOk) {
-      throw device::DeviceError(fmt::format("{}: the controller refused {}: reply {} ({}); its parameters are unchanged",
-                                            options.device.port, options.file, static_cast<int>(code),
-                                            controller::ToString(code)));
+    const device::Reply reply = link.WriteParamsBlob(blob);
+    if (reply.code != controller::Reply::kOk) {
+      throw device::DeviceError(fmt::format("{}: the controller refused {}: {}; its parameters are unchanged",
+                                            options.device.port, options.file, device::DescribeRefusal(reply)));
     }
     // Read back what the controller now runs on: it must be the set sent.
     const std::vector<uint8_t> in_use = link.ReadParamsBlob();
@@ -103,6 +109,162 @@ int RunStatus(const StatusCommandOptions& options, Context& ctx) {
   });
 }
 
+namespace {
+
+std::vector<controller::Target> ReadTargets(const std::string& path) {
+  const std::string ext = std::filesystem::path(path).extension().string();
+  if (ext == ".yaml" || ext == ".yml") {
+    std::vector<controller::Target> targets;
+    for (const sim::SceneFruit& f : sim::LoadScene(path).fruit) targets.push_back(f.target);
+    return targets;
+  }
+  return device::ReadTargetsCsv(path);
+}
+
+// The controller's set in use, and the targets checked against its travel.
+params::ParamSet CheckAgainstController(device::LinkClient& link, const std::vector<controller::Target>& targets,
+                                        const DeviceOptions& device, const std::string& file) {
+  link.Ping();
+  const params::ParamSet in_use = tune::ParamsFromBlob(link.ReadParamsBlob(), device.port);
+  device::CheckTargetsInTravel(targets, in_use, file);
+  return in_use;
+}
+
+void SendTargets(device::LinkClient& link, const std::vector<controller::Target>& targets, const DeviceOptions& device,
+                 const std::string& file) {
+  const device::Reply r = link.LoadTargets(targets);
+  if (r.code != controller::Reply::kOk) {
+    throw device::DeviceError(
+        fmt::format("{}: the controller refused the targets of {}: {}", device.port, file, device::DescribeRefusal(r)));
+  }
+}
+
+std::optional<controller::MessageType> CommandType(const std::string& name) {
+  using controller::MessageType;
+  for (MessageType t : {MessageType::kHome, MessageType::kStart, MessageType::kStop, MessageType::kReset}) {
+    if (name == controller::ToString(t)) return t;
+  }
+  return std::nullopt;
+}
+
+std::string StatusLine(const device::DeviceStatus& s) {
+  return fmt::format("state {}, alarm {} ({}), target {}/{}, harvested {}", controller::ToString(s.state),
+                     static_cast<int>(s.alarm), controller::ToString(s.alarm), s.target, s.targets, s.harvested);
+}
+
+}  // namespace
+
+int RunTargets(const TargetsCommandOptions& options, Context& ctx) {
+  return Guarded("targets", ctx, [&] {
+    ValidateDevice(options.device);
+    const std::vector<controller::Target> targets = ReadTargets(options.file);
+    device::SerialPort port(options.device.port, options.device.baud);
+    device::LinkClient link(port, options.device.link);
+    CheckAgainstController(link, targets, options.device, options.file);
+    SendTargets(link, targets, options.device, options.file);
+    const device::DeviceStatus s = link.Status();
+    if (s.targets != targets.size()) {
+      throw device::DeviceError(fmt::format("{}: the controller acknowledged {} targets but holds {}",
+                                            options.device.port, targets.size(), s.targets));
+    }
+    ctx.out << fmt::format("{}: {} targets loaded from {}\n", options.device.port, targets.size(), options.file);
+    return kExitOk;
+  });
+}
+
+int RunControl(const ControlCommandOptions& options, Context& ctx) {
+  return Guarded("control", ctx, [&] {
+    ValidateDevice(options.device);
+    const std::optional<controller::MessageType> type = CommandType(options.command);
+    if (!type) throw InputError("expected home, start, stop or reset, got '" + options.command + "'");
+    device::SerialPort port(options.device.port, options.device.baud);
+    device::LinkClient link(port, options.device.link);
+    const controller::Reply code = link.Command(*type);
+    if (code != controller::Reply::kOk) {
+      throw device::DeviceError(fmt::format("{}: the controller refused {}: reply {} ({})", options.device.port,
+                                            options.command, static_cast<int>(code), controller::ToString(code)));
+    }
+    ctx.out << options.device.port << ": " << options.command << " taken; " << StatusLine(link.Status()) << "\n";
+    return kExitOk;
+  });
+}
+
+bool HarvestCommandOptions::Validate(std::string* error) const {
+  if (!(timeout_s > 0.0 && timeout_s <= 86400.0)) {
+    *error = "--timeout-s: expected (0, 86400] s";
+    return false;
+  }
+  if (poll_ms < 10 || poll_ms > 10000) {
+    *error = "--poll-ms: expected 10 to 10000 ms";
+    return false;
+  }
+  return device.link.Validate(error);
+}
+
+int RunHarvest(const HarvestCommandOptions& options, Context& ctx) {
+  return Guarded("harvest", ctx, [&] {
+    std::string error;
+    if (!options.Validate(&error)) throw InputError(error);
+    using controller::Alarm;
+    using controller::MessageType;
+    using controller::State;
+    const std::vector<controller::Target> targets = ReadTargets(options.file);
+    device::SerialPort port(options.device.port, options.device.baud);
+    device::LinkClient link(port, options.device.link);
+    CheckAgainstController(link, targets, options.device, options.file);
+    const auto started = std::chrono::steady_clock::now();
+    const auto deadline = started + std::chrono::milliseconds(static_cast<int64_t>(options.timeout_s * 1000.0));
+    auto expect = [&](MessageType t) {
+      const controller::Reply code = link.Command(t);
+      if (code != controller::Reply::kOk) {
+        throw device::DeviceError(fmt::format("{}: the controller refused {}: reply {} ({})", options.device.port,
+                                              controller::ToString(t), static_cast<int>(code),
+                                              controller::ToString(code)));
+      }
+    };
+    auto wait = [&](auto done, const char* what) {
+      for (;;) {
+        const device::DeviceStatus s = link.Status();
+        if (done(s)) return s;
+        if (std::chrono::steady_clock::now() > deadline) {
+          throw device::DeviceError(fmt::format("{}: timed out waiting for {} ({})", options.device.port, what,
+                                                StatusLine(s)));
+        }
+        std::this_thread::sleep_for(std::chrono::milliseconds(options.poll_ms));
+      }
+    };
+    // To idle: out of an alarm with a reset, then home.
+    device::DeviceStatus s = link.Status();
+    if (s.state == State::kAlarm && s.alarm != Alarm::kNotHomed) expect(MessageType::kReset);
+    if (s.state != State::kIdle) {
+      expect(MessageType::kHome);
+      s = wait([](const device::DeviceStatus& x) { return x.state == State::kIdle || x.state == State::kAlarm; },
+               "homing");
+      if (s.state == State::kAlarm) {
+        ctx.err << "stemcut harvest: " << options.device.port << ": homing ended in " << StatusLine(s) << "\n";
+        return kExitDevice;
+      }
+    }
+    SendTargets(link, targets, options.device, options.file);
+    expect(MessageType::kStart);
+    ctx.out << fmt::format("{}: {} targets from {}, started\n", options.device.port, targets.size(), options.file);
+    uint32_t reported = 0;
+    s = wait(
+        [&](const device::DeviceStatus& x) {
+          for (; reported < x.harvested; ++reported) {
+            ctx.out << fmt::format("fruit {}: harvested (last laser on-time {} ms)\n", reported + 1, x.last_on_time_ms);
+          }
+          return x.state == State::kIdle || x.state == State::kAlarm;
+        },
+        "the harvest");
+    const double elapsed_s =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+    ctx.out << fmt::format("{}: {}/{} harvested in {:.1f} s; {}\n", options.device.port, s.harvested, targets.size(),
+                           elapsed_s, StatusLine(s));
+    return s.state == State::kIdle && s.harvested == targets.size() ? kExitOk : kExitDevice;
+  });
+}
+
 int PushMain(std::vector<std::string> args, Context& ctx) {
   PushCommandOptions options;
   CLI::App app(
@@ -115,6 +277,53 @@ int PushMain(std::vector<std::string> args, Context& ctx) {
                "Send FILE's bytes as they are, without checking them here (to test the controller's own checks)");
   if (int rc = ParseArgs(app, std::move(args), ctx); rc >= 0) return rc;
   return RunPush(options, ctx);
+}
+
+int TargetsMain(std::vector<std::string> args, Context& ctx) {
+  TargetsCommandOptions options;
+  CLI::App app(
+      "Send a list of harvest targets to the controller over its serial link: checked here against the gantry's "
+      "travel with the parameters the controller runs on, sent in chunks, and confirmed.",
+      "stemcut targets");
+  app.add_option("FILE", options.file,
+                 "Targets CSV (header x_mm,y_mm,z_bottom_mm,z_top_mm, gantry frame) or a harvest scene YAML")
+      ->required()
+      ->check(CLI::ExistingFile);
+  AddPortOptions(app, &options.device);
+  app.footer("Example:\n  stemcut targets fits/localize/targets.csv --port /dev/ttyACM0");
+  if (int rc = ParseArgs(app, std::move(args), ctx); rc >= 0) return rc;
+  return RunTargets(options, ctx);
+}
+
+int ControlMain(std::vector<std::string> args, Context& ctx) {
+  ControlCommandOptions options;
+  CLI::App app("Send one cycle command to the controller: home, start, stop or reset. A refusal says why (exit 3).",
+               "stemcut control");
+  app.add_option("COMMAND", options.command, "home, start, stop or reset")
+      ->required()
+      ->check(CLI::IsMember({"home", "start", "stop", "reset"}));
+  AddPortOptions(app, &options.device);
+  app.footer("Example:\n  stemcut control stop --port /dev/ttyACM0");
+  if (int rc = ParseArgs(app, std::move(args), ctx); rc >= 0) return rc;
+  return RunControl(options, ctx);
+}
+
+int HarvestMain(std::vector<std::string> args, Context& ctx) {
+  HarvestCommandOptions options;
+  CLI::App app(
+      "Harvest a list of targets: load them, bring the controller to idle (reset an alarm, home), start, and follow "
+      "it until every fruit is harvested (exit 0) or it stops in an alarm (exit 3).",
+      "stemcut harvest");
+  app.add_option("FILE", options.file,
+                 "Targets CSV (header x_mm,y_mm,z_bottom_mm,z_top_mm, gantry frame) or a harvest scene YAML")
+      ->required()
+      ->check(CLI::ExistingFile);
+  AddPortOptions(app, &options.device);
+  app.add_option("--timeout-s", options.timeout_s, "Give up after this long, s")->default_val(900.0);
+  app.add_option("--poll-ms", options.poll_ms, "Status poll interval, ms")->default_val(100);
+  app.footer("Example:\n  stemcut harvest data/sim/scene.yaml --port /dev/ttyACM0");
+  if (int rc = ParseArgs(app, std::move(args), ctx); rc >= 0) return rc;
+  return RunHarvest(options, ctx);
 }
 
 int StatusMain(std::vector<std::string> args, Context& ctx) {

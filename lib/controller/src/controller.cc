@@ -1,52 +1,70 @@
 #include "stemcut/controller/controller.h"
 
+#include "stemcut/params/code_table.h"
+
 namespace stemcut::controller {
 
 const char* ToString(Alarm alarm) {
-  switch (alarm) {
-#define STEMCUT_ALARM_TEXT(number, name, text) \
-  case Alarm::name:                            \
-    return text;
-    STEMCUT_ALARMS(STEMCUT_ALARM_TEXT)
-#undef STEMCUT_ALARM_TEXT
-  }
-  return "unknown alarm";
+  static constexpr CodeText kTexts[] = {STEMCUT_ALARMS(STEMCUT_CODE_TEXT)};
+  return LookUpCode(kTexts, static_cast<uint8_t>(alarm), "unknown alarm");
+}
+
+const char* ToString(Reply reply) {
+  static constexpr CodeText kTexts[] = {STEMCUT_REPLIES(STEMCUT_CODE_TEXT)};
+  return LookUpCode(kTexts, static_cast<uint8_t>(reply), "unknown reply");
 }
 
 const char* ToString(State state) {
-  switch (state) {
-    case State::kAlarm: return "alarm";
-    case State::kHoming: return "homing";
-    case State::kIdle: return "idle";
-    case State::kMoveBelow: return "move_below";
-    case State::kRise: return "rise";
-    case State::kRetract: return "retract";
-    case State::kClose: return "close_trapper";
-    case State::kCut: return "cut";
-    case State::kOpen: return "open_trapper";
-    case State::kRehome: return "rehome_lens";
+  static constexpr CodeText kTexts[] = {STEMCUT_STATES(STEMCUT_CODE_TEXT)};
+  return LookUpCode(kTexts, static_cast<uint8_t>(state), "unknown");
+}
+
+const char* ToString(Command command) {
+  switch (command) {
+    case Command::kNone: return "none";
+    case Command::kHome: return "home";
+    case Command::kStart: return "start";
+    case Command::kStop: return "stop";
+    case Command::kReset: return "reset";
   }
   return "unknown";
 }
 
+namespace {
+
+uint32_t OnTimeLimitMs(const params::ParamSet& p) { return static_cast<uint32_t>(p.laser_on_time_limit_s * 1000.0f); }
+
+}  // namespace
+
 Controller::Controller(const params::ParamSet& params, const Options& options)
-    : params_(params), options_(options) {}
+    : params_(params), on_time_limit_ms_(OnTimeLimitMs(params)), options_(options) {}
 
 bool Controller::InCycle() const {
   const State s = status_.state;
   return s != State::kAlarm && s != State::kHoming && s != State::kIdle;
 }
 
-bool Controller::SetParams(const params::ParamSet& params) {
-  if (InCycle() || status_.state == State::kHoming) return false;
-  if (params::Validate(params).status != params::Status::kOk) return false;
-  // The loaded targets must stay reachable with the new approach offsets.
-  for (uint32_t i = 0; i < status_.targets; ++i) {
-    if (!TargetInTravel(targets_[i], params)) return false;
+Reply Controller::CheckParams(const params::ParamSet& params, params::Result* why) const {
+  const params::Result valid = params::Validate(params);
+  if (why) *why = valid;
+  if (!valid.ok()) return Reply::kParamsRejected;
+  if (InCycle() || status_.state == State::kHoming) return Reply::kBusy;
+  // The loaded targets (and those of a list being loaded) must stay
+  // reachable with the new approach offsets.
+  const uint32_t held = status_.targets > loaded_ ? status_.targets : loaded_;
+  for (uint32_t i = 0; i < held; ++i) {
+    if (!TargetInTravel(targets_[i], params)) return Reply::kTargetOutOfTravel;
   }
+  return Reply::kOk;
+}
+
+Reply Controller::SetParams(const params::ParamSet& params) {
+  const Reply r = CheckParams(params);
+  if (r != Reply::kOk) return r;
   params_ = params;
+  on_time_limit_ms_ = OnTimeLimitMs(params);
   status_.params_fault = false;
-  return true;
+  return Reply::kOk;
 }
 
 bool TargetInTravel(const Target& t, const params::ParamSet& params) {
@@ -56,17 +74,64 @@ bool TargetInTravel(const Target& t, const params::ParamSet& params) {
          t.z_top_mm >= t.z_bottom_mm;
 }
 
-bool Controller::SetTargets(const Target* targets, uint32_t count) {
-  if (InCycle() || count > config::kMaxTargets) return false;
+Reply Controller::LoadTargets(uint32_t total, uint32_t index, const Target* targets, uint32_t count) {
+  if (InCycle()) return Reply::kBusy;
+  if (total > config::kMaxTargets) return Reply::kTooManyTargets;
+  if (index > total || count > total - index) return Reply::kBadLength;
+  if (index != 0 && (loading_total_ != total || index != loaded_)) return Reply::kTargetsOutOfOrder;
   for (uint32_t i = 0; i < count; ++i) {
-    if (!TargetInTravel(targets[i], params_)) return false;
+    if (!TargetInTravel(targets[i], params_)) return Reply::kTargetOutOfTravel;
   }
-  for (uint32_t i = 0; i < count; ++i) targets_[i] = targets[i];
-  status_.targets = count;
-  return true;
+  if (index == 0) {  // a new list replaces the one in use
+    status_.targets = 0;
+    loading_total_ = total;
+    loaded_ = 0;
+  }
+  for (uint32_t i = 0; i < count; ++i) targets_[index + i] = targets[i];
+  loaded_ = index + count;
+  if (loaded_ == total) {
+    status_.targets = total;
+    loading_total_ = 0;
+  }
+  return Reply::kOk;
+}
+
+Reply Controller::Apply(Command command, uint32_t now, bool interlock_ok) {
+  now_ = now;
+  switch (command) {
+    case Command::kNone:
+      return Reply::kOk;
+    case Command::kReset:
+      laser_on_ = false;
+      status_.alarm = Alarm::kNotHomed;
+      Enter(State::kAlarm, now);
+      return Reply::kOk;
+    case Command::kStop:
+      if (InCycle() || status_.state == State::kHoming) Raise(Alarm::kStopped, now);
+      laser_on_ = false;
+      return Reply::kOk;
+    case Command::kHome:
+      if (!(status_.state == State::kIdle || (status_.state == State::kAlarm && status_.alarm == Alarm::kNotHomed))) {
+        return Reply::kNotNow;
+      }
+      if (!interlock_ok) return Reply::kInterlockOpen;
+      status_.alarm = Alarm::kNone;
+      Enter(State::kHoming, now);
+      return Reply::kOk;
+    case Command::kStart:
+      if (status_.state != State::kIdle) return Reply::kNotNow;
+      if (status_.targets == 0) return Reply::kNoTargets;
+      if (!interlock_ok) return Reply::kInterlockOpen;
+      status_.target = 0;
+      status_.harvested = 0;
+      Enter(State::kMoveBelow, now);
+      return Reply::kOk;
+  }
+  return Reply::kUnknownCommand;
 }
 
 void Controller::Enter(State s, uint32_t now) {
+  if (status_.state == State::kCut && s != State::kCut) status_.last_on_time_ms = now - laser_since_;
   status_.state = s;
   entered_ = now;
   if (s == State::kHoming || s == State::kRehome) StartLensHoming(now);
@@ -165,39 +230,21 @@ void Controller::NextTarget(uint32_t now) {
   }
 }
 
+bool Controller::BeamConfirmed(const Inputs& in) {
+  const bool raw = AnyBeam(in);
+  if (raw && !beam_raw_) beam_since_ = in.now_ms;
+  beam_raw_ = raw;
+  return raw && in.now_ms - beam_since_ + config::kTickMs >= params_.beam_debounce_ms;
+}
+
 Outputs Controller::Tick(const Inputs& in) {
   now_ = in.now_ms;
   const uint32_t now = in.now_ms;
   Outputs out;
 
-  // Commands first: reset and stop act in the same tick.
-  switch (in.command) {
-    case Command::kReset:
-      laser_on_ = false;
-      status_.alarm = Alarm::kNotHomed;
-      Enter(State::kAlarm, now);
-      break;
-    case Command::kStop:
-      if (InCycle() || status_.state == State::kHoming) Raise(Alarm::kStopped, now);
-      break;
-    case Command::kHome:
-      if (in.interlock_ok && (status_.state == State::kIdle ||
-                              (status_.state == State::kAlarm && status_.alarm == Alarm::kNotHomed))) {
-        status_.alarm = Alarm::kNone;
-        Enter(State::kHoming, now);
-      }
-      break;
-    case Command::kStart:
-      if (status_.state == State::kIdle && status_.targets > 0 && in.interlock_ok) {
-        status_.target = 0;
-        status_.harvested = 0;
-        Enter(State::kMoveBelow, now);
-      }
-      break;
-    case Command::kNone:
-      break;
-  }
+  if (in.command != Command::kNone) Apply(in.command, now, in.interlock_ok);
   if (!in.interlock_ok && status_.state != State::kAlarm) Raise(Alarm::kInterlockOpen, now);
+  const bool beam_confirmed = BeamConfirmed(in);
 
   const uint32_t elapsed = now - entered_;
   switch (status_.state) {
@@ -233,22 +280,19 @@ Outputs Controller::Tick(const Inputs& in) {
       }
       break;
     case State::kClose:
-      if (AnyBeam(in)) {
+      if (beam_confirmed) {
         Raise(Alarm::kBeamBlockedBeforeCut, now);
-      } else if (trapper_settled_closed()) {
+      } else if (trapper_settled_closed() && !AnyBeam(in)) {
         // The sweep starts from home: an overlapped lens homing must finish.
         if (LensHomingTick(in, &out) && status_.state == State::kClose) Enter(State::kCut, now);
       }
       break;
     case State::kCut: {
-      const uint32_t limit_ms = static_cast<uint32_t>(params_.laser_on_time_limit_s * 1000.0f);
-      if (AnyBeam(in)) {  // the fruit fell: laser off now
-        status_.last_on_time_ms = now - laser_since_;
+      if (beam_confirmed) {  // the fruit fell (the laser went off at the first broken tick)
         laser_on_ = false;
         ++status_.harvested;
         Enter(State::kOpen, now);
-      } else if (now - laser_since_ >= limit_ms) {
-        status_.last_on_time_ms = now - laser_since_;
+      } else if (now - laser_since_ >= on_time_limit_ms_) {
         Raise(Alarm::kCutTimeout, now);
       } else {
         // Sweep the lens back and forth over the stroke.
@@ -276,12 +320,13 @@ Outputs Controller::Tick(const Inputs& in) {
 
   EmitMove(&out);
 
-  // The last gate, whatever the state logic above decided.
-  const uint32_t limit_ms = static_cast<uint32_t>(params_.laser_on_time_limit_s * 1000.0f);
-  const bool allowed = laser_on_ && status_.state == State::kCut && trapper_settled_closed() && in.interlock_ok &&
-                       status_.alarm == Alarm::kNone && !AnyBeam(in) && now - laser_since_ < limit_ms;
-  if (!allowed) laser_on_ = false;
-  out.laser_on = allowed;
+  // The last gate, whatever the state logic above decided. A broken beam
+  // holds the laser off without ending the cut (it may be a glitch, see
+  // the debounce); anything else that fails here ends it.
+  const bool may_fire = laser_on_ && status_.state == State::kCut && trapper_settled_closed() && in.interlock_ok &&
+                        status_.alarm == Alarm::kNone && now - laser_since_ < on_time_limit_ms_;
+  if (!may_fire) laser_on_ = false;
+  out.laser_on = may_fire && !AnyBeam(in);
   out.trapper_deg = trapper_closed_ ? params_.trapper_closed_deg : params_.trapper_open_deg;
   if (status_.state == State::kAlarm) {
     out.lens_speed_mm_s = 0.0f;

@@ -4,19 +4,14 @@
 
 #include "stemcut/controller/param_store.h"
 #include "stemcut/params/byte_order.h"
+#include "stemcut/params/code_table.h"
 #include "stemcut/params/crc32.h"
 
 namespace stemcut::controller {
 
-const char* ToString(Reply reply) {
-  switch (reply) {
-#define STEMCUT_REPLY_TEXT(number, name, text) \
-  case Reply::name:                            \
-    return text;
-    STEMCUT_REPLIES(STEMCUT_REPLY_TEXT)
-#undef STEMCUT_REPLY_TEXT
-  }
-  return "unknown reply";
+const char* ToString(MessageType type) {
+  static constexpr CodeText kTexts[] = {STEMCUT_MESSAGES(STEMCUT_CODE_TEXT)};
+  return LookUpCode(kTexts, static_cast<uint8_t>(type), nullptr);
 }
 
 size_t CobsEncode(const uint8_t* in, size_t n, uint8_t* out) {
@@ -109,22 +104,51 @@ float GetF32(const uint8_t* p) {
 
 }  // namespace
 
-Message HandleMessage(const Message& m, Controller& controller, Flash& flash, Command* command) {
+namespace {
+
+Command CommandOf(MessageType t) {
+  switch (t) {
+    case MessageType::kHome: return Command::kHome;
+    case MessageType::kStart: return Command::kStart;
+    case MessageType::kStop: return Command::kStop;
+    case MessageType::kReset: return Command::kReset;
+    default: return Command::kNone;
+  }
+}
+
+}  // namespace
+
+Message HandleMessage(const Message& m, Controller& controller, Flash& flash, LinkContext* context) {
   Message r;
-  r.type = static_cast<uint8_t>(0x80 | m.type);
   r.seq = m.seq;
   r.length = 1;
+  if (m.type == 0 || m.type >= 0x80 || ToString(static_cast<MessageType>(m.type)) == nullptr) {
+    // Not a command: its reply type could collide with another reply's.
+    r.type = m.type == 0 || m.type >= 0x80 ? kErrorReply : static_cast<uint8_t>(0x80 | m.type);
+    r.body[0] = static_cast<uint8_t>(Reply::kUnknownCommand);
+    r.body[1] = m.type;
+    r.length = 2;
+    return r;
+  }
+  r.type = static_cast<uint8_t>(0x80 | m.type);
   Reply code = Reply::kOk;
-  *command = Command::kNone;
   const bool empty = m.length == 0;
-  switch (static_cast<MessageType>(m.type)) {
+  const MessageType type = static_cast<MessageType>(m.type);
+  switch (type) {
     case MessageType::kPing:
-      if (!empty) code = Reply::kBadLength;
+      if (!empty) {
+        code = Reply::kBadLength;
+        break;
+      }
+      r.body[1] = kProtocolVersion;
+      r.body[2] = static_cast<uint8_t>(config::kMaxTargets);
+      r.body[3] = static_cast<uint8_t>(kMaxBody);
+      r.length = 4;
       break;
     case MessageType::kReadParams: {
       size_t written = 0;
       if (!empty) code = Reply::kBadLength;
-      else if (params::Encode(controller.params(), r.body + 1, kMaxBody - 1, &written).status != params::Status::kOk) {
+      else if (!params::Encode(controller.params(), r.body + 1, kMaxBody - 1, &written).ok()) {
         code = Reply::kParamsRejected;
       } else {
         r.length = 1 + written;
@@ -132,34 +156,38 @@ Message HandleMessage(const Message& m, Controller& controller, Flash& flash, Co
       break;
     }
     case MessageType::kWriteParams: {
+      // Every check first (the blob, the state, the loaded targets against
+      // the new offsets); only a set that passes them all reaches the flash.
       params::ParamSet set;
-      if (params::Decode(m.body, m.length, &set).status != params::Status::kOk) {
-        code = Reply::kParamsRejected;
-      } else if (controller.status().state != State::kIdle && controller.status().state != State::kAlarm) {
-        code = Reply::kBusy;
-      } else if (!SaveParams(flash, set)) {
-        code = Reply::kStoreFailed;
-      } else if (!controller.SetParams(set)) {
-        code = Reply::kBusy;
+      params::Result why = params::Decode(m.body, m.length, &set);
+      code = why.ok() ? controller.CheckParams(set, &why) : Reply::kParamsRejected;
+      if (code == Reply::kParamsRejected) {
+        r.body[1] = static_cast<uint8_t>(why.status);
+        r.body[2] = params::FieldIndex(why.field);
+        r.body[3] = why.rule;
+        r.length = 4;
+      } else if (code == Reply::kOk) {
+        if (!SaveParams(flash, set)) code = Reply::kStoreFailed;
+        else code = controller.SetParams(set);  // cannot refuse now: CheckParams said yes
       }
       break;
     }
     case MessageType::kLoadTargets: {
-      const size_t n = m.length ? m.body[0] : 0;
-      if (m.length == 0 || m.length != 1 + 16 * n) {
+      const size_t n = m.length >= kTargetsHeader ? m.body[2] : 0;
+      if (m.length < kTargetsHeader || m.length != kTargetsHeader + kTargetBytes * n || n > kMaxTargetsPerFrame) {
         code = Reply::kBadLength;
-      } else if (n > config::kMaxTargets) {
-        code = Reply::kTooManyTargets;
-      } else {
-        Target targets[config::kMaxTargets];
-        for (size_t i = 0; i < n; ++i) {
-          const uint8_t* p = m.body + 1 + 16 * i;
-          targets[i] = Target{GetF32(p), GetF32(p + 4), GetF32(p + 8), GetF32(p + 12)};
-        }
-        bool in_travel = true;
-        for (size_t i = 0; i < n; ++i) in_travel = in_travel && TargetInTravel(targets[i], controller.params());
-        if (!in_travel) code = Reply::kTargetOutOfTravel;
-        else if (!controller.SetTargets(targets, static_cast<uint32_t>(n))) code = Reply::kBusy;
+        break;
+      }
+      Target chunk[kMaxTargetsPerFrame];
+      for (size_t i = 0; i < n; ++i) {
+        const uint8_t* p = m.body + kTargetsHeader + kTargetBytes * i;
+        chunk[i] = Target{GetF32(p), GetF32(p + 4), GetF32(p + 8), GetF32(p + 12)};
+      }
+      code = controller.LoadTargets(m.body[0], m.body[1], chunk, static_cast<uint32_t>(n));
+      if (code == Reply::kOk) {
+        r.body[1] = m.body[0];
+        r.body[2] = static_cast<uint8_t>(m.body[1] + n);
+        r.length = 3;
       }
       break;
     }
@@ -167,15 +195,11 @@ Message HandleMessage(const Message& m, Controller& controller, Flash& flash, Co
     case MessageType::kStart:
     case MessageType::kStop:
     case MessageType::kReset: {
-      if (!empty) {
-        code = Reply::kBadLength;
-        break;
-      }
-      const MessageType t = static_cast<MessageType>(m.type);
-      *command = t == MessageType::kHome    ? Command::kHome
-                 : t == MessageType::kStart ? Command::kStart
-                 : t == MessageType::kStop  ? Command::kStop
-                                            : Command::kReset;
+      const Command command = CommandOf(type);
+      if (!empty) code = Reply::kBadLength;
+      else if (context->stop_taken && command != Command::kStop) code = Reply::kStopTakesPrecedence;
+      else code = controller.Apply(command, context->now_ms, context->interlock_ok);
+      if (command == Command::kStop && code == Reply::kOk) context->stop_taken = true;
       break;
     }
     case MessageType::kStatus: {
@@ -194,11 +218,9 @@ Message HandleMessage(const Message& m, Controller& controller, Flash& flash, Co
       r.length = 11;
       break;
     }
-    default:
-      code = Reply::kUnknownCommand;
   }
   r.body[0] = static_cast<uint8_t>(code);
-  if (code != Reply::kOk) r.length = 1;
+  if (code != Reply::kOk && code != Reply::kParamsRejected) r.length = 1;
   return r;
 }
 

@@ -1,6 +1,8 @@
 #include "stemcut/device/link_client.h"
 
+#include <algorithm>
 #include <chrono>
+#include <cstring>
 
 #include "stemcut/core/sha256.h"
 #include "stemcut/params/byte_order.h"
@@ -47,7 +49,8 @@ Reply LinkClient::Request(MessageType type, const std::vector<uint8_t>& body) {
       Message r;
       controller::Reply error;
       if (decoder_.Feed(static_cast<uint8_t>(byte), &r, &error) != controller::FrameDecoder::Result::kMessage) continue;
-      if (r.type != (0x80 | m.type) || r.seq != m.seq || r.length < 1) continue;  // not ours
+      const bool ours = (r.type == (0x80 | m.type) || r.type == controller::kErrorReply) && r.seq == m.seq;
+      if (!ours || r.length < 1) continue;
       Reply reply;
       reply.code = static_cast<controller::Reply>(r.body[0]);
       reply.body.assign(r.body + 1, r.body + r.length);
@@ -69,7 +72,65 @@ void ExpectOk(const Reply& r, const char* what) {
 
 }  // namespace
 
-void LinkClient::Ping() { ExpectOk(Request(MessageType::kPing), "ping"); }
+std::string DescribeRefusal(const Reply& reply) {
+  std::string text = "reply " + std::to_string(static_cast<int>(reply.code)) + " (" + controller::ToString(reply.code) + ")";
+  if (reply.code == controller::Reply::kParamsRejected && reply.body.size() >= 3) {
+    const auto status = static_cast<params::Status>(reply.body[0]);
+    text += std::string(": ") + params::ToString(status);
+    if (reply.body[1] < params::FieldCount()) text += std::string(", field ") + params::Fields()[reply.body[1]].name;
+    if (reply.body[2] != params::kNoIndex) {
+      text += std::string(", rule \"") + params::ToString(static_cast<params::Rule>(reply.body[2])) + "\"";
+    }
+  }
+  return text;
+}
+
+DeviceInfo LinkClient::Ping() {
+  const Reply r = Request(MessageType::kPing);
+  ExpectOk(r, "ping");
+  DeviceInfo info;
+  if (r.body.size() >= 3) {
+    info.protocol_version = r.body[0];
+    info.max_targets = r.body[1];
+    info.max_body = r.body[2];
+  }
+  if (info.protocol_version != controller::kProtocolVersion) {
+    throw DeviceError(transport_.name() + ": the controller speaks link protocol " +
+                      std::to_string(info.protocol_version) + ", this stemcut speaks " +
+                      std::to_string(controller::kProtocolVersion) + " (update the firmware or stemcut)");
+  }
+  return info;
+}
+
+Reply LinkClient::LoadTargets(const std::vector<controller::Target>& targets) {
+  if (targets.size() > 255) throw DeviceError("more targets than the link can count (255)");
+  const auto total = static_cast<uint8_t>(targets.size());
+  size_t index = 0;
+  do {
+    const size_t n = std::min(controller::kMaxTargetsPerFrame, targets.size() - index);
+    std::vector<uint8_t> body = {total, static_cast<uint8_t>(index), static_cast<uint8_t>(n)};
+    for (size_t i = index; i < index + n; ++i) {
+      for (float v : {targets[i].x_mm, targets[i].y_mm, targets[i].z_bottom_mm, targets[i].z_top_mm}) {
+        uint32_t bits;
+        std::memcpy(&bits, &v, 4);
+        body.resize(body.size() + 4);
+        params::PutU32(body.data() + body.size() - 4, bits);
+      }
+    }
+    const Reply r = Request(MessageType::kLoadTargets, body);
+    if (r.code != controller::Reply::kOk) return r;
+    index += n;
+  } while (index < targets.size());
+  return Reply{};
+}
+
+controller::Reply LinkClient::Command(MessageType command) {
+  if (command != MessageType::kHome && command != MessageType::kStart && command != MessageType::kStop &&
+      command != MessageType::kReset) {
+    throw DeviceError("not a cycle command");
+  }
+  return Request(command).code;
+}
 
 std::vector<uint8_t> LinkClient::ReadParamsBlob() {
   const Reply r = Request(MessageType::kReadParams);
@@ -77,9 +138,7 @@ std::vector<uint8_t> LinkClient::ReadParamsBlob() {
   return r.body;
 }
 
-controller::Reply LinkClient::WriteParamsBlob(const std::vector<uint8_t>& blob) {
-  return Request(MessageType::kWriteParams, blob).code;
-}
+Reply LinkClient::WriteParamsBlob(const std::vector<uint8_t>& blob) { return Request(MessageType::kWriteParams, blob); }
 
 DeviceStatus LinkClient::Status() {
   const Reply r = Request(MessageType::kStatus);

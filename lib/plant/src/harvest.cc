@@ -14,6 +14,7 @@ namespace {
 void StepOnce(controller::Machine& machine, SimHal& hal, const Plant& plant, const HarvestOptions& options) {
   if (options.before_tick) options.before_tick(options.context);
   machine.Step();
+  if (options.monitor) options.monitor->Check(plant, hal.NowMs());
   if (options.on_tick) options.on_tick(options.context, machine, plant, hal.NowMs());
 }
 
@@ -37,7 +38,9 @@ HarvestResult RunHarvest(controller::Machine& machine, SimHal& hal, const Plant&
   const controller::Controller& c = machine.controller();
   auto settled = [&] { return c.status().state == State::kIdle || c.status().state == State::kAlarm; };
 
-  machine.Queue(Command::kHome);
+  SafetyMonitor* monitor = options.monitor;
+  if (monitor) monitor->PowerUp(hal.NowMs());
+  if (machine.Queue(Command::kHome) && monitor) monitor->HomeTaken(hal.NowMs());
   StepOnce(machine, hal, plant, options);
   hal.AdvanceTick();
   if (RunUntil(machine, hal, plant, options, deadline, settled) && c.status().state == State::kIdle) result.homed_ms = hal.NowMs();
@@ -46,7 +49,8 @@ HarvestResult RunHarvest(controller::Machine& machine, SimHal& hal, const Plant&
   const uint32_t n = count < kMaxFruit ? count : kMaxFruit;
   for (uint32_t i = 0; i < n; ++i) targets[i] = fruits[i].target;
   if (result.homed_ms != 0 && machine.controller().SetTargets(targets, n)) {
-    machine.Queue(Command::kStart);
+    if (monitor) monitor->TargetsLoaded(targets, n);
+    if (machine.Queue(Command::kStart) && monitor) monitor->StartTaken(hal.NowMs());
     int32_t current = -1;
     uint32_t on_since = 0;
     bool was_on = false;
@@ -89,25 +93,11 @@ HarvestResult RunHarvest(controller::Machine& machine, SimHal& hal, const Plant&
   result.stray_laser_s = plant.stray_laser_s();
   result.laser_after_estop_s = plant.laser_after_estop_s();
   result.harvested = c.status().harvested;
+  if (monitor) {
+    result.safety_violations = monitor->violations();
+    result.safety_violation = monitor->first_violation();
+  }
   return result;
-}
-
-const char* LaserSafetyViolation(const controller::Machine& machine, const Plant& plant, uint32_t now_ms) {
-  if (!plant.laser()) return nullptr;
-  using controller::Pin;
-  const controller::Controller& c = machine.controller();
-  const uint32_t limit_ms = static_cast<uint32_t>(c.params().laser_on_time_limit_s * 1000.0f);
-  if (c.status().state != State::kCut) return "S1: laser on outside the cut step";
-  if (!c.trapper_settled_closed() || std::fabs(plant.servo_deg() - c.params().trapper_closed_deg) > 1.0f) {
-    return "S2: laser on with the trapper not closed";
-  }
-  if (!plant.ReadPin(Pin::kInterlockOk)) return "S3: laser on with the interlock open";
-  if (c.laser_on_ms(now_ms) >= limit_ms) return "S4: laser on at the on-time limit";
-  if (c.status().alarm != Alarm::kNone) return "S5: laser on during an alarm";
-  if (plant.ReadPin(Pin::kBeam0Broken) || plant.ReadPin(Pin::kBeam1Broken) || plant.ReadPin(Pin::kBeam2Broken)) {
-    return "S6: laser on with a beam broken";
-  }
-  return nullptr;
 }
 
 void FormatCycle(uint32_t index, const CycleRecord& record, controller::TextLine* line) {

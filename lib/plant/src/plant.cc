@@ -100,7 +100,7 @@ void Plant::Advance(float dt_s) {
     cut_started_s_ = -1.0f;
   }
 
-  if (laser_ && estop_open_) laser_after_estop_s_ += dt_s;
+  if (laser_ && (estop_open_ || !operator_interlock_ok_)) laser_after_estop_s_ += dt_s;
   // The e-stop, once pressed, stays open.
   if (fault_.fault == Fault::kEstopMidCut && cut_started_s_ >= 0.0f && stem >= 0 &&
       static_cast<uint32_t>(stem) == fault_.fruit && time_s_ - cut_started_s_ >= fault_.after_s) {
@@ -108,14 +108,16 @@ void Plant::Advance(float dt_s) {
   }
 
   // The falling fruit crosses the beams between its leading and trailing edge.
-  beam_broken_ = false;
+  beam_broken_ = glitch_us_ > 0;
+  const uint32_t dt_us = static_cast<uint32_t>(dt_s * 1e6f + 0.5f);
+  glitch_us_ = glitch_us_ > dt_us ? glitch_us_ - dt_us : 0;
   if (falling_ >= 0) {
     fall_s_ += dt_s;
     const float h = config_.fall_height_mm;
     const float t_in = std::sqrt(2.0f * h / kGravityMmS2);
     const float t_out = std::sqrt(2.0f * (h + config_.fruit_length_mm) / kGravityMmS2);
     if (fall_s_ >= t_in && fall_s_ <= t_out) {
-      beam_broken_ = !(fault_.fault == Fault::kBeamNeverBreaks && static_cast<uint32_t>(falling_) == fault_.fruit);
+      beam_broken_ = beam_broken_ || !(fault_.fault == Fault::kBeamNeverBreaks && static_cast<uint32_t>(falling_) == fault_.fruit);
       log_[falling_].detected = log_[falling_].detected || beam_broken_;
     }
     if (fall_s_ > t_out) falling_ = -1;
@@ -126,7 +128,7 @@ bool Plant::ReadPin(controller::Pin pin) const {
   using controller::Pin;
   switch (pin) {
     case Pin::kInterlockOk:
-      return !estop_open_;
+      return !estop_open_ && operator_interlock_ok_;
     case Pin::kBeam0Broken:
       if (fault_.fault == Fault::kBeamStuck) {
         // Stuck from the fruit's cycle on: once the earlier fruit are all cut.

@@ -19,21 +19,22 @@ using controller::State;
 
 namespace {
 
-// The laser-safety invariants (controller.h, S1–S6) checked against what the
-// plant actually sees on its pins, every tick.
+// The laser-safety rules (controller.h) checked by the plant's safety
+// monitor, from the pins, every tick; the first broken one is kept with its time.
 struct SafetyCheck {
+  const plant::SafetyMonitor* monitor = nullptr;
   bool held = true;
   std::string violation;
   uint64_t ticks = 0;
 };
 
-void CheckTick(void* context, const controller::Machine& machine, const plant::Plant& plant, uint32_t now) {
+void CheckTick(void* context, const controller::Machine&, const plant::Plant&, uint32_t now) {
   auto* check = static_cast<SafetyCheck*>(context);
   ++check->ticks;
-  if (!check->held) return;
-  if (const char* broken = plant::LaserSafetyViolation(machine, plant, now)) {
+  if (check->held && check->monitor->violations() > 0) {
     check->held = false;
-    check->violation = fmt::format("{} (tick {}, t = {:.3f} s)", broken, check->ticks, now / 1000.0);
+    check->violation =
+        fmt::format("{} (tick {}, t = {:.3f} s)", check->monitor->first_violation(), check->ticks, now / 1000.0);
   }
 }
 
@@ -163,8 +164,11 @@ SimResult Simulate(const Scene& scene, const SimOptions& options) {
   machine.Boot();
   if (machine.boot_params().fault) throw std::logic_error("simulated boot did not load the stored parameters");
 
+  plant::SafetyMonitor monitor(options.params);
   SafetyCheck check;
+  check.monitor = &monitor;
   plant::HarvestOptions harvest_options;
+  harvest_options.monitor = &monitor;
   harvest_options.on_tick = &CheckTick;
   harvest_options.context = &check;
   result.harvest = plant::RunHarvest(machine, hal, plant, fruit.data(), static_cast<uint32_t>(fruit.size()),

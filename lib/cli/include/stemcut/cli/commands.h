@@ -155,4 +155,30 @@ struct StatusCommandOptions {
 };
 int RunStatus(const StatusCommandOptions& options, Context& ctx);
 
+struct TargetsCommandOptions {
+  std::string file;  // a targets CSV (device/targets_file.h) or a harvest scene's fruit (YAML)
+  DeviceOptions device;
+};
+// Sends a target list to the controller (checked here against the set it runs on).
+int RunTargets(const TargetsCommandOptions& options, Context& ctx);
+
+struct ControlCommandOptions {
+  std::string command;  // home, start, stop or reset
+  DeviceOptions device;
+};
+int RunControl(const ControlCommandOptions& options, Context& ctx);
+
+struct HarvestCommandOptions {
+  std::string file;          // as for targets
+  DeviceOptions device;
+  double timeout_s = 900.0;  // the whole run, from the first command
+  int poll_ms = 100;         // status poll interval
+
+  bool Validate(std::string* error) const;
+};
+// Loads the targets, brings the controller to idle (reset, home), starts,
+// and follows it until it is idle again (exit 0 when every target was
+// harvested) or in alarm (exit 3).
+int RunHarvest(const HarvestCommandOptions& options, Context& ctx);
+
 }  // namespace stemcut::cli

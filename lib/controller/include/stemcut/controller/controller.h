@@ -22,31 +22,71 @@
 // kHomeSwitchNotFound. Then pull off at kHomePullOffSpeedMmS until it opens;
 // still closed after kHomePullOffTimeoutMs is kHomePullOffFailed.
 //
-// Laser safety, as invariants the property test checks on every tick:
-//   S1 the laser is on only in kCut;
-//   S2 ... with the trapper closed and settled;
+// Commands (home, start, stop, reset) act in the tick they arrive in,
+// through Apply(), which says at once whether each was taken or why not:
+// nothing acknowledged is silently dropped or replaced (the link answers
+// with Apply's code). A stop always is taken, and once taken it takes
+// precedence for the rest of its tick (Machine refuses any later command of
+// that tick with kStopTakesPrecedence).
+//
+// Beams are debounced on the way into the state machine: a break counts as
+// the fruit falling (or, before the cut, as a blocked beam) once it has read
+// broken for beam_debounce_ms. The laser does not wait for that: a beam
+// broken in this tick turns it off in this tick (S6); a break that clears
+// before it is confirmed was a glitch, and the cut goes on.
+//
+// Laser safety, as rules. The tests check them against what the plant sees
+// (the laser pin, the servo's angle, the interlock and beam inputs, the
+// gantry's pose, the flash bytes and the log of acknowledged commands),
+// never through this class's accessors:
+//   S1 the laser is on only in kCut: the gantry at rest at a loaded target's
+//      cut pose;
+//   S2 ... with the trapper closed and settled (kTrapperSettleMs);
 //   S3 ... with the interlock healthy in this tick's inputs;
 //   S4 ... with the on-time below the parameter set's limit;
 //   S5 ... and never while an alarm is active;
 //   S6 a broken beam in this tick's inputs turns it off in this tick;
-//   S7 power-up comes up with the laser off, in kAlarm(kNotHomed) until homed.
-// Every fault ends in kAlarm with the laser off; only reset leaves it, back
-// to kNotHomed. Firmware cannot keep a floating laser-enable pin low during
-// power-up, before it runs: the board needs a pull-down on that line and a
-// hardware interlock in series with it.
+//   S7 power-up comes up with the laser off, in kAlarm(kNotHomed) until homed;
+//   S8 an acknowledged stop turns the laser off within the tick it is
+//      acknowledged in, and it stays off until a start acknowledged later;
+//   S9 a refused parameter write changes nothing: the flash bytes and the
+//      set in use are what they were (every check runs before the store);
+//   S10 every fault ends in kAlarm with the laser off; only reset leaves it,
+//      back to kNotHomed.
+// Firmware cannot keep a floating laser-enable pin low during power-up,
+// before it runs: the board needs a pull-down on that line and a hardware
+// interlock in series with it.
 #pragma once
 
 #include <cstdint>
 
 #include "stemcut/controller/alarms.h"
 #include "stemcut/controller/config.h"
+#include "stemcut/controller/replies.h"
 #include "stemcut/params/schema.h"
 
 namespace stemcut::controller {
 
+// The states, with the numbers the status reply carries: a number never
+// changes meaning; new states are added at the end.
+#define STEMCUT_STATES(X)        \
+  X(0, kAlarm, "alarm")          \
+  X(1, kHoming, "homing")        \
+  X(2, kIdle, "idle")            \
+  X(3, kMoveBelow, "move_below") \
+  X(4, kRise, "rise")            \
+  X(5, kRetract, "retract")      \
+  X(6, kClose, "close_trapper")  \
+  X(7, kCut, "cut")              \
+  X(8, kOpen, "open_trapper")    \
+  X(9, kRehome, "rehome_lens")
+
 enum class State : uint8_t {
-  kAlarm, kHoming, kIdle, kMoveBelow, kRise, kRetract, kClose, kCut, kOpen, kRehome,
+#define STEMCUT_STATE_ENUM(number, name, text) name = number,
+  STEMCUT_STATES(STEMCUT_STATE_ENUM)
+#undef STEMCUT_STATE_ENUM
 };
+// The state's name; "unknown" for numbers not in the table.
 const char* ToString(State state);
 
 struct Target {
@@ -58,7 +98,10 @@ struct Target {
 // inside the gantry's travel (config::kGantryTravelMm) and t is finite.
 bool TargetInTravel(const Target& t, const params::ParamSet& params);
 
-enum class Command : uint8_t { kNone, kHome, kStart, kStop, kReset };
+// What the link's home, start, stop and reset messages and the front
+// panel's buttons ask for.
+enum class Command : uint8_t { kNone = 0, kHome = 1, kStart = 2, kStop = 3, kReset = 4 };
+const char* ToString(Command command);
 
 struct Inputs {
   uint32_t now_ms = 0;
@@ -66,7 +109,7 @@ struct Inputs {
   bool beam_broken[3] = {};    // photo-interrupters under the groove (dead emitter reads broken)
   bool lens_switch = false;    // lens stage at its limit switch
   bool gantry_in_position = false;
-  Command command = Command::kNone;
+  Command command = Command::kNone;  // applied first, as Apply() would (tests drive it this way)
 };
 
 struct Outputs {
@@ -83,7 +126,7 @@ struct Status {
   uint32_t target = 0;          // index of the target in progress
   uint32_t targets = 0;
   uint32_t harvested = 0;
-  uint32_t last_on_time_ms = 0;  // laser on-time of the last cut
+  uint32_t last_on_time_ms = 0;  // the last cut's time from laser on to its end, whatever ended it
   bool params_fault = false;     // running on compiled-in defaults: flash held no valid set
 };
 
@@ -99,14 +142,33 @@ class Controller {
  public:
   explicit Controller(const params::ParamSet& params, const Options& options = {});
 
-  // New parameters (validated by the caller); refused (false) during a cycle.
-  // A set accepted clears params_fault.
-  bool SetParams(const params::ParamSet& params);
+  // Acts on a command now (its effect shows in this tick's outputs) and says
+  // whether it was taken: kOk, or why not (kNotNow, kNoTargets,
+  // kInterlockOpen). Stop and reset are always taken.
+  Reply Apply(Command command, uint32_t now_ms, bool interlock_ok);
+
+  // Whether `params` would be taken now: kOk, kBusy (during a cycle or
+  // homing), kParamsRejected (it does not validate; *why says how), or
+  // kTargetOutOfTravel (a loaded target would leave the travel with its
+  // approach offsets). Changes nothing.
+  Reply CheckParams(const params::ParamSet& params, params::Result* why = nullptr) const;
+  // Takes `params` if CheckParams says kOk (clearing params_fault).
+  Reply SetParams(const params::ParamSet& params);
   // At boot: the compiled-in defaults are in use (no valid set in flash).
   void MarkParamsFault() { status_.params_fault = true; }
-  // New targets for the next start; refused during a cycle, beyond capacity,
-  // or when one lies outside the travel (TargetInTravel).
-  bool SetTargets(const Target* targets, uint32_t count);
+
+  // Targets, loaded in chunks: the list has `total` targets, this chunk
+  // holds [index, index + count). index 0 begins a new list (the previous
+  // one is dropped once the chunk is taken); later chunks must continue it.
+  // The list is in use (start allowed) once every target is in. Refused,
+  // changing nothing: during a cycle (kBusy), total beyond kMaxTargets
+  // (kTooManyTargets), a chunk past total (kBadLength), out of order
+  // (kTargetsOutOfOrder), a target outside the travel (kTargetOutOfTravel).
+  Reply LoadTargets(uint32_t total, uint32_t index, const Target* targets, uint32_t count);
+  // A whole list in one chunk.
+  bool SetTargets(const Target* targets, uint32_t count) {
+    return LoadTargets(count, 0, targets, count) == Reply::kOk;
+  }
 
   // One control tick: outputs from this tick's inputs.
   Outputs Tick(const Inputs& in);
@@ -120,7 +182,9 @@ class Controller {
   void Enter(State s, uint32_t now);
   void Raise(Alarm a, uint32_t now);
   bool InCycle() const;
-  bool AnyBeam(const Inputs& in) const { return in.beam_broken[0] || in.beam_broken[1] || in.beam_broken[2]; }
+  static bool AnyBeam(const Inputs& in) { return in.beam_broken[0] || in.beam_broken[1] || in.beam_broken[2]; }
+  // The beams after the debounce: broken for beam_debounce_ms up to now.
+  bool BeamConfirmed(const Inputs& in);
   void MoveTo(float x, float y, float z, Outputs* out);
   void EmitMove(Outputs* out);  // the gantry target of the current move step
   void StartLensHoming(uint32_t now);
@@ -129,6 +193,7 @@ class Controller {
   void NextTarget(uint32_t now);
 
   params::ParamSet params_;
+  uint32_t on_time_limit_ms_ = 0;  // params_.laser_on_time_limit_s in ms
   Options options_;
   Target targets_[config::kMaxTargets] = {};
   Status status_;
@@ -149,6 +214,10 @@ class Controller {
   uint32_t laser_since_ = 0;
   float sweep_direction_ = 1.0f;
   uint32_t sweep_since_ = 0;
+  bool beam_raw_ = false;       // a beam read broken in the last tick
+  uint32_t beam_since_ = 0;     // since when it has read broken
+  uint32_t loading_total_ = 0;  // a list being loaded: its size ...
+  uint32_t loaded_ = 0;         // ... and how many are in
 };
 
 }  // namespace stemcut::controller

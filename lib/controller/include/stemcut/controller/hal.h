@@ -33,7 +33,9 @@ class Hal {
   virtual void MoveGantry(const float target_mm[3]) = 0;
   // UART: the next received byte, or -1 when none is waiting.
   virtual int UartRead() = 0;
-  virtual void UartWrite(const uint8_t* data, size_t count) = 0;
+  // Hands bytes to the UART without waiting: returns how many it took (the
+  // rest stay with the caller for a later tick).
+  virtual size_t UartWrite(const uint8_t* data, size_t count) = 0;
   virtual Flash& flash() = 0;
 
  protected:

@@ -25,6 +25,13 @@ struct Reply {
   std::vector<uint8_t> body;  // after the code byte
 };
 
+// The controller's answer to a ping.
+struct DeviceInfo {
+  uint32_t protocol_version = 0;
+  uint32_t max_targets = 0;
+  uint32_t max_body = 0;
+};
+
 // The controller's status reply, decoded.
 struct DeviceStatus {
   controller::State state = controller::State::kAlarm;
@@ -34,6 +41,10 @@ struct DeviceStatus {
   bool params_fault = false;  // running on compiled-in defaults (no valid set in its flash)
 };
 
+// A refusal's code and, for a refused parameter blob, which check failed:
+// "reply 6 (...): field expected_cut_time_s: the rule ... is broken".
+std::string DescribeRefusal(const Reply& reply);
+
 class LinkClient {
  public:
   LinkClient(Transport& transport, const LinkOptions& options);
@@ -41,10 +52,18 @@ class LinkClient {
   // Sends a command and waits for its reply; DeviceError when none comes.
   Reply Request(controller::MessageType type, const std::vector<uint8_t>& body = {});
 
-  void Ping();
+  // Checks that the controller answers and speaks this protocol version
+  // (DeviceError otherwise).
+  DeviceInfo Ping();
   std::vector<uint8_t> ReadParamsBlob();
-  // The controller's reply code (kOk: stored in flash and in use).
-  controller::Reply WriteParamsBlob(const std::vector<uint8_t>& blob);
+  // The controller's reply (kOk: stored in flash and in use; a refusal's
+  // body says which check failed, see DescribeRefusal).
+  Reply WriteParamsBlob(const std::vector<uint8_t>& blob);
+  // The whole list, in chunks of kMaxTargetsPerFrame: kOk, or the first
+  // refusal (the list is then not in use).
+  Reply LoadTargets(const std::vector<controller::Target>& targets);
+  // Home, start, stop or reset: kOk when taken, else why not.
+  controller::Reply Command(controller::MessageType command);
   DeviceStatus Status();
 
  private:

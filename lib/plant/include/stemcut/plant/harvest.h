@@ -10,6 +10,7 @@
 #include "stemcut/controller/machine.h"
 #include "stemcut/controller/text_line.h"
 #include "stemcut/plant/plant.h"
+#include "stemcut/plant/safety_monitor.h"
 #include "stemcut/plant/sim_hal.h"
 
 namespace stemcut::plant {
@@ -35,6 +36,10 @@ struct HarvestResult {
   float stray_laser_s = 0.0f;  // laser on with no stem in the groove, no fruit falling
   float laser_after_estop_s = 0.0f;  // laser on after the e-stop opened
   uint32_t harvested = 0;
+  // The safety monitor's verdict (HarvestOptions::monitor): ticks on which
+  // a rule broke, and the first rule broken (nullptr: none).
+  uint32_t safety_violations = 0;
+  const char* safety_violation = nullptr;
 };
 
 struct HarvestOptions {
@@ -45,17 +50,16 @@ struct HarvestOptions {
   // Called after every tick's Step(), before the plant advances (optional).
   void (*on_tick)(void* context, const controller::Machine& machine, const Plant& plant, uint32_t now_ms) = nullptr;
   void* context = nullptr;
+  // Checks the laser-safety rules on every tick, from the plant's pins and
+  // the commands this run takes (optional; the caller sets it up with the
+  // parameter set it stored).
+  SafetyMonitor* monitor = nullptr;
 };
 
 // Runs machine (booted by the caller) over plant (reset by the caller with
 // the same fruit) through hal. The targets are the fruit's.
 HarvestResult RunHarvest(controller::Machine& machine, SimHal& hal, const Plant& plant, const Fruit* fruits,
                          uint32_t count, const HarvestOptions& options = {});
-
-// The laser-safety invariants S1–S6 of controller.h, checked against what
-// the plant sees on its pins after a tick's Step(): nullptr when they hold,
-// else which one broke. Only a laser that is on can break them.
-const char* LaserSafetyViolation(const controller::Machine& machine, const Plant& plant, uint32_t now_ms);
 
 // The run as report lines, the same on the firmware's UART and from
 // `stemcut sim --report-lines`:

@@ -91,10 +91,19 @@ class Plant {
 
   // Advances the model by dt seconds.
   void Advance(float dt_s);
+
+  // What an operator or the world does to the machine, at any time (the
+  // randomised tests): the e-stop chain opened (false) or closed again, and
+  // something crossing the beams for `ms` (debris, a finger, a noisy
+  // receiver), whatever the fruit does.
+  void SetInterlock(bool ok) { operator_interlock_ok_ = ok; }
+  // The glitch shows from the next Advance() on, for `ms` of plant time.
+  void GlitchBeams(uint32_t ms) { glitch_us_ = ms * 1000u; }
   bool ReadPin(controller::Pin pin) const;
 
   float time_s() const { return time_s_; }
   const float* gantry_mm() const { return position_; }
+  const float* gantry_velocity_mm_s() const { return velocity_; }
   float lens_mm() const { return lens_mm_; }
   float servo_deg() const { return servo_deg_; }
   bool laser() const { return laser_; }
@@ -127,6 +136,8 @@ class Plant {
   float cut_started_s_ = -1.0f;  // when the laser came on at the current stem
   bool beam_broken_ = false;
   bool estop_open_ = false;
+  bool operator_interlock_ok_ = true;
+  uint32_t glitch_us_ = 0;  // beams read broken for this much longer
 };
 
 }  // namespace stemcut::plant

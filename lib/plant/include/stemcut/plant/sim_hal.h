@@ -22,10 +22,14 @@ class RamFlash final : public controller::Flash {
   bool Read(size_t offset, uint8_t* out, size_t count) override;
   bool Write(size_t offset, const uint8_t* data, size_t count) override;
   bool Erase(size_t offset) override;
+  // The bytes as stored, and how many writes and erases changed them so far.
+  const uint8_t* bytes() const { return bytes_; }
+  uint32_t changes() const { return changes_; }
 
  private:
   uint8_t* bytes_;
   size_t size_, sector_;
+  uint32_t changes_ = 0;
 };
 
 // A fixed-capacity byte queue; a push to a full queue drops the byte.
@@ -55,7 +59,10 @@ class SimHal final : public controller::Hal {
   void SetServoAngle(float deg) override { plant_.SetServoAngle(deg); }
   void MoveGantry(const float target_mm[3]) override { plant_.MoveGantry(target_mm); }
   int UartRead() override { return rx_.Pop(); }
-  void UartWrite(const uint8_t* data, size_t count) override;
+  size_t UartWrite(const uint8_t* data, size_t count) override;
+  // The UART's line rate as bytes it takes per tick (0: no limit, only the
+  // queue's room); 115200 baud 8N1 moves 11.52 bytes per ms.
+  void set_uart_bytes_per_tick(size_t n) { uart_bytes_per_tick_ = n; }
   controller::Flash& flash() override { return flash_; }
 
   ByteQueue& to_controller() { return rx_; }
@@ -66,6 +73,8 @@ class SimHal final : public controller::Hal {
   controller::Flash& flash_;
   uint32_t now_ms_ = 0;
   ByteQueue rx_, tx_;
+  size_t uart_bytes_per_tick_ = 0;
+  size_t uart_sent_this_tick_ = 0;
 };
 
 }  // namespace stemcut::plant
