@@ -21,6 +21,8 @@ packages=(
   gcc-arm-none-eabi libnewlib-arm-none-eabi libstdc++-arm-none-eabi-newlib qemu-system-arm
   # the serial-link fuzz target (clang's libFuzzer)
   clang libclang-rt-14-dev
+  # the independent link client and safety checker the QEMU tests run
+  python3 python3-yaml
 )
 
 missing=()

@@ -89,7 +89,16 @@ if(STEMCUT_FIRMWARE_ENABLED)
              COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/firmware/qemu_push.sh ${STEMCUT_QEMU}
                      ${STEMCUT_FIRMWARE_DIR}/stemcut-fw-serve.elf $<TARGET_FILE:stemcut> ${PROJECT_SOURCE_DIR}
                      ${CMAKE_CURRENT_BINARY_DIR}/qemu_push)
-    set_tests_properties(firmware.qemu_harvest firmware.qemu_push PROPERTIES TIMEOUT 180)
+    add_test(NAME firmware.qemu_watchdog
+             COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/firmware/qemu_watchdog.sh ${STEMCUT_QEMU}
+                     ${STEMCUT_FIRMWARE_DIR}/stemcut-fw.elf ${STEMCUT_FIRMWARE_DIR}/stemcut-fw-nofeed.elf
+                     $<TARGET_FILE:stemcut> ${CMAKE_CURRENT_BINARY_DIR}/qemu_watchdog)
+    add_test(NAME firmware.qemu_link_harvest
+             COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/firmware/qemu_link_harvest.sh ${STEMCUT_QEMU}
+                     ${STEMCUT_FIRMWARE_DIR}/stemcut-fw-serve.elf $<TARGET_FILE:stemcut>
+                     ${PROJECT_SOURCE_DIR}/data/sim/scene.yaml ${CMAKE_CURRENT_BINARY_DIR}/qemu_link_harvest)
+    set_tests_properties(firmware.qemu_harvest firmware.qemu_push firmware.qemu_watchdog firmware.qemu_link_harvest
+                         PROPERTIES TIMEOUT 180)
   endif()
 endif()
 

@@ -1,6 +1,7 @@
 // stemcut push and stemcut status: the controller over its serial link.
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <chrono>
 #include <filesystem>
 #include <optional>
@@ -251,9 +252,14 @@ int RunHarvest(const HarvestCommandOptions& options, Context& ctx) {
     uint32_t reported = 0;
     s = wait(
         [&](const device::DeviceStatus& x) {
-          for (; reported < x.harvested; ++reported) {
-            ctx.out << fmt::format("fruit {}: harvested (last laser on-time {} ms)\n", reported + 1, x.last_on_time_ms);
+          // The status carries the last cut's on-time only: it belongs to a
+          // fruit when that fruit is the only one harvested since the last poll.
+          if (x.harvested == reported + 1) {
+            ctx.out << fmt::format("fruit {}: harvested, laser on {} ms\n", x.harvested, x.last_on_time_ms);
+          } else if (x.harvested > reported) {
+            ctx.out << fmt::format("fruit {}-{}: harvested\n", reported + 1, x.harvested);
           }
+          reported = std::max(reported, x.harvested);
           return x.state == State::kIdle || x.state == State::kAlarm;
         },
         "the harvest");
