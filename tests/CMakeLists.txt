@@ -108,3 +108,6 @@ add_executable(link_fuzz_replay fuzz/link_fuzz.cc fuzz/link_fuzz_replay.cc)
 target_link_libraries(link_fuzz_replay PRIVATE stemcut::plant stemcut::warnings)
 add_test(NAME link_fuzz_replay COMMAND link_fuzz_replay ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus 20000)
 set_tests_properties(link_fuzz_replay PROPERTIES PASS_REGULAR_EXPRESSION "4 corpus files and 20000 random inputs, no violation")
+
+# The documentation's tables against the code's.
+stemcut_add_test(NAME docs_test SOURCES docs/docs_test.cc DEPS stemcut::controller)

@@ -70,5 +70,41 @@ TEST(DeviceCommands, OutOfRangeLinkOptionsAreBadInput) {
   EXPECT_NE(r.err.find("status: error: --timeout-ms: expected 1 to 60000 ms"), std::string::npos) << r.err;
 }
 
+// A bad targets file is bad input, named with its line and column, before
+// anything is sent (the port is never opened).
+TEST(DeviceCommands, BadTargetsFilesAreRefusedBeforeAnythingIsSent) {
+  const auto dir = stemcut::testing::ScratchDir("targets_bad");
+  struct Case {
+    const char* text;
+    const char* expected;
+  } cases[] = {
+      {"x,y,z\n1,2,3\n", ":1: expected the header x_mm,y_mm,z_bottom_mm,z_top_mm"},
+      {"x_mm,y_mm,z_bottom_mm,z_top_mm\n100,150,nan,190\n", ":2:3 (z_bottom_mm): expected a finite number"},
+      {"x_mm,y_mm,z_bottom_mm,z_top_mm\n100,150,190,150\n", ":2:4 (z_top_mm): z_top_mm is below z_bottom_mm"},
+      {"x_mm,y_mm,z_bottom_mm,z_top_mm\n", ":1: table has a header but no data rows"},
+  };
+  int i = 0;
+  for (const Case& c : cases) {
+    const std::string path = stemcut::testing::WriteText(dir / ("t" + std::to_string(i++) + ".csv"), c.text);
+    for (const char* command : {"targets", "harvest"}) {
+      const Result r = RunCli({command, path, "--port", "/dev/no-such-port"});
+      EXPECT_EQ(r.code, kExitBadInput) << c.text;
+      EXPECT_NE(r.err.find(path + c.expected), std::string::npos) << r.err;
+    }
+  }
+  std::string many = "x_mm,y_mm,z_bottom_mm,z_top_mm\n";
+  for (int k = 0; k < 33; ++k) many += std::to_string(10 + k) + ",150,150,190\n";
+  const std::string path = stemcut::testing::WriteText(dir / "many.csv", many);
+  const Result r = RunCli({"targets", path, "--port", "/dev/no-such-port"});
+  EXPECT_EQ(r.code, kExitBadInput);
+  EXPECT_NE(r.err.find("33 targets; the controller holds at most 32"), std::string::npos) << r.err;
+}
+
+TEST(DeviceCommands, ControlTakesOnlyTheFourCommands) {
+  const Result r = RunCli({"control", "launch", "--port", "/dev/null"});
+  EXPECT_EQ(r.code, kExitBadInput);
+  EXPECT_NE(r.err.find("launch"), std::string::npos) << r.err;
+}
+
 }  // namespace
 }  // namespace stemcut::cli

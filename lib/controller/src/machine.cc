@@ -81,14 +81,13 @@ void Machine::ServeLink(LinkContext* link) {
   while (tx_.free() >= kMaxFrame && frames <= kLinkWindow) {
     const int byte = hal_.UartRead();
     if (byte < 0) return;
-    Message m;
     Reply error = Reply::kOk;
-    const FrameDecoder::Result r = decoder_.Feed(static_cast<uint8_t>(byte), &m, &error);
+    const FrameDecoder::Result r = decoder_.Feed(static_cast<uint8_t>(byte), &received_, &error);
     if (r == FrameDecoder::Result::kNone) continue;
     ++frames;
     if (r == FrameDecoder::Result::kMessage) {
       ++frames_ok_;
-      Send(HandleMessage(m, controller_, hal_.flash(), link));
+      Send(HandleMessage(received_, controller_, hal_.flash(), link));
     } else {
       ++frames_rejected_;
       Message reply;

@@ -14,8 +14,8 @@ namespace {
 void StepOnce(controller::Machine& machine, SimHal& hal, const Plant& plant, const HarvestOptions& options) {
   if (options.before_tick) options.before_tick(options.context);
   machine.Step();
-  if (options.monitor) options.monitor->Check(plant, hal.NowMs());
   if (options.on_tick) options.on_tick(options.context, machine, plant, hal.NowMs());
+  if (options.monitor) options.monitor->Check(plant, hal.NowMs());
 }
 
 template <typename Done>

@@ -83,7 +83,10 @@ const char* SafetyMonitor::Check(const Plant& plant, uint32_t now) {
   const char* broken = Rule(plant, now);
   if (broken != nullptr) {
     ++violations_;
-    if (first_ == nullptr) first_ = broken;
+    if (first_ == nullptr) {
+      first_ = broken;
+      first_ms_ = now;
+    }
   }
   return broken;
 }

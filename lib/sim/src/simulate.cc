@@ -19,25 +19,6 @@ using controller::State;
 
 namespace {
 
-// The laser-safety rules (controller.h) checked by the plant's safety
-// monitor, from the pins, every tick; the first broken one is kept with its time.
-struct SafetyCheck {
-  const plant::SafetyMonitor* monitor = nullptr;
-  bool held = true;
-  std::string violation;
-  uint64_t ticks = 0;
-};
-
-void CheckTick(void* context, const controller::Machine&, const plant::Plant&, uint32_t now) {
-  auto* check = static_cast<SafetyCheck*>(context);
-  ++check->ticks;
-  if (check->held && check->monitor->violations() > 0) {
-    check->held = false;
-    check->violation =
-        fmt::format("{} (tick {}, t = {:.3f} s)", check->monitor->first_violation(), check->ticks, now / 1000.0);
-  }
-}
-
 std::string Outcome(const plant::CycleRecord& r) {
   if (r.harvested) return "harvested";
   if (r.alarm != Alarm::kNone) {
@@ -164,17 +145,18 @@ SimResult Simulate(const Scene& scene, const SimOptions& options) {
   machine.Boot();
   if (machine.boot_params().fault) throw std::logic_error("simulated boot did not load the stored parameters");
 
+  // The laser-safety rules (controller.h), checked every tick by the plant's
+  // monitor from the pins and the commands the run takes.
   plant::SafetyMonitor monitor(options.params);
-  SafetyCheck check;
-  check.monitor = &monitor;
   plant::HarvestOptions harvest_options;
   harvest_options.monitor = &monitor;
-  harvest_options.on_tick = &CheckTick;
-  harvest_options.context = &check;
   result.harvest = plant::RunHarvest(machine, hal, plant, fruit.data(), static_cast<uint32_t>(fruit.size()),
                                      harvest_options);
-  result.invariants_held = check.held;
-  result.violation = check.violation;
+  result.invariants_held = monitor.violations() == 0;
+  if (!result.invariants_held) {
+    result.violation = fmt::format("{} (t = {:.3f} s; {} ticks broke a rule)", monitor.first_violation(),
+                                   monitor.first_violation_ms() / 1000.0, monitor.violations());
+  }
 
   const plant::HarvestResult& h = result.harvest;
   int n = 0;

@@ -86,6 +86,7 @@ class Machine {
   Hal& hal_;
   Controller controller_;
   FrameDecoder decoder_;
+  Message received_;  // the frame the decoder completed last
   LoadResult boot_;
   Outputs last_;
   TxRing tx_;

@@ -47,7 +47,8 @@ struct HarvestOptions {
   // Called before every tick's Step() (optional): with on_tick, it brackets
   // the controller's own work, without the plant's.
   void (*before_tick)(void* context) = nullptr;
-  // Called after every tick's Step(), before the plant advances (optional).
+  // Called after every tick's Step(), before the monitor's check and the
+  // plant's advance (optional).
   void (*on_tick)(void* context, const controller::Machine& machine, const Plant& plant, uint32_t now_ms) = nullptr;
   void* context = nullptr;
   // Checks the laser-safety rules on every tick, from the plant's pins and

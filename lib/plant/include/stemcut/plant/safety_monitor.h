@@ -52,6 +52,7 @@ class SafetyMonitor {
 
   uint32_t violations() const { return violations_; }
   const char* first_violation() const { return first_; }
+  uint32_t first_violation_ms() const { return first_ms_; }
   uint32_t laser_on_ticks() const { return laser_on_ticks_; }
 
  private:
@@ -70,6 +71,7 @@ class SafetyMonitor {
   uint32_t episode_start_ = 0;  // when it first came on there
   uint32_t violations_ = 0;
   const char* first_ = nullptr;
+  uint32_t first_ms_ = 0;
   uint32_t laser_on_ticks_ = 0;
 };
 
