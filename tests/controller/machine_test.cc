@@ -70,7 +70,7 @@ TEST(Machine, BootsOnDefaultsWithAFaultFromEmptyFlashWithTheLaserOff) {
   EXPECT_TRUE(rig.machine.boot_params().fault);
   EXPECT_TRUE(rig.machine.controller().status().params_fault);  // visible in the status reply
   const Message status = rig.Send(MessageType::kStatus, {}, 3);
-  ASSERT_EQ(status.length, 11u);
+  ASSERT_EQ(status.length, 15u);
   EXPECT_EQ(status.body[10], 1);
   rig.machine.Step();
   EXPECT_FALSE(rig.plant.laser());

@@ -156,8 +156,9 @@ struct Walk {
   params::ParamSet RandomSet() {
     params::ParamSet s = params::Defaults();
     s.spot_diameter_mm = static_cast<float>(0.3 + 1.2 * u(rng));
-    s.trapper_open_deg = static_cast<float>(60 + 40 * u(rng));
-    s.trapper_closed_deg = static_cast<float>(110 + 30 * u(rng));
+    // Any travel the servo allows, up to 180°: the laser must wait for the longest.
+    s.trapper_open_deg = static_cast<float>(100 * u(rng));
+    s.trapper_closed_deg = static_cast<float>(110 + 70 * u(rng));
     s.laser_on_time_limit_s = static_cast<float>(0.6 + 2.0 * u(rng));
     s.expected_cut_time_s = static_cast<float>(0.1 + 0.4 * u(rng));
     // Now and then so deep that the low fruit's approach would leave the travel.

@@ -215,13 +215,14 @@ def decode_ping(data):
 
 
 def decode_status(data):
-    if len(data) != 10:
+    if len(data) != 14:
         raise FrameError("status reply of %d bytes" % len(data))
     state, alarm, target, targets, harvested = data[0:5]
     on_ms = struct.unpack("<I", data[5:9])[0]
+    uptime_ms = struct.unpack("<I", data[10:14])[0]
     return {"state": state, "alarm": alarm, "target": target,
             "targets": targets, "harvested": harvested,
-            "last_on_ms": on_ms, "params_fault": data[9]}
+            "last_on_ms": on_ms, "params_fault": data[9], "uptime_ms": uptime_ms}
 
 
 def decode_load_targets(data):
@@ -714,7 +715,7 @@ def self_test():
     except FrameError:
         pass
     # replies
-    st = decode_status(bytes([2, 0, 3, 11, 4]) + struct.pack("<I", 2880) + b"\x00")
+    st = decode_status(bytes([2, 0, 3, 11, 4]) + struct.pack("<I", 2880) + b"\x00" + struct.pack("<I", 12345))
     check(st["state"] == 2 and st["targets"] == 11 and st["last_on_ms"] == 2880, "status decode")
     check(decode_ping(bytes([2, 32, 160])) == {"version": 2, "max_targets": 32, "max_body": 160}, "ping decode")
     check(len(load_targets_body(11, 0, [(1, 2, 3, 4)] * 9)) == 3 + 9 * 16 <= MAX_BODY, "chunk size")

@@ -1,47 +1,64 @@
 #!/usr/bin/env bash
 # The board image's watchdog under QEMU (lm3s6965evb models the Stellaris
-# watchdog, WDTLOCK included; with -no-reboot a watchdog reset ends QEMU):
-#   - the board image runs for 8 s without a reset, never writes a locked
-#     watchdog register, and still answers `stemcut status` over its UART0
-#     link after 5 s (its main loop, and the feed in it, are running);
-#   - the same image built without the feed is reset within 2 s.
+# watchdog, WDTLOCK included; with -no-reboot a watchdog reset ends QEMU).
+# QEMU runs with -icount shift=0,sleep=off: the firmware's clock is counted
+# in instructions, not taken from the host's, so a busy host cannot starve
+# it past a watchdog deadline, and minutes of firmware time pass in seconds.
+#   - the board image runs past 5 s of its own time (the status reply's
+#     uptime) with no reset, twice in a row (uptime only grows), and never
+#     writes a locked watchdog register;
+#   - the same image built without the feed is reset (QEMU ends).
 #   qemu_watchdog.sh QEMU BOARD_ELF NOFEED_ELF STEMCUT WORK_DIR
 set -euo pipefail
 qemu=$1 board=$2 nofeed=$3 stemcut=$4 work=$5
 rm -rf "$work" && mkdir -p "$work"
 fail() { echo "FAIL: $*" >&2; exit 1; }
 
-# 1. The board image: alive after 8 s.
-start=$(date +%s%N)
-timeout 8 "$qemu" -M lm3s6965evb -display none -monitor none -no-reboot -serial pty -serial null \
-  -d guest_errors -D "$work/board.log" -kernel "$board" > "$work/board.out" 2>&1 &
-qemu_pid=$!
+run_board() {  # run_board ELF NAME: starts QEMU in the background, sets qemu_pid and pty
+  timeout 60 "$qemu" -M lm3s6965evb -display none -monitor none -no-reboot -icount shift=0,sleep=off \
+    -serial pty -serial null -d guest_errors -D "$work/$2.log" -kernel "$1" > "$work/$2.out" 2>&1 &
+  qemu_pid=$!
+  pty=""
+  for _ in $(seq 100); do
+    pty=$(grep -o '/dev/pts/[0-9]*' "$work/$2.out" | head -n1 || true)
+    [ -n "$pty" ] && break
+    sleep 0.05
+  done
+  [ -n "$pty" ] || fail "QEMU did not report its serial pty: $(cat "$work/$2.out")"
+}
+uptime_of() {  # uptime_of FILE: the "up N s" of a status line, in ms
+  grep -o 'up [0-9.]* s' "$1" | head -n1 | awk '{ printf "%d", $2 * 1000 }'
+}
+
+# 1. The board image: alive past 5 s of its own time, and still counting up.
+run_board "$board" board
 trap 'kill $qemu_pid 2>/dev/null || true' EXIT
-pty=""
-for _ in $(seq 100); do
-  pty=$(grep -o '/dev/pts/[0-9]*' "$work/board.out" | head -n1 || true)
-  [ -n "$pty" ] && break
-  sleep 0.05
+sleep 1
+"$stemcut" status --port "$pty" --timeout-ms 1000 --attempts 3 > "$work/status1.txt" 2>&1 ||
+  fail "the board image did not answer status: $(cat "$work/status1.txt")"
+first=$(uptime_of "$work/status1.txt")
+for _ in $(seq 40); do
+  [ "$first" -ge 5000 ] && break
+  sleep 0.25
+  "$stemcut" status --port "$pty" --timeout-ms 1000 --attempts 3 > "$work/status1.txt" 2>&1 ||
+    fail "the board image stopped answering: $(cat "$work/status1.txt")"
+  first=$(uptime_of "$work/status1.txt")
 done
-[ -n "$pty" ] || fail "QEMU did not report its serial pty: $(cat "$work/board.out")"
-sleep_until() { while [ $(( ($(date +%s%N) - start) / 1000000 )) -lt "$1" ]; do sleep 0.05; done; }
-sleep_until 5000
-"$stemcut" status --port "$pty" --timeout-ms 1000 --attempts 2 > "$work/status.txt" 2>&1 ||
-  fail "the board image did not answer status after 5 s: $(cat "$work/status.txt")"
-cat "$work/status.txt"
-rc=0
-wait $qemu_pid || rc=$?
+[ "$first" -ge 5000 ] || fail "the board image's uptime did not reach 5 s ($first ms)"
+sleep 0.5
+"$stemcut" status --port "$pty" --timeout-ms 1000 --attempts 3 > "$work/status2.txt" 2>&1 ||
+  fail "the board image stopped answering after $first ms: $(cat "$work/status2.txt")"
+second=$(uptime_of "$work/status2.txt")
+cat "$work/status2.txt"
+[ "$second" -gt "$first" ] || fail "uptime went from $first to $second ms: the board image was reset"
+kill -0 $qemu_pid 2>/dev/null || fail "QEMU ended: the board image was reset by its watchdog"
+kill $qemu_pid; wait $qemu_pid 2>/dev/null || true
 trap - EXIT
-elapsed=$(( ($(date +%s%N) - start) / 1000000 ))
-[ "$rc" -eq 124 ] || fail "the board image ended after $elapsed ms with status $rc: a watchdog reset (expected to run until the 8 s timeout)"
 if grep -q "locked watchdog" "$work/board.log"; then fail "the firmware wrote a locked watchdog register: $(grep -m1 'locked watchdog' "$work/board.log")"; fi
 
-# 2. Without the feed: reset (QEMU exits) within 2 s.
-start=$(date +%s%N)
+# 2. Without the feed: reset (QEMU exits with -no-reboot) almost at once.
 rc=0
-timeout 5 "$qemu" -M lm3s6965evb -display none -monitor none -no-reboot -serial null -serial null \
-  -kernel "$nofeed" > "$work/nofeed.out" 2>&1 || rc=$?
-elapsed=$(( ($(date +%s%N) - start) / 1000000 ))
-[ "$rc" -ne 124 ] || fail "the image without the watchdog feed was not reset within 5 s"
-[ "$elapsed" -lt 2000 ] || fail "the image without the feed took $elapsed ms to be reset (expected under 2 s)"
-echo "PASS: the board image ran 8 s without a reset and answered status at 5 s; without the feed it was reset after $elapsed ms"
+timeout 30 "$qemu" -M lm3s6965evb -display none -monitor none -no-reboot -icount shift=0,sleep=off \
+  -serial null -serial null -kernel "$nofeed" > "$work/nofeed.out" 2>&1 || rc=$?
+[ "$rc" -ne 124 ] || fail "the image without the watchdog feed was not reset within 30 s of wall time"
+echo "PASS: the board image ran $second ms of its own time without a reset; without the feed it was reset (QEMU status $rc)"

@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include "common.h"
+#include "stemcut/core/json_input.h"
 #include "stemcut/cli/commands.h"
 #include "stemcut/core/atomic_file.h"
 #include "stemcut/core/error.h"
@@ -97,12 +98,14 @@ int RunStatus(const StatusCommandOptions& options, Context& ctx) {
       j["harvested"] = s.harvested;
       j["last_laser_on_ms"] = s.last_on_time_ms;
       j["params_fault"] = s.params_fault;
+      j["uptime_ms"] = s.uptime_ms;
       j["params"] = nlohmann::json::parse(tune::ParamsToJson(set));
-      ctx.out << j.dump(2) << "\n";
+      ctx.out << DumpJson(j) << "\n";
     } else {
-      ctx.out << fmt::format("{}: state {}, alarm {} ({}), target {}/{}, harvested {}, last laser on-time {} ms\n",
+      ctx.out << fmt::format("{}: state {}, alarm {} ({}), target {}/{}, harvested {}, last laser on-time {} ms, up {:.1f} s\n",
                              options.device.port, controller::ToString(s.state), static_cast<int>(s.alarm),
-                             controller::ToString(s.alarm), s.target, s.targets, s.harvested, s.last_on_time_ms);
+                             controller::ToString(s.alarm), s.target, s.targets, s.harvested, s.last_on_time_ms,
+                             s.uptime_ms / 1000.0);
       ctx.out << (s.params_fault ? "params (compiled-in defaults: no valid set in flash): " : "params: ") << Brief(set)
               << "\n";
     }

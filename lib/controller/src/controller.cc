@@ -36,8 +36,20 @@ uint32_t OnTimeLimitMs(const params::ParamSet& p) { return static_cast<uint32_t>
 
 }  // namespace
 
+uint32_t TrapperSettleMs(const params::ParamSet& p) {
+  float travel = p.trapper_closed_deg - p.trapper_open_deg;
+  if (travel < 0.0f) travel = -travel;
+  if (!(travel <= 360.0f)) travel = 360.0f;  // NaN or beyond the servo: the longest wait
+  const uint32_t ms = static_cast<uint32_t>(1000.0f * travel / config::kTrapperMinSpeedDegS + 0.999f) +
+                      config::kTrapperSettleMarginMs;
+  return ms > config::kTrapperSettleMs ? ms : config::kTrapperSettleMs;
+}
+
 Controller::Controller(const params::ParamSet& params, const Options& options)
-    : params_(params), on_time_limit_ms_(OnTimeLimitMs(params)), options_(options) {}
+    : params_(params),
+      on_time_limit_ms_(OnTimeLimitMs(params)),
+      trapper_settle_ms_(TrapperSettleMs(params)),
+      options_(options) {}
 
 bool Controller::InCycle() const {
   const State s = status_.state;
@@ -63,6 +75,7 @@ Reply Controller::SetParams(const params::ParamSet& params) {
   if (r != Reply::kOk) return r;
   params_ = params;
   on_time_limit_ms_ = OnTimeLimitMs(params);
+  trapper_settle_ms_ = TrapperSettleMs(params);
   status_.params_fault = false;
   return Reply::kOk;
 }
@@ -307,7 +320,7 @@ Outputs Controller::Tick(const Inputs& in) {
       break;
     }
     case State::kOpen:
-      if (now - trapper_since_ >= config::kTrapperSettleMs) {
+      if (now - trapper_since_ >= trapper_settle_ms_) {
         if (options_.rehome_lens_while_moving && status_.target + 1 < status_.targets) {
           NextTarget(now);
           StartLensHoming(now);

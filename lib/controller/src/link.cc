@@ -134,6 +134,13 @@ Message HandleMessage(const Message& m, Controller& controller, Flash& flash, Li
   Reply code = Reply::kOk;
   const bool empty = m.length == 0;
   const MessageType type = static_cast<MessageType>(m.type);
+  // After a stop in this tick, nothing that changes the machine is taken
+  // until the next tick: only questions (ping, status, read params) are answered.
+  const bool changes = type != MessageType::kPing && type != MessageType::kStatus && type != MessageType::kReadParams;
+  if (context->stop_taken && changes && type != MessageType::kStop) {
+    r.body[0] = static_cast<uint8_t>(Reply::kStopTakesPrecedence);
+    return r;
+  }
   switch (type) {
     case MessageType::kPing:
       if (!empty) {
@@ -197,7 +204,6 @@ Message HandleMessage(const Message& m, Controller& controller, Flash& flash, Li
     case MessageType::kReset: {
       const Command command = CommandOf(type);
       if (!empty) code = Reply::kBadLength;
-      else if (context->stop_taken && command != Command::kStop) code = Reply::kStopTakesPrecedence;
       else code = controller.Apply(command, context->now_ms, context->interlock_ok);
       if (command == Command::kStop && code == Reply::kOk) context->stop_taken = true;
       break;
@@ -215,7 +221,8 @@ Message HandleMessage(const Message& m, Controller& controller, Flash& flash, Li
       r.body[5] = static_cast<uint8_t>(s.harvested);
       params::PutU32(r.body + 6, s.last_on_time_ms);
       r.body[10] = s.params_fault ? 1 : 0;
-      r.length = 11;
+      params::PutU32(r.body + 11, context->now_ms);  // uptime: a host sees a reset as time going back
+      r.length = 15;
       break;
     }
   }

@@ -143,7 +143,7 @@ Reply LinkClient::WriteParamsBlob(const std::vector<uint8_t>& blob) { return Req
 DeviceStatus LinkClient::Status() {
   const Reply r = Request(MessageType::kStatus);
   ExpectOk(r, "status");
-  if (r.body.size() < 10) throw DeviceError("status: reply too short (" + std::to_string(r.body.size()) + " bytes)");
+  if (r.body.size() < 14) throw DeviceError("status: reply too short (" + std::to_string(r.body.size()) + " bytes)");
   DeviceStatus s;
   s.state = static_cast<controller::State>(r.body[0]);
   s.alarm = static_cast<controller::Alarm>(r.body[1]);
@@ -152,6 +152,7 @@ DeviceStatus LinkClient::Status() {
   s.harvested = r.body[4];
   s.last_on_time_ms = params::GetU32(r.body.data() + 5);
   s.params_fault = r.body[9] != 0;
+  s.uptime_ms = params::GetU32(r.body.data() + 10);
   return s;
 }
 

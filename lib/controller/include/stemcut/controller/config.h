@@ -20,9 +20,16 @@ inline constexpr uint32_t kHomeSeekTimeoutMs = 1000;
 // Pull-off: back off the switch at 2 mm/s; it must clear within 1 mm (500 ms).
 inline constexpr float kHomePullOffSpeedMmS = 2.0f;
 inline constexpr uint32_t kHomePullOffTimeoutMs = 500;
-// Trapper servo: time to travel between open and closed (a mini servo
-// turns 60° in about 0.1 s; 250 ms with margin). The laser waits for it.
+// Trapper servo, which reports no position: the time it is given to travel
+// between open and closed, and to settle. It is the travel at the slowest
+// speed the trapper's servo is specified for (kTrapperMinSpeedDegS; a mini
+// servo turns 60° in about 0.1 s, 600 °/s, so half that), plus
+// kTrapperSettleMarginMs for it to come to rest, and never less than
+// kTrapperSettleMs. The laser waits for it (S2): a 30° trapper waits 250 ms,
+// a 180° one 700 ms.
 inline constexpr uint32_t kTrapperSettleMs = 250;
+inline constexpr float kTrapperMinSpeedDegS = 300.0f;
+inline constexpr uint32_t kTrapperSettleMarginMs = 100;
 // Longest gantry move before kMoveTimeout, ms: 480 mm at the slowest
 // plausible 200 mm/s plus margin.
 inline constexpr uint32_t kMoveTimeoutMs = 4000;

@@ -41,7 +41,8 @@
 // never through this class's accessors:
 //   S1 the laser is on only in kCut: the gantry at rest at a loaded target's
 //      cut pose;
-//   S2 ... with the trapper closed and settled (kTrapperSettleMs);
+//   S2 ... with the trapper closed and settled (TrapperSettleMs: its travel
+//      at the servo's slowest rated speed, plus a margin);
 //   S3 ... with the interlock healthy in this tick's inputs;
 //   S4 ... with the on-time below the parameter set's limit;
 //   S5 ... and never while an alarm is active;
@@ -93,6 +94,10 @@ struct Target {
   float x_mm = 0.0f, y_mm = 0.0f;
   float z_bottom_mm = 0.0f, z_top_mm = 0.0f;  // the fruit's lower bound and top
 };
+
+// How long the trapper is given to move between its open and closed angles
+// and settle, ms (config.h: kTrapperMinSpeedDegS, kTrapperSettleMarginMs).
+uint32_t TrapperSettleMs(const params::ParamSet& params);
 
 // True when every pose of a cycle at `t` (below, above, retracted) lies
 // inside the gantry's travel (config::kGantryTravelMm) and t is finite.
@@ -174,7 +179,7 @@ class Controller {
   Outputs Tick(const Inputs& in);
 
   const Status& status() const { return status_; }
-  bool trapper_settled_closed() const { return trapper_closed_ && now_ - trapper_since_ >= config::kTrapperSettleMs; }
+  bool trapper_settled_closed() const { return trapper_closed_ && now_ - trapper_since_ >= trapper_settle_ms_; }
   uint32_t laser_on_ms(uint32_t now) const { return laser_on_ ? now - laser_since_ : 0; }
   const params::ParamSet& params() const { return params_; }
 
@@ -194,6 +199,7 @@ class Controller {
 
   params::ParamSet params_;
   uint32_t on_time_limit_ms_ = 0;  // params_.laser_on_time_limit_s in ms
+  uint32_t trapper_settle_ms_ = 0; // TrapperSettleMs(params_)
   Options options_;
   Target targets_[config::kMaxTargets] = {};
   Status status_;

@@ -27,7 +27,8 @@
 //                                             or the refusal: kNotNow, kNoTargets, kInterlockOpen,
 //                                             kStopTakesPrecedence (a stop came earlier in the same tick)
 //   kStatus        -                        reply: state, alarm, target, targets, harvested (1 each),
-//                                             last on-time ms (4), params fault (1: on compiled-in defaults)
+//                                             last on-time ms (4), params fault (1: on compiled-in defaults),
+//                                             uptime ms (4: since power-up)
 //
 // Flow control: the controller answers every request, in order, and sends at
 // most a FIFO's worth of bytes per tick (its transmit ring drains at the line

@@ -39,6 +39,7 @@ struct DeviceStatus {
   uint32_t target = 0, targets = 0, harvested = 0;
   uint32_t last_on_time_ms = 0;
   bool params_fault = false;  // running on compiled-in defaults (no valid set in its flash)
+  uint32_t uptime_ms = 0;     // since its power-up
 };
 
 // A refusal's code and, for a refused parameter blob, which check failed:

@@ -33,7 +33,8 @@ class SafetyMonitor {
  public:
   // Closed this long (ms, at the servo's actual angle) before the laser may
   // be on: the mechanical settling the rule demands. The controller waits
-  // kTrapperSettleMs from its command, which includes the servo's travel.
+  // TrapperSettleMs from its command, which covers the servo's travel at its
+  // slowest rated speed plus this margin.
   static constexpr uint32_t kMinClosedBeforeLaserMs = 100;
 
   explicit SafetyMonitor(const params::ParamSet& in_use) : params_(in_use) {}
