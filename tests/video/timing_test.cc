@@ -259,7 +259,12 @@ TEST(TimingConfig, ReadsRoisSettingsAndVideosRelativeToTheFile) {
   EXPECT_EQ(c.videos[1], (dir / "sub/b.mp4").string());
   const std::string bad = WriteText(dir / "bad.yaml", "timing:\n  roi: {spot: [10, 20, 30]}\n");
   EXPECT_EQ(InputErrorMessage([&] { ReadTimingConfig(bad); }),
-            bad + ":2 (timing.roi.spot): expected [x, y, w, h] with x, y ≥ 0 and w, h > 0 for 'timing.roi.spot'");
+            bad + ":2 (timing.roi.spot): expected [x, y, w, h] with x, y ≥ 0, w, h > 0 and x + w, y + h ≤ 100000 px "
+                  "for 'timing.roi.spot'");
+  // A region at INT_MAX would overflow x + w: refused as the command line's --roi is.
+  const std::string huge = WriteText(dir / "huge.yaml", "timing:\n  roi: {spot: [2147483647, 0, 2147483647, 5]}\n");
+  EXPECT_NE(InputErrorMessage([&] { ReadTimingConfig(huge); }).find(":2 (timing.roi.spot): expected [x, y, w, h]"),
+            std::string::npos);
   const std::string unknown = WriteText(dir / "unknown.yaml", "timing:\n  treshold: 3\n");
   EXPECT_NE(InputErrorMessage([&] { ReadTimingConfig(unknown); }).find(":2 (timing.treshold): unknown key"),
             std::string::npos);

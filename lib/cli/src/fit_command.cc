@@ -1,6 +1,7 @@
 #include <ostream>
 
 #include "common.h"
+#include "stemcut/core/json_input.h"
 #include "stemcut/cli/commands.h"
 #include "stemcut/core/error.h"
 #include "stemcut/optimum/cp_report.h"
@@ -32,7 +33,7 @@ int RunFit(const FitCommandOptions& options, Context& ctx) {
     for (const auto& w : result.warnings) ctx.err << "stemcut fit: warning: " << w << "\n";
     const std::string content =
         options.format == OutputFormat::kJson
-            ? optimum::FitJson(result, options.fit, options.files).dump(2) + "\n"
+            ? DumpJson(optimum::FitJson(result, options.fit, options.files)) + "\n"
             : optimum::FitText(result);
     Emit(content, options.output, ctx);
     if (result.best.empty()) {

@@ -4,6 +4,7 @@
 #include <nlohmann/json.hpp>
 
 #include "common.h"
+#include "stemcut/core/json_input.h"
 #include "stemcut/cli/commands.h"
 #include "stemcut/core/error.h"
 #include "stemcut/tune/param_files.h"
@@ -82,7 +83,7 @@ int RunSim(const SimCommandOptions& options, Context& ctx) {
         j["runs"] = nlohmann::json::array();
         for (const sim::SimResult& r : c.runs) j["runs"].push_back(ResultJson(r));
         j["comparison"] = ToJsonRows(table);
-        content = j.dump(2) + "\n";
+        content = DumpJson(j) + "\n";
       } else if (options.format == OutputFormat::kCsv) {
         content = ToCsv(table);
       } else {
@@ -111,7 +112,7 @@ int RunSim(const SimCommandOptions& options, Context& ctx) {
       } else if (options.format == OutputFormat::kJson) {
         nlohmann::json j = ResultJson(r);
         j["scene"] = options.scene;
-        content = j.dump(2) + "\n";
+        content = DumpJson(j) + "\n";
       } else if (options.format == OutputFormat::kCsv) {
         content = ToCsv(table);
       } else {

@@ -5,6 +5,7 @@
 #include <ostream>
 
 #include "common.h"
+#include "stemcut/core/json_input.h"
 #include "stemcut/cli/commands.h"
 #include "stemcut/core/atomic_file.h"
 #include "stemcut/core/error.h"
@@ -44,7 +45,7 @@ int RunSynthVideo(const SynthVideoCommandOptions& options, Context& ctx) {
     for (const auto& entry : entries) {
       const std::string path = (std::filesystem::path(dir) / entry.name).string();
       const synth::VideoTruth truth = synth::WriteTrialVideo(path, entry.options);
-      WriteFileAtomic(video::TruthPathFor(path), truth.ToJson().dump(2) + "\n");
+      WriteFileAtomic(video::TruthPathFor(path), DumpJson(truth.ToJson()) + "\n");
       ctx.err << fmt::format("stemcut synth video: {} ({})\n", path, truth.description);
     }
     return kExitOk;

@@ -2,6 +2,7 @@
 #include <ostream>
 
 #include "common.h"
+#include "stemcut/core/json_input.h"
 #include "stemcut/analysis/render.h"
 #include "stemcut/analysis/tabulate.h"
 #include "stemcut/cli/commands.h"
@@ -41,7 +42,7 @@ int RunTabulate(const TabulateOptions& options, Context& ctx) {
     std::string content;
     switch (options.format) {
       case OutputFormat::kJson:
-        content = TabulateJson(result, options.per_trial).dump(2) + "\n";
+        content = DumpJson(TabulateJson(result, options.per_trial)) + "\n";
         break;
       case OutputFormat::kMd:
         content = TabulateMarkdown(result);
@@ -94,7 +95,7 @@ int RunLateral(const LateralCommandOptions& options, Context& ctx) {
     std::string content;
     switch (options.format) {
       case OutputFormat::kJson:
-        content = LateralJson(result).dump(2) + "\n";
+        content = DumpJson(LateralJson(result)) + "\n";
         break;
       case OutputFormat::kMd:
         content = LateralMarkdown(result);

@@ -5,6 +5,7 @@
 #include <ostream>
 
 #include "common.h"
+#include "stemcut/core/json_input.h"
 #include "stemcut/cli/commands.h"
 #include "stemcut/core/atomic_file.h"
 #include "stemcut/core/error.h"
@@ -16,16 +17,9 @@ namespace {
 std::string Render(const nlohmann::json& document, const std::vector<video::VideoOutcome>& outcomes,
                    OutputFormat format) {
   if (format == OutputFormat::kCsv) return ToCsv(video::BatchTable(outcomes));
-  return document.dump(2) + "\n";
+  return DumpJson(document) + "\n";
 }
 
-nlohmann::json ReadJsonFile(const std::string& path) {
-  try {
-    return nlohmann::json::parse(ReadFile(path));
-  } catch (const nlohmann::json::parse_error& e) {
-    throw InputError(InFile(path), std::string("not valid JSON: ") + e.what());
-  }
-}
 
 // A progress bar on stderr, redrawn in place.
 void DrawProgress(std::ostream& err, size_t done, size_t total, const std::string& path) {
@@ -74,7 +68,7 @@ int RunTime(const TimeCommandOptions& options, Context& ctx) {
     const nlohmann::json document = video::BatchJson(outcomes, batch);
     Emit(Render(document, outcomes, options.format), options.output, ctx);
     if (!batch.review_dir.empty()) {
-      WriteFileAtomic(std::filesystem::path(batch.review_dir) / "settings.json", document.at("settings").dump(2) + "\n");
+      WriteFileAtomic(std::filesystem::path(batch.review_dir) / "settings.json", DumpJson(document.at("settings")) + "\n");
     }
     int failed = 0, cached = 0;
     for (const auto& o : outcomes) {
@@ -82,10 +76,12 @@ int RunTime(const TimeCommandOptions& options, Context& ctx) {
         ctx.err << "stemcut time: error: " << o.error << "\n";
         ++failed;
       }
+      if (!o.warning.empty()) ctx.err << "stemcut time: warning: " << o.path << ": " << o.warning << "\n";
       cached += o.from_cache ? 1 : 0;
     }
-    ctx.err << fmt::format("stemcut time: {} videos timed ({} from cache), {} failed\n",
-                           outcomes.size() - failed, cached, failed);
+    const size_t timed = outcomes.size() - static_cast<size_t>(failed);
+    ctx.err << fmt::format("stemcut time: {} {} timed ({} from cache), {} failed\n", timed,
+                           timed == 1 ? "video" : "videos", cached, failed);
     return failed ? kExitBadInput : kExitOk;
   });
 }
@@ -93,8 +89,12 @@ int RunTime(const TimeCommandOptions& options, Context& ctx) {
 int RunTimeMerge(const TimeMergeCommandOptions& options, Context& ctx) {
   return Guarded("time-merge", ctx, [&] {
     std::vector<nlohmann::json> documents;
-    for (const auto& path : options.inputs) documents.push_back(ReadJsonFile(path));
-    const nlohmann::json merged = video::MergeBatchJson(documents, options.inputs);
+    for (const auto& path : options.inputs) {
+      documents.push_back(ReadJsonFile(path, kMaxTableBytes));
+      WithJsonErrors(path, [&] { return video::OutcomesFromJson(documents.back(), path); });  // its structure, checked
+    }
+    const nlohmann::json merged =
+        WithJsonErrors(options.inputs.front(), [&] { return video::MergeBatchJson(documents, options.inputs); });
     Emit(Render(merged, video::OutcomesFromJson(merged, "merged"), options.format), options.output, ctx);
     ctx.err << fmt::format("stemcut time-merge: {} videos from {} documents\n", merged.at("videos").size(),
                            documents.size());
@@ -104,13 +104,15 @@ int RunTimeMerge(const TimeMergeCommandOptions& options, Context& ctx) {
 
 int RunTimeAccuracy(const TimeAccuracyCommandOptions& options, Context& ctx, video::AccuracyReport* out) {
   return Guarded("time-accuracy", ctx, [&] {
-    const auto outcomes = video::OutcomesFromJson(ReadJsonFile(options.input), options.input);
+    const nlohmann::json document = ReadJsonFile(options.input, kMaxTableBytes);
+    const auto outcomes = WithJsonErrors(options.input, [&] { return video::OutcomesFromJson(document, options.input); });
     std::vector<video::VideoTiming> timings;
     std::vector<video::VideoTruth> truths;
     for (const auto& o : outcomes) {
       if (!o.timing) throw InputError(InFile(options.input), o.path + " was not timed: " + o.error);
       const std::string truth_path = video::TruthPathFor(o.path);
-      truths.push_back(video::VideoTruth::FromJson(ReadJsonFile(truth_path), truth_path));
+      const nlohmann::json truth = ReadJsonFile(truth_path);
+      truths.push_back(WithJsonErrors(truth_path, [&] { return video::VideoTruth::FromJson(truth, truth_path); }));
       timings.push_back(*o.timing);
     }
     const video::AccuracyReport report = video::MeasureAccuracy(timings, truths);
@@ -118,7 +120,7 @@ int RunTimeAccuracy(const TimeAccuracyCommandOptions& options, Context& ctx, vid
     const OutputTable table = report.ToTable();
     std::string text;
     if (options.format == OutputFormat::kCsv) text = ToCsv(table);
-    else if (options.format == OutputFormat::kJson) text = ToJsonRows(table).dump(2) + "\n";
+    else if (options.format == OutputFormat::kJson) text = DumpJson(ToJsonRows(table)) + "\n";
     else text = ToMarkdown(table);
     Emit(text, options.output, ctx);
     ctx.err << fmt::format("stemcut time-accuracy: {} videos; {}\n", report.videos,

@@ -2,6 +2,7 @@
 #include <ostream>
 
 #include "common.h"
+#include "stemcut/core/json_input.h"
 #include "stemcut/cli/commands.h"
 #include "stemcut/core/atomic_file.h"
 #include "stemcut/core/error.h"
@@ -16,7 +17,7 @@ int RunTune(const TuneCommandOptions& options, Context& ctx) {
     const tune::TuneResult result = tune::Tune(options.tune);
     for (const auto& w : result.warnings) ctx.err << "stemcut tune: warning: " << w << "\n";
     const std::string content = options.format == OutputFormat::kJson
-                                    ? tune::TuneJson(result).dump(2) + "\n"
+                                    ? DumpJson(tune::TuneJson(result)) + "\n"
                                     : tune::TuneText(result);
     Emit(content, options.output, ctx);
     return kExitOk;

@@ -28,7 +28,10 @@ void ReadFileInChunks(const std::string& path, const std::function<void(std::str
     throw InputError({path, 0, 0, ""}, "is a directory, expected a file");
   }
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError({path, 0, 0, ""}, "cannot open file for reading");
+  if (!in) {
+    throw InputError({path, 0, 0, ""}, std::filesystem::exists(path, ec) ? "cannot open file for reading: permission denied"
+                                                                         : "no such file");
+  }
   std::vector<char> chunk(1 << 20);
   while (in) {
     in.read(chunk.data(), static_cast<std::streamsize>(chunk.size()));
@@ -37,9 +40,35 @@ void ReadFileInChunks(const std::string& path, const std::function<void(std::str
   if (in.bad()) throw InputError({path, 0, 0, ""}, "read error");
 }
 
-std::string ReadFile(const std::string& path) {
+namespace {
+
+struct TooLarge {};
+
+std::string Size(size_t bytes) {
+  return bytes >= (size_t{1} << 20) ? std::to_string(bytes >> 20) + " MiB" : std::to_string(bytes) + " bytes";
+}
+
+}  // namespace
+
+std::string ReadFile(const std::string& path, size_t max_bytes) {
+  std::error_code ec;
+  const auto status = std::filesystem::status(path, ec);
+  if (!ec && std::filesystem::is_regular_file(status)) {
+    const auto size = std::filesystem::file_size(path, ec);
+    if (!ec && size > max_bytes) {
+      throw InputError({path, 0, 0, ""}, "is " + Size(static_cast<size_t>(size)) + ", more than the " + Size(max_bytes) +
+                                             " stemcut reads as one input");
+    }
+  }
   std::string content;
-  ReadFileInChunks(path, [&](std::string_view bytes) { content.append(bytes); });
+  try {
+    ReadFileInChunks(path, [&](std::string_view bytes) {
+      if (content.size() + bytes.size() > max_bytes) throw TooLarge{};
+      content.append(bytes);
+    });
+  } catch (const TooLarge&) {
+    throw InputError({path, 0, 0, ""}, "holds more than the " + Size(max_bytes) + " stemcut reads as one input");
+  }
   return content;
 }
 

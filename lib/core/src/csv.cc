@@ -4,6 +4,7 @@
 
 #include "stemcut/core/atomic_file.h"
 #include "stemcut/core/number.h"
+#include "stemcut/core/text.h"
 
 namespace stemcut {
 namespace {
@@ -109,9 +110,12 @@ SourceLocation CsvTable::Where(const CsvRow& row, int column) const {
   return where;
 }
 
-CsvTable ParseCsv(std::string_view text, const std::string& path) {
+CsvTable ParseCsv(std::string_view raw, const std::string& path) {
   CsvTable table;
   table.path = path;
+  // One text for every output: invalid UTF-8 is read as Latin-1 (text.h).
+  const std::string utf8 = ToValidUtf8(raw);
+  std::string_view text = utf8;
   if (text.size() >= 3 && text.substr(0, 3) == "\xEF\xBB\xBF") text.remove_prefix(3);
 
   size_t pos = 0;

@@ -2,6 +2,8 @@
 
 #include <fmt/format.h>
 
+#include "stemcut/core/text.h"
+
 namespace stemcut {
 
 std::string SourceLocation::ToString() const {
@@ -12,13 +14,16 @@ std::string SourceLocation::ToString() const {
   return out;
 }
 
+// Messages are one line of valid UTF-8 whatever they quote: file names and
+// values from the input are shown with their control bytes escaped.
 InputError::InputError(SourceLocation where, const std::string& message)
-    : std::runtime_error(
-          where.ToString().empty() ? message : fmt::format("{}: {}", where.ToString(), message)),
+    : std::runtime_error(Printable(where.ToString().empty() ? message
+                                                             : fmt::format("{}: {}", where.ToString(), message),
+                                   1000)),
       where_(std::move(where)),
-      message_(message) {}
+      message_(Printable(message, 1000)) {}
 
 InputError::InputError(const std::string& message)
-    : std::runtime_error(message), message_(message) {}
+    : std::runtime_error(Printable(message, 1000)), message_(Printable(message, 1000)) {}
 
 }  // namespace stemcut

@@ -1,5 +1,6 @@
 #include "stemcut/core/output_table.h"
 
+#include <cmath>
 #include <stdexcept>
 
 #include "stemcut/core/csv.h"
@@ -55,6 +56,12 @@ bool FromString(std::string_view name, OutputFormat* format) {
 }
 
 void OutputTable::AddRow(std::vector<Cell> cells) {
+  // A number that is not finite is not a result: it is stored as an empty
+  // cell (CSV empty, JSON null), never as "nan" or "inf". The producer says
+  // why in a reason column or a warning.
+  for (Cell& cell : cells) {
+    if (const double* v = std::get_if<double>(&cell); v && !std::isfinite(*v)) cell = std::monostate{};
+  }
   if (cells.size() != columns.size()) {
     throw std::logic_error("OutputTable::AddRow: " + std::to_string(cells.size()) + " cells for " +
                            std::to_string(columns.size()) + " columns");

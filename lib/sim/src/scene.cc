@@ -6,7 +6,9 @@
 
 #include <nlohmann/json.hpp>
 
+#include "stemcut/core/atomic_file.h"
 #include "stemcut/core/error.h"
+#include "stemcut/core/json_input.h"
 #include "stemcut/core/yaml_input.h"
 #include "stemcut/models/all_models.h"
 
@@ -56,11 +58,12 @@ std::string Resolve(const fs::path& dir, const std::string& relative) {
 }
 
 void LoadCurve(const std::string& scene_path, const YAML::Node& node, CutTimeSource* source) {
-  std::ifstream in(source->curve_path);
-  if (!in) throw InputError(YamlWhere(scene_path, node, "cut_time.curve"), "cannot read '" + source->curve_path + "'");
-  nlohmann::json j;
+  std::error_code ec;
+  if (!fs::is_regular_file(source->curve_path, ec)) {
+    throw InputError(YamlWhere(scene_path, node, "cut_time.curve"), "cannot read '" + source->curve_path + "'");
+  }
+  const nlohmann::json j = ReadJsonFile(source->curve_path, kMaxTableBytes);
   try {
-    j = nlohmann::json::parse(in);
     const std::string name = j.at("curve").at("model").get<std::string>();
     source->model = models::FindModel(name);
     if (source->model == nullptr) throw InputError(InFile(source->curve_path), "unknown C_p model '" + name + "'");
@@ -78,7 +81,17 @@ void LoadCurve(const std::string& scene_path, const YAML::Node& node, CutTimeSou
 
 }  // namespace
 
+namespace {
+Scene ReadScene(const std::string& path);
+}  // namespace
+
 Scene LoadScene(const std::string& path) {
+  return WithYamlErrors(path, [&] { return ReadScene(path); });
+}
+
+namespace {
+
+Scene ReadScene(const std::string& path) {
   const YAML::Node root = LoadYamlMap(path);
   CheckYamlKeys(path, root, "", {"seed", "params", "tuned_params", "gantry", "plant", "cut_time", "fruit"});
   Scene scene;
@@ -160,5 +173,7 @@ Scene LoadScene(const std::string& path) {
   }
   return scene;
 }
+
+}  // namespace
 
 }  // namespace stemcut::sim

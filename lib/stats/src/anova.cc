@@ -22,6 +22,10 @@ AnovaResult OneWayAnova(std::span<const GroupMoments> groups) {
   for (const auto& g : groups) {
     r.n_total += g.n;
     weighted_sum += g.n * g.mean;
+    if (!std::isfinite(g.mean) || !std::isfinite(g.sd)) {
+      r.reason = "a group's mean or sd is not finite";
+      return r;
+    }
   }
   if (r.groups < 2) {
     r.reason = "needs at least 2 groups, have " + std::to_string(r.groups);
@@ -45,8 +49,13 @@ AnovaResult OneWayAnova(std::span<const GroupMoments> groups) {
     return r;
   }
   r.f = (r.ss_between / r.df_between) / ms_within;
+  if (!std::isfinite(r.f) || !std::isfinite(ms_within)) {
+    r.reason = "the F statistic is not finite (values too large or too small to compute with)";
+    return r;
+  }
   r.p_value = FUpperTail(r.f, r.df_between, r.df_within);
-  r.valid = true;
+  r.valid = std::isfinite(r.p_value);
+  if (!r.valid) r.reason = "the p-value is not finite";
   return r;
 }
 

@@ -22,6 +22,12 @@ LinearFit FitLine(std::span<const double> x, std::span<const double> y) {
         "needs at least 3 points for a slope with an uncertainty, have " + std::to_string(fit.n);
     return fit;
   }
+  for (size_t i = 0; i < x.size(); ++i) {
+    if (!std::isfinite(x[i]) || !std::isfinite(y[i])) {
+      fit.reason = "a value is not finite";
+      return fit;
+    }
+  }
   const double mx = Mean(x);
   const double my = Mean(y);
   double sxx = 0.0, sxy = 0.0, syy = 0.0;
@@ -55,6 +61,14 @@ LinearFit FitLine(std::span<const double> x, std::span<const double> y) {
     fit.p_value = fit.slope == 0.0 ? 1.0 : 0.0;
   }
   fit.r_squared = syy > 0.0 ? 1.0 - rss / syy : 1.0;
+  // Values near the ends of double's range overflow the sums: no verdict
+  // from numbers that are not numbers.
+  for (const double v : {fit.slope, fit.intercept, fit.slope_se, fit.p_value, fit.slope_ci95_lo, fit.slope_ci95_hi}) {
+    if (!std::isfinite(v)) {
+      fit.reason = "the fit is not finite (values too large or too small to compute with)";
+      return fit;
+    }
+  }
   fit.valid = true;
   return fit;
 }

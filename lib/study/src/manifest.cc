@@ -157,7 +157,10 @@ Manifest ReadManifest(const std::string& path) {
   Manifest m;
   m.path = path;
   m.dir = fs::path(path).parent_path().string();
-  Reader(&m).Read();
+  WithYamlErrors(path, [&] {
+    Reader(&m).Read();
+    return 0;
+  });
   return m;
 }
 

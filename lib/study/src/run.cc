@@ -1,3 +1,4 @@
+#include "stemcut/core/json_input.h"
 #include "stemcut/study/run.h"
 
 #include <algorithm>
@@ -170,7 +171,7 @@ StudyResult RunStudy(const Manifest& manifest, const RunOptions& options) {
       timings[o.path] = &*o.timing;
     }
     const std::string out = (fs::path(m.fits_dir) / "timing.json").generic_string();
-    WriteFileAtomic(out, video::BatchJson(r.videos, batch).dump(2) + "\n");
+    WriteFileAtomic(out, DumpJson(video::BatchJson(r.videos, batch)) + "\n");
     r.written.push_back(out);
   }
 
@@ -217,7 +218,7 @@ StudyResult RunStudy(const Manifest& manifest, const RunOptions& options) {
       throw InputError(InFile(m.path), "fit '" + spec.name + "': no model gave a usable fit");
     }
     run.output = (fs::path(m.fits_dir) / (spec.name + ".json")).generic_string();
-    WriteFileAtomic(run.output, optimum::FitJson(run.result, spec.options, run.tables).dump(2) + "\n");
+    WriteFileAtomic(run.output, DumpJson(optimum::FitJson(run.result, spec.options, run.tables)) + "\n");
     r.written.push_back(run.output);
     r.fits.push_back(std::move(run));
   }
@@ -235,7 +236,7 @@ StudyResult RunStudy(const Manifest& manifest, const RunOptions& options) {
     t.placement.objective = m.tune->objective;
     r.tune = tune::Tune(t);
     const std::string tuned = (fs::path(m.fits_dir) / "tuned.json").generic_string();
-    WriteFileAtomic(tuned, tune::TuneJson(*r.tune).dump(2) + "\n");
+    WriteFileAtomic(tuned, DumpJson(tune::TuneJson(*r.tune)) + "\n");
     tune::WriteParamFiles(r.tune->params, m.fits_dir, "tuned.json");
     r.written.push_back(tuned);
     for (const char* f : {"params.bin", "params.json", "params.h"}) {
@@ -269,7 +270,7 @@ StudyResult RunStudy(const Manifest& manifest, const RunOptions& options) {
                         {"cut_tables", m.tune->cut_tables}, {"objective", tune::ToString(m.tune->objective)}};
   }
   const std::string run_path = (fs::path(m.fits_dir) / "run.json").generic_string();
-  WriteFileAtomic(run_path, run_json.dump(2) + "\n");
+  WriteFileAtomic(run_path, DumpJson(run_json) + "\n");
   r.written.push_back(run_path);
   for (const auto& f : WriteReport(r, m.reports_dir)) r.written.push_back(f);
   return r;

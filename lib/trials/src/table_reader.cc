@@ -9,6 +9,10 @@
 namespace stemcut {
 namespace {
 
+// The magnitudes a table's numbers may have (data/README.md).
+constexpr double kSmallestValue = 1e-9;
+constexpr double kLargestValue = 1e9;
+
 std::string Quoted(std::string_view s) {
   return "'" + std::string(s) + "'";
 }
@@ -46,6 +50,11 @@ class RowReader {
     const double v = parse.number.value;
     if (allow_zero ? v < 0.0 : v <= 0.0) {
       throw InputError(Where(*column), "expected " + expected + ", got " + Quoted(text));
+    }
+    // Magnitudes no trial has (a cut time of 4e-320 s, a stem of 1e300 mm)
+    // would overflow what is derived from them (v = φ / t): refused here.
+    if ((v != 0.0 && v < kSmallestValue) || v > kLargestValue) {
+      throw InputError(Where(*column), "expected " + expected + " between 1e-9 and 1e9, got " + Quoted(text));
     }
     return parse.number;
   }

@@ -2,6 +2,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <cctype>
 #include <cmath>
 #include <functional>
 #include <map>
@@ -49,6 +50,24 @@ YAML::Node Section(const std::string& path, const YAML::Node& root, const std::s
   return node;
 }
 
+// Where a Validate() message points: its first word is the dotted key
+// ("lens.focal_length_tolerance must be ..."); its line, when the file has it.
+SourceLocation WhereOf(const std::string& path, const YAML::Node& root, const std::string& message) {
+  size_t n = 0;
+  while (n < message.size() && (std::isalnum(static_cast<unsigned char>(message[n])) || message[n] == '_' || message[n] == '.')) ++n;
+  const std::string key = message.substr(0, n);
+  YAML::Node node = root;
+  size_t start = 0;
+  while (start < key.size()) {
+    const size_t dot = key.find('.', start);
+    const std::string part = key.substr(start, dot == std::string::npos ? std::string::npos : dot - start);
+    if (!node.IsMap() || !node[part]) return InFile(path);
+    node = node[part];
+    start = dot == std::string::npos ? key.size() : dot + 1;
+  }
+  return key.empty() ? InFile(path) : YamlWhere(path, node, key);
+}
+
 }  // namespace
 
 bool HarvesterConfig::Validate(std::string* error) const {
@@ -71,6 +90,7 @@ bool HarvesterConfig::Validate(std::string* error) const {
 }
 
 OpticsConfig ReadOpticsConfig(const std::string& path) {
+  return WithYamlErrors(path, [&] {
   const YAML::Node root = LoadYamlMap(path);
   OpticsConfig c;
   ReadNumbers(path, root, "", {}, {"laser", "lens", "placement"});
@@ -98,11 +118,13 @@ OpticsConfig ReadOpticsConfig(const std::string& path) {
                {"lens_distance_max_mm", &c.placement.lens_distance_max_mm},
                {"groove_width_mm", &c.placement.groove_width_mm}});
   std::string error;
-  if (!c.Validate(&error)) throw InputError({path, 0, 0, ""}, error);
+  if (!c.Validate(&error)) throw InputError(WhereOf(path, root, error), error);
   return c;
+  });
 }
 
 HarvesterConfig ReadHarvesterConfig(const std::string& path) {
+  return WithYamlErrors(path, [&] {
   const YAML::Node root = LoadYamlMap(path);
   HarvesterConfig c;
   ReadNumbers(path, root, "",
@@ -125,8 +147,9 @@ HarvesterConfig ReadHarvesterConfig(const std::string& path) {
     if (!problem.empty()) throw InputError(YamlWhere(path, root[key], key), problem);
   }
   std::string error;
-  if (!c.Validate(&error)) throw InputError({path, 0, 0, ""}, error);
+  if (!c.Validate(&error)) throw InputError(WhereOf(path, root, error), error);
   return c;
+  });
 }
 
 }  // namespace stemcut::tune

@@ -13,6 +13,7 @@
 
 #include "stemcut/core/atomic_file.h"
 #include "stemcut/core/error.h"
+#include "stemcut/core/json_input.h"
 #include "stemcut/core/sha256.h"
 
 namespace stemcut::tune {
@@ -139,7 +140,7 @@ std::string ParamsToJson(const ParamSet& set) {
   }
   j["fields"] = fields;
   j["provenance"] = ToHex(set.provenance, params::kProvenanceSize);
-  return j.dump(2) + "\n";
+  return DumpJson(j) + "\n";
 }
 
 std::string ParamsToHeader(const ParamSet& set, const std::string& source) {
@@ -191,46 +192,39 @@ ParamSet ParamsFromBlob(const std::vector<uint8_t>& blob, const std::string& pat
 }
 
 ParamSet ParamsFromJson(const std::string& text, const std::string& path) {
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(text);
-  } catch (const nlohmann::json::parse_error& e) {
-    throw InputError({path, 0, 0, ""}, std::string("not valid JSON: ") + e.what());
+  const nlohmann::json j = ParseJson(text, path);
+  if (!j.is_object()) throw InputError(InFile(path), "expected a JSON object, got " + JsonKindName(j));
+  if (!j.contains("schema") || !j["schema"].is_string() || j["schema"].get<std::string>() != kParamsJsonSchema) {
+    throw InputError(InFile(path), std::string("expected \"schema\": \"") + kParamsJsonSchema + "\"");
   }
-  if (!j.is_object() || j.value("schema", "") != kParamsJsonSchema) {
-    throw InputError({path, 0, 0, ""},
-                     std::string("expected \"schema\": \"") + kParamsJsonSchema + "\"");
+  if (JsonInteger(path, j, "", "schema_version") != params::kSchemaVersion) {
+    throw InputError(InFile(path), fmt::format("unsupported schema_version {} (expected {})", j["schema_version"].dump(),
+                                               params::kSchemaVersion));
   }
-  if (j.value("schema_version", -1) != params::kSchemaVersion) {
-    throw InputError(
-        {path, 0, 0, "schema_version"},
-        fmt::format("unsupported schema_version (expected {})", params::kSchemaVersion));
+  for (const auto& [key, value] : j.items()) {
+    if (key != "schema" && key != "schema_version" && key != "fields" && key != "provenance") {
+      throw InputError(InFile(path), "unknown key '" + key + "'; expected schema, schema_version, fields, provenance");
+    }
   }
-  if (!j.contains("fields") || !j["fields"].is_object()) {
-    throw InputError({path, 0, 0, "fields"}, "missing object \"fields\"");
-  }
+  const nlohmann::json& fields = JsonMember(path, j, "", "fields");
+  if (!fields.is_object()) throw InputError(InFile(path), "'fields' must be an object, got " + JsonKindName(fields));
   ParamSet set = params::Defaults();
-  const auto& fields = j["fields"];
   for (const auto& [key, value] : fields.items()) {
     if (!params::FindField(key.c_str())) {
-      throw InputError({path, 0, 0, key}, "unknown field '" + key + "'");
+      throw InputError(InFile(path), "unknown field '" + key + "'");
     }
   }
   for (size_t i = 0; i < params::FieldCount(); ++i) {
     const FieldSpec& f = params::Fields()[i];
-    if (!fields.contains(f.name))
-      throw InputError({path, 0, 0, f.name}, std::string("missing field ") + f.name);
-    const auto& v = fields[f.name];
-    if (!v.is_number())
-      throw InputError({path, 0, 0, f.name}, std::string("field ") + f.name + " must be a number");
-    const double x = v.get<double>();
+    if (!fields.contains(f.name)) throw InputError(InFile(path), std::string("missing field ") + f.name);
+    const double x = JsonNumber(path, fields, "fields", f.name);
     // Checked as the number it is, before any conversion to the field's type.
     if (const std::string problem = DescribeValueProblem(f, x); !problem.empty()) {
       throw InputError(InFile(path), "field " + problem);
     }
     (void)params::SetField(&set, f, x);
   }
-  const std::string hex = j.value("provenance", "");
+  const std::string hex = JsonString(path, j, "", "provenance");
   if (!ParseHexBytes(hex, set.provenance, params::kProvenanceSize)) {
     throw InputError({path, 0, 0, "provenance"}, "provenance must be 32 hex digits");
   }
@@ -248,6 +242,7 @@ ParamSet ParamsFromHeader(const std::string& text, const std::string& path) {
     for (size_t i = 0; i < params::FieldCount(); ++i) {
       const FieldSpec& f = params::Fields()[i];
       if (ConstantName(f.name) == name) {
+        if (seen[i]) throw InputError(InFile(path), "constant " + name + " is defined twice");
         const std::string literal = (*it)[3];
         double x = 0.0;
         try {
@@ -286,7 +281,7 @@ ParamSet ParamsFromHeader(const std::string& text, const std::string& path) {
 }
 
 ParamSet ReadParamFile(const std::string& path, ParamForm* form) {
-  const std::string bytes = ReadFile(path);
+  const std::string bytes = ReadFile(path, kMaxConfigBytes);
   if (bytes.size() >= 4 && std::memcmp(bytes.data(), "SCP1", 4) == 0) {
     if (form) *form = ParamForm::kBin;
     return ParamsFromBlob(std::vector<uint8_t>(bytes.begin(), bytes.end()), path);

@@ -10,6 +10,7 @@
 
 #include "stemcut/core/atomic_file.h"
 #include "stemcut/core/error.h"
+#include "stemcut/core/json_input.h"
 #include "stemcut/core/sha256.h"
 #include "stemcut/models/all_models.h"
 #include "stemcut/params/limits.h"
@@ -19,14 +20,9 @@
 namespace stemcut::tune {
 namespace {
 
-nlohmann::json ReadJson(const std::string& path) {
-  const std::string text = ReadFile(path);
-  try {
-    return nlohmann::json::parse(text);
-  } catch (const nlohmann::json::parse_error& e) {
-    throw InputError({path, 0, 0, ""}, std::string("not valid JSON: ") + e.what());
-  }
-}
+// Fit and tune results are written by stemcut, but read from wherever the
+// user points: strictly, with every structural surprise an InputError.
+nlohmann::json ReadJson(const std::string& path) { return ReadJsonFile(path, kMaxTableBytes); }
 
 nlohmann::ordered_json PlacementJson(const Placement& p) {
   return {{"lens_distance_mm", p.lens_distance_mm},
@@ -57,9 +53,20 @@ double FittedCurve::Evaluate(double spot_diameter_mm) const {
   return EvaluateWith(params, spot_diameter_mm);
 }
 
+namespace {
+FittedCurve ReadFittedCurveJson(const std::string& path, const nlohmann::json& j, const std::string& model_name,
+                                const std::string& session);
+}  // namespace
+
 FittedCurve ReadFittedCurve(const std::string& path, const std::string& model_name,
                             const std::string& session) {
-  const nlohmann::json j = ReadJson(path);
+  return WithJsonErrors(path, [&] { return ReadFittedCurveJson(path, ReadJson(path), model_name, session); });
+}
+
+namespace {
+FittedCurve ReadFittedCurveJson(const std::string& path, const nlohmann::json& j, const std::string& model_name,
+                                const std::string& session) {
+  if (!j.is_object()) throw InputError(InFile(path), "expected a stemcut.fit/1 object, got " + JsonKindName(j));
   if (j.value("schema", "") != "stemcut.fit/1") {
     throw InputError({path, 0, 0, "schema"},
                      "expected a stemcut.fit/1 file (from stemcut fit --format json)");
@@ -114,6 +121,7 @@ FittedCurve ReadFittedCurve(const std::string& path, const std::string& model_na
   }
   return c;
 }
+}  // namespace
 
 TuneResult Tune(const TuneOptions& options) {
   std::string error;
@@ -312,10 +320,12 @@ std::string TuneText(const TuneResult& r) {
 
 params::ParamSet ParamsFromTuneJson(const std::string& path) {
   const nlohmann::json j = ReadJson(path);
-  if (j.value("schema", "") != "stemcut.tune/1" || !j.contains("params")) {
-    throw InputError({path, 0, 0, "schema"}, "expected a stemcut.tune/1 file (from stemcut tune)");
-  }
-  return ParamsFromJson(j["params"].dump(), path);
+  return WithJsonErrors(path, [&] {
+    if (!j.is_object() || j.value("schema", "") != "stemcut.tune/1" || !j.contains("params")) {
+      throw InputError({path, 0, 0, "schema"}, "expected a stemcut.tune/1 file (from stemcut tune)");
+    }
+    return ParamsFromJson(j["params"].dump(), path);
+  });
 }
 
 }  // namespace stemcut::tune

@@ -1,3 +1,4 @@
+#include "stemcut/core/json_input.h"
 #include "stemcut/video/batch.h"
 
 #include <atomic>
@@ -58,7 +59,7 @@ nlohmann::json SettingsJson(const BatchOptions& o) {
 
 std::string CacheKey(const std::string& path, const BatchOptions& o) {
   const std::string video_digest = ToHex(Sha256File(path));
-  return ToHex(Sha256(video_digest + "\n" + SettingsJson(o).dump()));
+  return ToHex(Sha256(video_digest + "\n" + DumpJson(SettingsJson(o), -1)));
 }
 
 VideoOutcome TimeOne(const std::string& path, int64_t index, const BatchOptions& o) {
@@ -72,7 +73,7 @@ VideoOutcome TimeOne(const std::string& path, int64_t index, const BatchOptions&
       std::error_code ec;
       if (o.review_dir.empty() && std::filesystem::exists(cache_file, ec)) {
         try {
-          VideoTiming cached = VideoTimingFromJson(nlohmann::json::parse(ReadFile(cache_file)));
+          VideoTiming cached = VideoTimingFromJson(ParseJson(ReadFile(cache_file), cache_file));
           cached.path = path;
           out.timing = std::move(cached);
           out.from_cache = true;
@@ -84,7 +85,15 @@ VideoOutcome TimeOne(const std::string& path, int64_t index, const BatchOptions&
     }
     VideoTiming timing = TimeVideo(path, o.timing, o.features);
     if (!o.review_dir.empty()) WriteReview(timing, o.review_dir);
-    if (!cache_file.empty()) WriteFileAtomic(cache_file, ToJson(timing).dump(1) + "\n");
+    if (!cache_file.empty()) {
+      // The cache only saves time: a cache that cannot be written (read-only,
+      // another user's) is a warning, and the video is timed all the same.
+      try {
+        WriteFileAtomic(cache_file, DumpJson(ToJson(timing), 1) + "\n");
+      } catch (const InputError& e) {
+        out.warning = std::string("timing cache not written (") + e.what() + "); timed without it";
+      }
+    }
     out.timing = std::move(timing);
   } catch (const InputError& e) {
     out.error = e.what();

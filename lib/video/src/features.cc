@@ -24,7 +24,7 @@ bool ParseRoi(const std::string& text, Roi* roi, std::string* error) {
       return false;
     }
     const auto count = ParseCount(text.substr(start, last ? std::string::npos : comma - start));
-    if (!count || *count > 100000) {
+    if (!count || *count > kMaxRoiExtentPx) {
       *error = "expected x,y,w,h (four integers ≥ 0), got '" + text + "'";
       return false;
     }
@@ -33,6 +33,11 @@ bool ParseRoi(const std::string& text, Roi* roi, std::string* error) {
   }
   if (values[2] == 0 || values[3] == 0) {
     *error = "ROI '" + text + "' has zero width or height";
+    return false;
+  }
+  if (static_cast<long long>(values[0]) + values[2] > kMaxRoiExtentPx ||
+      static_cast<long long>(values[1]) + values[3] > kMaxRoiExtentPx) {
+    *error = "ROI '" + text + "' reaches beyond " + std::to_string(kMaxRoiExtentPx) + " px";
     return false;
   }
   *roi = Roi{values[0], values[1], values[2], values[3]};

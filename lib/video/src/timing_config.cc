@@ -30,12 +30,16 @@ void ReadTimingSection(const std::string& path, const YAML::Node& node, const st
       const std::string name = ToString(k);
       const YAML::Node r = roi[name];
       if (!r) continue;
-      const auto v = YamlAs<std::vector<int>>(path, r, roi_key + "." + name, "[x, y, w, h]");
-      if (v.size() != 4 || v[0] < 0 || v[1] < 0 || v[2] <= 0 || v[3] <= 0) {
+      // Read wide and bounded, so that x + w cannot overflow anywhere later.
+      const auto v = YamlAs<std::vector<long long>>(path, r, roi_key + "." + name, "[x, y, w, h]");
+      if (v.size() != 4 || v[0] < 0 || v[1] < 0 || v[2] <= 0 || v[3] <= 0 || v[0] + v[2] > kMaxRoiExtentPx ||
+          v[1] + v[3] > kMaxRoiExtentPx) {
         throw InputError(YamlWhere(path, r, roi_key + "." + name),
-                         "expected [x, y, w, h] with x, y ≥ 0 and w, h > 0 for '" + roi_key + "." + name + "'");
+                         "expected [x, y, w, h] with x, y ≥ 0, w, h > 0 and x + w, y + h ≤ " +
+                             std::to_string(kMaxRoiExtentPx) + " px for '" + roi_key + "." + name + "'");
       }
-      *targets[static_cast<int>(k)] = Roi{v[0], v[1], v[2], v[3]};
+      *targets[static_cast<int>(k)] =
+          Roi{static_cast<int>(v[0]), static_cast<int>(v[1]), static_cast<int>(v[2]), static_cast<int>(v[3])};
     }
   }
   std::string error;
@@ -43,6 +47,7 @@ void ReadTimingSection(const std::string& path, const YAML::Node& node, const st
 }
 
 TimingConfig ReadTimingConfig(const std::string& path) {
+  return WithYamlErrors(path, [&] {
   const YAML::Node root = LoadYamlMap(path);
   CheckYamlKeys(path, root, "", {"timing", "videos"});
   TimingConfig config;
@@ -56,6 +61,7 @@ TimingConfig ReadTimingConfig(const std::string& path) {
     }
   }
   return config;
+  });
 }
 
 }  // namespace stemcut::video

@@ -1,6 +1,7 @@
 // Reading comma-separated tables (RFC 4180 quoting) with the position of every
 // field kept, so validation errors can name file, line and column.
 //
+// Text is UTF-8; bytes that are not valid UTF-8 are read as Latin-1 (text.h).
 // Accepted: a UTF-8 byte-order mark, CRLF or LF line ends, blank lines, and
 // comment lines whose first character is '#' (used for provenance notes). The
 // first other line is the header; every row must have as many fields as the

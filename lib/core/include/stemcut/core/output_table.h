@@ -37,7 +37,8 @@ struct OutputTable {
   std::vector<std::string> columns;
   std::vector<std::vector<Cell>> rows;
 
-  // Appends a row; it must have one cell per column.
+  // Appends a row; it must have one cell per column. A NaN or infinite
+  // number is stored as an empty cell.
   void AddRow(std::vector<Cell> cells);
 };
 

@@ -51,6 +51,7 @@ struct VideoOutcome {
   int64_t input_index = 0;  // position in the full input list
   std::optional<VideoTiming> timing;
   std::string error;        // one-line message when the video could not be timed
+  std::string warning;      // timed, but something went wrong beside (the cache could not be written)
   bool from_cache = false;
 };
 

@@ -16,6 +16,10 @@
 namespace stemcut::video {
 
 // A rectangle in pixels of the decoded frame.
+// The largest x + width (or y + height) a region may reach, px: far beyond
+// any camera, and small enough that no sum of coordinates overflows an int.
+inline constexpr long long kMaxRoiExtentPx = 100000;
+
 struct Roi {
   int x = 0;
   int y = 0;
