@@ -123,5 +123,14 @@ target_link_libraries(link_fuzz_replay PRIVATE stemcut::plant stemcut::warnings)
 add_test(NAME link_fuzz_replay COMMAND link_fuzz_replay ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus 20000)
 set_tests_properties(link_fuzz_replay PROPERTIES PASS_REGULAR_EXPRESSION "4 corpus files and 20000 random inputs, no violation")
 
+# kill -9 during stemcut run: the previous outputs or the new ones, never a
+# mix (timed against whole runs, so only in the optimised build).
+if(NOT STEMCUT_SANITIZE)
+  add_test(NAME study.run_killed_at_any_moment
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/study/run_kill_test.sh $<TARGET_FILE:stemcut> ${PROJECT_SOURCE_DIR}
+                   ${CMAKE_CURRENT_BINARY_DIR}/run_kill)
+  set_tests_properties(study.run_killed_at_any_moment PROPERTIES TIMEOUT 300)
+endif()
+
 # The documentation's tables against the code's.
 stemcut_add_test(NAME docs_test SOURCES docs/docs_test.cc DEPS stemcut::controller)

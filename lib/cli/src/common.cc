@@ -8,6 +8,7 @@
 
 #include "stemcut/core/atomic_file.h"
 #include "stemcut/core/error.h"
+#include "stemcut/core/text.h"
 #include "stemcut/device/serial_port.h"
 
 namespace stemcut::cli {
@@ -20,11 +21,23 @@ int ParseArgs(CLI::App& app, std::vector<std::string> args, Context& ctx) {
     ctx.out << app.help();
     return kExitOk;
   } catch (const CLI::ParseError& e) {
-    ctx.err << "stemcut " << app.get_name() << ": error: " << e.what() << " (see 'stemcut "
+    ctx.err << "stemcut " << app.get_name() << ": error: " << Printable(e.what(), 1000) << " (see 'stemcut "
             << app.get_name() << " --help')\n";
     return kExitBadInput;
   }
   return -1;
+}
+
+CLI::Validator InputFile() {
+  return CLI::Validator(
+      [](std::string& path) -> std::string {
+        std::error_code ec;
+        const auto status = std::filesystem::status(path, ec);
+        if (ec || !std::filesystem::exists(status)) return Printable(path) + ": no such file";
+        if (std::filesystem::is_directory(status)) return Printable(path) + " is a directory, expected a file";
+        return {};
+      },
+      "FILE");
 }
 
 int Guarded(std::string_view command, Context& ctx, const std::function<int()>& body) {
@@ -34,10 +47,10 @@ int Guarded(std::string_view command, Context& ctx, const std::function<int()>& 
     ctx.err << "stemcut " << command << ": error: " << e.what() << "\n";
     return kExitBadInput;
   } catch (const device::DeviceError& e) {
-    ctx.err << "stemcut " << command << ": error: " << e.what() << "\n";
+    ctx.err << "stemcut " << command << ": error: " << Printable(e.what(), 1000) << "\n";
     return kExitDevice;
   } catch (const std::exception& e) {
-    ctx.err << "stemcut " << command << ": internal error: " << e.what() << "\n";
+    ctx.err << "stemcut " << command << ": internal error: " << Printable(e.what(), 1000) << "\n";
     return kExitInternal;
   } catch (...) {
     ctx.err << "stemcut " << command << ": internal error: unknown exception\n";

@@ -15,6 +15,10 @@ namespace stemcut::cli {
 // (0 after --help, 2 after a usage error, with the message on ctx.err).
 int ParseArgs(CLI::App& app, std::vector<std::string> args, Context& ctx);
 
+// A file argument that must exist and not be a directory; the message says
+// which ("no such file" / "is a directory").
+CLI::Validator InputFile();
+
 // Runs `body`, turning exceptions into one-line messages and exit codes:
 // InputError → 2, anything else → 1.
 int Guarded(std::string_view command, Context& ctx, const std::function<int()>& body);

@@ -280,7 +280,7 @@ int PushMain(std::vector<std::string> args, Context& ctx) {
       "Send a parameter set to the controller over its serial link: it is validated here, stored in the "
       "controller's power-loss-safe flash, put in use, and read back to confirm.",
       "push");
-  app.add_option("FILE", options.file, "params.bin, params.json or params.h")->required()->check(CLI::ExistingFile);
+  app.add_option("FILE", options.file, "params.bin, params.json or params.h")->required()->check(InputFile());
   AddPortOptions(app, &options.device);
   app.add_flag("--unchecked", options.unchecked,
                "Send FILE's bytes as they are, without checking them here (to test the controller's own checks)");
@@ -297,7 +297,7 @@ int TargetsMain(std::vector<std::string> args, Context& ctx) {
   app.add_option("FILE", options.file,
                  "Targets CSV (header x_mm,y_mm,z_bottom_mm,z_top_mm, gantry frame) or a harvest scene YAML")
       ->required()
-      ->check(CLI::ExistingFile);
+      ->check(InputFile());
   AddPortOptions(app, &options.device);
   app.footer("Example:\n  stemcut targets fits/localize/targets.csv --port /dev/ttyACM0");
   if (int rc = ParseArgs(app, std::move(args), ctx); rc >= 0) return rc;
@@ -326,7 +326,7 @@ int HarvestMain(std::vector<std::string> args, Context& ctx) {
   app.add_option("FILE", options.file,
                  "Targets CSV (header x_mm,y_mm,z_bottom_mm,z_top_mm, gantry frame) or a harvest scene YAML")
       ->required()
-      ->check(CLI::ExistingFile);
+      ->check(InputFile());
   AddPortOptions(app, &options.device);
   app.add_option("--timeout-s", options.timeout_s, "Give up after this long, s")->default_val(900.0);
   app.add_option("--poll-ms", options.poll_ms, "Status poll interval, ms")->default_val(100);

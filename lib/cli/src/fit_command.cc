@@ -56,7 +56,7 @@ int FitMain(std::vector<std::string> args, Context& ctx) {
       "fit");
   app.add_option("FILE", options.files, "Per-trial (preferred) or summary tables")
       ->required()
-      ->check(CLI::ExistingFile);
+      ->check(InputFile());
   app.add_option("--model", options.fit.model,
                  "Model name (lognormal, gamma, rational, blowoff) or auto (all, ranked by AICc)");
   app.add_option("--loss", loss, "Loss: none, huber or cauchy")

@@ -134,9 +134,9 @@ int SimMain(std::vector<std::string> args, Context& ctx) {
       "Simulate a harvest: the controller (the firmware's own logic) drives a plant model of the gantry, lens "
       "stage, trapper, stems and beams over a scene's fruit. Prints each fruit's cycle, cut and laser on-time.",
       "sim");
-  app.add_option("SCENE", options.scene, "Scene YAML (default: data/sim/scene.yaml)")->check(CLI::ExistingFile);
+  app.add_option("SCENE", options.scene, "Scene YAML (default: data/sim/scene.yaml)")->check(InputFile());
   app.add_option("--params", options.params, "Parameter file to run (default: the scene's 'params')")
-      ->check(CLI::ExistingFile);
+      ->check(InputFile());
   app.add_flag("--overlap", options.overlap,
                "Overlap motions: re-home the lens while the gantry moves, descend while traversing");
   app.add_option("--fault", options.fault,

@@ -65,7 +65,7 @@ int TabulateMain(std::vector<std::string> args, Context& ctx) {
                "tabulate");
   app.add_option("FILE", options.files, "Per-trial or summary tables (CSV, data vocabulary)")
       ->required()
-      ->check(CLI::ExistingFile);
+      ->check(InputFile());
   AddFormatOption(app, &options.format,
                   {OutputFormat::kCsv, OutputFormat::kJson, OutputFormat::kMd});
   app.add_flag("--per-trial", options.per_trial,
@@ -118,7 +118,7 @@ int LateralMain(std::vector<std::string> args, Context& ctx) {
       "lateral");
   app.add_option("FILE", options.files, "Per-trial or summary tables with lateral_speed_mm_s")
       ->required()
-      ->check(CLI::ExistingFile);
+      ->check(InputFile());
   AddFormatOption(app, &options.format,
                   {OutputFormat::kCsv, OutputFormat::kJson, OutputFormat::kMd});
   app.add_option("--alpha", options.alpha, "Significance level of the verdict (default 0.05)");

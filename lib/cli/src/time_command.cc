@@ -54,7 +54,7 @@ int RunTime(const TimeCommandOptions& options, Context& ctx) {
       std::optional<video::Roi>* targets[] = {&batch.timing.spot, &batch.timing.exit, &batch.timing.fruit};
       *targets[static_cast<int>(kind)] = roi;
     }
-    if (options.capture_fps >= 0.0) batch.timing.capture_fps = options.capture_fps;
+    if (options.capture_fps) batch.timing.capture_fps = *options.capture_fps;
     if (videos.empty()) throw InputError("no videos given (pass files, or a --config with a videos list)");
     std::string error;
     if (!batch.Validate(&error)) throw InputError(error);

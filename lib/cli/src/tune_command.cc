@@ -34,16 +34,16 @@ int TuneMain(std::vector<std::string> args, Context& ctx) {
       "tune");
   app.add_option("--fit", options.tune.fit_path, "Fit result (stemcut fit --format json)")
       ->required()
-      ->check(CLI::ExistingFile);
+      ->check(InputFile());
   app.add_option("--optics", options.tune.optics_path, "Optics config (YAML)")
       ->required()
-      ->check(CLI::ExistingFile);
+      ->check(InputFile());
   app.add_option("--harvester", options.tune.harvester_path, "Harvester config (YAML)")
       ->required()
-      ->check(CLI::ExistingFile);
+      ->check(InputFile());
   app.add_option("--cut", options.tune.cut_tables, "Tables with cut trials for the cut-time model")
       ->required()
-      ->check(CLI::ExistingFile);
+      ->check(InputFile());
   app.add_option("--model", options.tune.model, "Model of the fit to use (default: its best)");
   app.add_option("--session", options.tune.session,
                  "Joint fits: whose C_p level (default: the first)");
@@ -78,7 +78,7 @@ int ExportMain(std::vector<std::string> args, Context& ctx) {
       "export");
   app.add_option("TUNED", options.tuned, "Output of stemcut tune --format json")
       ->required()
-      ->check(CLI::ExistingFile);
+      ->check(InputFile());
   app.add_option("--out-dir", options.out_dir, "Directory for params.bin, params.json, params.h")
       ->required();
   if (int rc = ParseArgs(app, std::move(args), ctx); rc >= 0) return rc;
@@ -120,7 +120,7 @@ int ParamsMain(std::vector<std::string> args, Context& ctx) {
   app.add_option("ACTION", options.action, "show or check")
       ->required()
       ->check(CLI::IsMember({"show", "check"}));
-  app.add_option("FILE", options.file, "Parameter file")->required()->check(CLI::ExistingFile);
+  app.add_option("FILE", options.file, "Parameter file")->required()->check(InputFile());
   AddFormatOption(app, &options.format,
                   {OutputFormat::kMd, OutputFormat::kCsv, OutputFormat::kJson});
   if (int rc = ParseArgs(app, std::move(args), ctx); rc >= 0) return rc;

@@ -3,6 +3,8 @@
 #include <plplot/plstream.h>
 
 #include <algorithm>
+#include <cstdio>
+#include <memory>
 #include <atomic>
 #include <cmath>
 #include <filesystem>
@@ -248,10 +250,14 @@ void DrawPanel(plstream& pls, const Figure& f, const Panel& p, double vy0, doubl
 
 std::string Render(const Figure& f, const char* device, const char* extension) {
   std::lock_guard<std::mutex> lock(PlplotMutex());
-  static std::atomic<int> counter{0};
-  const auto path = std::filesystem::temp_directory_path() /
-                    ("stemcut-plot-" + std::to_string(::getpid()) + "-" + std::to_string(counter++) +
-                     extension);
+  // PLplot writes to a file by name: an unlinked temporary file, named
+  // through /proc/self/fd, so nothing is left behind whatever ends the
+  // process (a kill included).
+  (void)extension;
+  std::unique_ptr<FILE, int (*)(FILE*)> scratch(std::tmpfile(), &std::fclose);
+  if (!scratch) throw std::runtime_error("cannot create a temporary file for a figure");
+  const int fd = ::fileno(scratch.get());
+  const std::string path = "/proc/self/fd/" + std::to_string(fd);
   const int panels = std::max<int>(1, static_cast<int>(f.panels.size()));
   const int height = f.height_px > 0 ? f.height_px : 90 + 200 * panels;
   {
@@ -288,9 +294,13 @@ std::string Render(const Figure& f, const char* device, const char* extension) {
       pls.ptex(0.5, 1.0 - 22.0 / height, 1.0, 0.0, 0.5, f.title.c_str());
     }
   }  // the destructor finishes the file
-  std::string bytes = ReadFile(path.string());
-  std::error_code ec;
-  std::filesystem::remove(path, ec);
+  const off_t size = ::lseek(fd, 0, SEEK_END);
+  std::string bytes(size > 0 ? static_cast<size_t>(size) : 0, '\0');
+  for (size_t done = 0; done < bytes.size();) {
+    const ssize_t n = ::pread(fd, bytes.data() + done, bytes.size() - done, static_cast<off_t>(done));
+    if (n <= 0) throw std::runtime_error("cannot read back a rendered figure");
+    done += static_cast<size_t>(n);
+  }
   return bytes;
 }
 

@@ -376,14 +376,17 @@ void TuneSection(Report& report, const tune::TuneResult& t) {
   for (const auto& w : t.warnings) report.Paragraph("Warning: " + w);
 }
 
-void VideoSection(Report& report, const std::vector<video::VideoOutcome>& videos) {
+void VideoSection(Report& report, const std::vector<video::VideoOutcome>& videos,
+                  const std::map<std::string, std::string>& video_files) {
   report.Heading("Trial videos");
   report.Table(video::BatchTable(videos), 6);
   for (const auto& o : videos) {
     if (!o.timing) continue;
     const std::string stem = fs::path(o.path).stem().string();
     report.Heading(o.path, 3);
-    report.Image("contact sheet of " + o.path, video::ContactSheetPng(*o.timing, 150),
+    const auto file = video_files.find(o.path);
+    report.Image("contact sheet of " + o.path,
+                 video::ContactSheetPng(*o.timing, 150, file == video_files.end() ? "" : file->second),
                  "figures/sheet_" + stem + ".png");
   }
 }
@@ -428,7 +431,7 @@ std::vector<std::string> WriteReport(const StudyResult& r, const std::string& di
   }
   for (const auto& fit : r.fits) FitSection(report, fit);
   if (r.tune) TuneSection(report, *r.tune);
-  if (!r.videos.empty()) VideoSection(report, r.videos);
+  if (!r.videos.empty()) VideoSection(report, r.videos, r.video_files);
   return report.Finish(m.title);
 }
 

@@ -2,6 +2,8 @@
 #include "stemcut/study/run.h"
 
 #include <algorithm>
+#include <functional>
+#include <optional>
 #include <filesystem>
 #include <fmt/format.h>
 #include <map>
@@ -20,28 +22,12 @@
 #include "stemcut/trials/table_reader.h"
 #include "stemcut/tune/param_files.h"
 #include "stemcut/version.h"
+#include "staging.h"
 
 namespace stemcut::study {
 namespace {
 
 namespace fs = std::filesystem;
-
-// Runs in `dir` and returns to where it was, also on an exception.
-class WorkingDirectory {
- public:
-  explicit WorkingDirectory(const std::string& dir) : previous_(fs::current_path()) {
-    if (!dir.empty()) fs::current_path(dir);
-  }
-  ~WorkingDirectory() {
-    std::error_code ec;
-    fs::current_path(previous_, ec);
-  }
-  WorkingDirectory(const WorkingDirectory&) = delete;
-  WorkingDirectory& operator=(const WorkingDirectory&) = delete;
-
- private:
-  fs::path previous_;
-};
 
 // A path relative to `base_dir` (the manifest's directory), in generic form.
 std::string RelativeTo(const fs::path& path, const fs::path& base_dir) {
@@ -55,7 +41,11 @@ std::string VideoPath(const std::string& table, const std::string& video) {
 }
 
 // Videos named in the tables' `video` column, as paths relative to the manifest.
-std::vector<std::string> VideosInTables(const std::map<std::string, CsvTable>& tables) {
+class StudyPaths;
+std::vector<std::string> VideosInTables(const std::map<std::string, CsvTable>& tables, const StudyPaths& paths);
+
+std::vector<std::string> VideosInTablesImpl(const std::map<std::string, CsvTable>& tables,
+                                            const std::function<std::string(const std::string&)>& io) {
   std::vector<std::string> refs;
   for (const auto& [table, csv] : tables) {
     const auto column = csv.Find(col::kVideo);
@@ -65,32 +55,31 @@ std::vector<std::string> VideosInTables(const std::map<std::string, CsvTable>& t
       if (v.empty()) continue;
       const std::string p = VideoPath(table, v);
       std::error_code ec;
-      if (!fs::exists(p, ec)) throw InputError(csv.Where(row, *column), "no such video: " + v);
+      if (!fs::exists(io(p), ec)) throw InputError(csv.Where(row, *column), "no such video: " + v);
       refs.push_back(p);
     }
   }
   return refs;
 }
 
-// Writes a copy of `table` (read as `csv`) with the times measured in its
-// videos filled in where a row has a video and no time; returns the path
-// read from then on.
-std::string JoinTimes(const std::string& table, CsvTable csv,
-                      const std::map<std::string, const video::VideoTiming*>& timings, const std::string& out_dir,
-                      std::vector<std::string>* written) {
-  const auto video_col = csv.Find(col::kVideo);
-  if (!video_col) return table;
-  const int experiment_col = csv.Require(col::kExperiment, "rows with a video need their experiment");
+// `csv` (the table `table`) with the times measured in its videos filled in
+// where a row has a video and no time of its own. Rows keep their lines, so
+// a problem found later is reported at the user's file and line. Returns
+// whether anything was filled in.
+bool JoinTimes(const std::string& table, CsvTable* csv, const std::map<std::string, const video::VideoTiming*>& timings) {
+  const auto video_col = csv->Find(col::kVideo);
+  if (!video_col) return false;
+  const int experiment_col = csv->Require(col::kExperiment, "rows with a video need their experiment");
   auto column_of = [&](std::string_view name) {
-    if (auto c = csv.Find(name)) return *c;
-    csv.header.emplace_back(name);
-    for (auto& row : csv.rows) row.fields.emplace_back();
-    return static_cast<int>(csv.header.size()) - 1;
+    if (auto c = csv->Find(name)) return *c;
+    csv->header.emplace_back(name);
+    for (auto& row : csv->rows) row.fields.emplace_back();
+    return static_cast<int>(csv->header.size()) - 1;
   };
   const int pierce_col = column_of(col::kPierceTime);
   const int cut_col = column_of(col::kCutTime);
   bool changed = false;
-  for (CsvRow& row : csv.rows) {
+  for (CsvRow& row : csv->rows) {
     const std::string& v = row.fields[*video_col];
     if (v.empty()) continue;
     Experiment e;
@@ -102,14 +91,18 @@ std::string JoinTimes(const std::string& table, CsvTable csv,
     const std::optional<double> time = pierce ? t.pierce_time_s : t.cut_time_s;
     if (!time) {
       const video::EventKind k = pierce ? video::EventKind::kPierce : video::EventKind::kDetach;
-      throw InputError(csv.Where(row, *video_col),
+      throw InputError(csv->Where(row, *video_col),
                        fmt::format("video {} gives no {} time: {}", v, pierce ? "pierce" : "cut",
                                    t.at(k).reason.empty() ? "no laser_on" : t.at(k).reason));
     }
     field = fmt::format("{:.6g}", *time);
     changed = true;
   }
-  if (!changed) return table;
+  return changed;
+}
+
+// The joined table as written for the record.
+std::string JoinedTableText(const std::string& table, const CsvTable& csv) {
   std::string text = "# " + table + " with times measured in its videos by stemcut time\n";
   for (size_t i = 0; i < csv.header.size(); ++i) text += (i ? "," : "") + CsvEscape(csv.header[i]);
   text += "\n";
@@ -117,29 +110,98 @@ std::string JoinTimes(const std::string& table, CsvTable csv,
     for (size_t i = 0; i < row.fields.size(); ++i) text += (i ? "," : "") + CsvEscape(row.fields[i]);
     text += "\n";
   }
-  const std::string out = (fs::path(out_dir) / "tables" / fs::path(table).filename()).generic_string();
-  WriteFileAtomic(out, text);
-  written->push_back(out);
-  return out;
+  return text;
 }
 
-TrialSet Read(const std::vector<std::string>& tables) {
-  ReadReport report;
-  return ReadTrialTables(tables, &report);
+// Where a study's files are: the names its outputs record (relative to the
+// manifest, as in the manifest) and the paths the process reads and writes
+// (the manifest's directory joined on, the output directories swapped for
+// their staging directories). The working directory is never changed.
+class StudyPaths {
+ public:
+  StudyPaths(const Manifest& m, const std::string& fits_io, const std::string& reports_io)
+      : base_(m.dir), fits_(Normal(m.fits_dir)), reports_(Normal(m.reports_dir)), fits_io_(fits_io),
+        reports_io_(reports_io) {}
+
+  // The path to open for a file the outputs name `recorded`.
+  std::string Io(const std::string& recorded) const {
+    const std::string n = Normal(recorded);
+    if (const auto rest = Under(n, fits_)) return Join(fits_io_, *rest);
+    if (const auto rest = Under(n, reports_)) return Join(reports_io_, *rest);
+    if (fs::path(n).is_absolute() || base_.empty()) return n;
+    return (fs::path(base_) / n).lexically_normal().generic_string();
+  }
+
+ private:
+  static std::string Normal(const std::string& p) { return fs::path(p).lexically_normal().generic_string(); }
+  static std::optional<std::string> Under(const std::string& path, const std::string& dir) {
+    if (path == dir) return std::string();
+    if (path.size() > dir.size() && path.compare(0, dir.size(), dir) == 0 && path[dir.size()] == '/') {
+      return path.substr(dir.size() + 1);
+    }
+    return std::nullopt;
+  }
+  static std::string Join(const std::string& dir, const std::string& rest) {
+    return rest.empty() ? dir : (fs::path(dir) / rest).generic_string();
+  }
+
+  std::string base_, fits_, reports_, fits_io_, reports_io_;
+};
+
+std::vector<std::string> VideosInTables(const std::map<std::string, CsvTable>& tables, const StudyPaths& paths) {
+  return VideosInTablesImpl(tables, [&](const std::string& p) { return paths.Io(p); });
 }
 
 }  // namespace
 
+namespace {
+StudyResult RunStudyIn(const Manifest& manifest, const RunOptions& options);
+}  // namespace
+
 StudyResult RunStudy(const Manifest& manifest, const RunOptions& options) {
+  try {
+    return RunStudyIn(manifest, options);
+  } catch (const InputError& e) {
+    // Files are named relative to the manifest inside the run; a message
+    // names them as the user can open them from where the run was started.
+    const SourceLocation& w = e.where();
+    if (w.file.empty() || fs::path(w.file).is_absolute() || manifest.dir.empty()) throw;
+    const std::string opened = (fs::path(manifest.dir) / w.file).lexically_normal().generic_string();
+    std::error_code ec;
+    if (!fs::exists(opened, ec) || (fs::exists(w.file, ec) && fs::equivalent(w.file, opened, ec))) throw;
+    throw InputError({opened, w.line, w.column, w.column_name}, e.message());
+  }
+}
+
+namespace {
+
+StudyResult RunStudyIn(const Manifest& manifest, const RunOptions& options) {
   StudyResult r;
   r.manifest = manifest;
   // Output overrides are given relative to where the run was started.
   const fs::path manifest_dir = manifest.dir.empty() ? fs::current_path() : fs::absolute(manifest.dir);
   if (!options.fits_dir.empty()) r.manifest.fits_dir = RelativeTo(options.fits_dir, manifest_dir);
   if (!options.reports_dir.empty()) r.manifest.reports_dir = RelativeTo(options.reports_dir, manifest_dir);
-  std::string cache_dir = options.cache_dir.empty() ? "" : fs::absolute(options.cache_dir).string();
-  WorkingDirectory here(manifest.dir);
   const Manifest& m = r.manifest;
+  const StudyPaths unstaged(m, "", "");
+  auto final_dir = [&](const std::string& recorded) {
+    return (manifest.dir.empty() ? fs::path(recorded) : fs::path(manifest.dir) / recorded).lexically_normal().string();
+  };
+  const std::string fits_final = final_dir(m.fits_dir), reports_final = final_dir(m.reports_dir);
+  {
+    const std::string a = fs::weakly_canonical(fits_final).string() + "/";
+    const std::string b = fs::weakly_canonical(reports_final).string() + "/";
+    if (a.rfind(b, 0) == 0 || b.rfind(a, 0) == 0) {
+      throw InputError(InFile(m.path), "outputs.fits and outputs.reports must be two separate directories, neither "
+                                       "inside the other (" + m.fits_dir + ", " + m.reports_dir + ")");
+    }
+  }
+  // Everything is written into staging directories and put in place at the
+  // end, so a run stopped at any point leaves the previous outputs whole.
+  StagedOutputs staged({fits_final, reports_final});
+  const StudyPaths paths(m, staged.staging(0), staged.staging(1));
+  auto io = [&](const std::string& recorded) { return paths.Io(recorded); };
+  const std::string cache_dir = options.cache_dir.empty() ? "" : fs::absolute(options.cache_dir).string();
   const int stages = 7;
   auto stage = [&](int k, const std::string& what) {
     if (options.progress) options.progress(k, stages, what);
@@ -154,9 +216,13 @@ StudyResult RunStudy(const Manifest& manifest, const RunOptions& options) {
   std::sort(all_tables.begin(), all_tables.end());
   all_tables.erase(std::unique(all_tables.begin(), all_tables.end()), all_tables.end());
   std::map<std::string, CsvTable> csvs;  // each table read once, for its videos and the join
-  for (const auto& t : all_tables) csvs.emplace(t, ReadCsvFile(t));
+  for (const auto& t : all_tables) {
+    CsvTable csv = ReadCsvFile(io(t));
+    csv.path = t;  // outputs name it as the manifest does (and messages are mapped back, below)
+    csvs.emplace(t, std::move(csv));
+  }
   std::vector<std::string> videos = m.video_files;
-  for (const auto& path : VideosInTables(csvs)) videos.push_back(path);
+  for (const auto& path : VideosInTables(csvs, unstaged)) videos.push_back(path);
   std::sort(videos.begin(), videos.end());
   videos.erase(std::unique(videos.begin(), videos.end()), videos.end());
   std::map<std::string, const video::VideoTiming*> timings;
@@ -165,24 +231,46 @@ StudyResult RunStudy(const Manifest& manifest, const RunOptions& options) {
     batch.timing = m.timing;
     batch.jobs = options.jobs;
     batch.cache_dir = cache_dir;
-    r.videos = video::TimeVideos(videos, batch);
-    for (const auto& o : r.videos) {
+    std::vector<std::string> video_io;
+    for (const auto& v : videos) video_io.push_back(io(v));
+    r.videos = video::TimeVideos(video_io, batch);
+    for (size_t i = 0; i < r.videos.size(); ++i) {
+      video::VideoOutcome& o = r.videos[i];
       if (!o.timing) throw InputError(o.error);
+      if (!o.warning.empty()) r.warnings.push_back(videos[i] + ": " + o.warning);
+      r.video_files[videos[i]] = o.path;
+      o.path = videos[i];  // named in the outputs as in the study
+      o.timing->path = videos[i];
       timings[o.path] = &*o.timing;
     }
     const std::string out = (fs::path(m.fits_dir) / "timing.json").generic_string();
-    WriteFileAtomic(out, DumpJson(video::BatchJson(r.videos, batch)) + "\n");
+    WriteFileAtomic(io(out), DumpJson(video::BatchJson(r.videos, batch)) + "\n");
     r.written.push_back(out);
   }
 
-  // 2. Join measured times to the tables.
+  // 2. Join measured times to the tables: in memory, so later errors name the
+  // user's file; the joined table is written beside the fits for the record.
   stage(2, "joining video times to the tables");
-  std::map<std::string, std::string> read_as;
-  for (const auto& t : all_tables) read_as[t] = JoinTimes(t, csvs.at(t), timings, m.fits_dir, &r.written);
+  std::map<std::string, std::string> read_as;  // table → the name the outputs give the table read
+  for (const auto& t : all_tables) {
+    read_as[t] = t;
+    if (!JoinTimes(t, &csvs.at(t), timings)) continue;
+    const std::string out = (fs::path(m.fits_dir) / "tables" / fs::path(t).filename()).generic_string();
+    WriteFileAtomic(io(out), JoinedTableText(t, csvs.at(t)));
+    r.written.push_back(out);
+    read_as[t] = out;
+  }
   auto mapped = [&](const std::vector<std::string>& tables) {
     std::vector<std::string> out;
     for (const auto& t : tables) out.push_back(read_as.at(t));
     return out;
+  };
+  auto read = [&](const std::vector<std::string>& tables) {
+    TrialSet set;
+    ReadReport report;
+    for (const auto& t : tables) AppendTable(csvs.at(t), &set, &report);
+    for (const auto& w : report.warnings) r.warnings.push_back(w);
+    return set;
   };
   std::set<std::string> inputs(all_tables.begin(), all_tables.end());
   inputs.insert(videos.begin(), videos.end());
@@ -190,12 +278,12 @@ StudyResult RunStudy(const Manifest& manifest, const RunOptions& options) {
     inputs.insert(m.tune->optics);
     inputs.insert(m.tune->harvester);
   }
-  for (const auto& path : inputs) r.inputs.emplace_back(path, ToHex(Sha256File(path)));
+  for (const auto& path : inputs) r.inputs.emplace_back(path, ToHex(Sha256File(io(path))));
 
   // 3. Tabulate.
   stage(3, "tabulating");
   r.tables = mapped(m.tables);
-  r.trials = Read(r.tables);
+  r.trials = read(m.tables);
   r.tabulate = Tabulate(r.trials);
 
   // 4. Lateral speed.
@@ -203,7 +291,7 @@ StudyResult RunStudy(const Manifest& manifest, const RunOptions& options) {
   if (!m.lateral_tables.empty()) {
     LateralOptions lateral;
     lateral.alpha = m.lateral_alpha;
-    r.lateral = AnalyzeLateral(Read(mapped(m.lateral_tables)), lateral);
+    r.lateral = AnalyzeLateral(read(m.lateral_tables), lateral);
   }
 
   // 5. Fits.
@@ -212,13 +300,13 @@ StudyResult RunStudy(const Manifest& manifest, const RunOptions& options) {
     FitRun run;
     run.spec = spec;
     run.tables = mapped(spec.tables);
-    const TrialSet set = Read(run.tables);
+    const TrialSet set = read(spec.tables);
     run.result = optimum::FitCp(optimum::CollectCpData(set, spec.data), spec.options);
     if (run.result.best.empty()) {
       throw InputError(InFile(m.path), "fit '" + spec.name + "': no model gave a usable fit");
     }
     run.output = (fs::path(m.fits_dir) / (spec.name + ".json")).generic_string();
-    WriteFileAtomic(run.output, DumpJson(optimum::FitJson(run.result, spec.options, run.tables)) + "\n");
+    WriteFileAtomic(io(run.output), DumpJson(optimum::FitJson(run.result, spec.options, run.tables)) + "\n");
     r.written.push_back(run.output);
     r.fits.push_back(std::move(run));
   }
@@ -228,16 +316,23 @@ StudyResult RunStudy(const Manifest& manifest, const RunOptions& options) {
   if (m.tune) {
     tune::TuneOptions t;
     for (const auto& f : r.fits) {
-      if (f.spec.name == m.tune->fit) t.fit_path = f.output;
+      if (f.spec.name == m.tune->fit) t.fit_path = io(f.output);
+      if (f.spec.name == m.tune->fit) t.recorded_names[io(f.output)] = f.output;
     }
-    t.optics_path = m.tune->optics;
-    t.harvester_path = m.tune->harvester;
-    t.cut_tables = mapped(m.tune->cut_tables);
+    t.optics_path = io(m.tune->optics);
+    t.harvester_path = io(m.tune->harvester);
+    t.recorded_names[t.optics_path] = m.tune->optics;
+    t.recorded_names[t.harvester_path] = m.tune->harvester;
+    for (const auto& c : mapped(m.tune->cut_tables)) {
+      t.cut_tables.push_back(io(c));
+      t.recorded_names[io(c)] = c;
+    }
+    t.cut_trials = read(m.tune->cut_tables);
     t.placement.objective = m.tune->objective;
     r.tune = tune::Tune(t);
     const std::string tuned = (fs::path(m.fits_dir) / "tuned.json").generic_string();
-    WriteFileAtomic(tuned, DumpJson(tune::TuneJson(*r.tune)) + "\n");
-    tune::WriteParamFiles(r.tune->params, m.fits_dir, "tuned.json");
+    WriteFileAtomic(io(tuned), DumpJson(tune::TuneJson(*r.tune)) + "\n");
+    tune::WriteParamFiles(r.tune->params, io(m.fits_dir), "tuned.json");
     r.written.push_back(tuned);
     for (const char* f : {"params.bin", "params.json", "params.h"}) {
       r.written.push_back((fs::path(m.fits_dir) / f).generic_string());
@@ -270,10 +365,16 @@ StudyResult RunStudy(const Manifest& manifest, const RunOptions& options) {
                         {"cut_tables", m.tune->cut_tables}, {"objective", tune::ToString(m.tune->objective)}};
   }
   const std::string run_path = (fs::path(m.fits_dir) / "run.json").generic_string();
-  WriteFileAtomic(run_path, DumpJson(run_json) + "\n");
+  WriteFileAtomic(io(run_path), DumpJson(run_json) + "\n");
   r.written.push_back(run_path);
-  for (const auto& f : WriteReport(r, m.reports_dir)) r.written.push_back(f);
+  const std::string reports_io = io(m.reports_dir);
+  for (const auto& f : WriteReport(r, reports_io)) {
+    r.written.push_back((fs::path(m.reports_dir) / fs::relative(f, reports_io)).generic_string());
+  }
+  staged.Commit();
   return r;
 }
+
+}  // namespace
 
 }  // namespace stemcut::study

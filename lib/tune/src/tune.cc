@@ -151,7 +151,7 @@ TuneResult Tune(const TuneOptions& options) {
 
   // Cut-time model on the cut trials given.
   ReadReport report;
-  const TrialSet cut_set = ReadTrialTables(options.cut_tables, &report);
+  const TrialSet cut_set = options.cut_trials ? *options.cut_trials : ReadTrialTables(options.cut_tables, &report);
   for (const auto& w : report.warnings) r.warnings.push_back(w);
   const std::vector<CutPoint> points = CollectCutPoints(cut_set);
   r.cut = FitCutTime(points, [&](double d) { return curve.Evaluate(d); });
@@ -210,8 +210,10 @@ TuneResult Tune(const TuneOptions& options) {
   std::string lines;
   for (const auto& path : inputs) {
     const std::string hex = ToHex(Sha256File(path));
-    r.input_sha256.emplace_back(path, hex);
-    lines += hex + "  " + path + "\n";
+    const auto named = options.recorded_names.find(path);
+    const std::string& name = named == options.recorded_names.end() ? path : named->second;
+    r.input_sha256.emplace_back(name, hex);
+    lines += hex + "  " + name + "\n";
   }
   const Sha256Digest digest = Sha256(lines);
   std::memcpy(p.provenance, digest.data(), params::kProvenanceSize);

@@ -83,7 +83,7 @@ plot::Figure SignalsFigure(const VideoTiming& timing) {
   return figure;
 }
 
-std::string ContactSheetPng(const VideoTiming& timing, int thumbnail_width_px) {
+std::string ContactSheetPng(const VideoTiming& timing, int thumbnail_width_px, const std::string& video_path) {
   // Which frames to show, and for which event row.
   std::vector<std::pair<EventKind, int64_t>> rows;
   std::map<int64_t, cv::Mat> wanted;
@@ -101,7 +101,7 @@ std::string ContactSheetPng(const VideoTiming& timing, int thumbnail_width_px) {
                                                           std::max(1, timing.info.width))));
   const int label_h = 18, row_label_w = 90;
   if (!wanted.empty()) {
-    VideoReader reader(timing.path);
+    VideoReader reader(video_path.empty() ? timing.path : video_path);
     FrameView f;
     const int64_t last = wanted.rbegin()->first;
     while (reader.Next(&f) && f.index <= last) {

@@ -55,7 +55,9 @@ bool TimingOptions::Validate(std::string* error) const {
     *error = message;
     return false;
   };
-  if (!(capture_fps >= 0.0 && capture_fps <= 100000.0)) return fail("capture_fps must be in [0, 100000]");
+  if (!(capture_fps == 0.0 || (capture_fps >= 1.0 && capture_fps <= 100000.0))) {
+    return fail("capture_fps must be 0 (the container's timestamps are the scene's) or in [1, 100000] frames/s");
+  }
   if (!(baseline_s > 0.0 && baseline_s <= 60.0)) return fail("baseline_s must be in (0, 60]");
   if (!(on_min_rise > 0.0 && on_min_rise < 255.0)) return fail("on_min_rise must be in (0, 255)");
   if (!(exit_min_rise > 0.0 && exit_min_rise < 255.0)) return fail("exit_min_rise must be in (0, 255)");

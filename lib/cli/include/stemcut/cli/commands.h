@@ -2,6 +2,7 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -89,7 +90,7 @@ struct TimeCommandOptions {
   std::vector<std::string> videos;  // video files; a config's videos come after them
   std::string config;               // YAML timing settings (+ videos); "" = none
   std::vector<std::string> rois;    // "spot=x,y,w,h" etc.; win over the config
-  double capture_fps = -1.0;        // ≥ 0 overrides the config's capture_fps
+  std::optional<double> capture_fps;  // given: overrides the config's capture_fps
   video::BatchOptions batch;        // jobs, cache, review, shard (timing filled from the above)
   OutputFormat format = OutputFormat::kJson;  // json or csv
   std::string output;                         // "" = stdout

@@ -2,13 +2,18 @@
 //
 // Stages, in order: time the videos (cached per video) → join the measured
 // times to the tables' rows that name a video → tabulate → lateral-speed
-// analysis → each fit → tune → export → report. The run works from the
-// manifest's directory, so every path it writes into an output is relative
-// to the manifest and the outputs do not depend on where it is run from.
-// The first bad input stops it with the usual InputError.
+// analysis → each fit → tune → export → report. Every path it writes into
+// an output is relative to the manifest, so the outputs do not depend on
+// where it is run from; files are opened by joining the manifest's directory
+// on (the working directory is never changed, so studies can run side by
+// side in one process). The outputs are written into staging directories
+// and put in place together at the end (staging.h): a run stopped at any
+// point leaves the previous outputs whole. The first bad input stops it with
+// the usual InputError.
 #pragma once
 
 #include <functional>
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
@@ -50,6 +55,8 @@ struct StudyResult {
   std::vector<FitRun> fits;
   std::optional<tune::TuneResult> tune;
   std::vector<std::string> written;  // output files, relative to the manifest
+  std::vector<std::string> warnings; // from every stage, in order (the tune's are in tune->warnings)
+  std::map<std::string, std::string> video_files;  // each video as named above → the path to open it by
 };
 
 // Runs the study and writes its outputs. Throws InputError on bad input.

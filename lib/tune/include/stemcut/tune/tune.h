@@ -3,10 +3,13 @@
 #pragma once
 
 #include <nlohmann/json.hpp>
+#include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "stemcut/params/schema.h"
+#include "stemcut/trials/trial.h"
 #include "stemcut/tune/config.h"
 #include "stemcut/tune/cut_time.h"
 #include "stemcut/tune/placement.h"
@@ -21,6 +24,13 @@ struct TuneOptions {
   std::string model;                    // "" = the fit's best model
   std::string session;                  // joint fits: whose C_p level ("" = the first)
   PlacementOptions placement;
+  // The inputs as read already (e.g. cut tables with times measured in their
+  // videos): used instead of reading cut_tables, which still name them.
+  std::optional<TrialSet> cut_trials;
+  // How each input path is named in the outputs and the provenance (a study
+  // names its inputs relative to its manifest); a path not listed is named
+  // as given.
+  std::map<std::string, std::string> recorded_names;
 
   bool Validate(std::string* error) const;
 };

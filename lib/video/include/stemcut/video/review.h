@@ -17,7 +17,8 @@ plot::Figure SignalsFigure(const VideoTiming& timing);
 // PNG bytes of the contact sheet: for each detected event, the frames from two
 // before to two after it (decoding the video again), labelled with frame
 // number and timestamp, the event frame outlined.
-std::string ContactSheetPng(const VideoTiming& timing, int thumbnail_width_px = 240);
+// `video_path` is the file to read the frames from ("" = timing.path).
+std::string ContactSheetPng(const VideoTiming& timing, int thumbnail_width_px = 240, const std::string& video_path = "");
 
 struct ReviewFiles {
   std::string signals_svg, signals_png, sheet_png;
