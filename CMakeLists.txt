@@ -39,6 +39,13 @@ include(StemcutLibrary)   # stemcut_add_library()
 add_subdirectory(lib)
 add_subdirectory(apps)
 
+# Benchmark programs with dependencies the build does not otherwise need
+# (bench/CMakeLists.txt); off by default, and not needed by the tests.
+option(STEMCUT_BENCH "Build the benchmark programs under bench/ (needs libpcl-dev, libnanoflann-dev)" OFF)
+if(STEMCUT_BENCH)
+  add_subdirectory(bench)
+endif()
+
 if(STEMCUT_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)

@@ -4,6 +4,8 @@ find_package(nlohmann_json 3.11 REQUIRED)
 find_package(CLI11 2.1 REQUIRED)
 find_package(Boost 1.74 REQUIRED)  # header-only Boost.Math distributions
 find_package(Ceres 2.1 REQUIRED)
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)  # localize: rig transforms in its headers
+find_package(Threads REQUIRED)  # localize: cameras and clustering slabs on threads
 find_package(NLopt 2.7 CONFIG REQUIRED)
 find_package(yaml-cpp 0.7 REQUIRED)
 find_package(OpenSSL 3 REQUIRED)  # SHA-256 for provenance

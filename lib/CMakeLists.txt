@@ -13,6 +13,7 @@ add_subdirectory(optimum)   # C_p(D) fits, model ranking, D* with intervals
 add_subdirectory(tune)      # optics, robust lens placement (NLopt), cut-time model, parameter files
 add_subdirectory(plot)      # figures (PLplot): SVG and PNG, deterministic
 add_subdirectory(video)     # video decoding with timestamps, event timing, review, accuracy
+add_subdirectory(localize)  # fruit localization: camera files, rig, windows, palette colour test, exact clustering
 add_subdirectory(synth)     # seeded synthetic studies and trial videos
 add_subdirectory(study)     # stemcut run: manifest, pipeline, reproducible report
 add_subdirectory(sim)       # stemcut sim: scenes through the controller and the plant model

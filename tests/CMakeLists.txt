@@ -23,6 +23,7 @@ stemcut_add_test(NAME analysis_test SOURCES analysis/tabulate_test.cc analysis/l
                  DEPS stemcut::analysis stemcut::synth)
 stemcut_add_test(NAME synth_test SOURCES synth/synth_test.cc DEPS stemcut::synth stemcut::analysis)
 stemcut_add_test(NAME cli_test SOURCES cli/cli_test.cc cli/bad_input_test.cc cli/time_command_test.cc cli/device_command_test.cc cli/params_value_test.cc
+                 cli/localize_command_test.cc
                  DEPS stemcut::cli)
 
 # The real executable, end to end.
@@ -57,13 +58,16 @@ stemcut_add_test(NAME params_test SOURCES params/schema_test.cc DEPS stemcut::pa
 stemcut_add_test(NAME tune_test SOURCES tune/tune_test.cc DEPS stemcut::tune)
 stemcut_add_test(NAME video_test SOURCES video/reader_test.cc video/timing_test.cc
                  DEPS stemcut::video stemcut::synth)
-stemcut_add_test(NAME study_test SOURCES study/study_test.cc DEPS stemcut::study)
+stemcut_add_test(NAME study_test SOURCES study/study_test.cc study/localize_stage_test.cc
+                 DEPS stemcut::study stemcut::synth stemcut::sim)
 stemcut_add_test(NAME browser_test SOURCES study/browser_test.cc DEPS stemcut::core PNG::PNG)
 stemcut_add_test(NAME controller_test SOURCES controller/param_store_test.cc controller/controller_test.cc
                  controller/link_test.cc
                  DEPS stemcut::controller)
 stemcut_add_test(NAME machine_test SOURCES controller/machine_test.cc controller/safety_walk_test.cc DEPS stemcut::plant)
 stemcut_add_test(NAME sim_test SOURCES sim/sim_test.cc DEPS stemcut::sim)
+stemcut_add_test(NAME localize_test SOURCES localize/cluster_test.cc localize/cloud_io_test.cc localize/rig_test.cc
+                 localize/localize_test.cc DEPS stemcut::localize stemcut::synth stemcut::sim)
 
 # stemcut sim end to end: the shipped scene, and an injected fault.
 add_test(NAME stemcut.sim_shipped_scene COMMAND stemcut sim ${PROJECT_SOURCE_DIR}/data/sim/scene.yaml)

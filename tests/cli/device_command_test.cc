@@ -78,10 +78,9 @@ TEST(DeviceCommands, BadTargetsFilesAreRefusedBeforeAnythingIsSent) {
     const char* text;
     const char* expected;
   } cases[] = {
-      {"x,y,z\n1,2,3\n", ":1: expected the header x_mm,y_mm,z_bottom_mm,z_top_mm"},
+      {"x,y,z\n1,2,3\n", ":1: expected the header 'x_mm,y_mm,z_bottom_mm,z_top_mm'"},
       {"x_mm,y_mm,z_bottom_mm,z_top_mm\n100,150,nan,190\n", ":2:3 (z_bottom_mm): expected a finite number"},
-      {"x_mm,y_mm,z_bottom_mm,z_top_mm\n100,150,190,150\n", ":2:4 (z_top_mm): z_top_mm is below z_bottom_mm"},
-      {"x_mm,y_mm,z_bottom_mm,z_top_mm\n", ":1: table has a header but no data rows"},
+      {"x_mm,y_mm,z_bottom_mm,z_top_mm\n100,150,190,150\n", ":2:4 (z_top_mm): expected z_top_mm at or above z_bottom_mm"},
   };
   int i = 0;
   for (const Case& c : cases) {
@@ -92,12 +91,17 @@ TEST(DeviceCommands, BadTargetsFilesAreRefusedBeforeAnythingIsSent) {
       EXPECT_NE(r.err.find(path + c.expected), std::string::npos) << r.err;
     }
   }
+  // An empty list is a list (it clears the controller's), but nothing to harvest.
+  const std::string empty = stemcut::testing::WriteText(dir / "empty.csv", "x_mm,y_mm,z_bottom_mm,z_top_mm\n");
+  const Result none = RunCli({"harvest", empty, "--port", "/dev/no-such-port"});
+  EXPECT_EQ(none.code, kExitBadInput);
+  EXPECT_NE(none.err.find(empty + ": no targets to harvest"), std::string::npos) << none.err;
   std::string many = "x_mm,y_mm,z_bottom_mm,z_top_mm\n";
   for (int k = 0; k < 33; ++k) many += std::to_string(10 + k) + ",150,150,190\n";
   const std::string path = stemcut::testing::WriteText(dir / "many.csv", many);
   const Result r = RunCli({"targets", path, "--port", "/dev/no-such-port"});
   EXPECT_EQ(r.code, kExitBadInput);
-  EXPECT_NE(r.err.find("33 targets; the controller holds at most 32"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("33 targets: the controller takes at most 32"), std::string::npos) << r.err;
 }
 
 TEST(DeviceCommands, ControlTakesOnlyTheFourCommands) {

@@ -26,6 +26,8 @@ int StatusMain(std::vector<std::string> args, Context& ctx);
 int TargetsMain(std::vector<std::string> args, Context& ctx);
 int ControlMain(std::vector<std::string> args, Context& ctx);
 int HarvestMain(std::vector<std::string> args, Context& ctx);
+int LocalizeMain(std::vector<std::string> args, Context& ctx);
+int LocalizeAccuracyMain(std::vector<std::string> args, Context& ctx);
 
 namespace {
 
@@ -51,6 +53,9 @@ constexpr Command kCommands[] = {
     {"targets", "send a list of harvest targets to the controller", &TargetsMain},
     {"control", "send home, start, stop or reset to the controller", &ControlMain},
     {"harvest", "load targets, home, start and follow the controller's harvest", &HarvestMain},
+    {"localize", "find the fruit in two RGB-D cameras: targets for the controller and a sim scene", &LocalizeMain},
+    {"localize-accuracy", "accuracy of `stemcut localize` on synthetic scenes with known truth",
+     &LocalizeAccuracyMain},
     {"synth", "generate seeded synthetic studies and trial videos with a known truth", &SynthMain},
     {"help", "list commands, or show one command's help", &HelpMain},
     {"version", "print the version and git commit", &VersionMain},
@@ -64,8 +69,10 @@ void PrintUsage(std::ostream& out) {
   out << "usage: stemcut <command> [options]\n"
          "       stemcut <command> --help\n\n"
          "Laser stem-cutting trials in, harvester settings out.\n\ncommands:\n";
+  size_t width = 0;
+  for (const Command& c : kCommands) width = std::max(width, c.name.size() + 2);
   for (const Command& c : kCommands) {
-    out << "  " << c.name << std::string(15 - c.name.size(), ' ') << c.summary << "\n";
+    out << "  " << c.name << std::string(width - c.name.size(), ' ') << c.summary << "\n";
   }
   out << "\nExit codes: 0 success, 2 bad input or usage, 3 the controller refused or did not answer,\n"
          "1 internal failure.\n"

@@ -17,7 +17,7 @@
 #include "stemcut/core/sha256.h"
 #include "stemcut/device/link_client.h"
 #include "stemcut/device/serial_port.h"
-#include "stemcut/device/targets_file.h"
+#include "stemcut/localize/targets.h"
 #include "stemcut/sim/scene.h"
 #include "stemcut/tune/param_files.h"
 
@@ -115,23 +115,38 @@ int RunStatus(const StatusCommandOptions& options, Context& ctx) {
 
 namespace {
 
-std::vector<controller::Target> ReadTargets(const std::string& path) {
+// A target list from a targets CSV (localize/targets.h) or a harvest scene's
+// fruit, each target checked against the gantry's travel with `in_use`.
+std::vector<controller::Target> ReadTargets(const std::string& path, const params::ParamSet& in_use) {
   const std::string ext = std::filesystem::path(path).extension().string();
-  if (ext == ".yaml" || ext == ".yml") {
-    std::vector<controller::Target> targets;
-    for (const sim::SceneFruit& f : sim::LoadScene(path).fruit) targets.push_back(f.target);
-    return targets;
+  if (ext != ".yaml" && ext != ".yml") return localize::ReadTargetsCsv(path, &in_use);
+  std::vector<controller::Target> targets;
+  for (const sim::SceneFruit& f : sim::LoadScene(path).fruit) {
+    if (!controller::TargetInTravel(f.target, in_use)) {
+      throw InputError(InFile(path), fmt::format("fruit {} (x {}, y {}, z {}..{} mm) would leave the gantry's travel with "
+                                                 "the controller's approach offsets ({} mm below, {} mm above)",
+                                                 targets.size() + 1, f.target.x_mm, f.target.y_mm, f.target.z_bottom_mm,
+                                                 f.target.z_top_mm, in_use.approach_below_mm, in_use.approach_above_mm));
+    }
+    targets.push_back(f.target);
   }
-  return device::ReadTargetsCsv(path);
+  return targets;
 }
 
-// The controller's set in use, and the targets checked against its travel.
-params::ParamSet CheckAgainstController(device::LinkClient& link, const std::vector<controller::Target>& targets,
-                                        const DeviceOptions& device, const std::string& file) {
+// The file's targets as written (the format checked, not yet the travel).
+std::vector<controller::Target> ReadTargetsAsWritten(const std::string& path) {
+  const std::string ext = std::filesystem::path(path).extension().string();
+  if (ext != ".yaml" && ext != ".yml") return localize::ReadTargetsCsv(path);
+  std::vector<controller::Target> targets;
+  for (const sim::SceneFruit& f : sim::LoadScene(path).fruit) targets.push_back(f.target);
+  return targets;
+}
+
+// The file's targets, checked against the set the controller runs on.
+std::vector<controller::Target> TargetsFor(device::LinkClient& link, const std::string& file, const DeviceOptions& device) {
   link.Ping();
   const params::ParamSet in_use = tune::ParamsFromBlob(link.ReadParamsBlob(), device.port);
-  device::CheckTargetsInTravel(targets, in_use, file);
-  return in_use;
+  return ReadTargets(file, in_use);
 }
 
 void SendTargets(device::LinkClient& link, const std::vector<controller::Target>& targets, const DeviceOptions& device,
@@ -161,10 +176,11 @@ std::string StatusLine(const device::DeviceStatus& s) {
 int RunTargets(const TargetsCommandOptions& options, Context& ctx) {
   return Guarded("targets", ctx, [&] {
     ValidateDevice(options.device);
-    const std::vector<controller::Target> targets = ReadTargets(options.file);
+    // The file's format first, before any port is opened.
+    ReadTargetsAsWritten(options.file);
     device::SerialPort port(options.device.port, options.device.baud);
     device::LinkClient link(port, options.device.link);
-    CheckAgainstController(link, targets, options.device, options.file);
+    const std::vector<controller::Target> targets = TargetsFor(link, options.file, options.device);
     SendTargets(link, targets, options.device, options.file);
     const device::DeviceStatus s = link.Status();
     if (s.targets != targets.size()) {
@@ -212,10 +228,12 @@ int RunHarvest(const HarvestCommandOptions& options, Context& ctx) {
     using controller::Alarm;
     using controller::MessageType;
     using controller::State;
-    const std::vector<controller::Target> targets = ReadTargets(options.file);
+    if (ReadTargetsAsWritten(options.file).empty()) {
+      throw InputError(InFile(options.file), "no targets to harvest");
+    }
     device::SerialPort port(options.device.port, options.device.baud);
     device::LinkClient link(port, options.device.link);
-    CheckAgainstController(link, targets, options.device, options.file);
+    const std::vector<controller::Target> targets = TargetsFor(link, options.file, options.device);
     const auto started = std::chrono::steady_clock::now();
     const auto deadline = started + std::chrono::milliseconds(static_cast<int64_t>(options.timeout_s * 1000.0));
     auto expect = [&](MessageType t) {

@@ -52,11 +52,15 @@ int RunSynthVideo(const SynthVideoCommandOptions& options, Context& ctx) {
   });
 }
 
+int SynthSceneMain(std::vector<std::string> args, Context& ctx);  // localize_command.cc
+
 int SynthMain(std::vector<std::string> args, Context& ctx) {
+  if (!args.empty() && args[0] == "scene") return SynthSceneMain({args.begin() + 1, args.end()}, ctx);
   SynthStudyCommandOptions options;
   std::string experiment = ToString(options.study.experiment);
   CLI::App app("Generate synthetic, seeded trial data with a known ground truth.", "synth");
   app.require_subcommand(1);
+  app.add_subcommand("scene", "Two-camera RGB-D strawberry scene with known fruit (see 'stemcut synth scene --help')");
   CLI::App* study = app.add_subcommand(
       "study",
       "Per-trial study from a ground-truth C_p(D) curve (10 trials per setting by default)");

@@ -55,7 +55,7 @@ class Reader {
 
   void Read() {
     const YAML::Node root = LoadYamlMap(m_.path);
-    CheckYamlKeys(m_.path, root, "", {"study", "title", "tables", "videos", "lateral", "fits", "tune", "outputs"});
+    CheckYamlKeys(m_.path, root, "", {"study", "title", "tables", "videos", "lateral", "fits", "tune", "localize", "outputs"});
     m_.study = YamlAs<std::string>(m_.path, Required(root, "study"), "study", "a name");
     if (!ValidName(m_.study)) {
       throw InputError(YamlWhere(m_.path, root["study"], "study"), "study name must match [a-z0-9_-]+");
@@ -140,6 +140,16 @@ class Reader {
                          "tune.objective must be worst_case or expected_worst_case");
       }
       m_.tune = spec;
+    }
+    if (const YAML::Node l = root["localize"]) {
+      CheckYamlKeys(m_.path, l, "localize.", {"cameras", "rig", "config", "params", "scene_template"});
+      LocalizeSpec spec;
+      spec.cameras = Paths(Required(l, "cameras"), "localize.cameras");
+      spec.rig = Resolve(Required(l, "rig"), "localize.rig");
+      if (l["config"]) spec.config = Resolve(l["config"], "localize.config");
+      if (l["params"]) spec.params = Resolve(l["params"], "localize.params");
+      if (l["scene_template"]) spec.scene_template = Resolve(l["scene_template"], "localize.scene_template");
+      m_.localize = spec;
     }
     const YAML::Node out = Required(root, "outputs");
     CheckYamlKeys(m_.path, out, "outputs.", {"fits", "reports"});

@@ -6,6 +6,7 @@
 #include <fmt/format.h>
 #include <map>
 
+#include "localize_figures.h"
 #include "stemcut/analysis/render.h"
 #include "stemcut/core/atomic_file.h"
 #include "stemcut/core/output_table.h"
@@ -376,6 +377,29 @@ void TuneSection(Report& report, const tune::TuneResult& t) {
   for (const auto& w : t.warnings) report.Paragraph("Warning: " + w);
 }
 
+void LocalizeSection(Report& report, const LocalizeRun& run) {
+  const localize::LocalizeResult& r = run.result;
+  const LocalizeFigures f = MakeLocalizeFigures(r);
+  report.Heading("Fruit localization");
+  report.Paragraph(fmt::format("Cameras: {}; rig {}; settings {}. {} fruit from {} red points; {} targets for the "
+                               "controller (approach {} mm below, {} mm above, from {}). Outputs: {}.",
+                               fmt::join(run.spec.cameras, ", "), run.spec.rig,
+                               run.spec.config.empty() ? "the defaults" : run.spec.config, r.clusters.size(),
+                               r.red_points, r.targets.size(), Num(r.params.approach_below_mm),
+                               Num(r.params.approach_above_mm), run.params_label, fmt::join(run.outputs, ", ")));
+  report.Table(f.cameras, 5);
+  report.Image("palette references: per camera its mean colour (left) and its palette points (right)", f.palette_png,
+               "figures/localize_palette.png");
+  report.Figure("localize_views", "Top and front views: the workspace crop (grey, thinned), the red points "
+                                  "(vermilion, thinned), each cluster's bounding box (black) and its fruit centre "
+                                  "(blue).",
+                f.views);
+  report.Image("front view of the workspace crop in its own colours, cluster boxes and fruit centres", f.colour_png,
+               "figures/localize_colour.png");
+  report.Table(localize::ClusterTable(r), 5);
+  for (const auto& w : r.warnings) report.Paragraph("Warning: " + w);
+}
+
 void VideoSection(Report& report, const std::vector<video::VideoOutcome>& videos,
                   const std::map<std::string, std::string>& video_files) {
   report.Heading("Trial videos");
@@ -431,6 +455,7 @@ std::vector<std::string> WriteReport(const StudyResult& r, const std::string& di
   }
   for (const auto& fit : r.fits) FitSection(report, fit);
   if (r.tune) TuneSection(report, *r.tune);
+  if (r.localize) LocalizeSection(report, *r.localize);
   if (!r.videos.empty()) VideoSection(report, r.videos, r.video_files);
   return report.Finish(m.title);
 }

@@ -16,6 +16,8 @@
 #include "stemcut/core/number.h"
 #include "stemcut/core/sha256.h"
 #include "stemcut/core/vocabulary.h"
+#include "stemcut/localize/sim_scene.h"
+#include "stemcut/localize/targets.h"
 #include "stemcut/optimum/cp_data.h"
 #include "stemcut/optimum/cp_report.h"
 #include "stemcut/study/report.h"
@@ -202,7 +204,7 @@ StudyResult RunStudyIn(const Manifest& manifest, const RunOptions& options) {
   const StudyPaths paths(m, staged.staging(0), staged.staging(1));
   auto io = [&](const std::string& recorded) { return paths.Io(recorded); };
   const std::string cache_dir = options.cache_dir.empty() ? "" : fs::absolute(options.cache_dir).string();
-  const int stages = 7;
+  const int stages = m.localize ? 8 : 7;
   auto stage = [&](int k, const std::string& what) {
     if (options.progress) options.progress(k, stages, what);
   };
@@ -278,6 +280,14 @@ StudyResult RunStudyIn(const Manifest& manifest, const RunOptions& options) {
     inputs.insert(m.tune->optics);
     inputs.insert(m.tune->harvester);
   }
+  if (m.localize) {
+    for (const auto& camera : m.localize->cameras) {
+      for (const auto& f : localize::CameraFiles(camera)) inputs.insert(f);
+    }
+    for (const std::string* f : {&m.localize->rig, &m.localize->config, &m.localize->params, &m.localize->scene_template}) {
+      if (!f->empty()) inputs.insert(*f);
+    }
+  }
   for (const auto& path : inputs) r.inputs.emplace_back(path, ToHex(Sha256File(io(path))));
 
   // 3. Tabulate.
@@ -339,8 +349,53 @@ StudyResult RunStudyIn(const Manifest& manifest, const RunOptions& options) {
     }
   }
 
-  // 7. Report, and the effective configuration beside the outputs.
-  stage(7, "writing the report");
+  // 7. Localize the fruit: targets for the controller, and a sim scene.
+  if (m.localize) {
+    stage(7, "localizing fruit");
+    LocalizeRun run;
+    run.spec = *m.localize;
+    const localize::Rig rig = localize::ReadRig(io(run.spec.rig));
+    const localize::LocalizeConfig config =
+        run.spec.config.empty() ? localize::LocalizeConfig{} : localize::ReadLocalizeConfig(io(run.spec.config));
+    localize::LocalizeOptions lo;
+    lo.keep_points = true;
+    lo.jobs = std::max(1, options.jobs);
+    if (!run.spec.params.empty()) {
+      lo.params = tune::ReadParamFile(io(run.spec.params));
+      run.params_label = run.spec.params;
+    } else if (r.tune) {
+      lo.params = r.tune->params;
+      run.params_label = (fs::path(m.fits_dir) / "params.json").generic_string() + " (this study's tuned set)";
+    } else {
+      run.params_label = "the schema's defaults";
+    }
+    std::vector<localize::CameraData> cameras;
+    for (const auto& c : run.spec.cameras) cameras.push_back(localize::ReadCamera(io(c)));
+    run.result = localize::Localize(cameras, rig, config, lo);
+    const fs::path out = fs::path(m.fits_dir) / "localize";
+    const std::string targets = (out / "targets.csv").generic_string(), json = (out / "localize.json").generic_string();
+    std::string scene_text;
+    const std::string scene = (out / "scene.yaml").generic_string();
+    if (!run.spec.scene_template.empty()) {
+      if (run.result.targets.empty()) throw InputError(InFile(m.path), "localize: no targets, so no sim scene");
+      localize::SimSceneOptions so;
+      so.template_scene = io(run.spec.scene_template);
+      so.template_name = run.spec.scene_template;
+      scene_text = localize::SimSceneYaml(run.result.targets, io(scene), so);
+    }
+    localize::WriteTargetsCsv(io(targets), run.result.targets);
+    WriteFileAtomic(io(json), localize::LocalizeJson(run.result));
+    run.outputs = {targets, json};
+    if (!scene_text.empty()) {
+      WriteFileAtomic(io(scene), scene_text);
+      run.outputs.push_back(scene);
+    }
+    r.written.insert(r.written.end(), run.outputs.begin(), run.outputs.end());
+    r.localize = std::move(run);
+  }
+
+  // 8. Report, and the effective configuration beside the outputs.
+  stage(stages, "writing the report");
   nlohmann::ordered_json run_json;
   run_json["schema"] = "stemcut.run/1";
   run_json["study"] = m.study;
@@ -363,6 +418,11 @@ StudyResult RunStudyIn(const Manifest& manifest, const RunOptions& options) {
   if (m.tune) {
     run_json["tune"] = {{"fit", m.tune->fit}, {"optics", m.tune->optics}, {"harvester", m.tune->harvester},
                         {"cut_tables", m.tune->cut_tables}, {"objective", tune::ToString(m.tune->objective)}};
+  }
+  if (m.localize) {
+    run_json["localize"] = {{"cameras", m.localize->cameras}, {"rig", m.localize->rig}, {"config", m.localize->config},
+                            {"params", r.localize->params_label}, {"scene_template", m.localize->scene_template},
+                            {"settings", nlohmann::ordered_json::parse(localize::LocalizeJson(r.localize->result))["config"]}};
   }
   const std::string run_path = (fs::path(m.fits_dir) / "run.json").generic_string();
   WriteFileAtomic(io(run_path), DumpJson(run_json) + "\n");

@@ -12,6 +12,9 @@
 #include "stemcut/optimum/cp_fit.h"
 #include "stemcut/synth/study.h"
 #include "stemcut/device/link_client.h"
+#include "stemcut/localize/accuracy.h"
+#include "stemcut/localize/sim_scene.h"
+#include "stemcut/synth/rgbd_scene.h"
 #include "stemcut/sim/simulate.h"
 #include "stemcut/study/run.h"
 #include "stemcut/synth/trial_video.h"
@@ -157,7 +160,7 @@ struct StatusCommandOptions {
 int RunStatus(const StatusCommandOptions& options, Context& ctx);
 
 struct TargetsCommandOptions {
-  std::string file;  // a targets CSV (device/targets_file.h) or a harvest scene's fruit (YAML)
+  std::string file;  // a targets CSV (localize/targets.h) or a harvest scene's fruit (YAML)
   DeviceOptions device;
 };
 // Sends a target list to the controller (checked here against the set it runs on).
@@ -181,5 +184,52 @@ struct HarvestCommandOptions {
 // and follows it until it is idle again (exit 0 when every target was
 // harvested) or in alarm (exit 3).
 int RunHarvest(const HarvestCommandOptions& options, Context& ctx);
+
+struct LocalizeCommandOptions {
+  std::vector<std::string> cameras;           // camera files (.ply, .pcd, RGB-D .yaml), in the rig's camera order
+  std::string rig;                            // the rig file (required)
+  std::string config;                         // localization settings YAML; "" = the defaults (paper's windows)
+  std::string params;                         // parameter set for the approach offsets and the travel check;
+                                              // "" = the template scene's tuned_params, else its params
+  std::string targets_out;                    // write the controller's targets CSV here ("" = none)
+  std::string scene_out;                      // write a harvest scene for `stemcut sim` here ("" = none)
+  localize::SimSceneOptions scene;            // the scene's template and stem diameter
+  int jobs = 1;                               // threads
+  OutputFormat format = OutputFormat::kText;  // text/md, json or csv
+  std::string output;                         // "" = stdout
+
+  bool Validate(std::string* error) const;
+};
+int RunLocalize(const LocalizeCommandOptions& options, Context& ctx);
+
+struct LocalizeAccuracyCommandOptions {
+  std::vector<std::string> scenes;           // scene directories (truth.json, rig.yaml, cameras), or suites of them
+  std::string config;                        // localization settings YAML; "" = the defaults
+  double gate_mm = 15.0;                     // a cluster farther than this from a fruit's centre does not match it
+  int jobs = 1;                              // threads per localization
+  OutputFormat format = OutputFormat::kMd;   // md, csv or json
+  std::string output;                        // "" = stdout
+  bool strict = false;                       // exit 1 below recall or precision 0.95 or above 5 mm max centre error
+
+  bool Validate(std::string* error) const;
+};
+// Prints the accuracy table; *summaries (optional) receives the numbers.
+int RunLocalizeAccuracy(const LocalizeAccuracyCommandOptions& options, Context& ctx,
+                        std::vector<localize::AccuracySummary>* summaries = nullptr);
+
+struct SynthSceneCommandOptions {
+  std::string out_dir;                // the scene's directory, or
+  std::string suite_dir;              // the standard suite's directory (one of the two)
+  int suite_scenes = 30;              // scenes in the suite, cycling the lighting presets
+  synth::RgbdSceneOptions scene;      // lighting, seed, frame size, camera model
+  int ripe = 6;                       // a random row: ripe fruit ...
+  int unripe = 2;                     // ... and unripe ones
+  std::string from_sim;               // instead: fruit where a sim scene's fruit are
+  std::string rig;                    // the rig file; "" = synth::DefaultRig()
+  std::string camera_format = "png";  // png (colour + depth PNGs), ply, ply-ascii, pcd or pcd-ascii
+
+  bool Validate(std::string* error) const;
+};
+int RunSynthScene(const SynthSceneCommandOptions& options, Context& ctx);
 
 }  // namespace stemcut::cli

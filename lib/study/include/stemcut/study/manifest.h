@@ -24,10 +24,18 @@
 //     harvester: harvester.yaml
 //     cut_tables: [table1.csv]
 //     objective: worst_case           # or expected_worst_case
+//   localize:                         # optional: find the fruit in camera data
+//     cameras: [cam1.yaml, cam2.yaml]  # as `stemcut localize` takes them, in the rig's order
+//     rig: rig.yaml
+//     config: localize.yaml           # optional: the localization settings
+//     params: params.json             # optional: approach offsets and travel; default the tuned set
+//                                     # when the study tunes, else the schema's defaults
+//     scene_template: scene.yaml      # optional: also write a sim scene of the targets
 //   outputs: {fits: ../../fits/paper, reports: ../../reports/paper}
 //
 // A table row with a `video` and no time of its own gets the time measured in
 // that video (pierce_time_s for spot sweeps, cut_time_s for cut trials).
+// The localization writes <fits>/localize/{targets.csv, localize.json, scene.yaml}.
 #pragma once
 
 #include <optional>
@@ -56,6 +64,14 @@ struct TuneSpec {
   tune::PlacementObjective objective = tune::PlacementObjective::kWorstCase;
 };
 
+struct LocalizeSpec {
+  std::vector<std::string> cameras;  // camera files, relative to the manifest
+  std::string rig;
+  std::string config;          // "" = the defaults
+  std::string params;          // "" = the tuned set, or the schema's defaults without a tune
+  std::string scene_template;  // "" = no sim scene
+};
+
 struct Manifest {
   std::string path;      // the manifest file as given
   std::string dir;       // its directory ("" = current); every other path is relative to it
@@ -68,6 +84,7 @@ struct Manifest {
   double lateral_alpha = 0.05;
   std::vector<FitSpec> fits;
   std::optional<TuneSpec> tune;
+  std::optional<LocalizeSpec> localize;
   std::string fits_dir;
   std::string reports_dir;
 };

@@ -2,7 +2,8 @@
 //
 // Stages, in order: time the videos (cached per video) → join the measured
 // times to the tables' rows that name a video → tabulate → lateral-speed
-// analysis → each fit → tune → export → report. Every path it writes into
+// analysis → each fit → tune → export → localize the fruit (when the
+// manifest has a localize section) → report. Every path it writes into
 // an output is relative to the manifest, so the outputs do not depend on
 // where it is run from; files are opened by joining the manifest's directory
 // on (the working directory is never changed, so studies can run side by
@@ -20,6 +21,7 @@
 
 #include "stemcut/analysis/lateral.h"
 #include "stemcut/analysis/tabulate.h"
+#include "stemcut/localize/localize.h"
 #include "stemcut/optimum/cp_fit.h"
 #include "stemcut/study/manifest.h"
 #include "stemcut/trials/trial.h"
@@ -44,6 +46,13 @@ struct FitRun {
   std::string output;  // <fits>/<name>.json
 };
 
+struct LocalizeRun {
+  LocalizeSpec spec;
+  localize::LocalizeResult result;  // with the kept points, for the report's figures
+  std::string params_label;         // where the approach offsets came from
+  std::vector<std::string> outputs;  // targets.csv, localize.json (and scene.yaml), relative to the manifest
+};
+
 struct StudyResult {
   Manifest manifest;
   std::vector<video::VideoOutcome> videos;
@@ -54,6 +63,7 @@ struct StudyResult {
   std::optional<LateralResult> lateral;
   std::vector<FitRun> fits;
   std::optional<tune::TuneResult> tune;
+  std::optional<LocalizeRun> localize;
   std::vector<std::string> written;  // output files, relative to the manifest
   std::vector<std::string> warnings; // from every stage, in order (the tune's are in tune->warnings)
   std::map<std::string, std::string> video_files;  // each video as named above → the path to open it by
