@@ -122,7 +122,7 @@ TEST(LocalizeCli, BadInputIsOneLineExitTwoAndNothingWritten) {
        "stemcut localize: error: " + rig + ": the rig has 2 cameras, but 1 were given\n"},
       {{"localize", cam1, cam2, "--rig", rig, "--targets-out", targets, "--scene-out", (dir / "scene.yaml").string(),
         "--scene-template", no_template, "--params", SourcePath("data/sim/paper_demo_params.json")},
-       "stemcut localize: error: " + no_template + ": cannot open file for reading\n"},
+       "stemcut localize: error: " + no_template + ": no such file\n"},
   };
   for (const auto& c : cases) {
     const Outcome o = Stemcut(c.args);

@@ -784,14 +784,15 @@ const std::string& CameraData::source() const {
   return std::get<RgbdFrame>(data).source;
 }
 
-std::vector<std::string> CameraFiles(const std::string& path) {
+std::vector<std::string> CameraFiles(const std::string& path, const std::string& open_path) {
   const std::string ext = Lower(fs::path(path).extension().string());
   if (ext != ".yaml" && ext != ".yml") return {path};
-  const YAML::Node root = LoadYamlMap(path);
+  const std::string file = open_path.empty() ? path : open_path;
+  const YAML::Node root = LoadYamlMap(file);
   std::vector<std::string> out = {path};
   for (const char* key : {"color", "depth"}) {
-    if (!root[key]) throw InputError(InFile(path), std::string("missing '") + key + "' (the PNG file, relative to this file)");
-    out.push_back((fs::path(path).parent_path() / YamlAs<std::string>(path, root[key], key, "a path")).lexically_normal().generic_string());
+    if (!root[key]) throw InputError(InFile(file), std::string("missing '") + key + "' (the PNG file, relative to this file)");
+    out.push_back((fs::path(path).parent_path() / YamlAs<std::string>(file, root[key], key, "a path")).lexically_normal().generic_string());
   }
   return out;
 }

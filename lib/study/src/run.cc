@@ -282,7 +282,7 @@ StudyResult RunStudyIn(const Manifest& manifest, const RunOptions& options) {
   }
   if (m.localize) {
     for (const auto& camera : m.localize->cameras) {
-      for (const auto& f : localize::CameraFiles(camera)) inputs.insert(f);
+      for (const auto& f : localize::CameraFiles(camera, io(camera))) inputs.insert(f);
     }
     for (const std::string* f : {&m.localize->rig, &m.localize->config, &m.localize->params, &m.localize->scene_template}) {
       if (!f->empty()) inputs.insert(*f);

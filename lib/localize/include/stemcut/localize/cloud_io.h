@@ -59,7 +59,9 @@ struct CameraData {
 CameraData ReadCamera(const std::string& path);
 
 // The files a camera path stands for: itself, and for an RGB-D camera file
-// the two PNGs it names (for provenance digests).
-std::vector<std::string> CameraFiles(const std::string& path);
+// the two PNGs it names (for provenance digests), named relative to `path`'s
+// directory. The file itself is read from `open_path` when given (a caller
+// that names files relative to another directory than the working one).
+std::vector<std::string> CameraFiles(const std::string& path, const std::string& open_path = "");
 
 }  // namespace stemcut::localize
