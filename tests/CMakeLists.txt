@@ -53,12 +53,13 @@ endif()
 stemcut_add_test(NAME fit_test SOURCES fit/nist.cc fit/nist_test.cc fit/solver_test.cc
                  DEPS stemcut::fit fmt::fmt)
 stemcut_add_test(NAME optimum_test SOURCES optimum/cp_fit_test.cc optimum/coverage_test.cc
+                 optimum/honest_optimum_test.cc
                  DEPS stemcut::optimum stemcut::synth)
 stemcut_add_test(NAME params_test SOURCES params/schema_test.cc DEPS stemcut::params)
 stemcut_add_test(NAME tune_test SOURCES tune/tune_test.cc DEPS stemcut::tune)
 stemcut_add_test(NAME video_test SOURCES video/reader_test.cc video/timing_test.cc
                  DEPS stemcut::video stemcut::synth)
-stemcut_add_test(NAME study_test SOURCES study/study_test.cc study/localize_stage_test.cc
+stemcut_add_test(NAME study_test SOURCES study/study_test.cc study/localize_stage_test.cc study/data_checks_test.cc
                  DEPS stemcut::study stemcut::synth stemcut::sim)
 stemcut_add_test(NAME browser_test SOURCES study/browser_test.cc DEPS stemcut::core PNG::PNG)
 stemcut_add_test(NAME controller_test SOURCES controller/param_store_test.cc controller/controller_test.cc
@@ -137,4 +138,4 @@ if(NOT STEMCUT_SANITIZE)
 endif()
 
 # The documentation's tables against the code's.
-stemcut_add_test(NAME docs_test SOURCES docs/docs_test.cc DEPS stemcut::controller)
+stemcut_add_test(NAME docs_test SOURCES docs/docs_test.cc DEPS stemcut::controller stemcut::core)

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <nlohmann/json.hpp>
+#include <filesystem>
 #include <sstream>
 
 #include "stemcut/cli/commands.h"
@@ -232,6 +233,49 @@ TEST(CliFit, SessionAndExperimentFiltersSelectThePoints) {
                "--experiment", "spot_fine"});
   EXPECT_EQ(none.code, kExitBadInput);
   EXPECT_THAT(none.err, HasSubstr("no pierce trials to fit"));
+}
+
+}  // namespace
+}  // namespace stemcut::cli
+
+namespace stemcut::cli {
+namespace {
+
+// Flat C_p (the pierce time grows in proportion to the spot diameter): the
+// fit says there is no optimum, exits 0, and tune refuses to place the lens
+// from it.
+TEST(CliFit, FlatDataGiveNoOptimumAndTuneRefusesThem) {
+  const auto dir = stemcut::testing::ScratchDir("cli_flat");
+  std::string table = "trial_id,experiment,spot_diameter_mm,stem_diameter_mm,pierce_time_s\n";
+  const double wobble[] = {1.0, 1.08, 0.93, 1.03, 0.97, 1.05};
+  int id = 0;
+  for (double d : {0.3, 0.5, 0.7, 1.0, 1.4, 2.0}) {
+    for (double w : wobble) table += "t" + std::to_string(id++) + ",spot_fine," + std::to_string(d) + ",2.2," +
+                                     std::to_string(2.2 * d / 1.3 * w) + "\n";
+  }
+  const std::string csv = stemcut::testing::WriteText(dir / "flat.csv", table);
+  const std::string fit = (dir / "flat.json").string();
+  Result r = RunArgs({"fit", csv, "--format", "json", "-o", fit});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_THAT(r.err, HasSubstr("stemcut fit: no "));
+  const auto j = nlohmann::json::parse(stemcut::testing::ReadText(fit));
+  EXPECT_TRUE(j["best"].is_null());
+  EXPECT_THAT(j["reason"].get<std::string>(), StartsWith("no "));
+  r = RunArgs({"fit", csv});
+  EXPECT_THAT(r.out, HasSubstr("No optimum: no "));
+  r = RunArgs({"tune", "--fit", fit, "--optics", stemcut::testing::SourcePath("data/config/optics.yaml"),
+               "--harvester", stemcut::testing::SourcePath("data/config/harvester.yaml"), "--cut",
+               stemcut::testing::SourcePath("data/paper/table1_lateral_speed.csv"), "-o",
+               (dir / "tuned.json").string()});
+  EXPECT_EQ(r.code, kExitBadInput);
+  EXPECT_THAT(r.err, HasSubstr("flat.json (best): the fit gives no optimum to place the lens from: no "));
+  EXPECT_FALSE(std::filesystem::exists(dir / "tuned.json"));
+  r = RunArgs({"tune", "--fit", fit, "--model", "constant", "--optics",
+               stemcut::testing::SourcePath("data/config/optics.yaml"), "--harvester",
+               stemcut::testing::SourcePath("data/config/harvester.yaml"), "--cut",
+               stemcut::testing::SourcePath("data/paper/table1_lateral_speed.csv")});
+  EXPECT_EQ(r.code, kExitBadInput);
+  EXPECT_THAT(r.err, HasSubstr("model 'constant' has no optimum"));
 }
 
 }  // namespace

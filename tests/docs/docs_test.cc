@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "stemcut/controller/alarms.h"
+#include "stemcut/core/data_checks.h"
 #include "stemcut/controller/controller.h"
 #include "stemcut/controller/link.h"
 #include "stemcut/controller/replies.h"
@@ -159,6 +160,20 @@ TEST(LinkProtocolPage, TheLimitsItQuotesAreTheCodes) {
   EXPECT_NE(kLink.find("keep **" + std::to_string(controller::kLinkWindow) + " requests in flight**"),
             std::string::npos);
   EXPECT_NE(kLink.find("longer than " + std::to_string(controller::kMaxFrame) + " bytes"), std::string::npos);
+}
+
+const std::string kChecks = Read("docs/data-checks-and-optimum.md");
+
+TEST(DataChecksPage, EveryRuleWithItsItemAndThreshold) {
+  const auto rows = Table(kChecks, "## Data checks");
+  ASSERT_EQ(rows.size(), std::size(kDataChecks));
+  for (size_t i = 0; i < rows.size(); ++i) {
+    const DataCheckInfo& info = kDataChecks[i];
+    EXPECT_EQ(rows[i].at(0), info.key);
+    EXPECT_EQ(rows[i].at(1), info.item);
+    EXPECT_EQ(std::stod(rows[i].at(2)), info.threshold) << info.key;
+    EXPECT_EQ(rows[i].at(3), info.unit) << info.key;
+  }
 }
 
 }  // namespace

@@ -40,7 +40,10 @@ TEST(CpFit, RecoversTheTruthFromNearlyNoiselessTrials) {
   EXPECT_EQ(data.kind, DataKind::kTrials);
   EXPECT_EQ(data.points.size(), 70u);
   const CpFitResult r = FitCp(data, Options("lognormal"));
-  ASSERT_EQ(r.models.size(), 1u);
+  // The model asked for, then the two reference models without an optimum.
+  ASSERT_EQ(r.models.size(), 3u);
+  EXPECT_EQ(r.models[1].name, "constant");
+  EXPECT_EQ(r.models[2].name, "power");
   const ModelFit& m = r.models[0];
   ASSERT_TRUE(m.fit.usable) << m.fit.problem;
   EXPECT_NEAR(m.d_star.value, 0.85, 0.005);
@@ -51,9 +54,9 @@ TEST(CpFit, RecoversTheTruthFromNearlyNoiselessTrials) {
 
 TEST(CpFit, AutoRanksEveryModelByAiccAndPrefersTheTrueOne) {
   const CpFitResult r = FitCp(CollectCpData(Synthetic(3, 0.05)), Options("auto"));
-  ASSERT_EQ(r.models.size(), 4u);
+  ASSERT_EQ(r.models.size(), 6u);
   EXPECT_EQ(r.best, "lognormal");
-  EXPECT_THAT(r.rule, HasSubstr("lowest AICc"));
+  EXPECT_THAT(r.rule, HasSubstr("ranked by AICc"));
   double weights = 0.0;
   for (const ModelFit& m : r.models) {
     ASSERT_TRUE(m.fit.usable) << m.name << ": " << m.fit.problem;
@@ -166,7 +169,13 @@ TEST(CpFit, BadDataGiveUnusableFitsWithReasons) {
   AppendTable(ParseCsv(text, "one.csv"), &set, &report);
   const CpFitResult r = FitCp(CollectCpData(set), Options("auto"));
   EXPECT_EQ(r.best, "");
+  EXPECT_THAT(r.no_optimum_reason, HasSubstr("no model with an optimum could be fitted (lognormal: "
+                                             "lognormal needs at least 3 distinct spot diameters"));
   for (const ModelFit& m : r.models) {
+    if (m.name == "constant") {
+      EXPECT_TRUE(m.fit.usable);  // one spot diameter is all a constant needs
+      continue;
+    }
     EXPECT_FALSE(m.fit.usable);
     EXPECT_THAT(m.fit.problem, HasSubstr("distinct spot diameters, the data have 1"));
   }
@@ -227,7 +236,7 @@ TEST(CpFit, JsonFollowsTheSchema) {
   const auto j = FitJson(r, o, {"study.csv"});
   EXPECT_EQ(j["schema"], "stemcut.fit/1");
   EXPECT_EQ(j["best"], r.best);
-  ASSERT_EQ(j["models"].size(), 4u);
+  ASSERT_EQ(j["models"].size(), 6u);
   const auto& m = j["models"][0];
   for (const char* key : {"name", "aicc", "bic", "params", "optimum", "correlation", "bootstrap"}) {
     EXPECT_TRUE(m.contains(key)) << key;

@@ -31,16 +31,18 @@ int RunFit(const FitCommandOptions& options, Context& ctx) {
     const optimum::CpData data = optimum::CollectCpData(set, options.data);
     const optimum::CpFitResult result = optimum::FitCp(data, options.fit);
     for (const auto& w : result.warnings) ctx.err << "stemcut fit: warning: " << w << "\n";
+    for (const auto& f : result.flags) ctx.err << "stemcut fit: flag: " << f.Text() << "\n";
     const std::string content =
         options.format == OutputFormat::kJson
             ? DumpJson(optimum::FitJson(result, options.fit, options.files)) + "\n"
             : optimum::FitText(result);
     Emit(content, options.output, ctx);
-    if (result.best.empty()) {
-      ctx.err
-          << "stemcut fit: no model gave a usable fit (see the report for each model's reason)\n";
+    if (!result.TopRanked()) {
+      ctx.err << "stemcut fit: no model gave a usable fit (see the report for each model's "
+                 "reason)\n";
       return kExitBadInput;
     }
+    if (result.best.empty()) ctx.err << "stemcut fit: " << result.no_optimum_reason << "\n";
     return kExitOk;
   });
 }

@@ -20,6 +20,16 @@ int RunRun(const RunCommandOptions& options, Context& ctx) {
       ctx.err.flush();
     };
     const study::StudyResult result = study::RunStudy(manifest, run);
+    // Everything the user must know, after the stage list.
+    for (const auto& w : result.warnings) ctx.err << "stemcut run: warning: " << w << "\n";
+    if (result.tune) {
+      for (const auto& w : result.tune->warnings) ctx.err << "stemcut run: warning: " << w << "\n";
+    }
+    for (const auto& f : result.flags) ctx.err << "stemcut run: flag: " << f.Text() << "\n";
+    for (const auto& x : result.manifest.exclusions) {
+      ctx.err << "stemcut run: excluded " << (x.trial.empty() ? "video " + x.video : "trial " + x.trial) << ": "
+              << x.reason << "\n";
+    }
     ctx.err << fmt::format("stemcut run: study '{}': {} files written under {} and {}\n", manifest.study,
                            result.written.size(),
                            (std::filesystem::path(manifest.dir) / result.manifest.fits_dir).lexically_normal().string(),
@@ -41,6 +51,8 @@ int RunMain(std::vector<std::string> args, Context& ctx) {
   app.add_option("--reports-dir", options.run.reports_dir,
                  "Write the report here instead of the manifest's outputs.reports");
   app.add_option("-j,--jobs", options.run.jobs, "Videos timed at once");
+  app.add_flag("--strict", options.run.strict,
+               "Stop at the first stage that raises a data flag (a doubtful video or an outlying trial)");
   app.add_option("--cache", options.run.cache_dir, "Video timing cache (default ~/.cache/stemcut/time)");
   app.add_flag("--no-cache", no_cache, "Neither read nor write the timing cache");
   if (int rc = ParseArgs(app, std::move(args), ctx); rc >= 0) return rc;

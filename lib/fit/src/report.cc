@@ -19,6 +19,13 @@ std::string FitResult::BriefReport() const {
   return out;
 }
 
+std::string FitResult::StderrBasis() const {
+  if (robust) return "M-estimator sandwich A^-1 B A^-1 n/(n-p) of the robust loss";
+  if (sandwich) return "sandwich A^-1 B A^-1 n/(n-p) (heteroscedasticity-robust, HC1)";
+  if (sigma_known) return "from the given sigma (not rescaled)";
+  return "scaled by the residual variance chi2/dof (sigma unknown)";
+}
+
 std::string FitResult::FullReport() const {
   std::string out = "[[Fit Statistics]]\n";
   out +=
@@ -37,9 +44,7 @@ std::string FitResult::FullReport() const {
   out += fmt::format("    Akaike info crit   = {:.6g}\n", aic);
   out += fmt::format("    AICc               = {:.6g}\n", aicc);
   out += fmt::format("    Bayesian info crit = {:.6g}\n", bic);
-  out += fmt::format("    standard errors    = {}\n",
-                     sigma_known ? "from the given sigma (not rescaled)"
-                                 : "scaled by the residual variance chi2/dof (sigma unknown)");
+  out += fmt::format("    standard errors    = {}\n", StderrBasis());
   out += "[[Variables]]\n";
   for (const auto& e : params) {
     out += fmt::format("    {}: {:.8g}", e.name, e.value);

@@ -3,6 +3,8 @@
 #include <fmt/format.h>
 #include <glog/logging.h>
 
+#include <Eigen/Dense>
+
 #include <cfloat>
 #include <cmath>
 #include <memory>
@@ -157,6 +159,7 @@ FitResult Fit(const Problem& problem, const std::vector<double>& start,
   r.p = np - static_cast<int>(options.fixed_params.size());
   r.dof = r.n - r.p;
   r.sigma_known = problem.observations.sigma_known;
+  r.robust = options.loss != LossType::kNone;
   for (int j = 0; j < np; ++j) {
     ParameterEstimate e;
     e.name = problem.params[j].name;
@@ -289,14 +292,66 @@ FitResult Fit(const Problem& problem, const std::vector<double>& start,
         "deficient or nearly so)";
     return r;
   }
-  const double scale = r.sigma_known ? 1.0 : r.chi2 / r.dof;
+  // With a robust loss, or when asked, the covariance is the sandwich
+  // A⁻¹ B A⁻¹ · n/(n − p) of an M-estimator (Huber 1981, §7.6):
+  //   A = Σ ψ'(r_i) J_iᵀ J_i,  B = Σ ψ(r_i)² J_iᵀ J_i,
+  // with ψ(r) = ρ'(r²) r the loss's influence and ψ' = ρ' + 2 r² ρ'' its
+  // slope (least squares: ψ = r, ψ' = 1), J the Jacobian of the raw weighted
+  // residuals in the internal parameters. It needs no σ² and no scale: an
+  // outlier the loss discounts adds little to B, and residual spread that
+  // grows with the level is accounted for. Where A is not positive definite
+  // (a redescending loss with many large residuals) the weights ρ' stand in
+  // for ψ'. Otherwise: Ceres' covariance of the least-squares problem, scaled
+  // by χ²/dof when σ is unknown.
+  std::vector<double> cov_model = cov_q;
+  if (r.robust || options.sandwich_covariance) {
+    ceres::Problem::EvaluateOptions raw;
+    raw.apply_loss_function = false;
+    ceres::CRSMatrix crs;
+    std::vector<double> residuals;
+    if (!ceres_problem.Evaluate(raw, nullptr, &residuals, nullptr, &crs)) {
+      r.problem = "the Jacobian could not be evaluated for the sandwich covariance";
+      return r;
+    }
+    Eigen::MatrixXd jacobian = Eigen::MatrixXd::Zero(crs.num_rows, crs.num_cols);
+    for (int row = 0; row < crs.num_rows; ++row) {
+      for (int k = crs.rows[row]; k < crs.rows[row + 1]; ++k) jacobian(row, crs.cols[k]) = crs.values[k];
+    }
+    std::unique_ptr<ceres::LossFunction> loss(
+        r.robust ? MakeLoss(options.loss, options.loss_scale) : nullptr);
+    Eigen::MatrixXd a = Eigen::MatrixXd::Zero(np, np), a_irls = a, b = a;
+    for (int i = 0; i < crs.num_rows; ++i) {
+      const double v = residuals[i];
+      double rho[3] = {v * v, 1.0, 0.0};
+      if (loss) loss->Evaluate(v * v, rho);
+      const Eigen::MatrixXd outer = jacobian.row(i).transpose() * jacobian.row(i);
+      const double psi = rho[1] * v;
+      a += (rho[1] + 2.0 * v * v * rho[2]) * outer;
+      a_irls += rho[1] * outer;
+      b += psi * psi * outer;
+    }
+    Eigen::LLT<Eigen::MatrixXd> llt(a);
+    if (llt.info() != Eigen::Success) llt.compute(a_irls);
+    if (llt.info() != Eigen::Success) {
+      r.problem = "singular sandwich covariance: the loss leaves too little weight on the data";
+      return r;
+    }
+    const Eigen::MatrixXd a_inverse = llt.solve(Eigen::MatrixXd::Identity(np, np));
+    const Eigen::MatrixXd sandwich =
+        (a_inverse * b * a_inverse) * (static_cast<double>(r.n) / static_cast<double>(r.dof));
+    for (int i = 0; i < np; ++i) {
+      for (int j = 0; j < np; ++j) cov_model[i * np + j] = sandwich(i, j);
+    }
+    r.sandwich = true;
+  }
+  const double scale = r.sigma_known || r.sandwich ? 1.0 : r.chi2 / r.dof;
   std::vector<double> dp(np);
   for (int j = 0; j < np; ++j) dp[j] = problem.params[j].positive ? r.params[j].value : 1.0;
   r.covariance.assign(static_cast<size_t>(np) * np, 0.0);
   r.correlation.assign(static_cast<size_t>(np) * np, 0.0);
   for (int i = 0; i < np; ++i) {
     for (int j = 0; j < np; ++j) {
-      r.covariance[i * np + j] = scale * cov_q[i * np + j] * dp[i] * dp[j];
+      r.covariance[i * np + j] = scale * cov_model[i * np + j] * dp[i] * dp[j];
     }
   }
   for (int j = 0; j < np; ++j) {

@@ -13,17 +13,23 @@ double EvaluateDouble(const double* params, double d_mm) {
 template <typename Model>
 ModelInfo InfoOf() {
   return ModelInfo{Model::kName, Model::kFormula, std::span<const ParameterInfo>(Model::kParams),
-                   &EvaluateDouble<Model>};
+                   &EvaluateDouble<Model>, HasOptimum<Model>()};
 }
 
-template <size_t... I>
+template <typename Types, size_t... I>
 auto MakeTable(std::index_sequence<I...>) {
-  return std::array<ModelInfo, sizeof...(I)>{InfoOf<std::tuple_element_t<I, AllModelTypes>>()...};
+  return std::array<ModelInfo, sizeof...(I)>{InfoOf<std::tuple_element_t<I, Types>>()...};
+}
+
+template <typename Types>
+const auto& TableOf() {
+  static const auto table =
+      MakeTable<Types>(std::make_index_sequence<std::tuple_size_v<Types>>{});
+  return table;
 }
 
 const auto& Table() {
-  static const auto table = MakeTable(std::make_index_sequence<std::tuple_size_v<AllModelTypes>>{});
-  return table;
+  return TableOf<AllModelTypes>();
 }
 
 }  // namespace
@@ -37,6 +43,17 @@ int ModelInfo::ParamIndex(std::string_view param_name) const {
 
 std::span<const ModelInfo> AllModels() {
   return Table();
+}
+
+std::span<const ModelInfo> ReferenceModels() {
+  return TableOf<ReferenceModelTypes>();
+}
+
+const ModelInfo* FindReferenceModel(std::string_view name) {
+  for (const auto& m : ReferenceModels()) {
+    if (m.name == name) return &m;
+  }
+  return nullptr;
 }
 
 const ModelInfo* FindModel(std::string_view name) {

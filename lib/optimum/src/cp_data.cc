@@ -1,5 +1,7 @@
 #include "stemcut/optimum/cp_data.h"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
 #include <map>
@@ -121,6 +123,70 @@ CpData CollectCpData(const TrialSet& set, const CpDataOptions& options) {
     }
   }
   return data;
+}
+
+namespace {
+
+double MedianOf(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  const size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+// 1.4826 · MAD: the standard deviation of normal data, robust to outliers.
+// Floored at kMinSpreadLog: repeated trials never agree better than the
+// stems and the timing allow (a frame is 3% of a 1 s pierce at 30 fps), and
+// near-identical values must not make every small difference many
+// deviations away.
+constexpr double kMinSpreadLog = 0.03;
+double RobustSd(const std::vector<double>& v, double median) {
+  std::vector<double> deviations;
+  for (double x : v) deviations.push_back(std::abs(x - median));
+  return std::max(1.4826 * MedianOf(deviations), kMinSpreadLog);
+}
+
+}  // namespace
+
+// Each trial against the median of the other trials of its setting (leave
+// one out, so an outlier does not pull its own reference), in ln C_p, where
+// multiplicative timing noise has the same spread at every level. One robust
+// spread for all settings: a setting of 3 or 4 trials cannot estimate its
+// own.
+std::vector<DataFlag> CheckCpData(const CpData& data) {
+  std::vector<DataFlag> flags;
+  if (data.kind != DataKind::kTrials) return flags;
+  constexpr size_t kMinOthers = 2, kMinPooled = 10;
+  std::map<int, std::vector<size_t>> by_setting;
+  for (size_t i = 0; i < data.points.size(); ++i) by_setting[data.points[i].setting].push_back(i);
+  std::vector<std::optional<double>> reference(data.points.size());
+  std::vector<double> pooled;
+  for (const auto& [setting, members] : by_setting) {
+    if (members.size() < kMinOthers + 1) continue;
+    for (size_t i : members) {
+      std::vector<double> others;
+      for (size_t j : members) {
+        if (j != i) others.push_back(std::log(data.points[j].pierce_constant_mm2_s));
+      }
+      reference[i] = MedianOf(others);
+      pooled.push_back(std::log(data.points[i].pierce_constant_mm2_s) - *reference[i]);
+    }
+  }
+  if (pooled.size() < kMinPooled) return flags;
+  const double sd = RobustSd(pooled, MedianOf(pooled));
+  const double limit = InfoOf(DataCheck::kTrialOutlier).threshold;
+  for (size_t i = 0; i < data.points.size(); ++i) {
+    if (!reference[i]) continue;
+    const CpPoint& p = data.points[i];
+    const double z = (std::log(p.pierce_constant_mm2_s) - *reference[i]) / sd;
+    if (std::abs(z) <= limit) continue;
+    flags.push_back({DataCheck::kTrialOutlier, p.label,
+                     fmt::format("C_p {:.4g} mm^2/s at spot {:g} mm ({}) is {:.3g} times the median of "
+                                 "the other trials of its setting ({:.4g}), {:+.2g} robust sd",
+                                 p.pierce_constant_mm2_s, p.spot_diameter_mm, data.sessions[p.session],
+                                 p.pierce_constant_mm2_s / std::exp(*reference[i]), std::exp(*reference[i]),
+                                 z)});
+  }
+  return flags;
 }
 
 }  // namespace stemcut::optimum

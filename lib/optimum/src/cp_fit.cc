@@ -20,6 +20,9 @@ namespace {
 constexpr double kChi2OneDof95 = 3.841458820694124;  // χ²(0.95; 1)
 constexpr double kNormal975 = 1.959963984540054;     // z(0.975)
 constexpr int kMinBootstrapFits = 20;
+// Models within 2 AICc of each other have comparable support (Burnham and
+// Anderson): a peak must beat every curve without one by more than this.
+constexpr double kClearSupportAicc = 2.0;
 
 // Parameter layout of every C_p fit: the level(s) C*_s first, then the model's
 // remaining parameters (D*, then shape). With one level this is exactly the
@@ -40,12 +43,31 @@ struct CpCurve {
   }
 };
 
+template <typename Model>
+const models::ModelInfo* InfoOf() {
+  static const models::ModelInfo* info = models::HasOptimum<Model>()
+                                             ? models::FindModel(Model::kName)
+                                             : models::FindReferenceModel(Model::kName);
+  return info;
+}
+
+// The level parameters of a fit: the model's first parameter, once per
+// session in a joint fit ("c_star_mm2_s[paper_fine]"), once otherwise.
+std::vector<std::string> LevelNames(const models::ModelInfo& info, bool joint,
+                                    const std::vector<std::string>& sessions) {
+  const std::string base(info.params[0].name);
+  if (!joint) return {base};
+  std::vector<std::string> names;
+  for (const auto& s : sessions) names.push_back(base + "[" + s + "]");
+  return names;
+}
+
 std::vector<fit::ParameterSpec> Specs(const models::ModelInfo& info,
                                       const std::vector<std::string>& level_names) {
   std::vector<fit::ParameterSpec> specs;
-  for (const auto& name : level_names) specs.push_back({name, true});
+  for (const auto& name : level_names) specs.push_back({name, info.params[0].positive});
   for (size_t j = 1; j < info.params.size(); ++j)
-    specs.push_back({std::string(info.params[j].name), true});
+    specs.push_back({std::string(info.params[j].name), info.params[j].positive});
   return specs;
 }
 
@@ -63,7 +85,7 @@ fit::Problem BuildProblem(const std::vector<CpPoint>& points, const std::vector<
   }
   obs.weights = weights;
   obs.sigma_known = sigma_known;
-  static const models::ModelInfo* info = models::FindModel(Model::kName);
+  const models::ModelInfo* info = InfoOf<Model>();
   return fit::MakeCurveProblem(CpCurve<Model>{x, level, num_levels}, Specs(*info, level_names),
                                std::move(obs));
 }
@@ -110,6 +132,33 @@ std::vector<std::vector<double>> Starts(const std::vector<CpPoint>& points, int 
   return starts;
 }
 
+// Starts of a reference model: each level through its session's geometric
+// centre, the power law's exponent at -1, 0 and 1.
+std::vector<std::vector<double>> ReferenceStarts(const std::vector<CpPoint>& points,
+                                                 int num_levels, bool joint, int model_params) {
+  std::vector<double> log_sum(num_levels, 0.0), log_d_sum(num_levels, 0.0);
+  std::vector<int> count(num_levels, 0);
+  for (const auto& p : points) {
+    const int l = joint ? p.session : 0;
+    log_sum[l] += std::log(std::max(p.pierce_constant_mm2_s, 1e-9));
+    log_d_sum[l] += std::log(p.spot_diameter_mm);
+    ++count[l];
+  }
+  const std::vector<double> exponents =
+      model_params > 1 ? std::vector<double>{-1.0, 0.0, 1.0} : std::vector<double>{0.0};
+  std::vector<std::vector<double>> starts;
+  for (double b : exponents) {
+    std::vector<double> start;
+    for (int l = 0; l < num_levels; ++l) {
+      const double n = std::max(count[l], 1);
+      start.push_back(std::exp(log_sum[l] / n - b * log_d_sum[l] / n));
+    }
+    if (model_params > 1) start.push_back(b);
+    starts.push_back(std::move(start));
+  }
+  return starts;
+}
+
 double Quantile(std::vector<double> v, double p) {
   std::sort(v.begin(), v.end());
   const double h = (static_cast<double>(v.size()) - 1.0) * p;
@@ -136,9 +185,13 @@ Estimate MakeEstimate(const fit::FitResult& r, int j, bool sigma_known) {
   e.value = r.params[j].value;
   e.standard_error = r.params[j].standard_error;
   if (e.standard_error) {
+    // The parameter is positive and fitted in log space: the interval is
+    // symmetric in ln θ (se of ln θ = se / θ by the delta method), so it
+    // never reaches zero or below.
     const double q = sigma_known ? kNormal975 : stats::StudentTQuantile(0.975, r.dof);
-    e.ci95.lo = e.value - q * *e.standard_error;
-    e.ci95.hi = e.value + q * *e.standard_error;
+    const double half_width_log = q * *e.standard_error / e.value;
+    e.ci95.lo = e.value * std::exp(-half_width_log);
+    e.ci95.hi = e.value * std::exp(half_width_log);
   } else {
     e.ci95.note = "no covariance";
   }
@@ -224,13 +277,14 @@ struct Context {
   const CpFitOptions& options;
   bool joint;
   int num_levels;
-  std::vector<std::string> level_names;
 };
 
 template <typename Model>
 ModelFit FitModel(const Context& ctx) {
-  const models::ModelInfo* info = models::FindModel(Model::kName);
+  const models::ModelInfo* info = InfoOf<Model>();
   constexpr int k = static_cast<int>(Model::kParams.size());
+  constexpr bool kPeaked = models::HasOptimum<Model>();
+  const std::vector<std::string> level_names = LevelNames(*info, ctx.joint, ctx.data.sessions);
   ModelFit m;
   m.name = std::string(Model::kName);
   m.formula = std::string(Model::kFormula);
@@ -241,30 +295,37 @@ ModelFit FitModel(const Context& ctx) {
 
   const std::vector<double> weights = data.WeightsOf(data.points);
   const fit::Problem problem = BuildProblem<Model>(data.points, weights, data.sigma_known,
-                                                   ctx.num_levels, ctx.joint, ctx.level_names);
+                                                   ctx.num_levels, ctx.joint, level_names);
   const int p = problem.num_params();
   const int distinct = data.num_distinct_diameters();
   auto unusable = [&](std::string why) {
     m.fit.problem = std::move(why);
     m.fit.n = static_cast<int>(data.points.size());
     m.fit.p = p;
-    m.d_star.name = "d_star_mm";
-    m.c_star.name = ctx.level_names.front();
+    m.d_star.name = kPeaked ? "d_star_mm" : "";
+    m.c_star.name = level_names.front();
     return m;
   };
   if (distinct < k) {
     return unusable(fmt::format("{} needs at least {} distinct spot diameters, the data have {}",
                                 m.name, k, distinct));
   }
-  if (static_cast<int>(data.points.size()) <= p) {
+  if (static_cast<int>(data.points.size()) <= p + 1) {
     return unusable(
-        fmt::format("too few points: {} for {} parameters (need more points than "
-                    "parameters to estimate any uncertainty)",
-                    data.points.size(), p));
+        fmt::format("too few points: {} for {} parameters (AICc and any uncertainty need at "
+                    "least p + 2 = {} points)",
+                    data.points.size(), p, p + 2));
   }
+  // Spot diameters no more than the curve's parameters: the curve can pass
+  // through every setting's mean, so D* would follow from the assumed shape
+  // rather than from the data.
+  m.saturated = kPeaked && distinct <= k;
 
   fit::SolverOptions ls;
-  m.fit = fit::MultiStartFit(problem, Starts(data.points, ctx.num_levels, ctx.joint, k), ls);
+  m.fit = fit::MultiStartFit(problem,
+                             kPeaked ? Starts(data.points, ctx.num_levels, ctx.joint, k)
+                                     : ReferenceStarts(data.points, ctx.num_levels, ctx.joint, k),
+                             ls);
   fit::SolverOptions used = ls;
   if (ctx.options.loss != fit::LossType::kNone && m.fit.usable) {
     double scale = ctx.options.loss_scale;
@@ -281,8 +342,15 @@ ModelFit FitModel(const Context& ctx) {
     m.fit.num_starts = starts;
   }
   if (!m.fit.usable) {
-    m.d_star.name = "d_star_mm";
-    m.c_star.name = ctx.level_names.front();
+    m.d_star.name = kPeaked ? "d_star_mm" : "";
+    m.c_star.name = level_names.front();
+    return m;
+  }
+  if constexpr (!kPeaked) {
+    // A reference model: its fit and its place in the ranking are all that
+    // is asked of it.
+    m.c_star.name = level_names.front();
+    m.c_star.value = m.fit.params[0].value;
     return m;
   }
 
@@ -399,7 +467,7 @@ ModelFit FitModel(const Context& ctx) {
       }
       const fit::Problem resampled =
           BuildProblem<Model>(sample, data.WeightsOf(sample), data.sigma_known, ctx.num_levels,
-                              ctx.joint, ctx.level_names);
+                              ctx.joint, level_names);
       const fit::FitResult r = fit::Fit(resampled, start, refit);
       if (!r.usable) {
         ++b.failed;
@@ -428,6 +496,14 @@ ModelFit FitModel(const Context& ctx) {
 }
 
 template <size_t I = 0>
+void FitReferences(const Context& ctx, std::vector<ModelFit>* out) {
+  if constexpr (I < std::tuple_size_v<models::ReferenceModelTypes>) {
+    out->push_back(FitModel<std::tuple_element_t<I, models::ReferenceModelTypes>>(ctx));
+    FitReferences<I + 1>(ctx, out);
+  }
+}
+
+template <size_t I = 0>
 void FitAll(const Context& ctx, std::vector<ModelFit>* out) {
   if constexpr (I < std::tuple_size_v<models::AllModelTypes>) {
     using Model = std::tuple_element_t<I, models::AllModelTypes>;
@@ -436,6 +512,105 @@ void FitAll(const Context& ctx, std::vector<ModelFit>* out) {
     }
     FitAll<I + 1>(ctx, out);
   }
+}
+
+// Ranks the usable fits, peaked and reference alike, by AICc, and chooses the
+// best: the top-ranked model, provided it has an optimum, its D* lies within
+// the tested spot diameters and the design has more spot diameters than the
+// model has parameters. Otherwise `best` stays empty and no_optimum_reason
+// says why.
+void RankAndChoose(CpFitResult* result) {
+  const CpData& data = result->data;
+  std::vector<ModelFit*> usable;
+  for (auto& m : result->models) {
+    if (m.fit.usable && std::isfinite(m.fit.aicc)) usable.push_back(&m);
+  }
+  std::stable_sort(usable.begin(), usable.end(),
+                   [](const ModelFit* a, const ModelFit* b) { return a->fit.aicc < b->fit.aicc; });
+  double weight_sum = 0.0;
+  for (ModelFit* m : usable) {
+    m->delta_aicc = m->fit.aicc - usable.front()->fit.aicc;
+    weight_sum += std::exp(-0.5 * *m->delta_aicc);
+  }
+  for (size_t r = 0; r < usable.size(); ++r) {
+    usable[r]->rank = static_cast<int>(r) + 1;
+    usable[r]->akaike_weight = std::exp(-0.5 * *usable[r]->delta_aicc) / weight_sum;
+  }
+  result->rule =
+      "models ranked by AICc (AIC with the small-sample correction 2p(p+1)/(n-p-1), p = fitted "
+      "parameters), with the reference models without an optimum (constant, power law) among "
+      "them; best = the top-ranked model when it has a peak, beats every model without one by "
+      "more than 2 AICc, its D* lies within the tested spot diameters and there are more spot "
+      "diameters than it has parameters; BIC shown for reference";
+
+  double xmin = kInfinity, xmax = 0.0;
+  for (const auto& p : data.points)
+    xmin = std::min(xmin, p.spot_diameter_mm), xmax = std::max(xmax, p.spot_diameter_mm);
+  auto inside = [&](const ModelFit& m) {
+    return m.d_star.value >= xmin && m.d_star.value <= xmax;
+  };
+  for (const auto& m : result->models) {
+    if (!m.fit.usable || !m.info->has_optimum || inside(m)) continue;
+    result->warnings.push_back(fmt::format(
+        "{}: the optimum d_star_mm = {:.3g} lies outside the tested spot diameters [{:g}, {:g}] "
+        "(extrapolated)",
+        m.name, m.d_star.value, xmin, xmax));
+  }
+
+  if (usable.empty()) {
+    result->no_optimum_reason = "no model gave a usable fit";
+    return;
+  }
+  const ModelFit& top = *usable.front();
+  const ModelFit* best_peaked = nullptr;
+  for (const ModelFit* m : usable) {
+    if (m->info->has_optimum) {
+      best_peaked = m;
+      break;
+    }
+  }
+  if (!best_peaked) {
+    const ModelFit* first = nullptr;
+    for (const auto& m : result->models) {
+      if (m.info->has_optimum && !first) first = &m;
+    }
+    result->no_optimum_reason = fmt::format(
+        "no model with an optimum could be fitted{}",
+        first ? fmt::format(" ({}: {})", first->name, first->fit.problem) : std::string());
+    return;
+  }
+  if (!top.info->has_optimum) {
+    result->no_optimum_reason = fmt::format(
+        "no optimum within the tested range: the {} model ({}, no peak) has the lowest AICc{}",
+        top.name, top.formula,
+        fmt::format(", {:.3g} below the best peaked model ({})", *best_peaked->delta_aicc,
+                    best_peaked->name));
+    return;
+  }
+  if (!inside(top)) {
+    result->no_optimum_reason = fmt::format(
+        "no optimum within the tested range: the top-ranked model ({}) puts D* at {:.3g} mm, "
+        "outside the tested spot diameters [{:g}, {:g}] mm",
+        top.name, top.d_star.value, xmin, xmax);
+    return;
+  }
+  if (top.saturated) {
+    result->no_optimum_reason = fmt::format(
+        "design cannot tell the shapes apart: {} spot diameters for the {}-parameter {} model, "
+        "so the curve passes through the setting means and D* follows from the assumed shape; "
+        "test more spot diameters",
+        data.num_distinct_diameters(), top.info->num_params(), top.name);
+    return;
+  }
+  for (const ModelFit* m : usable) {
+    if (m->info->has_optimum || *m->delta_aicc > kClearSupportAicc) continue;
+    result->no_optimum_reason = fmt::format(
+        "no clear optimum: the {} model, without a peak, is within {:.2g} AICc of {} (a peak "
+        "needs more than {:g} AICc of support over every curve without one)",
+        m->name, *m->delta_aicc, top.name, kClearSupportAicc);
+    return;
+  }
+  result->best = top.name;
 }
 
 }  // namespace
@@ -502,12 +677,30 @@ const ModelFit* CpFitResult::Best() const {
   return nullptr;
 }
 
+const ModelFit* CpFitResult::TopRanked() const {
+  for (const auto& m : models) {
+    if (m.rank == 1) return &m;
+  }
+  return nullptr;
+}
+
+std::vector<const ModelFit*> CpFitResult::InRankOrder() const {
+  std::vector<const ModelFit*> order;
+  for (const ModelFit& m : models) order.push_back(&m);
+  constexpr int kUnranked = 1 << 30;
+  std::stable_sort(order.begin(), order.end(), [](const ModelFit* a, const ModelFit* b) {
+    return (a->rank == 0 ? kUnranked : a->rank) < (b->rank == 0 ? kUnranked : b->rank);
+  });
+  return order;
+}
+
 CpFitResult FitCp(const CpData& data, const CpFitOptions& options) {
   std::string error;
   if (!options.Validate(&error)) throw InputError(error);
   CpFitResult result;
   result.data = data;
   result.warnings = data.warnings;
+  result.flags = CheckCpData(data);
   const bool joint = options.joint && data.sessions.size() > 1;
   if (options.joint && !joint) {
     result.warnings.push_back("--joint with a single session: fitting one curve");
@@ -519,51 +712,12 @@ CpFitResult FitCp(const CpData& data, const CpFitOptions& options) {
         "the data span " + std::to_string(data.sessions.size()) + " sessions (" + names +
         ") fitted as one curve; sessions with different C_p levels call for --joint");
   }
-  Context ctx{data, options, joint, joint ? static_cast<int>(data.sessions.size()) : 1, {}};
-  if (joint) {
-    for (const auto& s : data.sessions) ctx.level_names.push_back("c_star_mm2_s[" + s + "]");
-  } else {
-    ctx.level_names.push_back("c_star_mm2_s");
-  }
+  Context ctx{data, options, joint, joint ? static_cast<int>(data.sessions.size()) : 1};
   FitAll(ctx, &result.models);
   if (result.models.empty()) throw InputError("unknown model '" + options.model + "'");
+  FitReferences(ctx, &result.models);
 
-  // Rank usable fits by AICc.
-  std::vector<ModelFit*> usable;
-  for (auto& m : result.models) {
-    if (m.fit.usable) usable.push_back(&m);
-  }
-  std::stable_sort(usable.begin(), usable.end(),
-                   [](const ModelFit* a, const ModelFit* b) { return a->fit.aicc < b->fit.aicc; });
-  double weight_sum = 0.0;
-  for (ModelFit* m : usable) {
-    m->delta_aicc = m->fit.aicc - usable.front()->fit.aicc;
-    weight_sum += std::isfinite(*m->delta_aicc) ? std::exp(-0.5 * *m->delta_aicc) : 0.0;
-  }
-  for (size_t r = 0; r < usable.size(); ++r) {
-    usable[r]->rank = static_cast<int>(r) + 1;
-    usable[r]->akaike_weight = std::isfinite(*usable[r]->delta_aicc)
-                                   ? std::exp(-0.5 * *usable[r]->delta_aicc) / weight_sum
-                                   : 0.0;
-  }
-  result.rule =
-      "best = lowest AICc (AIC with the small-sample correction 2p(p+1)/(n-p-1), p = fitted "
-      "parameters) among usable fits; models within 2 AICc of the best have comparable support; "
-      "BIC shown for reference";
-  if (!usable.empty()) result.best = usable.front()->name;
-
-  double xmin = kInfinity, xmax = 0.0;
-  for (const auto& p : data.points)
-    xmin = std::min(xmin, p.spot_diameter_mm), xmax = std::max(xmax, p.spot_diameter_mm);
-  for (const auto& m : result.models) {
-    if (!m.fit.usable) continue;
-    if (m.d_star.value < xmin || m.d_star.value > xmax) {
-      result.warnings.push_back(fmt::format(
-          "{}: the optimum d_star_mm = {:.3g} lies outside the tested spot diameters [{:g}, {:g}] "
-          "(extrapolated)",
-          m.name, m.d_star.value, xmin, xmax));
-    }
-  }
+  RankAndChoose(&result);
   return result;
 }
 

@@ -1,5 +1,8 @@
 #include <fmt/format.h>
 
+#include <algorithm>
+#include <cmath>
+
 #include "stemcut/optimum/cp_report.h"
 
 namespace stemcut::optimum {
@@ -54,6 +57,21 @@ std::string EstimateText(const Estimate& e, const BootstrapSummary& b) {
 
 }  // namespace
 
+json FlagsJson(const std::vector<DataFlag>& flags) {
+  json out = json::array();
+  for (const DataFlag& f : flags) {
+    out.push_back({{"check", f.key()}, {"item", f.item}, {"detail", f.detail}});
+  }
+  return out;
+}
+
+std::string FlagsText(const std::vector<DataFlag>& flags) {
+  if (flags.empty()) return "";
+  std::string out = fmt::format("Data flags ({}; the fit keeps every point):\n", flags.size());
+  for (const DataFlag& f : flags) out += "  " + f.Text() + "\n";
+  return out;
+}
+
 json FitJson(const CpFitResult& result, const CpFitOptions& options,
              const std::vector<std::string>& inputs) {
   json j;
@@ -72,13 +90,17 @@ json FitJson(const CpFitResult& result, const CpFitOptions& options,
                {"sigma_known", d.sigma_known}};
   j["rule"] = result.rule;
   j["best"] = result.best.empty() ? json(nullptr) : json(result.best);
+  j["reason"] = result.best.empty() ? json(result.no_optimum_reason) : json(nullptr);
   j["warnings"] = result.warnings;
+  j["flags"] = FlagsJson(result.flags);
   json models = json::array();
   for (const ModelFit& m : result.models) {
     const fit::FitResult& f = m.fit;
     json o;
     o["name"] = m.name;
     o["formula"] = m.formula;
+    o["has_optimum"] = m.info->has_optimum;
+    o["saturated"] = m.saturated;
     o["joint"] = m.joint;
     o["usable"] = f.usable;
     o["problem"] = f.usable ? json(nullptr) : json(f.problem);
@@ -90,16 +112,18 @@ json FitJson(const CpFitResult& result, const CpFitOptions& options,
     o["n"] = f.n;
     o["p"] = f.p;
     o["dof"] = f.dof;
-    o["chi2"] = f.chi2;
-    o["reduced_chi2"] = f.reduced_chi2;
-    o["rmse"] = f.rmse;
-    o["r2"] = f.r2;
-    o["aic"] = f.aic;
-    o["aicc"] = f.aicc;
-    o["bic"] = f.bic;
+    // An unusable fit has no statistics to report: null, never a stale 0.
+    auto stat = [&](double v) { return f.usable && std::isfinite(v) ? json(v) : json(nullptr); };
+    o["chi2"] = stat(f.chi2);
+    o["reduced_chi2"] = stat(f.reduced_chi2);
+    o["rmse"] = stat(f.rmse);
+    o["r2"] = stat(f.r2);
+    o["aic"] = stat(f.aic);
+    o["aicc"] = stat(f.aicc);
+    o["bic"] = stat(f.bic);
     o["delta_aicc"] = Opt(m.delta_aicc);
     o["akaike_weight"] = Opt(m.akaike_weight);
-    o["stderr_basis"] = f.sigma_known ? "sigma as given" : "scaled by chi2/dof (sigma unknown)";
+    o["stderr_basis"] = f.StderrBasis();
     json params = json::object();
     json correlation = json::object();
     for (size_t a = 0; a < f.params.size(); ++a) {
@@ -116,7 +140,7 @@ json FitJson(const CpFitResult& result, const CpFitOptions& options,
     }
     o["params"] = params;
     o["correlation"] = correlation;
-    if (f.usable) {
+    if (f.usable && m.info->has_optimum) {
       o["optimum"] = {{"spot_diameter_mm", EstimateJson(m.d_star)},
                       {"pierce_constant_mm2_s", EstimateJson(m.c_star)}};
     } else {
@@ -166,24 +190,30 @@ std::string FitText(const CpFitResult& result) {
       "C_p(D) fit: {} points ({}) at {} spot diameters, sessions {}; weighting {}, sigma {}\n",
       d.points.size(), ToString(d.kind), d.num_distinct_diameters(), sessions, d.weighting,
       d.sigma_known ? "known" : "unknown (errors scaled by chi2/dof)");
-  out += "Rule: " + result.rule + "\n\n";
+  out += "Rule: " + result.rule + "\n";
+  out += FlagsText(result.flags) + "\n";
   out += fmt::format("{:>4}  {:<10} {:>3} {:>3} {:>11} {:>9} {:>7} {:>7} {:>9}  {:<12} {}\n",
                      "rank", "model", "n", "p", "chi2", "AICc", "dAICc", "weight", "BIC",
                      "d_star_mm", "c_star_mm2_s");
-  for (const ModelFit& m : result.models) {
+  for (const ModelFit* mp : result.InRankOrder()) {
+    const ModelFit& m = *mp;
     const fit::FitResult& f = m.fit;
-    if (!f.usable) {
+    if (!f.usable || m.rank == 0) {
       out += fmt::format("{:>4}  {:<10} {:>3} {:>3}  not usable: {}\n", "-", m.name, f.n, f.p,
                          f.problem);
       continue;
     }
+    const std::string d_star =
+        m.info->has_optimum ? fmt::format("{:.4g}{}", m.d_star.value, m.saturated ? " (sat.)" : "")
+                            : std::string("no peak");
     out += fmt::format(
-        "{:>4}  {:<10} {:>3} {:>3} {:>11.5g} {:>9.4g} {:>7.3g} {:>7.3f} {:>9.4g}  {:<12.4g} "
+        "{:>4}  {:<10} {:>3} {:>3} {:>11.5g} {:>9.4g} {:>7.3g} {:>7.3f} {:>9.4g}  {:<12} "
         "{:.4g}\n",
         m.rank, m.name, f.n, f.p, f.chi2, f.aicc, m.delta_aicc.value_or(0.0),
-        m.akaike_weight.value_or(0.0), f.bic, m.d_star.value, m.c_star.value);
+        m.akaike_weight.value_or(0.0), f.bic, d_star, m.c_star.value);
   }
   const ModelFit* best = result.Best();
+  if (!best) out += "\nNo optimum: " + result.no_optimum_reason + "\n";
   if (best) {
     out += fmt::format("\nBest: {} ({})\n", best->name, best->formula);
     out += "Optimum:\n" + EstimateText(best->d_star, best->bootstrap);
@@ -208,8 +238,6 @@ std::string FitText(const CpFitResult& result) {
       }
     }
     out += "\n" + best->fit.FullReport();
-  } else {
-    out += "\nNo usable fit.\n";
   }
   for (const auto& w : result.warnings) out += "warning: " + w + "\n";
   return out;

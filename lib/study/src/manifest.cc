@@ -55,7 +55,7 @@ class Reader {
 
   void Read() {
     const YAML::Node root = LoadYamlMap(m_.path);
-    CheckYamlKeys(m_.path, root, "", {"study", "title", "tables", "videos", "lateral", "fits", "tune", "localize", "outputs"});
+    CheckYamlKeys(m_.path, root, "", {"study", "title", "tables", "videos", "lateral", "fits", "tune", "localize", "checks", "outputs"});
     m_.study = YamlAs<std::string>(m_.path, Required(root, "study"), "study", "a name");
     if (!ValidName(m_.study)) {
       throw InputError(YamlWhere(m_.path, root["study"], "study"), "study name must match [a-z0-9_-]+");
@@ -150,6 +150,35 @@ class Reader {
       if (l["params"]) spec.params = Resolve(l["params"], "localize.params");
       if (l["scene_template"]) spec.scene_template = Resolve(l["scene_template"], "localize.scene_template");
       m_.localize = spec;
+    }
+    if (const YAML::Node c = root["checks"]) {
+      CheckYamlKeys(m_.path, c, "checks.", {"strict", "exclude"});
+      m_.strict = Get<bool>(c, "checks.", "strict", false, "true or false");
+      if (const YAML::Node list = c["exclude"]) {
+        if (!list.IsSequence()) {
+          throw InputError(YamlWhere(m_.path, list, "checks.exclude"),
+                           "expected a list of {trial: ID, reason: TEXT} or {video: PATH, reason: TEXT}");
+        }
+        for (size_t i = 0; i < list.size(); ++i) {
+          const YAML::Node e = list[i];
+          const std::string prefix = "checks.exclude[" + std::to_string(i) + "].";
+          CheckYamlKeys(m_.path, e, prefix, {"trial", "video", "reason"});
+          Exclusion x;
+          x.where = YamlWhere(m_.path, e, prefix);
+          if (e["trial"]) x.trial = YamlAs<std::string>(m_.path, e["trial"], prefix + "trial", "a trial_id");
+          if (e["video"]) x.video = Resolve(e["video"], prefix + "video", false);
+          if (x.trial.empty() == x.video.empty()) {
+            throw InputError(YamlWhere(m_.path, e, prefix), "'" + prefix.substr(0, prefix.size() - 1) +
+                                                                "' needs exactly one of 'trial' and 'video'");
+          }
+          x.reason = YamlAs<std::string>(m_.path, Required(e, "reason"), prefix + "reason", "text");
+          if (x.reason.find_first_not_of(" \t") == std::string::npos) {
+            throw InputError(YamlWhere(m_.path, e["reason"], prefix + "reason"),
+                             "an exclusion needs a written reason");
+          }
+          m_.exclusions.push_back(std::move(x));
+        }
+      }
     }
     const YAML::Node out = Required(root, "outputs");
     CheckYamlKeys(m_.path, out, "outputs.", {"fits", "reports"});

@@ -159,26 +159,34 @@ std::vector<double> Grid(double lo, double hi, int n) {
 void FitSection(Report& report, const FitRun& run) {
   const optimum::CpFitResult& r = run.result;
   const optimum::ModelFit* best = r.Best();
+  // The curve drawn: the best model, or without an optimum the top-ranked one.
+  const optimum::ModelFit* shown = best ? best : r.TopRanked();
   report.Heading("Fit " + run.spec.name + ": C_p against spot diameter");
-  report.Paragraph(fmt::format("Tables: {}. Model: {}{}, loss {}, {} bootstrap resamples (seed {}). Best: {} ({}).",
+  report.Paragraph(fmt::format("Tables: {}. Model: {}{}, loss {}, {} bootstrap resamples (seed {}). {} ({}).",
                                fmt::join(run.tables, ", "), run.spec.options.model,
                                run.spec.options.joint ? " (joint over sessions)" : "",
                                fit::ToString(run.spec.options.loss), run.spec.options.bootstrap,
-                               run.spec.options.seed, best->name, r.rule));
+                               run.spec.options.seed, best ? "Best: " + best->name : "No optimum", r.rule));
   // Ranking.
   OutputTable ranking;
   ranking.columns = {"rank", "model", "AICc", "ΔAICc", "Akaike weight", "BIC", "D* (mm)", "D* se",
                      "D* 95% CI", "D* 95% profile", "D* 95% bootstrap", "C* (mm²/s)"};
-  for (const auto& m : r.models) {
+  for (const optimum::ModelFit* mp : r.InRankOrder()) {
+    const auto& m = *mp;
+    const bool peak = m.rank && m.info->has_optimum;
+    const Cell no_peak = m.rank ? Cell(std::string("no peak")) : Cell();
     ranking.AddRow({m.rank ? Cell(static_cast<long long>(m.rank)) : Cell(std::string("unusable")), m.name,
                     m.rank ? Cell(m.fit.aicc) : Cell(), OptionalCell(m.delta_aicc), OptionalCell(m.akaike_weight),
-                    m.rank ? Cell(m.fit.bic) : Cell(), m.rank ? Cell(m.d_star.value) : Cell(),
-                    OptionalCell(m.d_star.standard_error), IntervalText(m.d_star.ci95),
-                    IntervalText(m.d_star.ci95_profile), IntervalText(m.d_star.ci95_bootstrap),
-                    m.rank ? Cell(m.c_star.value) : Cell()});
+                    m.rank ? Cell(m.fit.bic) : Cell(), peak ? Cell(m.d_star.value) : no_peak,
+                    peak ? OptionalCell(m.d_star.standard_error) : Cell(), peak ? IntervalText(m.d_star.ci95) : Cell(),
+                    peak ? IntervalText(m.d_star.ci95_profile) : Cell(),
+                    peak ? IntervalText(m.d_star.ci95_bootstrap) : Cell(), peak ? Cell(m.c_star.value) : Cell()});
   }
   report.Table(ranking);
-  if (run.spec.options.joint) {
+  if (!best) {
+    report.Paragraph("No optimum: " + r.no_optimum_reason + ". The lens cannot be placed from this fit.");
+  }
+  if (best && run.spec.options.joint) {
     OutputTable levels;
     levels.columns = {"session", "C* (mm²/s)", "C* se", "factor vs first session", "factor se"};
     for (const auto& s : best->sessions) {
@@ -187,10 +195,12 @@ void FitSection(Report& report, const FitRun& run) {
     }
     report.Table(levels);
   }
-  report.Paragraph(fmt::format("Optimum spot diameter ({}): D* = {} mm, 95% CI {} (covariance), {} (profile), {} "
-                               "(bootstrap).",
-                               best->name, Num(best->d_star.value), IntervalText(best->d_star.ci95),
-                               IntervalText(best->d_star.ci95_profile), IntervalText(best->d_star.ci95_bootstrap)));
+  if (best) {
+    report.Paragraph(fmt::format("Optimum spot diameter ({}): D* = {} mm, 95% CI {} (covariance), {} (profile), {} "
+                                 "(bootstrap).",
+                                 best->name, Num(best->d_star.value), IntervalText(best->d_star.ci95),
+                                 IntervalText(best->d_star.ci95_profile), IntervalText(best->d_star.ci95_bootstrap)));
+  }
 
   // The figure: data per session, every model, the best with its band, D*.
   const auto& points = r.data.points;
@@ -200,13 +210,13 @@ void FitSection(Report& report, const FitRun& run) {
   plot::Panel panel;
   panel.title = "C_p against spot diameter";
   panel.y_label = "C_p (mm²/s)";
-  if (!best->bootstrap_params.empty()) {
+  if (!shown->bootstrap_params.empty()) {
     plot::Band band;
-    band.label = best->name + " 95% band (bootstrap)";
+    band.label = shown->name + " 95% band (bootstrap)";
     band.x = grid;
     for (double d : grid) {
       std::vector<double> values;
-      for (const auto& p : best->bootstrap_params) values.push_back(best->EvaluateWith(p, d, 0));
+      for (const auto& p : shown->bootstrap_params) values.push_back(shown->EvaluateWith(p, d, 0));
       std::sort(values.begin(), values.end());
       band.lo.push_back(values[static_cast<size_t>(0.025 * (values.size() - 1))]);
       band.hi.push_back(values[static_cast<size_t>(0.975 * (values.size() - 1))]);
@@ -215,7 +225,7 @@ void FitSection(Report& report, const FitRun& run) {
   }
   int model_index = 0;
   for (const auto& m : r.models) {
-    if (!m.rank || &m == best) continue;
+    if (!m.rank || &m == shown) continue;
     plot::Series s;
     s.label = m.name;
     s.x = grid;
@@ -255,19 +265,21 @@ void FitSection(Report& report, const FitRun& run) {
     }
     panel.error_bars.push_back(bars);
     plot::Series curve;
-    curve.label = best->name + (r.data.sessions.size() > 1 ? " (" + r.data.sessions[session] + ")" : "");
+    curve.label = shown->name + (r.data.sessions.size() > 1 ? " (" + r.data.sessions[session] + ")" : "");
     curve.x = grid;
-    for (double d : grid) curve.y.push_back(best->Evaluate(d, static_cast<int>(session)));
+    for (double d : grid) curve.y.push_back(shown->Evaluate(d, static_cast<int>(session)));
     curve.color = color;
     curve.line_width = 2.0;
     panel.series.push_back(curve);
   }
-  panel.markers.push_back({plot::Marker::Axis::kVertical, best->d_star.value, "D*", Color::kBlack, false});
-  if (best->d_star.ci95.lo) panel.markers.push_back({plot::Marker::Axis::kVertical, *best->d_star.ci95.lo, "", Color::kBlack, true});
-  if (best->d_star.ci95.hi) panel.markers.push_back({plot::Marker::Axis::kVertical, *best->d_star.ci95.hi, "", Color::kBlack, true});
+  if (best) {
+    panel.markers.push_back({plot::Marker::Axis::kVertical, best->d_star.value, "D*", Color::kBlack, false});
+    if (best->d_star.ci95.lo) panel.markers.push_back({plot::Marker::Axis::kVertical, *best->d_star.ci95.lo, "", Color::kBlack, true});
+    if (best->d_star.ci95.hi) panel.markers.push_back({plot::Marker::Axis::kVertical, *best->d_star.ci95.hi, "", Color::kBlack, true});
+  }
   // Residuals of the best model.
   plot::Panel residuals;
-  residuals.title = "residuals of " + best->name;
+  residuals.title = "residuals of " + shown->name;
   residuals.y_label = "data − model (mm²/s)";
   for (size_t session = 0; session < r.data.sessions.size(); ++session) {
     plot::Series s;
@@ -276,7 +288,7 @@ void FitSection(Report& report, const FitRun& run) {
     for (const auto& p : points) {
       if (p.session != static_cast<int>(session)) continue;
       s.x.push_back(p.spot_diameter_mm);
-      s.y.push_back(p.pierce_constant_mm2_s - best->Evaluate(p.spot_diameter_mm, p.session));
+      s.y.push_back(p.pierce_constant_mm2_s - shown->Evaluate(p.spot_diameter_mm, p.session));
     }
     residuals.series.push_back(s);
   }
@@ -287,7 +299,8 @@ void FitSection(Report& report, const FitRun& run) {
   figure.panels = {panel, residuals};
   figure.height_px = 720;
   report.Figure("fit_" + run.spec.name, "C_p against spot diameter: data (per setting mean ± 95% CI), every model, " +
-                                            best->name + " with its 95% bootstrap band, D* and its 95% interval; "
+                                            (best ? best->name + " with its 95% bootstrap band, D* and its 95% interval; "
+                                                  : shown->name + " (ranked first, no optimum); ") +
                                             "residuals below.",
                 figure);
 }
@@ -417,12 +430,44 @@ void VideoSection(Report& report, const std::vector<video::VideoOutcome>& videos
 
 }  // namespace
 
+// First: what the reader must know before trusting any number below.
+void ChecksSection(Report& report, const StudyResult& r) {
+  report.Heading("Data checks and warnings");
+  const Manifest& m = r.manifest;
+  if (r.flags.empty() && m.exclusions.empty() && r.warnings.empty() && (!r.tune || r.tune->warnings.empty())) {
+    report.Paragraph("No data flags, exclusions or warnings.");
+    return;
+  }
+  if (r.flags.empty()) report.Paragraph("No data flags (checks: docs/data-checks-and-optimum.md).");
+  if (!r.flags.empty()) {
+    OutputTable flags;
+    flags.columns = {"check", "item", "detail"};
+    for (const DataFlag& f : r.flags) flags.AddRow({f.key(), std::string(InfoOf(f.check).item) + " " + f.item, f.detail});
+    report.Paragraph(fmt::format("{} data flag{}; flagged items stay in the data unless excluded in the manifest "
+                                 "(checks.exclude, with a reason).",
+                                 r.flags.size(), r.flags.size() == 1 ? "" : "s"));
+    report.Table(flags);
+  }
+  if (!m.exclusions.empty()) {
+    OutputTable excluded;
+    excluded.columns = {"excluded", "reason"};
+    for (const Exclusion& x : m.exclusions) {
+      excluded.AddRow({x.trial.empty() ? "video " + x.video : "trial " + x.trial, x.reason});
+    }
+    report.Table(excluded);
+  }
+  std::vector<std::string> warnings = r.warnings;
+  if (r.tune) warnings.insert(warnings.end(), r.tune->warnings.begin(), r.tune->warnings.end());
+  for (const auto& w : warnings) report.Paragraph("Warning: " + w);
+}
+
 std::vector<std::string> WriteReport(const StudyResult& r, const std::string& dir) {
   const Manifest& m = r.manifest;
   Report report(dir);
   report.Heading(m.title, 1);
   report.Paragraph("Study '" + m.study + "', made by stemcut " + std::string(kVersion) + " from " +
                    fs::path(m.path).filename().generic_string() + ".");
+  ChecksSection(report, r);
   report.Heading("Provenance");
   OutputTable inputs;
   inputs.columns = {"input", "SHA-256"};

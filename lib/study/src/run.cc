@@ -1,6 +1,8 @@
 #include "stemcut/core/json_input.h"
 #include "stemcut/study/run.h"
 
+#include "stemcut/video/checks.h"
+
 #include <algorithm>
 #include <functional>
 #include <optional>
@@ -89,7 +91,9 @@ bool JoinTimes(const std::string& table, CsvTable* csv, const std::map<std::stri
     const bool pierce = MeasuresPierce(e);
     std::string& field = row.fields[pierce ? pierce_col : cut_col];
     if (!field.empty()) continue;  // a time typed in wins
-    const video::VideoTiming& t = *timings.at(VideoPath(table, v));
+    const auto timed = timings.find(VideoPath(table, v));
+    if (timed == timings.end()) continue;  // an excluded video: its trials are left out
+    const video::VideoTiming& t = *timed->second;
     const std::optional<double> time = pierce ? t.pierce_time_s : t.cut_time_s;
     if (!time) {
       const video::EventKind k = pierce ? video::EventKind::kPierce : video::EventKind::kDetach;
@@ -227,6 +231,27 @@ StudyResult RunStudyIn(const Manifest& manifest, const RunOptions& options) {
   for (const auto& path : VideosInTables(csvs, unstaged)) videos.push_back(path);
   std::sort(videos.begin(), videos.end());
   videos.erase(std::unique(videos.begin(), videos.end()), videos.end());
+  // Exclusions: each must name something of the study, so a typo is not a
+  // silent no-op.
+  std::set<std::string> excluded_videos, excluded_trials, matched_trials;
+  for (const Exclusion& x : m.exclusions) {
+    if (!x.video.empty()) {
+      if (!std::binary_search(videos.begin(), videos.end(), x.video)) {
+        throw InputError(x.where, "checks.exclude: no video '" + x.video + "' in the study");
+      }
+      excluded_videos.insert(x.video);
+    } else {
+      excluded_trials.insert(x.trial);
+    }
+  }
+  std::erase_if(videos, [&](const std::string& v) { return excluded_videos.count(v) > 0; });
+  auto strict_stop = [&](const char* after) {
+    if (!(options.strict || m.strict) || r.flags.empty()) return;
+    throw InputError(InFile(m.path),
+                     fmt::format("strict: {} data flag{} after {}, the first: {}; exclude the item with a "
+                                 "reason under checks.exclude, or run without strict",
+                                 r.flags.size(), r.flags.size() == 1 ? "" : "s", after, r.flags.front().Text()));
+  };
   std::map<std::string, const video::VideoTiming*> timings;
   if (!videos.empty()) {
     video::BatchOptions batch;
@@ -248,6 +273,10 @@ StudyResult RunStudyIn(const Manifest& manifest, const RunOptions& options) {
     const std::string out = (fs::path(m.fits_dir) / "timing.json").generic_string();
     WriteFileAtomic(io(out), DumpJson(video::BatchJson(r.videos, batch)) + "\n");
     r.written.push_back(out);
+    std::vector<const video::VideoTiming*> timed;
+    for (const auto& o : r.videos) timed.push_back(&*o.timing);
+    r.flags = video::CheckTimings(timed);
+    strict_stop("timing the videos");
   }
 
   // 2. Join measured times to the tables: in memory, so later errors name the
@@ -270,9 +299,36 @@ StudyResult RunStudyIn(const Manifest& manifest, const RunOptions& options) {
   auto read = [&](const std::vector<std::string>& tables) {
     TrialSet set;
     ReadReport report;
-    for (const auto& t : tables) AppendTable(csvs.at(t), &set, &report);
+    for (const auto& t : tables) {
+      const CsvTable& csv = csvs.at(t);
+      if (m.exclusions.empty()) {
+        AppendTable(csv, &set, &report);
+        continue;
+      }
+      // Left out before reading: excluded trials, and the rows of excluded
+      // videos (which were not timed). Rows keep their line numbers.
+      CsvTable kept = csv;
+      const auto id_col = csv.Find(col::kTrialId), video_col = csv.Find(col::kVideo);
+      std::erase_if(kept.rows, [&](const CsvRow& row) {
+        if (id_col && excluded_trials.count(row.fields[*id_col])) {
+          matched_trials.insert(row.fields[*id_col]);
+          return true;
+        }
+        return video_col && !row.fields[*video_col].empty() &&
+               excluded_videos.count(VideoPath(t, row.fields[*video_col])) > 0;
+      });
+      AppendTable(kept, &set, &report);
+    }
     for (const auto& w : report.warnings) r.warnings.push_back(w);
     return set;
+  };
+  auto add_flags = [&](const std::vector<DataFlag>& flags) {
+    for (const DataFlag& f : flags) {
+      const bool known = std::any_of(r.flags.begin(), r.flags.end(), [&](const DataFlag& g) {
+        return g.check == f.check && g.item == f.item;
+      });
+      if (!known) r.flags.push_back(f);
+    }
   };
   std::set<std::string> inputs(all_tables.begin(), all_tables.end());
   inputs.insert(videos.begin(), videos.end());
@@ -312,22 +368,34 @@ StudyResult RunStudyIn(const Manifest& manifest, const RunOptions& options) {
     run.tables = mapped(spec.tables);
     const TrialSet set = read(spec.tables);
     run.result = optimum::FitCp(optimum::CollectCpData(set, spec.data), spec.options);
-    if (run.result.best.empty()) {
+    if (!run.result.TopRanked()) {
       throw InputError(InFile(m.path), "fit '" + spec.name + "': no model gave a usable fit");
     }
+    if (run.result.best.empty()) {
+      r.warnings.push_back("fit '" + spec.name + "': " + run.result.no_optimum_reason);
+    }
+    add_flags(run.result.flags);
     run.output = (fs::path(m.fits_dir) / (spec.name + ".json")).generic_string();
     WriteFileAtomic(io(run.output), DumpJson(optimum::FitJson(run.result, spec.options, run.tables)) + "\n");
     r.written.push_back(run.output);
     r.fits.push_back(std::move(run));
   }
 
+  strict_stop("fitting");
+
   // 6. Tune and export.
   stage(6, "tuning and exporting");
   if (m.tune) {
     tune::TuneOptions t;
     for (const auto& f : r.fits) {
-      if (f.spec.name == m.tune->fit) t.fit_path = io(f.output);
-      if (f.spec.name == m.tune->fit) t.recorded_names[io(f.output)] = f.output;
+      if (f.spec.name != m.tune->fit) continue;
+      if (f.result.best.empty()) {
+        throw InputError(InFile(m.path), "tune: fit '" + f.spec.name +
+                                             "' gives no optimum to place the lens from (" +
+                                             f.result.no_optimum_reason + ")");
+      }
+      t.fit_path = io(f.output);
+      t.recorded_names[io(f.output)] = f.output;
     }
     t.optics_path = io(m.tune->optics);
     t.harvester_path = io(m.tune->harvester);
@@ -394,6 +462,12 @@ StudyResult RunStudyIn(const Manifest& manifest, const RunOptions& options) {
     r.localize = std::move(run);
   }
 
+  for (const Exclusion& x : m.exclusions) {
+    if (!x.trial.empty() && !matched_trials.count(x.trial)) {
+      throw InputError(x.where, "checks.exclude: no trial '" + x.trial + "' in the study's tables");
+    }
+  }
+
   // 8. Report, and the effective configuration beside the outputs.
   stage(stages, "writing the report");
   nlohmann::ordered_json run_json;
@@ -405,6 +479,16 @@ StudyResult RunStudyIn(const Manifest& manifest, const RunOptions& options) {
   for (const auto& [path, digest] : r.inputs) in.push_back({{"path", path}, {"sha256", digest}});
   run_json["inputs"] = in;
   run_json["timing_settings"] = m.timing.ToJson();
+  run_json["strict"] = options.strict || m.strict;
+  nlohmann::ordered_json excluded = nlohmann::ordered_json::array();
+  for (const Exclusion& x : m.exclusions) {
+    excluded.push_back({{x.trial.empty() ? "video" : "trial", x.trial.empty() ? x.video : x.trial},
+                        {"reason", x.reason}});
+  }
+  run_json["exclude"] = excluded;
+  nlohmann::ordered_json flags = nlohmann::ordered_json::array();
+  for (const DataFlag& f : r.flags) flags.push_back({{"check", f.key()}, {"item", f.item}, {"detail", f.detail}});
+  run_json["flags"] = flags;
   nlohmann::ordered_json fits = nlohmann::ordered_json::array();
   for (const auto& f : r.fits) {
     std::vector<std::string> experiments;

@@ -74,7 +74,17 @@ FittedCurve ReadFittedCurveJson(const std::string& path, const nlohmann::json& j
   FittedCurve c;
   c.model =
       model_name.empty() ? (j["best"].is_string() ? j["best"].get<std::string>() : "") : model_name;
-  if (c.model.empty()) throw InputError({path, 0, 0, "best"}, "the fit has no usable model");
+  if (c.model.empty()) {
+    const std::string reason = j.contains("reason") && j["reason"].is_string()
+                                   ? j["reason"].get<std::string>()
+                                   : std::string("no model gave a usable fit");
+    throw InputError({path, 0, 0, "best"},
+                     "the fit gives no optimum to place the lens from: " + reason);
+  }
+  if (models::FindReferenceModel(c.model)) {
+    throw InputError({path, 0, 0, c.model},
+                     "model '" + c.model + "' has no optimum to place the lens from");
+  }
   const nlohmann::json* m = nullptr;
   for (const auto& candidate : j["models"]) {
     if (candidate.value("name", "") == c.model) m = &candidate;

@@ -43,6 +43,10 @@ struct SolverOptions {
   bool small_solver = false;
   // Compute the covariance (standard errors, correlations) at the optimum.
   bool compute_covariance = true;
+  // The sandwich (heteroscedasticity-robust, HC1) covariance instead of the
+  // model's σ² (JᵀJ)⁻¹: right when the residual spread varies from point to
+  // point. Fits with a robust loss always use the M-estimator sandwich.
+  bool sandwich_covariance = false;
   // Parameters held at their start value (profile likelihood), by index.
   std::vector<int> fixed_params;
 
@@ -83,6 +87,10 @@ struct FitResult {
   double loss_cost = 0.0;  // the objective actually minimised, ½ Σ ρ(r_i²)
 
   bool sigma_known = false;  // stderr from the covariance as is (true) or scaled by chi2/dof
+  bool robust = false;       // fitted with a robust loss
+  bool sandwich = false;     // covariance from the sandwich A⁻¹ B A⁻¹ (robust losses always)
+  // How the standard errors were scaled, one phrase for reports.
+  std::string StderrBasis() const;
   std::vector<ParameterEstimate> params;
   // Covariance and correlation of the parameter values (p, not ln p), row-major p × p.
   std::vector<double> covariance;

@@ -6,8 +6,12 @@
 //   kName, kFormula, kParams (name and meaning of each parameter) and
 //   template <typename T> static T Evaluate(const T* params, double d_mm),
 // templated so automatic differentiation (ceres::Jet) can evaluate it.
-// All parameters are positive. Adding a model: one header like lognormal.h and
-// one entry in all_models.h.
+// Parameters are positive unless their ParameterInfo says otherwise. Adding a
+// model: one header like lognormal.h and one entry in all_models.h.
+//
+// Beside the peaked models the library holds reference models without an
+// optimum (constant, power law; kHasOptimum = false): the fit ranks them with
+// the peaked ones, and an optimum is reported only when a peaked model wins.
 #pragma once
 
 #include <array>
@@ -20,6 +24,7 @@ namespace stemcut::models {
 struct ParameterInfo {
   std::string_view name;     // e.g. "d_star_mm"
   std::string_view meaning;  // one line for reports
+  bool positive = true;      // fitted in log space (value > 0)
 };
 
 inline constexpr ParameterInfo kCStar{"c_star_mm2_s", "peak stem pierce constant, mm^2/s"};
@@ -31,6 +36,8 @@ struct ModelInfo {
   std::string_view formula;
   std::span<const ParameterInfo> params;
   double (*evaluate)(const double* params, double spot_diameter_mm);
+  // False for the reference models (constant, power law): no peak, no D*.
+  bool has_optimum = true;
 
   int num_params() const { return static_cast<int>(params.size()); }
   // Index of a parameter by name, or -1.

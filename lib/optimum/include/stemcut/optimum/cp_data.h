@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "stemcut/core/data_checks.h"
 #include "stemcut/trials/trial.h"
 
 namespace stemcut::optimum {
@@ -50,5 +51,10 @@ struct CpDataOptions {
 // σ = sd / √n when every row publishes pierce_constant_mm2_s_sd. Throws
 // InputError when there is nothing to fit or the set mixes trials and summaries.
 CpData CollectCpData(const TrialSet& set, const CpDataOptions& options = {});
+
+// The trial rules of core/data_checks.h on per-trial data (summary rows are
+// not checked): outliers of ln C_p within their setting, and against the
+// spread pooled over all settings. DataFlag::item is the trial's label.
+std::vector<DataFlag> CheckCpData(const CpData& data);
 
 }  // namespace stemcut::optimum

@@ -105,7 +105,10 @@ struct ModelFit {
   BootstrapSummary bootstrap;
   // Parameter vectors of the successful bootstrap refits, in fit order.
   std::vector<std::vector<double>> bootstrap_params;
-  int rank = 0;  // 1 = best by AICc; 0 = unusable
+  int rank = 0;  // 1 = lowest AICc; 0 = unusable
+  // Spot diameters no more than the model's parameters: the curve passes
+  // through the setting means and the shape alone places D*.
+  bool saturated = false;
   std::optional<double> delta_aicc;
   std::optional<double> akaike_weight;
 
@@ -121,12 +124,25 @@ struct ModelFit {
 
 struct CpFitResult {
   CpData data;
-  std::vector<ModelFit> models;  // in library order
-  std::string best;              // name of the best usable model, "" when none
-  std::string rule;              // how `best` was chosen
+  // The peaked models asked for, in library order, then the reference models
+  // without an optimum (constant, power law), which are always fitted.
+  std::vector<ModelFit> models;
+  // The model whose optimum the data support, "" when none does; then
+  // no_optimum_reason says why ("no optimum within the tested range: ...",
+  // "design cannot tell the shapes apart: ...", "no model gave a usable fit").
+  std::string best;
+  std::string no_optimum_reason;
+  std::string rule;  // how `best` was chosen
   std::vector<std::string> warnings;
+  std::vector<DataFlag> flags;  // CheckCpData of the data (the fit keeps every point)
 
+  // The model called `best`, or nullptr when no optimum is supported.
   const ModelFit* Best() const;
+  // The model ranked first by AICc (with or without an optimum), or nullptr
+  // when no model gave a usable fit.
+  const ModelFit* TopRanked() const;
+  // The models in rank order, then the unusable ones in library order.
+  std::vector<const ModelFit*> InRankOrder() const;
 };
 
 // Fits the data. Returns unusable models with their reasons rather than

@@ -21,4 +21,8 @@ nlohmann::json FitJson(const CpFitResult& result, const CpFitOptions& options,
 // Ranking table, the best model's optimum with all three intervals, and its full report.
 std::string FitText(const CpFitResult& result);
 
+// Data flags as [{"check", "item", "detail"}], and as text lines ("" when none).
+nlohmann::json FlagsJson(const std::vector<DataFlag>& flags);
+std::string FlagsText(const std::vector<DataFlag>& flags);
+
 }  // namespace stemcut::optimum

@@ -31,6 +31,11 @@
 //     params: params.json             # optional: approach offsets and travel; default the tuned set
 //                                     # when the study tunes, else the schema's defaults
 //     scene_template: scene.yaml      # optional: also write a sim scene of the targets
+//   checks:                           # optional: the data checks (core/data_checks.h)
+//     strict: false                   # true: a data flag stops the run (as --strict)
+//     exclude:                        # items left out of every stage, each with its reason
+//       - {trial: t17, reason: "stem slipped in the holder (lab book p. 12)"}
+//       - {video: videos/t18.mp4, reason: "camera knocked during the trial"}
 //   outputs: {fits: ../../fits/paper, reports: ../../reports/paper}
 //
 // A table row with a `video` and no time of its own gets the time measured in
@@ -72,6 +77,14 @@ struct LocalizeSpec {
   std::string scene_template;  // "" = no sim scene
 };
 
+// A trial or a video left out of the study on purpose, with the reason.
+struct Exclusion {
+  std::string trial;   // a trial_id, or
+  std::string video;   // a video path relative to the manifest
+  std::string reason;  // required, shown in the report
+  SourceLocation where;  // in the manifest, for messages
+};
+
 struct Manifest {
   std::string path;      // the manifest file as given
   std::string dir;       // its directory ("" = current); every other path is relative to it
@@ -85,6 +98,8 @@ struct Manifest {
   std::vector<FitSpec> fits;
   std::optional<TuneSpec> tune;
   std::optional<LocalizeSpec> localize;
+  bool strict = false;                 // checks.strict
+  std::vector<Exclusion> exclusions;   // checks.exclude
   std::string fits_dir;
   std::string reports_dir;
 };

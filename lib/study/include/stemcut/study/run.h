@@ -35,6 +35,7 @@ struct RunOptions {
   int jobs = 2;             // videos timed at once
   std::string fits_dir;     // overrides the manifest's outputs.fits ("" = keep)
   std::string reports_dir;  // overrides outputs.reports ("" = keep)
+  bool strict = false;      // a data flag stops the run (as the manifest's checks.strict)
   // Called at the start of each stage: (stage number from 1, stage count, what).
   std::function<void(int, int, const std::string&)> progress;
 };
@@ -66,6 +67,7 @@ struct StudyResult {
   std::optional<LocalizeRun> localize;
   std::vector<std::string> written;  // output files, relative to the manifest
   std::vector<std::string> warnings; // from every stage, in order (the tune's are in tune->warnings)
+  std::vector<DataFlag> flags;       // the data checks: videos, then each fit's trials (each item once)
   std::map<std::string, std::string> video_files;  // each video as named above → the path to open it by
 };
 

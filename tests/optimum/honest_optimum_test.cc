@@ -1,0 +1,223 @@
+// An optimum only where the data show one. Studies are drawn here from known
+// curves C_p(D) with multiplicative timing noise, by a generator of this file
+// (not synth::GenerateStudy): flat and monotone curves have no optimum, so any
+// reported D* is wrong whatever the fit says about it; a saturated design
+// cannot tell the shapes apart. Intervals of positive quantities must stay
+// positive, and a robust loss must not inflate the errors by the outliers it
+// discounts.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <functional>
+#include <random>
+#include <regex>
+
+#include "stemcut/core/data_checks.h"
+#include "stemcut/optimum/cp_fit.h"
+#include "stemcut/optimum/cp_report.h"
+
+namespace stemcut::optimum {
+namespace {
+
+using ::testing::HasSubstr;
+
+constexpr double kStemMm = 2.2;
+
+// Trials at each spot diameter with C_p = curve(D) · exp(noise · z), z
+// standard normal (Box–Muller on mt19937_64, so the draws do not depend on
+// the standard library's distributions).
+TrialSet Draw(const std::function<double(double)>& curve, const std::vector<double>& spots,
+              int per_spot, double noise, uint64_t seed) {
+  std::mt19937_64 engine(seed);
+  auto uniform = [&] { return (static_cast<double>(engine() >> 11) + 0.5) / 9007199254740992.0; };
+  TrialSet set;
+  int id = 0;
+  for (double d : spots) {
+    for (int k = 0; k < per_spot; ++k) {
+      const double z = std::sqrt(-2.0 * std::log(uniform())) * std::cos(2.0 * M_PI * uniform());
+      const double cp = curve(d) * std::exp(noise * z);
+      Trial t;
+      t.trial_id = "t" + std::to_string(id++);
+      t.session = "s";
+      t.experiment = Experiment::kSpotFine;
+      t.spot_diameter_mm = d;
+      t.stem_diameter_mm = kStemMm;
+      t.pierce_time_s = kStemMm * d / cp;  // C_p = (φ_s / t_p) · φ_ls
+      set.trials.push_back(t);
+    }
+  }
+  return set;
+}
+
+const std::vector<double> kSpots = {0.3, 0.45, 0.6, 0.8, 1.0, 1.3, 1.7, 2.2};
+
+CpFitResult FitAuto(const TrialSet& set) {
+  CpFitOptions o;
+  o.model = "auto";
+  o.profile = false;  // the choice of `best` does not depend on the profile intervals
+  return FitCp(CollectCpData(set), o);
+}
+
+// Every interval of a positive quantity the result reports lies above zero.
+void ExpectPositiveIntervals(const CpFitResult& r) {
+  for (const ModelFit& m : r.models) {
+    if (!m.fit.usable || !m.info->has_optimum) continue;
+    for (const Estimate* e : {&m.d_star, &m.c_star}) {
+      if (e->ci95.lo) {
+        EXPECT_GT(*e->ci95.lo, 0.0) << m.name << " " << e->name;
+      }
+    }
+  }
+}
+
+// Noise alone sometimes draws a convincing bump: no rule that still finds
+// real peaks can refuse every one. Over 100 flat studies (48 trials, 12%
+// noise) at most 4% may show an optimum; the others say why there is none.
+TEST(HonestOptimum, FlatDataHaveNoOptimum) {
+  constexpr int kStudies = 100;
+  int optima = 0;
+  for (uint64_t seed = 1; seed <= kStudies; ++seed) {
+    const CpFitResult r = FitAuto(Draw([](double) { return 1.3; }, kSpots, 6, 0.12, seed));
+    ExpectPositiveIntervals(r);
+    const auto j = FitJson(r, {}, {});
+    if (!r.best.empty()) {
+      ++optima;
+      EXPECT_TRUE(j["reason"].is_null());
+      continue;
+    }
+    EXPECT_EQ(r.Best(), nullptr);
+    EXPECT_THAT(r.no_optimum_reason, ::testing::StartsWith("no ")) << seed;
+    EXPECT_TRUE(j["best"].is_null());
+    EXPECT_EQ(j["reason"], r.no_optimum_reason);
+  }
+  std::printf("flat studies with an optimum: %d of %d\n", optima, kStudies);
+  EXPECT_LE(optima, 4);
+}
+
+TEST(HonestOptimum, RisingAndFallingDataHaveNoOptimum) {
+  const std::function<double(double)> curves[] = {
+      [](double d) { return 0.8 * std::pow(d, 0.7); },   // rising
+      [](double d) { return 1.1 * std::pow(d, -0.6); },  // falling
+      [](double d) { return 0.5 + 0.6 * d; },            // rising, not a power law
+  };
+  for (const auto& curve : curves) {
+    for (uint64_t seed = 1; seed <= 10; ++seed) {
+      const CpFitResult r = FitAuto(Draw(curve, kSpots, 6, 0.12, 100 + seed));
+      EXPECT_EQ(r.best, "") << "seed " << seed << ": best " << r.best;
+      EXPECT_THAT(r.no_optimum_reason, HasSubstr("no optimum within the tested range"));
+      ExpectPositiveIntervals(r);
+    }
+  }
+}
+
+TEST(HonestOptimum, APeakInsideTheRangeIsFound) {
+  int found = 0;
+  for (uint64_t seed = 1; seed <= 20; ++seed) {
+    const CpFitResult r = FitAuto(Draw(
+        [](double d) { return 1.6 * std::exp(-std::pow(std::log(d / 0.85), 2) / (2 * 0.5 * 0.5)); },
+        kSpots, 6, 0.12, 200 + seed));
+    ExpectPositiveIntervals(r);
+    if (r.best.empty()) continue;
+    ++found;
+    EXPECT_NEAR(r.Best()->d_star.value, 0.85, 0.2);
+  }
+  EXPECT_GE(found, 19);
+}
+
+TEST(HonestOptimum, SaturatedDesignsSaySo) {
+  // Two spot diameters: every two-parameter curve passes through both means.
+  const CpFitResult two =
+      FitAuto(Draw([](double d) { return 1.6 * d / (0.25 + d * d); }, {0.4, 0.9}, 8, 0.1, 7));
+  EXPECT_EQ(two.best, "");
+  EXPECT_FALSE(two.no_optimum_reason.empty());
+  // Three spot diameters with a three-parameter model asked for alone: the
+  // lognormal passes through the three means.
+  CpFitOptions o;
+  o.model = "lognormal";
+  const CpFitResult three = FitCp(
+      CollectCpData(Draw([](double d) { return 1.6 * std::exp(-std::pow(std::log(d / 0.8), 2)); },
+                         {0.4, 0.8, 1.6}, 8, 0.02, 8)),
+      o);
+  EXPECT_TRUE(three.models[0].saturated);
+  EXPECT_EQ(three.best, "");
+  EXPECT_THAT(three.no_optimum_reason, HasSubstr("design cannot tell the shapes apart"));
+}
+
+TEST(HonestOptimum, TooFewPointsForAiccAreUnusableWithNullStatistics) {
+  // Four points for the three-parameter models: n = p + 1, AICc undefined.
+  const CpFitResult r =
+      FitAuto(Draw([](double d) { return 1.6 * d / (0.5 + d * d); }, {0.4, 0.7, 1.0, 1.5}, 1, 0.05, 9));
+  for (const ModelFit& m : r.models) {
+    if (m.fit.p + 1 >= m.fit.n) {
+      EXPECT_FALSE(m.fit.usable) << m.name;
+      EXPECT_THAT(m.fit.problem, HasSubstr("too few points")) << m.name;
+    }
+  }
+  const auto j = FitJson(r, {}, {});
+  for (const auto& m : j["models"]) {
+    if (m["usable"].get<bool>()) continue;
+    for (const char* key : {"chi2", "aic", "aicc", "bic", "r2"}) {
+      EXPECT_TRUE(m[key].is_null()) << m["name"] << " " << key;
+    }
+  }
+  const std::string text = FitText(r);
+  // No statistic prints as nan or inf (an unbounded interval says "+inf" or
+  // "-inf" on purpose, which this pattern leaves alone).
+  EXPECT_FALSE(std::regex_search(text, std::regex("(^|[ =(])(-?nan|inf)\\b"))) << text;
+}
+
+TEST(HonestOptimum, RobustLossErrorsFollowTheDiscountedResiduals) {
+  auto curve = [](double d) { return 1.6 * std::exp(-std::pow(std::log(d / 0.85), 2) / 0.5); };
+  TrialSet clean = Draw(curve, kSpots, 8, 0.08, 11);
+  TrialSet dirty = clean;
+  dirty.trials[20].pierce_time_s = *dirty.trials[20].pierce_time_s / 10.0;  // C_p 10x too high
+  CpFitOptions o;
+  o.model = "lognormal";
+  o.profile = false;
+  const CpFitResult reference = FitCp(CollectCpData(clean), o);
+  o.loss = fit::LossType::kCauchy;
+  const CpFitResult robust = FitCp(CollectCpData(dirty), o);
+  const double se_clean = *reference.models[0].d_star.standard_error;
+  const double se_robust = *robust.models[0].d_star.standard_error;
+  EXPECT_THAT(robust.models[0].fit.StderrBasis(), HasSubstr("M-estimator sandwich"));
+  // The outlier is discounted: its standard error is close to the clean one
+  // (the raw chi2 would scale it by about 15).
+  EXPECT_LT(se_robust, 1.6 * se_clean) << se_robust << " vs " << se_clean;
+  EXPECT_GT(se_robust, 0.6 * se_clean);
+  EXPECT_NEAR(robust.models[0].d_star.value, reference.models[0].d_star.value, 3 * se_clean);
+}
+
+TEST(DataChecks, AnOutlyingTrialIsFlaggedAndCleanStudiesRarelyAre) {
+  auto curve = [](double d) { return 1.6 * std::exp(-std::pow(std::log(d / 0.85), 2) / 0.5); };
+  TrialSet set = Draw(curve, kSpots, 5, 0.15, 21);
+  set.trials[12].pierce_time_s = *set.trials[12].pierce_time_s / 3.6;  // timed 3.6x too early
+  const std::vector<DataFlag> flags = CheckCpData(CollectCpData(set));
+  ASSERT_EQ(flags.size(), 1u);
+  EXPECT_EQ(flags[0].check, DataCheck::kTrialOutlier);
+  EXPECT_EQ(flags[0].item, "t12");
+  EXPECT_THAT(flags[0].Text(), HasSubstr("trial_outlier: trial t12: "));
+  // The fit reports the flag and keeps the point.
+  const CpFitResult r = FitAuto(set);
+  ASSERT_EQ(r.flags.size(), 1u);
+  EXPECT_EQ(r.data.points.size(), set.trials.size());
+  EXPECT_THAT(FitText(r), HasSubstr("Data flags (1; the fit keeps every point)"));
+  EXPECT_EQ(FitJson(r, {}, {})["flags"][0]["check"], "trial_outlier");
+
+  // Clean studies, 3 to 10 trials per setting and 5-25% noise: under 0.5% of
+  // trials flagged (a normal tail beyond 4 sd is 0.006%; the robust spread
+  // of small settings is itself uncertain).
+  int flagged = 0, trials = 0;
+  for (uint64_t seed = 1; seed <= 120; ++seed) {
+    const int per = 3 + static_cast<int>(seed % 8);
+    const double noise = 0.05 + 0.2 * static_cast<double>(seed % 5) / 4.0;
+    const TrialSet clean = Draw(curve, kSpots, per, noise, 1000 + seed);
+    flagged += static_cast<int>(CheckCpData(CollectCpData(clean)).size());
+    trials += static_cast<int>(clean.trials.size());
+  }
+  EXPECT_LT(flagged, 0.005 * trials) << flagged << " of " << trials;
+}
+
+}  // namespace
+}  // namespace stemcut::optimum

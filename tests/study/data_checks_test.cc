@@ -1,0 +1,138 @@
+// A study with one mis-timed video: rendered noisy (its events are far weaker
+// than the other videos') and showing a pierce 3.6 times sooner than its
+// setting's other trials. The run flags it at the video and at the trial, the
+// report's first section lists both, strict mode stops, and an exclusion
+// with a reason takes it out and is shown.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+
+#include "stemcut/study/run.h"
+#include "stemcut/synth/trial_video.h"
+#include "test_util.h"
+
+namespace stemcut::study {
+namespace {
+
+namespace fs = std::filesystem;
+using ::testing::HasSubstr;
+using stemcut::testing::InputErrorMessage;
+using stemcut::testing::ReadText;
+using stemcut::testing::ScratchDir;
+using stemcut::testing::WriteText;
+
+constexpr double kStemMm = 2.2;
+constexpr int kBadTrial = 5;  // the second trial at 0.9 mm
+
+// 12 pierce trials at three spot diameters, each with its video; C_p follows
+// a peaked curve with a few percent of scatter.
+fs::path MakeStudy(const std::string& name) {
+  const fs::path dir = ScratchDir(name);
+  fs::create_directories(dir / "videos");
+  std::string table = "trial_id,session,experiment,spot_diameter_mm,stem_diameter_mm,pierce_time_s,video\n";
+  const double spots[] = {0.6, 0.9, 1.3};
+  const double scatter[] = {1.0, 1.07, 0.94, 1.03};
+  int id = 0;
+  for (double d : spots) {
+    for (double s : scatter) {
+      const double cp = 3.0 * std::exp(-std::pow(std::log(d / 0.85), 2)) * s;  // t_p 0.5-1.2 s
+      synth::TrialVideoOptions v;
+      v.fps = 60.0;
+      v.duration_s = 2.0;
+      v.laser_on_s = 0.3;
+      v.max_on_time_s = 1.6;
+      v.seed = 40 + id;
+      v.pierce_time_s = std::round(kStemMm * d / cp * 1000.0) / 1000.0;
+      if (id == kBadTrial) {
+        v.pierce_time_s = *v.pierce_time_s / 3.6;
+        v.noise_sigma = 22.0;
+      }
+      const std::string video = "videos/t" + std::to_string(id) + ".mp4";
+      synth::WriteTrialVideo((dir / video).string(), v);
+      table += "t" + std::to_string(id) + ",lab,spot_fine," + std::to_string(d) + ",2.2,," + video + "\n";
+      ++id;
+    }
+  }
+  WriteText(dir / "trials.csv", table);
+  return dir;
+}
+
+
+std::string Manifest(const fs::path& dir, const std::string& checks) {
+  return WriteText(dir / "study.yaml",
+                   "study: checks\ntables: [trials.csv]\nfits:\n  - {name: cp, tables: [trials.csv], model: auto, "
+                   "bootstrap: 0}\n" +
+                       checks + "outputs: {fits: out/fits, reports: out/reports}\n");
+}
+
+TEST(DataChecks, AMisTimedVideoIsFlaggedAtTheVideoAndTheTrialAndListedFirst) {
+  const fs::path dir = MakeStudy("checks_flagged");
+  RunOptions options;
+  const StudyResult r = RunStudy(ReadManifest(Manifest(dir, "")), options);
+  bool video_flag = false, trial_flag = false;
+  for (const DataFlag& f : r.flags) {
+    if (f.check == DataCheck::kWeakEvent && f.item == "videos/t5.mp4") video_flag = true;
+    if (f.check == DataCheck::kTrialOutlier && f.item == "t5") trial_flag = true;
+    EXPECT_THAT(f.item, ::testing::AnyOf("videos/t5.mp4", "t5")) << f.Text();
+  }
+  EXPECT_TRUE(video_flag);
+  EXPECT_TRUE(trial_flag);
+  // The report's first section, before the provenance, lists both.
+  const std::string html = ReadText(dir / "out/reports/index.html");
+  const size_t checks = html.find("<h2>Data checks and warnings</h2>");
+  const size_t provenance = html.find("<h2>Provenance</h2>");
+  ASSERT_NE(checks, std::string::npos);
+  ASSERT_LT(checks, provenance);
+  const std::string first = html.substr(checks, provenance - checks);
+  EXPECT_THAT(first, HasSubstr("weak_event"));
+  EXPECT_THAT(first, HasSubstr("videos/t5.mp4"));
+  EXPECT_THAT(first, HasSubstr("trial_outlier"));
+  EXPECT_THAT(first, HasSubstr("trial t5"));
+  const std::string md = ReadText(dir / "out/reports/report.md");
+  EXPECT_LT(md.find("## Data checks and warnings"), md.find("## Provenance"));
+  EXPECT_THAT(ReadText(dir / "out/fits/run.json"), HasSubstr("\"check\": \"trial_outlier\""));
+  EXPECT_THAT(ReadText(dir / "out/fits/cp.json"), HasSubstr("\"item\": \"t5\""));
+}
+
+TEST(DataChecks, StrictStopsAndLeavesNoOutputs) {
+  const fs::path dir = MakeStudy("checks_strict");
+  const std::string message =
+      InputErrorMessage([&] { RunStudy(ReadManifest(Manifest(dir, "checks: {strict: true}\n")), {}); });
+  EXPECT_THAT(message, HasSubstr("strict: 1 data flag after timing the videos, the first: weak_event: video "
+                                 "videos/t5.mp4"));
+  EXPECT_FALSE(fs::exists(dir / "out/fits"));
+  // --strict (RunOptions) does the same for a manifest without the key.
+  RunOptions options;
+  options.strict = true;
+  EXPECT_THAT(InputErrorMessage([&] { RunStudy(ReadManifest(Manifest(dir, "")), options); }),
+              HasSubstr("strict: "));
+}
+
+TEST(DataChecks, AnExcludedVideoTakesItsTrialOutAndIsShownWithItsReason) {
+  const fs::path dir = MakeStudy("checks_excluded");
+  const StudyResult r = RunStudy(
+      ReadManifest(Manifest(dir,
+                            "checks:\n  strict: true\n  exclude:\n    - {video: videos/t5.mp4, reason: \"camera "
+                            "knocked during the trial\"}\n")),
+      {});
+  EXPECT_TRUE(r.flags.empty()) << r.flags.front().Text();
+  ASSERT_EQ(r.fits.size(), 1u);
+  EXPECT_EQ(r.fits[0].result.data.points.size(), 11u);
+  const std::string html = ReadText(dir / "out/reports/index.html");
+  EXPECT_THAT(html, HasSubstr("camera knocked during the trial"));
+  EXPECT_THAT(ReadText(dir / "out/fits/run.json"), HasSubstr("\"reason\": \"camera knocked during the trial\""));
+  // An exclusion that names nothing of the study is an error, not a no-op.
+  EXPECT_THAT(InputErrorMessage([&] {
+                RunStudy(ReadManifest(Manifest(dir, "checks:\n  exclude:\n    - {trial: t99, reason: typo}\n")), {});
+              }),
+              HasSubstr("checks.exclude: no trial 't99' in the study's tables"));
+  EXPECT_THAT(InputErrorMessage([&] {
+                ReadManifest(Manifest(dir, "checks:\n  exclude:\n    - {trial: t1}\n"));
+              }),
+              HasSubstr("missing key 'reason'"));
+}
+
+}  // namespace
+}  // namespace stemcut::study
