@@ -23,7 +23,7 @@ stemcut_add_test(NAME analysis_test SOURCES analysis/tabulate_test.cc analysis/l
                  DEPS stemcut::analysis stemcut::synth)
 stemcut_add_test(NAME synth_test SOURCES synth/synth_test.cc DEPS stemcut::synth stemcut::analysis)
 stemcut_add_test(NAME cli_test SOURCES cli/cli_test.cc cli/bad_input_test.cc cli/time_command_test.cc cli/device_command_test.cc cli/params_value_test.cc
-                 cli/localize_command_test.cc
+                 cli/localize_command_test.cc cli/reliability_test.cc
                  DEPS stemcut::cli)
 
 # The real executable, end to end.

@@ -1,5 +1,6 @@
 // Reading videos: container timestamps (CFR, VFR with dropped frames, the last
 // frames an H.264 decoder flushes), and every kind of bad input.
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -140,11 +141,25 @@ TEST(VideoReaderBadInput, TruncatedMatroskaDecodesWhatIsThereOrSaysSo) {
   const std::string bytes = stemcut::testing::ReadText(whole);
   const std::string cut = WriteText(dir / "half.mkv", bytes.substr(0, bytes.size() / 2));
   // Matroska streams: the first half still holds whole frames, which decode
-  // with their own timestamps; the damaged tail is skipped.
-  const VideoFeatures f = ExtractFeatures(cut);
-  EXPECT_GT(f.frames, 3);
-  EXPECT_LT(f.frames, static_cast<int64_t>(VfrTimes().size()));
-  EXPECT_NEAR(f.pts_s[3], VfrTimes()[3], 0.0006);
+  // with their own timestamps; the damaged tail is skipped...
+  VideoReader reader(cut);
+  FrameView frame;
+  std::vector<double> pts;
+  while (reader.Next(&frame)) pts.push_back(frame.pts_s);
+  ASSERT_GT(pts.size(), 3u);
+  EXPECT_LT(pts.size(), VfrTimes().size());
+  EXPECT_NEAR(pts[3], VfrTimes()[3], 0.0006);
+  EXPECT_NEAR(reader.info().declared_duration_s, VfrTimes().back(), 0.1);
+  // ...but the header still declares the whole length, so timing the file
+  // is refused: its later events (laser_off, detach) would be missing or wrong.
+  try {
+    ExtractFeatures(cut);
+    ADD_FAILURE() << "a truncated file was timed";
+  } catch (const InputError& e) {
+    EXPECT_THAT(e.what(), ::testing::HasSubstr("half.mkv: the video stream ends at "));
+    EXPECT_THAT(e.what(), ::testing::HasSubstr("truncated, or still being written"));
+  }
+  EXPECT_NO_THROW(ExtractFeatures(whole));
 }
 
 TEST(VideoWriter, RefusesTimestampsThatDoNotIncreaseAndLeavesNoPartialFile) {

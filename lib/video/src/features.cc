@@ -1,5 +1,7 @@
 #include "stemcut/video/features.h"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
 
@@ -124,6 +126,28 @@ void CellMeans(const uint8_t* plane, int stride, int cell_w, int cell_h, int col
 
 }  // namespace
 
+namespace {
+
+// A file cut short (copied while still being written, a transfer stopped)
+// can decode cleanly up to the cut: Matroska and AVI keep their header, so
+// nothing fails. The stream must reach the length the container declares,
+// less a frame and a 10% allowance for containers that round or count the
+// audio. (Frame counts are not compared: AVI headers state them in units
+// that vary by writer.)
+void CheckComplete(const std::string& path, const VideoFeatures& f) {
+  const VideoInfo& info = f.info;
+  const double last = f.pts_s.back();
+  const double interval = f.frames > 1 ? last / static_cast<double>(f.frames - 1) : 0.0;
+  if (info.declared_duration_s > 0.0 && f.frames > 1 &&
+      last + interval < 0.9 * info.declared_duration_s) {
+    throw InputError(InFile(path), fmt::format("the video stream ends at {:.3f} s ({} frames) but the file declares "
+                                               "{:.3f} s: truncated, or still being written",
+                                               last + interval, f.frames, info.declared_duration_s));
+  }
+}
+
+}  // namespace
+
 VideoFeatures ExtractFeatures(const std::string& path, const FeatureOptions& options) {
   std::string error;
   if (!options.Validate(&error)) throw InputError(error);
@@ -171,6 +195,7 @@ VideoFeatures ExtractFeatures(const std::string& path, const FeatureOptions& opt
                                                std::string(f.decode_errors ? " (damaged or truncated)" : ""));
   }
   FillUnknownTimestamps(path, &f.pts_s, f.pts_known);
+  CheckComplete(path, f);
   return f;
 }
 

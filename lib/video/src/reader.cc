@@ -142,6 +142,11 @@ VideoReader::VideoReader(const std::string& path, const ReaderOptions& options)
   const AVRational rate = stream->avg_frame_rate.num > 0 ? stream->avg_frame_rate : stream->r_frame_rate;
   m.info.fps_nominal = rate.den > 0 ? av_q2d(rate) : 0.0;
   m.info.container_frames = stream->nb_frames > 0 ? stream->nb_frames : -1;
+  if (stream->duration != AV_NOPTS_VALUE && stream->duration > 0) {
+    m.info.declared_duration_s = static_cast<double>(stream->duration) * av_q2d(m.time_base);
+  } else if (m.format->duration != AV_NOPTS_VALUE && m.format->duration > 0) {
+    m.info.declared_duration_s = static_cast<double>(m.format->duration) / AV_TIME_BASE;
+  }
   m.info.codec = decoder->name;
   m.info.timestamp_tick_s = av_q2d(m.time_base);
   const char* pix = av_get_pix_fmt_name(m.codec->pix_fmt);

@@ -23,6 +23,7 @@ struct VideoInfo {
   int height = 0;                 // decoded frame height, pixels
   double fps_nominal = 0.0;       // the stream's average frame rate (container), frames/s
   int64_t container_frames = -1;  // frame count the container states, -1 when it does not
+  double declared_duration_s = -1.0;  // length the container states (video stream, else file), -1 when none
   std::string codec;              // e.g. "h264", "mjpeg"
   std::string pixel_format;       // the decoder's pixel format, e.g. "yuv420p"
   double timestamp_tick_s = 0.0;  // resolution of the stream's timestamps (its time base), s
