@@ -61,6 +61,11 @@ int FitMain(std::vector<std::string> args, Context& ctx) {
       ->check(InputFile());
   app.add_option("--model", options.fit.model,
                  "Model name (lognormal, gamma, rational, blowoff) or auto (all, ranked by AICc)");
+  std::string noise = "additive";
+  app.add_option("--noise", noise,
+                 "Scatter model: additive (fit C_p) or multiplicative (fit ln C_p: timing noise "
+                 "that is a fraction of the time)")
+      ->check(CLI::IsMember({"additive", "multiplicative"}));
   app.add_option("--loss", loss, "Loss: none, huber or cauchy")
       ->check(CLI::IsMember({"none", "huber", "cauchy"}));
   app.add_option("--loss-scale", options.fit.loss_scale,
@@ -80,6 +85,7 @@ int FitMain(std::vector<std::string> args, Context& ctx) {
                  "Write to this file (atomically) instead of stdout");
   if (int rc = ParseArgs(app, std::move(args), ctx); rc >= 0) return rc;
   fit::FromString(loss, &options.fit.loss);
+  optimum::FromString(noise, &options.fit.noise);
   options.fit.profile = !no_profile;
   if (!experiments.empty()) {
     options.data.experiments.clear();

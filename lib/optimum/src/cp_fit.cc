@@ -32,6 +32,7 @@ struct CpCurve {
   std::shared_ptr<const std::vector<double>> x;
   std::shared_ptr<const std::vector<int>> level;
   int num_levels = 1;
+  bool log_scale = false;  // the multiplicative noise model: ln f(D)
 
   template <typename T>
   T operator()(const T* p, int i) const {
@@ -39,7 +40,13 @@ struct CpCurve {
     std::array<T, k> m;
     m[0] = p[(*level)[i]];
     for (int j = 1; j < k; ++j) m[j] = p[num_levels + j - 1];
-    return Model::Evaluate(m.data(), (*x)[i]);
+    const T value = Model::Evaluate(m.data(), (*x)[i]);
+    if (!log_scale) return value;
+    using std::log;
+    // A curve at zero (blowoff beyond its threshold) is far from any
+    // measured C_p: a large finite residual rather than -inf.
+    constexpr double kFloor = 1e-12;
+    return value < T(kFloor) ? T(std::log(kFloor)) : log(value);
   }
 };
 
@@ -74,20 +81,25 @@ std::vector<fit::ParameterSpec> Specs(const models::ModelInfo& info,
 template <typename Model>
 fit::Problem BuildProblem(const std::vector<CpPoint>& points, const std::vector<double>& weights,
                           bool sigma_known, int num_levels, bool joint,
-                          const std::vector<std::string>& level_names) {
+                          const std::vector<std::string>& level_names, NoiseModel noise) {
   auto x = std::make_shared<std::vector<double>>();
   auto level = std::make_shared<std::vector<int>>();
+  const bool log_scale = noise == NoiseModel::kMultiplicative;
   fit::Observations obs;
-  for (const CpPoint& p : points) {
+  for (size_t i = 0; i < points.size(); ++i) {
+    const CpPoint& p = points[i];
     x->push_back(p.spot_diameter_mm);
     level->push_back(joint ? p.session : 0);
-    obs.y.push_back(p.pierce_constant_mm2_s);
+    obs.y.push_back(log_scale ? std::log(p.pierce_constant_mm2_s) : p.pierce_constant_mm2_s);
+    // A known σ of C_p is σ / C_p in ln C_p (the delta method).
+    if (!weights.empty()) {
+      obs.weights.push_back(log_scale && p.sigma ? weights[i] * p.pierce_constant_mm2_s : weights[i]);
+    }
   }
-  obs.weights = weights;
   obs.sigma_known = sigma_known;
   const models::ModelInfo* info = InfoOf<Model>();
-  return fit::MakeCurveProblem(CpCurve<Model>{x, level, num_levels}, Specs(*info, level_names),
-                               std::move(obs));
+  return fit::MakeCurveProblem(CpCurve<Model>{x, level, num_levels, log_scale},
+                               Specs(*info, level_names), std::move(obs));
 }
 
 // Deterministic starts from the data: each level at the highest setting mean
@@ -295,7 +307,8 @@ ModelFit FitModel(const Context& ctx) {
 
   const std::vector<double> weights = data.WeightsOf(data.points);
   const fit::Problem problem = BuildProblem<Model>(data.points, weights, data.sigma_known,
-                                                   ctx.num_levels, ctx.joint, level_names);
+                                                   ctx.num_levels, ctx.joint, level_names,
+                                                   ctx.options.noise);
   const int p = problem.num_params();
   const int distinct = data.num_distinct_diameters();
   auto unusable = [&](std::string why) {
@@ -467,7 +480,7 @@ ModelFit FitModel(const Context& ctx) {
       }
       const fit::Problem resampled =
           BuildProblem<Model>(sample, data.WeightsOf(sample), data.sigma_known, ctx.num_levels,
-                              ctx.joint, level_names);
+                              ctx.joint, level_names, ctx.options.noise);
       const fit::FitResult r = fit::Fit(resampled, start, refit);
       if (!r.usable) {
         ++b.failed;
@@ -629,6 +642,20 @@ const char* ToString(BootstrapMethod method) {
   return "unknown";
 }
 
+const char* ToString(NoiseModel noise) {
+  return noise == NoiseModel::kMultiplicative ? "multiplicative" : "additive";
+}
+
+bool FromString(std::string_view name, NoiseModel* noise) {
+  for (NoiseModel n : {NoiseModel::kAdditive, NoiseModel::kMultiplicative}) {
+    if (name == ToString(n)) {
+      *noise = n;
+      return true;
+    }
+  }
+  return false;
+}
+
 bool FromString(std::string_view name, BootstrapMethod* method) {
   for (BootstrapMethod m : {BootstrapMethod::kNone, BootstrapMethod::kCases,
                             BootstrapMethod::kParametric, BootstrapMethod::kRows}) {
@@ -699,6 +726,7 @@ CpFitResult FitCp(const CpData& data, const CpFitOptions& options) {
   if (!options.Validate(&error)) throw InputError(error);
   CpFitResult result;
   result.data = data;
+  result.noise = options.noise;
   result.warnings = data.warnings;
   result.flags = CheckCpData(data);
   const bool joint = options.joint && data.sessions.size() > 1;

@@ -77,7 +77,8 @@ json FitJson(const CpFitResult& result, const CpFitOptions& options,
   json j;
   j["schema"] = kFitSchema;
   j["inputs"] = inputs;
-  j["options"] = {{"model", options.model},           {"loss", fit::ToString(options.loss)},
+  j["options"] = {{"model", options.model},           {"noise", ToString(options.noise)},
+                  {"loss", fit::ToString(options.loss)},
                   {"loss_scale", options.loss_scale}, {"joint", options.joint},
                   {"bootstrap", options.bootstrap},   {"seed", options.seed},
                   {"profile", options.profile}};
@@ -187,8 +188,10 @@ std::string FitText(const CpFitResult& result) {
   std::string sessions;
   for (const auto& s : d.sessions) sessions += (sessions.empty() ? "" : ", ") + s;
   std::string out = fmt::format(
-      "C_p(D) fit: {} points ({}) at {} spot diameters, sessions {}; weighting {}, sigma {}\n",
-      d.points.size(), ToString(d.kind), d.num_distinct_diameters(), sessions, d.weighting,
+      "C_p(D) fit: {} points ({}) at {} spot diameters, sessions {}; {} noise (residuals {}); "
+      "weighting {}, sigma {}\n",
+      d.points.size(), ToString(d.kind), d.num_distinct_diameters(), sessions, ToString(result.noise),
+      result.noise == NoiseModel::kMultiplicative ? "ln C_p - ln f(D)" : "C_p - f(D)", d.weighting,
       d.sigma_known ? "known" : "unknown (errors scaled by chi2/dof)");
   out += "Rule: " + result.rule + "\n";
   out += FlagsText(result.flags) + "\n";

@@ -495,6 +495,7 @@ StudyResult RunStudyIn(const Manifest& manifest, const RunOptions& options) {
     for (Experiment e : f.spec.data.experiments) experiments.emplace_back(ToString(e));
     fits.push_back({{"name", f.spec.name}, {"tables", f.tables}, {"sessions", f.spec.data.sessions},
                     {"experiments", experiments}, {"model", f.spec.options.model},
+                    {"noise", optimum::ToString(f.spec.options.noise)}, {"profile", f.spec.options.profile},
                     {"joint", f.spec.options.joint}, {"loss", fit::ToString(f.spec.options.loss)},
                     {"bootstrap", f.spec.options.bootstrap}, {"seed", f.spec.options.seed}});
   }

@@ -32,12 +32,21 @@
 namespace stemcut::optimum {
 
 enum class BootstrapMethod { kNone, kCases, kParametric, kRows };
+
+// How the scatter of C_p is modelled. Additive: residuals C_p − f(D) of one
+// spread. Multiplicative: residuals ln C_p − ln f(D), for timing noise that
+// is a fraction of the time (the spread of C_p then grows with its level).
+enum class NoiseModel { kAdditive, kMultiplicative };
+const char* ToString(NoiseModel noise);
+bool FromString(std::string_view name, NoiseModel* noise);
 const char* ToString(BootstrapMethod method);
 bool FromString(std::string_view name, BootstrapMethod* method);
 
 struct CpFitOptions {
   // A model name from the library, or "auto": fit every model, rank by AICc.
   std::string model = "auto";
+  // Additive (fit C_p) or multiplicative (fit ln C_p) scatter.
+  NoiseModel noise = NoiseModel::kAdditive;
   // Robust loss for outlying trials.
   fit::LossType loss = fit::LossType::kNone;
   // Loss scale in C_p units (mm²/s, or σ units when σ is known); 0 = automatic:
@@ -124,6 +133,7 @@ struct ModelFit {
 
 struct CpFitResult {
   CpData data;
+  NoiseModel noise = NoiseModel::kAdditive;  // as fitted
   // The peaked models asked for, in library order, then the reference models
   // without an optimum (constant, power law), which are always fitted.
   std::vector<ModelFit> models;

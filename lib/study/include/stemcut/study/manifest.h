@@ -15,6 +15,7 @@
 //       experiments: [spot_coarse, spot_fine]  # optional: which pierce experiments (default both sweeps)
 //       model: auto                   # or lognormal, gamma, rational, blowoff
 //       joint: true
+//       noise: additive               # or multiplicative (fit ln C_p)
 //       loss: none                    # none, huber, cauchy
 //       bootstrap: 1000
 //       seed: 1
