@@ -222,9 +222,10 @@ TEST(DataChecks, AnOutlyingTrialIsFlaggedAndCleanStudiesRarelyAre) {
 // Timing noise is a fraction of the time, so the scatter of C_p grows with
 // its level. With D* near the low edge of the tested range the additive
 // model's intervals run short; fitting ln C_p (noise: multiplicative) is the
-// noise model of the data. 200 studies of 64 trials, 20% noise, the true
-// model fitted: the multiplicative covariance interval of D* covers in at
-// least 91% (a true 95% gives 95 +- 3% at two binomial sd).
+// noise model of the data, and the sandwich covariance allows for the
+// growing spread without it. 200 studies of 64 trials, 20% noise, the true
+// model fitted: either interval of D* covers in at least 91% (a true 95%
+// gives 95 +- 3% at two binomial sd).
 TEST(Coverage, MultiplicativeNoiseModelCoversNearTheLowEdge) {
   constexpr double kTrueDStar = 0.45;
   const std::vector<double> spots = {0.3, 0.4, 0.5, 0.7, 0.9, 1.2, 1.6, 2.2};
@@ -232,26 +233,31 @@ TEST(Coverage, MultiplicativeNoiseModelCoversNearTheLowEdge) {
     return 1.6 * std::exp(-std::pow(std::log(d / kTrueDStar), 2) / (2 * 0.6 * 0.6));
   };
   constexpr int kStudies = 200;
-  int additive = 0, multiplicative = 0, usable = 0;
+  int additive = 0, sandwich = 0, multiplicative = 0, usable = 0;
   for (uint64_t seed = 1; seed <= kStudies; ++seed) {
     const CpData data = CollectCpData(Draw(curve, spots, 8, 0.2, 5000 + seed));
     CpFitOptions o;
     o.model = "lognormal";
     o.profile = false;
     const CpFitResult a = FitCp(data, o);
+    o.sandwich = true;
+    const CpFitResult s = FitCp(data, o);
+    o.sandwich = false;
     o.noise = NoiseModel::kMultiplicative;
     const CpFitResult m = FitCp(data, o);
-    if (!a.models[0].fit.usable || !m.models[0].fit.usable) continue;
+    if (!a.models[0].fit.usable || !s.models[0].fit.usable || !m.models[0].fit.usable) continue;
     ++usable;
     auto covers = [&](const Interval& i) { return i.lo && i.hi && *i.lo <= kTrueDStar && kTrueDStar <= *i.hi; };
     additive += covers(a.models[0].d_star.ci95);
+    sandwich += covers(s.models[0].d_star.ci95);
     multiplicative += covers(m.models[0].d_star.ci95);
   }
   std::printf("D* near the low edge, 20%% multiplicative noise, %d studies: covariance interval covers "
-              "%.1f%% (additive model), %.1f%% (multiplicative model)\n",
-              usable, 100.0 * additive / usable, 100.0 * multiplicative / usable);
+              "%.1f%% (additive model), %.1f%% (additive, sandwich), %.1f%% (multiplicative model)\n",
+              usable, 100.0 * additive / usable, 100.0 * sandwich / usable, 100.0 * multiplicative / usable);
   EXPECT_GE(usable, kStudies - 2);
   EXPECT_GE(multiplicative, 0.91 * usable);
+  EXPECT_GE(sandwich, 0.91 * usable);
 }
 
 }  // namespace

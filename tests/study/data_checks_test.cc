@@ -94,6 +94,8 @@ TEST(DataChecks, AMisTimedVideoIsFlaggedAtTheVideoAndTheTrialAndListedFirst) {
   EXPECT_LT(md.find("## Data checks and warnings"), md.find("## Provenance"));
   EXPECT_THAT(ReadText(dir / "out/fits/run.json"), HasSubstr("\"check\": \"trial_outlier\""));
   EXPECT_THAT(ReadText(dir / "out/fits/cp.json"), HasSubstr("\"item\": \"t5\""));
+  // The fit is told apart from a clean one: its reason or its flags are in the outputs.
+  EXPECT_FALSE(r.fits[0].result.flags.empty());
 }
 
 TEST(DataChecks, StrictStopsAndLeavesNoOutputs) {

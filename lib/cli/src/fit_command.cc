@@ -66,6 +66,8 @@ int FitMain(std::vector<std::string> args, Context& ctx) {
                  "Scatter model: additive (fit C_p) or multiplicative (fit ln C_p: timing noise "
                  "that is a fraction of the time)")
       ->check(CLI::IsMember({"additive", "multiplicative"}));
+  app.add_flag("--sandwich", options.fit.sandwich,
+               "Standard errors from the sandwich (heteroscedasticity-robust) covariance");
   app.add_option("--loss", loss, "Loss: none, huber or cauchy")
       ->check(CLI::IsMember({"none", "huber", "cauchy"}));
   app.add_option("--loss-scale", options.fit.loss_scale,

@@ -335,6 +335,7 @@ ModelFit FitModel(const Context& ctx) {
   m.saturated = kPeaked && distinct <= k;
 
   fit::SolverOptions ls;
+  ls.sandwich_covariance = ctx.options.sandwich;
   m.fit = fit::MultiStartFit(problem,
                              kPeaked ? Starts(data.points, ctx.num_levels, ctx.joint, k)
                                      : ReferenceStarts(data.points, ctx.num_levels, ctx.joint, k),

@@ -77,7 +77,7 @@ json FitJson(const CpFitResult& result, const CpFitOptions& options,
   json j;
   j["schema"] = kFitSchema;
   j["inputs"] = inputs;
-  j["options"] = {{"model", options.model},           {"noise", ToString(options.noise)},
+  j["options"] = {{"model", options.model},           {"noise", ToString(options.noise)}, {"sandwich", options.sandwich},
                   {"loss", fit::ToString(options.loss)},
                   {"loss_scale", options.loss_scale}, {"joint", options.joint},
                   {"bootstrap", options.bootstrap},   {"seed", options.seed},

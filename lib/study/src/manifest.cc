@@ -82,8 +82,8 @@ class Reader {
     for (size_t i = 0; i < fits.size(); ++i) {
       const YAML::Node f = fits[i];
       const std::string prefix = "fits[" + std::to_string(i) + "].";
-      CheckYamlKeys(m_.path, f, prefix, {"name", "tables", "sessions", "experiments", "model", "joint", "noise", "loss",
-                                         "bootstrap", "seed", "profile"});
+      CheckYamlKeys(m_.path, f, prefix, {"name", "tables", "sessions", "experiments", "model", "joint", "noise", "sandwich",
+                                         "loss", "bootstrap", "seed", "profile"});
       FitSpec spec;
       spec.name = YamlAs<std::string>(m_.path, Required(f, "name"), prefix + "name", "a name");
       if (!ValidName(spec.name)) {
@@ -117,6 +117,7 @@ class Reader {
       if (!optimum::FromString(noise, &spec.options.noise)) {
         throw InputError(YamlWhere(m_.path, f["noise"], prefix + "noise"), "noise must be additive or multiplicative");
       }
+      spec.options.sandwich = Get<bool>(f, prefix, "sandwich", false, "true or false");
       const std::string loss = Get<std::string>(f, prefix, "loss", "none", "none, huber or cauchy");
       if (!fit::FromString(loss, &spec.options.loss)) {
         throw InputError(YamlWhere(m_.path, f["loss"], prefix + "loss"), "loss must be none, huber or cauchy");

@@ -408,6 +408,11 @@ StudyResult RunStudyIn(const Manifest& manifest, const RunOptions& options) {
     t.cut_trials = read(m.tune->cut_tables);
     t.placement.objective = m.tune->objective;
     r.tune = tune::Tune(t);
+    if (!r.flags.empty()) {
+      r.warnings.push_back(fmt::format("tune: the parameter set is tuned from data with {} data flag{} (listed first in "
+                                       "the report); resolve or exclude the flagged items before pushing it",
+                                       r.flags.size(), r.flags.size() == 1 ? "" : "s"));
+    }
     const std::string tuned = (fs::path(m.fits_dir) / "tuned.json").generic_string();
     WriteFileAtomic(io(tuned), DumpJson(tune::TuneJson(*r.tune)) + "\n");
     tune::WriteParamFiles(r.tune->params, io(m.fits_dir), "tuned.json");
@@ -495,7 +500,7 @@ StudyResult RunStudyIn(const Manifest& manifest, const RunOptions& options) {
     for (Experiment e : f.spec.data.experiments) experiments.emplace_back(ToString(e));
     fits.push_back({{"name", f.spec.name}, {"tables", f.tables}, {"sessions", f.spec.data.sessions},
                     {"experiments", experiments}, {"model", f.spec.options.model},
-                    {"noise", optimum::ToString(f.spec.options.noise)}, {"profile", f.spec.options.profile},
+                    {"noise", optimum::ToString(f.spec.options.noise)}, {"sandwich", f.spec.options.sandwich}, {"profile", f.spec.options.profile},
                     {"joint", f.spec.options.joint}, {"loss", fit::ToString(f.spec.options.loss)},
                     {"bootstrap", f.spec.options.bootstrap}, {"seed", f.spec.options.seed}});
   }

@@ -47,6 +47,9 @@ struct CpFitOptions {
   std::string model = "auto";
   // Additive (fit C_p) or multiplicative (fit ln C_p) scatter.
   NoiseModel noise = NoiseModel::kAdditive;
+  // The sandwich (heteroscedasticity-robust) covariance for the standard
+  // errors and covariance intervals; robust losses always use it.
+  bool sandwich = false;
   // Robust loss for outlying trials.
   fit::LossType loss = fit::LossType::kNone;
   // Loss scale in C_p units (mm²/s, or σ units when σ is known); 0 = automatic:

@@ -16,6 +16,7 @@
 //       model: auto                   # or lognormal, gamma, rational, blowoff
 //       joint: true
 //       noise: additive               # or multiplicative (fit ln C_p)
+//       sandwich: false               # true: heteroscedasticity-robust standard errors
 //       loss: none                    # none, huber, cauchy
 //       bootstrap: 1000
 //       seed: 1
