@@ -1,17 +1,24 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
-# stemcut_add_test(NAME <name> SOURCES ... DEPS ...): one GoogleTest binary,
-# each of its tests registered with CTest.
+# stemcut_add_test(NAME <name> SOURCES ... DEPS ... [LABELS ...]): one
+# GoogleTest binary, each of its tests registered with CTest (with the labels).
+# Label "statistical": properties over many seeded studies, run by the release
+# test preset and left out of the sanitizer preset (minutes there, and no code
+# path the other tests miss).
 function(stemcut_add_test)
-  cmake_parse_arguments(ARG "" "NAME" "SOURCES;DEPS" ${ARGN})
+  cmake_parse_arguments(ARG "" "NAME" "SOURCES;DEPS;LABELS" ${ARGN})
   add_executable(${ARG_NAME} ${ARG_SOURCES})
   target_link_libraries(${ARG_NAME} PRIVATE ${ARG_DEPS} GTest::gtest_main GTest::gmock
                                             stemcut::warnings)
   target_compile_definitions(${ARG_NAME} PRIVATE STEMCUT_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                                                  STEMCUT_TEST_TMP="${CMAKE_CURRENT_BINARY_DIR}/tmp")
   target_include_directories(${ARG_NAME} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-  gtest_discover_tests(${ARG_NAME} DISCOVERY_TIMEOUT 60)
+  if(ARG_LABELS)
+    gtest_discover_tests(${ARG_NAME} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${ARG_LABELS}")
+  else()
+    gtest_discover_tests(${ARG_NAME} DISCOVERY_TIMEOUT 60)
+  endif()
 endfunction()
 
 stemcut_add_test(NAME core_test SOURCES core/number_test.cc core/csv_test.cc
@@ -52,8 +59,9 @@ endif()
 
 stemcut_add_test(NAME fit_test SOURCES fit/nist.cc fit/nist_test.cc fit/solver_test.cc
                  DEPS stemcut::fit fmt::fmt)
-stemcut_add_test(NAME optimum_test SOURCES optimum/cp_fit_test.cc optimum/coverage_test.cc
-                 optimum/honest_optimum_test.cc
+stemcut_add_test(NAME optimum_statistics_test SOURCES optimum/coverage_test.cc optimum/statistics_test.cc
+                 DEPS stemcut::optimum stemcut::synth LABELS statistical)
+stemcut_add_test(NAME optimum_test SOURCES optimum/cp_fit_test.cc optimum/honest_optimum_test.cc
                  DEPS stemcut::optimum stemcut::synth)
 stemcut_add_test(NAME params_test SOURCES params/schema_test.cc DEPS stemcut::params)
 stemcut_add_test(NAME tune_test SOURCES tune/tune_test.cc DEPS stemcut::tune)

@@ -17,100 +17,12 @@
 #include "stemcut/core/data_checks.h"
 #include "stemcut/optimum/cp_fit.h"
 #include "stemcut/optimum/cp_report.h"
+#include "optimum/draw.h"
 
 namespace stemcut::optimum {
 namespace {
 
 using ::testing::HasSubstr;
-
-constexpr double kStemMm = 2.2;
-
-// Trials at each spot diameter with C_p = curve(D) · exp(noise · z), z
-// standard normal (Box–Muller on mt19937_64, so the draws do not depend on
-// the standard library's distributions).
-TrialSet Draw(const std::function<double(double)>& curve, const std::vector<double>& spots,
-              int per_spot, double noise, uint64_t seed) {
-  std::mt19937_64 engine(seed);
-  auto uniform = [&] { return (static_cast<double>(engine() >> 11) + 0.5) / 9007199254740992.0; };
-  TrialSet set;
-  int id = 0;
-  for (double d : spots) {
-    for (int k = 0; k < per_spot; ++k) {
-      const double z = std::sqrt(-2.0 * std::log(uniform())) * std::cos(2.0 * M_PI * uniform());
-      const double cp = curve(d) * std::exp(noise * z);
-      Trial t;
-      t.trial_id = "t" + std::to_string(id++);
-      t.session = "s";
-      t.experiment = Experiment::kSpotFine;
-      t.spot_diameter_mm = d;
-      t.stem_diameter_mm = kStemMm;
-      t.pierce_time_s = kStemMm * d / cp;  // C_p = (φ_s / t_p) · φ_ls
-      set.trials.push_back(t);
-    }
-  }
-  return set;
-}
-
-const std::vector<double> kSpots = {0.3, 0.45, 0.6, 0.8, 1.0, 1.3, 1.7, 2.2};
-
-CpFitResult FitAuto(const TrialSet& set) {
-  CpFitOptions o;
-  o.model = "auto";
-  o.profile = false;  // the choice of `best` does not depend on the profile intervals
-  return FitCp(CollectCpData(set), o);
-}
-
-// Every interval of a positive quantity the result reports lies above zero.
-void ExpectPositiveIntervals(const CpFitResult& r) {
-  for (const ModelFit& m : r.models) {
-    if (!m.fit.usable || !m.info->has_optimum) continue;
-    for (const Estimate* e : {&m.d_star, &m.c_star}) {
-      if (e->ci95.lo) {
-        EXPECT_GT(*e->ci95.lo, 0.0) << m.name << " " << e->name;
-      }
-    }
-  }
-}
-
-// Noise alone sometimes draws a convincing bump: no rule that still finds
-// real peaks can refuse every one. Over 100 flat studies (48 trials, 12%
-// noise) at most 4% may show an optimum; the others say why there is none.
-TEST(HonestOptimum, FlatDataHaveNoOptimum) {
-  constexpr int kStudies = 100;
-  int optima = 0;
-  for (uint64_t seed = 1; seed <= kStudies; ++seed) {
-    const CpFitResult r = FitAuto(Draw([](double) { return 1.3; }, kSpots, 6, 0.12, seed));
-    ExpectPositiveIntervals(r);
-    const auto j = FitJson(r, {}, {});
-    if (!r.best.empty()) {
-      ++optima;
-      EXPECT_TRUE(j["reason"].is_null());
-      continue;
-    }
-    EXPECT_EQ(r.Best(), nullptr);
-    EXPECT_THAT(r.no_optimum_reason, ::testing::StartsWith("no ")) << seed;
-    EXPECT_TRUE(j["best"].is_null());
-    EXPECT_EQ(j["reason"], r.no_optimum_reason);
-  }
-  std::printf("flat studies with an optimum: %d of %d\n", optima, kStudies);
-  EXPECT_LE(optima, 4);
-}
-
-TEST(HonestOptimum, RisingAndFallingDataHaveNoOptimum) {
-  const std::function<double(double)> curves[] = {
-      [](double d) { return 0.8 * std::pow(d, 0.7); },   // rising
-      [](double d) { return 1.1 * std::pow(d, -0.6); },  // falling
-      [](double d) { return 0.5 + 0.6 * d; },            // rising, not a power law
-  };
-  for (const auto& curve : curves) {
-    for (uint64_t seed = 1; seed <= 10; ++seed) {
-      const CpFitResult r = FitAuto(Draw(curve, kSpots, 6, 0.12, 100 + seed));
-      EXPECT_EQ(r.best, "") << "seed " << seed << ": best " << r.best;
-      EXPECT_THAT(r.no_optimum_reason, HasSubstr("no optimum within the tested range"));
-      ExpectPositiveIntervals(r);
-    }
-  }
-}
 
 TEST(HonestOptimum, APeakInsideTheRangeIsFound) {
   int found = 0;
@@ -217,47 +129,6 @@ TEST(DataChecks, AnOutlyingTrialIsFlaggedAndCleanStudiesRarelyAre) {
     trials += static_cast<int>(clean.trials.size());
   }
   EXPECT_LT(flagged, 0.005 * trials) << flagged << " of " << trials;
-}
-
-// Timing noise is a fraction of the time, so the scatter of C_p grows with
-// its level. With D* near the low edge of the tested range the additive
-// model's intervals run short; fitting ln C_p (noise: multiplicative) is the
-// noise model of the data, and the sandwich covariance allows for the
-// growing spread without it. 200 studies of 64 trials, 20% noise, the true
-// model fitted: either interval of D* covers in at least 91% (a true 95%
-// gives 95 +- 3% at two binomial sd).
-TEST(Coverage, MultiplicativeNoiseModelCoversNearTheLowEdge) {
-  constexpr double kTrueDStar = 0.45;
-  const std::vector<double> spots = {0.3, 0.4, 0.5, 0.7, 0.9, 1.2, 1.6, 2.2};
-  auto curve = [&](double d) {
-    return 1.6 * std::exp(-std::pow(std::log(d / kTrueDStar), 2) / (2 * 0.6 * 0.6));
-  };
-  constexpr int kStudies = 200;
-  int additive = 0, sandwich = 0, multiplicative = 0, usable = 0;
-  for (uint64_t seed = 1; seed <= kStudies; ++seed) {
-    const CpData data = CollectCpData(Draw(curve, spots, 8, 0.2, 5000 + seed));
-    CpFitOptions o;
-    o.model = "lognormal";
-    o.profile = false;
-    const CpFitResult a = FitCp(data, o);
-    o.sandwich = true;
-    const CpFitResult s = FitCp(data, o);
-    o.sandwich = false;
-    o.noise = NoiseModel::kMultiplicative;
-    const CpFitResult m = FitCp(data, o);
-    if (!a.models[0].fit.usable || !s.models[0].fit.usable || !m.models[0].fit.usable) continue;
-    ++usable;
-    auto covers = [&](const Interval& i) { return i.lo && i.hi && *i.lo <= kTrueDStar && kTrueDStar <= *i.hi; };
-    additive += covers(a.models[0].d_star.ci95);
-    sandwich += covers(s.models[0].d_star.ci95);
-    multiplicative += covers(m.models[0].d_star.ci95);
-  }
-  std::printf("D* near the low edge, 20%% multiplicative noise, %d studies: covariance interval covers "
-              "%.1f%% (additive model), %.1f%% (additive, sandwich), %.1f%% (multiplicative model)\n",
-              usable, 100.0 * additive / usable, 100.0 * sandwich / usable, 100.0 * multiplicative / usable);
-  EXPECT_GE(usable, kStudies - 2);
-  EXPECT_GE(multiplicative, 0.91 * usable);
-  EXPECT_GE(sandwich, 0.91 * usable);
 }
 
 }  // namespace

@@ -60,7 +60,8 @@ int FitMain(std::vector<std::string> args, Context& ctx) {
       ->required()
       ->check(InputFile());
   app.add_option("--model", options.fit.model,
-                 "Model name (lognormal, gamma, rational, blowoff) or auto (all, ranked by AICc)");
+                 "Model name (lognormal, gamma, rational, blowoff) or auto (all, ranked by AICc); the "
+                 "references without an optimum (constant, power) are always fitted beside it");
   std::string noise = "additive";
   app.add_option("--noise", noise,
                  "Scatter model: additive (fit C_p) or multiplicative (fit ln C_p: timing noise "
@@ -71,7 +72,8 @@ int FitMain(std::vector<std::string> args, Context& ctx) {
   app.add_option("--loss", loss, "Loss: none, huber or cauchy")
       ->check(CLI::IsMember({"none", "huber", "cauchy"}));
   app.add_option("--loss-scale", options.fit.loss_scale,
-                 "Robust loss scale in C_p units (0 = automatic from the residual spread)");
+                 "Robust loss scale in residual units (C_p, or ln C_p with --noise multiplicative; 0 = "
+                 "automatic from the residual spread)");
   app.add_flag("--joint", options.fit.joint,
                "Share D* and the shape across sessions, one C_p level per session");
   app.add_option("--bootstrap", options.fit.bootstrap, "Bootstrap resamples (0 = none)");

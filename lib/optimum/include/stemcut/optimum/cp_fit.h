@@ -52,7 +52,8 @@ struct CpFitOptions {
   bool sandwich = false;
   // Robust loss for outlying trials.
   fit::LossType loss = fit::LossType::kNone;
-  // Loss scale in C_p units (mm²/s, or σ units when σ is known); 0 = automatic:
+  // Loss scale in residual units (C_p in mm²/s, ln C_p with the multiplicative noise
+  // model, or σ units when σ is known); 0 = automatic:
   // 1.345 (Huber) or 2.385 (Cauchy) times the robust spread 1.4826 · MAD of the
   // least-squares residuals.
   double loss_scale = 0.0;
