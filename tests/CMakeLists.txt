@@ -135,6 +135,13 @@ add_executable(link_fuzz_replay fuzz/link_fuzz.cc fuzz/link_fuzz_replay.cc)
 target_link_libraries(link_fuzz_replay PRIVATE stemcut::plant stemcut::warnings)
 add_test(NAME link_fuzz_replay COMMAND link_fuzz_replay ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus 20000)
 set_tests_properties(link_fuzz_replay PROPERTIES PASS_REGULAR_EXPRESSION "4 corpus files and 20000 random inputs, no violation")
+# The input readers' fuzz target (tables, the three parameter forms, manifests,
+# timing configs), replayed over its seed corpus and mutations of it.
+add_executable(parsers_fuzz_replay fuzz/parsers_fuzz.cc fuzz/parsers_fuzz_replay.cc)
+target_link_libraries(parsers_fuzz_replay PRIVATE stemcut::study stemcut::warnings)
+add_test(NAME parsers_fuzz_replay COMMAND parsers_fuzz_replay ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/parsers_corpus 4000)
+set_tests_properties(parsers_fuzz_replay PROPERTIES
+                     PASS_REGULAR_EXPRESSION "9 corpus files and 4000 mutations, every input read or refused")
 
 # kill -9 during stemcut run: the previous outputs or the new ones, never a
 # mix (timed against whole runs, so only in the optimised build).

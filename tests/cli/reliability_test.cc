@@ -131,8 +131,42 @@ INSTANTIATE_TEST_SUITE_P(
              {{"t.csv", kTable}, {"m.yaml", Manifest("checks:\n  exclude:\n    - {trial: t1, reason: \"  \"}\n")}},
              {"run", "@m.yaml", "--no-cache"},
              "an exclusion needs a written reason"},
-        Case{"run_a_directory", {{"t.csv", kTable}}, {"run", "@", "--no-cache"}, "is a directory"}),
+        Case{"run_a_directory", {{"t.csv", kTable}}, {"run", "@", "--no-cache"}, "is a directory"},
+        // Found by the parsers' fuzz target: YAML on which the parser's
+        // document loop never ended (memory ran out), and a params.h whose
+        // provenance byte is not hex (it escaped as an internal error).
+        Case{"yaml_leading_comma", {{"m.yaml", "# a study\n,a\n"}}, {"run", "@m.yaml", "--no-cache"},
+             "m.yaml:2:1: YAML syntax error: a document cannot begin with ','"},
+        Case{"yaml_junk_after_the_document",
+             {{"m.yaml", "){\n emcut.params/1\",\n  \"schema_versi\": 0.7,\n}\n"}},
+             {"run", "@m.yaml", "--no-cache"},
+             "m.yaml"},
+        Case{"header_provenance_missing",
+             {{"p.h", "inline constexpr uint8_t kProvenance[16] = {0xZZ};\n"}},
+             {"params", "check", "@p.h"},
+             "p.h"}),
     [](const auto& param_info) { return std::string(param_info.param.name); });
+
+// A params.h whose provenance bytes are not hex, or do not fit a byte: the
+// reader names the byte (it used to escape as an internal error, or wrap).
+TEST(Reliability, AHeaderProvenanceByteMustBeAByte) {
+  const fs::path dir = stemcut::testing::ScratchDir("reliability_provenance");
+  const std::string header = stemcut::testing::ReadText(stemcut::testing::SourcePath("fits/paper/params.h"));
+  const size_t at = header.find("kProvenance[16] = {");
+  ASSERT_NE(at, std::string::npos);
+  const size_t first = header.find("0x", at);
+  for (const char* bad : {"0xZZ", "0x1FF", "12"}) {
+    std::string text = header;
+    text.replace(first, 4, bad);
+    const std::string path = stemcut::testing::WriteText(dir / "p.h", text);
+    const Outcome o = Stemcut({"params", "check", path});
+    EXPECT_EQ(o.code, kExitBadInput) << bad;
+    EXPECT_THAT(o.err, HasSubstr(path + " (provenance): kProvenance byte 0: expected 0x00 to 0xff, got '" +
+                                 std::string(bad)))
+        << o.err;
+  }
+  EXPECT_EQ(Stemcut({"params", "check", stemcut::testing::SourcePath("fits/paper/params.h")}).code, 0);
+}
 
 // A Matroska file cut in half decodes cleanly up to the cut; its header
 // still declares the whole length, so the cut is found.

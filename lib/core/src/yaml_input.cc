@@ -1,6 +1,10 @@
 #include "stemcut/core/yaml_input.h"
 
+#include <yaml-cpp/eventhandler.h>
+
+#include <algorithm>
 #include <map>
+#include <sstream>
 
 #include "stemcut/core/atomic_file.h"
 #include "stemcut/core/text.h"
@@ -50,22 +54,79 @@ SourceLocation YamlWhere(const std::string& path, const YAML::Node& node, const 
   return {path, mark.line >= 0 ? mark.line + 1 : 0, 0, key};
 }
 
+namespace {
+
+// yaml-cpp 0.7's LoadAll never returns on a document whose first token is a
+// ',' (it allocates nodes until memory runs out): such a document is refused
+// here, at its line and column, before the parser sees it.
+void RefuseLeadingComma(const std::string& path, const std::string& text) {
+  bool document_start = true;
+  int line = 0;
+  size_t begin = 0;
+  while (begin <= text.size()) {
+    const size_t end = std::min(text.find('\n', begin), text.size());
+    std::string_view l(text.data() + begin, end - begin);
+    ++line;
+    size_t column = l.find_first_not_of(" \t\r");
+    if (column != std::string_view::npos && l[column] != '#' && l[column] != '%') {
+      if (l.substr(column, 3) == "...") {
+        document_start = true;
+        column = std::string_view::npos;
+      } else if (l.substr(column, 3) == "---") {
+        document_start = true;
+        column = l.find_first_not_of(" \t\r", column + 3);
+      }
+      if (column != std::string_view::npos && l[column] != '#' && document_start) {
+        if (l[column] == ',') {
+          throw InputError({path, line, static_cast<int>(column) + 1, ""},
+                           "YAML syntax error: a document cannot begin with ','");
+        }
+        document_start = false;
+      }
+    }
+    begin = end + 1;
+  }
+}
+
+// Sees the parser's events of one document, keeping where it starts.
+class DocumentProbe : public YAML::EventHandler {
+ public:
+  YAML::Mark start;
+  void OnDocumentStart(const YAML::Mark& mark) override { start = mark; }
+  void OnDocumentEnd() override {}
+  void OnNull(const YAML::Mark&, YAML::anchor_t) override {}
+  void OnAlias(const YAML::Mark&, YAML::anchor_t) override {}
+  void OnScalar(const YAML::Mark&, const std::string&, YAML::anchor_t, const std::string&) override {}
+  void OnSequenceStart(const YAML::Mark&, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {}
+  void OnSequenceEnd() override {}
+  void OnMapStart(const YAML::Mark&, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {}
+  void OnMapEnd() override {}
+};
+
+}  // namespace
+
 YAML::Node LoadYamlMap(const std::string& path) {
   const std::string text = ToValidUtf8(ReadFile(path, kMaxConfigBytes));
-  std::vector<YAML::Node> documents;
+  RefuseLeadingComma(path, text);
+  // The first document, then whether there is a second: one more call of
+  // the parser, never YAML::LoadAll, which on some malformed input produces
+  // empty documents without end.
+  YAML::Node root;
   try {
-    documents = YAML::LoadAll(text);
+    std::istringstream in(text);
+    YAML::Parser parser(in);
+    DocumentProbe first, second;
+    if (!parser.HandleNextDocument(first)) throw InputError(InFile(path), "is empty; expected a YAML mapping of keys");
+    if (parser.HandleNextDocument(second)) {
+      throw InputError({path, second.start.line + 1, 0, ""},
+                       "holds more than one YAML document ('---', or content after the end of the first); expected one");
+    }
+    root = YAML::Load(text);
   } catch (const YAML::ParserException& e) {
     throw InputError({path, e.mark.line + 1, e.mark.column + 1, ""}, "YAML syntax error: " + e.msg);
   } catch (const YAML::Exception& e) {
     throw InputError({path, e.mark.line + 1, e.mark.column + 1, ""}, "cannot read as YAML: " + e.msg);
   }
-  if (documents.empty()) throw InputError(InFile(path), "is empty; expected a YAML mapping of keys");
-  if (documents.size() > 1) {
-    throw InputError({path, documents[1].Mark().line + 1, 0, ""},
-                     "holds " + std::to_string(documents.size()) + " YAML documents ('---'); expected one");
-  }
-  const YAML::Node root = documents[0];
   if (!root.IsMap()) throw InputError(InFile(path), "expected a YAML mapping of keys, got " + KindName(root));
   CheckTree(path, root, "");
   return root;

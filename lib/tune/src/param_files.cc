@@ -15,6 +15,7 @@
 #include "stemcut/core/error.h"
 #include "stemcut/core/json_input.h"
 #include "stemcut/core/sha256.h"
+#include "stemcut/core/text.h"
 
 namespace stemcut::tune {
 namespace {
@@ -272,8 +273,14 @@ ParamSet ParamsFromHeader(const std::string& text, const std::string& path) {
   std::istringstream bytes(m[1].str());
   std::string token;
   size_t i = 0;
+  static const std::regex byte_literal(R"(\s*0[xX]([0-9a-fA-F]{1,2})\s*)");
   while (std::getline(bytes, token, ',') && i < params::kProvenanceSize) {
-    set.provenance[i++] = static_cast<uint8_t>(std::stoul(token, nullptr, 16));
+    std::smatch b;
+    if (!std::regex_match(token, b, byte_literal)) {
+      throw InputError({path, 0, 0, "provenance"},
+                       fmt::format("kProvenance byte {}: expected 0x00 to 0xff, got '{}'", i, Printable(token)));
+    }
+    set.provenance[i++] = static_cast<uint8_t>(std::stoul(b[1].str(), nullptr, 16));
   }
   if (i != params::kProvenanceSize)
     throw InputError({path, 0, 0, "provenance"}, "kProvenance needs 16 bytes");

@@ -1,0 +1,71 @@
+// Fuzz target of the input readers: the first byte chooses the reader, the
+// rest is the file's content. Every input must be read or refused with an
+// InputError (the one-line, exit-2 error); anything else escaping a reader
+// (another exception, a crash, a sanitizer report) is a failure.
+//   0 trial table (CSV) → TrialSet → Tabulate
+//   1 parameter set, JSON      2 parameter set, C header      3 parameter blob
+//   4 study manifest (YAML; written to a scratch file, as it names other files)
+//   5 timing config (YAML)
+#include <unistd.h>
+
+#include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include "stemcut/analysis/tabulate.h"
+#include "stemcut/core/csv.h"
+#include "stemcut/core/error.h"
+#include "stemcut/study/manifest.h"
+#include "stemcut/trials/table_reader.h"
+#include "stemcut/tune/param_files.h"
+#include "stemcut/video/timing_config.h"
+
+namespace {
+
+std::string ScratchFile(const char* name, const std::string& text) {
+  const auto dir = std::filesystem::temp_directory_path() / ("stemcut_parsers_fuzz_" + std::to_string(getpid()));
+  std::filesystem::create_directories(dir);
+  const std::string path = (dir / name).string();
+  std::ofstream(path, std::ios::binary) << text;
+  return path;
+}
+
+}  // namespace
+
+extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+  if (size == 0) return 0;
+  const std::string text(reinterpret_cast<const char*>(data) + 1, size - 1);
+  try {
+    switch (data[0] % 6) {
+      case 0: {
+        stemcut::TrialSet set;
+        stemcut::ReadReport report;
+        stemcut::AppendTable(stemcut::ParseCsv(text, "fuzz.csv"), &set, &report);
+        (void)stemcut::Tabulate(set);
+        break;
+      }
+      case 1:
+        (void)stemcut::tune::ParamsFromJson(text, "fuzz.json");
+        break;
+      case 2:
+        (void)stemcut::tune::ParamsFromHeader(text, "fuzz.h");
+        break;
+      case 3:
+        (void)stemcut::tune::ParamsFromBlob(std::vector<uint8_t>(text.begin(), text.end()), "fuzz.bin");
+        break;
+      case 4:
+        (void)stemcut::study::ReadManifest(ScratchFile("study.yaml", text));
+        break;
+      case 5:
+        (void)stemcut::video::ReadTimingConfig(ScratchFile("timing.yaml", text));
+        break;
+    }
+  } catch (const stemcut::InputError&) {
+    // refused with a message: the expected outcome for bad input
+  }
+  return 0;
+}
