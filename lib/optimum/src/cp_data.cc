@@ -8,6 +8,7 @@
 #include <set>
 
 #include "stemcut/core/error.h"
+#include "robust.h"
 
 namespace stemcut::optimum {
 namespace {
@@ -127,22 +128,14 @@ CpData CollectCpData(const TrialSet& set, const CpDataOptions& options) {
 
 namespace {
 
-double MedianOf(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  const size_t n = v.size();
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
-
 // 1.4826 · MAD: the standard deviation of normal data, robust to outliers.
 // Floored at kMinSpreadLog: repeated trials never agree better than the
 // stems and the timing allow (a frame is 3% of a 1 s pierce at 30 fps), and
 // near-identical values must not make every small difference many
 // deviations away.
 constexpr double kMinSpreadLog = 0.03;
-double RobustSd(const std::vector<double>& v, double median) {
-  std::vector<double> deviations;
-  for (double x : v) deviations.push_back(std::abs(x - median));
-  return std::max(1.4826 * MedianOf(deviations), kMinSpreadLog);
+double RobustSd(const std::vector<double>& v) {
+  return std::max(1.4826 * Mad(v), kMinSpreadLog);
 }
 
 }  // namespace
@@ -167,12 +160,12 @@ std::vector<DataFlag> CheckCpData(const CpData& data) {
       for (size_t j : members) {
         if (j != i) others.push_back(std::log(data.points[j].pierce_constant_mm2_s));
       }
-      reference[i] = MedianOf(others);
+      reference[i] = Median(others);
       pooled.push_back(std::log(data.points[i].pierce_constant_mm2_s) - *reference[i]);
     }
   }
   if (pooled.size() < kMinPooled) return flags;
-  const double sd = RobustSd(pooled, MedianOf(pooled));
+  const double sd = RobustSd(pooled);
   const double limit = InfoOf(DataCheck::kTrialOutlier).threshold;
   for (size_t i = 0; i < data.points.size(); ++i) {
     if (!reference[i]) continue;

@@ -13,6 +13,7 @@
 #include "stemcut/core/random.h"
 #include "stemcut/models/all_models.h"
 #include "stemcut/stats/distributions.h"
+#include "robust.h"
 
 namespace stemcut::optimum {
 namespace {
@@ -169,20 +170,6 @@ std::vector<std::vector<double>> ReferenceStarts(const std::vector<CpPoint>& poi
     starts.push_back(std::move(start));
   }
   return starts;
-}
-
-double Quantile(std::vector<double> v, double p) {
-  std::sort(v.begin(), v.end());
-  const double h = (static_cast<double>(v.size()) - 1.0) * p;
-  const size_t lo = static_cast<size_t>(std::floor(h));
-  if (lo + 1 >= v.size()) return v.back();
-  return v[lo] + (h - static_cast<double>(lo)) * (v[lo + 1] - v[lo]);
-}
-
-double Mad(std::vector<double> v) {
-  const double med = Quantile(v, 0.5);
-  for (double& x : v) x = std::abs(x - med);
-  return Quantile(v, 0.5);
 }
 
 std::vector<double> Values(const fit::FitResult& r) {

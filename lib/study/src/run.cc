@@ -291,6 +291,22 @@ StudyResult RunStudyIn(const Manifest& manifest, const RunOptions& options) {
     r.written.push_back(out);
     read_as[t] = out;
   }
+  // Exclusions, once for every stage: the rows of excluded trials, and of
+  // excluded videos (which were not timed), leave the tables read below.
+  // Rows keep their line numbers.
+  if (!m.exclusions.empty()) {
+    for (auto& [t, csv] : csvs) {
+      const auto id_col = csv.Find(col::kTrialId), video_col = csv.Find(col::kVideo);
+      std::erase_if(csv.rows, [&, &table = t](const CsvRow& row) {
+        if (id_col && excluded_trials.count(row.fields[*id_col])) {
+          matched_trials.insert(row.fields[*id_col]);
+          return true;
+        }
+        return video_col && !row.fields[*video_col].empty() &&
+               excluded_videos.count(VideoPath(table, row.fields[*video_col])) > 0;
+      });
+    }
+  }
   auto mapped = [&](const std::vector<std::string>& tables) {
     std::vector<std::string> out;
     for (const auto& t : tables) out.push_back(read_as.at(t));
@@ -299,26 +315,7 @@ StudyResult RunStudyIn(const Manifest& manifest, const RunOptions& options) {
   auto read = [&](const std::vector<std::string>& tables) {
     TrialSet set;
     ReadReport report;
-    for (const auto& t : tables) {
-      const CsvTable& csv = csvs.at(t);
-      if (m.exclusions.empty()) {
-        AppendTable(csv, &set, &report);
-        continue;
-      }
-      // Left out before reading: excluded trials, and the rows of excluded
-      // videos (which were not timed). Rows keep their line numbers.
-      CsvTable kept = csv;
-      const auto id_col = csv.Find(col::kTrialId), video_col = csv.Find(col::kVideo);
-      std::erase_if(kept.rows, [&](const CsvRow& row) {
-        if (id_col && excluded_trials.count(row.fields[*id_col])) {
-          matched_trials.insert(row.fields[*id_col]);
-          return true;
-        }
-        return video_col && !row.fields[*video_col].empty() &&
-               excluded_videos.count(VideoPath(t, row.fields[*video_col])) > 0;
-      });
-      AppendTable(kept, &set, &report);
-    }
+    for (const auto& t : tables) AppendTable(csvs.at(t), &set, &report);
     for (const auto& w : report.warnings) r.warnings.push_back(w);
     return set;
   };
