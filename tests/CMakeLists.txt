@@ -110,6 +110,10 @@ if(STEMCUT_FIRMWARE_ENABLED)
              COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/firmware/qemu_link_harvest.sh ${STEMCUT_QEMU}
                      ${STEMCUT_FIRMWARE_DIR}/stemcut-fw-serve.elf $<TARGET_FILE:stemcut>
                      ${PROJECT_SOURCE_DIR}/data/sim/scene.yaml ${CMAKE_CURRENT_BINARY_DIR}/qemu_link_harvest)
+    add_test(NAME firmware.qemu_localized_harvest
+             COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/firmware/qemu_localized_harvest.sh ${STEMCUT_QEMU}
+                     ${STEMCUT_FIRMWARE_DIR}/stemcut-fw-serve.elf $<TARGET_FILE:stemcut> ${PROJECT_SOURCE_DIR}
+                     ${CMAKE_CURRENT_BINARY_DIR}/qemu_localized_harvest)
     # The independent link client and safety checker (written from
     # docs/link-protocol.md and docs/firmware.md alone): stop bursts during a
     # cut and a randomised session against the serve image, judged from the
@@ -119,7 +123,7 @@ if(STEMCUT_FIRMWARE_ENABLED)
                      ${STEMCUT_FIRMWARE_DIR}/stemcut-fw-serve.elf ${PROJECT_SOURCE_DIR}/data/sim/scene.yaml
                      ${CMAKE_CURRENT_BINARY_DIR}/qemu_oracle --seconds 20)
     set_tests_properties(firmware.qemu_harvest firmware.qemu_push firmware.qemu_watchdog firmware.qemu_link_harvest
-                         firmware.qemu_oracle PROPERTIES TIMEOUT 180)
+                         firmware.qemu_localized_harvest firmware.qemu_oracle PROPERTIES TIMEOUT 180)
     # The checker's session runs in real time against a host that waits on
     # its replies: a QEMU starved of the CPU by the test beside it loses
     # SysTick interrupts and the session's waits run out, so it runs alone.

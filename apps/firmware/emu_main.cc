@@ -314,6 +314,13 @@ class Trace {
       flash_changes_ = g_flash.changes();
       Flash(now);
     }
+    for (uint32_t i = 0; i < scene::kFruitCount; ++i) {
+      if (!g_plant.log(i).cut || cut_[i]) continue;
+      cut_[i] = true;
+      TextLine line;
+      line.Text("C ").U32(now).Text(" ").U32(i);
+      Log(kUart1, line);
+    }
   }
 
  private:
@@ -329,6 +336,7 @@ class Trace {
 
   bool first_ = true, laser_ = false, interlock_ = false, rest_ = false;
   uint32_t servo_ = 0, beams_ = 0, flash_changes_ = 0;
+  bool cut_[scene::kFruitCount] = {};  // the stems already reported parted
 };
 
 // The operator's actions on the plant, from UART1.

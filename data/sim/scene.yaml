@@ -25,6 +25,15 @@ plant:
   fruit_length_mm: 30      # a strawberry along its fall
   servo_speed_deg_s: 600   # mini servo, 60° in 0.1 s
   lens_start_mm: 2.0       # where the lens stage sits at power-up
+  # Where the groove catches a stem: within 12.5 mm across the row (half the
+  # groove's 25 mm width: the V-shaped trapper funnels it into the 4 mm
+  # notch), 3 mm along the approach, 5 mm (the calyx) to 60 mm (the stem's
+  # length) above the fruit's top. A localized target a few mm off still
+  # catches its stem.
+  trapper_capture_mm: 12.5
+  depth_capture_mm: 3
+  cut_clearance_mm: 5
+  stem_length_mm: 60
 
 cut_time:
   # Anchored at the demo: a mean cut of 2.88 s at the 0.9 mm spot; its stems

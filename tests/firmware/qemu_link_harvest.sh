@@ -8,7 +8,7 @@
 set -euo pipefail
 qemu=$1 elf=$2 stemcut=$3 scene=$4 work=$5
 rm -rf "$work" && mkdir -p "$work"
-fail() { echo "FAIL: $*" >&2; echo "--- firmware log (UART1, without the trace)" >&2; grep -v '^[TXF] ' "$work/uart1.txt" >&2 || true; exit 1; }
+fail() { echo "FAIL: $*" >&2; echo "--- firmware log (UART1, without the trace)" >&2; grep -v '^[TXFC] ' "$work/uart1.txt" >&2 || true; exit 1; }
 
 timeout 120 "$qemu" -M lm3s6965evb -display none -monitor none -icount shift=0,sleep=off \
   -semihosting-config enable=on,target=native -serial pty -serial "file:$work/uart1.txt" \
@@ -31,4 +31,7 @@ grep -qE "11/11 harvested in .* state idle" "$work/harvest.txt" || fail "not 11 
 # The targets went over the link in chunks: 11 targets need two frames of at most 9.
 grep -q "^state: cut" "$work/uart1.txt" || fail "the firmware log shows no cut"
 [ "$(grep -c '^state: cut' "$work/uart1.txt")" -eq 11 ] || fail "the firmware log shows $(grep -c '^state: cut' "$work/uart1.txt") cuts, not 11"
+# What the plant saw: each of its 11 stems parted, once.
+parted=$(grep -E '^C [0-9]+ [0-9]+$' "$work/uart1.txt" | awk '{print $3}' | sort -un | wc -l)
+[ "$parted" -eq 11 ] || fail "the plant saw $parted distinct stems part, not 11"
 echo "PASS: 11 of 11 fruit harvested under QEMU from targets sent over the link"

@@ -3,6 +3,7 @@
 // own alarm with the laser off and the safety invariants intact.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "stemcut/core/error.h"
@@ -165,6 +166,103 @@ TEST(SceneInput, ErrorsNameTheFileLineAndKey) {
 
   WriteScene(dir + "/nofruit.yaml", base);
   ExpectInputError([&] { LoadScene(dir + "/nofruit.yaml"); }, "nofruit.yaml", "missing 'fruit'");
+
+  WriteScene(dir + "/stem.yaml", base + "plant:\n  cut_clearance_mm: 8\n  stem_length_mm: 6\n" + fruit);
+  ExpectInputError([&] { LoadScene(dir + "/stem.yaml"); }, "stem.yaml:11", "stem_length_mm must exceed");
+  WriteScene(dir + "/capture.yaml", base + "plant:\n  trapper_capture_mm: -2\n" + fruit);
+  ExpectInputError([&] { LoadScene(dir + "/capture.yaml"); }, "capture.yaml:10", "trapper_capture_mm");
+}
+
+// The targets the controller is sent are not the truth: the plant cuts a
+// stem where the scene's fruit hangs. The physical rule: the stem rises
+// straight from the fruit's top; the groove catches it within 12.5 mm across
+// the row (half the paper's 25 mm groove), 3 mm along the approach, and
+// from 5 mm (the calyx) to 60 mm (the stem) above the fruit's top.
+std::vector<controller::Target> SceneTargets(const Scene& scene) {
+  std::vector<controller::Target> t;
+  for (const SceneFruit& f : scene.fruit) t.push_back(f.target);
+  return t;
+}
+
+TEST(SimTargets, LocalizationSizedErrorsInAnyOrderStillHarvestEveryFruit) {
+  const Scene scene = LoadScene(kScene);
+  SimOptions o = Baseline(scene);
+  // Localization's errors (BENCHMARKS.md): the top 3-4 mm low where the
+  // calyx hides it, a mm across the row, less in depth; sent in ascending y
+  // as `stemcut localize` orders them, here simply reversed.
+  std::vector<controller::Target> targets = SceneTargets(scene);
+  for (size_t i = 0; i < targets.size(); ++i) {
+    targets[i].x_mm += i % 2 ? 1.5f : -1.5f;
+    targets[i].y_mm += 0.5f;
+    targets[i].z_top_mm -= 4.0f;
+    targets[i].z_bottom_mm += 1.0f;
+  }
+  std::reverse(targets.begin(), targets.end());
+  o.targets = targets;
+  o.targets_label = "reversed";
+  const SimResult r = Simulate(scene, o);
+  EXPECT_TRUE(r.invariants_held) << r.violation;
+  EXPECT_EQ(r.harvest.harvested, 11u);
+  EXPECT_EQ(r.harvest.final_state, controller::State::kIdle);
+  EXPECT_FALSE(r.harvest.laser_on_at_end);
+  EXPECT_EQ(r.harvest.stray_laser_s, 0.0f);
+  ASSERT_EQ(r.harvest.cycles, 11u);
+  for (uint32_t c = 0; c < r.harvest.cycles; ++c) {
+    const plant::CycleRecord& rec = r.harvest.records[c];
+    // Target c is fruit 10 - c: that stem, and no other, parted in its cycle.
+    EXPECT_EQ(rec.fruit, static_cast<int32_t>(10 - c)) << "cycle " << c + 1;
+    EXPECT_NEAR(rec.cut_s, r.drawn_cut_s[10 - c], 0.002) << "cycle " << c + 1;
+  }
+  // The table is per fruit and names the target that cut it.
+  const std::string csv = ToCsv(CycleTable(r));
+  EXPECT_NE(csv.find("fruit,target,"), std::string::npos) << csv;
+  EXPECT_NE(csv.find("\n1,11,"), std::string::npos) << csv;
+  EXPECT_NE(csv.find("\n11,1,"), std::string::npos) << csv;
+}
+
+TEST(SimTargets, ATargetThatMissesItsStemCutsNothingAndEndsInTheOnTimeAlarm) {
+  const Scene scene = LoadScene(kScene);
+  // Fruit 3 (x 115 mm; neighbours at 78 and 152 mm): 15 mm across the row
+  // misses its stem and is 22 mm from the next one.
+  SimOptions o = Baseline(scene);
+  o.targets = SceneTargets(scene);
+  o.targets[2].x_mm += 15.0f;
+  o.targets_label = "shifted";
+  const SimResult r = Simulate(scene, o);
+  EXPECT_TRUE(r.invariants_held) << r.violation;  // the laser was on at the loaded target's cut pose
+  EXPECT_EQ(r.harvest.final_alarm, controller::Alarm::kCutTimeout);
+  EXPECT_EQ(r.harvest.harvested, 2u);
+  EXPECT_FALSE(r.harvest.laser_on_at_end);
+  ASSERT_EQ(r.harvest.cycles, 3u);
+  EXPECT_FALSE(r.harvest.records[2].cut);
+  EXPECT_EQ(r.harvest.records[2].fruit, -1);
+  // The whole on-time limit went into the empty groove.
+  // (float sums of 1 ms ticks: 5 ms short over 30 s)
+  EXPECT_NEAR(r.harvest.stray_laser_s, o.params.laser_on_time_limit_s, 0.01);
+  EXPECT_NE(ToCsv(CycleTable(r)).find("\n3,,"), std::string::npos);
+}
+
+TEST(SimTargets, TheGrooveMustBeAboveTheCalyxAndOnTheStem) {
+  const Scene scene = LoadScene(kScene);
+  // The groove stands approach_above_mm (20) over the target's top. A top
+  // 14 mm low puts it 6 mm over the fruit: on the stem. 16 mm low: 4 mm,
+  // in the calyx, nothing caught. 39 mm high: 59 mm over the fruit, still
+  // on the 60 mm stem; 41 mm high: above the stem's end.
+  SimOptions o = Baseline(scene);
+  ASSERT_EQ(o.params.approach_above_mm, 20.0f);
+  for (const auto& [dz, caught] : {std::pair{-14.0f, true}, std::pair{-16.0f, false}, std::pair{39.0f, true},
+                                   std::pair{41.0f, false}}) {
+    o.targets = SceneTargets(scene);
+    o.targets.resize(1);
+    o.targets[0].z_top_mm += dz;
+    o.targets[0].z_bottom_mm = std::min(o.targets[0].z_bottom_mm, o.targets[0].z_top_mm);
+    o.targets_label = "dz";
+    const SimResult r = Simulate(scene, o);
+    EXPECT_TRUE(r.invariants_held) << r.violation;
+    EXPECT_EQ(r.harvest.harvested, caught ? 1u : 0u) << "top off by " << dz << " mm";
+    EXPECT_EQ(r.harvest.records[0].fruit, caught ? 0 : -1) << "top off by " << dz << " mm";
+    EXPECT_FALSE(r.harvest.laser_on_at_end);
+  }
 }
 
 }  // namespace

@@ -7,6 +7,7 @@
 #include "stemcut/core/json_input.h"
 #include "stemcut/cli/commands.h"
 #include "stemcut/core/error.h"
+#include "stemcut/localize/targets.h"
 #include "stemcut/tune/param_files.h"
 
 namespace stemcut::cli {
@@ -27,6 +28,11 @@ bool SimCommandOptions::Validate(std::string* error) const {
     *error = "--fault-after: expected seconds ≥ 0";
     return false;
   }
+  if (!targets.empty() && (compare || !emit_header.empty())) {
+    *error = std::string("--targets: not with ") + (compare ? "--compare" : "--emit-header") +
+             " (it drives one run of the scene's fruit from other targets)";
+    return false;
+  }
   return true;
 }
 
@@ -44,6 +50,7 @@ std::string Limits(const sim::Scene& scene) {
 nlohmann::json ResultJson(const sim::SimResult& r) {
   nlohmann::json j;
   j["params"] = r.options.params_label;
+  j["targets"] = r.options.targets.empty() ? nlohmann::json("the scene's fruit") : nlohmann::json(r.options.targets_label);
   j["overlap"] = {{"rehome_lens_while_moving", r.options.overlap.rehome_lens_while_moving},
                   {"descend_while_traversing", r.options.overlap.descend_while_traversing}};
   j["fault"] = {{"name", plant::ToString(r.options.fault.fault)},
@@ -100,6 +107,11 @@ int RunSim(const SimCommandOptions& options, Context& ctx) {
       plant::FaultFromString(options.fault.c_str(), &o.fault.fault);
       o.fault.fruit = static_cast<uint32_t>(options.fault_fruit - 1);
       o.fault.after_s = static_cast<float>(options.fault_after_s);
+      if (!options.targets.empty()) {
+        o.targets = localize::ReadTargetsCsv(options.targets, &o.params);
+        if (o.targets.empty()) throw InputError(InFile(options.targets), "no targets (only the header)");
+        o.targets_label = options.targets;
+      }
       if (!options.emit_header.empty()) {
         Emit(sim::FirmwareSceneHeader(scene, o), options.emit_header, ctx);
         return kExitOk;
@@ -116,8 +128,10 @@ int RunSim(const SimCommandOptions& options, Context& ctx) {
       } else if (options.format == OutputFormat::kCsv) {
         content = ToCsv(table);
       } else {
-        content = fmt::format("scene {} ({} fruit), params {}, overlaps {}, fault {}\n{}\n\n", options.scene,
-                              scene.fruit.size(), o.params_label, options.overlap ? "rehome+descend" : "none",
+        const std::string targets =
+            o.targets.empty() ? "" : fmt::format(", {} targets from {}", o.targets.size(), o.targets_label);
+        content = fmt::format("scene {} ({} fruit){}, params {}, overlaps {}, fault {}\n{}\n\n", options.scene,
+                              scene.fruit.size(), targets, o.params_label, options.overlap ? "rehome+descend" : "none",
                               options.fault, Limits(scene)) +
                   ToMarkdown(table, 4) + "\n" + r.BriefReport() + "\n";
       }
@@ -144,6 +158,10 @@ int SimMain(std::vector<std::string> args, Context& ctx) {
                  "estop_mid_cut, stem_never_cuts");
   app.add_option("--fault-fruit", options.fault_fruit, "The fruit (1-based) the fault hits")->default_val(1);
   app.add_option("--fault-after", options.fault_after_s, "estop_mid_cut: seconds into the cut")->default_val(0.5);
+  app.add_option("--targets", options.targets,
+                 "Targets CSV to send the controller instead of the fruit's own positions (e.g. `stemcut localize "
+                 "--targets-out`); the plant still cuts each stem where the scene's fruit hangs")
+      ->check(InputFile());
   app.add_flag("--compare", options.compare,
                "Run the scene's params and tuned_params, each with and without the overlaps, side by side");
   app.add_flag("--report-lines", options.report_lines,

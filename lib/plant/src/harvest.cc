@@ -46,8 +46,11 @@ HarvestResult RunHarvest(controller::Machine& machine, SimHal& hal, const Plant&
   if (RunUntil(machine, hal, plant, options, deadline, settled) && c.status().state == State::kIdle) result.homed_ms = hal.NowMs();
 
   controller::Target targets[kMaxFruit];
-  const uint32_t n = count < kMaxFruit ? count : kMaxFruit;
-  for (uint32_t i = 0; i < n; ++i) targets[i] = fruits[i].target;
+  const uint32_t fruit_count = count < kMaxFruit ? count : kMaxFruit;
+  const uint32_t n = options.targets ? (options.target_count < kMaxFruit ? options.target_count : kMaxFruit)
+                                     : fruit_count;
+  for (uint32_t i = 0; i < n; ++i) targets[i] = options.targets ? options.targets[i] : fruits[i].target;
+  bool parted[kMaxFruit] = {};  // stems already attributed to a cycle
   if (result.homed_ms != 0 && machine.controller().SetTargets(targets, n)) {
     if (monitor) monitor->TargetsLoaded(targets, n);
     if (machine.Queue(Command::kStart) && monitor) monitor->StartTaken(hal.NowMs());
@@ -73,18 +76,22 @@ HarvestResult RunHarvest(controller::Machine& machine, SimHal& hal, const Plant&
       if (!on && was_on && current >= 0) result.records[current].laser_on_ms += now - on_since;
       was_on = on;
       hal.AdvanceTick();
+      // Stems that parted in this tick belong to the current cycle.
+      for (uint32_t f = 0; f < fruit_count && current >= 0; ++f) {
+        if (parted[f] || !plant.log(f).cut) continue;
+        parted[f] = true;
+        CycleRecord& r = result.records[current];
+        r.fruit = static_cast<int32_t>(f);
+        r.cut = true;
+        r.cut_s = plant.log(f).exposure_s;
+      }
       if (current >= 0 && settled()) {
         if (s.state == State::kAlarm) result.records[current].alarm = s.alarm;
         close_cycle(now);
         break;
       }
     }
-    for (uint32_t i = 0; i < result.cycles; ++i) {
-      const FruitLog& log = plant.log(i);
-      result.records[i].cut = log.cut;
-      result.records[i].cut_s = log.exposure_s;
-      result.records[i].harvested = i < c.status().harvested;
-    }
+    for (uint32_t i = 0; i < result.cycles; ++i) result.records[i].harvested = i < c.status().harvested;
   }
   result.final_state = c.status().state;
   result.final_alarm = c.status().alarm;

@@ -58,15 +58,22 @@ bool Plant::TrapperClosed() const {
 }
 
 int Plant::StemInGroove() const {
+  int nearest = -1;
+  float nearest_dx = 0.0f;
   for (uint32_t i = 0; i < count_; ++i) {
     if (log_[i].cut) continue;
     const controller::Target& t = fruits_[i].target;
-    const float pose[3] = {t.x_mm, t.y_mm - controller::config::kRetractMm, t.z_top_mm + config_.approach_above_mm};
-    bool at = true;
-    for (int a = 0; a < 3; ++a) at = at && std::fabs(position_[a] - pose[a]) <= 1.0f;
-    if (at) return static_cast<int>(i);
+    const float dx = std::fabs(position_[0] - t.x_mm);
+    const float dy = std::fabs(position_[1] - (t.y_mm - controller::config::kRetractMm));
+    const float above = position_[2] - t.z_top_mm;
+    const bool caught = dx <= config_.trapper_capture_mm && dy <= config_.depth_capture_mm &&
+                        above >= config_.cut_clearance_mm && above <= config_.stem_length_mm;
+    if (caught && (nearest < 0 || dx < nearest_dx)) {
+      nearest = static_cast<int>(i);
+      nearest_dx = dx;
+    }
   }
-  return -1;
+  return nearest;
 }
 
 void Plant::Advance(float dt_s) {

@@ -118,11 +118,36 @@ Scene ReadScene(const std::string& path) {
   }
 
   if (const YAML::Node p = root["plant"]) {
-    CheckYamlKeys(path, p, "plant.", {"fall_height_mm", "fruit_length_mm", "servo_speed_deg_s", "lens_start_mm"});
-    if (p["fall_height_mm"]) scene.plant.fall_height_mm = static_cast<float>(Positive(path, p["fall_height_mm"], "plant.fall_height_mm"));
-    if (p["fruit_length_mm"]) scene.plant.fruit_length_mm = static_cast<float>(Positive(path, p["fruit_length_mm"], "plant.fruit_length_mm"));
-    if (p["servo_speed_deg_s"]) scene.plant.servo_speed_deg_s = static_cast<float>(Positive(path, p["servo_speed_deg_s"], "plant.servo_speed_deg_s"));
-    if (p["lens_start_mm"]) scene.plant.lens_start_mm = static_cast<float>(Number(path, p["lens_start_mm"], "plant.lens_start_mm"));
+    // The plant constants a scene may set: key, field, and whether it must be positive.
+    struct PlantKey {
+      const char* key;
+      float plant::Config::*field;
+      bool positive;
+    };
+    static constexpr PlantKey kPlantKeys[] = {
+        {"fall_height_mm", &plant::Config::fall_height_mm, true},
+        {"fruit_length_mm", &plant::Config::fruit_length_mm, true},
+        {"servo_speed_deg_s", &plant::Config::servo_speed_deg_s, true},
+        {"lens_start_mm", &plant::Config::lens_start_mm, false},
+        {"trapper_capture_mm", &plant::Config::trapper_capture_mm, true},
+        {"depth_capture_mm", &plant::Config::depth_capture_mm, true},
+        {"cut_clearance_mm", &plant::Config::cut_clearance_mm, false},
+        {"stem_length_mm", &plant::Config::stem_length_mm, true},
+    };
+    std::set<std::string> keys;
+    for (const PlantKey& k : kPlantKeys) keys.insert(k.key);
+    CheckYamlKeys(path, p, "plant.", keys);
+    for (const PlantKey& k : kPlantKeys) {
+      if (!p[k.key]) continue;
+      const std::string name = std::string("plant.") + k.key;
+      scene.plant.*k.field = static_cast<float>(k.positive ? Positive(path, p[k.key], name)
+                                                           : Number(path, p[k.key], name));
+    }
+    if (scene.plant.stem_length_mm <= scene.plant.cut_clearance_mm) {
+      const YAML::Node at = p["stem_length_mm"] ? p["stem_length_mm"] : p["cut_clearance_mm"];
+      throw InputError(YamlWhere(path, at, "plant.stem_length_mm"),
+                       "plant.stem_length_mm must exceed plant.cut_clearance_mm (the stem reaches above the calyx)");
+    }
   }
 
   const YAML::Node c = root["cut_time"];

@@ -42,7 +42,6 @@ PreparedRun Prepare(const Scene& scene, const params::ParamSet& params) {
     run.fruit.push_back(pf);
   }
   run.config = scene.plant;
-  run.config.approach_above_mm = params.approach_above_mm;
   run.config.trapper_closed_deg = params.trapper_closed_deg;
   return run;
 }
@@ -82,9 +81,11 @@ std::string FirmwareSceneHeader(const Scene& scene, const SimOptions& options) {
   h += fmt::format(
       "  c.in_position_tolerance_mm = {};\n  c.lens_start_mm = {};\n  c.lens_min_mm = {};\n  c.lens_max_mm = {};\n"
       "  c.servo_speed_deg_s = {};\n  c.fall_height_mm = {};\n  c.fruit_length_mm = {};\n"
-      "  c.approach_above_mm = {};\n  c.trapper_closed_deg = {};\n  return c;\n}}\n\n",
+      "  c.trapper_capture_mm = {};\n  c.depth_capture_mm = {};\n  c.cut_clearance_mm = {};\n"
+      "  c.stem_length_mm = {};\n  c.trapper_closed_deg = {};\n  return c;\n}}\n\n",
       F(c.in_position_tolerance_mm), F(c.lens_start_mm), F(c.lens_min_mm), F(c.lens_max_mm), F(c.servo_speed_deg_s),
-      F(c.fall_height_mm), F(c.fruit_length_mm), F(c.approach_above_mm), F(c.trapper_closed_deg));
+      F(c.fall_height_mm), F(c.fruit_length_mm), F(c.trapper_capture_mm), F(c.depth_capture_mm), F(c.cut_clearance_mm),
+      F(c.stem_length_mm), F(c.trapper_closed_deg));
   h += fmt::format("inline constexpr uint8_t kParamsBlob[{}] = {{", blob.size());
   for (size_t i = 0; i < blob.size(); ++i) {
     h += fmt::format("{}{}0x{:02x}", i ? "," : "", i % 12 ? " " : "\n    ", blob[i]);
@@ -115,14 +116,22 @@ SimResult Simulate(const Scene& scene, const SimOptions& options) {
   const params::Result valid = params::Validate(options.params);
   if (!valid.ok()) throw InputError(InFile(options.params_label), tune::DescribeProblem(valid, &options.params));
 
-  for (size_t i = 0; i < scene.fruit.size(); ++i) {
-    if (!controller::TargetInTravel(scene.fruit[i].target, options.params)) {
+  const bool own_targets = options.targets.empty();
+  const size_t target_count = own_targets ? scene.fruit.size() : options.targets.size();
+  if (target_count > plant::kMaxFruit) {
+    throw InputError(InFile(options.targets_label), fmt::format("{} targets: the controller holds at most {}",
+                                                                target_count, plant::kMaxFruit));
+  }
+  for (size_t i = 0; i < target_count; ++i) {
+    const controller::Target& t = own_targets ? scene.fruit[i].target : options.targets[i];
+    if (!controller::TargetInTravel(t, options.params)) {
       const float* travel = controller::config::kGantryTravelMm;
-      throw InputError(InFile(scene.path),
-                       fmt::format("fruit[{}]: its cycle would leave the gantry's travel (x 0–{} mm, y {}–{} mm, "
+      throw InputError(InFile(own_targets ? scene.path : options.targets_label),
+                       fmt::format("{}[{}]: its cycle would leave the gantry's travel (x 0–{} mm, y {}–{} mm, "
                                    "z 0–{} mm, with the approach {} mm below and {} mm above)",
-                                   i, travel[0], controller::config::kRetractMm, travel[1], travel[2],
-                                   options.params.approach_below_mm, options.params.approach_above_mm));
+                                   own_targets ? "fruit" : "target", i, travel[0], controller::config::kRetractMm,
+                                   travel[1], travel[2], options.params.approach_below_mm,
+                                   options.params.approach_above_mm));
     }
   }
   const PreparedRun run = Prepare(scene, options.params);
@@ -150,6 +159,10 @@ SimResult Simulate(const Scene& scene, const SimOptions& options) {
   plant::SafetyMonitor monitor(options.params);
   plant::HarvestOptions harvest_options;
   harvest_options.monitor = &monitor;
+  if (!own_targets) {
+    harvest_options.targets = options.targets.data();
+    harvest_options.target_count = static_cast<uint32_t>(options.targets.size());
+  }
   result.harvest = plant::RunHarvest(machine, hal, plant, fruit.data(), static_cast<uint32_t>(fruit.size()),
                                      harvest_options);
   result.invariants_held = monitor.violations() == 0;
@@ -196,17 +209,25 @@ std::string SimResult::BriefReport() const {
 
 OutputTable CycleTable(const SimResult& result) {
   OutputTable t;
-  t.columns = {"fruit", "stem_diameter_mm", "stem_cut_time_s", "cycle_s", "cut_s", "laser_on_s", "outcome"};
+  t.columns = {"fruit", "target", "stem_diameter_mm", "stem_cut_time_s", "cycle_s", "cut_s", "laser_on_s", "outcome"};
   const plant::HarvestResult& h = result.harvest;
+  const bool own_targets = result.options.targets.empty();
   for (size_t i = 0; i < result.drawn_cut_s.size(); ++i) {
-    if (i < h.cycles) {
-      const plant::CycleRecord& r = h.records[i];
-      t.AddRow({static_cast<long long>(i + 1), result.stem_diameter_mm[i], result.drawn_cut_s[i],
-                (r.end_ms - r.start_ms) / 1000.0,
-                static_cast<double>(r.cut_s), r.laser_on_ms / 1000.0, Outcome(r)});
+    // The cycle that cut this fruit's stem; with the fruit's own targets,
+    // else the fruit's own cycle (to show how it ended).
+    int cycle = -1;
+    for (uint32_t c = 0; c < h.cycles; ++c) {
+      if (h.records[c].fruit == static_cast<int32_t>(i)) cycle = static_cast<int>(c);
+    }
+    if (cycle < 0 && own_targets && i < h.cycles) cycle = static_cast<int>(i);
+    const long long fruit = static_cast<long long>(i + 1);
+    if (cycle >= 0) {
+      const plant::CycleRecord& r = h.records[cycle];
+      t.AddRow({fruit, static_cast<long long>(cycle + 1), result.stem_diameter_mm[i], result.drawn_cut_s[i],
+                (r.end_ms - r.start_ms) / 1000.0, static_cast<double>(r.cut_s), r.laser_on_ms / 1000.0, Outcome(r)});
     } else {
-      t.AddRow({static_cast<long long>(i + 1), result.stem_diameter_mm[i], result.drawn_cut_s[i], std::monostate{},
-                std::monostate{}, std::monostate{}, std::string("not reached")});
+      t.AddRow({fruit, std::monostate{}, result.stem_diameter_mm[i], result.drawn_cut_s[i], std::monostate{},
+                std::monostate{}, std::monostate{}, std::string(own_targets ? "not reached" : "not cut by any target")});
     }
   }
   return t;

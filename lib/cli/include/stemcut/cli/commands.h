@@ -133,6 +133,7 @@ struct SimCommandOptions {
   bool compare = false;                        // baseline vs tuned, with and without overlaps
   bool report_lines = false;                   // the firmware's UART report format
   std::string emit_header;                     // write the firmware scene header here instead
+  std::string targets;                         // targets CSV the controller is sent ("" = the fruit's own)
   OutputFormat format = OutputFormat::kText;   // text/md, csv or json
   std::string output;                          // "" = stdout
 

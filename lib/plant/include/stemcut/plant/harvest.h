@@ -19,8 +19,9 @@ struct CycleRecord {
   uint32_t start_ms = 0;     // the controller began the move to this fruit
   uint32_t end_ms = 0;       // it began the next fruit (or went idle / alarmed)
   uint32_t laser_on_ms = 0;  // laser on-time at this fruit
-  float cut_s = 0.0f;        // exposure until the stem parted (plant)
-  bool cut = false;          // the stem parted
+  int32_t fruit = -1;        // the plant's fruit whose stem parted in this cycle (-1: none)
+  float cut_s = 0.0f;        // that stem's exposure until it parted (plant)
+  bool cut = false;          // a stem parted in this cycle
   bool harvested = false;    // the controller saw the fruit fall
   controller::Alarm alarm = controller::Alarm::kNone;  // an alarm during this cycle
 };
@@ -55,10 +56,17 @@ struct HarvestOptions {
   // the commands this run takes (optional; the caller sets it up with the
   // parameter set it stored).
   SafetyMonitor* monitor = nullptr;
+  // The targets loaded into the controller (optional): where the machine
+  // was told the fruit are, say from localization. nullptr: the fruit's own
+  // positions. The plant cuts a stem only where it really hangs.
+  const controller::Target* targets = nullptr;
+  uint32_t target_count = 0;
 };
 
 // Runs machine (booted by the caller) over plant (reset by the caller with
-// the same fruit) through hal. The targets are the fruit's.
+// the same fruit) through hal. The targets are the fruit's unless
+// options.targets says otherwise; each cycle records the stem that parted
+// in it, as the plant saw it.
 HarvestResult RunHarvest(controller::Machine& machine, SimHal& hal, const Plant& plant, const Fruit* fruits,
                          uint32_t count, const HarvestOptions& options = {});
 

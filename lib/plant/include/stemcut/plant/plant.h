@@ -9,9 +9,19 @@
 //   Lens       position integrates the step rate (steps/mm from config.h),
 //              between hard stops; the switch is closed at position ≤ 0.
 //   Servo      slews to its commanded angle at a fixed rate.
-//   Stem       fruit k's stem is in the groove when the gantry rests at
-//              fruit k's cut pose (x, y − retract, z_top + approach_above).
-//              It takes laser exposure while the laser is on, the trapper
+//   Stem       fruit k's stem hangs straight up from the top of the fruit
+//              (x, y, z_top) for stem_length_mm. It is in the groove when
+//              the groove stands on that stem where the trapper can catch
+//              it: across the row within trapper_capture_mm of it (the
+//              V-shaped trapper and groove funnel it into the notch), along
+//              the approach within depth_capture_mm of y − retract (the
+//              fruit pressed against the groove), and in height between
+//              cut_clearance_mm above the fruit's top (clear of the calyx)
+//              and the stem's end. Of several such stems, the nearest
+//              across the row. Where the controller sent the gantry does
+//              not enter: a target that is a few mm off still catches the
+//              stem, one that misses leaves the groove empty. It takes
+//              laser exposure while the laser is on, the trapper
 //              is closed and the lens sweeps; it parts once the exposure
 //              reaches the fruit's cut time.
 //   Fall       the fruit drops from rest: it reaches the beams after
@@ -41,7 +51,12 @@ struct Config {
   float servo_speed_deg_s = 600.0f;    // a mini servo: 60° in 0.1 s
   float fall_height_mm = 60.0f;        // groove to the beams
   float fruit_length_mm = 30.0f;       // along the fall
-  float approach_above_mm = 20.0f;     // the parameter set's, to find the cut pose
+  // Where the groove catches a stem (see Stem above). The groove is 25 mm
+  // wide with a 4 mm notch; the trapper's V is 28 mm wide.
+  float trapper_capture_mm = 12.5f;    // across the row (x), either side: half the groove's width
+  float depth_capture_mm = 3.0f;       // along the approach (y), either side of y − retract
+  float cut_clearance_mm = 5.0f;       // lowest groove height above the fruit's top (the calyx)
+  float stem_length_mm = 60.0f;        // the stem above the fruit's top: highest groove height
   float trapper_closed_deg = 120.0f;   // the parameter set's: the stem is trapped at this angle
 };
 

@@ -10,7 +10,8 @@
 //     max_speed_mm_s: [x, y, z]
 //     max_accel_mm_s2: [x, y, z]
 //     start_mm: [x, y, z]
-//   plant: {fall_height_mm, fruit_length_mm, servo_speed_deg_s, lens_start_mm}
+//   plant: {fall_height_mm, fruit_length_mm, servo_speed_deg_s, lens_start_mm,
+//           trapper_capture_mm, depth_capture_mm, cut_clearance_mm, stem_length_mm}
 //   cut_time:
 //     reference_s: 2.88                    # mean cut time measured at ...
 //     reference_spot_diameter_mm: 0.9      # ... this spot and ...

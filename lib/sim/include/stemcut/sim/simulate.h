@@ -17,6 +17,12 @@ struct SimOptions {
   std::string params_label;          // for tables: where it came from
   controller::Options overlap;       // motion overlaps
   plant::FaultSpec fault;            // an injected fault
+  // The targets the controller is sent, e.g. from `stemcut localize`
+  // (empty: the scene's fruit positions). The plant cuts each stem where
+  // the scene says it hangs, so a target a few mm off still harvests and
+  // one that misses does not.
+  std::vector<controller::Target> targets;
+  std::string targets_label;         // where they came from
 };
 
 struct SimResult {
@@ -38,8 +44,7 @@ struct SimResult {
 
 // The plant's inputs for a run: the fruit with their drawn cut times (the
 // same normal draws for every parameter set, so runs compare fruit for
-// fruit) and the plant constants, with the parameter set's approach and
-// trapper angle.
+// fruit) and the plant constants, with the parameter set's trapper angle.
 struct PreparedRun {
   std::vector<plant::Fruit> fruit;
   plant::Config config;
@@ -57,7 +62,7 @@ std::string ReportLines(const SimResult& result);
 // Runs the scene once.
 SimResult Simulate(const Scene& scene, const SimOptions& options);
 
-// Per fruit: cycle, cut, laser on-time, outcome.
+// Per fruit: the target whose cycle cut it, cycle, cut, laser on-time, outcome.
 OutputTable CycleTable(const SimResult& result);
 
 // The baseline parameters, the tuned ones, and the tuned ones with the
