@@ -67,6 +67,14 @@ stemcut_add_test(NAME params_test SOURCES params/schema_test.cc DEPS stemcut::pa
 stemcut_add_test(NAME tune_test SOURCES tune/tune_test.cc DEPS stemcut::tune)
 stemcut_add_test(NAME video_test SOURCES video/reader_test.cc video/timing_test.cc
                  DEPS stemcut::video stemcut::synth)
+# Damaged copies of clean videos in every container (truncated, bit flips,
+# empty, header only, absurd sizes and time bases, timestamps backwards)
+# timed in one batch with the clean ones.
+add_test(NAME video.corrupt_videos
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/video/corrupt_videos.py $<TARGET_FILE:stemcut>
+                 ${CMAKE_CURRENT_BINARY_DIR}/corrupt_videos)
+set_tests_properties(video.corrupt_videos PROPERTIES TIMEOUT 300
+                     PASS_REGULAR_EXPRESSION "PASS: every corrupt file refused in one line or timed")
 stemcut_add_test(NAME study_test SOURCES study/study_test.cc study/localize_stage_test.cc study/data_checks_test.cc
                  DEPS stemcut::study stemcut::synth stemcut::sim)
 stemcut_add_test(NAME browser_test SOURCES study/browser_test.cc DEPS stemcut::core PNG::PNG)
@@ -142,10 +150,18 @@ set_tests_properties(link_fuzz_replay PROPERTIES PASS_REGULAR_EXPRESSION "4 corp
 # The input readers' fuzz target (tables, the three parameter forms, manifests,
 # timing configs), replayed over its seed corpus and mutations of it.
 add_executable(parsers_fuzz_replay fuzz/parsers_fuzz.cc fuzz/parsers_fuzz_replay.cc)
-target_link_libraries(parsers_fuzz_replay PRIVATE stemcut::study stemcut::warnings)
-add_test(NAME parsers_fuzz_replay COMMAND parsers_fuzz_replay ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/parsers_corpus 4000)
+target_link_libraries(parsers_fuzz_replay PRIVATE stemcut::study stemcut::sim stemcut::warnings)
+add_test(NAME parsers_fuzz_replay COMMAND parsers_fuzz_replay ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/parsers_corpus 8000)
 set_tests_properties(parsers_fuzz_replay PROPERTIES
-                     PASS_REGULAR_EXPRESSION "9 corpus files and 4000 mutations, every input read or refused")
+                     PASS_REGULAR_EXPRESSION "20 corpus files and 8000 mutations, every input read or refused")
+# The same target under libFuzzer (bench/fuzz_parsers.sh configures a clang
+# build with -fsanitize=fuzzer-no-link on every library and this ON).
+option(STEMCUT_LIBFUZZER "Build parsers_fuzz, the input readers' libFuzzer target (clang only)" OFF)
+if(STEMCUT_LIBFUZZER)
+  add_executable(parsers_fuzz fuzz/parsers_fuzz.cc)
+  target_link_libraries(parsers_fuzz PRIVATE stemcut::study stemcut::sim)
+  target_link_options(parsers_fuzz PRIVATE -fsanitize=fuzzer)
+endif()
 
 # kill -9 during stemcut run: the previous outputs or the new ones, never a
 # mix (timed against whole runs, so only in the optimised build).

@@ -169,16 +169,57 @@ TEST(Reliability, AHeaderProvenanceByteMustBeAByte) {
 }
 
 // A Matroska file cut in half decodes cleanly up to the cut; its header
-// still declares the whole length, so the cut is found.
+// still declares the whole length, so the cut is found. A cut near the end,
+// within the length allowance, is found from the Segment's declared size.
 TEST(Reliability, ATruncatedMatroskaFileIsRefused) {
   const fs::path dir = stemcut::testing::ScratchDir("reliability_truncated_mkv");
   const std::string bytes = stemcut::testing::ReadText(stemcut::testing::SourcePath("data/videos/trial04_nopierce_30fps.mkv"));
-  const std::string cut = stemcut::testing::WriteText(dir / "cut.mkv", bytes.substr(0, bytes.size() / 2));
-  const std::string output = stemcut::testing::WriteText(dir / "previous.json", "previous\n");
-  const Outcome o = Stemcut({"time", cut, "--no-cache", "--format", "json", "-o", output});
+  for (const double fraction : {0.5, 0.98}) {
+    const size_t keep = static_cast<size_t>(bytes.size() * fraction);
+    const std::string cut = stemcut::testing::WriteText(dir / "cut.mkv", bytes.substr(0, keep));
+    const Outcome o = Stemcut({"time", cut, "--no-cache", "--format", "json"});
+    EXPECT_EQ(o.code, kExitBadInput);
+    EXPECT_THAT(o.err, HasSubstr(cut + ": the file has " + std::to_string(keep) + " bytes but its header declares " +
+                                 std::to_string(bytes.size()) + ": truncated, or still being written"))
+        << o.err;
+  }
+  // With the Segment's size left unknown (as a live writer leaves it) the
+  // cut is found from the declared duration instead.
+  std::string half = bytes.substr(0, bytes.size() / 2);
+  const size_t segment = half.find("\x18\x53\x80\x67");
+  ASSERT_NE(segment, std::string::npos);
+  const unsigned char first = static_cast<unsigned char>(half[segment + 4]);
+  size_t length = 1;
+  while (!(first & (0x80 >> (length - 1)))) ++length;
+  half[segment + 4] = static_cast<char>(0xFF >> (length - 1));
+  for (size_t i = 1; i < length; ++i) half[segment + 4 + i] = static_cast<char>(0xFF);
+  const std::string open = stemcut::testing::WriteText(dir / "open.mkv", half);
+  const Outcome o = Stemcut({"time", open, "--no-cache", "--format", "json"});
   EXPECT_EQ(o.code, kExitBadInput);
-  EXPECT_THAT(o.err, HasSubstr(cut + ": the video stream ends at 1.000 s (30 frames) but the file declares 2.000 s: "
-                                     "truncated, or still being written"));
+  EXPECT_THAT(o.err, HasSubstr(open + ": the video stream ends at 1.000 s (30 frames) but the file declares 2.000 s: "
+                                      "truncated, or still being written"))
+      << o.err;
+}
+
+// An AVI cut short keeps its header, and FFmpeg rebuilds the missing index
+// from what is left, so it decodes cleanly; the RIFF header's byte count
+// finds the cut. The whole file still times.
+TEST(Reliability, ATruncatedAviFileIsRefused) {
+  const fs::path dir = stemcut::testing::ScratchDir("reliability_truncated_avi");
+  const std::string whole = (dir / "whole.avi").string();
+  ASSERT_EQ(Stemcut({"synth", "video", whole, "--codec", "mjpeg", "--duration", "1.5"}).code, 0);
+  const Outcome good = Stemcut({"time", whole, "--no-cache", "--format", "json"});
+  ASSERT_EQ(good.code, 0) << good.err;
+  const std::string bytes = stemcut::testing::ReadText(whole);
+  for (const double fraction : {0.5, 0.97}) {
+    const size_t keep = static_cast<size_t>(bytes.size() * fraction);
+    const std::string cut = stemcut::testing::WriteText(dir / "cut.avi", bytes.substr(0, keep));
+    const Outcome o = Stemcut({"time", cut, "--no-cache", "--format", "json"});
+    EXPECT_EQ(o.code, kExitBadInput) << fraction;
+    EXPECT_THAT(o.err, HasSubstr(cut + ": the file has " + std::to_string(keep) + " bytes but its header declares " +
+                                 std::to_string(bytes.size()) + ": truncated, or still being written"))
+        << o.err;
+  }
 }
 
 // Text that is not UTF-8 (a Latin-1 "é" in a session name) is read as

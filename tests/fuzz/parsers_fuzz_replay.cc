@@ -16,7 +16,7 @@
 #include <string>
 #include <vector>
 
-extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size);
+#include "parsers_fuzz.h"
 
 namespace {
 
@@ -78,7 +78,7 @@ int main(int argc, char** argv) {
     const Bytes input = Mutate(seeds[rng() % seeds.size()], rng);
     if (std::getenv("FUZZ_DUMP_FROM") && n >= std::atol(std::getenv("FUZZ_DUMP_FROM"))) {
       std::ofstream("/tmp/fuzz_input.bin", std::ios::binary).write(reinterpret_cast<const char*>(input.data()), static_cast<std::streamsize>(input.size()));
-      std::fprintf(stderr, "n=%ld reader=%d size=%zu\n", n, input.empty() ? -1 : input[0] % 6, input.size());
+      std::fprintf(stderr, "n=%ld reader=%d size=%zu\n", n, input.empty() ? -1 : input[0] % stemcut::fuzz::kReaders, input.size());
     }
     LLVMFuzzerTestOneInput(input.data(), input.size());
   }

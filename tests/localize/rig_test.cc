@@ -93,6 +93,12 @@ TEST(LocalizeRig, TransformsThatAreNotRigidAreRefusedWithTheirLine) {
                                                                      "[[0.86603, -0.5, 0], [0.5, 0.86603, 0], [0, 0, 1]]\n"
                                                                      "      translation_m: [0, 0, 0]\n") + kGantry);
   EXPECT_NO_THROW(ReadRig(five));
+  // A camera without its transform (found by the parsers' fuzz target: the
+  // missing key's node escaped as an internal error).
+  const std::string missing = WriteText(dir / "missing.yaml", std::string("cameras:\n  - name: cam1\n") + kGantry);
+  EXPECT_EQ(InputErrorMessage([&] { ReadRig(missing); }),
+            missing + " (cameras[0].base_from_camera): expected 'cameras[0].base_from_camera' with rotation and "
+                      "translation_m, or matrix");
 }
 
 TEST(LocalizeRig, TheShippedRigIsTheSyntheticScenesRigAndRoundTrips) {

@@ -150,13 +150,14 @@ TEST(VideoReaderBadInput, TruncatedMatroskaDecodesWhatIsThereOrSaysSo) {
   EXPECT_LT(pts.size(), VfrTimes().size());
   EXPECT_NEAR(pts[3], VfrTimes()[3], 0.0006);
   EXPECT_NEAR(reader.info().declared_duration_s, VfrTimes().back(), 0.1);
-  // ...but the header still declares the whole length, so timing the file
+  // ...but the header still declares the whole size, so timing the file
   // is refused: its later events (laser_off, detach) would be missing or wrong.
   try {
     ExtractFeatures(cut);
     ADD_FAILURE() << "a truncated file was timed";
   } catch (const InputError& e) {
-    EXPECT_THAT(e.what(), ::testing::HasSubstr("half.mkv: the video stream ends at "));
+    EXPECT_THAT(e.what(), ::testing::HasSubstr("half.mkv: the file has " + std::to_string(bytes.size() / 2) +
+                                               " bytes but its header declares " + std::to_string(bytes.size())));
     EXPECT_THAT(e.what(), ::testing::HasSubstr("truncated, or still being written"));
   }
   EXPECT_NO_THROW(ExtractFeatures(whole));

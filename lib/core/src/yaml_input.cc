@@ -50,8 +50,12 @@ void CheckTree(const std::string& path, const YAML::Node& node, const std::strin
 }  // namespace
 
 SourceLocation YamlWhere(const std::string& path, const YAML::Node& node, const std::string& key) {
-  const YAML::Mark mark = node.Mark();
-  return {path, mark.line >= 0 ? mark.line + 1 : 0, 0, key};
+  try {
+    const YAML::Mark mark = node.Mark();
+    return {path, mark.line >= 0 ? mark.line + 1 : 0, 0, key};
+  } catch (const YAML::InvalidNode&) {  // a missing key's node has no place in the file
+    return {path, 0, 0, key};
+  }
 }
 
 namespace {

@@ -4,6 +4,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
 
 #include "stemcut/core/error.h"
 #include "stemcut/core/number.h"
@@ -97,6 +100,8 @@ void FillUnknownTimestamps(const std::string& path, std::vector<double>* pts_s,
   }
 }
 
+namespace fs = std::filesystem;
+
 namespace {
 
 // Mean of every cell_w × cell_h cell of a plane, rounded, into out (rows × cols).
@@ -128,9 +133,102 @@ void CellMeans(const uint8_t* plane, int stride, int cell_w, int cell_h, int col
 
 namespace {
 
+// An EBML variable-length integer (Matroska's element IDs and sizes) at
+// `p`: its length in bytes (0 if malformed or past `end`) and its value
+// without the length marker; `unknown` when every value bit is set (a size
+// left open by a live writer).
+size_t ReadVint(const unsigned char* p, const unsigned char* end, uint64_t* value, bool* unknown) {
+  if (p >= end || *p == 0) return 0;
+  size_t length = 1;
+  while (!(*p & (0x80 >> (length - 1)))) ++length;
+  if (p + length > end) return 0;
+  uint64_t v = *p & (0xFF >> length);
+  bool all_ones = v == (0xFFu >> length);
+  for (size_t i = 1; i < length; ++i) {
+    v = v << 8 | p[i];
+    all_ones = all_ones && p[i] == 0xFF;
+  }
+  *value = v;
+  *unknown = all_ones;
+  return length;
+}
+
+// The bytes the container's header says the file holds, or 0 when it does
+// not say: an AVI is a RIFF chunk with its size in its header (a size of 0,
+// left by writers that cannot seek back, says nothing; files past 1 GiB go
+// on in further 'AVIX' chunks, and only the first is counted); a Matroska
+// file is an EBML header followed by a Segment element with its size (an
+// unknown size, as live writers leave it, says nothing); an MP4 (ISO base
+// media, 'ftyp' first) is a sequence of top-level boxes, each with its size
+// (a size of 0 runs to the end of the file), and the declared length is the
+// end of the first box that reaches or passes the end of the file.
+uint64_t DeclaredBytes(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  unsigned char head[256] = {};
+  in.read(reinterpret_cast<char*>(head), sizeof head);
+  const unsigned char* end = head + in.gcount();
+  if (end - head >= 8 && std::memcmp(head + 4, "ftyp", 4) == 0) {
+    std::error_code ec;
+    const uint64_t file_size = fs::file_size(path, ec);
+    if (ec) return 0;
+    uint64_t at = 0;
+    while (at < file_size) {
+      unsigned char box[16] = {};
+      in.clear();
+      in.seekg(static_cast<std::streamoff>(at));
+      in.read(reinterpret_cast<char*>(box), sizeof box);
+      if (in.gcount() < 8) return at + 8;  // a box header cut short
+      uint64_t size = uint64_t{box[0]} << 24 | uint64_t{box[1]} << 16 | uint64_t{box[2]} << 8 | box[3];
+      if (size == 1) {  // a 64-bit size follows the type
+        if (in.gcount() < 16) return at + 16;
+        size = 0;
+        for (int i = 8; i < 16; ++i) size = size << 8 | box[i];
+        if (size < 16) return 0;
+      } else if (size == 0) {
+        return 0;  // to the end of the file
+      } else if (size < 8) {
+        return 0;  // not a box: leave it to the demuxer
+      }
+      if (size > file_size - at) return at + size;
+      at += size;
+    }
+    return file_size;
+  }
+  if (end - head >= 12 && std::memcmp(head, "RIFF", 4) == 0 && std::memcmp(head + 8, "AVI ", 4) == 0) {
+    const uint64_t size = uint64_t{head[4]} | uint64_t{head[5]} << 8 | uint64_t{head[6]} << 16 | uint64_t{head[7]} << 24;
+    return size == 0 ? 0 : size + 8;
+  }
+  static constexpr unsigned char kEbml[4] = {0x1A, 0x45, 0xDF, 0xA3}, kSegment[4] = {0x18, 0x53, 0x80, 0x67};
+  if (end - head < 4 || std::memcmp(head, kEbml, 4) != 0) return 0;
+  uint64_t header_size = 0, segment_size = 0;
+  bool unknown = false;
+  const unsigned char* p = head + 4;
+  const size_t n = ReadVint(p, end, &header_size, &unknown);
+  if (n == 0 || unknown || header_size > static_cast<uint64_t>(end - p - n)) return 0;
+  p += n + header_size;
+  if (end - p < 4 || std::memcmp(p, kSegment, 4) != 0) return 0;
+  p += 4;
+  const size_t m = ReadVint(p, end, &segment_size, &unknown);
+  if (m == 0 || unknown) return 0;
+  return static_cast<uint64_t>(p + m - head) + segment_size;
+}
+
+// A file shorter than its header declares was cut, however cleanly what is
+// left decodes (checked before decoding).
+void CheckDeclaredBytes(const std::string& path) {
+  const uint64_t declared = DeclaredBytes(path);
+  std::error_code ec;
+  const uint64_t size = fs::file_size(path, ec);
+  if (ec || declared == 0 || size >= declared) return;
+  throw InputError(InFile(path), fmt::format("the file has {} bytes but its header declares {}: truncated, or "
+                                             "still being written",
+                                             size, declared));
+}
+
 // A file cut short (copied while still being written, a transfer stopped)
 // can decode cleanly up to the cut: Matroska and AVI keep their header, so
-// nothing fails. The stream must reach the length the container declares,
+// nothing fails. (Both are also checked for the bytes their header
+// declares, before decoding: CheckDeclaredBytes.) The stream must reach the length the container declares,
 // less a frame and a 10% allowance for containers that round or count the
 // audio. (Frame counts are not compared: AVI headers state them in units
 // that vary by writer.)
@@ -152,6 +250,7 @@ VideoFeatures ExtractFeatures(const std::string& path, const FeatureOptions& opt
   std::string error;
   if (!options.Validate(&error)) throw InputError(error);
   VideoReader reader(path, ReaderOptions{options.decoder_threads});
+  CheckDeclaredBytes(path);
   VideoFeatures f;
   f.info = reader.info();
   const int across = static_cast<int>(std::lround(f.info.width / double(options.target_cells_across)));
