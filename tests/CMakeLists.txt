@@ -77,6 +77,7 @@ set_tests_properties(video.corrupt_videos PROPERTIES TIMEOUT 300
                      PASS_REGULAR_EXPRESSION "PASS: every corrupt file refused in one line or timed")
 stemcut_add_test(NAME study_test SOURCES study/study_test.cc study/localize_stage_test.cc study/data_checks_test.cc
                  DEPS stemcut::study stemcut::synth stemcut::sim)
+stemcut_add_test(NAME plot_test SOURCES plot/figure_test.cc DEPS stemcut::plot)
 stemcut_add_test(NAME browser_test SOURCES study/browser_test.cc DEPS stemcut::core PNG::PNG)
 stemcut_add_test(NAME controller_test SOURCES controller/param_store_test.cc controller/controller_test.cc
                  controller/link_test.cc

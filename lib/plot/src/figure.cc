@@ -3,7 +3,10 @@
 #include <plplot/plstream.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cstdio>
+#include <cstring>
+#include <string_view>
 #include <memory>
 #include <atomic>
 #include <cmath>
@@ -50,7 +53,8 @@ constexpr int kPaletteSize = 9;
 int Index(Color c) { return kPaletteBase + static_cast<int>(c); }
 int BandIndex(Color c) { return kPaletteBase + kPaletteSize + static_cast<int>(c); }
 
-void Range(const Panel& p, const Figure& f, double* x0, double* x1, double* y0, double* y1) {
+// The data's extent in one panel (infinite when it has none).
+void DataRange(const Panel& p, double* x_lo, double* x_hi, double* y_lo, double* y_hi) {
   double xmin = INFINITY, xmax = -INFINITY, ymin = INFINITY, ymax = -INFINITY;
   auto take = [&](const std::vector<double>& xs, const std::vector<double>& ys) {
     for (size_t i = 0; i < xs.size() && i < ys.size(); ++i) {
@@ -80,16 +84,37 @@ void Range(const Panel& p, const Figure& f, double* x0, double* x1, double* y0, 
       ymax = std::max(ymax, m.at);
     }
   }
+  *x_lo = xmin, *x_hi = xmax, *y_lo = ymin, *y_hi = ymax;
+}
+
+// One x range for every panel (stacked panels share their x axis): the
+// figure's, else all panels' data with a 3% margin, so no point sits on the
+// frame.
+void SharedXRange(const Figure& f, double* x0, double* x1) {
+  double xmin = INFINITY, xmax = -INFINITY;
+  for (const Panel& p : f.panels) {
+    double a, b, c, d;
+    DataRange(p, &a, &b, &c, &d);
+    xmin = std::min(xmin, a);
+    xmax = std::max(xmax, b);
+  }
   if (!std::isfinite(xmin)) xmin = 0, xmax = 1;
-  if (!std::isfinite(ymin)) ymin = 0, ymax = 1;
   if (xmax <= xmin) xmax = xmin + 1;
+  const double pad = 0.03 * (xmax - xmin);
+  *x0 = f.x_min.value_or(xmin - pad);
+  *x1 = f.x_max.value_or(xmax + pad);
+  if (*x1 <= *x0) *x1 = *x0 + 1;
+}
+
+// A panel's y range: its own, else its data's with a 6% margin.
+void YRange(const Panel& p, double* y0, double* y1) {
+  double a, b, ymin, ymax;
+  DataRange(p, &a, &b, &ymin, &ymax);
+  if (!std::isfinite(ymin)) ymin = 0, ymax = 1;
   if (ymax <= ymin) ymax = ymin + 1;
   const double ypad = 0.06 * (ymax - ymin);
-  *x0 = f.x_min.value_or(xmin);
-  *x1 = f.x_max.value_or(xmax);
   *y0 = p.y_min.value_or(ymin - ypad);
   *y1 = p.y_max.value_or(ymax + ypad);
-  if (*x1 <= *x0) *x1 = *x0 + 1;
   if (*y1 <= *y0) *y1 = *y0 + 1;
 }
 
@@ -112,21 +137,42 @@ void Polyline(plstream& pls, const std::vector<double>& x, const std::vector<dou
   flush();
 }
 
-bool HasLegend(const Panel& p) {
-  for (const auto& s : p.series) {
-    if (!s.label.empty()) return true;
+
+// The inside corner of the plot area the legend covers the fewest data
+// points in, as PLplot position flags: top right, top left, bottom right,
+// bottom left, in that order of preference. The legend is taken to fill
+// `width` × `height` of the plot area (fractions).
+PLINT LegendCorner(const Panel& p, double x0, double x1, double y0, double y1, double width, double height) {
+  static constexpr PLINT kCorners[] = {PL_POSITION_TOP | PL_POSITION_RIGHT, PL_POSITION_TOP | PL_POSITION_LEFT,
+                                       PL_POSITION_BOTTOM | PL_POSITION_RIGHT, PL_POSITION_BOTTOM | PL_POSITION_LEFT};
+  PLINT best = kCorners[0];
+  size_t fewest = SIZE_MAX;
+  for (PLINT corner : kCorners) {
+    const bool right = corner & PL_POSITION_RIGHT, top = corner & PL_POSITION_TOP;
+    size_t covered = 0;
+    auto count = [&](const std::vector<double>& xs, const std::vector<double>& ys) {
+      for (size_t i = 0; i < xs.size() && i < ys.size(); ++i) {
+        const double u = (xs[i] - x0) / (x1 - x0), v = (ys[i] - y0) / (y1 - y0);
+        if (!std::isfinite(u) || !std::isfinite(v)) continue;
+        const bool in_x = right ? u >= 1.0 - width : u <= width;
+        const bool in_y = top ? v >= 1.0 - height : v <= height;
+        covered += in_x && in_y;
+      }
+    };
+    for (const Series& s : p.series) count(s.x, s.y);
+    for (const ErrorBars& e : p.error_bars) count(e.x, e.lo), count(e.x, e.hi);
+    for (const Band& b : p.bands) count(b.x, b.lo), count(b.x, b.hi);
+    if (covered < fewest) fewest = covered, best = corner;
   }
-  for (const auto& b : p.bands) {
-    if (!b.label.empty()) return true;
-  }
-  return false;
+  return best;
 }
 
-void DrawPanel(plstream& pls, const Figure& f, const Panel& p, double vy0, double vy1, bool last,
-               double right) {
+void DrawPanel(plstream& pls, const Figure& f, const Panel& p, double vy0, double vy1, bool last) {
   double x0, x1, y0, y1;
-  Range(p, f, &x0, &x1, &y0, &y1);
-  pls.vpor(0.10, right, vy0, vy1);
+  SharedXRange(f, &x0, &x1);
+  YRange(p, &y0, &y1);
+  constexpr double kLeft = 0.10, kRight = 0.96;
+  pls.vpor(kLeft, kRight, vy0, vy1);
   pls.wind(x0, x1, y0, y1);
   std::vector<std::pair<std::string, const Series*>> legend;
   std::vector<const Band*> band_legend;
@@ -200,7 +246,7 @@ void DrawPanel(plstream& pls, const Figure& f, const Panel& p, double vy0, doubl
       pls.schr(0, 1.0);
     }
   }
-  // Legend to the right of the panel.
+  // The legend inside the plot area, in the corner with the least data.
   const int entries = static_cast<int>(legend.size() + band_legend.size());
   if (entries > 0) {
     std::vector<PLINT> opts, text_colors, line_colors, line_styles, symbol_colors, symbol_numbers,
@@ -228,7 +274,7 @@ void DrawPanel(plstream& pls, const Figure& f, const Panel& p, double vy0, doubl
       symbol_colors.push_back(Index(s->color));
       symbol_numbers.push_back(1);
       symbol_scales.push_back(1.0);
-      symbols.push_back("#(728)");
+      symbols.push_back("#(850)");
     }
     for (int i = 0; i < entries; ++i) {
       text_colors.push_back(1);
@@ -236,11 +282,18 @@ void DrawPanel(plstream& pls, const Figure& f, const Panel& p, double vy0, doubl
       box_scales.push_back(0.8);
       box_line_widths.push_back(1.0);
     }
+    // Size, as a fraction of the plot area: about 0.0085 of the page width
+    // per character at the legend's text size, and one line per entry.
+    size_t longest = 0;
+    for (const char* t : texts) longest = std::max(longest, std::strlen(t));
+    const double page_h = f.height_px > 0 ? f.height_px : 90 + 200 * std::max<size_t>(1, f.panels.size());
+    const double width = (0.07 + 0.0085 * static_cast<double>(longest) * 900.0 / f.width_px) / (kRight - kLeft);
+    const double height = (16.0 * entries + 10.0) / (page_h * (vy1 - vy0));
+    const PLINT corner = LegendCorner(p, x0, x1, y0, y1, std::min(width, 0.9), std::min(height, 0.9));
     PLFLT lw = 0, lh = 0;
     pls.schr(0, 0.7);
-    pls.legend(&lw, &lh, PL_LEGEND_BACKGROUND | PL_LEGEND_BOUNDING_BOX,
-               PL_POSITION_RIGHT | PL_POSITION_TOP | PL_POSITION_OUTSIDE, 0.01, 0.0, 0.06, 0, 1, 1,
-               0, 0, entries, opts.data(), 0.8, 0.9, 2.0, 0.0, text_colors.data(), texts.data(),
+    pls.legend(&lw, &lh, PL_LEGEND_BACKGROUND | PL_LEGEND_BOUNDING_BOX, corner | PL_POSITION_INSIDE, 0.015, 0.03,
+               0.06, 0, 1, 1, 0, 0, entries, opts.data(), 0.8, 0.9, 2.0, 0.0, text_colors.data(), texts.data(),
                box_colors.data(), box_patterns.data(), box_scales.data(), box_line_widths.data(),
                line_colors.data(), line_styles.data(), line_widths.data(), symbol_colors.data(),
                symbol_scales.data(), symbol_numbers.data(), symbols.data());
@@ -279,12 +332,9 @@ std::string Render(const Figure& f, const char* device, const char* extension) {
     const double top = 1.0 - 50.0 / height, bottom = 55.0 / height;
     const double step = (top - bottom) / panels;
     const double gap = 30.0 / height;
-    bool legend = false;
-    for (const Panel& p : f.panels) legend = legend || HasLegend(p);
     for (int i = 0; i < static_cast<int>(f.panels.size()); ++i) {
       const double vy1 = top - i * step, vy0 = top - (i + 1) * step + gap;
-      DrawPanel(pls, f, f.panels[i], vy0, vy1, i + 1 == static_cast<int>(f.panels.size()),
-                legend ? 0.78 : 0.96);
+      DrawPanel(pls, f, f.panels[i], vy0, vy1, i + 1 == static_cast<int>(f.panels.size()));
     }
     if (!f.title.empty()) {
       pls.vpor(0.0, 1.0, 0.0, 1.0);
@@ -306,7 +356,41 @@ std::string Render(const Figure& f, const char* device, const char* extension) {
 
 }  // namespace
 
-std::string RenderSvg(const Figure& figure) { return Render(figure, "svg", ".svg"); }
+namespace {
+
+// Every id="X" becomes id="<prefix>X", and every reference to one
+// (url(#X), href="#X") follows.
+std::string PrefixSvgIds(const std::string& svg, const std::string& prefix) {
+  if (prefix.empty()) return svg;
+  std::string out;
+  out.reserve(svg.size() + 256);
+  static constexpr std::string_view kOpeners[] = {"id=\"", "url(#", "href=\"#"};
+  for (size_t at = 0; at < svg.size();) {
+    bool matched = false;
+    for (std::string_view opener : kOpeners) {
+      if (svg.compare(at, opener.size(), opener) == 0) {
+        out.append(opener);
+        out.append(prefix);
+        at += opener.size();
+        matched = true;
+        break;
+      }
+    }
+    if (!matched) out.push_back(svg[at++]);
+  }
+  return out;
+}
+
+}  // namespace
+
+std::string RenderSvg(const Figure& figure) {
+  for (char c : figure.svg_id_prefix) {
+    if (!std::isalnum(static_cast<unsigned char>(c)) && c != '-' && c != '_') {
+      throw std::invalid_argument("svg_id_prefix: letters, digits, '-' and '_' only");
+    }
+  }
+  return PrefixSvgIds(Render(figure, "svg", ".svg"), figure.svg_id_prefix);
+}
 
 std::string RenderPng(const Figure& figure) { return Render(figure, "pngcairo", ".png"); }
 

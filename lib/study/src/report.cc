@@ -57,7 +57,8 @@ class Report {
     html_ += "<div class=\"scroll\">" + ToHtml(table, digits) + "</div>\n";
     md_ += ToMarkdown(table, digits) + "\n";
   }
-  void Figure(const std::string& name, const std::string& caption, const plot::Figure& figure) {
+  void Figure(const std::string& name, const std::string& caption, plot::Figure figure) {
+    figure.svg_id_prefix = "f" + std::to_string(figures_ + 1) + "-";  // the figure's number: unique in the page
     std::string svg = plot::RenderSvg(figure);
     const std::string file = "figures/" + name + ".svg";
     WriteFileAtomic(fs::path(dir_) / file, svg);

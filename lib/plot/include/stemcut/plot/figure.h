@@ -67,6 +67,11 @@ struct Figure {
   std::optional<double> x_min, x_max;
   int width_px = 900;
   int height_px = 0;  // 0 = 200 per panel + margins
+  // Put before every id of the SVG and every reference to one (PLplot names
+  // its clip paths text-clipping0, 1, ... in every file), so that several
+  // figures inlined in one HTML document keep their own; "" = as PLplot
+  // writes them. Letters, digits, '-' and '_' only.
+  std::string svg_id_prefix;
 };
 
 // SVG text of the figure.
