@@ -8,6 +8,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <functional>
@@ -36,6 +37,55 @@ TEST(HonestOptimum, APeakInsideTheRangeIsFound) {
     EXPECT_NEAR(r.Best()->d_star.value, 0.85, 0.2);
   }
   EXPECT_GE(found, 19);
+}
+
+// The quoted D*: with one model fitted it is that model's log-scale interval
+// (widened only by the sandwich error, the profile being off); with several,
+// it holds every well-weighted model's own interval; with no optimum there is
+// nothing to quote, and the JSON says null.
+TEST(QuotedOptimum, OneModelIsItsOwnIntervalAndSeveralAreAllHeld) {
+  const auto curve = [](double d) { return 1.6 * std::exp(-std::pow(std::log(d / 0.85), 2) / (2 * 0.5 * 0.5)); };
+  const CpData data = CollectCpData(Draw(curve, kSpots, 6, 0.12, 301));
+  CpFitOptions o;
+  o.model = "lognormal";
+  o.profile = false;
+  const CpFitResult one = FitCp(data, o);
+  ASSERT_FALSE(one.best.empty());
+  const Estimate& d = one.Best()->d_star;
+  ASSERT_TRUE(one.quoted.d_star_mm && d.standard_error && d.sandwich_standard_error);
+  EXPECT_NEAR(*one.quoted.d_star_mm, d.value, 1e-12 * d.value);
+  const double se = std::max(*d.standard_error, *d.sandwich_standard_error);
+  EXPECT_NEAR(*one.quoted.log_standard_error, se / d.value, 1e-12);
+  // Symmetric in ln D* about the estimate, by the quantile t:
+  const double t = std::log(*one.quoted.ci95.hi / d.value) / *one.quoted.log_standard_error;
+  EXPECT_NEAR(std::log(d.value / *one.quoted.ci95.lo) / *one.quoted.log_standard_error, t, 1e-9);
+  EXPECT_GT(t, 1.96);
+  EXPECT_LT(t, 2.05);  // Student's t at 42 degrees of freedom, not a wider factor
+  EXPECT_LE(*one.quoted.ci95.lo, *d.ci95.lo * (1 + 1e-12));
+  EXPECT_GE(*one.quoted.ci95.hi, *d.ci95.hi * (1 - 1e-12));
+  EXPECT_THAT(one.quoted.why, HasSubstr("the one peaked model fitted"));
+
+  o.model = "auto";
+  const CpFitResult all = FitCp(data, o);
+  ASSERT_TRUE(all.quoted.d_star_mm);
+  double weight = 0.0;
+  for (const auto& [name, w] : all.quoted.weights) weight += w;
+  EXPECT_NEAR(weight, 1.0, 1e-12);
+  for (const ModelFit& m : all.models) {
+    const auto it = std::find_if(all.quoted.weights.begin(), all.quoted.weights.end(),
+                                 [&](const auto& p) { return p.first == m.name; });
+    if (it == all.quoted.weights.end() || it->second < 0.05) continue;
+    EXPECT_LE(*all.quoted.ci95.lo, *m.d_star.ci95.lo * (1 + 1e-9)) << m.name;
+    EXPECT_GE(*all.quoted.ci95.hi, *m.d_star.ci95.hi * (1 - 1e-9)) << m.name;
+  }
+  EXPECT_LT(*all.quoted.ci95.lo, *all.quoted.d_star_mm);
+  EXPECT_GT(*all.quoted.ci95.hi, *all.quoted.d_star_mm);
+
+  const CpFitResult flat = FitAuto(Draw([](double) { return 1.2; }, kSpots, 6, 0.12, 302));
+  ASSERT_TRUE(flat.best.empty());
+  EXPECT_FALSE(flat.quoted.d_star_mm);
+  EXPECT_TRUE(FitJson(flat, CpFitOptions{}, {})["quoted"].is_null());
+  EXPECT_DOUBLE_EQ(FitJson(all, o, {})["quoted"]["d_star_mm"].get<double>(), *all.quoted.d_star_mm);
 }
 
 TEST(HonestOptimum, SaturatedDesignsSaySo) {

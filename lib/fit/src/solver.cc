@@ -303,8 +303,9 @@ FitResult Fit(const Problem& problem, const std::vector<double>& start,
   // (a redescending loss with many large residuals) the weights ρ' stand in
   // for ψ'. Otherwise: Ceres' covariance of the least-squares problem, scaled
   // by χ²/dof when σ is unknown.
-  std::vector<double> cov_model = cov_q;
-  if (r.robust || options.sandwich_covariance) {
+  std::vector<double> cov_model = cov_q, cov_sandwich;
+  const bool use_sandwich = r.robust || options.sandwich_covariance;
+  if (use_sandwich || options.also_sandwich) {
     ceres::Problem::EvaluateOptions raw;
     raw.apply_loss_function = false;
     ceres::CRSMatrix crs;
@@ -339,14 +340,24 @@ FitResult Fit(const Problem& problem, const std::vector<double>& start,
     const Eigen::MatrixXd a_inverse = llt.solve(Eigen::MatrixXd::Identity(np, np));
     const Eigen::MatrixXd sandwich =
         (a_inverse * b * a_inverse) * (static_cast<double>(r.n) / static_cast<double>(r.dof));
+    cov_sandwich.assign(static_cast<size_t>(np) * np, 0.0);
     for (int i = 0; i < np; ++i) {
-      for (int j = 0; j < np; ++j) cov_model[i * np + j] = sandwich(i, j);
+      for (int j = 0; j < np; ++j) cov_sandwich[i * np + j] = sandwich(i, j);
     }
-    r.sandwich = true;
+    if (use_sandwich) {
+      cov_model = cov_sandwich;
+      r.sandwich = true;
+    }
   }
   const double scale = r.sigma_known || r.sandwich ? 1.0 : r.chi2 / r.dof;
   std::vector<double> dp(np);
   for (int j = 0; j < np; ++j) dp[j] = problem.params[j].positive ? r.params[j].value : 1.0;
+  if (!cov_sandwich.empty()) {
+    r.sandwich_covariance.assign(static_cast<size_t>(np) * np, 0.0);
+    for (int i = 0; i < np; ++i) {
+      for (int j = 0; j < np; ++j) r.sandwich_covariance[i * np + j] = cov_sandwich[i * np + j] * dp[i] * dp[j];
+    }
+  }
   r.covariance.assign(static_cast<size_t>(np) * np, 0.0);
   r.correlation.assign(static_cast<size_t>(np) * np, 0.0);
   for (int i = 0; i < np; ++i) {

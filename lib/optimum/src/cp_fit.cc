@@ -20,6 +20,9 @@ namespace {
 
 constexpr double kChi2OneDof95 = 3.841458820694124;  // χ²(0.95; 1)
 constexpr double kNormal975 = 1.959963984540054;     // z(0.975)
+// The quoted D* interval takes in the own interval of every peaked model
+// with at least this share of the Akaike weight (QuotedOptimum).
+constexpr double kQuotedMinWeight = 0.05;
 constexpr int kMinBootstrapFits = 20;
 // Models within 2 AICc of each other have comparable support (Burnham and
 // Anderson): a peak must beat every curve without one by more than this.
@@ -183,6 +186,10 @@ Estimate MakeEstimate(const fit::FitResult& r, int j, bool sigma_known) {
   e.name = r.params[j].name;
   e.value = r.params[j].value;
   e.standard_error = r.params[j].standard_error;
+  const size_t np = r.params.size();
+  if (r.sandwich_covariance.size() == np * np && r.sandwich_covariance[j * np + j] >= 0.0) {
+    e.sandwich_standard_error = std::sqrt(r.sandwich_covariance[j * np + j]);
+  }
   if (e.standard_error) {
     // The parameter is positive and fitted in log space: the interval is
     // symmetric in ln θ (se of ln θ = se / θ by the delta method), so it
@@ -323,6 +330,7 @@ ModelFit FitModel(const Context& ctx) {
 
   fit::SolverOptions ls;
   ls.sandwich_covariance = ctx.options.sandwich;
+  ls.also_sandwich = true;  // for the quoted interval (QuotedOptimum)
   m.fit = fit::MultiStartFit(problem,
                              kPeaked ? Starts(data.points, ctx.num_levels, ctx.joint, k)
                                      : ReferenceStarts(data.points, ctx.num_levels, ctx.joint, k),
@@ -614,6 +622,97 @@ void RankAndChoose(CpFitResult* result) {
   result->best = top.name;
 }
 
+// The quoted D* (QuotedOptimum): called once `best` is set.
+void Quote(CpFitResult* result) {
+  QuotedOptimum& q = result->quoted;
+  if (result->best.empty()) return;
+  const CpData& data = result->data;
+  double xmin = kInfinity, xmax = 0.0;
+  for (const auto& p : data.points) xmin = std::min(xmin, p.spot_diameter_mm), xmax = std::max(xmax, p.spot_diameter_mm);
+  struct Member {
+    const ModelFit* m;
+    double weight, log_d, log_se;
+  };
+  std::vector<Member> members;
+  double total = 0.0;
+  for (const ModelFit& m : result->models) {
+    if (!m.fit.usable || m.rank == 0 || !m.info->has_optimum || m.saturated || !m.d_star.standard_error) continue;
+    if (m.d_star.value < xmin || m.d_star.value > xmax) continue;
+    const double se = std::max(*m.d_star.standard_error, m.d_star.sandwich_standard_error.value_or(0.0));
+    const double w = std::exp(-0.5 * m.delta_aicc.value_or(0.0));
+    members.push_back({&m, w, std::log(m.d_star.value), se / m.d_star.value});
+    total += w;
+  }
+  if (members.empty()) return;
+  int peaked_fitted = 0;
+  for (const ModelFit& m : result->models) peaked_fitted += m.info->has_optimum;
+  double mean = 0.0;
+  for (Member& x : members) {
+    x.weight /= total;
+    mean += x.weight * x.log_d;
+  }
+  double variance = 0.0;
+  for (const Member& x : members) variance += x.weight * (x.log_se * x.log_se + (x.log_d - mean) * (x.log_d - mean));
+  const double se = std::sqrt(variance);
+  const ModelFit& best = *result->Best();
+  const double t = data.sigma_known ? kNormal975 : stats::StudentTQuantile(0.975, best.fit.dof);
+  q.d_star_mm = std::exp(mean);
+  q.log_standard_error = se;
+  q.ci95.lo = std::exp(mean - t * se);
+  q.ci95.hi = std::exp(mean + t * se);
+  // Every curve the data leave a real chance (kQuotedMinWeight of the
+  // weight) keeps its own interval inside the quoted one: where two shapes
+  // fit alike but place D* apart, the average can sit between them with an
+  // interval that misses both truths.
+  int spanned = 0;
+  for (const Member& x : members) {
+    if (x.weight < kQuotedMinWeight) continue;
+    q.ci95.lo = std::min(*q.ci95.lo, std::exp(x.log_d - t * x.log_se));
+    q.ci95.hi = std::max(*q.ci95.hi, std::exp(x.log_d + t * x.log_se));
+    ++spanned;
+  }
+  // Where the best model's profile-likelihood interval reaches further (a
+  // curved objective, few settings), it is taken in: the union of the two.
+  const Interval& profile = best.d_star.ci95_profile;
+  const bool widened = profile.lo && profile.hi && (*profile.lo < *q.ci95.lo || *profile.hi > *q.ci95.hi);
+  if (profile.lo && profile.hi) {
+    q.ci95.lo = std::min(*q.ci95.lo, *profile.lo);
+    q.ci95.hi = std::max(*q.ci95.hi, *profile.hi);
+  }
+  std::stable_sort(members.begin(), members.end(), [](const Member& a, const Member& b) { return a.weight > b.weight; });
+  std::string parts;
+  double lowest = kInfinity, highest = 0.0;
+  for (const Member& x : members) {
+    q.weights.emplace_back(x.m->name, x.weight);
+    parts += fmt::format("{}{} {:.0f}%", parts.empty() ? "" : ", ", x.m->name, 100.0 * x.weight);
+    if (x.weight < 0.01) continue;  // the range of the models that carry weight
+    lowest = std::min(lowest, x.m->d_star.value);
+    highest = std::max(highest, x.m->d_star.value);
+  }
+  const bool sandwich_wider = best.d_star.sandwich_standard_error && best.d_star.standard_error &&
+                              *best.d_star.sandwich_standard_error > *best.d_star.standard_error;
+  q.method = members.size() > 1
+                 ? fmt::format("average of {} peaked models' D* by Akaike weight ({}), with an unconditional "
+                               "log-scale error: each model's error plus the spread between their D*",
+                               members.size(), parts)
+                 : fmt::format("{}'s D*, on the log scale", best.name);
+  if (spanned > 1) {
+    q.method += fmt::format(", spanning the intervals of the {} models with {:.0f}% of the weight or more", spanned,
+                            100.0 * kQuotedMinWeight);
+  }
+  if (widened) q.method += fmt::format(", widened to take in {}'s profile-likelihood interval", best.name);
+  q.why = members.size() > 1
+              ? fmt::format("it allows for not knowing which curve is right (the models with 1% of the weight or "
+                            "more put D* from {:.3g} to {:.3g} mm){}; the best model's own interval does not",
+                            lowest, highest, sandwich_wider ? " and for scatter that grows with C_p (the sandwich error is wider)" : "")
+              : fmt::format("{}{}", peaked_fitted == 1 ? "it is the one peaked model fitted"
+                                                       : "the other peaked models are unusable, saturated or place "
+                                                         "D* outside the tested range",
+                            sandwich_wider ? "; the sandwich error is wider than the model-based one (the scatter "
+                                             "varies with C_p), so the interval uses it"
+                                           : "");
+}
+
 }  // namespace
 
 const char* ToString(BootstrapMethod method) {
@@ -734,6 +833,7 @@ CpFitResult FitCp(const CpData& data, const CpFitOptions& options) {
   FitReferences(ctx, &result.models);
 
   RankAndChoose(&result);
+  Quote(&result);
   return result;
 }
 

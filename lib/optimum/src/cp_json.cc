@@ -23,6 +23,7 @@ json EstimateJson(const Estimate& e) {
   j["parameter"] = e.name;
   j["value"] = e.value;
   j["stderr"] = Opt(e.standard_error);
+  j["stderr_sandwich"] = Opt(e.sandwich_standard_error);
   j["ci95"] = IntervalJson(e.ci95);
   j["ci95_bootstrap"] = IntervalJson(e.ci95_bootstrap);
   j["ci95_profile"] = IntervalJson(e.ci95_profile);
@@ -92,6 +93,16 @@ json FitJson(const CpFitResult& result, const CpFitOptions& options,
   j["rule"] = result.rule;
   j["best"] = result.best.empty() ? json(nullptr) : json(result.best);
   j["reason"] = result.best.empty() ? json(result.no_optimum_reason) : json(nullptr);
+  const QuotedOptimum& q = result.quoted;
+  if (q.d_star_mm) {
+    json weights = json::object();
+    for (const auto& [name, w] : q.weights) weights[name] = w;
+    j["quoted"] = {{"d_star_mm", *q.d_star_mm}, {"ci95", IntervalJson(q.ci95)},
+                   {"log_standard_error", Opt(q.log_standard_error)}, {"weights", weights},
+                   {"method", q.method}, {"why", q.why}};
+  } else {
+    j["quoted"] = nullptr;
+  }
   j["warnings"] = result.warnings;
   j["flags"] = FlagsJson(result.flags);
   json models = json::array();
@@ -219,6 +230,10 @@ std::string FitText(const CpFitResult& result) {
   if (!best) out += "\nNo optimum: " + result.no_optimum_reason + "\n";
   if (best) {
     out += fmt::format("\nBest: {} ({})\n", best->name, best->formula);
+    if (const QuotedOptimum& q = result.quoted; q.d_star_mm) {
+      out += fmt::format("Quote: D* = {:.4g} mm, 95% CI [{:.4g}, {:.4g}] mm: {}. Why: {}.\n", *q.d_star_mm,
+                         q.ci95.lo.value_or(NAN), q.ci95.hi.value_or(NAN), q.method, q.why);
+    }
     out += "Optimum:\n" + EstimateText(best->d_star, best->bootstrap);
     if (best->sessions.empty()) {
       out += EstimateText(best->c_star, best->bootstrap);

@@ -201,6 +201,10 @@ void FitSection(Report& report, const FitRun& run) {
                                  "(bootstrap).",
                                  best->name, Num(best->d_star.value), IntervalText(best->d_star.ci95),
                                  IntervalText(best->d_star.ci95_profile), IntervalText(best->d_star.ci95_bootstrap)));
+    if (const optimum::QuotedOptimum& q = r.quoted; q.d_star_mm) {
+      report.Paragraph(fmt::format("D* to quote: {} mm, 95% CI {}: {}. Why this one: {}.", Num(*q.d_star_mm),
+                                   IntervalText(q.ci95), q.method, q.why));
+    }
   }
 
   // The figure: data per session, every model, the best with its band, D*.

@@ -47,6 +47,10 @@ struct SolverOptions {
   // model's σ² (JᵀJ)⁻¹: right when the residual spread varies from point to
   // point. Fits with a robust loss always use the M-estimator sandwich.
   bool sandwich_covariance = false;
+  // Also compute the sandwich covariance beside the one used for the
+  // standard errors (FitResult::sandwich_covariance), for a caller that
+  // wants both: an interval that holds whether or not the spread varies.
+  bool also_sandwich = false;
   // Parameters held at their start value (profile likelihood), by index.
   std::vector<int> fixed_params;
 
@@ -95,6 +99,9 @@ struct FitResult {
   // Covariance and correlation of the parameter values (p, not ln p), row-major p × p.
   std::vector<double> covariance;
   std::vector<double> correlation;
+  // The sandwich covariance in the same layout, when computed (the fit's own
+  // covariance is one, or SolverOptions::also_sandwich); else empty.
+  std::vector<double> sandwich_covariance;
   std::vector<double> residuals;  // weighted residuals at the optimum
 
   double Value(std::string_view name) const;  // throws std::out_of_range for an unknown name

@@ -78,6 +78,9 @@ struct Estimate {
   std::string name;  // parameter name, e.g. "d_star_mm" or "c_star_mm2_s[paper_fine]"
   double value = 0.0;
   std::optional<double> standard_error;
+  // From the sandwich covariance, which holds when the spread varies from
+  // point to point (computed beside the fit's own for the main fits).
+  std::optional<double> sandwich_standard_error;
   Interval ci95;  // covariance based
   Interval ci95_bootstrap;
   Interval ci95_profile;
@@ -135,6 +138,29 @@ struct ModelFit {
   int num_levels = 1;  // leading c_star parameters: one per session (joint) or one
 };
 
+// The D* to quote, with its 95% interval: the Akaike-weighted average of
+// the peaked models' D* (those with a usable, unsaturated fit and D* inside
+// the tested range), on the log scale. Its standard error is Burnham and
+// Anderson's unconditional one (2002, eq. 6.12),
+//   s̄² = Σ w_i (s_i² + (ln D*_i − ln D̄*)²),
+// with s_i each model's error of ln D* (the larger of its model-based and
+// sandwich errors): it adds the spread between the models' D* (not knowing
+// the shape) to each one's own error, and holds when the scatter grows with
+// C_p. The interval then takes in the own log-scale interval of every model
+// with 5% of the weight or more (two shapes that fit alike can place D*
+// apart, and the average between them would miss both), and the best
+// model's profile-likelihood interval when one was computed. With one such
+// model it is that model's log-scale interval, widened to the sandwich error
+// where that is larger.
+struct QuotedOptimum {
+  std::optional<double> d_star_mm;  // nullopt: no optimum to quote (CpFitResult::no_optimum_reason)
+  Interval ci95;
+  std::optional<double> log_standard_error;  // s̄
+  std::vector<std::pair<std::string, double>> weights;  // model, its weight among the averaged ones
+  std::string method;  // what the interval is, one line
+  std::string why;     // why it is the one to quote, one line
+};
+
 struct CpFitResult {
   CpData data;
   NoiseModel noise = NoiseModel::kAdditive;  // as fitted
@@ -149,6 +175,7 @@ struct CpFitResult {
   std::string rule;  // how `best` was chosen
   std::vector<std::string> warnings;
   std::vector<DataFlag> flags;  // CheckCpData of the data (the fit keeps every point)
+  QuotedOptimum quoted;         // the D* and interval to quote (empty when best is "")
 
   // The model called `best`, or nullptr when no optimum is supported.
   const ModelFit* Best() const;
