@@ -60,7 +60,7 @@ endif()
 stemcut_add_test(NAME fit_test SOURCES fit/nist.cc fit/nist_test.cc fit/solver_test.cc
                  DEPS stemcut::fit fmt::fmt)
 stemcut_add_test(NAME optimum_statistics_test SOURCES optimum/coverage_test.cc optimum/statistics_test.cc
-                 optimum/quoted_coverage_test.cc
+                 optimum/quoted_coverage_test.cc optimum/plan_test.cc
                  DEPS stemcut::optimum stemcut::synth LABELS statistical)
 stemcut_add_test(NAME optimum_test SOURCES optimum/cp_fit_test.cc optimum/honest_optimum_test.cc
                  DEPS stemcut::optimum stemcut::synth)

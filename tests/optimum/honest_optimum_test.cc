@@ -17,7 +17,11 @@
 
 #include "stemcut/core/data_checks.h"
 #include "stemcut/optimum/cp_fit.h"
+#include "stemcut/core/csv.h"
+#include "stemcut/core/error.h"
 #include "stemcut/optimum/cp_report.h"
+#include "stemcut/optimum/plan.h"
+#include "stemcut/trials/table_reader.h"
 #include "optimum/draw.h"
 
 namespace stemcut::optimum {
@@ -86,6 +90,53 @@ TEST(QuotedOptimum, OneModelIsItsOwnIntervalAndSeveralAreAllHeld) {
   EXPECT_FALSE(flat.quoted.d_star_mm);
   EXPECT_TRUE(FitJson(flat, CpFitOptions{}, {})["quoted"].is_null());
   EXPECT_DOUBLE_EQ(FitJson(all, o, {})["quoted"]["d_star_mm"].get<double>(), *all.quoted.d_star_mm);
+}
+
+// The planner refuses to plan around no optimum, checks its options, and
+// writes a template the trial reader takes once the lab fills it in.
+TEST(Plan, RefusesWithoutAnOptimumAndWritesATemplateThatReadsBack) {
+  PlanOptions p;
+  p.trials = 4;
+  p.simulations = 5;
+  CpFitOptions o;
+  o.profile = false;
+  const CpData flat = CollectCpData(Draw([](double) { return 1.2; }, kSpots, 6, 0.12, 302));
+  try {
+    PlanNextTrials(flat, o, p);
+    ADD_FAILURE() << "planned around flat data";
+  } catch (const InputError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("no optimum to plan around: "));
+  }
+  std::string error;
+  PlanOptions bad = p;
+  bad.trials = 1;
+  EXPECT_FALSE(bad.Validate(&error));
+  EXPECT_THAT(error, HasSubstr("--trials"));
+  bad = p;
+  bad.candidate_spots_mm = {0.5, -1.0};
+  EXPECT_FALSE(bad.Validate(&error));
+  EXPECT_THAT(error, HasSubstr("--spots"));
+
+  const auto curve = [](double d) { return 1.6 * std::exp(-std::pow(std::log(d / 0.85), 2) / (2 * 0.5 * 0.5)); };
+  p.candidate_spots_mm = {0.4, 0.9, 1.6};
+  const Plan plan = PlanNextTrials(CollectCpData(Draw(curve, kSpots, 4, 0.12, 303)), o, p);
+  // 3 singles, 3 pairs, the even spread.
+  EXPECT_EQ(plan.designs.size(), 7u);
+  std::string csv = PlanTemplateCsv(plan.designs.front(), plan.session);
+  int rows = 0;
+  std::string filled;
+  for (size_t at = 0, next; at < csv.size(); at = next + 1, ++rows) {
+    next = csv.find('\n', at);
+    std::string line = csv.substr(at, next - at);
+    if (rows > 0) line = line.substr(0, line.size() - 1) + "2.2,1.5";  // the lab's stem and time
+    filled += line + "\n";
+  }
+  EXPECT_EQ(rows, 5);  // header + 4 trials
+  TrialSet set;
+  ReadReport report;
+  AppendTable(ParseCsv(filled, "next.csv"), &set, &report);
+  ASSERT_EQ(set.trials.size(), 4u);
+  EXPECT_EQ(set.trials[0].session, plan.session);
 }
 
 TEST(HonestOptimum, SaturatedDesignsSaySo) {

@@ -14,6 +14,7 @@ int LateralMain(std::vector<std::string> args, Context& ctx);
 int SynthMain(std::vector<std::string> args, Context& ctx);
 int FitMain(std::vector<std::string> args, Context& ctx);
 int TuneMain(std::vector<std::string> args, Context& ctx);
+int PlanMain(std::vector<std::string> args, Context& ctx);
 int ExportMain(std::vector<std::string> args, Context& ctx);
 int ParamsMain(std::vector<std::string> args, Context& ctx);
 int TimeMain(std::vector<std::string> args, Context& ctx);
@@ -44,6 +45,7 @@ constexpr Command kCommands[] = {
     {"lateral", "does lateral laser speed change cut velocity? (regression, ANOVA, verdict)",
      &LateralMain},
     {"fit", "fit C_p against spot diameter; rank models; optimum D* with 95% intervals", &FitMain},
+    {"plan", "where to test next: the spot diameters and trials that narrow D*'s interval most", &PlanMain},
     {"tune", "robust lens placement, cut-time model and laser on-time limit from a fit", &TuneMain},
     {"export", "write a tuned set as params.bin, params.json and params.h", &ExportMain},
     {"params", "show or check a parameter file (bin, json or header)", &ParamsMain},

@@ -10,6 +10,7 @@
 #include "stemcut/core/output_table.h"
 #include "stemcut/optimum/cp_data.h"
 #include "stemcut/optimum/cp_fit.h"
+#include "stemcut/optimum/plan.h"
 #include "stemcut/synth/study.h"
 #include "stemcut/device/link_client.h"
 #include "stemcut/localize/accuracy.h"
@@ -53,6 +54,19 @@ struct FitCommandOptions {
   bool Validate(std::string* error) const;
 };
 int RunFit(const FitCommandOptions& options, Context& ctx);
+
+struct PlanCommandOptions {
+  std::vector<std::string> files;             // trial or summary tables, at least one
+  optimum::CpDataOptions data;                // which experiments and sessions
+  optimum::CpFitOptions fit;                  // as for fit
+  optimum::PlanOptions plan;                  // candidates, trials, simulations
+  std::string template_csv;                   // "" = no template
+  OutputFormat format = OutputFormat::kText;  // text or json
+  std::string output;                         // "" = stdout
+
+  bool Validate(std::string* error) const;
+};
+int RunPlan(const PlanCommandOptions& options, Context& ctx);
 
 struct TuneCommandOptions {
   tune::TuneOptions tune;                     // fit, configs, cut tables, objective
