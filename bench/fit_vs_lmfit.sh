@@ -17,20 +17,23 @@ trap 'rm -rf "$work"' EXIT
   -o "$work/study.csv" 2>/dev/null
 echo "study: $(($(grep -vc '^#' "$work/study.csv") - 1)) trials" >&2
 
-echo "== stemcut (results)"
-taskset -c 0 "$stemcut" fit "$work/study.csv" --model auto --bootstrap 2000 --no-profile \
-  | grep -E "^ +[0-9]+  |95% CI, bootstrap" | head -8
-echo "== lmfit (results)"
-taskset -c 0 /usr/bin/python3 bench/lmfit_fit.py "$work/study.csv" 2000 | tee "$work/lmfit.txt"
+for noise in additive multiplicative; do
+  echo "== noise model: $noise"
+  echo "== stemcut (results)"
+  taskset -c 0 "$stemcut" fit "$work/study.csv" --model auto --bootstrap 2000 --no-profile --noise "$noise" \
+    | grep -E "^ +[0-9]+  |95% CI, bootstrap" | head -8
+  echo "== lmfit (results)"
+  taskset -c 0 /usr/bin/python3 bench/lmfit_fit.py "$work/study.csv" 2000 "$noise" | tee "$work/lmfit.txt"
 
-echo "== timing, side by side (hyperfine, median)"
-hyperfine -N --warmup 1 --runs "${RUNS_STEMCUT:-10}" --export-json "$work/stemcut.json" \
-  "taskset -c 0 $stemcut fit $work/study.csv --model auto --bootstrap 2000 --no-profile --format json -o $work/out.json" >&2
-hyperfine -N --warmup 0 --runs "${RUNS_LMFIT:-3}" --export-json "$work/lmfit.json" \
-  "taskset -c 0 /usr/bin/python3 bench/lmfit_fit.py $work/study.csv 2000" >&2
-/usr/bin/python3 - "$work/stemcut.json" "$work/lmfit.json" <<'PY'
+  echo "== timing, side by side (hyperfine, median)"
+  hyperfine -N --warmup 1 --runs "${RUNS_STEMCUT:-10}" --export-json "$work/stemcut.json" \
+    "taskset -c 0 $stemcut fit $work/study.csv --model auto --bootstrap 2000 --no-profile --noise $noise --format json -o $work/out.json" >&2
+  hyperfine -N --warmup 0 --runs "${RUNS_LMFIT:-3}" --export-json "$work/lmfit.json" \
+    "taskset -c 0 /usr/bin/python3 bench/lmfit_fit.py $work/study.csv 2000 $noise" >&2
+  /usr/bin/python3 - "$work/stemcut.json" "$work/lmfit.json" "$noise" <<'PY'
 import json, sys
 s = json.load(open(sys.argv[1]))["results"][0]["median"]
 l = json.load(open(sys.argv[2]))["results"][0]["median"]
-print(f"stemcut median {s:.3f} s, lmfit median {l:.3f} s, ratio {l / s:.1f}x")
+print(f"{sys.argv[3]}: stemcut median {s:.3f} s, lmfit median {l:.3f} s, ratio {l / s:.1f}x")
 PY
+done

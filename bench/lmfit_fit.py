@@ -7,7 +7,9 @@ same four models in the same parameterisation, the same deterministic starts
 (levels at the best setting mean, D* at the best setting and on a geometric
 grid, shapes 0.5/1/2/4), the best start kept, then N bootstrap refits per model
 (trials resampled within each setting, each refit started at the optimum).
-Prints each model's D* and the wall time of the whole fit.
+Prints each model's D* and the wall time of the whole fit. A third argument
+"multiplicative" fits ln C_p against ln f(D) instead, as `--noise
+multiplicative` does.
 """
 import csv
 import math
@@ -38,6 +40,18 @@ def blowoff(d, c_star_mm2_s, d_star_mm):
     return np.maximum(0.0, c_star_mm2_s * x * (1.0 - np.log(x)))
 
 
+def _log(v):
+    return np.log(np.maximum(v, 1e-300))
+
+
+# ln f(D) of each model, for the multiplicative noise model.
+LOG_MODELS = {
+    "lognormal": lambda d, c_star_mm2_s, d_star_mm, s: _log(lognormal(d, c_star_mm2_s, d_star_mm, s)),
+    "gamma": lambda d, c_star_mm2_s, d_star_mm, n: _log(gamma(d, c_star_mm2_s, d_star_mm, n)),
+    "rational": lambda d, c_star_mm2_s, d_star_mm: _log(rational(d, c_star_mm2_s, d_star_mm)),
+    "blowoff": lambda d, c_star_mm2_s, d_star_mm: _log(blowoff(d, c_star_mm2_s, d_star_mm)),
+}
+
 MODELS = [("lognormal", lognormal, ["s"]), ("gamma", gamma, ["n"]),
           ("rational", rational, []), ("blowoff", blowoff, [])]
 
@@ -64,8 +78,13 @@ def starts(x, y, shapes):
     return [(level, d, s) for d in ds for s in shape_values]
 
 
-def fit_model(func, shapes, x, y, start):
-    model = lmfit.Model(func)
+def fit_model(func, shapes, x, y, start, multiplicative=False):
+    # Multiplicative noise: ln C_p against ln f(D), as `stemcut fit --noise multiplicative`.
+    if multiplicative:
+        model = lmfit.Model(LOG_MODELS[func.__name__])
+        y = np.log(y)
+    else:
+        model = lmfit.Model(func)
     params = model.make_params()
     params["c_star_mm2_s"].set(value=start[0], min=1e-12)
     params["d_star_mm"].set(value=start[1], min=1e-12)
@@ -77,6 +96,7 @@ def fit_model(func, shapes, x, y, start):
 def main():
     path = sys.argv[1]
     bootstrap = int(sys.argv[2])
+    multiplicative = len(sys.argv) > 3 and sys.argv[3] == "multiplicative"
     x, y = read(path)
     settings = [np.flatnonzero(x == d) for d in sorted(set(x))]
     rng = np.random.default_rng(1)
@@ -85,7 +105,7 @@ def main():
     for name, func, shapes in MODELS:
         best = None
         for start in starts(x, y, shapes):
-            r = fit_model(func, shapes, x, y, start)
+            r = fit_model(func, shapes, x, y, start, multiplicative)
             fits += 1
             if r.success and (best is None or r.chisqr < best.chisqr):
                 best = r
@@ -94,7 +114,7 @@ def main():
         dstars = []
         for _ in range(bootstrap):
             idx = np.concatenate([rng.choice(s, size=len(s), replace=True) for s in settings])
-            r = fit_model(func, shapes, x[idx], y[idx], start)
+            r = fit_model(func, shapes, x[idx], y[idx], start, multiplicative)
             fits += 1
             if r.success:
                 dstars.append(r.params["d_star_mm"].value)
