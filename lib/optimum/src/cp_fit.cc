@@ -23,6 +23,8 @@ constexpr double kNormal975 = 1.959963984540054;     // z(0.975)
 // The quoted D* interval takes in the own interval of every peaked model
 // with at least this share of the Akaike weight (QuotedOptimum).
 constexpr double kQuotedMinWeight = 0.05;
+// The D* range the quote's reason names: models with this share or more.
+constexpr double kQuotedRangeMinWeight = 0.01;
 constexpr int kMinBootstrapFits = 20;
 // Models within 2 AICc of each other have comparable support (Burnham and
 // Anderson): a peak must beat every curve without one by more than this.
@@ -528,6 +530,13 @@ void FitAll(const Context& ctx, std::vector<ModelFit>* out) {
 // the tested spot diameters and the design has more spot diameters than the
 // model has parameters. Otherwise `best` stays empty and no_optimum_reason
 // says why.
+// The tested spot diameters' range, mm.
+std::pair<double, double> TestedRange(const CpData& data) {
+  double lo = kInfinity, hi = 0.0;
+  for (const auto& p : data.points) lo = std::min(lo, p.spot_diameter_mm), hi = std::max(hi, p.spot_diameter_mm);
+  return {lo, hi};
+}
+
 void RankAndChoose(CpFitResult* result) {
   const CpData& data = result->data;
   std::vector<ModelFit*> usable;
@@ -552,9 +561,7 @@ void RankAndChoose(CpFitResult* result) {
       "more than 2 AICc, its D* lies within the tested spot diameters and there are more spot "
       "diameters than it has parameters; BIC shown for reference";
 
-  double xmin = kInfinity, xmax = 0.0;
-  for (const auto& p : data.points)
-    xmin = std::min(xmin, p.spot_diameter_mm), xmax = std::max(xmax, p.spot_diameter_mm);
+  const auto [xmin, xmax] = TestedRange(data);
   auto inside = [&](const ModelFit& m) {
     return m.d_star.value >= xmin && m.d_star.value <= xmax;
   };
@@ -627,8 +634,7 @@ void Quote(CpFitResult* result) {
   QuotedOptimum& q = result->quoted;
   if (result->best.empty()) return;
   const CpData& data = result->data;
-  double xmin = kInfinity, xmax = 0.0;
-  for (const auto& p : data.points) xmin = std::min(xmin, p.spot_diameter_mm), xmax = std::max(xmax, p.spot_diameter_mm);
+  const auto [xmin, xmax] = TestedRange(data);
   struct Member {
     const ModelFit* m;
     double weight, log_d, log_se;
@@ -685,7 +691,7 @@ void Quote(CpFitResult* result) {
   for (const Member& x : members) {
     q.weights.emplace_back(x.m->name, x.weight);
     parts += fmt::format("{}{} {:.0f}%", parts.empty() ? "" : ", ", x.m->name, 100.0 * x.weight);
-    if (x.weight < 0.01) continue;  // the range of the models that carry weight
+    if (x.weight < kQuotedRangeMinWeight) continue;
     lowest = std::min(lowest, x.m->d_star.value);
     highest = std::max(highest, x.m->d_star.value);
   }
@@ -702,9 +708,9 @@ void Quote(CpFitResult* result) {
   }
   if (widened) q.method += fmt::format(", widened to take in {}'s profile-likelihood interval", best.name);
   q.why = members.size() > 1
-              ? fmt::format("it allows for not knowing which curve is right (the models with 1% of the weight or "
-                            "more put D* from {:.3g} to {:.3g} mm){}; the best model's own interval does not",
-                            lowest, highest, sandwich_wider ? " and for scatter that grows with C_p (the sandwich error is wider)" : "")
+              ? fmt::format("it allows for not knowing which curve is right (the models with {:.0f}% of the weight "
+                            "or more put D* from {:.3g} to {:.3g} mm){}; the best model's own interval does not",
+                            100.0 * kQuotedRangeMinWeight, lowest, highest, sandwich_wider ? " and for scatter that grows with C_p (the sandwich error is wider)" : "")
               : fmt::format("{}{}", peaked_fitted == 1 ? "it is the one peaked model fitted"
                                                        : "the other peaked models are unusable, saturated or place "
                                                          "D* outside the tested range",
