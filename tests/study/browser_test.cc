@@ -194,12 +194,9 @@ void ExpectRenders(const std::string& study) {
       << ReadText(log2);
 
   // Not blank: plenty of non-white pixels, in more than a handful of colours.
-  png_image image{};
-  image.version = PNG_IMAGE_VERSION;
-  ASSERT_TRUE(png_image_begin_read_from_file(&image, shot.c_str())) << image.message;
-  image.format = PNG_FORMAT_RGB;
-  std::vector<png_byte> pixels(PNG_IMAGE_SIZE(image));
-  ASSERT_TRUE(png_image_finish_read(&image, nullptr, pixels.data(), 0, nullptr)) << image.message;
+  const Image screenshot = ReadPng(shot);
+  ASSERT_GT(screenshot.width, 0);
+  const std::vector<png_byte>& pixels = screenshot.rgb;
   size_t ink = 0;
   std::set<uint32_t> colours;
   for (size_t i = 0; i + 2 < pixels.size(); i += 3) {

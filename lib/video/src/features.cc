@@ -161,16 +161,14 @@ size_t ReadVint(const unsigned char* p, const unsigned char* end, uint64_t* valu
 // unknown size, as live writers leave it, says nothing); an MP4 (ISO base
 // media, 'ftyp' first) is a sequence of top-level boxes, each with its size
 // (a size of 0 runs to the end of the file), and the declared length is the
-// end of the first box that reaches or passes the end of the file.
-uint64_t DeclaredBytes(const std::string& path) {
+// end of the first box that reaches or passes the end of the file (file_size,
+// the caller's stat of it).
+uint64_t DeclaredBytes(const std::string& path, uint64_t file_size) {
   std::ifstream in(path, std::ios::binary);
   unsigned char head[256] = {};
   in.read(reinterpret_cast<char*>(head), sizeof head);
   const unsigned char* end = head + in.gcount();
   if (end - head >= 8 && std::memcmp(head + 4, "ftyp", 4) == 0) {
-    std::error_code ec;
-    const uint64_t file_size = fs::file_size(path, ec);
-    if (ec) return 0;
     uint64_t at = 0;
     while (at < file_size) {
       unsigned char box[16] = {};
@@ -216,10 +214,11 @@ uint64_t DeclaredBytes(const std::string& path) {
 // A file shorter than its header declares was cut, however cleanly what is
 // left decodes (checked before decoding).
 void CheckDeclaredBytes(const std::string& path) {
-  const uint64_t declared = DeclaredBytes(path);
   std::error_code ec;
   const uint64_t size = fs::file_size(path, ec);
-  if (ec || declared == 0 || size >= declared) return;
+  if (ec) return;
+  const uint64_t declared = DeclaredBytes(path, size);
+  if (declared == 0 || size >= declared) return;
   throw InputError(InFile(path), fmt::format("the file has {} bytes but its header declares {}: truncated, or "
                                              "still being written",
                                              size, declared));
