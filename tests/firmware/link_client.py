@@ -493,6 +493,13 @@ class TraceP(object):
         return self.line
 
 
+class TraceC(object):
+    __slots__ = ("ms", "fruit", "line")
+
+    def __repr__(self):
+        return self.line
+
+
 class TraceLog(object):
     __slots__ = ("text", "line")
 
@@ -504,6 +511,7 @@ _T_RE = re.compile(r"^T (\d+) L([01]) S(-?\d+) B([01])([01])([01]) I([01]) A([01
 _X_RE = re.compile(r"^X (\d+) ((?:[0-9a-fA-F]{2})+)$")
 _F_RE = re.compile(r"^F (\d+) ([0-9a-fA-F]{8})$")
 _P_RE = re.compile(r"^P (\d+)$")
+_C_RE = re.compile(r"^C (\d+) (\d+)$")
 _LOG_RE = re.compile(r"^[a-z]")
 
 
@@ -512,7 +520,7 @@ class TraceParseError(ValueError):
 
 
 def parse_trace_line(line):
-    """One UART1 line (without the line end) -> TraceT/X/F/P/Log.
+    """One UART1 line (without the line end) -> TraceT/X/F/P/C/Log.
     Raises TraceParseError for a line that fits none of the documented forms."""
     line = line.rstrip("\r\n")
     c = line[:1]
@@ -556,6 +564,15 @@ def parse_trace_line(line):
         p.ms = int(m.group(1))
         p.line = line
         return p
+    if c == "C":
+        m = _C_RE.match(line)
+        if not m:
+            raise TraceParseError(line)
+        s = TraceC()
+        s.ms = int(m.group(1))
+        s.fruit = int(m.group(2))
+        s.line = line
+        return s
     if _LOG_RE.match(line):
         lg = TraceLog()
         lg.text = line
@@ -768,8 +785,10 @@ def self_test():
     fl = parse_trace_line("F 5 deadBEEF")
     check(fl.ms == 5 and fl.crc == 0xDEADBEEF, "F line")
     check(parse_trace_line("P 3").ms == 3, "P line")
+    c = parse_trace_line("C 11874 4")
+    check(c.ms == 11874 and c.fruit == 4, "C line")
     check(isinstance(parse_trace_line("state: cut, alarm 0"), TraceLog), "log line")
-    for bad in ("T 1 L2 S0 B000 I1 A1 0 0 0", "X 1 abc", "Q 1", ""):
+    for bad in ("T 1 L2 S0 B000 I1 A1 0 0 0", "X 1 abc", "Q 1", "C 5", "C 5 x", ""):
         try:
             parse_trace_line(bad)
             fails.append("trace accepted %r" % bad)

@@ -932,7 +932,7 @@ class RandomHost(object):
 
 class Trace(object):
     def __init__(self, lines, V):
-        self.T, self.X, self.F, self.P, self.logs = [], [], [], [], []
+        self.T, self.X, self.F, self.P, self.C, self.logs = [], [], [], [], [], []
         self.order = []
         self.timed = []          # (wall time received, line) of lines that carry a tick
         for wall, text in lines:
@@ -954,6 +954,8 @@ class Trace(object):
                 self.F.append(e)
             elif isinstance(e, lc.TraceP):
                 self.P.append(e)
+            elif isinstance(e, lc.TraceC):
+                self.C.append(e)
             else:
                 self.logs.append(e)
         self.tms = [t.ms for t in self.T]
@@ -1080,6 +1082,13 @@ def oracle(records, trace, uart0, defaults_blob, scene_start, V, counts, ops):
             break
     if T:
         V.check(T[0].laser == 0, "S7-powerup-laser", T[0].ms, "first T line has the laser on: %s" % T[0].line)
+    # A stem parts once, and only under the laser: it was on in the tick before
+    # the C line (the plant advances after the tick's trace).
+    parted = set()
+    for c in trace.C:
+        V.check(c.fruit not in parted, "C-once", c.ms, "fruit %d parted twice: %s" % (c.fruit, c.line))
+        parted.add(c.fruit)
+        V.check(trace.laser_at(c.ms - 1) == 1, "C-laser", c.ms, "a stem parted with the laser off: %s" % c.line)
     boot_f = [f for f in trace.F if f.ms <= pms + 5]
     V.check(len(boot_f) >= 1, "trace-boot-F", pms, "no F line at power-up")
 
