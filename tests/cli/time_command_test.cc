@@ -76,6 +76,14 @@ TEST(TimeCommand, BadVideosExitTwoNamingEachFileAndTheRestIsStillWritten) {
   EXPECT_NE(err.find(good + ": ROI spot=380,0,50,50 lies outside the 384x216 frame"), std::string::npos) << err;
   EXPECT_EQ(RunCli({"time", good, "--roi", "glow=1,2,3,4"}, nullptr, &err), kExitBadInput);
   EXPECT_NE(err.find("--roi expects spot="), std::string::npos) << err;
+  // Each --roi takes one region, so videos may follow it.
+  std::string json;
+  EXPECT_EQ(RunCli({"time", "--no-cache", "--roi", "spot=1,2,30,40", "--roi", "exit=5,6,7,8", good}, &json, &err),
+            kExitOk)
+      << err;
+  const auto rois = nlohmann::json::parse(json).at("videos")[0].at("rois");
+  EXPECT_EQ(rois.at("spot").at("w"), 30);
+  EXPECT_EQ(rois.at("exit").at("source"), "given");
   EXPECT_EQ(RunCli({"time", good, "--shard", "3/2"}, nullptr, &err), kExitBadInput);
   EXPECT_EQ(RunCli({"time"}, nullptr, &err), kExitBadInput);
   EXPECT_NE(err.find("no videos given"), std::string::npos);

@@ -140,7 +140,8 @@ int TimeMain(std::vector<std::string> args, Context& ctx) {
   app.add_option("videos", options.videos, "Video files");
   app.add_option("--roi", options.rois,
                  "Region in pixels of the decoded frame: spot=x,y,w,h, exit=x,y,w,h, fruit=x,y,w,h "
-                 "(repeatable; a given region wins over the automatic one)");
+                 "(repeat the option for each region; a given region wins over the automatic one)")
+      ->allow_extra_args(false);
   app.add_option("--config", options.config, "YAML timing settings (and a videos list), see docs");
   app.add_option("--capture-fps", options.capture_fps,
                  "Frame rate the scene was filmed at, for slow-motion files stored at a lower rate");
