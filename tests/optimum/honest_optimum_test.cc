@@ -232,5 +232,90 @@ TEST(DataChecks, AnOutlyingTrialIsFlaggedAndCleanStudiesRarelyAre) {
   EXPECT_LT(flagged, 0.005 * trials) << flagged << " of " << trials;
 }
 
+// Sessions at their own levels (stems stored differently), the same spots.
+TrialSet Sessions(const std::function<double(double)>& curve, const std::vector<double>& levels, int per,
+                  double noise, uint64_t seed) {
+  TrialSet all;
+  for (size_t s = 0; s < levels.size(); ++s) {
+    TrialSet one = Draw([&](double d) { return levels[s] * curve(d); }, kSpots, per, noise, seed + 7919 * s);
+    for (Trial& t : one.trials) {
+      t.trial_id = "s" + std::to_string(s) + "-" + t.trial_id;
+      t.session = "session" + std::to_string(s);
+      all.trials.push_back(t);
+    }
+  }
+  return all;
+}
+
+std::vector<DataFlag> Only(const std::vector<DataFlag>& flags, DataCheck check) {
+  std::vector<DataFlag> out;
+  for (const DataFlag& f : flags) {
+    if (f.check == check) out.push_back(f);
+  }
+  return out;
+}
+
+// A whole setting timed twice too long (60 fps clips of one day taken as
+// 30 fps): its trials agree with each other, so only the other
+// sessions at that spot can show it.
+TEST(DataChecks, ASettingThatDepartsFromTheOtherSessionsIsFlagged) {
+  auto curve = [](double d) { return 1.6 * std::exp(-std::pow(std::log(d / 0.85), 2) / 0.5); };
+  for (const size_t sessions : {2u, 3u}) {
+    std::vector<double> levels = {1.0, 0.7, 1.25};
+    levels.resize(sessions);
+    TrialSet set = Sessions(curve, levels, 5, 0.10, 77);
+    for (Trial& t : set.trials) {
+      if (t.session == "session1" && t.spot_diameter_mm == 1.0) t.pierce_time_s = *t.pierce_time_s * 2.0;
+    }
+    const std::vector<DataFlag> flags = CheckCpData(CollectCpData(set));
+    EXPECT_TRUE(Only(flags, DataCheck::kTrialOutlier).empty());
+    const auto settings = Only(flags, DataCheck::kSettingOutlier);
+    ASSERT_FALSE(settings.empty()) << sessions;
+    // With three sessions the median polish isolates the setting; with two
+    // the pair disagrees and both are named.
+    EXPECT_EQ(settings.size(), sessions == 2 ? 2u : 1u);
+    EXPECT_EQ(settings[sessions == 2 ? 1 : 0].item, "session1 at 1 mm");
+    EXPECT_THAT(settings[0].Text(), HasSubstr("setting_outlier: setting session"));
+  }
+  // Clean multi-session studies at different levels: settings rarely flagged.
+  int flagged = 0, settings = 0;
+  for (uint64_t seed = 1; seed <= 60; ++seed) {
+    const std::vector<double> levels = {1.0, 0.6 + 0.1 * static_cast<double>(seed % 7), 1.3};
+    const TrialSet clean = Sessions(curve, levels, 3 + static_cast<int>(seed % 5),
+                                    0.05 + 0.05 * static_cast<double>(seed % 4), 5000 + seed);
+    flagged += static_cast<int>(Only(CheckCpData(CollectCpData(clean)), DataCheck::kSettingOutlier).size());
+    settings += 3 * static_cast<int>(kSpots.size());
+  }
+  EXPECT_LE(flagged, 0.01 * settings) << flagged << " of " << settings;
+}
+
+// A pierce time recorded in the wrong unit (ms read as s, or a frame count)
+// is flagged even where its setting has too few trials for the outlier test.
+TEST(DataChecks, ADurationNoPierceOfThatStemAtThatSpotCouldTakeIsFlagged) {
+  auto curve = [](double d) { return 1.6 * std::exp(-std::pow(std::log(d / 0.85), 2) / 2.0); };
+  TrialSet set = Draw(curve, kSpots, 1, 0.15, 31);  // one trial per setting
+  set.trials[3].pierce_time_s = *set.trials[3].pierce_time_s * 1000.0;
+  const std::vector<DataFlag> flags = CheckCpData(CollectCpData(set));
+  ASSERT_EQ(flags.size(), 1u);
+  EXPECT_EQ(flags[0].check, DataCheck::kImplausibleDuration);
+  EXPECT_EQ(flags[0].item, "t3");
+  EXPECT_THAT(flags[0].detail, HasSubstr("0.00102 times the median of the study's 8 trials"));
+  // The paper's own spread of C_p over its whole spot range is far inside it.
+  TrialSet paper;
+  const double spots[] = {3.79, 3.18, 2.56, 1.94, 1.32, 0.71, 0.09};
+  const double cp[] = {0.26, 0.38, 0.64, 0.66, 1.21, 1.72, 0.28};
+  for (int i = 0; i < 7; ++i) {
+    Trial t;
+    t.trial_id = "p" + std::to_string(i);
+    t.session = "coarse";
+    t.experiment = Experiment::kSpotCoarse;
+    t.spot_diameter_mm = spots[i];
+    t.stem_diameter_mm = 2.3;
+    t.pierce_time_s = 2.3 * spots[i] / cp[i];
+    paper.trials.push_back(t);
+  }
+  EXPECT_TRUE(CheckCpData(CollectCpData(paper)).empty());
+}
+
 }  // namespace
 }  // namespace stemcut::optimum

@@ -138,6 +138,110 @@ double RobustSd(const std::vector<double>& v) {
   return std::max(1.4826 * Mad(v), kMinSpreadLog);
 }
 
+// C_p normalises the pierce time by the stem and the spot, so a trial whose
+// C_p is a factor of ten from the study's median is not a pierce of that stem
+// at that spot, whatever the curve: the paper's whole spot range spans a
+// factor of 7 in C_p.
+void ImplausibleDurations(const CpData& data, std::vector<DataFlag>* flags) {
+  constexpr size_t kMinTrials = 5;
+  if (data.points.size() < kMinTrials) return;
+  std::vector<double> logs;
+  for (const CpPoint& p : data.points) logs.push_back(std::log(p.pierce_constant_mm2_s));
+  const double median = Median(logs);
+  const double factor = InfoOf(DataCheck::kImplausibleDuration).threshold;
+  for (size_t i = 0; i < data.points.size(); ++i) {
+    const CpPoint& p = data.points[i];
+    const double ratio = std::exp(logs[i] - median);
+    if (ratio <= factor && ratio >= 1.0 / factor) continue;
+    flags->push_back({DataCheck::kImplausibleDuration, p.label,
+                      fmt::format("C_p {:.4g} mm^2/s at spot {:g} mm ({}) is {:.3g} times the median of the "
+                                  "study's {} trials ({:.4g})",
+                                  p.pierce_constant_mm2_s, p.spot_diameter_mm, data.sessions[p.session], ratio,
+                                  data.points.size(), std::exp(median))});
+  }
+}
+
+// Settings across sessions. Sessions differ in level (stems stored and
+// warmed differently), so each setting's median ln C_p m[s][d] is split by
+// median polish into a session level a[s], a spot effect b[d] and a residual
+// e[s][d] = m - a - b. A residual far beyond what the trials' scatter and
+// the other residuals allow marks a whole setting that departs from the
+// shape the other sessions show at that spot: a wrong capture rate, a lens
+// moved, a stem batch swapped. With two sessions the residuals come in
+// opposite pairs and both settings of the pair are flagged: the data cannot
+// say which one is off.
+void SettingOutliers(const CpData& data, double trial_sd, std::vector<DataFlag>* flags) {
+  constexpr int kMinSharedSpots = 3;
+  constexpr size_t kMinResidualsForMad = 10;
+  struct Setting {
+    int session;
+    double spot_mm;
+    double median_log;
+    int n;
+  };
+  std::map<int, std::vector<double>> logs;
+  std::map<int, const CpPoint*> first;
+  for (const CpPoint& p : data.points) {
+    logs[p.setting].push_back(std::log(p.pierce_constant_mm2_s));
+    first.emplace(p.setting, &p);
+  }
+  std::map<double, std::set<int>> sessions_at;  // spot -> sessions that tested it
+  for (const auto& [setting, p] : first) sessions_at[p->spot_diameter_mm].insert(p->session);
+  std::vector<Setting> cells;
+  for (const auto& [setting, p] : first) {
+    if (sessions_at[p->spot_diameter_mm].size() < 2) continue;
+    cells.push_back({p->session, p->spot_diameter_mm, Median(logs[setting]),
+                     static_cast<int>(logs[setting].size())});
+  }
+  std::map<int, int> shared_spots;
+  for (const Setting& c : cells) ++shared_spots[c.session];
+  std::erase_if(cells, [&](const Setting& c) { return shared_spots[c.session] < kMinSharedSpots; });
+  std::set<int> sessions;
+  std::set<double> spots;
+  for (const Setting& c : cells) sessions.insert(c.session), spots.insert(c.spot_mm);
+  if (sessions.size() < 2) return;
+  std::map<int, double> level;
+  std::map<double, double> effect;
+  for (int iteration = 0; iteration < 20; ++iteration) {
+    for (int s : sessions) {
+      std::vector<double> v;
+      for (const Setting& c : cells) {
+        if (c.session == s) v.push_back(c.median_log - effect[c.spot_mm]);
+      }
+      level[s] = Median(v);
+    }
+    for (double d : spots) {
+      std::vector<double> v;
+      for (const Setting& c : cells) {
+        if (c.spot_mm == d) v.push_back(c.median_log - level[c.session]);
+      }
+      effect[d] = Median(v);
+    }
+  }
+  std::vector<double> residuals;
+  for (const Setting& c : cells) residuals.push_back(c.median_log - level[c.session] - effect[c.spot_mm]);
+  const double mad_sd = residuals.size() >= kMinResidualsForMad ? 1.4826 * Mad(residuals) : 0.0;
+  // A two-way additive fit leaves residuals of variance
+  // sigma_m^2 (S-1)(D-1)/(S D), sigma_m that of a setting's median
+  // (1.2533 sigma / sqrt(n) for large n, the mean's below 3 trials).
+  const double s_count = static_cast<double>(sessions.size()), d_count = static_cast<double>(spots.size());
+  const double shrink = std::sqrt((s_count - 1.0) * (d_count - 1.0) / (s_count * d_count));
+  const double limit = InfoOf(DataCheck::kSettingOutlier).threshold;
+  for (size_t i = 0; i < cells.size(); ++i) {
+    const Setting& c = cells[i];
+    const double median_factor = c.n >= 3 ? 1.2533 : 1.0;
+    const double noise_sd = median_factor * trial_sd / std::sqrt(static_cast<double>(c.n)) * shrink;
+    const double sd = std::max(mad_sd, noise_sd);
+    const double z = residuals[i] / sd;
+    if (std::abs(z) <= limit) continue;
+    flags->push_back({DataCheck::kSettingOutlier,
+                      fmt::format("{} at {:g} mm", data.sessions[c.session], c.spot_mm),
+                      fmt::format("its median C_p {:.4g} mm^2/s ({} trials) is {:.3g} times what the other "
+                                  "sessions at {:g} mm predict for this session's level, {:+.2g} robust sd",
+                                  std::exp(c.median_log), c.n, std::exp(residuals[i]), c.spot_mm, z)});
+  }
+}
+
 }  // namespace
 
 // Each trial against the median of the other trials of its setting (leave
@@ -164,6 +268,7 @@ std::vector<DataFlag> CheckCpData(const CpData& data) {
       pooled.push_back(std::log(data.points[i].pierce_constant_mm2_s) - *reference[i]);
     }
   }
+  ImplausibleDurations(data, &flags);
   if (pooled.size() < kMinPooled) return flags;
   const double sd = RobustSd(pooled);
   const double limit = InfoOf(DataCheck::kTrialOutlier).threshold;
@@ -179,6 +284,14 @@ std::vector<DataFlag> CheckCpData(const CpData& data) {
                                  p.pierce_constant_mm2_s / std::exp(*reference[i]), std::exp(*reference[i]),
                                  z)});
   }
+  // A trial's own scatter: each pooled difference also carries the noise of
+  // the median of the k others it is taken from (variance pi/2k for k >= 3).
+  std::vector<double> others_per_setting;
+  for (const auto& [setting, members] : by_setting) {
+    if (members.size() >= kMinOthers + 1) others_per_setting.push_back(static_cast<double>(members.size() - 1));
+  }
+  const double k = Median(others_per_setting);
+  SettingOutliers(data, sd / std::sqrt(1.0 + (k >= 3 ? M_PI / 2.0 : 1.0) / k), &flags);
   return flags;
 }
 

@@ -64,6 +64,28 @@ std::vector<DataFlag> CheckTimings(const std::vector<const VideoTiming*>& timing
     if (pierce && detach && *detach < *pierce) {
       order(fmt::format("detach at {:.4g} s comes before pierce at {:.4g} s", *detach, *pierce).c_str());
     }
+    const double lit = InfoOf(DataCheck::kExitLitAtLaserOn).threshold;
+    if (t->exit_rise_at_laser_on && *t->exit_rise_at_laser_on >= lit) {
+      flags.push_back({DataCheck::kExitLitAtLaserOn, t->path,
+                       fmt::format("the exit region{} rose by {:.2g} of the pierce's step within 50 ms of "
+                                   "laser_on",
+                                   t->roi_given[static_cast<int>(RoiKind::kExit)] ? " (given)" : " (automatic)",
+                                   *t->exit_rise_at_laser_on)});
+    }
+    // Durations in frames: a pierce two frames after laser_on is a time of
+    // +-50%, whatever the frame rate.
+    const auto& on_event = t->at(EventKind::kLaserOn).event;
+    const double min_frames = InfoOf(DataCheck::kShortDuration).threshold;
+    std::string short_events;
+    for (EventKind k : {EventKind::kPierce, EventKind::kDetach}) {
+      const auto& e = t->at(k).event;
+      if (!on_event || !e || e->frame <= on_event->frame) continue;  // event_order's case
+      const int64_t frames = e->frame - on_event->frame;
+      if (static_cast<double>(frames) >= min_frames) continue;
+      short_events += fmt::format("{}{} {} frame{} after laser_on ({:.4g} s)", short_events.empty() ? "" : "; ",
+                                  ToString(k), frames, frames == 1 ? "" : "s", e->time_s - on_event->time_s);
+    }
+    if (!short_events.empty()) flags.push_back({DataCheck::kShortDuration, t->path, short_events});
   }
   return flags;
 }

@@ -475,6 +475,7 @@ void Detector::DetectPierce(VideoTiming* out) {
   }
   const int64_t end = off_frame_ >= 0 ? off_frame_ : n_;
   // Light that reached the exit region with the glow itself is not a pierce.
+  const double b0 = b;
   const auto after_on = Slice(e, on_frame_, std::min(end, on_frame_ + Frames(0.05, 2)));
   if (!after_on.empty()) b = std::max(b, *std::min_element(after_on.begin(), after_on.end()));
   const int64_t t = FindStep(e, on_frame_ + 1, end, b, b + rise, b + 4.0 * sd, on_frame_);
@@ -487,6 +488,7 @@ void Detector::DetectPierce(VideoTiming* out) {
   }
   const auto level = Slice(e, t, std::min(end, t + Frames(0.05, 2)));
   pierce.event = MakeEvent(t, (Median(level) - b) / sd);
+  if (Median(level) > b0) out->exit_rise_at_laser_on = (b - b0) / (Median(level) - b0);
 }
 
 void Detector::DetectDetach(VideoTiming* out) {
@@ -703,6 +705,7 @@ nlohmann::json ToJson(const VideoTiming& v) {
           {"reasons", reasons},
           {"pierce_time_s", OptionalJson(v.pierce_time_s)},
           {"cut_time_s", OptionalJson(v.cut_time_s)},
+          {"exit_rise_at_laser_on", OptionalJson(v.exit_rise_at_laser_on)},
           {"warnings", v.warnings}};
 }
 
@@ -749,6 +752,7 @@ VideoTiming VideoTimingFromJson(const nlohmann::json& j) {
   }
   v.pierce_time_s = OptionalFromJson(j, "pierce_time_s");
   v.cut_time_s = OptionalFromJson(j, "cut_time_s");
+  v.exit_rise_at_laser_on = OptionalFromJson(j, "exit_rise_at_laser_on");
   v.warnings = j.at("warnings").get<std::vector<std::string>>();
   return v;
 }

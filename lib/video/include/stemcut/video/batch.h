@@ -25,7 +25,7 @@
 namespace stemcut::video {
 
 // Bumped whenever the detection changes what it reports (invalidates caches).
-inline constexpr int kTimingAlgorithmVersion = 1;
+inline constexpr int kTimingAlgorithmVersion = 2;
 
 struct Shard {
   int index = 1;  // K, 1-based

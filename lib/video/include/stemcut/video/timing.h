@@ -126,6 +126,11 @@ struct VideoTiming {
   std::array<EventResult, 4> events;       // by EventKind
   std::optional<double> pierce_time_s;     // pierce - laser_on
   std::optional<double> cut_time_s;        // detach (refined) - laser_on
+  // How far the exit region had risen within 50 ms of laser_on, as a fraction
+  // of the pierce's step over the baseline (absent without a pierce). Light
+  // through the stem comes only with the pierce, so a large value means the
+  // region sees the glow, its spill or smoke (data check exit_lit_at_laser_on).
+  std::optional<double> exit_rise_at_laser_on;
   std::vector<std::string> warnings;
   std::vector<Signal> signals;             // spot, exit, fruit drop (not serialised)
   std::vector<double> frame_times_s;       // per frame, scaled (not serialised)
