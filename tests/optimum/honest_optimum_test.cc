@@ -289,6 +289,18 @@ TEST(DataChecks, ASettingThatDepartsFromTheOtherSessionsIsFlagged) {
   EXPECT_LE(flagged, 0.01 * settings) << flagged << " of " << settings;
 }
 
+// Three trials per setting and one of them 30 times off: the median of "the
+// other two" of a good trial is dragged halfway to the wild one, so only
+// once the wild trial is out of the references are the good ones fair.
+TEST(DataChecks, OneWildTrialOfThreeDoesNotTakeItsNeighboursWithIt) {
+  auto curve = [](double d) { return 1.6 * std::exp(-std::pow(std::log(d / 0.85), 2) / 2.0); };
+  TrialSet set = Draw(curve, kSpots, 3, 0.05, 41);
+  set.trials[7].pierce_time_s = *set.trials[7].pierce_time_s * 30.0;
+  const std::vector<DataFlag> flags = Only(CheckCpData(CollectCpData(set)), DataCheck::kTrialOutlier);
+  ASSERT_EQ(flags.size(), 1u);
+  EXPECT_EQ(flags[0].item, "t7");
+}
+
 // A pierce time recorded in the wrong unit (ms read as s, or a frame count)
 // is flagged even where its setting has too few trials for the outlier test.
 TEST(DataChecks, ADurationNoPierceOfThatStemAtThatSpotCouldTakeIsFlagged) {

@@ -255,34 +255,53 @@ std::vector<DataFlag> CheckCpData(const CpData& data) {
   constexpr size_t kMinOthers = 2, kMinPooled = 10;
   std::map<int, std::vector<size_t>> by_setting;
   for (size_t i = 0; i < data.points.size(); ++i) by_setting[data.points[i].setting].push_back(i);
-  std::vector<std::optional<double>> reference(data.points.size());
+  auto log_cp = [&](size_t i) { return std::log(data.points[i].pierce_constant_mm2_s); };
+  // The median of the setting's other trials, leaving out those already
+  // flagged; none with fewer than kMinOthers left.
+  auto reference = [&](const std::vector<size_t>& members, size_t i,
+                       const std::set<size_t>& flagged) -> std::optional<double> {
+    std::vector<double> others;
+    for (size_t j : members) {
+      if (j != i && !flagged.count(j)) others.push_back(log_cp(j));
+    }
+    if (others.size() < kMinOthers) return std::nullopt;
+    return Median(others);
+  };
   std::vector<double> pooled;
   for (const auto& [setting, members] : by_setting) {
-    if (members.size() < kMinOthers + 1) continue;
     for (size_t i : members) {
-      std::vector<double> others;
-      for (size_t j : members) {
-        if (j != i) others.push_back(std::log(data.points[j].pierce_constant_mm2_s));
-      }
-      reference[i] = Median(others);
-      pooled.push_back(std::log(data.points[i].pierce_constant_mm2_s) - *reference[i]);
+      if (const auto ref = reference(members, i, {})) pooled.push_back(log_cp(i) - *ref);
     }
   }
   ImplausibleDurations(data, &flags);
   if (pooled.size() < kMinPooled) return flags;
   const double sd = RobustSd(pooled);
   const double limit = InfoOf(DataCheck::kTrialOutlier).threshold;
-  for (size_t i = 0; i < data.points.size(); ++i) {
-    if (!reference[i]) continue;
-    const CpPoint& p = data.points[i];
-    const double z = (std::log(p.pierce_constant_mm2_s) - *reference[i]) / sd;
-    if (std::abs(z) <= limit) continue;
-    flags.push_back({DataCheck::kTrialOutlier, p.label,
-                     fmt::format("C_p {:.4g} mm^2/s at spot {:g} mm ({}) is {:.3g} times the median of "
-                                 "the other trials of its setting ({:.4g}), {:+.2g} robust sd",
-                                 p.pierce_constant_mm2_s, p.spot_diameter_mm, data.sessions[p.session],
-                                 p.pierce_constant_mm2_s / std::exp(*reference[i]), std::exp(*reference[i]),
-                                 z)});
+  // Within a setting, the most extreme trial beyond the limit is flagged and
+  // left out of its neighbours' references, then the rest are tested again:
+  // with 3 trials the median of "the other two" is their mean, which one
+  // wild trial would drag far enough to flag the good ones.
+  for (const auto& [setting, members] : by_setting) {
+    std::set<size_t> flagged;
+    for (;;) {
+      std::optional<size_t> worst;
+      double worst_z = 0.0, worst_ref = 0.0;
+      for (size_t i : members) {
+        if (flagged.count(i)) continue;
+        const auto ref = reference(members, i, flagged);
+        if (!ref) continue;
+        const double z = (log_cp(i) - *ref) / sd;
+        if (std::abs(z) > limit && std::abs(z) > std::abs(worst_z)) worst = i, worst_z = z, worst_ref = *ref;
+      }
+      if (!worst) break;
+      flagged.insert(*worst);
+      const CpPoint& p = data.points[*worst];
+      flags.push_back({DataCheck::kTrialOutlier, p.label,
+                       fmt::format("C_p {:.4g} mm^2/s at spot {:g} mm ({}) is {:.3g} times the median of "
+                                   "the other trials of its setting ({:.4g}), {:+.2g} robust sd",
+                                   p.pierce_constant_mm2_s, p.spot_diameter_mm, data.sessions[p.session],
+                                   p.pierce_constant_mm2_s / std::exp(worst_ref), std::exp(worst_ref), worst_z)});
+    }
   }
   // A trial's own scatter: each pooled difference also carries the noise of
   // the median of the k others it is taken from (variance pi/2k for k >= 3).
