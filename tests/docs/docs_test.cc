@@ -15,6 +15,7 @@
 #include "stemcut/controller/link.h"
 #include "stemcut/controller/replies.h"
 #include "stemcut/params/schema.h"
+#include "stemcut/video/timing.h"
 
 namespace stemcut {
 namespace {
@@ -173,6 +174,22 @@ TEST(DataChecksPage, EveryRuleWithItsItemAndThreshold) {
     EXPECT_EQ(rows[i].at(1), info.item);
     EXPECT_EQ(std::stod(rows[i].at(2)), info.threshold) << info.key;
     EXPECT_EQ(rows[i].at(3), info.unit) << info.key;
+  }
+}
+
+TEST(TimingPage, EverySettingWithItsDefaultRangeAndUnit) {
+  const auto rows = Table(Read("docs/timing.md"), "## Settings");
+  ASSERT_EQ(rows.size(), std::size(video::kTimingSettings));
+  for (size_t i = 0; i < rows.size(); ++i) {
+    const video::TimingSettingInfo& s = video::kTimingSettings[i];
+    EXPECT_EQ(rows[i].at(0), s.key);
+    EXPECT_EQ(std::stod(rows[i].at(1)), s.default_value) << s.key;
+    const std::string range = rows[i].at(2);
+    const size_t to = range.find(" to ");
+    ASSERT_NE(to, std::string::npos) << s.key;
+    EXPECT_EQ(std::stod(range.substr(0, to)), s.min) << s.key;
+    EXPECT_EQ(std::stod(range.substr(to + 4)), s.max) << s.key;
+    EXPECT_EQ(rows[i].at(3), s.unit) << s.key;
   }
 }
 

@@ -7,6 +7,8 @@
 
 #include <filesystem>
 
+#include <fmt/format.h>
+
 #include "stemcut/core/atomic_file.h"
 #include "stemcut/synth/trial_video.h"
 #include "stemcut/video/accuracy.h"
@@ -242,6 +244,65 @@ TEST_F(SuiteTest, JsonRoundTripsAndReviewFilesAreDeterministic) {
   }
   EXPECT_EQ(stemcut::testing::ReadText(fa.sheet_png).substr(1, 3), "PNG");
   EXPECT_NE(stemcut::testing::ReadText(fa.signals_svg).find("<svg"), std::string::npos);
+}
+
+// What the detector reports on the standard suite, rounded well above the
+// last bits a compiler may change: event frames, refined times to 0.1 ms,
+// scores to a unit, regions, absent events. FNV-1a over that text.
+uint64_t OutputDigest(const std::vector<VideoTiming>& timings) {
+  std::string text;
+  for (const VideoTiming& t : timings) {
+    text += std::filesystem::path(t.path).filename().string();
+    for (EventKind k : kEventKinds) {
+      const auto& e = t.at(k).event;
+      if (!e) {
+        text += fmt::format(" {}:-", ToString(k));
+        continue;
+      }
+      text += fmt::format(" {}:{}:{:.0f}:{:.0f}", ToString(k), e->frame, std::round(e->score),
+                          e->refined_time_s ? std::round(*e->refined_time_s * 1e4) : -1.0);
+    }
+    for (const auto& roi : t.rois) text += roi ? " " + roi->ToString() : " -";
+    text += "\n";
+  }
+  uint64_t h = 1469598103934665603ull;
+  for (unsigned char c : text) h = (h ^ c) * 1099511628211ull;
+  return h;
+}
+
+// The digest of that output for each algorithm version. When the detector's
+// output changes, cached timings are stale: bump kTimingAlgorithmVersion
+// (batch.h) and add a row here, never edit an old one.
+struct RecordedOutput {
+  int version;
+  uint64_t digest;
+};
+constexpr RecordedOutput kRecordedOutputs[] = {
+    {3, 0x60dbf775e86b40d7ull},
+};
+
+TEST_F(SuiteTest, AChangeInTheDetectorsOutputComesWithANewAlgorithmVersion) {
+  std::vector<std::string> paths;
+  std::vector<VideoTruth> truths;
+  WriteAll(&paths, &truths);
+  BatchOptions options;
+  options.jobs = 2;
+  std::vector<VideoTiming> timings;
+  for (const auto& o : TimeVideos(paths, options)) {
+    ASSERT_TRUE(o.timing) << o.error;
+    timings.push_back(*o.timing);
+  }
+  const uint64_t digest = OutputDigest(timings);
+  const RecordedOutput& latest = kRecordedOutputs[std::size(kRecordedOutputs) - 1];
+  EXPECT_EQ(latest.version, kTimingAlgorithmVersion) << "add a row for the new version";
+  EXPECT_EQ(latest.digest, digest) << fmt::format(
+      "the detector's output on the standard suite changed (digest 0x{:x}): bump kTimingAlgorithmVersion "
+      "and add {{{}, 0x{:x}ull}} to kRecordedOutputs",
+      digest, kTimingAlgorithmVersion + 1, digest);
+  for (size_t i = 1; i < std::size(kRecordedOutputs); ++i) {
+    EXPECT_GT(kRecordedOutputs[i].version, kRecordedOutputs[i - 1].version);
+    EXPECT_NE(kRecordedOutputs[i].digest, kRecordedOutputs[i - 1].digest);
+  }
 }
 
 TEST(TimingConfig, ReadsRoisSettingsAndVideosRelativeToTheFile) {

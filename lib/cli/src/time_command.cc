@@ -142,7 +142,7 @@ int TimeMain(std::vector<std::string> args, Context& ctx) {
                  "Region in pixels of the decoded frame: spot=x,y,w,h, exit=x,y,w,h, fruit=x,y,w,h "
                  "(repeat the option for each region; a given region wins over the automatic one)")
       ->allow_extra_args(false);
-  app.add_option("--config", options.config, "YAML timing settings (and a videos list), see docs");
+  app.add_option("--config", options.config, "YAML timing settings (and a videos list), see docs/timing.md");
   app.add_option("--capture-fps", options.capture_fps,
                  "Frame rate the scene was filmed at, for slow-motion files stored at a lower rate");
   AddFormatOption(app, &options.format, {OutputFormat::kJson, OutputFormat::kCsv});

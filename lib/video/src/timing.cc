@@ -51,19 +51,16 @@ bool FromString(std::string_view name, RoiKind* kind) {
 }
 
 bool TimingOptions::Validate(std::string* error) const {
-  auto fail = [&](const char* message) {
-    *error = message;
-    return false;
-  };
   if (!(capture_fps == 0.0 || (capture_fps >= 1.0 && capture_fps <= 100000.0))) {
-    return fail("capture_fps must be 0 (the container's timestamps are the scene's) or in [1, 100000] frames/s");
+    *error = "capture_fps must be 0 (the container's timestamps are the scene's) or in [1, 100000] frames/s";
+    return false;
   }
-  if (!(baseline_s > 0.0 && baseline_s <= 60.0)) return fail("baseline_s must be in (0, 60]");
-  if (!(on_min_rise > 0.0 && on_min_rise < 255.0)) return fail("on_min_rise must be in (0, 255)");
-  if (!(exit_min_rise > 0.0 && exit_min_rise < 255.0)) return fail("exit_min_rise must be in (0, 255)");
-  if (!(threshold_sigmas >= 1.0 && threshold_sigmas <= 100.0)) return fail("threshold_sigmas must be in [1, 100]");
-  if (!(fall_min_px > 0.0 && fall_min_px <= 1000.0)) return fail("fall_min_px must be in (0, 1000]");
-  if (!(red_min > 0.0 && red_min < 255.0)) return fail("red_min must be in (0, 255)");
+  for (const TimingSettingInfo& s : kTimingSettings) {
+    const double v = this->*s.field;
+    if (v >= s.min && v <= s.max) continue;  // false for NaN
+    *error = fmt::format("{} must be in [{:g}, {:g}] {}, got {:g}", s.key, s.min, s.max, s.unit, v);
+    return false;
+  }
   return true;
 }
 
@@ -71,11 +68,10 @@ nlohmann::json TimingOptions::ToJson() const {
   auto roi = [](const std::optional<Roi>& r) -> nlohmann::json {
     return r ? nlohmann::json(r->ToString()) : nlohmann::json(nullptr);
   };
-  return {{"roi_spot", roi(spot)},           {"roi_exit", roi(exit)},
-          {"roi_fruit", roi(fruit)},         {"capture_fps", capture_fps},
-          {"baseline_s", baseline_s},        {"on_min_rise", on_min_rise},
-          {"exit_min_rise", exit_min_rise},  {"threshold_sigmas", threshold_sigmas},
-          {"fall_min_px", fall_min_px},      {"red_min", red_min}};
+  nlohmann::json j = {{"roi_spot", roi(spot)}, {"roi_exit", roi(exit)}, {"roi_fruit", roi(fruit)},
+                      {"capture_fps", capture_fps}};
+  for (const TimingSettingInfo& s : kTimingSettings) j[std::string(s.key)] = this->*s.field;
+  return j;
 }
 
 namespace {
@@ -253,14 +249,14 @@ void Detector::ComputeGainAndBaseline() {
     baseline_[c] = Median(values);
     for (double v : values) residuals.push_back(v - baseline_[c]);
   }
-  sigma_ = std::max(0.5, MadSigma(residuals));
+  sigma_ = std::max(o_.min_noise_sigma, MadSigma(residuals));
   // A cell whose baseline swings more than noise does (an edge under shake)
   // must rise by that much more before it counts.
   restless_.assign(cells, 0.0);
   for (size_t c = 0; c < cells; ++c) {
     double swing = 0.0;
     for (int64_t t = 0; t < k_; ++t) swing = std::max(swing, std::abs(residuals[c * k_ + t]));
-    restless_[c] = std::max(0.0, 1.5 * swing - 4.0 * sigma_);
+    restless_[c] = std::max(0.0, o_.restless_gain * swing - o_.restless_free_sigmas * sigma_);
   }
 }
 
@@ -290,7 +286,7 @@ void Detector::FindRois(VideoTiming* out) {
       }
     }
   }
-  const int64_t same = Frames(0.01, 2);  // onsets this close count as one event
+  const int64_t same = Frames(o_.onset_merge_s, 2);  // onsets this close count as one event
   const double on_threshold = std::max(o_.on_min_rise, o_.threshold_sigmas * sigma_);
   if (o_.spot) {
     spot_ = ToCells(*o_.spot, f_);
@@ -402,11 +398,11 @@ Event Detector::MakeEvent(int64_t frame, double score) const {
 // crossing. (Inter-frame codecs leak a faint trace of a change into the frames
 // before it; that trace is not the event.)
 int64_t FindStep(const std::vector<double>& s, int64_t from, int64_t to, double baseline,
-                 double threshold, double noise_floor, int64_t floor) {
+                 double threshold, double noise_floor, int64_t floor, double walkback_fraction) {
   for (int64_t t = from; t < to; ++t) {
     if (!(s[t] >= threshold)) continue;
     if (t + 1 < to && !(s[t + 1] >= threshold)) continue;
-    const double low = std::max(noise_floor, baseline + 0.4 * (s[t] - baseline));
+    const double low = std::max(noise_floor, baseline + walkback_fraction * (s[t] - baseline));
     while (t - 1 > floor && s[t - 1] >= low) --t;
     return t;
   }
@@ -424,9 +420,9 @@ void Detector::DetectGlow(VideoTiming* out) {
   const std::vector<double> s = MaxRise(*spot_);
   const auto base = Slice(s, 0, k_);
   const double b = Median(base);
-  const double sd = std::max({0.5, MadSigma(base), sigma_});
+  const double sd = std::max({o_.min_noise_sigma, MadSigma(base), sigma_});
   const double rise = std::max(o_.on_min_rise, o_.threshold_sigmas * sd);
-  on_frame_ = FindStep(s, 1, n_, b, b + rise, b + 4.0 * sd, 0);
+  on_frame_ = FindStep(s, 1, n_, b, b + rise, b + o_.step_floor_sigmas * sd, 0, o_.step_walkback_fraction);
   out->signals.push_back(Signal{"spot rise", s, b, b + rise});
   if (on_frame_ < 0) {
     on.reason = fmt::format("no glow: the spot region never rose {:.0f} luma levels above its baseline",
@@ -434,13 +430,13 @@ void Detector::DetectGlow(VideoTiming* out) {
     off.reason = "no laser_on";
     return;
   }
-  const auto plateau_values = Slice(s, on_frame_, on_frame_ + Frames(0.1, 3));
+  const auto plateau_values = Slice(s, on_frame_, on_frame_ + Frames(o_.plateau_s, 3));
   const double plateau = Median(plateau_values);
   on.event = MakeEvent(on_frame_, (plateau - b) / sd);
   // The glow is often saturated, so its fall at laser_off shows as a drop to
   // well under the plateau rather than to the baseline.
-  const double off_level = b + 0.7 * (plateau - b);
-  const int64_t hold = 3;
+  const double off_level = b + o_.off_fraction * (plateau - b);
+  const auto hold = static_cast<int64_t>(o_.off_hold_frames);
   for (int64_t t = on_frame_ + 1; t < n_; ++t) {
     bool below = true;
     for (int64_t u = t; u < std::min(n_, t + hold) && below; ++u) below = s[u] < off_level;
@@ -466,7 +462,7 @@ void Detector::DetectPierce(VideoTiming* out) {
   const std::vector<double> e = MaxRise(*exit_);
   const auto base = Slice(e, 0, k_);
   double b = Median(base);
-  const double sd = std::max({0.5, MadSigma(base), sigma_});
+  const double sd = std::max({o_.min_noise_sigma, MadSigma(base), sigma_});
   const double rise = std::max(o_.exit_min_rise, o_.threshold_sigmas * sd);
   if (on_frame_ < 0) {
     out->signals.push_back(Signal{"exit rise", e, b, kNaN});
@@ -476,9 +472,10 @@ void Detector::DetectPierce(VideoTiming* out) {
   const int64_t end = off_frame_ >= 0 ? off_frame_ : n_;
   // Light that reached the exit region with the glow itself is not a pierce.
   const double b0 = b;
-  const auto after_on = Slice(e, on_frame_, std::min(end, on_frame_ + Frames(0.05, 2)));
+  const auto after_on = Slice(e, on_frame_, std::min(end, on_frame_ + Frames(o_.glow_spill_s, 2)));
   if (!after_on.empty()) b = std::max(b, *std::min_element(after_on.begin(), after_on.end()));
-  const int64_t t = FindStep(e, on_frame_ + 1, end, b, b + rise, b + 4.0 * sd, on_frame_);
+  const int64_t t = FindStep(e, on_frame_ + 1, end, b, b + rise, b + o_.step_floor_sigmas * sd, on_frame_,
+                            o_.step_walkback_fraction);
   out->signals.push_back(Signal{"exit rise", e, b, b + rise});
   if (t < 0) {
     pierce.reason = fmt::format(
@@ -486,7 +483,7 @@ void Detector::DetectPierce(VideoTiming* out) {
         off_frame_ >= 0 ? "laser_off" : "the end", rise);
     return;
   }
-  const auto level = Slice(e, t, std::min(end, t + Frames(0.05, 2)));
+  const auto level = Slice(e, t, std::min(end, t + Frames(o_.glow_spill_s, 2)));
   pierce.event = MakeEvent(t, (Median(level) - b) / sd);
   if (Median(level) > b0) out->exit_rise_at_laser_on = (b - b0) / (Median(level) - b0);
 }
@@ -540,8 +537,8 @@ void Detector::DetectDetach(VideoTiming* out) {
   }
   const auto rest = Slice(top, 0, k_);
   const double y0 = Median(rest);
-  const double sd = std::max(0.1, MadSigma(rest));
-  const double threshold = o_.fall_min_px + 4.0 * sd;
+  const double sd = std::max(o_.min_edge_sigma_px, MadSigma(rest));
+  const double threshold = o_.fall_min_px + o_.fall_noise_sigmas * sd;
   std::vector<double> drop(n_, kNaN);
   for (int64_t t = 0; t < n_; ++t) drop[t] = top[t] - y0;
   out->signals.push_back(Signal{"fruit drop (px)", drop, 0.0, threshold});
@@ -549,7 +546,7 @@ void Detector::DetectDetach(VideoTiming* out) {
     detach.reason = "no laser_on";
     return;
   }
-  auto gone = [&](int64_t t) { return std::isnan(top[t]) && total[t] < 0.3 * mass0; };
+  auto gone = [&](int64_t t) { return std::isnan(top[t]) && total[t] < o_.gone_mass_fraction * mass0; };
   auto moving = [&](int64_t t) { return gone(t) || drop[t] >= threshold; };
   int64_t frame = -1;
   for (int64_t t = on_frame_ + 1; t < n_; ++t) {
@@ -562,10 +559,12 @@ void Detector::DetectDetach(VideoTiming* out) {
     detach.reason = "the fruit did not fall after laser_on";
     return;
   }
-  Event e = MakeEvent(frame, gone(frame) ? 99.0 : drop[frame] / sd);
+  // A fruit gone from the band fell at least to the band's bottom.
+  const double frame_bottom_px = f_.rows * f_.cell_px;
+  Event e = MakeEvent(frame, (gone(frame) ? frame_bottom_px - y0 : drop[frame]) / sd);
   // Release time from the fall: sqrt(drop) is linear in time from rest.
   std::vector<double> ts, roots;
-  for (int64_t t = frame; t < n_ && ts.size() < 40; ++t) {
+  for (int64_t t = frame; t < n_ && static_cast<double>(ts.size()) < o_.ballistic_max_frames; ++t) {
     if (std::isnan(drop[t]) || drop[t] < threshold) break;
     if (top[t] > (f_.rows - 1) * f_.cell_px) break;  // the edge leaves the frame
     if (!roots.empty() && std::sqrt(drop[t]) < roots.back()) break;

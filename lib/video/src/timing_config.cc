@@ -10,11 +10,8 @@ namespace stemcut::video {
 void ReadTimingSection(const std::string& path, const YAML::Node& node, const std::string& prefix,
                        TimingOptions* options) {
   if (!node.IsMap()) throw InputError(YamlWhere(path, node, prefix), "expected a mapping for '" + prefix + "'");
-  const std::map<std::string, double*> numbers = {
-      {"capture_fps", &options->capture_fps},     {"baseline_s", &options->baseline_s},
-      {"on_min_rise", &options->on_min_rise},     {"exit_min_rise", &options->exit_min_rise},
-      {"threshold_sigmas", &options->threshold_sigmas}, {"fall_min_px", &options->fall_min_px},
-      {"red_min", &options->red_min}};
+  std::map<std::string, double*> numbers = {{"capture_fps", &options->capture_fps}};
+  for (const TimingSettingInfo& s : kTimingSettings) numbers[std::string(s.key)] = &(options->*s.field);
   std::set<std::string> known = {"roi"};
   for (const auto& [k, v] : numbers) known.insert(k);
   CheckYamlKeys(path, node, prefix + ".", known);

@@ -25,7 +25,7 @@
 namespace stemcut::video {
 
 // Bumped whenever the detection changes what it reports (invalidates caches).
-inline constexpr int kTimingAlgorithmVersion = 2;
+inline constexpr int kTimingAlgorithmVersion = 3;
 
 struct Shard {
   int index = 1;  // K, 1-based

@@ -57,6 +57,58 @@ inline constexpr std::array<RoiKind, 3> kRoiKinds = {RoiKind::kSpot, RoiKind::kE
 const char* ToString(RoiKind kind);  // "spot", "exit", "fruit"
 bool FromString(std::string_view name, RoiKind* kind);
 
+// Every number the detector decides with, in one table:
+// X(field, default, min, max, unit, meaning), bounds inclusive. The
+// TimingOptions fields, their check, the JSON of the effective settings (and
+// so the cache key), the YAML keys of a timing config and the table in
+// docs/timing.md all come from it.
+#define STEMCUT_TIMING_SETTINGS(X)                                                                  \
+  X(baseline_s, 0.2, 0.001, 60.0, "s",                                                              \
+    "length of the scene before the laser fires that serves as baseline (at least 5 frames)")       \
+  X(on_min_rise, 40.0, 1.0, 254.0, "luma levels",                                                   \
+    "smallest rise of gain-corrected luma over baseline that counts as glow")                       \
+  X(exit_min_rise, 30.0, 1.0, 254.0, "luma levels",                                                 \
+    "smallest rise that counts as light emerging behind the stem")                                  \
+  X(threshold_sigmas, 8.0, 1.0, 100.0, "noise sigmas",                                              \
+    "every rise threshold is at least this many noise sigmas above baseline")                       \
+  X(min_noise_sigma, 0.5, 0.01, 50.0, "luma levels",                                                \
+    "the noise sigma is never taken below this (8-bit rounding alone gives 0.29)")                  \
+  X(restless_gain, 1.5, 0.0, 10.0, "of the baseline swing",                                         \
+    "a cell whose baseline swings (an edge under shake, a flickering light) must rise by this "      \
+    "multiple of its largest swing at rest, less restless_free_sigmas, on top of the threshold")    \
+  X(restless_free_sigmas, 4.0, 0.0, 100.0, "noise sigmas",                                          \
+    "the part of a cell's swing at rest that plain noise explains and costs nothing")               \
+  X(onset_merge_s, 0.01, 0.0, 1.0, "s",                                                             \
+    "cells whose rise starts this close together (at least 2 frames) start with one event: the "    \
+    "glow's cells, and the cells lit with the glow that are not exit light")                        \
+  X(step_walkback_fraction, 0.4, 0.05, 0.95, "of the step",                                         \
+    "a step is moved back over earlier frames that already show this fraction of it (inter-frame "  \
+    "codecs leak a faint trace of a sudden change into the frames before it)")                      \
+  X(step_floor_sigmas, 4.0, 0.0, 100.0, "noise sigmas",                                             \
+    "a step is moved back only over frames this many noise sigmas above baseline")                  \
+  X(plateau_s, 0.1, 0.001, 10.0, "s",                                                               \
+    "the glow's plateau is its median level over this long from laser_on (at least 3 frames)")      \
+  X(off_fraction, 0.7, 0.05, 0.95, "of the plateau's rise",                                         \
+    "laser_off: the glow falls below this fraction of its plateau's rise over baseline (a "         \
+    "saturated glow falls to about half its rise, not to the baseline)")                            \
+  X(off_hold_frames, 3.0, 1.0, 100.0, "frames",                                                     \
+    "laser_off needs the glow below off_fraction for this many frames in a row")                    \
+  X(glow_spill_s, 0.05, 0.0, 1.0, "s",                                                              \
+    "light reaching the exit region this soon after laser_on (at least 2 frames) is the glow's "    \
+    "spill, not a pierce; the pierce's level is measured over as long")                             \
+  X(fall_min_px, 2.0, 0.01, 1000.0, "pixels",                                                       \
+    "smallest drop of the fruit's top edge that counts as falling, beyond its shake at rest")       \
+  X(fall_noise_sigmas, 4.0, 0.0, 100.0, "edge sigmas",                                              \
+    "the shake allowance: this many sigmas of the fruit edge's position at rest")                   \
+  X(min_edge_sigma_px, 0.1, 0.001, 100.0, "pixels",                                                 \
+    "the fruit edge's shake at rest is never taken below this (sub-pixel edges still jitter)")      \
+  X(gone_mass_fraction, 0.3, 0.01, 0.99, "of the red mass at rest",                                 \
+    "the fruit has left the tracking band when less than this fraction of its red remains")         \
+  X(red_min, 30.0, 1.0, 254.0, "Cr - Cb levels",                                                    \
+    "smallest redness (Cr - Cb) of a cell that counts as fruit")                                    \
+  X(ballistic_max_frames, 40.0, 2.0, 100000.0, "frames",                                            \
+    "frames of the fall, from the detach frame, that the release-time fit uses at most")
+
 struct TimingOptions {
   // Regions in pixels of the decoded frame; a given region always wins over
   // the automatic one.
@@ -67,24 +119,28 @@ struct TimingOptions {
   // stored at a lower rate (240 fps played back at 30): times are scaled by
   // stored/captured. 0 = times as stored.
   double capture_fps = 0.0;
-  // Length of the scene before the laser fires that serves as baseline, s
-  // (at least 5 frames are used).
-  double baseline_s = 0.2;
-  // Smallest rise of gain-corrected luma over baseline that counts as glow,
-  // and as exit light, in 8-bit luma levels.
-  double on_min_rise = 40.0;
-  double exit_min_rise = 30.0;
-  // Thresholds are at least this many noise sigmas above baseline.
-  double threshold_sigmas = 8.0;
-  // Smallest fruit drop that counts as falling, pixels (the rest-shake
-  // allowance is added on top).
-  double fall_min_px = 2.0;
-  // Smallest Cr - Cb of a cell that counts as red fruit.
-  double red_min = 30.0;
+#define STEMCUT_X(field, value, lo, hi, unit, meaning) double field = value;
+  STEMCUT_TIMING_SETTINGS(STEMCUT_X)
+#undef STEMCUT_X
 
   bool Validate(std::string* error) const;
   // Stable JSON of every field (cache key, effective configuration).
   nlohmann::json ToJson() const;
+};
+
+// One row of STEMCUT_TIMING_SETTINGS, for help, config readers and docs.
+struct TimingSettingInfo {
+  std::string_view key;
+  double default_value;
+  double min, max;
+  std::string_view unit;
+  std::string_view meaning;
+  double TimingOptions::*field;
+};
+inline constexpr TimingSettingInfo kTimingSettings[] = {
+#define STEMCUT_X(field, value, lo, hi, unit, meaning) {#field, value, lo, hi, unit, meaning, &TimingOptions::field},
+    STEMCUT_TIMING_SETTINGS(STEMCUT_X)
+#undef STEMCUT_X
 };
 
 struct Event {
