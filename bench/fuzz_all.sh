@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Every fuzz target under libFuzzer, one after the other: the serial link
 # (bench/fuzz_link.sh: frame decoder, message handlers, controller, plant)
-# for SECONDS, then the input readers (bench/fuzz_parsers.sh: 15 readers
+# for SECONDS, then the input readers (bench/fuzz_parsers.sh: 16 readers
 # behind one target, the first byte choosing) for SECONDS per reader.
 #   bench/fuzz_all.sh [SECONDS]    (default 60)
 set -euo pipefail

@@ -8,7 +8,8 @@
 //   5 timing config (YAML)      6 optics config (YAML)      7 harvester config (YAML)
 //   8 harvest scene (YAML)      9 camera rig (YAML)        10 localization config (YAML)
 //  11 point cloud, PLY         12 point cloud, PCD         13 targets CSV
-//  14 synthetic scene truth (JSON)     (kReaders in parsers_fuzz.h)
+//  14 synthetic scene truth (JSON)     15 image-sequence timestamps file
+//  (kReaders in parsers_fuzz.h)
 #include <unistd.h>
 
 #include <cstdint>
@@ -34,6 +35,7 @@
 #include "stemcut/params/schema.h"
 #include "stemcut/sim/scene.h"
 #include "stemcut/tune/config.h"
+#include "stemcut/video/sequence.h"
 #include "stemcut/video/timing_config.h"
 
 namespace {
@@ -103,6 +105,9 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
       }
       case 14:
         (void)stemcut::localize::ReadTruth(ScratchFile("truth.json", text));
+        break;
+      case 15:
+        (void)stemcut::video::ReadFrameTimestamps(ScratchFile("timestamps.csv", text));
         break;
     }
   } catch (const stemcut::InputError&) {

@@ -6,7 +6,7 @@
 #include <cstdint>
 
 namespace stemcut::fuzz {
-inline constexpr int kReaders = 15;
+inline constexpr int kReaders = 16;
 }  // namespace stemcut::fuzz
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size);

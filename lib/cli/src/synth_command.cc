@@ -98,7 +98,9 @@ int SynthMain(std::vector<std::string> args, Context& ctx) {
   double pierce = *v.pierce_time_s, cut = 0.0;
   CLI::App* vid = app.add_subcommand(
       "video", "Trial video with known event times, and its truth file <video>.truth.json");
-  vid->add_option("output", video_options.output, "Video to write (.mp4, .mkv or .avi)");
+  vid->add_option("output", video_options.output,
+                  "Video to write (.mp4, .mkv or .avi), or an image sequence as a pattern such as "
+                  "frames/f_%05d.png (PNG frames, a timestamps.csv when --vfr, truth.json beside them)");
   vid->add_option("--suite", video_options.suite_dir,
                   "Write the standard suite (every case the timing must handle) into this directory");
   vid->add_option("--size", size, "Frame size WxH, pixels (default 384x216)");

@@ -123,7 +123,7 @@ int RunTimeAccuracy(const TimeAccuracyCommandOptions& options, Context& ctx, vid
     else if (options.format == OutputFormat::kJson) text = DumpJson(ToJsonRows(table)) + "\n";
     else text = ToMarkdown(table);
     Emit(text, options.output, ctx);
-    ctx.err << fmt::format("stemcut time-accuracy: {} videos; {}\n", report.videos,
+    ctx.err << fmt::format("stemcut time-accuracy: {} video{}; {}\n", report.videos, report.videos == 1 ? "" : "s",
                            report.Passes() ? "meets the targets (≥ 95% within 1 unit, none beyond 2, "
                                              "no false events)"
                                            : "MISSES the targets");
@@ -137,7 +137,9 @@ int TimeMain(std::vector<std::string> args, Context& ctx) {
   bool no_cache = false;
   options.batch.cache_dir = DefaultCacheDir();
   CLI::App app("Time laser_on, pierce, detach and laser_off in trial videos.", "time");
-  app.add_option("videos", options.videos, "Video files");
+  app.add_option("videos", options.videos,
+                 "Video files, or image sequences: a directory of numbered frames or a pattern such as "
+                 "run3/img_%05d.tif (see docs/timing.md)");
   app.add_option("--roi", options.rois,
                  "Region in pixels of the decoded frame: spot=x,y,w,h, exit=x,y,w,h, fruit=x,y,w,h "
                  "(repeat the option for each region; a given region wins over the automatic one)")
@@ -145,6 +147,9 @@ int TimeMain(std::vector<std::string> args, Context& ctx) {
   app.add_option("--config", options.config, "YAML timing settings (and a videos list), see docs/timing.md");
   app.add_option("--capture-fps", options.capture_fps,
                  "Frame rate the scene was filmed at, for slow-motion files stored at a lower rate");
+  app.add_option("--frame-rate", options.batch.features.sequence_fps,
+                 "Capture rate of image sequences, frames/s (a timestamps.csv beside the frames wins)")
+      ->check(CLI::Range(1e-6, 1e7));
   AddFormatOption(app, &options.format, {OutputFormat::kJson, OutputFormat::kCsv});
   app.add_option("--review", options.batch.review_dir,
                  "Write a signals plot (SVG, PNG) and a contact sheet per video into this directory");

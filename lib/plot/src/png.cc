@@ -17,7 +17,8 @@ void Flush(png_structp) {}
 
 }  // namespace
 
-std::string EncodePngBgr(const uint8_t* pixels, int width, int height, size_t stride) {
+std::string EncodePngBgr(const uint8_t* pixels, int width, int height, size_t stride,
+                         int compression_level) {
   std::string out;
   png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, nullptr, nullptr, nullptr);
   if (!png) throw std::bad_alloc();
@@ -35,7 +36,7 @@ std::string EncodePngBgr(const uint8_t* pixels, int width, int height, size_t st
   png_set_write_fn(png, &out, &Append, &Flush);
   png_set_IHDR(png, info, width, height, 8, PNG_COLOR_TYPE_RGB, PNG_INTERLACE_NONE,
                PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
-  png_set_compression_level(png, 6);
+  png_set_compression_level(png, compression_level);
   png_write_info(png, info);
   png_set_bgr(png);
   png_write_image(png, rows.data());

@@ -63,7 +63,14 @@ class Reader {
     m_.title = Get<std::string>(root, "", "title", m_.study, "text");
     m_.tables = Paths(Required(root, "tables"), "tables");
     if (const YAML::Node v = root["videos"]) {
-      CheckYamlKeys(m_.path, v, "videos.", {"timing", "files"});
+      CheckYamlKeys(m_.path, v, "videos.", {"timing", "files", "frame_rate"});
+      if (v["frame_rate"]) {
+        m_.sequence_fps = YamlAs<double>(m_.path, v["frame_rate"], "videos.frame_rate", "a number");
+        if (!(m_.sequence_fps > 0.0 && m_.sequence_fps <= 1e7)) {
+          throw InputError(YamlWhere(m_.path, v["frame_rate"], "videos.frame_rate"),
+                           "expected a capture rate in (0, 10000000] frames/s for 'videos.frame_rate'");
+        }
+      }
       if (v["timing"]) video::ReadTimingSection(m_.path, v["timing"], "videos.timing", &m_.timing);
       if (v["files"]) m_.video_files = Paths(v["files"], "videos.files");
     }

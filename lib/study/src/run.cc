@@ -2,6 +2,7 @@
 #include "stemcut/study/run.h"
 
 #include "stemcut/video/checks.h"
+#include "stemcut/video/sequence.h"
 
 #include <algorithm>
 #include <functional>
@@ -256,6 +257,7 @@ StudyResult RunStudyIn(const Manifest& manifest, const RunOptions& options) {
   if (!videos.empty()) {
     video::BatchOptions batch;
     batch.timing = m.timing;
+    batch.features.sequence_fps = m.sequence_fps;
     batch.jobs = options.jobs;
     batch.cache_dir = cache_dir;
     std::vector<std::string> video_io;
@@ -341,7 +343,11 @@ StudyResult RunStudyIn(const Manifest& manifest, const RunOptions& options) {
       if (!f->empty()) inputs.insert(*f);
     }
   }
-  for (const auto& path : inputs) r.inputs.emplace_back(path, ToHex(Sha256File(io(path))));
+  for (const auto& path : inputs) {
+    const bool sequence = std::find(videos.begin(), videos.end(), path) != videos.end() &&
+                          video::IsImageSequencePath(io(path));
+    r.inputs.emplace_back(path, sequence ? video::InputDigest(io(path)) : ToHex(Sha256File(io(path))));
+  }
 
   // 3. Tabulate.
   stage(3, "tabulating");
@@ -481,6 +487,7 @@ StudyResult RunStudyIn(const Manifest& manifest, const RunOptions& options) {
   for (const auto& [path, digest] : r.inputs) in.push_back({{"path", path}, {"sha256", digest}});
   run_json["inputs"] = in;
   run_json["timing_settings"] = m.timing.ToJson();
+  if (m.sequence_fps > 0.0) run_json["timing_settings"]["sequence_fps"] = m.sequence_fps;
   run_json["strict"] = options.strict || m.strict;
   nlohmann::ordered_json excluded = nlohmann::ordered_json::array();
   for (const Exclusion& x : m.exclusions) {

@@ -2,10 +2,20 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <optional>
+#include <regex>
+
+#include <fmt/format.h>
+#include <unistd.h>
 #include <numbers>
 #include <opencv2/imgproc.hpp>
 
+#include "stemcut/core/atomic_file.h"
 #include "stemcut/core/error.h"
+#include "stemcut/plot/png.h"
+#include "stemcut/video/sequence.h"
 #include "stemcut/core/random.h"
 
 namespace stemcut::synth {
@@ -63,6 +73,71 @@ bool TrialVideoOptions::Validate(std::string* error) const {
   return true;
 }
 
+// Where the frames go: a video file, or for a printf pattern
+// (dir/frame_%05d.png) an image sequence: lossless PNG frames numbered from
+// 1 and, for variable frame rates, a timestamps.csv beside them. The
+// sequence is written into a scratch directory renamed into place at the
+// end, so a failed run leaves nothing.
+class FrameSink {
+ public:
+  FrameSink(const std::string& path, const video::WriterOptions& options, bool with_timestamps)
+      : with_timestamps_(with_timestamps) {
+    if (!video::IsImageSequencePath(path)) {
+      video_.emplace(path, options);
+      return;
+    }
+    namespace fs = std::filesystem;
+    const fs::path pattern(path);
+    dir_ = pattern.parent_path().empty() ? fs::path(".") : pattern.parent_path();
+    name_ = pattern.filename().string();
+    if (fs::path(name_).extension() != ".png") throw InputError(InFile(path), "image sequences are written as .png frames");
+    std::error_code ec;
+    if (fs::exists(dir_, ec) && !fs::is_empty(dir_, ec)) {
+      throw InputError(InFile(dir_.string()), "the frames' directory exists and is not empty");
+    }
+    scratch_ = dir_.string() + ".tmp." + std::to_string(::getpid());
+    fs::remove_all(scratch_, ec);
+    fs::create_directories(scratch_);
+  }
+  ~FrameSink() {
+    std::error_code ec;
+    if (!scratch_.empty()) std::filesystem::remove_all(scratch_, ec);
+  }
+  void Write(const cv::Mat& bgr, double pts_s) {
+    if (video_) return video_->Write(bgr, pts_s);
+    const std::string file = fmt::format(fmt::runtime(PrintfToFmt(name_)), ++frames_);
+    // Plain writes: the whole scratch directory is renamed into place at the end.
+    const std::string png = plot::EncodePngBgr(bgr.data, bgr.cols, bgr.rows, bgr.step, 1);
+    std::ofstream out(std::filesystem::path(scratch_) / file, std::ios::binary);
+    out.write(png.data(), static_cast<std::streamsize>(png.size()));
+    if (!out) throw std::runtime_error("cannot write " + (std::filesystem::path(scratch_) / file).string());
+    times_ += fmt::format("{:.9f}\n", pts_s);
+  }
+  void Close() {
+    if (video_) return video_->Close();
+    if (with_timestamps_) WriteFileAtomic((std::filesystem::path(scratch_) / "timestamps.csv").string(), "time_s\n" + times_);
+    std::error_code ec;
+    std::filesystem::remove(dir_, ec);  // empty, if it exists
+    std::filesystem::rename(scratch_, dir_);
+    scratch_.clear();
+  }
+
+ private:
+  // "frame_%05d.png" -> "frame_{:05d}.png"
+  static std::string PrintfToFmt(const std::string& name) {
+    static const std::regex spec("%0?([0-9]*)d");
+    std::smatch m;
+    if (!std::regex_search(name, m, spec)) return name;
+    const std::string width = m[1].str();
+    return m.prefix().str() + (width.empty() ? "{}" : "{:0" + width + "d}") + m.suffix().str();
+  }
+  std::optional<video::VideoWriter> video_;
+  bool with_timestamps_ = false;
+  std::filesystem::path dir_;
+  std::string name_, scratch_, times_;
+  int frames_ = 0;
+};
+
 VideoTruth WriteTrialVideo(const std::string& path, const TrialVideoOptions& o) {
   std::string error;
   if (!o.Validate(&error)) throw InputError(error);
@@ -74,7 +149,7 @@ VideoTruth WriteTrialVideo(const std::string& path, const TrialVideoOptions& o) 
   VideoTruth truth;
   truth.fps = o.fps;
   truth.vfr = o.vfr;
-  truth.codec = video::ToString(o.codec);
+  truth.codec = video::IsImageSequencePath(path) ? "png" : video::ToString(o.codec);
   const double on = o.laser_on_s;
   std::optional<double> pierce, detach;
   if (o.pierce_time_s) pierce = on + *o.pierce_time_s;
@@ -146,7 +221,7 @@ VideoTruth WriteTrialVideo(const std::string& path, const TrialVideoOptions& o) 
   writer_options.fps_nominal = o.fps;
   writer_options.quality = o.codec == video::VideoCodec::kH264 ? 23 : 5;
   writer_options.gop_frames = std::max(1, static_cast<int>(std::lround(2 * o.fps)));
-  video::VideoWriter writer(path, writer_options);
+  FrameSink writer(path, writer_options, o.vfr);
   cv::RNG noise_rng(o.seed * 7919 + 17);
   cv::Mat3f image;
   cv::Mat3f noise(o.height, o.width);
@@ -209,7 +284,7 @@ VideoTruth WriteTrialVideo(const std::string& path, const TrialVideoOptions& o) 
     writer.Write(frame, t);
   }
   writer.Close();
-  std::string what = std::string(video::ToString(o.codec)) + (o.vfr ? " VFR " : " CFR ") +
+  std::string what = truth.codec + (o.vfr ? " VFR " : " CFR ") +
                      std::to_string(static_cast<int>(std::lround(o.fps))) + " fps";
   if (o.cut_time_s) what += ", cut trial";
   else if (!o.pierce_time_s) what += ", no pierce";

@@ -1,4 +1,5 @@
 #include "stemcut/video/accuracy.h"
+#include "stemcut/video/sequence.h"
 
 #include <algorithm>
 #include <cmath>
@@ -52,6 +53,12 @@ VideoTruth VideoTruth::FromJson(const nlohmann::json& j, const std::string& file
 
 std::string TruthPathFor(const std::string& video_path) {
   std::filesystem::path p(video_path);
+  // An image sequence's truth sits in its directory.
+  if (IsImageSequencePath(video_path)) {
+    std::error_code ec;
+    const auto dir = std::filesystem::is_directory(p, ec) ? p : p.parent_path();
+    return (dir / "truth.json").string();
+  }
   p.replace_extension(".truth.json");
   return p.string();
 }

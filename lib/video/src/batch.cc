@@ -14,6 +14,7 @@
 #include "stemcut/core/sha256.h"
 #include "stemcut/core/vocabulary.h"
 #include "stemcut/video/review.h"
+#include "stemcut/video/sequence.h"
 
 namespace stemcut::video {
 
@@ -53,12 +54,29 @@ namespace {
 nlohmann::json SettingsJson(const BatchOptions& o) {
   nlohmann::json j = o.timing.ToJson();
   j["cells_across"] = o.features.target_cells_across;
+  j["sequence_fps"] = o.features.sequence_fps;
   j["algorithm_version"] = kTimingAlgorithmVersion;
   return j;
 }
 
+}  // namespace
+
+std::string InputDigest(const std::string& path) {
+  if (!IsImageSequencePath(path)) return ToHex(Sha256File(path));
+  const ImageSequence s = FindImageSequence(path);
+  std::string all = s.pattern + "\n" + std::to_string(s.first_number) + "\n";
+  std::vector<std::string> files = s.files;
+  if (!s.timestamps_file.empty()) files.push_back(s.timestamps_file);
+  for (const std::string& f : files) {
+    all += std::filesystem::path(f).filename().string() + " " + ToHex(Sha256File(f)) + "\n";
+  }
+  return ToHex(Sha256(all));
+}
+
+namespace {
+
 std::string CacheKey(const std::string& path, const BatchOptions& o) {
-  const std::string video_digest = ToHex(Sha256File(path));
+  const std::string video_digest = InputDigest(path);
   return ToHex(Sha256(video_digest + "\n" + DumpJson(SettingsJson(o), -1)));
 }
 

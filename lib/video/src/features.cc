@@ -1,4 +1,5 @@
 #include "stemcut/video/features.h"
+#include "stemcut/video/sequence.h"
 
 #include <fmt/format.h>
 
@@ -56,6 +57,10 @@ bool FeatureOptions::Validate(std::string* error) const {
   }
   if (decoder_threads < 1) {
     *error = "decoder_threads must be ≥ 1";
+    return false;
+  }
+  if (!(sequence_fps == 0.0 || (sequence_fps > 0.0 && sequence_fps <= 1e7))) {
+    *error = "the frame rate of image sequences must be in (0, 10000000] frames/s";
     return false;
   }
   return true;
@@ -248,8 +253,8 @@ void CheckComplete(const std::string& path, const VideoFeatures& f) {
 VideoFeatures ExtractFeatures(const std::string& path, const FeatureOptions& options) {
   std::string error;
   if (!options.Validate(&error)) throw InputError(error);
-  VideoReader reader(path, ReaderOptions{options.decoder_threads});
-  CheckDeclaredBytes(path);
+  VideoReader reader(path, ReaderOptions{options.decoder_threads, options.sequence_fps});
+  if (!IsImageSequencePath(path)) CheckDeclaredBytes(path);
   VideoFeatures f;
   f.info = reader.info();
   const int across = static_cast<int>(std::lround(f.info.width / double(options.target_cells_across)));

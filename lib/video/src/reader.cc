@@ -9,10 +9,14 @@ extern "C" {
 }
 
 #include <cmath>
+#include <vector>
+
+#include <fmt/format.h>
 #include <filesystem>
 #include <system_error>
 
 #include "stemcut/core/error.h"
+#include "stemcut/video/sequence.h"
 
 namespace stemcut::video {
 namespace {
@@ -56,6 +60,9 @@ struct VideoReader::Impl {
   int64_t errors = 0;
   bool flushing = false;
   bool finished = false;
+  std::vector<double> frame_times_s;  // an image sequence's timestamps file, relative
+  std::string timestamps_file;
+  int64_t sequence_frames = -1;
 
   ~Impl() {
     sws_freeContext(sws);
@@ -100,15 +107,41 @@ VideoReader::VideoReader(const std::string& path, const ReaderOptions& options)
   Impl& m = *impl_;
   m.info.path = path;
   const SourceLocation where = InFile(path);
-  std::error_code ec;
-  if (!std::filesystem::exists(path, ec)) throw InputError(where, "no such file");
-  if (std::filesystem::is_directory(path, ec)) throw InputError(where, "is a directory, not a video");
-  if (std::filesystem::file_size(path, ec) == 0) throw InputError(where, "empty file (0 bytes), not a video");
   if (options.decoder_threads < 1) throw InputError("decoder threads must be ≥ 1");
-
+  if (!(options.sequence_fps >= 0.0 && options.sequence_fps <= 1e7)) {
+    throw InputError("the sequence frame rate must be in (0, 10000000] frames/s");
+  }
   av_log_set_level(AV_LOG_QUIET);
-  if (int rc = avformat_open_input(&m.format, path.c_str(), nullptr, nullptr); rc < 0) {
-    throw InputError(where, "not a readable video (" + AvError(rc) + ")");
+  std::error_code ec;
+  if (IsImageSequencePath(path)) {
+    // Images carry no time: image2 is opened at the capture rate given, or
+    // at 1 frame/s and the times replaced by the timestamps file's.
+    const ImageSequence sequence = FindImageSequence(path);
+    m.sequence_frames = static_cast<int64_t>(sequence.files.size());
+    if (!sequence.timestamps_file.empty()) {
+      m.timestamps_file = sequence.timestamps_file;
+      m.frame_times_s = ReadFrameTimestamps(sequence.timestamps_file);
+      m.info.time_source = "timestamps file";
+    } else if (options.sequence_fps > 0.0) {
+      m.info.time_source = "frame rate";
+    } else {
+      throw InputError(where, "an image sequence holds no times: give its capture rate (--frame-rate FPS) or "
+                              "put a timestamps.csv, one time in seconds per frame, beside the frames");
+    }
+    AVDictionary* demuxer_options = nullptr;
+    const double rate = m.frame_times_s.empty() ? options.sequence_fps : 1.0;
+    av_dict_set(&demuxer_options, "framerate", fmt::format("{:.17g}", rate).c_str(), 0);
+    av_dict_set(&demuxer_options, "start_number", std::to_string(sequence.first_number).c_str(), 0);
+    const int rc = avformat_open_input(&m.format, sequence.pattern.c_str(), av_find_input_format("image2"),
+                                       &demuxer_options);
+    av_dict_free(&demuxer_options);
+    if (rc < 0) throw InputError(where, "not a readable image sequence (" + AvError(rc) + ")");
+  } else {
+    if (!std::filesystem::exists(path, ec)) throw InputError(where, "no such file");
+    if (std::filesystem::file_size(path, ec) == 0) throw InputError(where, "empty file (0 bytes), not a video");
+    if (int rc = avformat_open_input(&m.format, path.c_str(), nullptr, nullptr); rc < 0) {
+      throw InputError(where, "not a readable video (" + AvError(rc) + ")");
+    }
   }
   if (int rc = avformat_find_stream_info(m.format, nullptr); rc == AVERROR_EOF) {
     throw InputError(where, "the video has no decodable frames");
@@ -147,8 +180,19 @@ VideoReader::VideoReader(const std::string& path, const ReaderOptions& options)
   } else if (m.format->duration != AV_NOPTS_VALUE && m.format->duration > 0) {
     m.info.declared_duration_s = static_cast<double>(m.format->duration) / AV_TIME_BASE;
   }
+  if (m.info.time_source != "container") {
+    // image2 states its length from the rate it was opened at, which is not
+    // the scene's when a timestamps file holds the times.
+    m.info.declared_duration_s = -1.0;
+    m.info.container_frames = m.sequence_frames;
+    if (!m.frame_times_s.empty()) {
+      const double span = m.frame_times_s.back();
+      m.info.fps_nominal = span > 0.0 ? static_cast<double>(m.frame_times_s.size() - 1) / span : 0.0;
+    }
+  }
   m.info.codec = decoder->name;
   m.info.timestamp_tick_s = av_q2d(m.time_base);
+  if (!m.frame_times_s.empty()) m.info.timestamp_tick_s = 1e-9;  // the file's resolution, at best
   const char* pix = av_get_pix_fmt_name(m.codec->pix_fmt);
   m.info.pixel_format = pix ? pix : "unknown";
 }
@@ -165,6 +209,10 @@ bool VideoReader::Next(FrameView* out) {
   av_frame_unref(m.frame);
   if (!m.Receive()) {
     m.finished = true;
+    if (!m.frame_times_s.empty() && m.next_index != static_cast<int64_t>(m.frame_times_s.size())) {
+      throw InputError(InFile(m.timestamps_file), fmt::format("{} times for {} frames: one time per frame",
+                                                              m.frame_times_s.size(), m.next_index));
+    }
     return false;
   }
   AVFrame* f = m.frame;
@@ -197,7 +245,14 @@ bool VideoReader::Next(FrameView* out) {
   out->chroma_shift_y = desc->log2_chroma_h;
   const int64_t pts = m.frame->best_effort_timestamp;
   out->pts_known = pts != AV_NOPTS_VALUE && pts > m.last_pts;
-  if (out->pts_known) {
+  if (!m.frame_times_s.empty()) {
+    if (out->index >= static_cast<int64_t>(m.frame_times_s.size())) {
+      throw InputError(InFile(m.timestamps_file),
+                       fmt::format("{} times for a sequence of more frames", m.frame_times_s.size()));
+    }
+    out->pts_known = true;
+    out->pts_s = m.frame_times_s[out->index];
+  } else if (out->pts_known) {
     m.last_pts = pts;
     out->pts_s = static_cast<double>(pts - m.start_pts) * av_q2d(m.time_base);
   } else {

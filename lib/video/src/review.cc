@@ -101,7 +101,10 @@ std::string ContactSheetPng(const VideoTiming& timing, int thumbnail_width_px, c
                                                           std::max(1, timing.info.width))));
   const int label_h = 18, row_label_w = 90;
   if (!wanted.empty()) {
-    VideoReader reader(video_path.empty() ? timing.path : video_path);
+    // An image sequence timed from its rate was read at fps_nominal.
+    ReaderOptions reader_options;
+    if (timing.info.time_source == "frame rate") reader_options.sequence_fps = timing.info.fps_nominal;
+    VideoReader reader(video_path.empty() ? timing.path : video_path, reader_options);
     FrameView f;
     const int64_t last = wanted.rbegin()->first;
     while (reader.Next(&f) && f.index <= last) {

@@ -691,6 +691,7 @@ nlohmann::json ToJson(const VideoTiming& v) {
           {"height", v.info.height},
           {"codec", v.info.codec},
           {"fps_nominal", v.info.fps_nominal},
+          {"time_source", v.info.time_source},
           {"vfr", v.vfr},
           {"frames", v.frames},
           {"container_frames", v.info.container_frames},
@@ -716,6 +717,7 @@ VideoTiming VideoTimingFromJson(const nlohmann::json& j) {
   v.info.height = j.at("height").get<int>();
   v.info.codec = j.at("codec").get<std::string>();
   v.info.fps_nominal = j.at("fps_nominal").get<double>();
+  v.info.time_source = j.at("time_source").get<std::string>();
   v.info.container_frames = j.at("container_frames").get<int64_t>();
   v.vfr = j.at("vfr").get<bool>();
   v.frames = j.at("frames").get<int64_t>();

@@ -8,6 +8,9 @@
 namespace stemcut::plot {
 
 // PNG bytes of a width × height image of 3-byte BGR pixels, rows `stride` bytes apart.
-std::string EncodePngBgr(const uint8_t* pixels, int width, int height, size_t stride);
+// compression_level: zlib's 0 (none) .. 9 (smallest, slowest); 1 is several
+// times faster than 6 on noisy camera frames.
+std::string EncodePngBgr(const uint8_t* pixels, int width, int height, size_t stride,
+                         int compression_level = 6);
 
 }  // namespace stemcut::plot

@@ -7,6 +7,7 @@
 //   videos:                           # optional
 //     timing: {roi: {...}, capture_fps: 0, ...}   # as in `stemcut time --config`
 //     files: [extra.mp4]              # besides those named in the tables' `video` column
+//     frame_rate: 1000                # capture rate of image sequences, frames/s (docs/timing.md)
 //   lateral: {tables: [table1.csv], alpha: 0.05}  # optional lateral-speed analysis
 //   fits:                             # one or more C_p(D) fits
 //     - name: joint                   # [a-z0-9_-]+; the output is <fits>/<name>.json
@@ -94,6 +95,7 @@ struct Manifest {
   std::string title;
   std::vector<std::string> tables;      
   video::TimingOptions timing;
+  double sequence_fps = 0.0;             // videos.frame_rate; 0 = none
   std::vector<std::string> video_files;  // besides the tables' video column
   std::vector<std::string> lateral_tables;
   double lateral_alpha = 0.05;

@@ -27,6 +27,10 @@ namespace stemcut::video {
 // Bumped whenever the detection changes what it reports (invalidates caches).
 inline constexpr int kTimingAlgorithmVersion = 3;
 
+// SHA-256 (hex) of what a video input holds: a file's bytes; an image
+// sequence's frame names and bytes and its timestamps file.
+std::string InputDigest(const std::string& path);
+
 struct Shard {
   int index = 1;  // K, 1-based
   int count = 1;  // N

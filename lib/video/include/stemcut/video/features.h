@@ -37,6 +37,7 @@ bool ParseRoi(const std::string& text, Roi* roi, std::string* error);
 struct FeatureOptions {
   int target_cells_across = 160;  // the grid has about this many cells across; 16..1024
   int decoder_threads = 1;        // FFmpeg threads per video; ≥ 1
+  double sequence_fps = 0.0;      // capture rate of image sequences, frames/s; 0 = none (sequence.h)
 
   bool Validate(std::string* error) const;
 };

@@ -27,6 +27,9 @@ struct VideoInfo {
   std::string codec;              // e.g. "h264", "mjpeg"
   std::string pixel_format;       // the decoder's pixel format, e.g. "yuv420p"
   double timestamp_tick_s = 0.0;  // resolution of the stream's timestamps (its time base), s
+  // Where the frame times come from: "container", or for an image sequence
+  // "frame rate" (ReaderOptions::sequence_fps) or "timestamps file".
+  std::string time_source = "container";
 };
 
 // One decoded frame, valid until the next call to VideoReader::Next.
@@ -47,12 +50,16 @@ struct FrameView {
 
 struct ReaderOptions {
   int decoder_threads = 1;  // FFmpeg decoder threads for this video; ≥ 1
+  // Capture rate of an image sequence (sequence.h), frames/s; 0 = none (then
+  // the sequence needs a timestamps file). Unused for videos.
+  double sequence_fps = 0.0;
 };
 
 class VideoReader {
  public:
-  // Opens `path`. Throws InputError naming the file when it is missing, empty,
-  // not a video or has no decodable video stream.
+  // Opens `path`: a video file or an image sequence (sequence.h). Throws
+  // InputError naming the file when it is missing, empty, not a video or has
+  // no decodable video stream, and for a sequence without a time source.
   explicit VideoReader(const std::string& path, const ReaderOptions& options = {});
   ~VideoReader();
   VideoReader(const VideoReader&) = delete;
