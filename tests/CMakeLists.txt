@@ -78,7 +78,7 @@ set_tests_properties(video.corrupt_videos PROPERTIES TIMEOUT 300
                      PASS_REGULAR_EXPRESSION "PASS: every corrupt file refused in one line or timed")
 stemcut_add_test(NAME study_test SOURCES study/study_test.cc study/localize_stage_test.cc study/data_checks_test.cc
                  DEPS stemcut::study stemcut::synth stemcut::sim)
-stemcut_add_test(NAME plot_test SOURCES plot/figure_test.cc DEPS stemcut::plot)
+stemcut_add_test(NAME plot_test SOURCES plot/figure_test.cc DEPS stemcut::plot stemcut::core)
 stemcut_add_test(NAME browser_test SOURCES study/browser_test.cc DEPS stemcut::core PNG::PNG)
 stemcut_add_test(NAME controller_test SOURCES controller/param_store_test.cc controller/controller_test.cc
                  controller/link_test.cc
@@ -155,7 +155,7 @@ add_executable(parsers_fuzz_replay fuzz/parsers_fuzz.cc fuzz/parsers_fuzz_replay
 target_link_libraries(parsers_fuzz_replay PRIVATE stemcut::study stemcut::sim stemcut::warnings)
 add_test(NAME parsers_fuzz_replay COMMAND parsers_fuzz_replay ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/parsers_corpus 8000)
 set_tests_properties(parsers_fuzz_replay PROPERTIES
-                     PASS_REGULAR_EXPRESSION "20 corpus files and 8000 mutations, every input read or refused")
+                     PASS_REGULAR_EXPRESSION "21 corpus files and 8000 mutations, every input read or refused")
 # The same target under libFuzzer (bench/fuzz_parsers.sh configures a clang
 # build with -fsanitize=fuzzer-no-link on every library and this ON).
 option(STEMCUT_LIBFUZZER "Build parsers_fuzz, the input readers' libFuzzer target (clang only)" OFF)

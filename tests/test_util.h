@@ -2,6 +2,9 @@
 #pragma once
 
 #include <filesystem>
+#include <regex>
+#include <utility>
+#include <vector>
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -21,6 +24,27 @@ inline std::filesystem::path ScratchDir(const std::string& name) {
 inline std::string WriteText(const std::filesystem::path& path, const std::string& text) {
   std::ofstream(path, std::ios::binary) << text;
   return path.string();
+}
+
+// The "points" of every polyline of an SVG stroked in `colour` (#RRGGBB).
+inline std::vector<std::vector<std::pair<double, double>>> Polylines(const std::string& svg,
+                                                                     const std::string& colour) {
+  std::vector<std::vector<std::pair<double, double>>> out;
+  const std::string stroke = "stroke=\"" + colour + "\"";
+  for (size_t at = svg.find("<polyline"); at != std::string::npos; at = svg.find("<polyline", at + 1)) {
+    const size_t end = svg.find("/>", at);
+    const std::string element = svg.substr(at, end - at);
+    if (element.find(stroke) == std::string::npos) continue;
+    const size_t p = element.find("points=\"");
+    std::vector<std::pair<double, double>> points;
+    const std::string list = element.substr(p + 8, element.find('"', p + 8) - p - 8);
+    static const std::regex kPair(R"(([-0-9.e]+),([-0-9.e]+))");
+    for (auto it = std::sregex_iterator(list.begin(), list.end(), kPair); it != std::sregex_iterator(); ++it) {
+      points.emplace_back(std::stod((*it)[1]), std::stod((*it)[2]));
+    }
+    out.push_back(points);
+  }
+  return out;
 }
 
 inline std::string ReadText(const std::filesystem::path& path) {

@@ -5,7 +5,9 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <filesystem>
+#include <set>
 
 #include <fmt/format.h>
 
@@ -244,6 +246,48 @@ TEST_F(SuiteTest, JsonRoundTripsAndReviewFilesAreDeterministic) {
   }
   EXPECT_EQ(stemcut::testing::ReadText(fa.sheet_png).substr(1, 3), "PNG");
   EXPECT_NE(stemcut::testing::ReadText(fa.signals_svg).find("<svg"), std::string::npos);
+}
+
+// The review plot's panels share one time axis: each event's marker stands
+// at one pixel column in every panel, the columns follow the events' order,
+// and the first frame's point is at one column in every panel.
+TEST_F(SuiteTest, TheReviewPlotsPanelsShareOneTimeAxis) {
+  const VideoTiming t = TimeVideo(Find("60vfr_h264_cut.mp4"), {});
+  ASSERT_EQ(t.signals.size(), 3u);
+  const std::string svg = stemcut::testing::ReadText(WriteReview(t, ScratchDir("review_axis").string()).signals_svg);
+  // Okabe-Ito colours of the markers (review.cc) and of the signal.
+  const std::pair<EventKind, const char*> colours[] = {{EventKind::kLaserOn, "#D55E00"},
+                                                       {EventKind::kPierce, "#009E73"},
+                                                       {EventKind::kLaserOff, "#E69F00"}};
+  std::vector<double> columns;
+  for (const auto& [kind, colour] : colours) {
+    SCOPED_TRACE(ToString(kind));
+    ASSERT_TRUE(t.at(kind).event);
+    std::set<long> column;       // to 0.01 px
+    std::vector<double> bottoms;  // where each vertical segment starts
+    for (const auto& line : stemcut::testing::Polylines(svg, colour)) {
+      if (line.size() != 2 || line[0].first != line[1].first) continue;  // vertical segments only
+      column.insert(std::lround(line[0].first * 100));
+      bottoms.push_back(std::min(line[0].second, line[1].second));
+    }
+    ASSERT_EQ(column.size(), 1u) << "one column for the event in every panel";
+    // It spans all three panels (the figure is 690 px tall, panels stacked).
+    ASSERT_FALSE(bottoms.empty());
+    EXPECT_GT(*std::max_element(bottoms.begin(), bottoms.end()) - *std::min_element(bottoms.begin(), bottoms.end()),
+              300.0);
+    columns.push_back(*column.begin() / 100.0);
+  }
+  EXPECT_TRUE(std::is_sorted(columns.begin(), columns.end()));
+  // Pixels per second from laser_on to laser_off match the events' times:
+  // one linear mapping from time to column.
+  const double on = t.at(EventKind::kLaserOn).event->time_s, pierce = t.at(EventKind::kPierce).event->time_s,
+               off = t.at(EventKind::kLaserOff).event->time_s;
+  EXPECT_NEAR((columns[1] - columns[0]) / (pierce - on), (columns[2] - columns[0]) / (off - on), 0.5);
+  std::set<long> first_points;
+  for (const auto& line : stemcut::testing::Polylines(svg, "#0072B2")) {
+    if (line.size() > 10) first_points.insert(std::lround(line.front().first * 100));
+  }
+  EXPECT_EQ(first_points.size(), 1u) << "the first frame at one column in every panel";
 }
 
 // What the detector reports on the standard suite, rounded well above the
