@@ -7,7 +7,10 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+
+#include <fmt/format.h>
 #include <filesystem>
+#include <sstream>
 
 #include "stemcut/study/run.h"
 #include "stemcut/synth/trial_video.h"
@@ -134,6 +137,66 @@ TEST(DataChecks, AnExcludedVideoTakesItsTrialOutAndIsShownWithItsReason) {
                 ReadManifest(Manifest(dir, "checks:\n  exclude:\n    - {trial: t1}\n"));
               }),
               HasSubstr("missing key 'reason'"));
+}
+
+// The engineer looks at t5's frames, sets its pierce by hand with a reason,
+// and gives it the exit region the other videos found: the joined table,
+// the fit, timing.json, run.json and the report follow and show it.
+TEST(Corrections, AnEventSetByHandIsUsedMarkedAndListed) {
+  const fs::path dir = MakeStudy("checks_corrected");
+  const double cp = 3.0 * std::exp(-std::pow(std::log(0.9 / 0.85), 2)) * 1.07;
+  const double true_pierce_s = std::round(kStemMm * 0.9 / cp * 1000.0) / 1000.0;
+  WriteText(dir / "corrections.csv",
+            "video,event,time_s,who,why\n"
+            "videos/t5.mp4,pierce," + fmt::format("{:.4f}", 0.3 + true_pierce_s) +
+                ",AB,\"noisy clip; light through the stem first at frame 58\"\n"
+                "videos/t2.mp4,detach,none,AB,the fruit never fell (a pierce trial)\n");
+  const std::string manifest = Manifest(dir, "videos:\n  corrections: corrections.csv\n  regions:\n"
+                                             "    videos/t5.mp4: {exit: [206, 70, 18, 18]}\n");
+  const StudyResult r = RunStudy(ReadManifest(manifest), {});
+  for (const DataFlag& f : r.flags) {
+    EXPECT_NE(f.check, DataCheck::kTrialOutlier) << f.Text();
+    EXPECT_THAT(f.detail, ::testing::Not(HasSubstr("pierce"))) << "a pierce set by hand is not weak: " << f.Text();
+  }
+  const video::VideoTiming* t5 = nullptr;
+  for (const auto& o : r.videos) {
+    if (o.path == "videos/t5.mp4") t5 = &*o.timing;
+  }
+  ASSERT_NE(t5, nullptr);
+  ASSERT_TRUE(t5->at(video::EventKind::kPierce).correction);
+  EXPECT_EQ(t5->at(video::EventKind::kPierce).correction->who, "AB");
+  ASSERT_TRUE(t5->pierce_time_s);
+  EXPECT_NEAR(*t5->pierce_time_s, true_pierce_s, 1.0 / 60.0 + 1e-9);  // laser_on within a frame
+  EXPECT_TRUE(t5->roi_given[static_cast<int>(video::RoiKind::kExit)]);
+  // The joined table carries the corrected time into the fit.
+  const std::string joined = ReadText(dir / "out/fits/tables/trials.csv");
+  const size_t row = joined.find("\nt5,");
+  ASSERT_NE(row, std::string::npos);
+  std::vector<std::string> fields;
+  std::stringstream line(joined.substr(row + 1, joined.find('\n', row + 1) - row - 1));
+  for (std::string f; std::getline(line, f, ',');) fields.push_back(f);
+  ASSERT_GE(fields.size(), 6u);
+  EXPECT_NEAR(std::stod(fields[5]), *t5->pierce_time_s, 1e-9) << joined;  // pierce_time_s
+  const std::string timing = ReadText(dir / "out/fits/timing.json");
+  EXPECT_THAT(timing, HasSubstr("\"why\": \"noisy clip; light through the stem first at frame 58\""));
+  EXPECT_THAT(ReadText(dir / "out/fits/run.json"), HasSubstr("\"event\": \"detach\""));
+  const std::string html = ReadText(dir / "out/reports/index.html");
+  const std::string first = html.substr(0, html.find("<h2>Provenance</h2>"));
+  EXPECT_THAT(first, HasSubstr("2 events set by hand"));
+  EXPECT_THAT(first, HasSubstr("the fruit never fell (a pierce trial)"));
+  // A correction must name a video of the study, an event and a reason.
+  WriteText(dir / "corrections.csv", "video,event,time_s,who,why\nvideos/t55.mp4,pierce,1.0,AB,typo\n");
+  EXPECT_THAT(InputErrorMessage([&] { RunStudy(ReadManifest(manifest), {}); }),
+              HasSubstr("corrections.csv:2:1 (video): correction: no video 'videos/t55.mp4' in the study"));
+  WriteText(dir / "corrections.csv", "video,event,time_s,who,why\nvideos/t5.mp4,pierced,1.0,AB,typo\n");
+  EXPECT_THAT(InputErrorMessage([&] { RunStudy(ReadManifest(manifest), {}); }),
+              HasSubstr("expected an event (laser_on, pierce, detach or laser_off), got 'pierced'"));
+  WriteText(dir / "corrections.csv", "video,event,time_s,who,why\nvideos/t5.mp4,pierce,1.0,AB,\n");
+  EXPECT_THAT(InputErrorMessage([&] { RunStudy(ReadManifest(manifest), {}); }),
+              HasSubstr("expected why the event is corrected"));
+  WriteText(dir / "corrections.csv", "video,event,time_s,who,why\nvideos/t5.mp4,pierce,99,AB,late\n");
+  EXPECT_THAT(InputErrorMessage([&] { RunStudy(ReadManifest(manifest), {}); }),
+              HasSubstr("pierce set to 99 s, after the end of"));
 }
 
 }  // namespace

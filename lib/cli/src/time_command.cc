@@ -1,6 +1,7 @@
 #include <fmt/format.h>
 
 #include <cstdlib>
+#include <algorithm>
 #include <filesystem>
 #include <ostream>
 
@@ -56,6 +57,17 @@ int RunTime(const TimeCommandOptions& options, Context& ctx) {
     }
     if (options.capture_fps) batch.timing.capture_fps = *options.capture_fps;
     if (videos.empty()) throw InputError("no videos given (pass files, or a --config with a videos list)");
+    if (!options.corrections.empty()) {
+      batch.corrections = video::ReadCorrections(options.corrections);
+      for (video::EventCorrection& c : batch.corrections) {
+        const auto same = [&](const std::string& v) {
+          return std::filesystem::path(v).lexically_normal() == std::filesystem::path(c.video).lexically_normal();
+        };
+        const auto it = std::find_if(videos.begin(), videos.end(), same);
+        if (it == videos.end()) throw InputError(c.where, "correction: no video '" + c.video + "' among those given");
+        c.video = *it;
+      }
+    }
     std::string error;
     if (!batch.Validate(&error)) throw InputError(error);
     video::ProgressFn progress;
@@ -147,6 +159,8 @@ int TimeMain(std::vector<std::string> args, Context& ctx) {
   app.add_option("--config", options.config, "YAML timing settings (and a videos list), see docs/timing.md");
   app.add_option("--capture-fps", options.capture_fps,
                  "Frame rate the scene was filmed at, for slow-motion files stored at a lower rate");
+  app.add_option("--corrections", options.corrections,
+                 "CSV of events set by hand: video,event,time_s,who,why (time_s may be none); see docs/timing.md");
   app.add_option("--frame-rate", options.batch.features.sequence_fps,
                  "Capture rate of image sequences, frames/s (a timestamps.csv beside the frames wins)")
       ->check(CLI::Range(1e-6, 1e7));

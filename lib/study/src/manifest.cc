@@ -63,7 +63,18 @@ class Reader {
     m_.title = Get<std::string>(root, "", "title", m_.study, "text");
     m_.tables = Paths(Required(root, "tables"), "tables");
     if (const YAML::Node v = root["videos"]) {
-      CheckYamlKeys(m_.path, v, "videos.", {"timing", "files", "frame_rate"});
+      CheckYamlKeys(m_.path, v, "videos.", {"timing", "files", "frame_rate", "regions", "corrections"});
+      if (const YAML::Node regions = v["regions"]) {
+        if (!regions.IsMap()) {
+          throw InputError(YamlWhere(m_.path, regions, "videos.regions"),
+                           "expected a mapping of video paths to regions for 'videos.regions'");
+        }
+        for (const auto& entry : regions) {
+          const std::string video = Resolve(entry.first, "videos.regions");
+          m_.video_regions[video] = video::ReadRoiSection(m_.path, entry.second, "videos.regions." + video);
+        }
+      }
+      if (v["corrections"]) m_.corrections = Resolve(v["corrections"], "videos.corrections");
       if (v["frame_rate"]) {
         m_.sequence_fps = YamlAs<double>(m_.path, v["frame_rate"], "videos.frame_rate", "a number");
         if (!(m_.sequence_fps > 0.0 && m_.sequence_fps <= 1e7)) {

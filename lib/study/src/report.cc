@@ -439,8 +439,20 @@ void VideoSection(Report& report, const std::vector<video::VideoOutcome>& videos
 void ChecksSection(Report& report, const StudyResult& r) {
   report.Heading("Data checks and warnings");
   const Manifest& m = r.manifest;
-  if (r.flags.empty() && m.exclusions.empty() && r.warnings.empty() && (!r.tune || r.tune->warnings.empty())) {
-    report.Paragraph("No data flags, exclusions or warnings.");
+  OutputTable corrected;
+  corrected.columns = {"video", "event", "detected (s)", "set by hand (s)", "who", "why"};
+  for (const auto& o : r.videos) {
+    for (video::EventKind k : video::kEventKinds) {
+      const auto& e = o.timing->at(k);
+      if (!e.correction) continue;
+      corrected.AddRow({o.path, std::string(video::ToString(k)),
+                        e.correction->detected_time_s ? Cell(*e.correction->detected_time_s) : Cell("none"),
+                        e.event ? Cell(e.event->time_s) : Cell("none"), e.correction->who, e.correction->why});
+    }
+  }
+  if (r.flags.empty() && m.exclusions.empty() && r.warnings.empty() && (!r.tune || r.tune->warnings.empty()) &&
+      corrected.rows.empty()) {
+    report.Paragraph("No data flags, exclusions, corrections or warnings.");
     return;
   }
   if (r.flags.empty()) report.Paragraph("No data flags (checks: docs/data-checks-and-optimum.md).");
@@ -460,6 +472,11 @@ void ChecksSection(Report& report, const StudyResult& r) {
       excluded.AddRow({x.trial.empty() ? "video " + x.video : "trial " + x.trial, x.reason});
     }
     report.Table(excluded);
+  }
+  if (!corrected.rows.empty()) {
+    report.Paragraph(fmt::format("{} event{} set by hand (videos.corrections); the times below use them.",
+                                 corrected.rows.size(), corrected.rows.size() == 1 ? "" : "s"));
+    report.Table(corrected);
   }
   std::vector<std::string> warnings = r.warnings;
   if (r.tune) warnings.insert(warnings.end(), r.tune->warnings.begin(), r.tune->warnings.end());

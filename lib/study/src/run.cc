@@ -260,6 +260,25 @@ StudyResult RunStudyIn(const Manifest& manifest, const RunOptions& options) {
     batch.features.sequence_fps = m.sequence_fps;
     batch.jobs = options.jobs;
     batch.cache_dir = cache_dir;
+    // Regions of single videos and corrections by hand name videos of the
+    // study, as the manifest and the tables do.
+    auto study_video = [&](const std::string& name, const SourceLocation& where, const char* what) {
+      const std::string v = fs::path(name).lexically_normal().generic_string();
+      if (!std::binary_search(videos.begin(), videos.end(), v)) {
+        throw InputError(where, fmt::format("{}: no video '{}' in the study (or it is excluded)", what, name));
+      }
+      return io(v);
+    };
+    for (const auto& [video, rois] : m.video_regions) {
+      batch.regions[study_video(video, InFile(m.path), "videos.regions")] = rois;
+    }
+    if (!m.corrections.empty()) {
+      batch.corrections = video::ReadCorrections(io(m.corrections));
+      for (auto& c : batch.corrections) {
+        c.where.file = m.corrections;
+        c.video = study_video(c.video, c.where, "correction");
+      }
+    }
     std::vector<std::string> video_io;
     for (const auto& v : videos) video_io.push_back(io(v));
     r.videos = video::TimeVideos(video_io, batch);
@@ -331,6 +350,7 @@ StudyResult RunStudyIn(const Manifest& manifest, const RunOptions& options) {
   };
   std::set<std::string> inputs(all_tables.begin(), all_tables.end());
   inputs.insert(videos.begin(), videos.end());
+  if (!m.corrections.empty()) inputs.insert(m.corrections);
   if (m.tune) {
     inputs.insert(m.tune->optics);
     inputs.insert(m.tune->harvester);
@@ -495,6 +515,27 @@ StudyResult RunStudyIn(const Manifest& manifest, const RunOptions& options) {
                         {"reason", x.reason}});
   }
   run_json["exclude"] = excluded;
+  nlohmann::ordered_json regions = nlohmann::ordered_json::object();
+  for (const auto& [video, rois] : m.video_regions) {
+    for (video::RoiKind k : video::kRoiKinds) {
+      if (const auto& roi = rois[static_cast<int>(k)]) regions[video][video::ToString(k)] = roi->ToString();
+    }
+  }
+  run_json["video_regions"] = regions;
+  nlohmann::ordered_json corrected = nlohmann::ordered_json::array();
+  for (const auto& o : r.videos) {
+    for (video::EventKind k : video::kEventKinds) {
+      const auto& e = o.timing->at(k);
+      if (!e.correction) continue;
+      corrected.push_back({{"video", o.path},
+                           {"event", video::ToString(k)},
+                           {"detected_time_s", OptionalJson(e.correction->detected_time_s)},
+                           {"time_s", e.event ? nlohmann::ordered_json(e.event->time_s) : nullptr},
+                           {"who", e.correction->who},
+                           {"why", e.correction->why}});
+    }
+  }
+  run_json["corrections"] = corrected;
   nlohmann::ordered_json flags = nlohmann::ordered_json::array();
   for (const DataFlag& f : r.flags) flags.push_back({{"check", f.key()}, {"item", f.item}, {"detail", f.detail}});
   run_json["flags"] = flags;

@@ -51,8 +51,8 @@ bool BatchOptions::Validate(std::string* error) const {
 
 namespace {
 
-nlohmann::json SettingsJson(const BatchOptions& o) {
-  nlohmann::json j = o.timing.ToJson();
+nlohmann::json SettingsJson(const BatchOptions& o, const TimingOptions& timing) {
+  nlohmann::json j = timing.ToJson();
   j["cells_across"] = o.features.target_cells_across;
   j["sequence_fps"] = o.features.sequence_fps;
   j["algorithm_version"] = kTimingAlgorithmVersion;
@@ -75,9 +75,21 @@ std::string InputDigest(const std::string& path) {
 
 namespace {
 
-std::string CacheKey(const std::string& path, const BatchOptions& o) {
+std::string CacheKey(const std::string& path, const BatchOptions& o, const TimingOptions& timing) {
   const std::string video_digest = InputDigest(path);
-  return ToHex(Sha256(video_digest + "\n" + DumpJson(SettingsJson(o), -1)));
+  return ToHex(Sha256(video_digest + "\n" + DumpJson(SettingsJson(o, timing), -1)));
+}
+
+// The batch's settings with this video's own regions.
+TimingOptions TimingFor(const std::string& path, const BatchOptions& o) {
+  TimingOptions t = o.timing;
+  const auto it = o.regions.find(path);
+  if (it == o.regions.end()) return t;
+  std::optional<Roi>* targets[] = {&t.spot, &t.exit, &t.fruit};
+  for (RoiKind k : kRoiKinds) {
+    if (it->second[static_cast<int>(k)]) *targets[static_cast<int>(k)] = it->second[static_cast<int>(k)];
+  }
+  return t;
 }
 
 VideoOutcome TimeOne(const std::string& path, int64_t index, const BatchOptions& o) {
@@ -85,14 +97,16 @@ VideoOutcome TimeOne(const std::string& path, int64_t index, const BatchOptions&
   out.path = path;
   out.input_index = index;
   try {
+    const TimingOptions timing_options = TimingFor(path, o);
     std::string cache_file;
     if (!o.cache_dir.empty()) {
-      cache_file = (std::filesystem::path(o.cache_dir) / (CacheKey(path, o) + ".json")).string();
+      cache_file = (std::filesystem::path(o.cache_dir) / (CacheKey(path, o, timing_options) + ".json")).string();
       std::error_code ec;
       if (o.review_dir.empty() && std::filesystem::exists(cache_file, ec)) {
         try {
           VideoTiming cached = VideoTimingFromJson(ParseJson(ReadFile(cache_file), cache_file));
           cached.path = path;
+          ApplyCorrections(o.corrections, path, &cached);
           out.timing = std::move(cached);
           out.from_cache = true;
           return out;
@@ -101,7 +115,7 @@ VideoOutcome TimeOne(const std::string& path, int64_t index, const BatchOptions&
         }
       }
     }
-    VideoTiming timing = TimeVideo(path, o.timing, o.features);
+    VideoTiming timing = TimeVideo(path, timing_options, o.features);
     if (!o.review_dir.empty()) WriteReview(timing, o.review_dir);
     if (!cache_file.empty()) {
       // The cache only saves time: a cache that cannot be written (read-only,
@@ -112,6 +126,7 @@ VideoOutcome TimeOne(const std::string& path, int64_t index, const BatchOptions&
         out.warning = std::string("timing cache not written (") + e.what() + "); timed without it";
       }
     }
+    ApplyCorrections(o.corrections, path, &timing);
     out.timing = std::move(timing);
   } catch (const InputError& e) {
     out.error = e.what();
@@ -167,7 +182,7 @@ nlohmann::json BatchJson(const std::vector<VideoOutcome>& outcomes, const BatchO
     videos.push_back(std::move(v));
   }
   return {{"schema", "stemcut.time/1"},
-          {"settings", SettingsJson(options)},
+          {"settings", SettingsJson(options, options.timing)},
           {"shard", options.shard ? nlohmann::json(options.shard->ToString()) : nlohmann::json(nullptr)},
           {"videos", videos}};
 }
@@ -243,6 +258,10 @@ OutputTable BatchTable(const std::vector<VideoOutcome>& outcomes) {
     std::string notes;
     for (EventKind k : kEventKinds) {
       const EventResult& r = v.at(k);
+      if (r.correction) {
+        notes += (notes.empty() ? "" : "; ") + std::string(ToString(k)) + " set by hand (" + r.correction->who +
+                 "): " + r.correction->why;
+      }
       if (r.event) {
         row.push_back(r.event->time_s);
         row.push_back(static_cast<long long>(r.event->frame));
@@ -251,7 +270,7 @@ OutputTable BatchTable(const std::vector<VideoOutcome>& outcomes) {
         row.push_back(std::monostate{});
         row.push_back(std::monostate{});
         if (k == EventKind::kDetach) row.push_back(std::monostate{});
-        notes += (notes.empty() ? "" : "; ") + std::string(ToString(k)) + ": " + r.reason;
+        if (!r.correction) notes += (notes.empty() ? "" : "; ") + std::string(ToString(k)) + ": " + r.reason;
       }
     }
     row.push_back(OptionalCell(v.pierce_time_s));

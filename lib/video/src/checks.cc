@@ -29,7 +29,8 @@ std::vector<DataFlag> CheckTimings(const std::vector<const VideoTiming*>& timing
   for (EventKind k : kEventKinds) {
     std::vector<double> scores;
     for (const VideoTiming* t : timings) {
-      if (const auto& e = t->at(k).event) scores.push_back(e->score);
+      // An event set by hand has no detection score; a person vouches for it.
+      if (const auto& e = t->at(k).event; e && !t->at(k).correction) scores.push_back(e->score);
     }
     if (scores.size() >= kMinVideosForScore) median_score[static_cast<int>(k)] = Median(scores);
   }
@@ -40,7 +41,7 @@ std::vector<DataFlag> CheckTimings(const std::vector<const VideoTiming*>& timing
     for (EventKind k : kEventKinds) {
       const auto& e = t->at(k).event;
       const auto& median = median_score[static_cast<int>(k)];
-      if (!e || !median || !(*median > 0.0) || e->score >= weak * *median) continue;
+      if (!e || t->at(k).correction || !median || !(*median > 0.0) || e->score >= weak * *median) continue;
       weak_events += fmt::format("{}{} at {:.4g} s scores {:.3g}, {:.2g} of the median {:.3g}",
                                  weak_events.empty() ? "" : "; ", ToString(k), e->time_s, e->score,
                                  e->score / *median, *median);
@@ -65,7 +66,7 @@ std::vector<DataFlag> CheckTimings(const std::vector<const VideoTiming*>& timing
       order(fmt::format("detach at {:.4g} s comes before pierce at {:.4g} s", *detach, *pierce).c_str());
     }
     const double lit = InfoOf(DataCheck::kExitLitAtLaserOn).threshold;
-    if (t->exit_rise_at_laser_on && *t->exit_rise_at_laser_on >= lit) {
+    if (t->exit_rise_at_laser_on && *t->exit_rise_at_laser_on >= lit && !t->at(EventKind::kPierce).correction) {
       flags.push_back({DataCheck::kExitLitAtLaserOn, t->path,
                        fmt::format("the exit region{} rose by {:.2g} of the pierce's step within 50 ms of "
                                    "laser_on",

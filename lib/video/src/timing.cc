@@ -667,9 +667,15 @@ VideoTiming TimeVideo(const std::string& path, const TimingOptions& options,
 }
 
 nlohmann::json ToJson(const VideoTiming& v) {
-  nlohmann::json events = nlohmann::json::object(), reasons = nlohmann::json::object();
+  nlohmann::json events = nlohmann::json::object(), reasons = nlohmann::json::object(),
+                 corrections = nlohmann::json::object();
   for (EventKind k : kEventKinds) {
     const EventResult& r = v.at(k);
+    if (r.correction) {
+      corrections[ToString(k)] = {{"detected_time_s", OptionalJson(r.correction->detected_time_s)},
+                                  {"who", r.correction->who},
+                                  {"why", r.correction->why}};
+    }
     if (!r.event) {
       events[ToString(k)] = nullptr;
       reasons[ToString(k)] = r.reason;
@@ -703,6 +709,7 @@ nlohmann::json ToJson(const VideoTiming& v) {
           {"rois", rois},
           {"events", events},
           {"reasons", reasons},
+          {"corrections", corrections},
           {"pierce_time_s", OptionalJson(v.pierce_time_s)},
           {"cut_time_s", OptionalJson(v.cut_time_s)},
           {"exit_rise_at_laser_on", OptionalJson(v.exit_rise_at_laser_on)},
@@ -735,6 +742,11 @@ VideoTiming VideoTimingFromJson(const nlohmann::json& j) {
   }
   for (EventKind k : kEventKinds) {
     EventResult& r = v.events[static_cast<int>(k)];
+    if (j.at("corrections").contains(ToString(k))) {
+      const auto& c = j.at("corrections").at(ToString(k));
+      r.correction = ManualCorrection{OptionalFromJson(c, "detected_time_s"), c.at("who").get<std::string>(),
+                                      c.at("why").get<std::string>()};
+    }
     const auto& e = j.at("events").at(ToString(k));
     if (e.is_null()) {
       r.reason = j.at("reasons").at(ToString(k)).get<std::string>();

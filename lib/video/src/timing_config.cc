@@ -7,6 +7,29 @@
 
 namespace stemcut::video {
 
+std::array<std::optional<Roi>, 3> ReadRoiSection(const std::string& path, const YAML::Node& roi,
+                                                 const std::string& roi_key) {
+  if (!roi.IsMap()) throw InputError(YamlWhere(path, roi, roi_key), "expected a mapping of spot, exit, fruit");
+  CheckYamlKeys(path, roi, roi_key + ".", {"spot", "exit", "fruit"});
+  std::array<std::optional<Roi>, 3> out;
+  for (RoiKind k : kRoiKinds) {
+    const std::string name = ToString(k);
+    const YAML::Node r = roi[name];
+    if (!r) continue;
+    // Read wide and bounded, so that x + w cannot overflow anywhere later.
+    const auto v = YamlAs<std::vector<long long>>(path, r, roi_key + "." + name, "[x, y, w, h]");
+    if (v.size() != 4 || v[0] < 0 || v[1] < 0 || v[2] <= 0 || v[3] <= 0 || v[0] + v[2] > kMaxRoiExtentPx ||
+        v[1] + v[3] > kMaxRoiExtentPx) {
+      throw InputError(YamlWhere(path, r, roi_key + "." + name),
+                       "expected [x, y, w, h] with x, y ≥ 0, w, h > 0 and x + w, y + h ≤ " +
+                           std::to_string(kMaxRoiExtentPx) + " px for '" + roi_key + "." + name + "'");
+    }
+    out[static_cast<int>(k)] =
+        Roi{static_cast<int>(v[0]), static_cast<int>(v[1]), static_cast<int>(v[2]), static_cast<int>(v[3])};
+  }
+  return out;
+}
+
 void ReadTimingSection(const std::string& path, const YAML::Node& node, const std::string& prefix,
                        TimingOptions* options) {
   if (!node.IsMap()) throw InputError(YamlWhere(path, node, prefix), "expected a mapping for '" + prefix + "'");
@@ -19,24 +42,10 @@ void ReadTimingSection(const std::string& path, const YAML::Node& node, const st
     if (node[key]) *target = YamlAs<double>(path, node[key], prefix + "." + key, "a number");
   }
   if (const YAML::Node roi = node["roi"]) {
-    const std::string roi_key = prefix + ".roi";
-    if (!roi.IsMap()) throw InputError(YamlWhere(path, roi, roi_key), "expected a mapping of spot, exit, fruit");
-    CheckYamlKeys(path, roi, roi_key + ".", {"spot", "exit", "fruit"});
+    const auto rois = ReadRoiSection(path, roi, prefix + ".roi");
     std::optional<Roi>* targets[] = {&options->spot, &options->exit, &options->fruit};
     for (RoiKind k : kRoiKinds) {
-      const std::string name = ToString(k);
-      const YAML::Node r = roi[name];
-      if (!r) continue;
-      // Read wide and bounded, so that x + w cannot overflow anywhere later.
-      const auto v = YamlAs<std::vector<long long>>(path, r, roi_key + "." + name, "[x, y, w, h]");
-      if (v.size() != 4 || v[0] < 0 || v[1] < 0 || v[2] <= 0 || v[3] <= 0 || v[0] + v[2] > kMaxRoiExtentPx ||
-          v[1] + v[3] > kMaxRoiExtentPx) {
-        throw InputError(YamlWhere(path, r, roi_key + "." + name),
-                         "expected [x, y, w, h] with x, y ≥ 0, w, h > 0 and x + w, y + h ≤ " +
-                             std::to_string(kMaxRoiExtentPx) + " px for '" + roi_key + "." + name + "'");
-      }
-      *targets[static_cast<int>(k)] =
-          Roi{static_cast<int>(v[0]), static_cast<int>(v[1]), static_cast<int>(v[2]), static_cast<int>(v[3])};
+      if (rois[static_cast<int>(k)]) *targets[static_cast<int>(k)] = rois[static_cast<int>(k)];
     }
   }
   std::string error;

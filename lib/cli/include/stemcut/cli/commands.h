@@ -108,6 +108,7 @@ struct TimeCommandOptions {
   std::string config;               // YAML timing settings (+ videos); "" = none
   std::vector<std::string> rois;    // "spot=x,y,w,h" etc.; win over the config
   std::optional<double> capture_fps;  // given: overrides the config's capture_fps
+  std::string corrections;          // corrections CSV (video paths as given here); "" = none
   video::BatchOptions batch;        // jobs, cache, review, shard (timing filled from the above)
   OutputFormat format = OutputFormat::kJson;  // json or csv
   std::string output;                         // "" = stdout

@@ -8,6 +8,9 @@
 //     timing: {roi: {...}, capture_fps: 0, ...}   # as in `stemcut time --config`
 //     files: [extra.mp4]              # besides those named in the tables' `video` column
 //     frame_rate: 1000                # capture rate of image sequences, frames/s (docs/timing.md)
+//     regions:                        # regions of single videos, over timing.roi
+//       videos/t18.mp4: {exit: [206, 70, 18, 18]}
+//     corrections: corrections.csv    # events set by hand (video, event, time_s, who, why)
 //   lateral: {tables: [table1.csv], alpha: 0.05}  # optional lateral-speed analysis
 //   fits:                             # one or more C_p(D) fits
 //     - name: joint                   # [a-z0-9_-]+; the output is <fits>/<name>.json
@@ -45,6 +48,10 @@
 // that video (pierce_time_s for spot sweeps, cut_time_s for cut trials).
 // The localization writes <fits>/localize/{targets.csv, localize.json, scene.yaml}.
 #pragma once
+
+#include <array>
+#include <map>
+#include <optional>
 
 #include <optional>
 #include <string>
@@ -96,6 +103,9 @@ struct Manifest {
   std::vector<std::string> tables;      
   video::TimingOptions timing;
   double sequence_fps = 0.0;             // videos.frame_rate; 0 = none
+  // videos.regions: by video as the study names it (relative to the manifest).
+  std::map<std::string, std::array<std::optional<video::Roi>, 3>> video_regions;
+  std::string corrections;               // videos.corrections; "" = none
   std::vector<std::string> video_files;  // besides the tables' video column
   std::vector<std::string> lateral_tables;
   double lateral_alpha = 0.05;

@@ -17,9 +17,13 @@
 #include <string>
 #include <vector>
 
+#include <array>
+#include <map>
+
 #include <nlohmann/json.hpp>
 
 #include "stemcut/core/output_table.h"
+#include "stemcut/video/corrections.h"
 #include "stemcut/video/timing.h"
 
 namespace stemcut::video {
@@ -41,6 +45,13 @@ bool ParseShard(const std::string& text, Shard* shard, std::string* error);
 
 struct BatchOptions {
   TimingOptions timing;
+  // Regions of single videos (by the path as passed to TimeVideos), over
+  // those of `timing`.
+  std::map<std::string, std::array<std::optional<Roi>, 3>> regions;  // by RoiKind
+  // Corrections by hand (corrections.h), their `video` resolved to the paths
+  // passed to TimeVideos; applied after the detection (the cache holds the
+  // detection alone).
+  std::vector<EventCorrection> corrections;
   FeatureOptions features;
   int jobs = 1;               // videos timed at once (threads); ≥ 1
   std::string cache_dir;      // "" = no cache

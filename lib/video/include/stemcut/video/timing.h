@@ -154,9 +154,17 @@ struct Event {
   std::string refined_method;            // "ballistic_fit" or "bracket_mid" when refined
 };
 
+// An event set by hand (corrections.h).
+struct ManualCorrection {
+  std::optional<double> detected_time_s;  // what the detector said (none: it found no event)
+  std::string who;
+  std::string why;
+};
+
 struct EventResult {
   std::optional<Event> event;
   std::string reason;  // why there is no event
+  std::optional<ManualCorrection> correction;  // set by hand, replacing the detection
 };
 
 // One signal the detector thresholded, for review plots.
