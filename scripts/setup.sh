@@ -10,8 +10,8 @@ packages=(
   libceres-dev libeigen3-dev libopencv-dev libnlopt-cxx-dev
   # small, well-kept helper libraries (see README, "Dependencies")
   libcli11-dev nlohmann-json3-dev libyaml-cpp-dev libfmt-dev libboost-dev libssl-dev
-  # tests
-  libgtest-dev libgmock-dev
+  # tests (GNU parallel: the documented sharded timing recipe is run in CTest)
+  libgtest-dev libgmock-dev parallel
   # video: FFmpeg libraries for decoding/encoding, PLplot (+ cairo driver, fonts) for figures
   libavformat-dev libavcodec-dev libavutil-dev libswscale-dev
   libplplot-dev plplot-driver-cairo fonts-dejavu-core libpng-dev

@@ -71,6 +71,12 @@ stemcut_add_test(NAME video_test SOURCES video/reader_test.cc video/timing_test.
 # Damaged copies of clean videos in every container (truncated, bit flips,
 # empty, header only, absurd sizes and time bases, timestamps backwards)
 # timed in one batch with the clean ones.
+# The sharded timing recipe of docs/timing.md, through GNU parallel.
+add_test(NAME video.parallel_recipe
+         COMMAND /bin/bash ${CMAKE_CURRENT_SOURCE_DIR}/video/parallel_recipe.sh $<TARGET_FILE:stemcut>
+                 ${CMAKE_CURRENT_BINARY_DIR}/parallel_recipe)
+set_tests_properties(video.parallel_recipe PROPERTIES TIMEOUT 120
+                     PASS_REGULAR_EXPRESSION "parallel recipe: 3 shards merged to the unsharded document")
 add_test(NAME video.corrupt_videos
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/video/corrupt_videos.py $<TARGET_FILE:stemcut>
                  ${CMAKE_CURRENT_BINARY_DIR}/corrupt_videos)
