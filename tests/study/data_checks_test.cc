@@ -95,6 +95,10 @@ TEST(DataChecks, AMisTimedVideoIsFlaggedAtTheVideoAndTheTrialAndListedFirst) {
   EXPECT_THAT(first, HasSubstr("trial t5"));
   const std::string md = ReadText(dir / "out/reports/report.md");
   EXPECT_LT(md.find("## Data checks and warnings"), md.find("## Provenance"));
+  // The answer comes first, with a count of what to look at.
+  EXPECT_LT(md.find("## Summary"), md.find("## Data checks and warnings"));
+  EXPECT_THAT(md, HasSubstr("| optimum spot diameter D* (fit cp) | "));
+  EXPECT_THAT(md, HasSubstr(fmt::format("| to look at | {} data flags, 0 exclusions", r.flags.size())));
   EXPECT_THAT(ReadText(dir / "out/fits/run.json"), HasSubstr("\"check\": \"trial_outlier\""));
   EXPECT_THAT(ReadText(dir / "out/fits/cp.json"), HasSubstr("\"item\": \"t5\""));
   // The fit is told apart from a clean one: its reason or its flags are in the outputs.

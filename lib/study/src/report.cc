@@ -435,7 +435,53 @@ void VideoSection(Report& report, const std::vector<video::VideoOutcome>& videos
 
 }  // namespace
 
-// First: what the reader must know before trusting any number below.
+// The answer first: the optimum to quote from each fit, where the lens goes
+// and the laser's on-time limit, and how many items below need a look.
+void SummarySection(Report& report, const StudyResult& r) {
+  report.Heading("Summary");
+  OutputTable t;
+  t.columns = {"result", "value", "from"};
+  for (const FitRun& f : r.fits) {
+    const optimum::QuotedOptimum& q = f.result.quoted;
+    // One line here; the fit's section says how the interval is made.
+    const std::string basis =
+        q.weights.size() > 1 ? fmt::format("Akaike-weighted average of {} models", q.weights.size())
+                             : "model " + f.result.best;
+    if (q.d_star_mm && q.ci95.lo && q.ci95.hi) {
+      t.AddRow({"optimum spot diameter D* (fit " + f.spec.name + ")",
+                fmt::format("{:.3g} mm (95%: {:.3g} to {:.3g})", *q.d_star_mm, *q.ci95.lo, *q.ci95.hi),
+                basis});
+    } else if (q.d_star_mm) {
+      t.AddRow({"optimum spot diameter D* (fit " + f.spec.name + ")", fmt::format("{:.3g} mm", *q.d_star_mm),
+                basis + (q.ci95.note.empty() ? "" : "; " + q.ci95.note)});
+    } else {
+      t.AddRow({"optimum spot diameter D* (fit " + f.spec.name + ")", "none",
+                f.result.no_optimum_reason.empty() ? "no optimum" : f.result.no_optimum_reason});
+    }
+  }
+  if (r.tune) {
+    const tune::Placement& p = r.tune->placement.robust;
+    t.AddRow({"lens distance",
+              fmt::format("{:.1f} mm, {} the focus", p.lens_distance_mm, p.beyond_focus ? "beyond" : "before"),
+              "robust placement from fit " + (r.manifest.tune ? r.manifest.tune->fit : std::string("?")) + " (" +
+                  r.tune->curve.model + ")"});
+    t.AddRow({"laser on-time limit", fmt::format("{:.3g} s", r.tune->params.laser_on_time_limit_s),
+              r.tune->on_time_clamped ? "clamped to the controller's hard range" : "cut-time model, with margin"});
+  }
+  size_t corrections = 0;
+  for (const auto& o : r.videos) {
+    for (video::EventKind k : video::kEventKinds) corrections += o.timing->at(k).correction ? 1 : 0;
+  }
+  const size_t warnings = r.warnings.size() + (r.tune ? r.tune->warnings.size() : 0);
+  t.AddRow({"to look at", fmt::format("{} data flag{}, {} exclusion{}, {} correction{}, {} warning{}",
+                                      r.flags.size(), r.flags.size() == 1 ? "" : "s", r.manifest.exclusions.size(),
+                                      r.manifest.exclusions.size() == 1 ? "" : "s", corrections,
+                                      corrections == 1 ? "" : "s", warnings, warnings == 1 ? "" : "s"),
+            "listed in the next section"});
+  report.Table(t);
+}
+
+// Then: what the reader must know before trusting any number below.
 void ChecksSection(Report& report, const StudyResult& r) {
   report.Heading("Data checks and warnings");
   const Manifest& m = r.manifest;
@@ -489,6 +535,7 @@ std::vector<std::string> WriteReport(const StudyResult& r, const std::string& di
   report.Heading(m.title, 1);
   report.Paragraph("Study '" + m.study + "', made by stemcut " + std::string(kVersion) + " from " +
                    fs::path(m.path).filename().generic_string() + ".");
+  SummarySection(report, r);
   ChecksSection(report, r);
   report.Heading("Provenance");
   OutputTable inputs;
