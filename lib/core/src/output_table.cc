@@ -16,6 +16,11 @@ struct Overloaded : Ts... {
 template <typename... Ts>
 Overloaded(Ts...) -> Overloaded<Ts...>;
 
+// CSV numbers: 15 significant digits (DBL_DIG), every decimal a double holds
+// faithfully, without the last-bit noise of arithmetic (0.9000000000000001
+// is written 0.9); JSON keeps the exact double.
+constexpr int kCsvSignificantDigits = 15;
+
 std::string CellText(const Cell& cell, int significant) {
   return std::visit(Overloaded{[](std::monostate) { return std::string(); },
                                [&](double v) {
@@ -79,7 +84,7 @@ std::string ToCsv(const OutputTable& table) {
   for (const auto& row : table.rows) {
     for (size_t c = 0; c < row.size(); ++c) {
       if (c > 0) out += ',';
-      out += CsvEscape(CellText(row[c], 0));
+      out += CsvEscape(CellText(row[c], kCsvSignificantDigits));
     }
     out += '\n';
   }

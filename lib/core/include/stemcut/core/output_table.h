@@ -42,7 +42,8 @@ struct OutputTable {
   void AddRow(std::vector<Cell> cells);
 };
 
-// CSV with a header line; numbers in shortest round-trip form, null as an empty field.
+// CSV with a header line; numbers with at most 15 significant digits (DBL_DIG:
+// no floating-point noise such as 0.9000000000000001), null as an empty field.
 std::string ToCsv(const OutputTable& table);
 // An array of objects keyed by column name; null cells are JSON null.
 nlohmann::json ToJsonRows(const OutputTable& table);
