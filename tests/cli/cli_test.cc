@@ -54,9 +54,13 @@ TEST(Cli, EveryCommandHasHelp) {
     if (c.name == "help" || c.name == "version") continue;
     const Result r = RunArgs({std::string(c.name), "--help"});
     EXPECT_EQ(r.code, 0) << c.name;
-    EXPECT_THAT(r.out, HasSubstr("Usage")) << c.name;
+    // The usage line names the command as a user types it.
+    EXPECT_THAT(r.out, HasSubstr("Usage: stemcut " + std::string(c.name))) << c.name;
     EXPECT_EQ(RunArgs({"help", std::string(c.name)}).out, r.out);
   }
+  const Result help = RunArgs({"help", "--help"});
+  EXPECT_EQ(help.code, 0);
+  EXPECT_THAT(help.out, HasSubstr("usage: stemcut help [COMMAND]"));
   const Result r = RunArgs({"synth", "study", "--help"});
   EXPECT_EQ(r.code, 0);
   EXPECT_THAT(r.out, HasSubstr("--curve"));

@@ -93,6 +93,11 @@ int HelpMain(std::vector<std::string> args, Context& ctx) {
     PrintUsage(ctx.out);
     return kExitOk;
   }
+  if (args[0] == "--help" || args[0] == "-h") {
+    ctx.out << "usage: stemcut help [COMMAND]\n\nWith no command, lists the commands; with one, shows its "
+               "options (the same as 'stemcut COMMAND --help').\n";
+    return kExitOk;
+  }
   const Command* c = Find(args[0]);
   if (!c || c->main == &HelpMain) {
     if (!c) {

@@ -18,7 +18,13 @@ int ParseArgs(CLI::App& app, std::vector<std::string> args, Context& ctx) {
   try {
     app.parse(args);
   } catch (const CLI::CallForHelp&) {
-    ctx.out << app.help();
+    // Usage lines name the program as a user types it: "stemcut time ...".
+    std::string help = app.help();
+    const std::string usage = "Usage: " + app.get_name();
+    if (const size_t at = help.find(usage); at != std::string::npos) {
+      help.replace(at, usage.size(), "Usage: stemcut " + app.get_name());
+    }
+    ctx.out << help;
     return kExitOk;
   } catch (const CLI::ParseError& e) {
     ctx.err << "stemcut " << app.get_name() << ": error: " << Printable(e.what(), 1000) << " (see 'stemcut "

@@ -311,7 +311,7 @@ int TargetsMain(std::vector<std::string> args, Context& ctx) {
   CLI::App app(
       "Send a list of harvest targets to the controller over its serial link: checked here against the gantry's "
       "travel with the parameters the controller runs on, sent in chunks, and confirmed.",
-      "stemcut targets");
+      "targets");
   app.add_option("FILE", options.file,
                  "Targets CSV (header x_mm,y_mm,z_bottom_mm,z_top_mm, gantry frame) or a harvest scene YAML")
       ->required()
@@ -325,7 +325,7 @@ int TargetsMain(std::vector<std::string> args, Context& ctx) {
 int ControlMain(std::vector<std::string> args, Context& ctx) {
   ControlCommandOptions options;
   CLI::App app("Send one cycle command to the controller: home, start, stop or reset. A refusal says why (exit 3).",
-               "stemcut control");
+               "control");
   app.add_option("COMMAND", options.command, "home, start, stop or reset")
       ->required()
       ->check(CLI::IsMember({"home", "start", "stop", "reset"}));
@@ -340,7 +340,7 @@ int HarvestMain(std::vector<std::string> args, Context& ctx) {
   CLI::App app(
       "Harvest a list of targets: load them, bring the controller to idle (reset an alarm, home), start, and follow "
       "it until every fruit is harvested (exit 0) or it stops in an alarm (exit 3).",
-      "stemcut harvest");
+      "harvest");
   app.add_option("FILE", options.file,
                  "Targets CSV (header x_mm,y_mm,z_bottom_mm,z_top_mm, gantry frame) or a harvest scene YAML")
       ->required()
