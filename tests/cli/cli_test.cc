@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <nlohmann/json.hpp>
+#include <cmath>
 #include <filesystem>
 #include <sstream>
 
@@ -119,6 +120,35 @@ TEST(Cli, TabulateCsvPerTrialAndOutputFile) {
   r = RunArgs({"tabulate", study, "--format", "md", "--output", md});
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_THAT(stemcut::testing::ReadText(md), HasSubstr("mean ± sd [95% CI]"));
+}
+
+// tabulate lists the data checks of the pierce trials as fit does: a trial
+// whose pierce time was typed in ms is flagged on stderr and in the JSON.
+TEST(Cli, TabulateListsTheDataFlags) {
+  const auto dir = stemcut::testing::ScratchDir("cli_tabulate_flags");
+  std::string table = "trial_id,session,experiment,spot_diameter_mm,stem_diameter_mm,pierce_time_s\n";
+  const double spots[] = {0.5, 0.7, 0.9, 1.1, 1.3};
+  const double scatter[] = {0.97, 1.0, 1.03};
+  int id = 0;
+  for (double d : spots) {
+    for (double s : scatter) {
+      const double t = 2.2 * d / (1.5 * std::exp(-std::pow(std::log(d / 0.9), 2)) * s);
+      table += "t" + std::to_string(id) + ",s1,spot_fine," + std::to_string(d) + ",2.2," +
+               std::to_string(id == 4 ? t * 1000.0 : t) + "\n";
+      ++id;
+    }
+  }
+  const std::string file = stemcut::testing::WriteText(dir / "trials.csv", table);
+  Result r = RunArgs({"tabulate", file});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_THAT(r.err, HasSubstr("stemcut tabulate: flag: implausible_duration: trial t4: "));
+  EXPECT_THAT(r.err, HasSubstr("stemcut tabulate: flag: trial_outlier: trial t4: "));
+  EXPECT_THAT(r.err, ::testing::Not(HasSubstr("trial t3:")));
+  r = RunArgs({"tabulate", file, "--format", "json"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto flags = nlohmann::json::parse(r.out).at("data_flags");
+  ASSERT_EQ(flags.size(), 2u);
+  EXPECT_EQ(flags[0].at("item"), "t4");
 }
 
 TEST(Cli, LateralOnPaperTableOne) {

@@ -6,7 +6,9 @@
 #include "stemcut/analysis/render.h"
 #include "stemcut/analysis/tabulate.h"
 #include "stemcut/cli/commands.h"
+#include "stemcut/core/data_checks.h"
 #include "stemcut/core/error.h"
+#include "stemcut/optimum/cp_data.h"
 #include "stemcut/trials/table_reader.h"
 
 namespace stemcut::cli {
@@ -39,11 +41,23 @@ int RunTabulate(const TabulateOptions& options, Context& ctx) {
     const TrialSet set = ReadTrialTables(options.files, &report);
     PrintWarnings(report, "tabulate", ctx);
     const TabulateResult result = Tabulate(set);
+    // The pierce trials' data checks, as `stemcut fit` makes them (none for
+    // tables without pierce trials, or that mix trials and summaries).
+    std::vector<DataFlag> data_flags;
+    try {
+      data_flags = optimum::CheckCpData(optimum::CollectCpData(set));
+    } catch (const InputError&) {
+    }
     std::string content;
     switch (options.format) {
-      case OutputFormat::kJson:
-        content = DumpJson(TabulateJson(result, options.per_trial)) + "\n";
+      case OutputFormat::kJson: {
+        nlohmann::json j = TabulateJson(result, options.per_trial);
+        nlohmann::json flags = nlohmann::json::array();
+        for (const DataFlag& f : data_flags) flags.push_back({{"check", f.key()}, {"item", f.item}, {"detail", f.detail}});
+        j["data_flags"] = flags;
+        content = DumpJson(j) + "\n";
         break;
+      }
       case OutputFormat::kMd:
         content = TabulateMarkdown(result);
         break;
@@ -54,6 +68,7 @@ int RunTabulate(const TabulateOptions& options, Context& ctx) {
     if (options.format != OutputFormat::kMd) {
       for (const auto& flag : result.flags) ctx.err << "stemcut tabulate: note: " << flag << "\n";
     }
+    for (const DataFlag& f : data_flags) ctx.err << "stemcut tabulate: flag: " << f.Text() << "\n";
     Emit(content, options.output, ctx);
     return kExitOk;
   });
