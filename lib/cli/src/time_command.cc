@@ -52,8 +52,7 @@ int RunTime(const TimeCommandOptions& options, Context& ctx) {
       video::Roi roi;
       std::string error;
       if (!video::ParseRoi(spec.substr(eq + 1), &roi, &error)) throw InputError("--roi " + spec + ": " + error);
-      std::optional<video::Roi>* targets[] = {&batch.timing.spot, &batch.timing.exit, &batch.timing.fruit};
-      *targets[static_cast<int>(kind)] = roi;
+      batch.timing.region(kind) = roi;
     }
     if (options.capture_fps) batch.timing.capture_fps = *options.capture_fps;
     if (videos.empty()) throw InputError("no videos given (pass files, or a --config with a videos list)");

@@ -435,6 +435,22 @@ void VideoSection(Report& report, const std::vector<video::VideoOutcome>& videos
 
 }  // namespace
 
+// Every event set by hand, with the time the detector gave.
+OutputTable CorrectionsTable(const StudyResult& r) {
+  OutputTable corrected;
+  corrected.columns = {"video", "event", "detected (s)", "set by hand (s)", "who", "why"};
+  for (const auto& o : r.videos) {
+    for (video::EventKind k : video::kEventKinds) {
+      const auto& e = o.timing->at(k);
+      if (!e.correction) continue;
+      corrected.AddRow({o.path, std::string(video::ToString(k)),
+                        e.correction->detected_time_s ? Cell(*e.correction->detected_time_s) : Cell("none"),
+                        e.event ? Cell(e.event->time_s) : Cell("none"), e.correction->who, e.correction->why});
+    }
+  }
+  return corrected;
+}
+
 // The answer first: the optimum to quote from each fit, where the lens goes
 // and the laser's on-time limit, and how many items below need a look.
 void SummarySection(Report& report, const StudyResult& r) {
@@ -468,10 +484,7 @@ void SummarySection(Report& report, const StudyResult& r) {
     t.AddRow({"laser on-time limit", fmt::format("{:.3g} s", r.tune->params.laser_on_time_limit_s),
               r.tune->on_time_clamped ? "clamped to the controller's hard range" : "cut-time model, with margin"});
   }
-  size_t corrections = 0;
-  for (const auto& o : r.videos) {
-    for (video::EventKind k : video::kEventKinds) corrections += o.timing->at(k).correction ? 1 : 0;
-  }
+  const size_t corrections = CorrectionsTable(r).rows.size();
   const size_t warnings = r.warnings.size() + (r.tune ? r.tune->warnings.size() : 0);
   t.AddRow({"to look at", fmt::format("{} data flag{}, {} exclusion{}, {} correction{}, {} warning{}",
                                       r.flags.size(), r.flags.size() == 1 ? "" : "s", r.manifest.exclusions.size(),
@@ -485,17 +498,7 @@ void SummarySection(Report& report, const StudyResult& r) {
 void ChecksSection(Report& report, const StudyResult& r) {
   report.Heading("Data checks and warnings");
   const Manifest& m = r.manifest;
-  OutputTable corrected;
-  corrected.columns = {"video", "event", "detected (s)", "set by hand (s)", "who", "why"};
-  for (const auto& o : r.videos) {
-    for (video::EventKind k : video::kEventKinds) {
-      const auto& e = o.timing->at(k);
-      if (!e.correction) continue;
-      corrected.AddRow({o.path, std::string(video::ToString(k)),
-                        e.correction->detected_time_s ? Cell(*e.correction->detected_time_s) : Cell("none"),
-                        e.event ? Cell(e.event->time_s) : Cell("none"), e.correction->who, e.correction->why});
-    }
-  }
+  const OutputTable corrected = CorrectionsTable(r);
   if (r.flags.empty() && m.exclusions.empty() && r.warnings.empty() && (!r.tune || r.tune->warnings.empty()) &&
       corrected.rows.empty()) {
     report.Paragraph("No data flags, exclusions, corrections or warnings.");

@@ -5,7 +5,6 @@
 #include <filesystem>
 #include <fstream>
 #include <optional>
-#include <regex>
 
 #include <fmt/format.h>
 #include <unistd.h>
@@ -105,7 +104,7 @@ class FrameSink {
   }
   void Write(const cv::Mat& bgr, double pts_s) {
     if (video_) return video_->Write(bgr, pts_s);
-    const std::string file = fmt::format(fmt::runtime(PrintfToFmt(name_)), ++frames_);
+    const std::string file = video::FrameFileName(name_, ++frames_);
     // Plain writes: the whole scratch directory is renamed into place at the end.
     const std::string png = plot::EncodePngBgr(bgr.data, bgr.cols, bgr.rows, bgr.step, 1);
     std::ofstream out(std::filesystem::path(scratch_) / file, std::ios::binary);
@@ -123,14 +122,6 @@ class FrameSink {
   }
 
  private:
-  // "frame_%05d.png" -> "frame_{:05d}.png"
-  static std::string PrintfToFmt(const std::string& name) {
-    static const std::regex spec("%0?([0-9]*)d");
-    std::smatch m;
-    if (!std::regex_search(name, m, spec)) return name;
-    const std::string width = m[1].str();
-    return m.prefix().str() + (width.empty() ? "{}" : "{:0" + width + "d}") + m.suffix().str();
-  }
   std::optional<video::VideoWriter> video_;
   bool with_timestamps_ = false;
   std::filesystem::path dir_;

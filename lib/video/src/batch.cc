@@ -83,12 +83,7 @@ std::string CacheKey(const std::string& path, const BatchOptions& o, const Timin
 // The batch's settings with this video's own regions.
 TimingOptions TimingFor(const std::string& path, const BatchOptions& o) {
   TimingOptions t = o.timing;
-  const auto it = o.regions.find(path);
-  if (it == o.regions.end()) return t;
-  std::optional<Roi>* targets[] = {&t.spot, &t.exit, &t.fruit};
-  for (RoiKind k : kRoiKinds) {
-    if (it->second[static_cast<int>(k)]) *targets[static_cast<int>(k)] = it->second[static_cast<int>(k)];
-  }
+  if (const auto it = o.regions.find(path); it != o.regions.end()) t.SetRegions(it->second);
   return t;
 }
 

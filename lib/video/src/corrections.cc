@@ -2,11 +2,11 @@
 
 #include <fmt/format.h>
 
-#include <charconv>
 #include <cmath>
 #include <set>
 
 #include "stemcut/core/csv.h"
+#include "stemcut/core/number.h"
 
 namespace stemcut::video {
 
@@ -29,13 +29,12 @@ std::vector<EventCorrection> ReadCorrections(const std::string& path) {
     }
     const std::string& t = row.fields[time];
     if (t != "none") {
-      double value = 0.0;
-      const auto [end, ec] = std::from_chars(t.data(), t.data() + t.size(), value);
-      if (ec != std::errc() || end != t.data() + t.size() || !std::isfinite(value) || value < 0.0) {
+      const NumberParse parsed = ParseNumber(t);
+      if (parsed.status != NumberStatus::kOk || parsed.number.value < 0.0) {
         throw InputError(csv.Where(row, time),
                          "expected the event's time in seconds (a number ≥ 0) or none, got '" + t + "'");
       }
-      c.time_s = value;
+      c.time_s = parsed.number.value;
     }
     c.who = row.fields[who];
     c.why = row.fields[why];
@@ -82,15 +81,7 @@ void ApplyCorrections(const std::vector<EventCorrection>& corrections, const std
     r.correction = m;
     changed = true;
   }
-  if (!changed) return;
-  const auto time = [&](EventKind k) -> std::optional<double> {
-    const auto& e = timing->at(k).event;
-    if (!e) return std::nullopt;
-    return e->refined_time_s.value_or(e->time_s);
-  };
-  const auto on = time(EventKind::kLaserOn), pierce = time(EventKind::kPierce), detach = time(EventKind::kDetach);
-  timing->pierce_time_s = on && pierce ? std::optional<double>(*pierce - *on) : std::nullopt;
-  timing->cut_time_s = on && detach ? std::optional<double>(*detach - *on) : std::nullopt;
+  if (changed) UpdateDurations(timing);
 }
 
 }  // namespace stemcut::video

@@ -109,7 +109,7 @@ VideoReader::VideoReader(const std::string& path, const ReaderOptions& options)
   const SourceLocation where = InFile(path);
   if (options.decoder_threads < 1) throw InputError("decoder threads must be ≥ 1");
   if (!(options.sequence_fps >= 0.0 && options.sequence_fps <= 1e7)) {
-    throw InputError("the sequence frame rate must be in (0, 10000000] frames/s");
+    throw InputError("the sequence frame rate must be 0 (none) or in (0, 10000000] frames/s");
   }
   av_log_set_level(AV_LOG_QUIET);
   std::error_code ec;

@@ -4,7 +4,6 @@
 
 #include <algorithm>
 #include <cctype>
-#include <charconv>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -13,6 +12,7 @@
 #include <set>
 
 #include "stemcut/core/error.h"
+#include "stemcut/core/number.h"
 
 namespace stemcut::video {
 namespace {
@@ -42,6 +42,12 @@ std::optional<Numbered> SplitNumber(const std::string& name) {
   return Numbered{name.substr(0, begin), name.substr(begin, end - begin), name.substr(end)};
 }
 
+// The number of a printf pattern ("%d", "%05d"), its width in group 1.
+const std::regex& NumberSpec() {
+  static const std::regex spec("%0?([0-9]*)d");
+  return spec;
+}
+
 std::optional<std::string> TimestampsBeside(const fs::path& dir) {
   for (const char* name : {"timestamps.csv", "timestamps.txt"}) {
     std::error_code ec;
@@ -60,7 +66,7 @@ std::string Pattern(const fs::path& dir, const std::string& prefix, size_t width
 bool IsImageSequencePath(const std::string& path) {
   std::error_code ec;
   if (fs::is_directory(path, ec)) return true;
-  return std::regex_search(fs::path(path).filename().string(), std::regex("%0?[0-9]*d"));
+  return std::regex_search(fs::path(path).filename().string(), NumberSpec());
 }
 
 ImageSequence FindImageSequence(const std::string& path) {
@@ -73,7 +79,7 @@ ImageSequence FindImageSequence(const std::string& path) {
   if (!is_dir) {
     const std::string name = fs::path(path).filename().string();
     std::smatch m;
-    if (!std::regex_search(name, m, std::regex("%0?([0-9]*)d"))) throw InputError(where, "not an image sequence");
+    if (!std::regex_search(name, m, NumberSpec())) throw InputError(where, "not an image sequence");
     auto escape = [](const std::string& s) { return std::regex_replace(s, std::regex(R"([.^$|()\[\]{}*+?\\])"), R"(\$&)"); };
     const std::string width = m[1].str();
     const std::string digits = width.empty() ? "[0-9]+" : "[0-9]{" + std::to_string(std::stoi(width)) + "}";
@@ -95,8 +101,7 @@ ImageSequence FindImageSequence(const std::string& path) {
     const auto n = SplitNumber(name);
     if (!n) throw InputError(InFile((dir / name).string()), "an image of the sequence without a frame number");
     const std::string key = n->prefix + "\x1f" + n->suffix;
-    int64_t number = 0;
-    std::from_chars(n->digits.data(), n->digits.data() + n->digits.size(), number);
+    const int64_t number = ParseCount(n->digits).value_or(0);  // at most 12 digits, so it fits
     groups[key].push_back({number, (dir / name).string()});
     widths[key].push_back(n->digits.size());
     if (n->digits.size() > 1 && n->digits[0] == '0') padded_any[key] = true;
@@ -146,6 +151,15 @@ ImageSequence FindImageSequence(const std::string& path) {
   return s;
 }
 
+std::string FrameFileName(const std::string& pattern, int64_t number) {
+  std::smatch m;
+  if (!std::regex_search(pattern, m, NumberSpec())) return pattern;
+  const std::string width = m[1].str();
+  const std::string digits = width.empty() ? std::to_string(number)
+                                           : fmt::format("{:0{}d}", number, std::stoi(width));
+  return m.prefix().str() + digits + m.suffix().str();
+}
+
 std::vector<double> ReadFrameTimestamps(const std::string& file) {
   std::ifstream in(file);
   if (!in) throw InputError(InFile(file), "cannot open the timestamps file");
@@ -155,19 +169,20 @@ std::vector<double> ReadFrameTimestamps(const std::string& file) {
   while (std::getline(in, line)) {
     ++line_number;
     if (!line.empty() && line.back() == '\r') line.pop_back();
-    const size_t first = line.find_first_not_of(" \t");
-    if (first == std::string::npos || line[first] == '#') continue;
-    const size_t comma = line.rfind(',');
-    std::string field = comma == std::string::npos ? line.substr(first) : line.substr(comma + 1);
-    field.erase(0, field.find_first_not_of(" \t"));
-    field.erase(field.find_last_not_of(" \t") + 1);
-    double t = 0.0;
-    const auto [end, ec] = std::from_chars(field.data(), field.data() + field.size(), t);
-    if (ec != std::errc() || end != field.data() + field.size()) {
-      if (times.empty() && line_number == 1) continue;  // a header
-      throw InputError(SourceLocation{file, line_number, 0, ""}, "expected a time in seconds, got '" + field + "'");
+    const std::string_view text = TrimBlanks(line);
+    if (text.empty() || text.front() == '#') continue;
+    const size_t comma = text.rfind(',');
+    const std::string_view field = TrimBlanks(comma == std::string_view::npos ? text : text.substr(comma + 1));
+    const NumberParse parsed = ParseNumber(field);
+    if (parsed.status == NumberStatus::kNotFinite) {
+      throw InputError(SourceLocation{file, line_number, 0, ""}, "the time is not a finite number");
     }
-    if (!std::isfinite(t)) throw InputError(SourceLocation{file, line_number, 0, ""}, "the time is not a finite number");
+    if (parsed.status != NumberStatus::kOk) {
+      if (times.empty() && line_number == 1) continue;  // a header
+      throw InputError(SourceLocation{file, line_number, 0, ""},
+                       "expected a time in seconds, got '" + std::string(field) + "'");
+    }
+    const double t = parsed.number.value;
     if (!times.empty() && !(t > times.back())) {
       throw InputError(SourceLocation{file, line_number, 0, ""},
                        fmt::format("times must increase: {:g} s does not follow {:g} s", t, times.back()));

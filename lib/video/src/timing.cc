@@ -50,6 +50,25 @@ bool FromString(std::string_view name, RoiKind* kind) {
   return false;
 }
 
+std::optional<Roi>& TimingOptions::region(RoiKind kind) {
+  switch (kind) {
+    case RoiKind::kSpot: return spot;
+    case RoiKind::kExit: return exit;
+    case RoiKind::kFruit: break;
+  }
+  return fruit;
+}
+
+const std::optional<Roi>& TimingOptions::region(RoiKind kind) const {
+  return const_cast<TimingOptions*>(this)->region(kind);
+}
+
+void TimingOptions::SetRegions(const std::array<std::optional<Roi>, 3>& regions) {
+  for (RoiKind k : kRoiKinds) {
+    if (const auto& r = regions[static_cast<int>(k)]) region(k) = r;
+  }
+}
+
 bool TimingOptions::Validate(std::string* error) const {
   if (!(capture_fps == 0.0 || (capture_fps >= 1.0 && capture_fps <= 100000.0))) {
     *error = "capture_fps must be 0 (the container's timestamps are the scene's) or in [1, 100000] frames/s";
@@ -372,10 +391,11 @@ void Detector::FindRois(VideoTiming* out) {
     }
   }
   const std::optional<CellRect>* found[3] = {&spot_, &exit_, &fruit_};
-  const std::optional<Roi>* given[3] = {&o_.spot, &o_.exit, &o_.fruit};
-  for (int k = 0; k < 3; ++k) {
-    out->roi_given[k] = given[k]->has_value();
-    if (*given[k]) out->rois[k] = **given[k];
+  for (RoiKind kind : kRoiKinds) {
+    const int k = static_cast<int>(kind);
+    const std::optional<Roi>& given = o_.region(kind);
+    out->roi_given[k] = given.has_value();
+    if (given) out->rois[k] = *given;
     else if (*found[k]) out->rois[k] = ToPixels(**found[k], f_, 0);
   }
 }
@@ -483,9 +503,9 @@ void Detector::DetectPierce(VideoTiming* out) {
         off_frame_ >= 0 ? "laser_off" : "the end", rise);
     return;
   }
-  const auto level = Slice(e, t, std::min(end, t + Frames(o_.glow_spill_s, 2)));
-  pierce.event = MakeEvent(t, (Median(level) - b) / sd);
-  if (Median(level) > b0) out->exit_rise_at_laser_on = (b - b0) / (Median(level) - b0);
+  const double level = Median(Slice(e, t, std::min(end, t + Frames(o_.glow_spill_s, 2))));
+  pierce.event = MakeEvent(t, (level - b) / sd);
+  if (level > b0) out->exit_rise_at_laser_on = (b - b0) / (level - b0);
 }
 
 void Detector::DetectDetach(VideoTiming* out) {
@@ -616,9 +636,8 @@ VideoTiming Detector::Run() {
   ComputeTimes(&out);
   out.frame_times_s = t_;
   const Roi frame{0, 0, f_.info.width, f_.info.height};
-  const std::optional<Roi>* given[3] = {&o_.spot, &o_.exit, &o_.fruit};
   for (RoiKind k : kRoiKinds) {
-    const auto& r = *given[static_cast<int>(k)];
+    const auto& r = o_.region(k);
     if (r && (r->x + r->width > frame.width || r->y + r->height > frame.height)) {
       throw InputError(InFile(f_.info.path),
                        fmt::format("ROI {}={} lies outside the {}x{} frame", ToString(k), r->ToString(),
@@ -630,11 +649,7 @@ VideoTiming Detector::Run() {
   DetectGlow(&out);
   DetectPierce(&out);
   DetectDetach(&out);
-  const auto& on = out.at(EventKind::kLaserOn).event;
-  const auto& pierce = out.at(EventKind::kPierce).event;
-  const auto& detach = out.at(EventKind::kDetach).event;
-  if (on && pierce) out.pierce_time_s = pierce->time_s - on->time_s;
-  if (on && detach) out.cut_time_s = detach->refined_time_s.value_or(detach->time_s) - on->time_s;
+  UpdateDurations(&out);
   if (out.decode_errors > 0) {
     out.warnings.push_back(fmt::format("{} damaged packets or frames were skipped", out.decode_errors));
   }
@@ -652,6 +667,16 @@ nlohmann::json RoiJson(const std::optional<Roi>& r, bool given) {
 }
 
 }  // namespace
+
+void UpdateDurations(VideoTiming* timing) {
+  const auto& on = timing->at(EventKind::kLaserOn).event;
+  const auto& pierce = timing->at(EventKind::kPierce).event;
+  const auto& detach = timing->at(EventKind::kDetach).event;
+  timing->pierce_time_s.reset();
+  timing->cut_time_s.reset();
+  if (on && pierce) timing->pierce_time_s = pierce->time_s - on->time_s;
+  if (on && detach) timing->cut_time_s = detach->refined_time_s.value_or(detach->time_s) - on->time_s;
+}
 
 VideoTiming DetectEvents(const VideoFeatures& features, const TimingOptions& options) {
   std::string error;

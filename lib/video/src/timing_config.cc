@@ -41,13 +41,7 @@ void ReadTimingSection(const std::string& path, const YAML::Node& node, const st
   for (const auto& [key, target] : numbers) {
     if (node[key]) *target = YamlAs<double>(path, node[key], prefix + "." + key, "a number");
   }
-  if (const YAML::Node roi = node["roi"]) {
-    const auto rois = ReadRoiSection(path, roi, prefix + ".roi");
-    std::optional<Roi>* targets[] = {&options->spot, &options->exit, &options->fruit};
-    for (RoiKind k : kRoiKinds) {
-      if (rois[static_cast<int>(k)]) *targets[static_cast<int>(k)] = rois[static_cast<int>(k)];
-    }
-  }
+  if (const YAML::Node roi = node["roi"]) options->SetRegions(ReadRoiSection(path, roi, prefix + ".roi"));
   std::string error;
   if (!options->Validate(&error)) throw InputError(YamlWhere(path, node, prefix), error);
 }

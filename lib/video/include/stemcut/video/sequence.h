@@ -37,6 +37,9 @@ bool IsImageSequencePath(const std::string& path);
 // not share one pattern.
 ImageSequence FindImageSequence(const std::string& path);
 
+// The file name `pattern` ("img_%05d.png") gives frame `number` ("img_00007.png").
+std::string FrameFileName(const std::string& pattern, int64_t number);
+
 // The times of a timestamps file, relative to the first (s). Throws
 // InputError naming the file and line for anything but increasing finite
 // numbers.

@@ -123,6 +123,12 @@ struct TimingOptions {
   STEMCUT_TIMING_SETTINGS(STEMCUT_X)
 #undef STEMCUT_X
 
+  // The region of one kind (spot, exit or fruit).
+  std::optional<Roi>& region(RoiKind kind);
+  const std::optional<Roi>& region(RoiKind kind) const;
+  // Sets each region `regions` holds (by RoiKind), over the current one.
+  void SetRegions(const std::array<std::optional<Roi>, 3>& regions);
+
   bool Validate(std::string* error) const;
   // Stable JSON of every field (cache key, effective configuration).
   nlohmann::json ToJson() const;
@@ -201,6 +207,10 @@ struct VideoTiming {
 
   const EventResult& at(EventKind k) const { return events[static_cast<int>(k)]; }
 };
+
+// pierce_time_s (pierce - laser_on) and cut_time_s (detach, refined where it
+// is, - laser_on) from the events, none where an event is missing.
+void UpdateDurations(VideoTiming* timing);
 
 // Detects the events in a decoded video. Throws InputError when a given ROI
 // lies outside the frame.
