@@ -13,6 +13,7 @@ find_package(OpenSSL 3 REQUIRED)  # SHA-256 for provenance
 # shared libraries (GDAL, GDCM, ...) at every start: PNGs are written with libpng.
 find_package(OpenCV 4.6 REQUIRED COMPONENTS core imgproc)
 find_package(PNG REQUIRED)
+find_package(JPEG REQUIRED)  # the review page's frames: small JPEGs inline
 find_package(PkgConfig REQUIRED)
 # FFmpeg's libraries: decoding with container timestamps, no BGR conversion of every frame.
 pkg_check_modules(LIBAV REQUIRED IMPORTED_TARGET libavformat libavcodec libavutil libswscale)

@@ -15,14 +15,18 @@ packages=(
   # video: FFmpeg libraries for decoding/encoding, PLplot (+ cairo driver, fonts) for figures
   libavformat-dev libavcodec-dev libavutil-dev libswscale-dev
   libplplot-dev plplot-driver-cairo fonts-dejavu-core libpng-dev
+  # the review page's frames (JPEG)
+  libjpeg-dev
   # the report's browser test
   chromium
   # the Cortex-M firmware: cross compiler, newlib and libstdc++ headers, and QEMU to run it
   gcc-arm-none-eabi libnewlib-arm-none-eabi libstdc++-arm-none-eabi-newlib qemu-system-arm
   # the serial-link fuzz target (clang's libFuzzer)
   clang libclang-rt-14-dev
-  # the independent link client and safety checker the QEMU tests run
-  python3 python3-yaml
+  # the independent link client and safety checker the QEMU tests run, the review
+  # page's browser driver, and the independent trial-video generator (numpy, the
+  # ffmpeg command line)
+  python3 python3-yaml python3-numpy ffmpeg
 )
 
 missing=()

@@ -84,6 +84,13 @@ set_tests_properties(video.corrupt_videos PROPERTIES TIMEOUT 300
                      PASS_REGULAR_EXPRESSION "PASS: every corrupt file refused in one line or timed")
 stemcut_add_test(NAME study_test SOURCES study/study_test.cc study/localize_stage_test.cc study/data_checks_test.cc
                  DEPS stemcut::study stemcut::synth stemcut::sim)
+# The review page's correction round trip, driven in headless Chromium with
+# real key presses and clicks; the exported CSV is read back by stemcut time.
+add_test(NAME video.review_page_browser
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/video/review_page_browser.py $<TARGET_FILE:stemcut>
+                 ${PROJECT_SOURCE_DIR}/data/videos ${CMAKE_CURRENT_BINARY_DIR}/review_page_browser)
+set_tests_properties(video.review_page_browser PROPERTIES TIMEOUT 120
+                     PASS_REGULAR_EXPRESSION "PASS: review page round trip")
 stemcut_add_test(NAME plot_test SOURCES plot/figure_test.cc DEPS stemcut::plot stemcut::core)
 stemcut_add_test(NAME browser_test SOURCES study/browser_test.cc DEPS stemcut::core PNG::PNG)
 stemcut_add_test(NAME controller_test SOURCES controller/param_store_test.cc controller/controller_test.cc

@@ -10,6 +10,8 @@
 #include "stemcut/cli/commands.h"
 #include "stemcut/core/atomic_file.h"
 #include "stemcut/core/error.h"
+#include "stemcut/video/checks.h"
+#include "stemcut/video/review_page.h"
 #include "stemcut/video/timing_config.h"
 
 namespace stemcut::cli {
@@ -30,6 +32,25 @@ void DrawProgress(std::ostream& err, size_t done, size_t total, const std::strin
       << total << " " << std::filesystem::path(path).filename().string() << "\033[K";
   if (done == total) err << "\n";
   err.flush();
+}
+
+// The review page over the timed videos, with their data-check flags.
+void WriteReviewPage(const std::vector<video::VideoOutcome>& outcomes, const std::string& dir) {
+  std::vector<const video::VideoTiming*> timed;
+  for (const auto& o : outcomes) {
+    if (o.timing) timed.push_back(&*o.timing);
+  }
+  const std::vector<DataFlag> flags = video::CheckTimings(timed);
+  std::vector<video::ReviewVideo> videos;
+  for (const video::VideoTiming* t : timed) {
+    video::ReviewVideo v{t, "", {}};
+    for (const DataFlag& f : flags) {
+      if (f.item == t->path) v.flags.push_back(f.key() + ": " + f.detail);
+    }
+    videos.push_back(std::move(v));
+  }
+  const std::string title = fmt::format("Timing review: {} {}", videos.size(), videos.size() == 1 ? "video" : "videos");
+  WriteFileAtomic(std::filesystem::path(dir) / "index.html", video::ReviewPageHtml(videos, title));
 }
 
 }  // namespace
@@ -80,6 +101,7 @@ int RunTime(const TimeCommandOptions& options, Context& ctx) {
     Emit(Render(document, outcomes, options.format), options.output, ctx);
     if (!batch.review_dir.empty()) {
       WriteFileAtomic(std::filesystem::path(batch.review_dir) / "settings.json", DumpJson(document.at("settings")) + "\n");
+      WriteReviewPage(outcomes, batch.review_dir);
     }
     int failed = 0, cached = 0;
     for (const auto& o : outcomes) {
@@ -165,7 +187,8 @@ int TimeMain(std::vector<std::string> args, Context& ctx) {
       ->check(CLI::Range(1e-6, 1e7));
   AddFormatOption(app, &options.format, {OutputFormat::kJson, OutputFormat::kCsv});
   app.add_option("--review", options.batch.review_dir,
-                 "Write a signals plot (SVG, PNG) and a contact sheet per video into this directory");
+                 "Write the review page (index.html: step through the frames, set events by hand, export a "
+                 "corrections CSV) and per video a signals plot (SVG, PNG) and a contact sheet into this directory");
   app.add_option("-j,--jobs", options.batch.jobs, "Videos timed at once (threads)");
   app.add_option("--cache", options.batch.cache_dir, "Result cache directory (default ~/.cache/stemcut/time)");
   app.add_flag("--no-cache", no_cache, "Neither read nor write the cache");

@@ -10,6 +10,7 @@
 #include "stemcut/analysis/render.h"
 #include "stemcut/core/atomic_file.h"
 #include "stemcut/core/output_table.h"
+#include "stemcut/core/text.h"
 #include "stemcut/core/vocabulary.h"
 #include "stemcut/plot/figure.h"
 #include "stemcut/stats/descriptive.h"
@@ -19,6 +20,7 @@
 #include "stemcut/tune/param_files.h"
 #include "stemcut/version.h"
 #include "stemcut/video/review.h"
+#include "stemcut/video/review_page.h"
 
 namespace stemcut::study {
 namespace {
@@ -98,25 +100,17 @@ class Report {
     return written_;
   }
 
+  // A file beside the page (in its directory), with a link to it.
+  void Attachment(const std::string& text, const std::string& file, const std::string& bytes) {
+    WriteFileAtomic(fs::path(dir_) / file, bytes);
+    written_.push_back((fs::path(dir_) / file).generic_string());
+    html_ += "<p><a href=\"" + HtmlEscape(file) + "\">" + HtmlEscape(text) + "</a></p>\n";
+    md_ += "[" + text + "](" + file + ")\n\n";
+  }
+
   int figures() const { return figures_; }
 
  private:
-  static std::string Base64(const std::string& bytes) {
-    static const char* kAlphabet = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
-    std::string out;
-    out.reserve((bytes.size() + 2) / 3 * 4);
-    for (size_t i = 0; i < bytes.size(); i += 3) {
-      uint32_t v = static_cast<uint8_t>(bytes[i]) << 16;
-      if (i + 1 < bytes.size()) v |= static_cast<uint8_t>(bytes[i + 1]) << 8;
-      if (i + 2 < bytes.size()) v |= static_cast<uint8_t>(bytes[i + 2]);
-      out += kAlphabet[(v >> 18) & 63];
-      out += kAlphabet[(v >> 12) & 63];
-      out += i + 1 < bytes.size() ? kAlphabet[(v >> 6) & 63] : '=';
-      out += i + 2 < bytes.size() ? kAlphabet[v & 63] : '=';
-    }
-    return out;
-  }
-
   std::string dir_;
   std::string html_, md_;
   std::vector<std::string> written_;
@@ -419,9 +413,23 @@ void LocalizeSection(Report& report, const LocalizeRun& run) {
 }
 
 void VideoSection(Report& report, const std::vector<video::VideoOutcome>& videos,
-                  const std::map<std::string, std::string>& video_files) {
+                  const std::map<std::string, std::string>& video_files, const std::vector<DataFlag>& flags) {
   report.Heading("Trial videos");
   report.Table(video::BatchTable(videos), 6);
+  std::vector<video::ReviewVideo> review;
+  for (const auto& o : videos) {
+    if (!o.timing) continue;
+    const auto file = video_files.find(o.path);
+    video::ReviewVideo v{&*o.timing, file == video_files.end() ? "" : file->second, {}};
+    for (const DataFlag& f : flags) {
+      if (f.item == o.path) v.flags.push_back(f.key() + ": " + f.detail);
+    }
+    review.push_back(std::move(v));
+  }
+  report.Attachment("Review page: step through the frames around each event, set events by hand and export the "
+                    "corrections CSV (videos.corrections in the manifest)",
+                    "review.html", video::ReviewPageHtml(review, "Timing review: " + std::to_string(review.size()) +
+                                                                     (review.size() == 1 ? " video" : " videos")));
   for (const auto& o : videos) {
     if (!o.timing) continue;
     const std::string stem = fs::path(o.path).stem().string();
@@ -573,7 +581,7 @@ std::vector<std::string> WriteReport(const StudyResult& r, const std::string& di
   for (const auto& fit : r.fits) FitSection(report, fit);
   if (r.tune) TuneSection(report, *r.tune);
   if (r.localize) LocalizeSection(report, *r.localize);
-  if (!r.videos.empty()) VideoSection(report, r.videos, r.video_files);
+  if (!r.videos.empty()) VideoSection(report, r.videos, r.video_files, r.flags);
   return report.Finish(m.title);
 }
 

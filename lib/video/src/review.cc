@@ -6,6 +6,7 @@
 #include <map>
 #include <opencv2/imgproc.hpp>
 
+#include "frame_bgr.h"
 #include "stemcut/core/atomic_file.h"
 #include "stemcut/core/error.h"
 #include "stemcut/plot/png.h"
@@ -32,8 +33,10 @@ cv::Scalar RoiColor(RoiKind k) {
   return {0, 0, 0};
 }
 
+}  // namespace
+
 // A frame as BGR, from its planar YUV.
-cv::Mat ToBgr(const FrameView& f) {
+cv::Mat internal::ToBgr(const FrameView& f) {
   const cv::Mat y(f.height, f.width, CV_8UC1, const_cast<uint8_t*>(f.y), f.y_stride);
   const int cw = (f.width + (1 << f.chroma_shift_x) - 1) >> f.chroma_shift_x;
   const int ch = (f.height + (1 << f.chroma_shift_y) - 1) >> f.chroma_shift_y;
@@ -46,8 +49,6 @@ cv::Mat ToBgr(const FrameView& f) {
   cv::cvtColor(ycrcb, bgr, cv::COLOR_YCrCb2BGR);
   return bgr;
 }
-
-}  // namespace
 
 plot::Figure SignalsFigure(const VideoTiming& timing) {
   plot::Figure figure;
@@ -110,7 +111,7 @@ std::string ContactSheetPng(const VideoTiming& timing, int thumbnail_width_px, c
     while (reader.Next(&f) && f.index <= last) {
       auto it = wanted.find(f.index);
       if (it == wanted.end()) continue;
-      cv::Mat bgr = ToBgr(f);
+      cv::Mat bgr = internal::ToBgr(f);
       for (RoiKind k : kRoiKinds) {
         const auto& r = timing.rois[static_cast<int>(k)];
         if (r) cv::rectangle(bgr, cv::Rect(r->x, r->y, r->width, r->height), RoiColor(k), 1);

@@ -21,5 +21,7 @@ std::string ToValidUtf8(std::string_view text);
 // shown as \xNN, invalid UTF-8 converted as above, and text longer than
 // `max_chars` bytes cut with "...".
 std::string Printable(std::string_view text, size_t max_chars = 200);
+// Base64 (RFC 4648, with padding) of `bytes`: images inlined as data: URIs.
+std::string Base64(std::string_view bytes);
 
 }  // namespace stemcut
