@@ -84,6 +84,12 @@ set_tests_properties(video.corrupt_videos PROPERTIES TIMEOUT 300
                      PASS_REGULAR_EXPRESSION "PASS: every corrupt file refused in one line or timed")
 stemcut_add_test(NAME study_test SOURCES study/study_test.cc study/localize_stage_test.cc study/data_checks_test.cc
                  DEPS stemcut::study stemcut::synth stemcut::sim)
+# A recording of five laser cycles split into five timed trials.
+add_test(NAME video.split_trials
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/video/split_trials.py $<TARGET_FILE:stemcut>
+                 ${CMAKE_CURRENT_BINARY_DIR}/split_trials)
+set_tests_properties(video.split_trials PROPERTIES TIMEOUT 120
+                     PASS_REGULAR_EXPRESSION "PASS: 5 trials split from one recording")
 # The review page's correction round trip, driven in headless Chromium with
 # real key presses and clicks; the exported CSV is read back by stemcut time.
 add_test(NAME video.review_page_browser

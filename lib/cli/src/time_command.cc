@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <filesystem>
 #include <ostream>
+#include <set>
 
 #include "common.h"
 #include "stemcut/core/json_input.h"
@@ -113,8 +114,18 @@ int RunTime(const TimeCommandOptions& options, Context& ctx) {
       cached += o.from_cache ? 1 : 0;
     }
     const size_t timed = outcomes.size() - static_cast<size_t>(failed);
-    ctx.err << fmt::format("stemcut time: {} {} timed ({} from cache), {} failed\n", timed,
-                           timed == 1 ? "video" : "videos", cached, failed);
+    if (batch.split_trials) {
+      std::set<int64_t> recordings;
+      for (const auto& o : outcomes) {
+        if (o.timing) recordings.insert(o.input_index);
+      }
+      ctx.err << fmt::format("stemcut time: {} {} split into {} {} ({} from cache), {} failed\n", recordings.size(),
+                             recordings.size() == 1 ? "recording" : "recordings", timed, timed == 1 ? "trial" : "trials",
+                             cached, failed);
+    } else {
+      ctx.err << fmt::format("stemcut time: {} {} timed ({} from cache), {} failed\n", timed,
+                             timed == 1 ? "video" : "videos", cached, failed);
+    }
     return failed ? kExitBadInput : kExitOk;
   });
 }
@@ -189,6 +200,9 @@ int TimeMain(std::vector<std::string> args, Context& ctx) {
   app.add_option("--review", options.batch.review_dir,
                  "Write the review page (index.html: step through the frames, set events by hand, export a "
                  "corrections CSV) and per video a signals plot (SVG, PNG) and a contact sheet into this directory");
+  app.add_flag("--split-trials", options.batch.split_trials,
+               "Each video is a recording of several laser cycles: time each cycle as a trial of its own, in "
+               "bounded memory (the trial_* settings, docs/timing.md)");
   app.add_option("-j,--jobs", options.batch.jobs, "Videos timed at once (threads)");
   app.add_option("--cache", options.batch.cache_dir, "Result cache directory (default ~/.cache/stemcut/time)");
   app.add_flag("--no-cache", no_cache, "Neither read nor write the cache");

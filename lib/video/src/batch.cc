@@ -1,6 +1,7 @@
 #include "stemcut/core/json_input.h"
 #include "stemcut/video/batch.h"
 
+#include <algorithm>
 #include <atomic>
 #include <filesystem>
 #include <fmt/format.h>
@@ -15,6 +16,7 @@
 #include "stemcut/core/vocabulary.h"
 #include "stemcut/video/review.h"
 #include "stemcut/video/sequence.h"
+#include "stemcut/video/trials.h"
 
 namespace stemcut::video {
 
@@ -46,6 +48,15 @@ bool BatchOptions::Validate(std::string* error) const {
     *error = "jobs must be in [1, 256]";
     return false;
   }
+  if (split_trials && !corrections.empty()) {
+    *error = "corrections cannot be applied to recordings split into trials (a correction names a video, not one "
+             "of its trials)";
+    return false;
+  }
+  if (split_trials && !review_dir.empty()) {
+    *error = "the review page does not take recordings split into trials yet; time them without --review";
+    return false;
+  }
   return true;
 }
 
@@ -56,6 +67,7 @@ nlohmann::json SettingsJson(const BatchOptions& o, const TimingOptions& timing) 
   j["cells_across"] = o.features.target_cells_across;
   j["sequence_fps"] = o.features.sequence_fps;
   j["algorithm_version"] = kTimingAlgorithmVersion;
+  j["split_trials"] = o.split_trials;
   return j;
 }
 
@@ -87,10 +99,18 @@ TimingOptions TimingFor(const std::string& path, const BatchOptions& o) {
   return t;
 }
 
-VideoOutcome TimeOne(const std::string& path, int64_t index, const BatchOptions& o) {
+// One outcome per video, or per trial of a recording split into trials.
+std::vector<VideoOutcome> TimeOne(const std::string& path, int64_t index, const BatchOptions& o) {
   VideoOutcome out;
   out.path = path;
   out.input_index = index;
+  const auto outcome = [&](VideoTiming timing, bool from_cache) {
+    ApplyCorrections(o.corrections, path, &timing);
+    VideoOutcome v = out;
+    v.timing = std::move(timing);
+    v.from_cache = from_cache;
+    return v;
+  };
   try {
     const TimingOptions timing_options = TimingFor(path, o);
     std::string cache_file;
@@ -99,36 +119,49 @@ VideoOutcome TimeOne(const std::string& path, int64_t index, const BatchOptions&
       std::error_code ec;
       if (o.review_dir.empty() && std::filesystem::exists(cache_file, ec)) {
         try {
-          VideoTiming cached = VideoTimingFromJson(ParseJson(ReadFile(cache_file), cache_file));
-          cached.path = path;
-          ApplyCorrections(o.corrections, path, &cached);
-          out.timing = std::move(cached);
-          out.from_cache = true;
-          return out;
+          // A split recording's entry holds its trials; a video's, its timing.
+          const nlohmann::json cached = ParseJson(ReadFile(cache_file), cache_file);
+          std::vector<VideoOutcome> outcomes;
+          for (const auto& j : o.split_trials ? cached.at("trials") : nlohmann::json::array({cached})) {
+            VideoTiming t = VideoTimingFromJson(j);
+            t.path = path;
+            outcomes.push_back(outcome(std::move(t), true));
+          }
+          return outcomes;
         } catch (const std::exception&) {
           // An unreadable cache entry is recomputed and overwritten.
         }
       }
     }
-    VideoTiming timing = TimeVideo(path, timing_options, o.features);
-    if (!o.review_dir.empty()) WriteReview(timing, o.review_dir);
+    std::vector<VideoTiming> timings;
+    if (o.split_trials) timings = TimeRecording(path, timing_options, o.features);
+    else timings.push_back(TimeVideo(path, timing_options, o.features));
+    if (!o.review_dir.empty()) WriteReview(timings.front(), o.review_dir);
     if (!cache_file.empty()) {
       // The cache only saves time: a cache that cannot be written (read-only,
       // another user's) is a warning, and the video is timed all the same.
+      nlohmann::json entry;
+      if (o.split_trials) {
+        entry["trials"] = nlohmann::json::array();
+        for (const VideoTiming& t : timings) entry["trials"].push_back(ToJson(t));
+      } else {
+        entry = ToJson(timings.front());
+      }
       try {
-        WriteFileAtomic(cache_file, DumpJson(ToJson(timing), 1) + "\n");
+        WriteFileAtomic(cache_file, DumpJson(entry, 1) + "\n");
       } catch (const InputError& e) {
         out.warning = std::string("timing cache not written (") + e.what() + "); timed without it";
       }
     }
-    ApplyCorrections(o.corrections, path, &timing);
-    out.timing = std::move(timing);
+    std::vector<VideoOutcome> outcomes;
+    for (VideoTiming& t : timings) outcomes.push_back(outcome(std::move(t), false));
+    return outcomes;
   } catch (const InputError& e) {
     out.error = e.what();
   } catch (const std::exception& e) {
     out.error = path + ": internal error: " + e.what();
   }
-  return out;
+  return {out};
 }
 
 }  // namespace
@@ -146,7 +179,7 @@ std::vector<VideoOutcome> TimeVideos(const std::vector<std::string>& paths, cons
   // One thread per video: the parallelism is across videos (jobs), so
   // OpenCV's own worker pool would only oversubscribe the cores.
   cv::setNumThreads(1);
-  std::vector<VideoOutcome> outcomes(selected.size());
+  std::vector<std::vector<VideoOutcome>> results(selected.size());
   std::atomic<size_t> next{0};
   size_t done = 0;
   std::mutex progress_mutex;
@@ -154,10 +187,10 @@ std::vector<VideoOutcome> TimeVideos(const std::vector<std::string>& paths, cons
     while (true) {
       const size_t k = next++;
       if (k >= selected.size()) return;
-      outcomes[k] = TimeOne(paths[selected[k]], selected[k], options);
+      results[k] = TimeOne(paths[selected[k]], selected[k], options);
       if (progress) {
         std::lock_guard<std::mutex> lock(progress_mutex);
-        progress(++done, selected.size(), outcomes[k].path);
+        progress(++done, selected.size(), paths[selected[k]]);
       }
     }
   };
@@ -166,6 +199,10 @@ std::vector<VideoOutcome> TimeVideos(const std::vector<std::string>& paths, cons
   for (int t = 1; t < threads; ++t) pool.emplace_back(worker);
   worker();
   for (auto& t : pool) t.join();
+  std::vector<VideoOutcome> outcomes;
+  for (auto& r : results) {
+    for (auto& o : r) outcomes.push_back(std::move(o));
+  }
   return outcomes;
 }
 
@@ -185,7 +222,7 @@ nlohmann::json BatchJson(const std::vector<VideoOutcome>& outcomes, const BatchO
 nlohmann::json MergeBatchJson(const std::vector<nlohmann::json>& documents, const std::vector<std::string>& names) {
   if (documents.empty()) throw InputError("nothing to merge");
   nlohmann::json settings;
-  std::map<int64_t, nlohmann::json> by_index;
+  std::map<std::pair<int64_t, int>, nlohmann::json> by_index;  // by input index and trial (0: none)
   for (size_t d = 0; d < documents.size(); ++d) {
     const auto& doc = documents[d];
     const SourceLocation where = InFile(names[d]);
@@ -198,11 +235,13 @@ nlohmann::json MergeBatchJson(const std::vector<nlohmann::json>& documents, cons
     }
     for (const auto& v : doc.at("videos")) {
       const int64_t index = v.at("input_index").get<int64_t>();
-      if (by_index.count(index)) {
-        throw InputError(where, fmt::format("video #{} ({}) is already in another document", index,
-                                            v.at("path").get<std::string>()));
+      const int trial = v.contains("trial") ? v.at("trial").at("index").get<int>() : 0;
+      if (by_index.count({index, trial})) {
+        throw InputError(where, fmt::format("video #{} ({}{}) is already in another document", index,
+                                            v.at("path").get<std::string>(),
+                                            trial ? fmt::format(", trial {}", trial) : ""));
       }
-      by_index[index] = v;
+      by_index[{index, trial}] = v;
     }
   }
   nlohmann::json videos = nlohmann::json::array();
@@ -237,8 +276,16 @@ OutputTable BatchTable(const std::vector<VideoOutcome>& outcomes) {
                "laser_on_s", "laser_on_frame", "pierce_s", "pierce_frame", "detach_s", "detach_frame",
                "detach_release_s", "laser_off_s", "laser_off_frame", std::string(col::kPierceTime),
                std::string(col::kCutTime), "notes"};
+  // Split recordings: which trial of the recording each row is.
+  const bool trials = std::any_of(outcomes.begin(), outcomes.end(),
+                                  [](const VideoOutcome& o) { return o.timing && o.timing->trial; });
+  if (trials) t.columns.insert(t.columns.begin() + 1, "trial");
   for (const VideoOutcome& o : outcomes) {
     std::vector<Cell> row{o.path};
+    if (trials) {
+      row.push_back(o.timing && o.timing->trial ? Cell(static_cast<long long>(o.timing->trial->index))
+                                                : Cell(std::monostate{}));
+    }
     if (!o.timing) {
       row.resize(t.columns.size());
       row.back() = "error: " + o.error;

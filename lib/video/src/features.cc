@@ -229,34 +229,25 @@ void CheckDeclaredBytes(const std::string& path) {
                                              size, declared));
 }
 
-// A file cut short (copied while still being written, a transfer stopped)
-// can decode cleanly up to the cut: Matroska and AVI keep their header, so
-// nothing fails. (Both are also checked for the bytes their header
-// declares, before decoding: CheckDeclaredBytes.) The stream must reach the length the container declares,
-// less a frame and a 10% allowance for containers that round or count the
-// audio. (Frame counts are not compared: AVI headers state them in units
-// that vary by writer.)
-void CheckComplete(const std::string& path, const VideoFeatures& f) {
-  const VideoInfo& info = f.info;
-  const double last = f.pts_s.back();
-  const double interval = f.frames > 1 ? last / static_cast<double>(f.frames - 1) : 0.0;
-  if (info.declared_duration_s > 0.0 && f.frames > 1 &&
-      last + interval < 0.9 * info.declared_duration_s) {
-    throw InputError(InFile(path), fmt::format("the video stream ends at {:.3f} s ({} frames) but the file declares "
-                                               "{:.3f} s: truncated, or still being written",
-                                               last + interval, f.frames, info.declared_duration_s));
-  }
-}
-
 }  // namespace
 
-VideoFeatures ExtractFeatures(const std::string& path, const FeatureOptions& options) {
+struct FeatureStream::Impl {
+  std::string path;
+  VideoReader reader;
+  VideoFeatures layout;
+  std::vector<uint16_t> scratch;
+  int64_t frames = 0;
+  Impl(const std::string& p, const FeatureOptions& o)
+      : path(p), reader(p, ReaderOptions{o.decoder_threads, o.sequence_fps}) {}
+};
+
+FeatureStream::FeatureStream(const std::string& path, const FeatureOptions& options) {
   std::string error;
   if (!options.Validate(&error)) throw InputError(error);
-  VideoReader reader(path, ReaderOptions{options.decoder_threads, options.sequence_fps});
+  impl_ = std::make_unique<Impl>(path, options);
   if (!IsImageSequencePath(path)) CheckDeclaredBytes(path);
-  VideoFeatures f;
-  f.info = reader.info();
+  VideoFeatures& f = impl_->layout;
+  f.info = impl_->reader.info();
   const int across = static_cast<int>(std::lround(f.info.width / double(options.target_cells_across)));
   f.cell_px = std::max(2, across + (across % 2));
   f.cols = f.info.width / f.cell_px;
@@ -265,6 +256,67 @@ VideoFeatures ExtractFeatures(const std::string& path, const FeatureOptions& opt
     throw InputError(InFile(path), "frame too small (" + std::to_string(f.info.width) + "x" +
                                                std::to_string(f.info.height) + ")");
   }
+}
+
+FeatureStream::~FeatureStream() = default;
+
+const VideoFeatures& FeatureStream::layout() const { return impl_->layout; }
+
+int64_t FeatureStream::frames_read() const { return impl_->frames; }
+
+int64_t FeatureStream::decode_errors() const { return impl_->reader.decode_errors(); }
+
+bool FeatureStream::AppendNext(VideoFeatures* f) {
+  FrameView frame;
+  if (!impl_->reader.Next(&frame)) {
+    f->decode_errors = impl_->reader.decode_errors();
+    return false;
+  }
+  if (frame.width != f->info.width || frame.height != f->info.height) {
+    throw InputError(InFile(impl_->path), "frame size changes mid-stream at frame " + std::to_string(frame.index));
+  }
+  const size_t cells = f->cells();
+  const size_t at = f->luma.size();
+  f->luma.resize(at + cells);
+  f->cb.resize(at + cells);
+  f->cr.resize(at + cells);
+  const int chroma_w = f->cell_px >> frame.chroma_shift_x, chroma_h = f->cell_px >> frame.chroma_shift_y;
+  CellMeans(frame.y, frame.y_stride, f->cell_px, f->cell_px, f->cols, f->rows, &impl_->scratch, &f->luma[at]);
+  CellMeans(frame.u, frame.uv_stride, chroma_w, chroma_h, f->cols, f->rows, &impl_->scratch, &f->cb[at]);
+  CellMeans(frame.v, frame.uv_stride, chroma_w, chroma_h, f->cols, f->rows, &impl_->scratch, &f->cr[at]);
+  f->pts_s.push_back(frame.pts_s);
+  f->pts_known.push_back(frame.pts_known ? 1 : 0);
+  ++f->frames;
+  ++impl_->frames;
+  f->decode_errors = impl_->reader.decode_errors();
+  return true;
+}
+
+void DropFrontFrames(VideoFeatures* f, int64_t n) {
+  n = std::clamp<int64_t>(n, 0, f->frames);
+  if (n == 0) return;
+  const auto cells = static_cast<std::ptrdiff_t>(f->cells());
+  f->luma.erase(f->luma.begin(), f->luma.begin() + n * cells);
+  f->cb.erase(f->cb.begin(), f->cb.begin() + n * cells);
+  f->cr.erase(f->cr.begin(), f->cr.begin() + n * cells);
+  f->pts_s.erase(f->pts_s.begin(), f->pts_s.begin() + n);
+  f->pts_known.erase(f->pts_known.begin(), f->pts_known.begin() + n);
+  f->frames -= n;
+  f->first_frame += n;
+}
+
+void CheckStreamComplete(const std::string& path, const VideoInfo& info, int64_t frames, double last_pts_s) {
+  const double interval = frames > 1 ? last_pts_s / static_cast<double>(frames - 1) : 0.0;
+  if (info.declared_duration_s > 0.0 && frames > 1 && last_pts_s + interval < 0.9 * info.declared_duration_s) {
+    throw InputError(InFile(path), fmt::format("the video stream ends at {:.3f} s ({} frames) but the file declares "
+                                               "{:.3f} s: truncated, or still being written",
+                                               last_pts_s + interval, frames, info.declared_duration_s));
+  }
+}
+
+VideoFeatures ExtractFeatures(const std::string& path, const FeatureOptions& options) {
+  FeatureStream stream(path, options);
+  VideoFeatures f = stream.layout();
   const size_t cells = f.cells();
   if (f.info.container_frames > 0) {  // one allocation instead of a growing copy
     const size_t expected = static_cast<size_t>(f.info.container_frames + 2) * cells;
@@ -274,31 +326,14 @@ VideoFeatures ExtractFeatures(const std::string& path, const FeatureOptions& opt
     f.pts_s.reserve(f.info.container_frames + 2);
     f.pts_known.reserve(f.info.container_frames + 2);
   }
-  std::vector<uint16_t> scratch;
-  FrameView frame;
-  while (reader.Next(&frame)) {
-    if (frame.width != f.info.width || frame.height != f.info.height) {
-      throw InputError(InFile(path), "frame size changes mid-stream at frame " + std::to_string(frame.index));
-    }
-    const size_t at = f.luma.size();
-    f.luma.resize(at + cells);
-    f.cb.resize(at + cells);
-    f.cr.resize(at + cells);
-    const int chroma_w = f.cell_px >> frame.chroma_shift_x, chroma_h = f.cell_px >> frame.chroma_shift_y;
-    CellMeans(frame.y, frame.y_stride, f.cell_px, f.cell_px, f.cols, f.rows, &scratch, &f.luma[at]);
-    CellMeans(frame.u, frame.uv_stride, chroma_w, chroma_h, f.cols, f.rows, &scratch, &f.cb[at]);
-    CellMeans(frame.v, frame.uv_stride, chroma_w, chroma_h, f.cols, f.rows, &scratch, &f.cr[at]);
-    f.pts_s.push_back(frame.pts_s);
-    f.pts_known.push_back(frame.pts_known ? 1 : 0);
+  while (stream.AppendNext(&f)) {
   }
-  f.frames = static_cast<int64_t>(f.pts_s.size());
-  f.decode_errors = reader.decode_errors();
   if (f.frames == 0) {
     throw InputError(InFile(path), "the video has no decodable frames" +
                                                std::string(f.decode_errors ? " (damaged or truncated)" : ""));
   }
   FillUnknownTimestamps(path, &f.pts_s, f.pts_known);
-  CheckComplete(path, f);
+  CheckStreamComplete(path, f.info, f.frames, f.pts_s.back());
   return f;
 }
 

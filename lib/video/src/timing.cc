@@ -80,6 +80,11 @@ bool TimingOptions::Validate(std::string* error) const {
     *error = fmt::format("{} must be in [{:g}, {:g}] {}, got {:g}", s.key, s.min, s.max, s.unit, v);
     return false;
   }
+  if (trial_preroll_s < baseline_s) {
+    *error = fmt::format("trial_preroll_s ({:g} s) must be at least baseline_s ({:g} s): each trial's baseline "
+                         "comes from its preroll", trial_preroll_s, baseline_s);
+    return false;
+  }
   return true;
 }
 
@@ -717,7 +722,15 @@ nlohmann::json ToJson(const VideoTiming& v) {
   for (RoiKind k : kRoiKinds) {
     rois[ToString(k)] = RoiJson(v.rois[static_cast<int>(k)], v.roi_given[static_cast<int>(k)]);
   }
-  return {{"path", v.path},
+  nlohmann::json trial = nullptr;
+  if (v.trial) {
+    trial = {{"index", v.trial->index},
+             {"first_frame", v.trial->first_frame},
+             {"frames", v.trial->frames},
+             {"start_s", v.trial->start_s},
+             {"end_s", v.trial->end_s}};
+  }
+  nlohmann::json j = {{"path", v.path},
           {"width", v.info.width},
           {"height", v.info.height},
           {"codec", v.info.codec},
@@ -739,6 +752,8 @@ nlohmann::json ToJson(const VideoTiming& v) {
           {"cut_time_s", OptionalJson(v.cut_time_s)},
           {"exit_rise_at_laser_on", OptionalJson(v.exit_rise_at_laser_on)},
           {"warnings", v.warnings}};
+  if (v.trial) j["trial"] = trial;  // only for split recordings: single videos keep their schema
+  return j;
 }
 
 VideoTiming VideoTimingFromJson(const nlohmann::json& j) {
@@ -792,6 +807,11 @@ VideoTiming VideoTimingFromJson(const nlohmann::json& j) {
   v.cut_time_s = OptionalFromJson(j, "cut_time_s");
   v.exit_rise_at_laser_on = OptionalFromJson(j, "exit_rise_at_laser_on");
   v.warnings = j.at("warnings").get<std::vector<std::string>>();
+  if (j.contains("trial")) {
+    const auto& t = j.at("trial");
+    v.trial = TrialSpan{t.at("index").get<int>(), t.at("first_frame").get<int64_t>(), t.at("frames").get<int64_t>(),
+                        t.at("start_s").get<double>(), t.at("end_s").get<double>()};
+  }
   return v;
 }
 

@@ -57,6 +57,10 @@ struct BatchOptions {
   std::string cache_dir;      // "" = no cache
   std::string review_dir;     // "" = no review files
   std::optional<Shard> shard; // none = every video
+  // Each input is a recording of several laser cycles: one result per cycle
+  // (trials.h). Not with corrections or a review directory, which name a
+  // video and not a trial of it.
+  bool split_trials = false;
 
   bool Validate(std::string* error) const;
 };

@@ -8,6 +8,7 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -48,6 +49,7 @@ struct VideoFeatures {
   int cols = 0;     // cells across
   int rows = 0;     // cells down
   int64_t frames = 0;
+  int64_t first_frame = 0;         // the video's index of frame 0 here (a window of a long recording)
   std::vector<double> pts_s;       // per frame; unknown timestamps filled in (see pts_known)
   std::vector<uint8_t> pts_known;  // per frame: 1 = from the container, 0 = interpolated
   std::vector<uint8_t> luma;       // frames × rows × cols, mean Y of each cell
@@ -64,6 +66,40 @@ struct VideoFeatures {
 // Decodes `path` once and fills the grid. Throws InputError naming the file
 // when it cannot be read, has no frames or no frame has a timestamp.
 VideoFeatures ExtractFeatures(const std::string& path, const FeatureOptions& options = {});
+
+// Decodes a video frame by frame into its cell grid, for recordings too long
+// to keep whole (trials.h): the caller keeps the frames it needs.
+class FeatureStream {
+ public:
+  // Opens `path` (checks as ExtractFeatures). Throws InputError naming the file.
+  FeatureStream(const std::string& path, const FeatureOptions& options = {});
+  ~FeatureStream();
+  FeatureStream(const FeatureStream&) = delete;
+  FeatureStream& operator=(const FeatureStream&) = delete;
+
+  // The video's info and the grid's layout, without frames.
+  const VideoFeatures& layout() const;
+  // Appends the next frame to `*features` (of this layout); false at the end.
+  bool AppendNext(VideoFeatures* features);
+  int64_t frames_read() const;
+  int64_t decode_errors() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+// Drops the first `n` frames (first_frame moves on by n).
+void DropFrontFrames(VideoFeatures* features, int64_t n);
+
+// Throws InputError when a stream of `frames` frames ending at `last_pts_s`
+// falls well short of the length the container declares: a file cut short
+// (copied while still being written, a transfer stopped) can decode cleanly
+// up to the cut, since Matroska and AVI keep their header. The stream must
+// reach the declared length less a frame and a 10% allowance for containers
+// that round or count the audio. (Frame counts are not compared: AVI headers
+// state them in units that vary by writer.)
+void CheckStreamComplete(const std::string& path, const VideoInfo& info, int64_t frames, double last_pts_s);
 
 // Fills unknown timestamps by linear interpolation between the nearest known
 // neighbours (extrapolating with the median interval at the ends). Throws

@@ -107,7 +107,20 @@ bool FromString(std::string_view name, RoiKind* kind);
   X(red_min, 30.0, 1.0, 254.0, "Cr - Cb levels",                                                    \
     "smallest redness (Cr - Cb) of a cell that counts as fruit")                                    \
   X(ballistic_max_frames, 40.0, 2.0, 100000.0, "frames",                                            \
-    "frames of the fall, from the detach frame, that the release-time fit uses at most")
+    "frames of the fall, from the detach frame, that the release-time fit uses at most")             \
+  X(trial_preroll_s, 1.0, 0.01, 60.0, "s",                                                          \
+    "split recordings: the scene kept before each laser cycle, the trial's baseline (at least "      \
+    "baseline_s)")                                                                                   \
+  X(trial_gap_s, 2.0, 0.05, 600.0, "s",                                                             \
+    "split recordings: a laser cycle ends when no glow has been seen for this long")                 \
+  X(trial_max_s, 120.0, 1.0, 3600.0, "s",                                                           \
+    "split recordings: a cycle still lit this long is ended, with a warning (bounds the memory)")    \
+  X(trial_max_glow_fraction, 0.05, 0.0001, 1.0, "of the frame's cells",                             \
+    "split recordings: a glow lights at most this fraction of the frame; a larger change is the "    \
+    "scene changing between trials, not the laser")                                                  \
+  X(trial_rest_tau_s, 0.5, 0.01, 600.0, "s",                                                        \
+    "split recordings: time constant with which the scene at rest follows slow changes between "     \
+    "cycles (a new fruit, daylight)")
 
 struct TimingOptions {
   // Regions in pixels of the decoded frame; a given region always wins over
@@ -181,8 +194,21 @@ struct Signal {
   double threshold = 0.0;     // the detection threshold, NaN when none
 };
 
+// Where a trial lies in a recording split into trials (trials.h).
+struct TrialSpan {
+  int index = 1;             // 1-based, in the order of the recording
+  int64_t first_frame = 0;   // the recording's index of the trial's first frame
+  int64_t frames = 0;        // frames in the trial
+  double start_s = 0.0;      // times of its first and last frames (scaled)
+  double end_s = 0.0;
+};
+
 struct VideoTiming {
   std::string path;
+  // Set for one trial of a recording split into trials: then the event
+  // frames are the recording's, `frames` counts the trial's frames and
+  // frame_times_s[i] is frame trial->first_frame + i.
+  std::optional<TrialSpan> trial;
   VideoInfo info;
   int64_t frames = 0;
   bool vfr = false;                   // frame intervals vary beyond timestamp rounding
