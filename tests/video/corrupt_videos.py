@@ -56,6 +56,20 @@ for name, extra in bases.items():
     with open(path, "rb") as f:
         clean[path] = f.read()
 
+# Clean copies whose first frame is stamped 3 s (a cut from a longer
+# recording, a camera's clock): whole, and timed like their originals, with
+# times counted from the first frame and start_time_s the stamp.
+offset_of = {}
+for name in ("h264.mp4", "h264.mkv"):
+    src, dst = os.path.join(work, "clean_" + name), os.path.join(work, "clean_offset3s_" + name)
+    r = subprocess.run(["ffmpeg", "-y", "-hide_banner", "-loglevel", "error", "-i", src, "-c", "copy",
+                        "-output_ts_offset", "3", dst], capture_output=True, text=True)
+    if r.returncode != 0:
+        sys.exit("cannot make %s: %s" % (dst, r.stderr))
+    with open(dst, "rb") as f:
+        clean[dst] = f.read()
+    offset_of[dst] = src
+
 # --- the damaged copies ----------------------------------------------------
 must_refuse = set()
 damaged = {}
@@ -193,6 +207,13 @@ else:
     for p in clean_paths:
         if json.dumps(alone[p].get("events"), sort_keys=True) != json.dumps(by_path.get(p, {}).get("events"), sort_keys=True):
             fail("%s: its events differ when timed beside the corrupt files" % p)
+    for p, src in offset_of.items():
+        if abs(alone[p]["start_time_s"] - 3.0) > 0.05:
+            fail("%s: start_time_s %r, expected 3" % (p, alone[p]["start_time_s"]))
+        for event, e in alone[src]["events"].items():
+            o = alone[p]["events"][event]
+            if (e is None) != (o is None) or (e is not None and abs(e["time_s"] - o["time_s"]) > 1e-6):
+                fail("%s: %s at %r, its original without the offset at %r" % (p, event, o, e))
 
 timed = len(paths) - len(refused)
 print("%d refused (%d had to be), %d timed; %d stderr lines" % (len(refused), len(must_refuse), timed, len(lines)))

@@ -306,11 +306,15 @@ void DropFrontFrames(VideoFeatures* f, int64_t n) {
 }
 
 void CheckStreamComplete(const std::string& path, const VideoInfo& info, int64_t frames, double last_pts_s) {
+  // Containers state the length from their own zero (Matroska: the end
+  // time) or from the stream's start (MP4): the stream's end, on the
+  // container's clock, must reach either.
   const double interval = frames > 1 ? last_pts_s / static_cast<double>(frames - 1) : 0.0;
-  if (info.declared_duration_s > 0.0 && frames > 1 && last_pts_s + interval < 0.9 * info.declared_duration_s) {
+  const double end_s = std::max(0.0, info.start_time_s) + last_pts_s + interval;
+  if (info.declared_duration_s > 0.0 && frames > 1 && end_s < 0.9 * info.declared_duration_s) {
     throw InputError(InFile(path), fmt::format("the video stream ends at {:.3f} s ({} frames) but the file declares "
                                                "{:.3f} s: truncated, or still being written",
-                                               last_pts_s + interval, frames, info.declared_duration_s));
+                                               end_s, frames, info.declared_duration_s));
   }
 }
 

@@ -169,6 +169,7 @@ VideoReader::VideoReader(const std::string& path, const ReaderOptions& options)
   if (!m.packet || !m.frame) throw std::bad_alloc();
   m.time_base = stream->time_base;
   m.start_pts = stream->start_time == AV_NOPTS_VALUE ? 0 : stream->start_time;
+  m.info.start_time_s = static_cast<double>(m.start_pts) * av_q2d(stream->time_base);
 
   m.info.width = m.codec->width;
   m.info.height = m.codec->height;

@@ -736,6 +736,7 @@ nlohmann::json ToJson(const VideoTiming& v) {
           {"codec", v.info.codec},
           {"fps_nominal", v.info.fps_nominal},
           {"time_source", v.info.time_source},
+          {"start_time_s", v.info.start_time_s},
           {"vfr", v.vfr},
           {"frames", v.frames},
           {"container_frames", v.info.container_frames},
@@ -765,6 +766,7 @@ VideoTiming VideoTimingFromJson(const nlohmann::json& j) {
   v.info.codec = j.at("codec").get<std::string>();
   v.info.fps_nominal = j.at("fps_nominal").get<double>();
   v.info.time_source = j.at("time_source").get<std::string>();
+  v.info.start_time_s = j.at("start_time_s").get<double>();
   v.info.container_frames = j.at("container_frames").get<int64_t>();
   v.vfr = j.at("vfr").get<bool>();
   v.frames = j.at("frames").get<int64_t>();

@@ -24,6 +24,10 @@ struct VideoInfo {
   double fps_nominal = 0.0;       // the stream's average frame rate (container), frames/s
   int64_t container_frames = -1;  // frame count the container states, -1 when it does not
   double declared_duration_s = -1.0;  // length the container states (video stream, else file), -1 when none
+  // The container's timestamp of the stream's start, s. Frame times are
+  // counted from it (a player's position): a file whose first frame is
+  // stamped 11.5 s has it at 0.
+  double start_time_s = 0.0;
   std::string codec;              // e.g. "h264", "mjpeg"
   std::string pixel_format;       // the decoder's pixel format, e.g. "yuv420p"
   double timestamp_tick_s = 0.0;  // resolution of the stream's timestamps (its time base), s
