@@ -17,9 +17,9 @@ inline constexpr float kLateralSpeedMmS = 96.0f;
 // lens stage sweep stroke; [0.5, 5] mm
 inline constexpr float kLateralStrokeMm = 4.0f;
 // predicted mean cut time; [0.1, 30] s
-inline constexpr float kExpectedCutTimeS = 1.0072867f;
+inline constexpr float kExpectedCutTimeS = 1.0072381f;
 // laser on-time after which the laser goes off whatever the beams say; [0.5, 30] s
-inline constexpr float kLaserOnTimeLimitS = 3.0954478f;
+inline constexpr float kLaserOnTimeLimitS = 3.0954573f;
 // approach start below the fruit's lower bound; [5, 100] mm
 inline constexpr float kApproachBelowMm = 30.0f;
 // rise above the fruit's top; [5, 100] mm
@@ -31,6 +31,6 @@ inline constexpr float kTrapperClosedDeg = 120.0f;
 // photo-interrupter debounce; [1, 10] ms
 inline constexpr uint16_t kBeamDebounceMs = 5;
 // First 16 bytes of the SHA-256 of the inputs the set was tuned from.
-inline constexpr uint8_t kProvenance[16] = {0xaa, 0xbb, 0x4e, 0xba, 0x64, 0xf6, 0xcb, 0x39, 0x2d, 0x65, 0xad, 0x0a, 0x20, 0xe5, 0x2a, 0xaf};
+inline constexpr uint8_t kProvenance[16] = {0xdd, 0xed, 0x1e, 0xd3, 0xfc, 0xa8, 0x09, 0xe1, 0xb3, 0xef, 0xb0, 0x41, 0xe7, 0x98, 0x20, 0xdd};
 
 }  // namespace stemcut::params::tuned

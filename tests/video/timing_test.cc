@@ -323,6 +323,13 @@ struct RecordedOutput {
 };
 constexpr RecordedOutput kRecordedOutputs[] = {
     {3, 0x60dbf775e86b40d7ull},
+    // 4: an exit close to the glow (inside the spot's box) is looked for level
+    // with the glow when none lies beyond the box; a partly exposed laser_on
+    // frame is left out of the pierce's spill level; a fall whose edge is
+    // lost in the next frame (smeared by a long exposure) counts as going on,
+    // and the frames that had moved beyond the shake just before the detach
+    // frame join the release-time fit.
+    {4, 0x594c4dbe9284e31full},
 };
 
 TEST_F(SuiteTest, AChangeInTheDetectorsOutputComesWithANewAlgorithmVersion) {

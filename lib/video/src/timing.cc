@@ -225,6 +225,9 @@ class Detector {
   std::vector<int64_t> onset_;  // per cell: first frame of a lasting rise, -1 when none
   std::vector<double> peak_;    // per cell: largest rise
   int64_t on_frame_ = -1, off_frame_ = -1;
+  // The laser_on frame shows less than off_fraction of the glow's plateau:
+  // exposed while the laser came on.
+  bool on_frame_partial_ = false;
 };
 
 void Detector::ComputeTimes(VideoTiming* out) {
@@ -349,19 +352,56 @@ void Detector::FindRois(VideoTiming* out) {
       return first;
     }();
     const double exit_threshold = std::max(o_.exit_min_rise, o_.threshold_sigmas * sigma_);
+    // Candidates: cells that rise later than the glow, high enough, in the
+    // rows beside the spot, outside `excluded`, in `rows`.
     std::vector<uint8_t> member(cells, 0);
     int seed = -1;
-    for (int y = std::max(0, s.r0 - h); y < std::min(f_.rows, s.r1 + h); ++y) {
-      for (int x = 0; x < f_.cols; ++x) {
-        if (x >= s.c0 - 1 && x < s.c1 + 1) continue;  // the glow and its rim
-        const int c = y * f_.cols + x;
-        if (onset_[c] < 0 || peak_[c] < exit_threshold) continue;
-        if (spot_onset >= 0 && onset_[c] <= spot_onset + same) continue;  // lit with the glow
-        member[c] = 1;
-        if (seed < 0 || onset_[c] < onset_[seed] || (onset_[c] == onset_[seed] && peak_[c] > peak_[seed])) {
-          seed = c;
+    const auto search = [&](const std::vector<uint8_t>& excluded, int row0, int row1) {
+      std::fill(member.begin(), member.end(), 0);
+      seed = -1;
+      for (int y = std::max(0, row0); y < std::min(f_.rows, row1); ++y) {
+        for (int x = 0; x < f_.cols; ++x) {
+          const int c = y * f_.cols + x;
+          if (excluded[c]) continue;
+          if (onset_[c] < 0 || peak_[c] < exit_threshold) continue;
+          if (spot_onset >= 0 && onset_[c] <= spot_onset + same) continue;  // lit with the glow
+          member[c] = 1;
+          if (seed < 0 || onset_[c] < onset_[seed] || (onset_[c] == onset_[seed] && peak_[c] > peak_[seed])) {
+            seed = c;
+          }
         }
       }
+    };
+    // First beyond the spot's box and its rim (the columns it spans): its
+    // rim brightens as the glow blooms and smoke rises through it.
+    std::vector<uint8_t> strip(cells, 0);
+    for (int y = 0; y < f_.rows; ++y) {
+      for (int x = std::max(0, s.c0 - 1); x < std::min(f_.cols, s.c1 + 1); ++x) strip[y * f_.cols + x] = 1;
+    }
+    search(strip, s.r0 - h, s.r1 + h);
+    if (seed < 0) {
+      // An exit a few pixels from the glow (a thin stem, a close camera)
+      // lies inside the spot's box: then only the glow's own cells, grown by
+      // one, are left out, and the candidates must lie level with the glow's
+      // cells, on the beam line, not above them where smoke rises.
+      std::vector<uint8_t> near_glow(cells, 0);
+      int core_r0 = f_.rows, core_r1 = 0;
+      for (int y = s.r0; y < s.r1; ++y) {
+        for (int x = s.c0; x < s.c1; ++x) {
+          const int c = y * f_.cols + x;
+          if (onset_[c] < 0 || spot_onset < 0 || onset_[c] > spot_onset + same) continue;
+          core_r0 = std::min(core_r0, y);
+          core_r1 = std::max(core_r1, y + 1);
+          for (int dy = -1; dy <= 1; ++dy) {
+            for (int dx = -1; dx <= 1; ++dx) {
+              if (y + dy >= 0 && y + dy < f_.rows && x + dx >= 0 && x + dx < f_.cols) {
+                near_glow[(y + dy) * f_.cols + x + dx] = 1;
+              }
+            }
+          }
+        }
+      }
+      if (core_r0 < core_r1) search(near_glow, core_r0, core_r1);
     }
     if (seed >= 0) {
       int count = 0;
@@ -458,6 +498,7 @@ void Detector::DetectGlow(VideoTiming* out) {
   const auto plateau_values = Slice(s, on_frame_, on_frame_ + Frames(o_.plateau_s, 3));
   const double plateau = Median(plateau_values);
   on.event = MakeEvent(on_frame_, (plateau - b) / sd);
+  on_frame_partial_ = s[on_frame_] - b < o_.off_fraction * (plateau - b);
   // The glow is often saturated, so its fall at laser_off shows as a drop to
   // well under the plateau rather than to the baseline.
   const double off_level = b + o_.off_fraction * (plateau - b);
@@ -495,9 +536,15 @@ void Detector::DetectPierce(VideoTiming* out) {
     return;
   }
   const int64_t end = off_frame_ >= 0 ? off_frame_ : n_;
-  // Light that reached the exit region with the glow itself is not a pierce.
+  // Light that reached the exit region with the glow itself is not a pierce:
+  // its lowest level over the spill window is the pierce's base. A laser_on
+  // frame exposed while the laser came on (it shows less than off_fraction of
+  // the glow) is left out when the window has more: it shows only part of the
+  // spill, and would let the rest of it pass for a pierce.
   const double b0 = b;
-  const auto after_on = Slice(e, on_frame_, std::min(end, on_frame_ + Frames(o_.glow_spill_s, 2)));
+  const int64_t spill_end = std::min(end, on_frame_ + Frames(o_.glow_spill_s, 2));
+  const int64_t spill_begin = on_frame_partial_ ? std::min(on_frame_ + 1, std::max(on_frame_, spill_end - 1)) : on_frame_;
+  const auto after_on = Slice(e, spill_begin, spill_end);
   if (!after_on.empty()) b = std::max(b, *std::min_element(after_on.begin(), after_on.end()));
   const int64_t t = FindStep(e, on_frame_ + 1, end, b, b + rise, b + o_.step_floor_sigmas * sd, on_frame_,
                             o_.step_walkback_fraction);
@@ -573,10 +620,16 @@ void Detector::DetectDetach(VideoTiming* out) {
   }
   auto gone = [&](int64_t t) { return std::isnan(top[t]) && total[t] < o_.gone_mass_fraction * mass0; };
   auto moving = [&](int64_t t) { return gone(t) || drop[t] >= threshold; };
+  // Still falling in the next frame: lower still, gone, or its edge lost (a
+  // fast fall under a long exposure smears the fruit over many rows, none
+  // of them red enough to be its top; a fruit at rest keeps its edge).
+  auto falling_on = [&](int64_t t) {
+    return gone(t + 1) || std::isnan(top[t + 1]) || (moving(t + 1) && drop[t + 1] >= drop[t] - sd);
+  };
   int64_t frame = -1;
   for (int64_t t = on_frame_ + 1; t < n_; ++t) {
     if (!moving(t)) continue;
-    if (t + 1 < n_ && !(gone(t + 1) || (moving(t + 1) && drop[t + 1] >= drop[t] - sd))) continue;
+    if (t + 1 < n_ && !falling_on(t)) continue;
     frame = t;
     break;
   }
@@ -587,8 +640,21 @@ void Detector::DetectDetach(VideoTiming* out) {
   // A fruit gone from the band fell at least to the band's bottom.
   const double frame_bottom_px = f_.rows * f_.cell_px;
   Event e = MakeEvent(frame, (gone(frame) ? frame_bottom_px - y0 : drop[frame]) / sd);
-  // Release time from the fall: sqrt(drop) is linear in time from rest.
+  // Release time from the fall: sqrt(drop) is linear in time from rest. The
+  // frames just before the detach frame whose edge had already moved beyond
+  // its shake at rest, though under the threshold, are the start of the fall
+  // and join the fit (at a low frame rate they may be the only other point).
   std::vector<double> ts, roots;
+  int64_t first = frame;
+  const auto lower_than = [&](int64_t a, int64_t b) { return std::isnan(drop[b]) || drop[a] < drop[b]; };
+  while (first - 1 > on_frame_ && !std::isnan(drop[first - 1]) && drop[first - 1] >= o_.fall_noise_sigmas * sd &&
+         lower_than(first - 1, first)) {
+    --first;
+  }
+  for (int64_t t = first; t < frame; ++t) {
+    ts.push_back(t_[t]);
+    roots.push_back(std::sqrt(drop[t]));
+  }
   for (int64_t t = frame; t < n_ && static_cast<double>(ts.size()) < o_.ballistic_max_frames; ++t) {
     if (std::isnan(drop[t]) || drop[t] < threshold) break;
     if (top[t] > (f_.rows - 1) * f_.cell_px) break;  // the edge leaves the frame
@@ -615,7 +681,7 @@ void Detector::DetectDetach(VideoTiming* out) {
       const double t0 = mt - mr / slope;
       // The fruit was still within half the threshold of rest at t_rest, so
       // it cannot have let go more than sqrt(threshold / 2) / slope before.
-      int64_t at_rest = frame - 1;
+      int64_t at_rest = first - 1;
       while (at_rest > 0 && !(drop[at_rest] < 0.5 * threshold)) --at_rest;
       const double earliest = (at_rest >= 0 ? t_[at_rest] : t_[0]) - std::sqrt(0.5 * threshold) / slope - 0.5 * interval_;
       if (t0 >= earliest && t0 <= e.time_s) {
@@ -766,7 +832,7 @@ VideoTiming VideoTimingFromJson(const nlohmann::json& j) {
   v.info.codec = j.at("codec").get<std::string>();
   v.info.fps_nominal = j.at("fps_nominal").get<double>();
   v.info.time_source = j.at("time_source").get<std::string>();
-  v.info.start_time_s = j.at("start_time_s").get<double>();
+  v.info.start_time_s = j.value("start_time_s", 0.0);  // documents of earlier versions counted from 0 too
   v.info.container_frames = j.at("container_frames").get<int64_t>();
   v.vfr = j.at("vfr").get<bool>();
   v.frames = j.at("frames").get<int64_t>();
