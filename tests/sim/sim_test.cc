@@ -6,6 +6,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include <nlohmann/json.hpp>
+
 #include "stemcut/core/error.h"
 #include "stemcut/sim/simulate.h"
 #include "stemcut/tune/param_files.h"
@@ -60,6 +62,22 @@ TEST(Sim, OverlapsAndTheTunedSetEachShortenTheRun) {
   EXPECT_LT(c.runs[3].total_s, c.runs[0].total_s);
   const OutputTable t = ComparisonTable(c);
   EXPECT_EQ(t.rows.size(), 4u);
+}
+
+TEST(Sim, CompareRunsTheSetGivenAgainstTheScenesParams) {
+  const Scene scene = LoadScene(kScene);
+  // A candidate set with a 1.2 mm spot, beyond the optimum: C_p is lower
+  // there, so every stem takes longer to cut than with the demo's 0.9 mm.
+  nlohmann::json set = nlohmann::json::parse(testing::ReadText(testing::SourcePath("fits/paper/params.json")));
+  set["fields"]["spot_diameter_mm"] = 1.2;
+  const std::filesystem::path file = testing::ScratchDir("sim_compare") / "wide_spot.json";
+  testing::WriteText(file, set.dump(2));
+  const Comparison c = Compare(scene, file.string());
+  ASSERT_EQ(c.runs.size(), 4u);
+  EXPECT_EQ(c.runs[2].options.params_label, file.string());
+  EXPECT_FLOAT_EQ(c.runs[2].options.params.spot_diameter_mm, 1.2f);
+  EXPECT_GT(c.runs[2].mean_cut_s, c.runs[0].mean_cut_s);
+  EXPECT_EQ(c.runs[2].harvest.harvested, 11u);
 }
 
 TEST(Sim, SameSceneSameResult) {

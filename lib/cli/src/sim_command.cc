@@ -81,7 +81,7 @@ int RunSim(const SimCommandOptions& options, Context& ctx) {
     std::string content;
     bool safe = true;
     if (options.compare) {
-      const sim::Comparison c = sim::Compare(scene);
+      const sim::Comparison c = sim::Compare(scene, options.params);
       for (const sim::SimResult& r : c.runs) safe = safe && r.invariants_held && !r.harvest.laser_on_at_end;
       const OutputTable table = sim::ComparisonTable(c);
       if (options.format == OutputFormat::kJson) {
@@ -149,7 +149,9 @@ int SimMain(std::vector<std::string> args, Context& ctx) {
       "stage, trapper, stems and beams over a scene's fruit. Prints each fruit's cycle, cut and laser on-time.",
       "sim");
   app.add_option("SCENE", options.scene, "Scene YAML (default: data/sim/scene.yaml)")->check(InputFile());
-  app.add_option("--params", options.params, "Parameter file to run (default: the scene's 'params')")
+  app.add_option("--params", options.params,
+                 "Parameter file to run (default: the scene's 'params'); with --compare, the set compared with the "
+                 "scene's params (default: its 'tuned_params')")
       ->check(InputFile());
   app.add_flag("--overlap", options.overlap,
                "Overlap motions: re-home the lens while the gantry moves, descend while traversing");
@@ -163,7 +165,8 @@ int SimMain(std::vector<std::string> args, Context& ctx) {
                  "--targets-out`); the plant still cuts each stem where the scene's fruit hangs")
       ->check(InputFile());
   app.add_flag("--compare", options.compare,
-               "Run the scene's params and tuned_params, each with and without the overlaps, side by side");
+               "Run the scene's params and tuned_params (or --params), each with and without the overlaps, side by "
+               "side");
   app.add_flag("--report-lines", options.report_lines,
                "Print the run as the firmware reports it over its UART (one line per fruit and a summary)");
   app.add_option("--emit-header", options.emit_header,

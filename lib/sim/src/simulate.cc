@@ -8,6 +8,7 @@
 #include "stemcut/controller/machine.h"
 #include "stemcut/controller/param_store.h"
 #include "stemcut/core/error.h"
+#include "stemcut/core/number.h"
 #include "stemcut/core/random.h"
 #include "stemcut/plant/sim_hal.h"
 #include "stemcut/tune/param_files.h"
@@ -233,16 +234,19 @@ OutputTable CycleTable(const SimResult& result) {
   return t;
 }
 
-Comparison Compare(const Scene& scene) {
-  if (scene.tuned_params_path.empty()) throw InputError(InFile(scene.path), "--compare needs 'tuned_params' in the scene");
+Comparison Compare(const Scene& scene, const std::string& candidate_params_path) {
+  const std::string candidate = candidate_params_path.empty() ? scene.tuned_params_path : candidate_params_path;
+  if (candidate.empty()) {
+    throw InputError(InFile(scene.path), "--compare needs 'tuned_params' in the scene, or --params FILE");
+  }
   Comparison c;
   const params::ParamSet baseline = tune::ReadParamFile(scene.params_path);
-  const params::ParamSet tuned = tune::ReadParamFile(scene.tuned_params_path);
+  const params::ParamSet tuned = tune::ReadParamFile(candidate);
   const controller::Options sequential;
   controller::Options overlapped;
   overlapped.rehome_lens_while_moving = true;
   overlapped.descend_while_traversing = true;
-  for (const auto& [set, label] : {std::pair{baseline, scene.params_path}, std::pair{tuned, scene.tuned_params_path}}) {
+  for (const auto& [set, label] : {std::pair{baseline, scene.params_path}, std::pair{tuned, candidate}}) {
     for (const controller::Options& o : {sequential, overlapped}) {
       SimOptions options;
       options.params = set;
@@ -261,7 +265,9 @@ OutputTable ComparisonTable(const Comparison& comparison) {
   const double base = comparison.runs.empty() ? 0.0 : comparison.runs.front().total_s;
   for (const SimResult& r : comparison.runs) {
     const bool overlap = r.options.overlap.rehome_lens_while_moving || r.options.overlap.descend_while_traversing;
-    t.AddRow({r.options.params_label, static_cast<double>(r.options.params.spot_diameter_mm),
+    // The set's single-precision value as it was written (0.9, not 0.899999976).
+    const double spot_mm = ParseNumber(fmt::format("{}", r.options.params.spot_diameter_mm)).number.value;
+    t.AddRow({r.options.params_label, spot_mm,
               std::string(overlap ? "rehome+descend" : "none"), static_cast<long long>(r.harvest.harvested),
               r.mean_cycle_s, r.mean_cut_s, r.total_s,
               OptionalCell(base > 0.0 ? std::optional<double>(100.0 * (base - r.total_s) / base) : std::nullopt)});

@@ -65,12 +65,14 @@ SimResult Simulate(const Scene& scene, const SimOptions& options);
 // Per fruit: the target whose cycle cut it, cycle, cut, laser on-time, outcome.
 OutputTable CycleTable(const SimResult& result);
 
-// The baseline parameters, the tuned ones, and the tuned ones with the
-// motion overlaps, side by side (the scene must name tuned_params).
+// The scene's params against a candidate set (`candidate_params_path`, or
+// the scene's tuned_params when it is empty), each with and without the
+// motion overlaps, side by side. Cut times come from the scene's cut_time
+// model for every set (the same draws).
 struct Comparison {
   std::vector<SimResult> runs;
 };
-Comparison Compare(const Scene& scene);
+Comparison Compare(const Scene& scene, const std::string& candidate_params_path = "");
 OutputTable ComparisonTable(const Comparison& comparison);
 
 }  // namespace stemcut::sim
