@@ -84,6 +84,14 @@ set_tests_properties(video.corrupt_videos PROPERTIES TIMEOUT 300
                      PASS_REGULAR_EXPRESSION "PASS: every corrupt file refused in one line or timed")
 stemcut_add_test(NAME study_test SOURCES study/study_test.cc study/localize_stage_test.cc study/data_checks_test.cc
                  DEPS stemcut::study stemcut::synth stemcut::sim)
+# The independent scene generator (tests/video/independent, written from
+# docs/timing.md alone): a small set from a tuning seed, timed with automatic
+# and with given regions, each scored against its own truth.
+add_test(NAME video.independent_scenes
+         COMMAND /bin/bash ${CMAKE_CURRENT_SOURCE_DIR}/video/independent/run_heldout.sh $<TARGET_FILE:stemcut>
+                 ${CMAKE_CURRENT_BINARY_DIR}/independent_scenes 1 12 --small)
+set_tests_properties(video.independent_scenes PROPERTIES TIMEOUT 300
+                     ENVIRONMENT "SCORE_ARGS=--min-within1 0.95 --max-beyond2 0 --max-false 0")
 # A recording of five laser cycles split into five timed trials.
 add_test(NAME video.split_trials
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/video/split_trials.py $<TARGET_FILE:stemcut>
