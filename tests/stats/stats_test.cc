@@ -8,6 +8,7 @@
 #include "stemcut/stats/anova.h"
 #include "stemcut/stats/descriptive.h"
 #include "stemcut/stats/distributions.h"
+#include "stemcut/stats/order.h"
 #include "stemcut/stats/regression.h"
 
 namespace stemcut::stats {
@@ -97,6 +98,31 @@ TEST(Anova, FromPublishedMomentsEqualsRawData) {
       OneWayAnova(std::vector<GroupMoments>{{ma.n, ma.mean, ma.sd}, {mb.n, mb.mean, mb.sd}});
   EXPECT_NEAR(raw.f, published.f, 1e-12);
   EXPECT_FALSE(OneWayAnova(std::vector<GroupMoments>{ma}).valid);
+}
+
+}  // namespace
+}  // namespace stemcut::stats
+
+// Order statistics against values worked by hand (and R's quantile(type = 7)).
+namespace stemcut::stats {
+namespace {
+
+TEST(OrderStatistics, MedianQuantileAndMadByHand) {
+  EXPECT_EQ(Median({3.0, 1.0, 2.0}), 2.0);
+  EXPECT_EQ(Median({4.0, 1.0, 3.0, 2.0}), 2.5);
+  EXPECT_TRUE(std::isnan(Median({})));
+  // quantile(c(1, 2, 4, 8, 16), c(0, 0.1, 0.5, 0.9, 1), type = 7) in R:
+  // 1.0, 1.4, 4.0, 12.8, 16.0
+  const std::vector<double> v{16.0, 1.0, 8.0, 2.0, 4.0};
+  EXPECT_DOUBLE_EQ(Quantile(v, 0.0), 1.0);
+  EXPECT_DOUBLE_EQ(Quantile(v, 0.1), 1.4);
+  EXPECT_DOUBLE_EQ(Quantile(v, 0.5), 4.0);
+  EXPECT_DOUBLE_EQ(Quantile(v, 0.9), 12.8);
+  EXPECT_DOUBLE_EQ(Quantile(v, 1.0), 16.0);
+  // |v - 4| = 12, 3, 4, 2, 0: median 3; an outlier does not move it.
+  EXPECT_EQ(Mad(v), 3.0);
+  EXPECT_EQ(Mad({1.0, 2.0, 3.0, 4.0, 1e9}), 1.0);
+  EXPECT_DOUBLE_EQ(MadSigma({1.0, 2.0, 3.0, 4.0, 1e9}), 1.4826);
 }
 
 }  // namespace

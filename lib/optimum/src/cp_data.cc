@@ -8,9 +8,12 @@
 #include <set>
 
 #include "stemcut/core/error.h"
-#include "robust.h"
+#include "stemcut/stats/order.h"
 
 namespace stemcut::optimum {
+
+using stats::Mad;
+using stats::Median;
 namespace {
 
 bool Wanted(const CpDataOptions& o, Experiment e, const std::string& session) {

@@ -13,9 +13,12 @@
 #include "stemcut/core/random.h"
 #include "stemcut/models/all_models.h"
 #include "stemcut/stats/distributions.h"
-#include "robust.h"
+#include "stemcut/stats/order.h"
 
 namespace stemcut::optimum {
+
+using stats::Mad;
+using stats::Quantile;
 namespace {
 
 constexpr double kChi2OneDof95 = 3.841458820694124;  // χ²(0.95; 1)

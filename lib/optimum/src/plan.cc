@@ -8,9 +8,12 @@
 
 #include "stemcut/core/error.h"
 #include "stemcut/core/random.h"
-#include "robust.h"
+#include "stemcut/stats/order.h"
 
 namespace stemcut::optimum {
+
+using stats::Mad;
+using stats::Median;
 
 namespace {
 

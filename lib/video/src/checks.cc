@@ -4,16 +4,14 @@
 
 #include <algorithm>
 
+#include "stemcut/stats/order.h"
+
 namespace stemcut::video {
 namespace {
 
 constexpr size_t kMinVideosForScore = 3;
 
-double Median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  const size_t n = v.size();
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
+using stats::Median;
 
 std::optional<double> TimeOf(const VideoTiming& t, EventKind k) {
   const auto& e = t.at(k).event;

@@ -8,6 +8,7 @@
 #include "stemcut/core/error.h"
 #include "stemcut/core/number.h"
 #include "stemcut/core/output_table.h"
+#include "stemcut/stats/order.h"
 
 namespace stemcut::video {
 
@@ -100,23 +101,8 @@ nlohmann::json TimingOptions::ToJson() const {
 
 namespace {
 
-double Median(std::vector<double> v) {
-  if (v.empty()) return kNaN;
-  const size_t mid = v.size() / 2;
-  std::nth_element(v.begin(), v.begin() + mid, v.end());
-  double m = v[mid];
-  if (v.size() % 2 == 0) m = 0.5 * (m + *std::max_element(v.begin(), v.begin() + mid));
-  return m;
-}
-
-// Robust sigma: 1.4826 × the median absolute deviation from the median.
-double MadSigma(const std::vector<double>& v) {
-  const double m = Median(v);
-  std::vector<double> dev;
-  dev.reserve(v.size());
-  for (double x : v) dev.push_back(std::abs(x - m));
-  return 1.4826 * Median(std::move(dev));
-}
+using stats::Median;
+using stats::MadSigma;
 
 std::vector<double> Slice(const std::vector<double>& v, int64_t from, int64_t to) {
   from = std::clamp<int64_t>(from, 0, static_cast<int64_t>(v.size()));
