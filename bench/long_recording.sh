@@ -22,7 +22,7 @@ trap 'rm -rf "$work"' EXIT
 "$stemcut" synth video "$work/c.mp4" --size 1280x720 --fps 30 --duration 60 --laser-on 20 --pierce-time 0.7 \
   --cut-time 2.6 --noise 4 --seed 2 >/dev/null 2>&1
 for i in 1 2 3 4 5; do printf "file 'p.mp4'\nfile 'c.mp4'\n"; done > "$work/list.txt"
-(cd "$work" && ffmpeg -hide_banner -loglevel error -f concat -safe 0 -i list.txt -c copy long.mp4)
+(cd "$work" && ffmpeg -nostdin -hide_banner -loglevel error -f concat -safe 0 -i list.txt -c copy long.mp4)
 
 median() { sort -g | awk '{a[NR]=$1} END {print (NR%2) ? a[(NR+1)/2] : (a[NR/2]+a[NR/2+1])/2}'; }
 measure() {  # prints "seconds max_rss_kb" of a command
@@ -35,7 +35,7 @@ echo "clip frames: 1 min $(frames "$work/p.mp4"), 10 min $(frames "$work/long.mp
 for clip in p long; do
   ff=() st=() rss=() whole=() whole_rss=()
   for _ in $(seq "$runs"); do
-    read -r s _ < <(measure ffmpeg -threads 1 -i "$work/$clip.mp4" -f null -)
+    read -r s _ < <(measure ffmpeg -nostdin -threads 1 -i "$work/$clip.mp4" -f null -)
     ff+=("$s")
     read -r s m < <(measure "$stemcut" time "$work/$clip.mp4" --split-trials --no-cache)
     st+=("$s"); rss+=("$m")

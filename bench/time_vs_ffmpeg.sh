@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# Benchmark: `stemcut time` on one 1280x720 H.264 video against FFmpeg decoding
+# Benchmark: `stemcut time` on one 1280x720 H.264 video (and the same clip as
+# x264 ultrafast and as Motion JPEG) against FFmpeg decoding
 # the same file to nowhere on one thread, and -j 2 on two videos against one
 # thread. Medians of RUNS runs, measured side by side in one go.
 #
@@ -39,7 +40,7 @@ median() { sort -g | awk '{a[NR]=$1} END {print (NR%2) ? a[(NR+1)/2] : (a[NR/2]+
 
 ff=() st=() j1=() j2=()
 for ((i = 0; i < runs; i++)); do
-  ff+=("$(seconds ffmpeg -threads 1 -i "$work/a.mp4" -f null -)")
+  ff+=("$(seconds ffmpeg -nostdin -threads 1 -i "$work/a.mp4" -f null -)")
   st+=("$(seconds "$stemcut" time "$work/a.mp4" --no-cache -j 1)")
   j1+=("$(seconds "$stemcut" time "$work/a.mp4" "$work/b.mp4" --no-cache -j 1)")
   j2+=("$(seconds "$stemcut" time "$work/a.mp4" "$work/b.mp4" --no-cache -j 2)")
@@ -54,3 +55,20 @@ printf 'stemcut time -j 1         : %6.3f s  %7.1f fps  (%.2fx the decode-only r
   "$(echo "$frames / $m_st" | bc -l)" "$(echo "$m_ff / $m_st" | bc -l)"
 printf 'two videos -j 1           : %6.3f s\n' "$m_j1"
 printf 'two videos -j 2           : %6.3f s  (%.2fx -j 1)\n' "$m_j2" "$(echo "$m_j1 / $m_j2" | bc -l)"
+
+# The same clip in other encodings, each beside FFmpeg's null decode of it:
+# x264 -preset ultrafast (no B-frames, CAVLC: cheap to decode, so the cell
+# grid weighs more) and Motion JPEG in AVI.
+ffmpeg -nostdin -hide_banner -loglevel error -i "$work/a.mp4" -c:v libx264 -preset ultrafast -crf 18 "$work/ultrafast.mp4"
+ffmpeg -nostdin -hide_banner -loglevel error -i "$work/a.mp4" -c:v mjpeg -q:v 3 "$work/mjpeg.avi"
+for clip in ultrafast.mp4 mjpeg.avi; do
+  ff=() st=()
+  for ((i = 0; i < runs; i++)); do
+    ff+=("$(seconds ffmpeg -nostdin -threads 1 -i "$work/$clip" -f null -)")
+    st+=("$(seconds "$stemcut" time "$work/$clip" --no-cache -j 1)")
+  done
+  m_ff=$(printf '%s\n' "${ff[@]}" | median)
+  m_st=$(printf '%s\n' "${st[@]}" | median)
+  printf '%-14s ffmpeg %6.3f s %7.1f fps; stemcut time %6.3f s %7.1f fps (%.2fx)\n' "$clip" "$m_ff" \
+    "$(echo "$frames / $m_ff" | bc -l)" "$m_st" "$(echo "$frames / $m_st" | bc -l)" "$(echo "$m_ff / $m_st" | bc -l)"
+done

@@ -62,7 +62,7 @@ for name, extra in bases.items():
 offset_of = {}
 for name in ("h264.mp4", "h264.mkv"):
     src, dst = os.path.join(work, "clean_" + name), os.path.join(work, "clean_offset3s_" + name)
-    r = subprocess.run(["ffmpeg", "-y", "-hide_banner", "-loglevel", "error", "-i", src, "-c", "copy",
+    r = subprocess.run(["ffmpeg", "-nostdin", "-y", "-hide_banner", "-loglevel", "error", "-i", src, "-c", "copy",
                         "-output_ts_offset", "3", dst], capture_output=True, text=True)
     if r.returncode != 0:
         sys.exit("cannot make %s: %s" % (dst, r.stderr))

@@ -51,7 +51,7 @@ def main():
     with open(os.path.join(work, "list.txt"), "w") as f:
         for k in range(len(CLIPS)):
             f.write("file 'clip%d.mp4'\n" % k)
-    r = subprocess.run(["ffmpeg", "-hide_banner", "-loglevel", "error", "-f", "concat", "-safe", "0", "-i", "list.txt",
+    r = subprocess.run(["ffmpeg", "-nostdin", "-hide_banner", "-loglevel", "error", "-f", "concat", "-safe", "0", "-i", "list.txt",
                         "-c", "copy", "recording.mp4"], cwd=work, capture_output=True, text=True)
     if r.returncode != 0:
         fail("ffmpeg concat: " + r.stderr)
