@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <fmt/format.h>
 #include <set>
 
 #include "stemcut/study/run.h"
@@ -76,6 +77,23 @@ TEST(RunStudy, VideoTimesFillTheRowsThatNameAVideo) {
   EXPECT_NE(html.find("robust"), std::string::npos);
   EXPECT_EQ(html.find("src=\"http"), std::string::npos);
   EXPECT_EQ(html.find("href=\"http"), std::string::npos);
+  // The page's per-setting tables are compact, the full ones linked as CSV
+  // beside it: the 0.4 mm setting's mean C_p and its interval on the page
+  // are the full table's mean and bounds.
+  const std::string md = ReadText(root / "reports/synthetic/report.md");
+  EXPECT_NE(md.find("| session | spot_diameter_mm | n | φ_s (mm) | t_p (s) | v_p (mm/s) | C_p (mm²/s) |"),
+            std::string::npos);
+  const std::string full = ReadText(root / "reports/synthetic/tables/spot_coarse.csv");
+  EXPECT_NE(full.find("pierce_constant_mm2_s_ci95_lo"), std::string::npos);
+  EXPECT_NE(md.find("[the full table: tables/spot_coarse.csv](tables/spot_coarse.csv)"), std::string::npos);
+  for (const TabulateRow& row : r.tabulate.rows) {
+    if (row.experiment != Experiment::kSpotCoarse || row.spot_diameter_mm != 0.4) continue;
+    const auto& cp = row.stats[Index(Quantity::kPierceConstant)];
+    ASSERT_TRUE(cp && cp->ci95_lo && cp->ci95_hi);
+    const std::string cell = fmt::format("{:.4g} [{:.4g}, {:.4g}]", cp->mean, *cp->ci95_lo, *cp->ci95_hi);
+    EXPECT_NE(md.find("| synthetic | 0.4 | 4 |"), std::string::npos);
+    EXPECT_NE(md.find(cell + " |\n"), std::string::npos) << cell;
+  }
 }
 
 TEST(Manifest, ErrorsNameFileLineAndKey) {

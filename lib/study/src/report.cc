@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <fmt/format.h>
 #include <map>
+#include <tuple>
 
 #include "localize_figures.h"
 #include "stemcut/analysis/render.h"
@@ -412,6 +413,50 @@ void LocalizeSection(Report& report, const LocalizeRun& run) {
   for (const auto& w : r.warnings) report.Paragraph("Warning: " + w);
 }
 
+// One experiment's settings for the page: session, setting, n, and each
+// quantity measured there as "mean [95% CI]"; quantities no row has are left
+// out.
+OutputTable CompactTable(const TabulateResult& result, Experiment experiment) {
+  std::vector<const TabulateRow*> rows;
+  for (const auto& row : result.rows) {
+    if (row.experiment == experiment) rows.push_back(&row);
+  }
+  std::stable_sort(rows.begin(), rows.end(), [](const TabulateRow* a, const TabulateRow* b) {
+    return std::tie(a->session, a->spot_diameter_mm) < std::tie(b->session, b->spot_diameter_mm);
+  });
+  const auto any = [&](auto has) { return std::any_of(rows.begin(), rows.end(), has); };
+  const bool lateral = any([](const auto* row) { return row->lateral_speed_mm_s.has_value(); });
+  const bool published = any([](const auto* row) { return row->published; });
+  std::vector<Quantity> quantities;
+  for (Quantity q : kAllQuantities) {
+    if (any([&](const auto* row) { return row->stats[Index(q)].has_value(); })) quantities.push_back(q);
+  }
+  OutputTable t;
+  t.columns = {std::string(col::kSession), std::string(col::kSpotDiameter)};
+  if (lateral) t.columns.push_back(std::string(col::kLateralSpeed));
+  t.columns.push_back(std::string(col::kN));
+  if (published) t.columns.push_back("source");
+  for (Quantity q : quantities) t.columns.push_back(std::string(Label(q)));
+  for (const auto* row : rows) {
+    std::vector<Cell> cells{row->session, row->spot_diameter_mm};
+    if (lateral) cells.push_back(OptionalCell(row->lateral_speed_mm_s));
+    cells.push_back(static_cast<long long>(row->n));
+    if (published) cells.push_back(std::string(row->published ? "published" : "trials"));
+    for (Quantity q : quantities) {
+      const auto& s = row->stats[Index(q)];
+      if (!s) {
+        cells.emplace_back();
+        continue;
+      }
+      std::string text = Num(s->mean);
+      if (s->ci95_lo && s->ci95_hi) text += " [" + Num(*s->ci95_lo) + ", " + Num(*s->ci95_hi) + "]";
+      cells.push_back(text);
+    }
+    t.AddRow(std::move(cells));
+  }
+  return t;
+}
+
 void VideoSection(Report& report, const std::vector<video::VideoOutcome>& videos,
                   const std::map<std::string, std::string>& video_files, const std::vector<DataFlag>& flags) {
   report.Heading("Trial videos");
@@ -559,17 +604,23 @@ std::vector<std::string> WriteReport(const StudyResult& r, const std::string& di
                    fs::path(m.fits_dir).generic_string() + "/run.json. Bootstrap seeds are listed with each fit.");
 
   report.Heading("Tables");
+  report.Paragraph("Per setting: the number of trials n and the mean of each quantity with its 95% confidence "
+                   "interval (Student t) in brackets: stem diameter φ_s, pierce time t_p, cut time t_c, pierce "
+                   "velocity v_p = φ_s / t_p, stem pierce constant C_p = v_p · φ_ls, cut velocity v_c = φ_s / t_c. "
+                   "Each full table (sd, interval bounds, published values recomputed) is linked as CSV.");
   const OutputTable all = TabulateTable(r.tabulate);
   const std::pair<Experiment, const char*> layouts[] = {
-      {Experiment::kLateralSpeed, "Table I layout: cut trials across lateral laser speed"},
-      {Experiment::kSpotCoarse, "Table II layout: pierce trials, coarse spot-diameter sweep"},
-      {Experiment::kSpotFine, "Table III layout: pierce trials, fine spot-diameter sweep"},
+      {Experiment::kLateralSpeed, "Cut trials across the lateral laser speed"},
+      {Experiment::kSpotCoarse, "Pierce trials, coarse spot-diameter sweep"},
+      {Experiment::kSpotFine, "Pierce trials, fine spot-diameter sweep"},
       {Experiment::kHarvest, "Cut trials on the harvester"}};
   for (const auto& [experiment, caption] : layouts) {
     const OutputTable t = Subset(all, std::string(col::kExperiment), ToString(experiment));
     if (t.rows.empty()) continue;
     report.Heading(caption, 3);
-    report.Table(t);
+    report.Table(CompactTable(r.tabulate, experiment));
+    const std::string file = std::string("tables/") + ToString(experiment) + ".csv";
+    report.Attachment("the full table: " + file, file, ToCsv(t));
   }
   for (const auto& flag : r.tabulate.flags) report.Paragraph("Check: " + flag);
 

@@ -80,6 +80,8 @@ constexpr int Index(Quantity q) {
 }
 // The column name of a quantity, e.g. "pierce_constant_mm2_s".
 std::string_view ColumnName(Quantity q);
+// Its symbol and unit for a page a person reads, e.g. "C_p (mm²/s)".
+std::string_view Label(Quantity q);
 bool FromString(std::string_view name, Quantity* q);
 // Derived quantities are computed from measured ones.
 constexpr bool IsDerived(Quantity q) {
