@@ -15,6 +15,7 @@
 #include "stemcut/controller/link.h"
 #include "stemcut/controller/replies.h"
 #include "stemcut/params/schema.h"
+#include "stemcut/study/manifest.h"
 #include "stemcut/video/timing.h"
 
 namespace stemcut {
@@ -190,6 +191,20 @@ TEST(TimingPage, EverySettingWithItsDefaultRangeAndUnit) {
     EXPECT_EQ(std::stod(range.substr(0, to)), s.min) << s.key;
     EXPECT_EQ(std::stod(range.substr(to + 4)), s.max) << s.key;
     EXPECT_EQ(rows[i].at(3), s.unit) << s.key;
+  }
+}
+
+// docs/manifest.md lists every key the manifest reader takes, in the
+// reader's table's order, with its meaning.
+TEST(ManifestPage, EveryKeyOfTheReadersTable) {
+  const auto rows = Table(Read("docs/manifest.md"), "## Keys");
+  ASSERT_EQ(rows.size(), std::size(study::kManifestKeys));
+  for (size_t i = 0; i < rows.size(); ++i) {
+    const study::ManifestKey& k = study::kManifestKeys[i];
+    ASSERT_EQ(rows[i].size(), 3u);
+    EXPECT_EQ(rows[i][0], k.section.empty() ? "(top)" : std::string(k.section)) << k.key;
+    EXPECT_EQ(rows[i][1], k.key);
+    EXPECT_EQ(rows[i][2], k.meaning) << k.key;
   }
 }
 

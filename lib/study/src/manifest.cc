@@ -2,6 +2,7 @@
 
 #include <filesystem>
 #include <regex>
+#include <set>
 
 #include "stemcut/core/vocabulary.h"
 #include "stemcut/core/yaml_input.h"
@@ -11,6 +12,15 @@ namespace stemcut::study {
 namespace {
 
 namespace fs = std::filesystem;
+
+// The keys of one section of kManifestKeys.
+std::set<std::string> KeysOf(std::string_view section) {
+  std::set<std::string> keys;
+  for (const ManifestKey& k : kManifestKeys) {
+    if (k.section == section) keys.emplace(k.key);
+  }
+  return keys;
+}
 
 bool ValidName(const std::string& s) {
   static const std::regex pattern("[a-z0-9_-]+");
@@ -55,7 +65,7 @@ class Reader {
 
   void Read() {
     const YAML::Node root = LoadYamlMap(m_.path);
-    CheckYamlKeys(m_.path, root, "", {"study", "title", "tables", "videos", "lateral", "fits", "tune", "localize", "checks", "outputs"});
+    CheckYamlKeys(m_.path, root, "", KeysOf(""));
     m_.study = YamlAs<std::string>(m_.path, Required(root, "study"), "study", "a name");
     if (!ValidName(m_.study)) {
       throw InputError(YamlWhere(m_.path, root["study"], "study"), "study name must match [a-z0-9_-]+");
@@ -63,7 +73,7 @@ class Reader {
     m_.title = Get<std::string>(root, "", "title", m_.study, "text");
     m_.tables = Paths(Required(root, "tables"), "tables");
     if (const YAML::Node v = root["videos"]) {
-      CheckYamlKeys(m_.path, v, "videos.", {"timing", "files", "frame_rate", "regions", "corrections"});
+      CheckYamlKeys(m_.path, v, "videos.", KeysOf("videos"));
       if (const YAML::Node regions = v["regions"]) {
         if (!regions.IsMap()) {
           throw InputError(YamlWhere(m_.path, regions, "videos.regions"),
@@ -86,7 +96,7 @@ class Reader {
       if (v["files"]) m_.video_files = Paths(v["files"], "videos.files");
     }
     if (const YAML::Node l = root["lateral"]) {
-      CheckYamlKeys(m_.path, l, "lateral.", {"tables", "alpha"});
+      CheckYamlKeys(m_.path, l, "lateral.", KeysOf("lateral"));
       m_.lateral_tables = Paths(Required(l, "tables"), "lateral.tables");
       m_.lateral_alpha = Get<double>(l, "lateral.", "alpha", 0.05, "a number");
       if (!(m_.lateral_alpha > 0 && m_.lateral_alpha < 0.5)) {
@@ -100,8 +110,7 @@ class Reader {
     for (size_t i = 0; i < fits.size(); ++i) {
       const YAML::Node f = fits[i];
       const std::string prefix = "fits[" + std::to_string(i) + "].";
-      CheckYamlKeys(m_.path, f, prefix, {"name", "tables", "sessions", "experiments", "model", "joint", "noise", "sandwich",
-                                         "loss", "bootstrap", "seed", "profile"});
+      CheckYamlKeys(m_.path, f, prefix, KeysOf("fits[]"));
       FitSpec spec;
       spec.name = YamlAs<std::string>(m_.path, Required(f, "name"), prefix + "name", "a name");
       if (!ValidName(spec.name)) {
@@ -148,7 +157,7 @@ class Reader {
       m_.fits.push_back(std::move(spec));
     }
     if (const YAML::Node t = root["tune"]) {
-      CheckYamlKeys(m_.path, t, "tune.", {"fit", "optics", "harvester", "cut_tables", "objective"});
+      CheckYamlKeys(m_.path, t, "tune.", KeysOf("tune"));
       TuneSpec spec;
       spec.fit = YamlAs<std::string>(m_.path, Required(t, "fit"), "tune.fit", "a fit name");
       bool known = false;
@@ -165,7 +174,7 @@ class Reader {
       m_.tune = spec;
     }
     if (const YAML::Node l = root["localize"]) {
-      CheckYamlKeys(m_.path, l, "localize.", {"cameras", "rig", "config", "params", "scene_template"});
+      CheckYamlKeys(m_.path, l, "localize.", KeysOf("localize"));
       LocalizeSpec spec;
       spec.cameras = Paths(Required(l, "cameras"), "localize.cameras");
       spec.rig = Resolve(Required(l, "rig"), "localize.rig");
@@ -175,7 +184,7 @@ class Reader {
       m_.localize = spec;
     }
     if (const YAML::Node c = root["checks"]) {
-      CheckYamlKeys(m_.path, c, "checks.", {"strict", "exclude"});
+      CheckYamlKeys(m_.path, c, "checks.", KeysOf("checks"));
       m_.strict = Get<bool>(c, "checks.", "strict", false, "true or false");
       if (const YAML::Node list = c["exclude"]) {
         if (!list.IsSequence()) {
@@ -185,7 +194,7 @@ class Reader {
         for (size_t i = 0; i < list.size(); ++i) {
           const YAML::Node e = list[i];
           const std::string prefix = "checks.exclude[" + std::to_string(i) + "].";
-          CheckYamlKeys(m_.path, e, prefix, {"trial", "video", "reason"});
+          CheckYamlKeys(m_.path, e, prefix, KeysOf("checks.exclude[]"));
           Exclusion x;
           x.where = YamlWhere(m_.path, e, prefix);
           if (e["trial"]) x.trial = YamlAs<std::string>(m_.path, e["trial"], prefix + "trial", "a trial_id");
@@ -204,7 +213,7 @@ class Reader {
       }
     }
     const YAML::Node out = Required(root, "outputs");
-    CheckYamlKeys(m_.path, out, "outputs.", {"fits", "reports"});
+    CheckYamlKeys(m_.path, out, "outputs.", KeysOf("outputs"));
     m_.fits_dir = Resolve(Required(out, "fits"), "outputs.fits", false);
     m_.reports_dir = Resolve(Required(out, "reports"), "outputs.reports", false);
   }

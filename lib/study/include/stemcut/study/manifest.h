@@ -1,5 +1,6 @@
 // A study manifest (YAML): everything one `stemcut run` needs. Paths are
-// relative to the manifest's directory.
+// relative to the manifest's directory. docs/manifest.md has every key
+// (kManifestKeys below).
 //
 //   study: paper                      # name: [a-z0-9_-]+
 //   title: The paper's published tables
@@ -55,6 +56,7 @@
 
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "stemcut/optimum/cp_data.h"
@@ -63,6 +65,63 @@
 #include "stemcut/video/timing.h"
 
 namespace stemcut::study {
+
+// Every key a manifest takes, by section ("" is the top level; "fits[]" an
+// entry of the fits list), with its meaning: the reader accepts these and no
+// others, and docs/manifest.md is tested against this table.
+struct ManifestKey {
+  std::string_view section;
+  std::string_view key;
+  std::string_view meaning;
+};
+inline constexpr ManifestKey kManifestKeys[] = {
+    {"", "study", "the study's name, [a-z0-9_-]+ (required)"},
+    {"", "title", "the report's title (default: the name)"},
+    {"", "tables", "trial or summary tables, the study's data (required)"},
+    {"", "videos", "trial videos and how to time them (optional)"},
+    {"", "lateral", "the lateral-speed analysis of cut trials (optional)"},
+    {"", "fits", "one or more C_p(D) fits (required)"},
+    {"", "tune", "tuning the tool from a fit (optional)"},
+    {"", "localize", "finding the fruit in camera data (optional)"},
+    {"", "checks", "the data checks: strict mode and exclusions (optional)"},
+    {"", "outputs", "where fits and reports go (required)"},
+    {"videos", "timing", "timing settings, as in `stemcut time --config` (docs/timing.md)"},
+    {"videos", "files", "videos besides those the tables' video column names"},
+    {"videos", "frame_rate", "capture rate of image sequences, frames/s"},
+    {"videos", "regions", "regions of single videos, over timing.roi: {video: {exit: [x, y, w, h]}}"},
+    {"videos", "corrections", "a CSV of events set by hand: video, event, time_s, who, why"},
+    {"lateral", "tables", "the cut-trial tables across lateral laser speed (required)"},
+    {"lateral", "alpha", "significance level of the tests (default 0.05)"},
+    {"fits[]", "name", "the fit's name, [a-z0-9_-]+; its output is <fits>/<name>.json (required)"},
+    {"fits[]", "tables", "the tables it fits (required)"},
+    {"fits[]", "sessions", "keep only these sessions (default all)"},
+    {"fits[]", "experiments", "which pierce experiments (default both spot sweeps)"},
+    {"fits[]", "model", "auto, or one of lognormal, gamma, rational, blowoff (default auto)"},
+    {"fits[]", "joint", "one curve shape with a C* per session (default false)"},
+    {"fits[]", "noise", "additive, or multiplicative to fit ln C_p (default additive)"},
+    {"fits[]", "sandwich", "heteroscedasticity-robust standard errors (default false)"},
+    {"fits[]", "loss", "none, huber or cauchy (default none)"},
+    {"fits[]", "bootstrap", "bootstrap resamples (default 1000)"},
+    {"fits[]", "seed", "the bootstrap's seed (default 1)"},
+    {"fits[]", "profile", "profile-likelihood intervals (default true)"},
+    {"tune", "fit", "the fit to tune from (required)"},
+    {"tune", "optics", "the optics config (required)"},
+    {"tune", "harvester", "the harvester config (required)"},
+    {"tune", "cut_tables", "cut-trial tables for the cut-time model (required)"},
+    {"tune", "objective", "worst_case or expected_worst_case (default worst_case)"},
+    {"localize", "cameras", "the camera files, in the rig's order (required)"},
+    {"localize", "rig", "the rig file of base_from_camera transforms (required)"},
+    {"localize", "config", "the localization settings (optional)"},
+    {"localize", "params", "approach offsets and travel (default: the tuned set, else the schema's defaults)"},
+    {"localize", "scene_template", "also write a sim scene of the targets from this scene (optional)"},
+    {"checks", "strict", "a data flag stops the run, as --strict (default false)"},
+    {"checks", "exclude", "items left out of every stage, each with its reason"},
+    {"checks.exclude[]", "trial", "a trial id (this or video)"},
+    {"checks.exclude[]", "video", "a video path (this or trial)"},
+    {"checks.exclude[]", "reason", "why it is left out (required)"},
+    {"outputs", "fits", "the fits directory (required)"},
+    {"outputs", "reports", "the reports directory (required)"},
+};
 
 struct FitSpec {
   std::string name;
