@@ -292,6 +292,12 @@ bool FeatureStream::AppendNext(VideoFeatures* f) {
   return true;
 }
 
+void CheckHasFrames(const std::string& path, int64_t frames, int64_t decode_errors) {
+  if (frames > 0) return;
+  throw InputError(InFile(path),
+                   "the video has no decodable frames" + std::string(decode_errors ? " (damaged or truncated)" : ""));
+}
+
 void DropFrontFrames(VideoFeatures* f, int64_t n) {
   n = std::clamp<int64_t>(n, 0, f->frames);
   if (n == 0) return;
@@ -332,10 +338,7 @@ VideoFeatures ExtractFeatures(const std::string& path, const FeatureOptions& opt
   }
   while (stream.AppendNext(&f)) {
   }
-  if (f.frames == 0) {
-    throw InputError(InFile(path), "the video has no decodable frames" +
-                                               std::string(f.decode_errors ? " (damaged or truncated)" : ""));
-  }
+  CheckHasFrames(path, f.frames, f.decode_errors);
   FillUnknownTimestamps(path, &f.pts_s, f.pts_known);
   CheckStreamComplete(path, f.info, f.frames, f.pts_s.back());
   return f;

@@ -217,9 +217,7 @@ class Detector {
 };
 
 void Detector::ComputeTimes(VideoTiming* out) {
-  out->time_scale = o_.capture_fps > 0.0 && f_.info.fps_nominal > 0.0
-                        ? f_.info.fps_nominal / o_.capture_fps
-                        : 1.0;
+  out->time_scale = o_.TimeScale(f_.info.fps_nominal);
   t_.resize(n_);
   for (int64_t i = 0; i < n_; ++i) t_[i] = f_.pts_s[i] * out->time_scale;
   std::vector<double> intervals;
@@ -774,14 +772,6 @@ nlohmann::json ToJson(const VideoTiming& v) {
   for (RoiKind k : kRoiKinds) {
     rois[ToString(k)] = RoiJson(v.rois[static_cast<int>(k)], v.roi_given[static_cast<int>(k)]);
   }
-  nlohmann::json trial = nullptr;
-  if (v.trial) {
-    trial = {{"index", v.trial->index},
-             {"first_frame", v.trial->first_frame},
-             {"frames", v.trial->frames},
-             {"start_s", v.trial->start_s},
-             {"end_s", v.trial->end_s}};
-  }
   nlohmann::json j = {{"path", v.path},
           {"width", v.info.width},
           {"height", v.info.height},
@@ -805,7 +795,13 @@ nlohmann::json ToJson(const VideoTiming& v) {
           {"cut_time_s", OptionalJson(v.cut_time_s)},
           {"exit_rise_at_laser_on", OptionalJson(v.exit_rise_at_laser_on)},
           {"warnings", v.warnings}};
-  if (v.trial) j["trial"] = trial;  // only for split recordings: single videos keep their schema
+  if (v.trial) {  // only for split recordings: single videos keep their schema
+    j["trial"] = {{"index", v.trial->index},
+                  {"first_frame", v.trial->first_frame},
+                  {"frames", v.trial->frames},
+                  {"start_s", v.trial->start_s},
+                  {"end_s", v.trial->end_s}};
+  }
   return j;
 }
 

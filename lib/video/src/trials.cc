@@ -31,8 +31,7 @@ std::vector<VideoTiming> TimeRecording(const std::string& path, const TimingOpti
   VideoFeatures window = stream.layout();
   const size_t cells = window.cells();
   const size_t max_glow_cells = std::max<size_t>(1, static_cast<size_t>(o.trial_max_glow_fraction * double(cells)));
-  const double scale = o.capture_fps > 0.0 && window.info.fps_nominal > 0.0 ? window.info.fps_nominal / o.capture_fps
-                                                                            : 1.0;
+  const double scale = o.TimeScale(window.info.fps_nominal);
   std::vector<float> rest;
   std::vector<uint8_t> spot;  // per cell: lit when the cycle opened, or next to such a cell
   std::vector<uint8_t> lit_now(cells);
@@ -44,6 +43,12 @@ std::vector<VideoTiming> TimeRecording(const std::string& path, const TimingOpti
   double last_pts_s = 0.0;
   std::vector<VideoTiming> trials;
 
+  // The lights left out since the last trial, for the warning of the trial
+  // `where` ("before" or "after") them.
+  const auto dropped_note = [&](const char* where) {
+    return fmt::format("{} light{} {} this trial had no laser_on and {} left out ({})", dropped, dropped == 1 ? "" : "s",
+                       where, dropped == 1 ? "was" : "were", dropped_at);
+  };
   const auto close = [&](bool by_limit) {
     // The scene after a cycle (a fruit gone, a new one hung) is the new rest.
     const uint8_t* last = window.Luma(window.frames - 1);
@@ -59,8 +64,7 @@ std::vector<VideoTiming> TimeRecording(const std::string& path, const TimingOpti
             fmt::format("the glow lasted over trial_max_s ({:g} s); the trial was ended there", o.trial_max_s));
       }
       if (dropped) {
-        t.warnings.push_back(fmt::format("{} light{} before this trial had no laser_on and {} left out ({})", dropped,
-                                         dropped == 1 ? "" : "s", dropped == 1 ? "was" : "were", dropped_at));
+        t.warnings.push_back(dropped_note("before"));
         dropped = 0;
         dropped_at.clear();
       }
@@ -130,15 +134,10 @@ std::vector<VideoTiming> TimeRecording(const std::string& path, const TimingOpti
   }
   if (active) close(false);
   if (dropped && !trials.empty()) {
-    trials.back().warnings.push_back(fmt::format("{} light{} after this trial had no laser_on and {} left out ({})",
-                                                 dropped, dropped == 1 ? "" : "s", dropped == 1 ? "was" : "were",
-                                                 dropped_at));
+    trials.back().warnings.push_back(dropped_note("after"));
   }
+  CheckHasFrames(path, stream.frames_read(), stream.decode_errors());
   CheckStreamComplete(path, stream.layout().info, stream.frames_read(), last_pts_s);
-  if (stream.frames_read() == 0) {
-    throw InputError(InFile(path), "the video has no decodable frames" +
-                                       std::string(stream.decode_errors() ? " (damaged or truncated)" : ""));
-  }
   if (trials.empty()) {
     throw InputError(InFile(path), fmt::format("no laser cycle found: no glow of {:g} luma levels over the scene at "
                                                "rest in {} frames",

@@ -89,6 +89,9 @@ class FeatureStream {
   std::unique_ptr<Impl> impl_;
 };
 
+// Throws InputError naming the file when a stream gave no frames.
+void CheckHasFrames(const std::string& path, int64_t frames, int64_t decode_errors);
+
 // Drops the first `n` frames (first_frame moves on by n).
 void DropFrontFrames(VideoFeatures* features, int64_t n);
 

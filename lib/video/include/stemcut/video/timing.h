@@ -143,6 +143,11 @@ struct TimingOptions {
   void SetRegions(const std::array<std::optional<Roi>, 3>& regions);
 
   bool Validate(std::string* error) const;
+  // The factor every time of a video stored at `fps_nominal` is scaled by:
+  // stored / captured with capture_fps, else 1.
+  double TimeScale(double fps_nominal) const {
+    return capture_fps > 0.0 && fps_nominal > 0.0 ? fps_nominal / capture_fps : 1.0;
+  }
   // Stable JSON of every field (cache key, effective configuration).
   nlohmann::json ToJson() const;
 };
