@@ -6,6 +6,7 @@ include(CMakePackageConfigHelpers)
 install(FILES "${STEMCUT_GENERATED_INCLUDE_DIR}/stemcut/version.h"
         DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/stemcut)
 install(TARGETS stemcut RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(TARGETS stemcut_commands RUNTIME DESTINATION ${CMAKE_INSTALL_LIBEXECDIR}/stemcut)
 install(
   EXPORT stemcutTargets
   NAMESPACE stemcut::

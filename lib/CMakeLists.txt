@@ -4,6 +4,7 @@ add_subdirectory(params)    # freestanding parameter schema, blob codec, CRC-32,
 add_subdirectory(controller)  # freestanding controller: state machine, HAL, parameter storage, serial link
 add_subdirectory(plant)     # freestanding plant model of the harvester and the HAL over it
 add_subdirectory(core)      # vocabulary, errors, CSV reading, atomic writes, output tables
+add_subdirectory(paramio)   # the three parameter-file forms: read, write, describe (light: no solver)
 add_subdirectory(stats)     # descriptive statistics, t/F distributions, regression, ANOVA
 add_subdirectory(models)    # C_p(D) model library (header-only templates)
 add_subdirectory(fit)       # weighted nonlinear least squares over Ceres (generic)

@@ -65,6 +65,7 @@ stemcut_add_test(NAME optimum_statistics_test SOURCES optimum/coverage_test.cc o
 stemcut_add_test(NAME optimum_test SOURCES optimum/cp_fit_test.cc optimum/honest_optimum_test.cc
                  DEPS stemcut::optimum stemcut::synth)
 stemcut_add_test(NAME params_test SOURCES params/schema_test.cc DEPS stemcut::params)
+stemcut_add_test(NAME paramio_test SOURCES paramio/param_files_test.cc DEPS stemcut::paramio)
 stemcut_add_test(NAME tune_test SOURCES tune/tune_test.cc DEPS stemcut::tune)
 stemcut_add_test(NAME video_test SOURCES video/reader_test.cc video/timing_test.cc video/checks_test.cc video/sequence_test.cc
                  DEPS stemcut::video stemcut::synth)

@@ -57,6 +57,9 @@ TEST(Cli, EveryCommandHasHelp) {
     EXPECT_EQ(r.code, 0) << c.name;
     // The usage line names the command as a user types it.
     EXPECT_THAT(r.out, HasSubstr("Usage: stemcut " + std::string(c.name))) << c.name;
+    // ... and ends with the table's example, which runs that command.
+    EXPECT_THAT(r.out, HasSubstr("\nExample:\n  stemcut " + std::string(c.name) + " ")) << c.name;
+    EXPECT_EQ(c.example.substr(0, 8 + c.name.size() + 1), "stemcut " + std::string(c.name) + " ");
     EXPECT_EQ(RunArgs({"help", std::string(c.name)}).out, r.out);
   }
   const Result help = RunArgs({"help", "--help"});

@@ -11,7 +11,7 @@
 #include "stemcut/cli/cli.h"
 #include "stemcut/params/crc32.h"
 #include "stemcut/params/schema.h"
-#include "stemcut/tune/param_files.h"
+#include "stemcut/paramio/param_files.h"
 #include "test_util.h"
 
 namespace stemcut::cli {
@@ -38,8 +38,8 @@ std::string Replace(std::string text, const std::string& from, const std::string
   return text;
 }
 
-const std::string kDefaultsJson = tune::ParamsToJson(params::Defaults());
-const std::string kDefaultsHeader = tune::ParamsToHeader(params::Defaults(), "a test");
+const std::string kDefaultsJson = paramio::ParamsToJson(params::Defaults());
+const std::string kDefaultsHeader = paramio::ParamsToHeader(params::Defaults(), "a test");
 
 struct Case {
   const char* name;
@@ -62,7 +62,7 @@ TEST_P(WrappedValue, IsRefusedWithExitTwoNamingTheField) {
 }
 
 std::string BlobWithByte(const char* field, uint8_t value) {
-  std::vector<uint8_t> blob = tune::ParamsToBlob(params::Defaults());
+  std::vector<uint8_t> blob = paramio::ParamsToBlob(params::Defaults());
   size_t offset = params::kHeaderSize;
   const params::FieldSpec* f = params::FindField(field);
   for (size_t i = 0; &params::Fields()[i] != f; ++i) offset += params::FieldSize(params::Fields()[i].type);

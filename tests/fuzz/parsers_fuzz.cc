@@ -26,7 +26,7 @@
 #include "stemcut/core/error.h"
 #include "stemcut/study/manifest.h"
 #include "stemcut/trials/table_reader.h"
-#include "stemcut/tune/param_files.h"
+#include "stemcut/paramio/param_files.h"
 #include "stemcut/localize/accuracy.h"
 #include "stemcut/localize/cloud_io.h"
 #include "stemcut/localize/localize.h"
@@ -63,13 +63,13 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
         break;
       }
       case 1:
-        (void)stemcut::tune::ParamsFromJson(text, "fuzz.json");
+        (void)stemcut::paramio::ParamsFromJson(text, "fuzz.json");
         break;
       case 2:
-        (void)stemcut::tune::ParamsFromHeader(text, "fuzz.h");
+        (void)stemcut::paramio::ParamsFromHeader(text, "fuzz.h");
         break;
       case 3:
-        (void)stemcut::tune::ParamsFromBlob(std::vector<uint8_t>(text.begin(), text.end()), "fuzz.bin");
+        (void)stemcut::paramio::ParamsFromBlob(std::vector<uint8_t>(text.begin(), text.end()), "fuzz.bin");
         break;
       case 4:
         (void)stemcut::study::ReadManifest(ScratchFile("study.yaml", text));

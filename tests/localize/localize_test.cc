@@ -15,7 +15,7 @@
 #include "stemcut/localize/targets.h"
 #include "stemcut/sim/simulate.h"
 #include "stemcut/synth/rgbd_scene.h"
-#include "stemcut/tune/param_files.h"
+#include "stemcut/paramio/param_files.h"
 #include "test_util.h"
 
 namespace stemcut::localize {
@@ -476,7 +476,7 @@ TEST(Localize, TheShippedSceneFromRenderedCloudsToElevenHarvestedFruit) {
   o.fruit = synth::FruitAtTargets(truth, synth::DefaultRig());
   const synth::RenderedScene scene = synth::RenderRgbdScene(o, synth::DefaultRig());
   LocalizeOptions lo;
-  lo.params = tune::ReadParamFile(shipped.params_path);
+  lo.params = paramio::ReadParamFile(shipped.params_path);
   const LocalizeResult r = Localize(Frames(scene), synth::DefaultRig(), LocalizeConfig{}, lo);
   ASSERT_EQ(r.targets.size(), 11u);
   // Every shipped fruit has its target: x, y within 3 mm; the box's bottom

@@ -10,7 +10,7 @@
 
 #include "stemcut/core/error.h"
 #include "stemcut/sim/simulate.h"
-#include "stemcut/tune/param_files.h"
+#include "stemcut/paramio/param_files.h"
 #include "test_util.h"
 
 namespace stemcut::sim {
@@ -21,7 +21,7 @@ const std::string kScene = testing::SourcePath("data/sim/scene.yaml");
 SimOptions Baseline(const Scene& scene) {
   SimOptions o;
   o.params_label = scene.params_path;
-  o.params = tune::ReadParamFile(scene.params_path);
+  o.params = paramio::ReadParamFile(scene.params_path);
   return o;
 }
 

@@ -3,65 +3,23 @@
 #include <algorithm>
 #include <ostream>
 
+#include "command_table.h"
 #include "common.h"
 #include "stemcut/version.h"
 
 namespace stemcut::cli {
 
-// Defined in the command files.
-int TabulateMain(std::vector<std::string> args, Context& ctx);
-int LateralMain(std::vector<std::string> args, Context& ctx);
-int SynthMain(std::vector<std::string> args, Context& ctx);
-int FitMain(std::vector<std::string> args, Context& ctx);
-int TuneMain(std::vector<std::string> args, Context& ctx);
-int PlanMain(std::vector<std::string> args, Context& ctx);
-int ExportMain(std::vector<std::string> args, Context& ctx);
-int ParamsMain(std::vector<std::string> args, Context& ctx);
-int TimeMain(std::vector<std::string> args, Context& ctx);
-int RunMain(std::vector<std::string> args, Context& ctx);
-int TimeMergeMain(std::vector<std::string> args, Context& ctx);
-int TimeAccuracyMain(std::vector<std::string> args, Context& ctx);
-int SimMain(std::vector<std::string> args, Context& ctx);
-int PushMain(std::vector<std::string> args, Context& ctx);
-int StatusMain(std::vector<std::string> args, Context& ctx);
-int TargetsMain(std::vector<std::string> args, Context& ctx);
-int ControlMain(std::vector<std::string> args, Context& ctx);
-int HarvestMain(std::vector<std::string> args, Context& ctx);
-int LocalizeMain(std::vector<std::string> args, Context& ctx);
-int LocalizeAccuracyMain(std::vector<std::string> args, Context& ctx);
-
 namespace {
 
-int HelpMain(std::vector<std::string> args, Context& ctx);
-int VersionMain(std::vector<std::string> args, Context& ctx);
+// Front rows carry their main; runner rows a null one (RunWith hands them on).
+#define STEMCUT_FRONT_ROW(name, fn, summary, example) Command{name, summary, example, &fn},
+#define STEMCUT_RUNNER_ROW(name, fn, summary, example) Command{name, summary, example, nullptr},
+constexpr Command kCommands[] = {STEMCUT_COMMANDS(STEMCUT_FRONT_ROW, STEMCUT_RUNNER_ROW)};
+#undef STEMCUT_FRONT_ROW
+#undef STEMCUT_RUNNER_ROW
 
-constexpr Command kCommands[] = {
-    {"run", "run a study from its manifest: videos, tables, fits, tuning, export, report", &RunMain},
-    {"time", "time laser_on, pierce, detach and laser_off in trial videos", &TimeMain},
-    {"time-merge", "merge the outputs of sharded `stemcut time` runs", &TimeMergeMain},
-    {"time-accuracy", "accuracy of `stemcut time` on synthetic videos with known truth",
-     &TimeAccuracyMain},
-    {"tabulate", "derive v_p, C_p, v_c per trial and summarise per setting", &TabulateMain},
-    {"lateral", "does lateral laser speed change cut velocity? (regression, ANOVA, verdict)",
-     &LateralMain},
-    {"fit", "fit C_p against spot diameter; rank models; optimum D* with 95% intervals", &FitMain},
-    {"plan", "where to test next: the spot diameters and trials that narrow D*'s interval most", &PlanMain},
-    {"tune", "robust lens placement, cut-time model and laser on-time limit from a fit", &TuneMain},
-    {"export", "write a tuned set as params.bin, params.json and params.h", &ExportMain},
-    {"params", "show or check a parameter file (bin, json or header)", &ParamsMain},
-    {"sim", "simulate a harvest: the controller against a plant model, with faults", &SimMain},
-    {"push", "send a parameter set to the controller over its serial port", &PushMain},
-    {"status", "the controller's state, alarm and parameters, over its serial port", &StatusMain},
-    {"targets", "send a list of harvest targets to the controller", &TargetsMain},
-    {"control", "send home, start, stop or reset to the controller", &ControlMain},
-    {"harvest", "load targets, home, start and follow the controller's harvest", &HarvestMain},
-    {"localize", "find the fruit in two RGB-D cameras: targets for the controller and a sim scene", &LocalizeMain},
-    {"localize-accuracy", "accuracy of `stemcut localize` on synthetic scenes with known truth",
-     &LocalizeAccuracyMain},
-    {"synth", "generate seeded synthetic studies and trial videos with a known truth", &SynthMain},
-    {"help", "list commands, or show one command's help", &HelpMain},
-    {"version", "print the version and git commit", &VersionMain},
-};
+// The runner of the current RunWith call, for `stemcut help COMMAND`.
+thread_local CommandRunner current_runner = nullptr;
 
 std::string VersionLine() {
   return std::string("stemcut ") + kVersion + " (commit " + kGitCommit + ")";
@@ -88,6 +46,8 @@ const Command* Find(std::string_view name) {
   return nullptr;
 }
 
+}  // namespace
+
 int HelpMain(std::vector<std::string> args, Context& ctx) {
   if (args.empty()) {
     PrintUsage(ctx.out);
@@ -110,13 +70,16 @@ int HelpMain(std::vector<std::string> args, Context& ctx) {
     PrintUsage(ctx.out);
     return kExitOk;
   }
-  return c->main({"--help"}, ctx);
+  if (c->main) return c->main({"--help"}, ctx);
+  return current_runner(c->name, {"--help"}, ctx);
 }
 
 int VersionMain(std::vector<std::string> /*args*/, Context& ctx) {
   ctx.out << VersionLine() << "\n";
   return kExitOk;
 }
+
+namespace {
 
 size_t EditDistance(std::string_view a, std::string_view b) {
   std::vector<size_t> prev(b.size() + 1), cur(b.size() + 1);
@@ -152,7 +115,8 @@ std::string SuggestCommand(std::string_view name) {
   return best;
 }
 
-int Run(std::vector<std::string> args, Context& ctx) {
+int RunWith(std::vector<std::string> args, Context& ctx, CommandRunner runner) {
+  current_runner = runner;
   if (args.empty()) {
     PrintUsage(ctx.err);
     return kExitBadInput;
@@ -164,11 +128,12 @@ int Run(std::vector<std::string> args, Context& ctx) {
   if (!c) {
     ctx.err << "stemcut: '" << name << "' is not a stemcut command";
     const std::string hint = SuggestCommand(name);
-    if (!hint.empty()) ctx.err << "; did you mean '" << hint << "'?";
-    ctx.err << " See 'stemcut help'.\n";
+    ctx.err << (hint.empty() ? std::string(".") : "; did you mean '" + hint + "'?")
+            << " See 'stemcut help'.\n";
     return kExitBadInput;
   }
   args.erase(args.begin());
+  if (!c->main) return runner(c->name, std::move(args), ctx);
   return Guarded(c->name, ctx, [&] { return c->main(std::move(args), ctx); });
 }
 

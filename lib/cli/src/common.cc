@@ -25,6 +25,11 @@ int ParseArgs(CLI::App& app, std::vector<std::string> args, Context& ctx) {
       help.replace(at, usage.size(), "Usage: stemcut " + app.get_name());
     }
     ctx.out << help;
+    // The command table's example, under a command's own help (not under a
+    // subcommand's, which CLI11 names after the subcommand).
+    for (const Command& c : Commands()) {
+      if (c.name == app.get_name()) ctx.out << "\nExample:\n  " << c.example << "\n";
+    }
     return kExitOk;
   } catch (const CLI::ParseError& e) {
     ctx.err << "stemcut " << app.get_name() << ": error: " << Printable(e.what(), 1000) << " (see 'stemcut "
@@ -71,6 +76,21 @@ void Emit(const std::string& content, const std::string& path, Context& ctx) {
   } else {
     WriteFileAtomic(path, content);
   }
+}
+
+std::string ShippedFile(const std::string& relative) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const fs::path self = fs::read_symlink("/proc/self/exe", ec);
+  std::vector<fs::path> candidates;
+  if (!ec) candidates.push_back(self.parent_path() / STEMCUT_DATA_FROM_RUNNER / relative);
+  candidates.push_back(fs::path(STEMCUT_BUILT_FROM_SOURCE_DIR) / relative);
+  for (const fs::path& c : candidates) {
+    if (!fs::is_regular_file(c, ec)) continue;
+    if (fs::equivalent(c, relative, ec)) return relative;
+    return c.lexically_normal().string();
+  }
+  return relative;
 }
 
 std::string DefaultCacheDir() {

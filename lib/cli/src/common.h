@@ -30,6 +30,14 @@ void Emit(const std::string& content, const std::string& path, Context& ctx);
 // ~/.cache/stemcut/time ("" when neither is set).
 std::string DefaultCacheDir();
 
+// A file stemcut ships, named from the top of its source tree (e.g.
+// "data/sim/scene.yaml"), for a default that was not given: the installed
+// copy (share/stemcut/, found from the running binary), else the copy in the
+// source tree this binary was built from, else `relative` itself (so a
+// missing file is named as the help names it). Spelled `relative` whenever
+// that is the same file from the current directory.
+std::string ShippedFile(const std::string& relative);
+
 // Adds --format with the given choices, bound to *format.
 CLI::Option* AddFormatOption(CLI::App& app, OutputFormat* format,
                              const std::vector<OutputFormat>& allowed);

@@ -19,7 +19,7 @@
 #include "stemcut/device/serial_port.h"
 #include "stemcut/localize/targets.h"
 #include "stemcut/sim/scene.h"
-#include "stemcut/tune/param_files.h"
+#include "stemcut/paramio/param_files.h"
 
 namespace stemcut::cli {
 
@@ -59,7 +59,7 @@ int RunPush(const PushCommandOptions& options, Context& ctx) {
                                                            controller::kMaxBody));
       }
     } else {
-      blob = tune::ParamsToBlob(tune::ReadParamFile(options.file));
+      blob = paramio::ParamsToBlob(paramio::ReadParamFile(options.file));
     }
     device::SerialPort port(options.device.port, options.device.baud);
     device::LinkClient link(port, options.device.link);
@@ -75,7 +75,7 @@ int RunPush(const PushCommandOptions& options, Context& ctx) {
       throw device::DeviceError(options.device.port +
                                 ": the controller acknowledged the parameters but reads back a different set");
     }
-    const params::ParamSet set = tune::ParamsFromBlob(in_use, options.device.port);
+    const params::ParamSet set = paramio::ParamsFromBlob(in_use, options.device.port);
     ctx.out << options.device.port << ": stored in flash and in use: " << Brief(set) << "\n";
     return kExitOk;
   });
@@ -87,7 +87,7 @@ int RunStatus(const StatusCommandOptions& options, Context& ctx) {
     device::SerialPort port(options.device.port, options.device.baud);
     device::LinkClient link(port, options.device.link);
     const device::DeviceStatus s = link.Status();
-    const params::ParamSet set = tune::ParamsFromBlob(link.ReadParamsBlob(), options.device.port);
+    const params::ParamSet set = paramio::ParamsFromBlob(link.ReadParamsBlob(), options.device.port);
     if (options.format == OutputFormat::kJson) {
       nlohmann::json j;
       j["port"] = options.device.port;
@@ -99,7 +99,7 @@ int RunStatus(const StatusCommandOptions& options, Context& ctx) {
       j["last_laser_on_ms"] = s.last_on_time_ms;
       j["params_fault"] = s.params_fault;
       j["uptime_ms"] = s.uptime_ms;
-      j["params"] = nlohmann::json::parse(tune::ParamsToJson(set));
+      j["params"] = nlohmann::json::parse(paramio::ParamsToJson(set));
       ctx.out << DumpJson(j) << "\n";
     } else {
       ctx.out << fmt::format("{}: state {}, alarm {} ({}), target {}/{}, harvested {}, last laser on-time {} ms, up {:.1f} s\n",
@@ -145,7 +145,7 @@ std::vector<controller::Target> ReadTargetsAsWritten(const std::string& path) {
 // The file's targets, checked against the set the controller runs on.
 std::vector<controller::Target> TargetsFor(device::LinkClient& link, const std::string& file, const DeviceOptions& device) {
   link.Ping();
-  const params::ParamSet in_use = tune::ParamsFromBlob(link.ReadParamsBlob(), device.port);
+  const params::ParamSet in_use = paramio::ParamsFromBlob(link.ReadParamsBlob(), device.port);
   return ReadTargets(file, in_use);
 }
 
@@ -317,7 +317,6 @@ int TargetsMain(std::vector<std::string> args, Context& ctx) {
       ->required()
       ->check(InputFile());
   AddPortOptions(app, &options.device);
-  app.footer("Example:\n  stemcut targets fits/localize/targets.csv --port /dev/ttyACM0");
   if (int rc = ParseArgs(app, std::move(args), ctx); rc >= 0) return rc;
   return RunTargets(options, ctx);
 }
@@ -330,7 +329,6 @@ int ControlMain(std::vector<std::string> args, Context& ctx) {
       ->required()
       ->check(CLI::IsMember({"home", "start", "stop", "reset"}));
   AddPortOptions(app, &options.device);
-  app.footer("Example:\n  stemcut control stop --port /dev/ttyACM0");
   if (int rc = ParseArgs(app, std::move(args), ctx); rc >= 0) return rc;
   return RunControl(options, ctx);
 }
@@ -348,7 +346,6 @@ int HarvestMain(std::vector<std::string> args, Context& ctx) {
   AddPortOptions(app, &options.device);
   app.add_option("--timeout-s", options.timeout_s, "Give up after this long, s")->default_val(900.0);
   app.add_option("--poll-ms", options.poll_ms, "Status poll interval, ms")->default_val(100);
-  app.footer("Example:\n  stemcut harvest data/sim/scene.yaml --port /dev/ttyACM0");
   if (int rc = ParseArgs(app, std::move(args), ctx); rc >= 0) return rc;
   return RunHarvest(options, ctx);
 }

@@ -13,7 +13,7 @@
 #include "stemcut/core/yaml_input.h"
 #include "stemcut/localize/targets.h"
 #include "stemcut/sim/scene.h"
-#include "stemcut/tune/param_files.h"
+#include "stemcut/paramio/param_files.h"
 
 namespace stemcut::cli {
 
@@ -59,7 +59,7 @@ params::ParamSet LocalizeParams(const LocalizeCommandOptions& o, std::string* la
     if (path.empty()) throw InputError(InFile(o.scene.template_scene), "names no params");
   }
   *label = path;
-  return tune::ReadParamFile(path);
+  return paramio::ReadParamFile(path);
 }
 
 std::string TextReport(const localize::LocalizeResult& r, const std::string& params_label) {
@@ -133,15 +133,17 @@ int LocalizeMain(std::vector<std::string> args, Context& ctx) {
       ->check(CLI::ExistingFile);
   app.add_option("--targets-out", options.targets_out, "Write the controller's targets CSV here (atomically)");
   app.add_option("--scene-out", options.scene_out, "Write a harvest scene for `stemcut sim` here (atomically)");
-  app.add_option("--scene-template", options.scene.template_scene,
-                 "Scene the harvest scene takes its machine sections and parameter files from (default "
-                 "data/sim/scene.yaml)");
+  CLI::Option* scene_template =
+      app.add_option("--scene-template", options.scene.template_scene,
+                     "Scene the harvest scene takes its machine sections and parameter files from (default: the "
+                     "shipped data/sim/scene.yaml)");
   app.add_option("--stem-diameter", options.scene.stem_diameter_mm, "Stem diameter of every fruit in the scene, mm")
       ->default_val(options.scene.stem_diameter_mm);
   app.add_option("-j,--jobs", options.jobs, "Threads (cameras in parallel, clustering in slabs)")->default_val(1);
   AddFormatOption(app, &options.format, {OutputFormat::kText, OutputFormat::kMd, OutputFormat::kJson, OutputFormat::kCsv});
   app.add_option("-o,--output", options.output, "Write here instead of stdout (atomically)");
   if (int rc = ParseArgs(app, std::move(args), ctx); rc >= 0) return rc;
+  if (scene_template->count() == 0) options.scene.template_scene = ShippedFile(options.scene.template_scene);
   return RunLocalize(options, ctx);
 }
 

@@ -46,7 +46,8 @@ int RunMain(std::vector<std::string> args, Context& ctx) {
       "Run a study from its manifest: time the videos, join the times to the tables, tabulate, analyse "
       "lateral speed, fit, tune, export and write the report.",
       "run");
-  app.add_option("manifest", options.manifest, "Study manifest (YAML); default: the shipped paper study");
+  CLI::Option* manifest =
+      app.add_option("manifest", options.manifest, "Study manifest (YAML); default: the shipped paper study");
   app.add_option("--fits-dir", options.run.fits_dir, "Write fits here instead of the manifest's outputs.fits");
   app.add_option("--reports-dir", options.run.reports_dir,
                  "Write the report here instead of the manifest's outputs.reports");
@@ -57,6 +58,7 @@ int RunMain(std::vector<std::string> args, Context& ctx) {
   app.add_flag("--no-cache", no_cache, "Neither read nor write the timing cache");
   if (int rc = ParseArgs(app, std::move(args), ctx); rc >= 0) return rc;
   if (no_cache) options.run.cache_dir.clear();
+  if (manifest->count() == 0) options.manifest = ShippedFile(options.manifest);
   return RunRun(options, ctx);
 }
 

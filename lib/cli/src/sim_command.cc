@@ -8,7 +8,7 @@
 #include "stemcut/cli/commands.h"
 #include "stemcut/core/error.h"
 #include "stemcut/localize/targets.h"
-#include "stemcut/tune/param_files.h"
+#include "stemcut/paramio/param_files.h"
 
 namespace stemcut::cli {
 
@@ -101,7 +101,7 @@ int RunSim(const SimCommandOptions& options, Context& ctx) {
     } else {
       sim::SimOptions o;
       o.params_label = options.params.empty() ? scene.params_path : options.params;
-      o.params = tune::ReadParamFile(o.params_label);
+      o.params = paramio::ReadParamFile(o.params_label);
       o.overlap.rehome_lens_while_moving = options.overlap;
       o.overlap.descend_while_traversing = options.overlap;
       plant::FaultFromString(options.fault.c_str(), &o.fault.fault);
@@ -148,7 +148,8 @@ int SimMain(std::vector<std::string> args, Context& ctx) {
       "Simulate a harvest: the controller (the firmware's own logic) drives a plant model of the gantry, lens "
       "stage, trapper, stems and beams over a scene's fruit. Prints each fruit's cycle, cut and laser on-time.",
       "sim");
-  app.add_option("SCENE", options.scene, "Scene YAML (default: data/sim/scene.yaml)")->check(InputFile());
+  CLI::Option* scene = app.add_option("SCENE", options.scene, "Scene YAML (default: the shipped data/sim/scene.yaml)")
+                           ->check(InputFile());
   app.add_option("--params", options.params,
                  "Parameter file to run (default: the scene's 'params'); with --compare, the set compared with the "
                  "scene's params (default: its 'tuned_params')")
@@ -175,6 +176,7 @@ int SimMain(std::vector<std::string> args, Context& ctx) {
   AddFormatOption(app, &options.format, {OutputFormat::kText, OutputFormat::kMd, OutputFormat::kCsv, OutputFormat::kJson});
   app.add_option("-o,--output", options.output, "Write here instead of stdout (atomically)");
   if (int rc = ParseArgs(app, std::move(args), ctx); rc >= 0) return rc;
+  if (scene->count() == 0) options.scene = ShippedFile(options.scene);
   return RunSim(options, ctx);
 }
 

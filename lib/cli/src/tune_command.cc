@@ -7,7 +7,7 @@
 #include "stemcut/core/atomic_file.h"
 #include "stemcut/core/error.h"
 #include "stemcut/core/sha256.h"
-#include "stemcut/tune/param_files.h"
+#include "stemcut/paramio/param_files.h"
 #include "stemcut/tune/tune.h"
 
 namespace stemcut::cli {
@@ -62,7 +62,7 @@ int RunExport(const ExportCommandOptions& options, Context& ctx) {
   return Guarded("export", ctx, [&] {
     const params::ParamSet set = tune::ParamsFromTuneJson(options.tuned);
     const std::filesystem::path dir(options.out_dir);
-    const size_t bytes = tune::WriteParamFiles(set, options.out_dir,
+    const size_t bytes = paramio::WriteParamFiles(set, options.out_dir,
                                                std::filesystem::path(options.tuned).filename().string());
     ctx.err << "stemcut export: wrote " << (dir / "params.bin").string() << " (" << bytes
             << " bytes), params.json and params.h\n";
@@ -83,48 +83,6 @@ int ExportMain(std::vector<std::string> args, Context& ctx) {
       ->required();
   if (int rc = ParseArgs(app, std::move(args), ctx); rc >= 0) return rc;
   return RunExport(options, ctx);
-}
-
-int RunParams(const ParamsCommandOptions& options, Context& ctx) {
-  return Guarded("params", ctx, [&] {
-    tune::ParamForm form;
-    const params::ParamSet set = tune::ReadParamFile(options.file, &form);
-    if (options.action == "check") {
-      ctx.out << options.file << ": ok (" << tune::ToString(form) << ", schema version "
-              << params::kSchemaVersion << ")\n";
-      return kExitOk;
-    }
-    const OutputTable table = tune::ParamsTable(set);
-    std::string content;
-    switch (options.format) {
-      case OutputFormat::kJson:
-        content = tune::ParamsToJson(set);
-        break;
-      case OutputFormat::kCsv:
-        content = ToCsv(table);
-        break;
-      default:
-        content = ToMarkdown(table, 6);
-        break;
-    }
-    ctx.out << content;
-    return kExitOk;
-  });
-}
-
-int ParamsMain(std::vector<std::string> args, Context& ctx) {
-  ParamsCommandOptions options;
-  options.format = OutputFormat::kMd;
-  CLI::App app("Decode and validate a parameter file (params.bin, params.json or params.h).",
-               "params");
-  app.add_option("ACTION", options.action, "show or check")
-      ->required()
-      ->check(CLI::IsMember({"show", "check"}));
-  app.add_option("FILE", options.file, "Parameter file")->required()->check(InputFile());
-  AddFormatOption(app, &options.format,
-                  {OutputFormat::kMd, OutputFormat::kCsv, OutputFormat::kJson});
-  if (int rc = ParseArgs(app, std::move(args), ctx); rc >= 0) return rc;
-  return RunParams(options, ctx);
 }
 
 }  // namespace stemcut::cli

@@ -11,7 +11,7 @@
 #include "stemcut/core/number.h"
 #include "stemcut/core/random.h"
 #include "stemcut/plant/sim_hal.h"
-#include "stemcut/tune/param_files.h"
+#include "stemcut/paramio/param_files.h"
 
 namespace stemcut::sim {
 
@@ -60,7 +60,7 @@ std::string F(float v) {
 
 std::string FirmwareSceneHeader(const Scene& scene, const SimOptions& options) {
   const PreparedRun run = Prepare(scene, options.params);
-  const std::vector<uint8_t> blob = tune::ParamsToBlob(options.params);
+  const std::vector<uint8_t> blob = paramio::ParamsToBlob(options.params);
   const plant::Config& c = run.config;
   std::string h = fmt::format(
       "// The harvest run for the firmware's emulation build, written by\n"
@@ -115,7 +115,7 @@ SimResult Simulate(const Scene& scene, const SimOptions& options) {
   SimResult result;
   result.options = options;
   const params::Result valid = params::Validate(options.params);
-  if (!valid.ok()) throw InputError(InFile(options.params_label), tune::DescribeProblem(valid, &options.params));
+  if (!valid.ok()) throw InputError(InFile(options.params_label), paramio::DescribeProblem(valid, &options.params));
 
   const bool own_targets = options.targets.empty();
   const size_t target_count = own_targets ? scene.fruit.size() : options.targets.size();
@@ -240,8 +240,8 @@ Comparison Compare(const Scene& scene, const std::string& candidate_params_path)
     throw InputError(InFile(scene.path), "--compare needs 'tuned_params' in the scene, or --params FILE");
   }
   Comparison c;
-  const params::ParamSet baseline = tune::ReadParamFile(scene.params_path);
-  const params::ParamSet tuned = tune::ReadParamFile(candidate);
+  const params::ParamSet baseline = paramio::ReadParamFile(scene.params_path);
+  const params::ParamSet tuned = paramio::ReadParamFile(candidate);
   const controller::Options sequential;
   controller::Options overlapped;
   overlapped.rehome_lens_while_moving = true;

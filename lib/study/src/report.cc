@@ -18,7 +18,7 @@
 #include "stemcut/stats/distributions.h"
 #include "stemcut/study/run.h"
 #include "stemcut/tune/optics.h"
-#include "stemcut/tune/param_files.h"
+#include "stemcut/paramio/param_files.h"
 #include "stemcut/version.h"
 #include "stemcut/video/review.h"
 #include "stemcut/video/review_page.h"
@@ -386,7 +386,7 @@ void TuneSection(Report& report, const tune::TuneResult& t) {
     report.Figure("cut_time", "Observed against predicted cut times (log10), with the identity line.", cf);
   }
   report.Heading("Exported parameters", 3);
-  report.Table(tune::ParamsTable(t.params), 6);
+  report.Table(paramio::ParamsTable(t.params), 6);
   for (const auto& w : t.warnings) report.Paragraph("Warning: " + w);
 }
 

@@ -25,7 +25,7 @@
 #include "stemcut/optimum/cp_report.h"
 #include "stemcut/study/report.h"
 #include "stemcut/trials/table_reader.h"
-#include "stemcut/tune/param_files.h"
+#include "stemcut/paramio/param_files.h"
 #include "stemcut/version.h"
 #include "staging.h"
 
@@ -438,7 +438,7 @@ StudyResult RunStudyIn(const Manifest& manifest, const RunOptions& options) {
     }
     const std::string tuned = (fs::path(m.fits_dir) / "tuned.json").generic_string();
     WriteFileAtomic(io(tuned), DumpJson(tune::TuneJson(*r.tune)) + "\n");
-    tune::WriteParamFiles(r.tune->params, io(m.fits_dir), "tuned.json");
+    paramio::WriteParamFiles(r.tune->params, io(m.fits_dir), "tuned.json");
     r.written.push_back(tuned);
     for (const char* f : {"params.bin", "params.json", "params.h"}) {
       r.written.push_back((fs::path(m.fits_dir) / f).generic_string());
@@ -457,7 +457,7 @@ StudyResult RunStudyIn(const Manifest& manifest, const RunOptions& options) {
     lo.keep_points = true;
     lo.jobs = std::max(1, options.jobs);
     if (!run.spec.params.empty()) {
-      lo.params = tune::ReadParamFile(io(run.spec.params));
+      lo.params = paramio::ReadParamFile(io(run.spec.params));
       run.params_label = run.spec.params;
     } else if (r.tune) {
       lo.params = r.tune->params;

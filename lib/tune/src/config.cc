@@ -11,7 +11,7 @@
 #include "stemcut/core/error.h"
 #include "stemcut/core/yaml_input.h"
 #include "stemcut/params/schema.h"
-#include "stemcut/tune/param_files.h"
+#include "stemcut/paramio/param_files.h"
 
 namespace stemcut::tune {
 namespace {
@@ -143,7 +143,7 @@ HarvesterConfig ReadHarvesterConfig(const std::string& path) {
   for (const char* key : {"lateral_speed_mm_s", "lateral_stroke_mm", "approach_below_mm", "approach_above_mm",
                           "trapper_open_deg", "trapper_closed_deg", "beam_debounce_ms"}) {
     const params::FieldSpec* field = params::FindField(key);
-    const std::string problem = DescribeValueProblem(*field, root[key].as<double>());
+    const std::string problem = paramio::DescribeValueProblem(*field, root[key].as<double>());
     if (!problem.empty()) throw InputError(YamlWhere(path, root[key], key), problem);
   }
   std::string error;

@@ -15,7 +15,7 @@
 #include "stemcut/models/all_models.h"
 #include "stemcut/params/limits.h"
 #include "stemcut/trials/table_reader.h"
-#include "stemcut/tune/param_files.h"
+#include "stemcut/paramio/param_files.h"
 
 namespace stemcut::tune {
 namespace {
@@ -197,7 +197,7 @@ TuneResult Tune(const TuneOptions& options) {
     const params::Result result = params::SetField(&p, *params::FindField(name), value);
     if (!result.ok()) {
       throw InputError(InFile(from), fmt::format("the tuned {} = {} is refused by the controller's schema: {}", name,
-                                                  value, DescribeProblem(result, nullptr)));
+                                                  value, paramio::DescribeProblem(result, nullptr)));
     }
   };
   const std::string tuned_from = options.fit_path + " with " + options.optics_path;
@@ -231,7 +231,7 @@ TuneResult Tune(const TuneOptions& options) {
   const params::Result valid = params::Validate(p);
   if (!valid.ok()) {
     throw InputError(InFile(options.harvester_path), "the tuned set breaks a rule of the controller's schema: " +
-                                                         DescribeProblem(valid, &p));
+                                                         paramio::DescribeProblem(valid, &p));
   }
   return r;
 }
@@ -286,7 +286,7 @@ nlohmann::ordered_json TuneJson(const TuneResult& r) {
                         {"unclamped_s", r.on_time_unclamped_s},
                         {"hard_limit_s", limits::kMaxLaserOnTimeS},
                         {"clamped", r.on_time_clamped}};
-  j["params"] = nlohmann::ordered_json::parse(ParamsToJson(r.params));
+  j["params"] = nlohmann::ordered_json::parse(paramio::ParamsToJson(r.params));
   j["warnings"] = r.warnings;
   return j;
 }
@@ -336,7 +336,7 @@ params::ParamSet ParamsFromTuneJson(const std::string& path) {
     if (!j.is_object() || j.value("schema", "") != "stemcut.tune/1" || !j.contains("params")) {
       throw InputError({path, 0, 0, "schema"}, "expected a stemcut.tune/1 file (from stemcut tune)");
     }
-    return ParamsFromJson(j["params"].dump(), path);
+    return paramio::ParamsFromJson(j["params"].dump(), path);
   });
 }
 

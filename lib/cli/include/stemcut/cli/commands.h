@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "stemcut/cli/cli.h"
+#include "stemcut/cli/params_command.h"
 #include "stemcut/core/output_table.h"
 #include "stemcut/optimum/cp_data.h"
 #include "stemcut/optimum/cp_fit.h"
@@ -80,13 +81,6 @@ struct ExportCommandOptions {
   std::string out_dir;  // where params.bin, params.json and params.h go
 };
 int RunExport(const ExportCommandOptions& options, Context& ctx);
-
-struct ParamsCommandOptions {
-  std::string action = "show";  // show or check
-  std::string file;             // params.bin, params.json or params.h
-  OutputFormat format = OutputFormat::kMd;
-};
-int RunParams(const ParamsCommandOptions& options, Context& ctx);
 
 struct SynthStudyCommandOptions {
   std::string curve;  // "MODEL:param=value,..." (see synth::ParseTrueCurve)

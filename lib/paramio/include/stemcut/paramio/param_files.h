@@ -12,7 +12,7 @@
 #include "stemcut/core/output_table.h"
 #include "stemcut/params/schema.h"
 
-namespace stemcut::tune {
+namespace stemcut::paramio {
 
 inline constexpr char kParamsJsonSchema[] = "stemcut.params/1";
 
@@ -46,4 +46,4 @@ std::string DescribeProblem(const params::Result& result, const params::ParamSet
 // else "name = value is out of range (expected [min, max] unit)" or the like.
 std::string DescribeValueProblem(const params::FieldSpec& field, double value);
 
-}  // namespace stemcut::tune
+}  // namespace stemcut::paramio

@@ -1,4 +1,4 @@
-#include "stemcut/tune/param_files.h"
+#include "stemcut/paramio/param_files.h"
 
 #include <fmt/format.h>
 
@@ -17,7 +17,7 @@
 #include "stemcut/core/sha256.h"
 #include "stemcut/core/text.h"
 
-namespace stemcut::tune {
+namespace stemcut::paramio {
 namespace {
 
 using params::FieldSpec;
@@ -332,4 +332,4 @@ size_t WriteParamFiles(const params::ParamSet& set, const std::string& dir, cons
   return blob.size();
 }
 
-}  // namespace stemcut::tune
+}  // namespace stemcut::paramio
