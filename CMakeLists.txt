@@ -52,3 +52,6 @@ if(STEMCUT_BUILD_TESTS)
 endif()
 
 include(StemcutInstall)
+if(PROJECT_IS_TOP_LEVEL)
+  include(StemcutPackage)
+endif()

@@ -7,6 +7,11 @@ install(FILES "${STEMCUT_GENERATED_INCLUDE_DIR}/stemcut/version.h"
         DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/stemcut)
 install(TARGETS stemcut RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(TARGETS stemcut_commands RUNTIME DESTINATION ${CMAKE_INSTALL_LIBEXECDIR}/stemcut)
+# The shipped data (paper tables, configs, studies, videos, the sim scene) and
+# the committed fits the scene and studies point at, as in the source tree, so
+# an installed `stemcut run` or `stemcut sim` finds its defaults (ShippedFile).
+install(DIRECTORY "${PROJECT_SOURCE_DIR}/data" "${PROJECT_SOURCE_DIR}/fits"
+        DESTINATION "${CMAKE_INSTALL_DATADIR}/stemcut")
 install(
   EXPORT stemcutTargets
   NAMESPACE stemcut::

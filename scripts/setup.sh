@@ -27,6 +27,8 @@ packages=(
   # page's browser driver, and the independent trial-video generator (numpy, the
   # ffmpeg command line)
   python3 python3-yaml python3-numpy ffmpeg
+  # the Debian package (cpack -G DEB runs dpkg-shlibdeps) and the man-page test (groff)
+  dpkg-dev groff-base
 )
 
 missing=()

@@ -55,7 +55,17 @@ add_test(
     -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/install_check -DGENERATOR=${CMAKE_GENERATOR}
     -P ${CMAKE_CURRENT_SOURCE_DIR}/install_consumer/check_install.cmake)
 set_tests_properties(stemcut.install_and_find_package PROPERTIES TIMEOUT 300)
+# cpack -G DEB, unpacked into a scratch root; the installed stemcut runs the
+# shipped paper study from another directory.
+add_test(NAME stemcut.deb_install
+         COMMAND /bin/bash ${CMAKE_CURRENT_SOURCE_DIR}/install_consumer/check_deb.sh ${PROJECT_BINARY_DIR}
+                 ${CMAKE_CURRENT_BINARY_DIR}/deb_check ${PROJECT_SOURCE_DIR})
+set_tests_properties(stemcut.deb_install PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE)
 endif()
+# The man pages and bash completion the build generated, against the binary.
+add_test(NAME stemcut.man_and_completion
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/cli/man_and_completion_test.py $<TARGET_FILE:stemcut>
+                 ${PROJECT_BINARY_DIR}/share)
 
 stemcut_add_test(NAME fit_test SOURCES fit/nist.cc fit/nist_test.cc fit/solver_test.cc
                  DEPS stemcut::fit fmt::fmt)

@@ -17,3 +17,20 @@ set_target_properties(stemcut_commands PROPERTIES OUTPUT_NAME stemcut-commands
 # The front execs the runner: building stemcut builds both.
 add_dependencies(stemcut stemcut_commands)
 
+# Man pages and bash completion, generated from the built binary's own help
+# (scripts/gen_man_and_completion.py), so they cannot drift from it.
+find_package(Python3 COMPONENTS Interpreter REQUIRED)
+set(stemcut_share_dir "${PROJECT_BINARY_DIR}/share")
+set(stemcut_man_stamp "${stemcut_share_dir}/man-and-completion.stamp")
+add_custom_command(
+  OUTPUT "${stemcut_man_stamp}"
+  COMMAND Python3::Interpreter "${PROJECT_SOURCE_DIR}/scripts/gen_man_and_completion.py"
+          $<TARGET_FILE:stemcut> "${stemcut_share_dir}" "${PROJECT_VERSION}"
+  COMMAND "${CMAKE_COMMAND}" -E touch "${stemcut_man_stamp}"
+  DEPENDS stemcut stemcut_commands "${PROJECT_SOURCE_DIR}/scripts/gen_man_and_completion.py"
+  COMMENT "Man pages and bash completion from stemcut's help"
+  VERBATIM)
+add_custom_target(stemcut_man_and_completion ALL DEPENDS "${stemcut_man_stamp}")
+install(DIRECTORY "${stemcut_share_dir}/man/" DESTINATION "${CMAKE_INSTALL_MANDIR}")
+install(FILES "${stemcut_share_dir}/bash-completion/stemcut"
+        DESTINATION "${CMAKE_INSTALL_DATADIR}/bash-completion/completions")
