@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "stemcut/cli/cli.h"
+#include "stemcut/params/schema.h"
 #include "test_util.h"
 
 namespace stemcut::cli {
@@ -36,7 +37,7 @@ TEST(DeviceCommands, AMissingPortIsBadInputNamingIt) {
 }
 
 TEST(DeviceCommands, AFileThatIsNotATerminalIsRefused) {
-  const Result r = RunCli({"push", kParams, "--port", "/dev/null"});
+  const Result r = RunCli({"push", kParams, "--port", "/dev/null", "--allow-unconfirmed"});
   EXPECT_EQ(r.code, kExitBadInput);
   EXPECT_NE(r.err.find("/dev/null: not a serial port"), std::string::npos) << r.err;
 }
@@ -52,6 +53,30 @@ TEST(DeviceCommands, AControllerThatDoesNotAnswerTimesOut) {
   close(master);
   EXPECT_EQ(r.code, kExitDevice);
   EXPECT_NE(r.err.find("no reply to command 0x08 after 2 attempts of 50 ms"), std::string::npos) << r.err;
+}
+
+// The paper's set was tuned with placeholder optics (values_confirmed 0 in
+// the file's own bytes): push refuses it before it opens the port, unless
+// told; a set marked confirmed goes on to the port.
+TEST(DeviceCommands, AnUnconfirmedSetIsRefusedUnlessAllowed) {
+  const std::string blob = stemcut::testing::ReadText(kParams);
+  const params::FieldSpec* confirmed = params::FindField("values_confirmed");
+  ASSERT_NE(confirmed, nullptr);
+  ASSERT_EQ(blob.at(params::kHeaderSize + params::PayloadSize() - params::kProvenanceSize - 1), '\0');
+  Result r = RunCli({"push", kParams, "--port", "/dev/no-such-port"});
+  EXPECT_EQ(r.code, kExitBadInput);
+  EXPECT_NE(r.err.find("params.bin: values_confirmed is 0"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("--allow-unconfirmed"), std::string::npos) << r.err;
+  r = RunCli({"push", kParams, "--port", "/dev/no-such-port", "--allow-unconfirmed"});
+  EXPECT_NE(r.err.find("/dev/no-such-port: cannot open the serial port"), std::string::npos) << r.err;
+  r = RunCli({"push", stemcut::testing::SourcePath("data/sim/paper_demo_params.json"), "--port", "/dev/no-such-port"});
+  EXPECT_NE(r.err.find("/dev/no-such-port: cannot open the serial port"), std::string::npos) << r.err;
+  // params check says so too.
+  r = RunCli({"params", "check", kParams});
+  EXPECT_EQ(r.code, kExitOk);
+  EXPECT_NE(r.out.find("values_confirmed is 0"), std::string::npos) << r.out;
+  r = RunCli({"params", "check", stemcut::testing::SourcePath("data/sim/paper_demo_params.json")});
+  EXPECT_EQ(r.out.find("values_confirmed"), std::string::npos) << r.out;
 }
 
 TEST(DeviceCommands, ACorruptedFileIsRefusedBeforeAnythingIsSent) {

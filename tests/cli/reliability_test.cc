@@ -90,7 +90,7 @@ INSTANTIATE_TEST_SUITE_P(
         // JSON parameter sets: overflow, wrong types, duplicate keys.
         Case{"json_overflow", {{"p.json", "{\"schema_version\": 1e999}"}}, {"params", "check", "@p.json"}, "p.json"},
         Case{"json_string_version",
-             {{"p.json", "{\"schema\": \"stemcut.params/1\", \"schema_version\": \"1\", \"fields\": {}}"}},
+             {{"p.json", "{\"schema\": \"stemcut.params/2\", \"schema_version\": \"2\", \"fields\": {}}"}},
              {"params", "check", "@p.json"},
              "schema_version"},
         Case{"json_duplicate_key",

@@ -249,8 +249,8 @@ def load_targets_body(total, index, targets):
 # The parameter blob
 
 BLOB_MAGIC = b"SCP1"
-BLOB_VERSION = 1
-BLOB_PAYLOAD_LEN = 59
+BLOB_VERSION = 2
+BLOB_PAYLOAD_LEN = 60
 BLOB_SIZE = 8 + BLOB_PAYLOAD_LEN + 4
 PROVENANCE_LEN = 16
 
@@ -268,6 +268,7 @@ FIELDS = [
     ("trapper_open_deg", "f", 0.0, 180.0),
     ("trapper_closed_deg", "f", 0.0, 180.0),
     ("beam_debounce_ms", "H", 1, 10),
+    ("values_confirmed", "B", 0, 1),
 ]
 FIELD_INDEX = {f[0]: i for i, f in enumerate(FIELDS)}
 FIELDS_FMT = "<" + "".join(f[1] for f in FIELDS)
@@ -360,6 +361,7 @@ def random_valid_params(rng, base, deep=False):
     else:
         p["approach_below_mm"] = f32(round(rng.uniform(5, 50), 1))
     p["beam_debounce_ms"] = rng.randint(1, 10)
+    p["values_confirmed"] = rng.randint(0, 1)
     assert check_params(p) is None, p
     return p
 
@@ -742,10 +744,10 @@ def self_test():
             "expected_cut_time_s": f32(2.88), "laser_on_time_limit_s": f32(6.0),
             "approach_below_mm": f32(30.0), "approach_above_mm": f32(20.0),
             "trapper_open_deg": f32(90.0), "trapper_closed_deg": f32(120.0),
-            "beam_debounce_ms": 3}
+            "beam_debounce_ms": 3, "values_confirmed": 0}
     b = encode_blob(base, provenance=b"selftest")
-    check(len(b) == BLOB_SIZE == 71, "blob size")
-    check(b[:4] == b"SCP1" and b[4:8] == b"\x01\x00\x3b\x00", "blob header")
+    check(len(b) == BLOB_SIZE == 72, "blob size")
+    check(b[:4] == b"SCP1" and b[4:8] == b"\x02\x00\x3c\x00", "blob header")
     check(struct.unpack("<I", b[-4:])[0] == crc32(b[:-4]), "blob crc")
     d = decode_blob(b)
     check(all(d[k] == base[k] for k in base), "blob round trip")

@@ -38,7 +38,10 @@ expect 0 "params \(compiled-in defaults: no valid set in flash\): .*provenance $
 # The tuned set exported from the paper's tables.
 tuned=$src/fits/paper/params.bin
 tuned_prov=$("$stemcut" params show "$tuned" --format json | grep -o '"provenance": "[0-9a-f]*"' | grep -o '[0-9a-f]\{32\}')
-expect 0 "stored in flash and in use: spot 0.7657 mm.*provenance $tuned_prov" -- push "$tuned" --port "$pty"
+# It was tuned with placeholder optics (values_confirmed 0): refused unless allowed.
+expect 2 "values_confirmed is 0" -- push "$tuned" --port "$pty"
+expect 0 "params \(compiled-in defaults: no valid set in flash\)" -- status --port "$pty"
+expect 0 "stored in flash and in use: spot 0.7657 mm.*provenance $tuned_prov" -- push "$tuned" --port "$pty" --allow-unconfirmed
 expect 0 "params: spot 0.7657 mm.*provenance $tuned_prov" -- status --port "$pty"
 
 # A corrupted blob: one payload byte changed, its CRC left as it was. The

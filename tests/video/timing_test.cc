@@ -297,6 +297,7 @@ uint64_t OutputDigest(const std::vector<VideoTiming>& timings) {
   std::string text;
   for (const VideoTiming& t : timings) {
     text += std::filesystem::path(t.path).filename().string();
+    text += fmt::format(" fps:{:.3f} vfr:{}", t.info.fps_nominal, t.vfr);
     for (EventKind k : kEventKinds) {
       const auto& e = t.at(k).event;
       if (!e) {
@@ -330,6 +331,10 @@ constexpr RecordedOutput kRecordedOutputs[] = {
     // and the frames that had moved beyond the shake just before the detach
     // frame join the release-time fit.
     {4, 0x594c4dbe9284e31full},
+    // 5: a variable-rate stream's fps_nominal is the rate of its median frame
+    // interval, not the container's average (from here the digest covers
+    // fps_nominal and vfr too).
+    {5, 0x0fdfe9f278ecd43bull},
 };
 
 TEST_F(SuiteTest, AChangeInTheDetectorsOutputComesWithANewAlgorithmVersion) {

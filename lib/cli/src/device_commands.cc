@@ -59,7 +59,14 @@ int RunPush(const PushCommandOptions& options, Context& ctx) {
                                                            controller::kMaxBody));
       }
     } else {
-      blob = paramio::ParamsToBlob(paramio::ReadParamFile(options.file));
+      const params::ParamSet set = paramio::ReadParamFile(options.file);
+      if (set.values_confirmed == 0 && !options.allow_unconfirmed) {
+        throw InputError(InFile(options.file),
+                         "values_confirmed is 0: this set was tuned from placeholder inputs (e.g. the laser's M^2 "
+                         "and beam diameter), so its spot diameter and lens distance are guesses; confirm the "
+                         "optics and tune again, or send it anyway with --allow-unconfirmed");
+      }
+      blob = paramio::ParamsToBlob(set);
     }
     device::SerialPort port(options.device.port, options.device.baud);
     device::LinkClient link(port, options.device.link);
@@ -302,6 +309,8 @@ int PushMain(std::vector<std::string> args, Context& ctx) {
   AddPortOptions(app, &options.device);
   app.add_flag("--unchecked", options.unchecked,
                "Send FILE's bytes as they are, without checking them here (to test the controller's own checks)");
+  app.add_flag("--allow-unconfirmed", options.allow_unconfirmed,
+               "Send a set whose values_confirmed is 0 (tuned from placeholder inputs); refused without this");
   if (int rc = ParseArgs(app, std::move(args), ctx); rc >= 0) return rc;
   return RunPush(options, ctx);
 }

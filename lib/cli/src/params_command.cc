@@ -12,7 +12,11 @@ int RunParams(const ParamsCommandOptions& options, Context& ctx) {
     const params::ParamSet set = paramio::ReadParamFile(options.file, &form);
     if (options.action == "check") {
       ctx.out << options.file << ": ok (" << paramio::ToString(form) << ", schema version "
-              << params::kSchemaVersion << ")\n";
+              << params::kSchemaVersion << ")"
+              << (set.values_confirmed ? ""
+                                       : "; values_confirmed is 0: tuned from placeholder inputs, so stemcut "
+                                         "push refuses it without --allow-unconfirmed")
+              << "\n";
       return kExitOk;
     }
     const OutputTable table = paramio::ParamsTable(set);

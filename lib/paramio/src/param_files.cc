@@ -150,7 +150,12 @@ std::string ParamsToHeader(const ParamSet& set, const std::string& source) {
       ". Do not edit: re-run the export.\n"
       "// The harvester controller's compiled-in parameter defaults (schema version " +
       std::to_string(params::kSchemaVersion) +
-      ").\n#pragma once\n\n#include <cstdint>\n\n"
+      ").\n" +
+      (set.values_confirmed ? std::string()
+                            : std::string("// values_confirmed = 0: tuned from placeholder inputs (e.g. the laser's "
+                                          "M^2 and beam diameter);\n// confirm them and tune again before relying "
+                                          "on the spot diameter and lens distance.\n")) +
+      "#pragma once\n\n#include <cstdint>\n\n"
       "namespace stemcut::params::tuned {\n\n";
   for (size_t i = 0; i < params::FieldCount(); ++i) {
     const FieldSpec& f = params::Fields()[i];

@@ -53,6 +53,10 @@ constexpr FieldSpec kFields[] = {
     Spec("beam_debounce_ms", "ms", FieldType::kU16, limits::kMinBeamDebounceMs,
      limits::kMaxBeamDebounceMs, 5, offsetof(ParamSet, beam_debounce_ms),
      "photo-interrupter debounce"),
+    // The controller runs either; host tools refuse to send a 0 unless told
+    // (stemcut push --allow-unconfirmed). Schema version 2.
+    Spec("values_confirmed", "", FieldType::kU8, 0, 1, 0, offsetof(ParamSet, values_confirmed),
+     "1 = every tuning input was a measured value; 0 = some (e.g. the laser's M^2) are placeholders"),
 };
 constexpr size_t kFieldCount = sizeof(kFields) / sizeof(kFields[0]);
 static_assert(kFieldCount < kNoIndex, "field indices fit the link's byte");

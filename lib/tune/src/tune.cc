@@ -213,6 +213,9 @@ TuneResult Tune(const TuneOptions& options) {
   set("trapper_open_deg", r.harvester.trapper_open_deg, options.harvester_path);
   set("trapper_closed_deg", r.harvester.trapper_closed_deg, options.harvester_path);
   set("beam_debounce_ms", r.harvester.beam_debounce_ms, options.harvester_path);
+  // Placeholder optics make the spot diameter and lens distance guesses: the
+  // set says so in all three forms, and stemcut push refuses it unless told.
+  set("values_confirmed", r.optics.laser.values_confirmed ? 1 : 0, options.optics_path);
 
   // Provenance: SHA-256 over "path digest" lines of every input, in the order given.
   std::vector<std::string> inputs = {options.fit_path, options.optics_path, options.harvester_path};

@@ -217,12 +217,27 @@ class Detector {
 };
 
 void Detector::ComputeTimes(VideoTiming* out) {
-  out->time_scale = o_.TimeScale(f_.info.fps_nominal);
+  // The stream's frame rate. A variable-rate stream's container average
+  // counts its dropped frames (a 60 fps clip with gaps averages 52.8 frames/s),
+  // so when the timestamps are unevenly spaced the rate is that of their
+  // usual spacing, the median interval, to 0.001 frames/s.
+  std::vector<double> stamped;
+  for (int64_t i = 1; i < n_; ++i) {
+    if (f_.pts_known[i] && f_.pts_known[i - 1]) stamped.push_back(f_.pts_s[i] - f_.pts_s[i - 1]);
+  }
+  if (!stamped.empty()) {
+    const double usual = Median(stamped);
+    const double tolerance = std::max(0.05 * usual, 1.5 * f_.info.timestamp_tick_s);
+    const bool uneven =
+        std::any_of(stamped.begin(), stamped.end(), [&](double d) { return std::abs(d - usual) > tolerance; });
+    if (uneven && usual > 0.0) out->info.fps_nominal = std::round(1000.0 / usual) / 1000.0;
+  }
+  out->time_scale = o_.TimeScale(out->info.fps_nominal);
   t_.resize(n_);
   for (int64_t i = 0; i < n_; ++i) t_[i] = f_.pts_s[i] * out->time_scale;
   std::vector<double> intervals;
   for (int64_t i = 1; i < n_; ++i) intervals.push_back(t_[i] - t_[i - 1]);
-  interval_ = intervals.empty() ? (f_.info.fps_nominal > 0 ? out->time_scale / f_.info.fps_nominal : 1.0)
+  interval_ = intervals.empty() ? (out->info.fps_nominal > 0 ? out->time_scale / out->info.fps_nominal : 1.0)
                                 : Median(intervals);
   if (!(interval_ > 0.0)) interval_ = 1e-3;
   out->median_frame_interval_s = interval_;

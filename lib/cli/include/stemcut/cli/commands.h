@@ -160,6 +160,7 @@ struct PushCommandOptions {
   std::string file;            // params.bin, params.json or params.h
   DeviceOptions device;
   bool unchecked = false;      // send the file's bytes unvalidated
+  bool allow_unconfirmed = false;  // send a set whose values_confirmed is 0
 };
 int RunPush(const PushCommandOptions& options, Context& ctx);
 

@@ -14,7 +14,7 @@
 
 namespace stemcut::paramio {
 
-inline constexpr char kParamsJsonSchema[] = "stemcut.params/1";
+inline constexpr char kParamsJsonSchema[] = "stemcut.params/2";
 
 std::vector<uint8_t> ParamsToBlob(const params::ParamSet& set);
 std::string ParamsToJson(const params::ParamSet& set);

@@ -21,7 +21,7 @@
 namespace stemcut::params {
 
 inline constexpr uint32_t kMagic = 0x31504353u;  // "SCP1" read little-endian
-inline constexpr uint16_t kSchemaVersion = 1;
+inline constexpr uint16_t kSchemaVersion = 2;  // 2: values_confirmed added
 inline constexpr size_t kHeaderSize = 8;
 inline constexpr size_t kCrcSize = 4;
 inline constexpr size_t kProvenanceSize = 16;  // first 16 bytes of the inputs' SHA-256
@@ -47,6 +47,7 @@ struct ParamSet {
   float trapper_open_deg;               // trapper servo angle, open
   float trapper_closed_deg;             // trapper servo angle, closed
   uint16_t beam_debounce_ms;            // photo-interrupter debounce
+  uint8_t values_confirmed;             // 1: no tuning input was a placeholder; 0: some were
   uint8_t provenance[kProvenanceSize];  // SHA-256 (first 16 bytes) of the tuning inputs
 };
 

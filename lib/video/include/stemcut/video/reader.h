@@ -21,7 +21,9 @@ struct VideoInfo {
   std::string path;
   int width = 0;                  // decoded frame width, pixels
   int height = 0;                 // decoded frame height, pixels
-  double fps_nominal = 0.0;       // the stream's average frame rate (container), frames/s
+  double fps_nominal = 0.0;       // the stream's frame rate, frames/s: the container's average
+                                  // here; a timing replaces it with the median interval's rate
+                                  // when the timestamps are uneven (variable frame rate)
   int64_t container_frames = -1;  // frame count the container states, -1 when it does not
   double declared_duration_s = -1.0;  // length the container states (video stream, else file), -1 when none
   // The container's timestamp of the stream's start, s. Frame times are
