@@ -62,6 +62,11 @@ add_test(NAME stemcut.deb_install
                  ${CMAKE_CURRENT_BINARY_DIR}/deb_check ${PROJECT_SOURCE_DIR})
 set_tests_properties(stemcut.deb_install PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE)
 endif()
+# docs/your-own-study.md, every command block run in order in a scratch directory.
+add_test(NAME docs.walkthrough
+         COMMAND /bin/bash ${CMAKE_CURRENT_SOURCE_DIR}/docs/walkthrough_test.sh $<TARGET_FILE:stemcut>
+                 ${PROJECT_SOURCE_DIR}/docs/your-own-study.md ${CMAKE_CURRENT_BINARY_DIR}/walkthrough)
+set_tests_properties(docs.walkthrough PROPERTIES TIMEOUT 600)
 # The man pages and bash completion the build generated, against the binary.
 add_test(NAME stemcut.man_and_completion
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/cli/man_and_completion_test.py $<TARGET_FILE:stemcut>

@@ -108,13 +108,26 @@ bool JoinTimes(const std::string& table, CsvTable* csv, const std::map<std::stri
   return changed;
 }
 
-// The joined table as written for the record.
-std::string JoinedTableText(const std::string& table, const CsvTable& csv) {
-  std::string text = "# " + table + " with times measured in its videos by stemcut time\n";
+// The joined table as written for the record: a plain CSV (run.json says
+// where it came from), whose video column names each video as seen from the
+// joined table's own folder, so the table can be read, or run, from there.
+// `table` and `out` are named relative to the manifest directory `base`.
+std::string JoinedTableText(const std::string& base, const std::string& table, const std::string& out,
+                            const CsvTable& csv) {
+  const auto video_col = csv.Find(col::kVideo);
+  const fs::path out_dir = fs::absolute(fs::path(base) / out).lexically_normal().parent_path();
+  std::string text;
   for (size_t i = 0; i < csv.header.size(); ++i) text += (i ? "," : "") + CsvEscape(csv.header[i]);
   text += "\n";
   for (const CsvRow& row : csv.rows) {
-    for (size_t i = 0; i < row.fields.size(); ++i) text += (i ? "," : "") + CsvEscape(row.fields[i]);
+    for (size_t i = 0; i < row.fields.size(); ++i) {
+      std::string field = row.fields[i];
+      if (video_col && static_cast<int>(i) == *video_col && !field.empty()) {
+        const fs::path video = fs::absolute(fs::path(base) / VideoPath(table, field)).lexically_normal();
+        field = video.lexically_relative(out_dir).generic_string();
+      }
+      text += (i ? "," : "") + CsvEscape(field);
+    }
     text += "\n";
   }
   return text;
@@ -308,7 +321,7 @@ StudyResult RunStudyIn(const Manifest& manifest, const RunOptions& options) {
     read_as[t] = t;
     if (!JoinTimes(t, &csvs.at(t), timings)) continue;
     const std::string out = (fs::path(m.fits_dir) / "tables" / fs::path(t).filename()).generic_string();
-    WriteFileAtomic(io(out), JoinedTableText(t, csvs.at(t)));
+    WriteFileAtomic(io(out), JoinedTableText(m.dir, t, out, csvs.at(t)));
     r.written.push_back(out);
     read_as[t] = out;
   }
