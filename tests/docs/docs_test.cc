@@ -9,7 +9,14 @@
 #include <string>
 #include <vector>
 
+#include <yaml-cpp/yaml.h>
+
 #include "stemcut/controller/alarms.h"
+#include "stemcut/core/error.h"
+#include "stemcut/core/vocabulary.h"
+#include "stemcut/paramio/param_files.h"
+#include "stemcut/tune/config.h"
+#include "test_util.h"
 #include "stemcut/core/data_checks.h"
 #include "stemcut/controller/controller.h"
 #include "stemcut/controller/link.h"
@@ -73,6 +80,33 @@ std::string Snake(const char* name) {
   return out;
 }
 
+// A numbered table (number | name | ...) against a code table of `count`
+// rows whose ToString names each number.
+template <typename Enum, typename ToString>
+void ExpectNumbered(const std::vector<std::vector<std::string>>& rows, size_t count, ToString to_string) {
+  ASSERT_EQ(rows.size(), count);
+  for (const auto& row : rows) EXPECT_EQ(row.at(1), to_string(static_cast<Enum>(std::stoi(row.at(0)))));
+}
+
+// A schema field's cells from column `at` on: name, type, unit, min, max.
+void ExpectFieldCells(const std::vector<std::string>& row, size_t at, const params::FieldSpec& f) {
+  ASSERT_GE(row.size(), at + 5) << f.name;
+  EXPECT_EQ(row[at], f.name);
+  EXPECT_EQ(row[at + 1], f.type == params::FieldType::kF32 ? "f32" : f.type == params::FieldType::kU8 ? "u8" : "u16");
+  EXPECT_EQ(row[at + 2], f.unit) << f.name;
+  EXPECT_FLOAT_EQ(std::stof(row[at + 3]), f.min_f32) << f.name;
+  EXPECT_FLOAT_EQ(std::stof(row[at + 4]), f.max_f32) << f.name;
+}
+
+// The rules between parameter fields, numbered, against the schema's table.
+void ExpectRuleRows(const std::vector<std::vector<std::string>>& rows) {
+  size_t n_rules = 0;
+#define STEMCUT_DOC_RULE(number, name, text) ++n_rules;
+  STEMCUT_PARAM_RULES(STEMCUT_DOC_RULE)
+#undef STEMCUT_DOC_RULE
+  ExpectNumbered<params::Rule>(rows, n_rules, [](params::Rule r) { return params::ToString(r); });
+}
+
 const std::string kLink = Read("docs/link-protocol.md");
 
 TEST(LinkProtocolPage, ReplyCodesMatchTheTable) {
@@ -110,19 +144,15 @@ TEST(LinkProtocolPage, CommandsStatesAndAlarmsMatchTheTables) {
 #define STEMCUT_DOC_STATE(number, name, text) ++n_states;
   STEMCUT_STATES(STEMCUT_DOC_STATE)
 #undef STEMCUT_DOC_STATE
-  ASSERT_EQ(states.size(), n_states);
-  for (const auto& row : states) {
-    EXPECT_EQ(row.at(1), controller::ToString(static_cast<controller::State>(std::stoi(row.at(0)))));
-  }
+  ExpectNumbered<controller::State>(states, n_states,
+                                    [](controller::State s) { return controller::ToString(s); });
   const auto alarms = Table(kLink, "## Alarms");
   size_t n_alarms = 0;
 #define STEMCUT_DOC_ALARM(number, name, text) ++n_alarms;
   STEMCUT_ALARMS(STEMCUT_DOC_ALARM)
 #undef STEMCUT_DOC_ALARM
-  ASSERT_EQ(alarms.size(), n_alarms);
-  for (const auto& row : alarms) {
-    EXPECT_EQ(row.at(1), controller::ToString(static_cast<controller::Alarm>(std::stoi(row.at(0)))));
-  }
+  ExpectNumbered<controller::Alarm>(alarms, n_alarms,
+                                    [](controller::Alarm a) { return controller::ToString(a); });
 }
 
 TEST(LinkProtocolPage, TheBlobFieldsRulesAndStatusesMatchTheSchema) {
@@ -131,21 +161,9 @@ TEST(LinkProtocolPage, TheBlobFieldsRulesAndStatusesMatchTheSchema) {
   for (size_t i = 0; i < fields.size(); ++i) {
     const params::FieldSpec& f = params::Fields()[i];
     EXPECT_EQ(std::stoul(fields[i].at(0)), i);
-    EXPECT_EQ(fields[i].at(1), f.name);
-    EXPECT_EQ(fields[i].at(2), f.type == params::FieldType::kF32 ? "f32" : f.type == params::FieldType::kU8 ? "u8" : "u16");
-    EXPECT_EQ(fields[i].at(3), f.unit);
-    EXPECT_FLOAT_EQ(std::stof(fields[i].at(4)), f.min_f32) << f.name;
-    EXPECT_FLOAT_EQ(std::stof(fields[i].at(5)), f.max_f32) << f.name;
+    ExpectFieldCells(fields[i], 1, f);
   }
-  const auto rules = Table(kLink, "Rules between fields:");
-  size_t n_rules = 0;
-#define STEMCUT_DOC_RULE(number, name, text) ++n_rules;
-  STEMCUT_PARAM_RULES(STEMCUT_DOC_RULE)
-#undef STEMCUT_DOC_RULE
-  ASSERT_EQ(rules.size(), n_rules);
-  for (const auto& row : rules) {
-    EXPECT_EQ(row.at(1), params::ToString(static_cast<params::Rule>(std::stoi(row.at(0)))));
-  }
+  ExpectRuleRows(Table(kLink, "Rules between fields:"));
   for (const auto& row : Table(kLink, "Blob statuses")) {
     EXPECT_EQ(row.at(1), params::ToString(static_cast<params::Status>(std::stoi(row.at(0)))));
   }
@@ -205,6 +223,105 @@ TEST(ManifestPage, EveryKeyOfTheReadersTable) {
     EXPECT_EQ(rows[i][0], k.section.empty() ? "(top)" : std::string(k.section)) << k.key;
     EXPECT_EQ(rows[i][1], k.key);
     EXPECT_EQ(rows[i][2], k.meaning) << k.key;
+  }
+}
+
+// docs/parameter-set.md: the fields with type, unit, range, default and
+// meaning, and the rules, as the schema has them.
+TEST(ParameterSetPage, EveryFieldAndRuleOfTheSchema) {
+  const std::string page = Read("docs/parameter-set.md");
+  const auto rows = Table(page, "## Fields");
+  ASSERT_EQ(rows.size(), params::FieldCount());
+  for (size_t i = 0; i < rows.size(); ++i) {
+    const params::FieldSpec& f = params::Fields()[i];
+    ASSERT_EQ(rows[i].size(), 7u);
+    ExpectFieldCells(rows[i], 0, f);
+    EXPECT_FLOAT_EQ(std::stof(rows[i][5]), static_cast<float>(f.default_value)) << f.name;
+    EXPECT_EQ(rows[i][6], f.meaning) << f.name;
+  }
+  ExpectRuleRows(Table(page, "## Rules between fields"));
+  EXPECT_NE(page.find(std::string("\"schema\": \"") + paramio::kParamsJsonSchema + "\", \"schema_version\": " +
+                      std::to_string(params::kSchemaVersion)),
+            std::string::npos);
+}
+
+// Every key path of a YAML mapping ("laser.m2").
+void KeyPaths(const YAML::Node& node, const std::string& prefix, std::vector<std::string>* out) {
+  for (const auto& kv : node) {
+    const std::string key = prefix + kv.first.as<std::string>();
+    if (kv.second.IsMap()) {
+      KeyPaths(kv.second, key + ".", out);
+    } else {
+      out->push_back(key);
+    }
+  }
+}
+
+// docs/configs.md against the readers, by what they do: the page's keys are
+// the shipped file's keys; a copy without a required key is refused naming
+// it; one without an optional key is read; an extra key is refused.
+template <typename Reader>
+void ExpectConfigPage(const std::string& heading, const std::string& shipped, Reader read) {
+  const auto rows = Table(Read("docs/configs.md"), heading);
+  ASSERT_GE(rows.size(), 5u) << heading;
+  const YAML::Node file = YAML::LoadFile(std::string(STEMCUT_SOURCE_DIR) + "/" + shipped);
+  std::vector<std::string> in_file, on_page;
+  KeyPaths(file, "", &in_file);
+  for (const auto& row : rows) on_page.push_back(row.at(0));
+  std::sort(in_file.begin(), in_file.end());
+  std::vector<std::string> sorted_page = on_page;
+  std::sort(sorted_page.begin(), sorted_page.end());
+  EXPECT_EQ(sorted_page, in_file) << heading;
+  const auto dir = stemcut::testing::ScratchDir("configs_page");
+  for (const auto& row : rows) {
+    const std::string& key = row.at(0);
+    YAML::Node copy = YAML::Clone(file);
+    const size_t dot = key.find('.');
+    if (dot == std::string::npos) {
+      copy.remove(key);
+    } else {
+      YAML::Node section = copy[key.substr(0, dot)];
+      section.remove(key.substr(dot + 1));
+    }
+    YAML::Emitter emitter;
+    emitter << copy;
+    const std::string path = stemcut::testing::WriteText(dir / "without.yaml", emitter.c_str());
+    const bool required = row.at(2) == "yes";
+    try {
+      read(path);
+      EXPECT_FALSE(required) << key << " is required on the page, but the reader reads a file without it";
+    } catch (const InputError& e) {
+      EXPECT_TRUE(required) << key << " is optional on the page, but: " << e.what();
+      EXPECT_NE(std::string(e.what()).find("'" + key + "'"), std::string::npos) << e.what();
+    }
+  }
+  YAML::Node extra = YAML::Clone(file);
+  extra["not_a_key"] = 1;
+  YAML::Emitter emitter;
+  emitter << extra;
+  EXPECT_THROW(read(stemcut::testing::WriteText(dir / "extra.yaml", emitter.c_str())), InputError);
+}
+
+TEST(ConfigsPage, OpticsKeysAreTheReadersKeys) {
+  ExpectConfigPage("## optics.yaml", "data/config/optics.yaml", [](const std::string& p) { tune::ReadOpticsConfig(p); });
+}
+
+TEST(ConfigsPage, HarvesterKeysAreTheReadersKeys) {
+  ExpectConfigPage("## harvester.yaml", "data/config/harvester.yaml",
+                   [](const std::string& p) { tune::ReadHarvesterConfig(p); });
+}
+
+// data/README.md: the column and experiment tables, as the vocabulary has them.
+TEST(VocabularyPage, EveryColumnAndExperiment) {
+  const std::string page = Read("data/README.md");
+  const auto columns = Table(page, "## Columns");
+  ASSERT_EQ(columns.size(), col::kAll.size());
+  for (size_t i = 0; i < columns.size(); ++i) EXPECT_EQ(columns[i].at(0), "`" + std::string(col::kAll[i]) + "`");
+  const auto experiments = Table(page, "## Experiments");
+  ASSERT_EQ(experiments.size(), kAllExperiments.size());
+  for (size_t i = 0; i < experiments.size(); ++i) {
+    EXPECT_EQ(experiments[i].at(0), "`" + std::string(ToString(kAllExperiments[i])) + "`");
+    EXPECT_EQ(experiments[i].at(2), MeasuresPierce(kAllExperiments[i]) ? "`pierce_time_s`" : "`cut_time_s`");
   }
 }
 

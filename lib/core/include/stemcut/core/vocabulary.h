@@ -25,6 +25,12 @@ inline constexpr std::string_view kCutVelocity = "cut_velocity_mm_s";
 inline constexpr std::string_view kVideo = "video";
 inline constexpr std::string_view kNotes = "notes";
 inline constexpr std::string_view kN = "n";
+// Every column above, in the order data/README.md lists them (a test holds
+// the page to this list).
+inline constexpr std::array<std::string_view, 14> kAll = {
+    kTrialId,     kSession,         kExperiment,     kSpotDiameter, kLateralSpeed,
+    kStemDiameter, kPierceTime,     kCutTime,        kPierceVelocity, kPierceConstant,
+    kCutVelocity, kVideo,           kNotes,          kN};
 }  // namespace col
 
 // Suffixes appended to a quantity's name for its summary statistics.
