@@ -69,8 +69,12 @@ OutputTable TabulateTable(const TabulateResult& result) {
       table.columns.push_back(Name(q, s));
     }
   }
+  // The check of published rows against their own means: columns only when
+  // a published summary row is there to fill them.
+  const bool any_published =
+      std::any_of(result.rows.begin(), result.rows.end(), [](const TabulateRow& row) { return row.published; });
   for (Quantity q : kAllQuantities) {
-    if (!IsDerived(q)) continue;
+    if (!IsDerived(q) || !any_published) continue;
     for (std::string_view s :
          {suffix::kRecomputed, suffix::kRecomputedLo, suffix::kRecomputedHi, suffix::kAgrees}) {
       table.columns.push_back(Name(q, s));
@@ -93,7 +97,7 @@ OutputTable TabulateTable(const TabulateResult& result) {
       cells.push_back(s ? Opt(s->ci95_hi) : Cell());
     }
     for (Quantity q : kAllQuantities) {
-      if (!IsDerived(q)) continue;
+      if (!IsDerived(q) || !any_published) continue;
       const auto& r = row.recomputed[Index(q)];
       cells.push_back(r ? Cell(r->value) : Cell());
       cells.push_back(r ? Cell(r->lo) : Cell());
