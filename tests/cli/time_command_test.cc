@@ -56,6 +56,25 @@ TEST(TimeCommand, SynthThenTimeThenAccuracy) {
   EXPECT_NE(csv.find(video + ","), std::string::npos);
 }
 
+// The review directory's settings.json is a config file: timing again with
+// --config gives the same document, regions and capture rate included.
+TEST(TimeCommand, TheReviewSettingsFileIsAConfigTheCommandReadsBack) {
+  const auto dir = ScratchDir("time_settings_round_trip");
+  const std::string video = (dir / "v.mp4").string();
+  ASSERT_EQ(RunCli({"synth", "video", video, "--fps", "60", "--pierce-time", "0.4", "--duration", "1.5"}), kExitOk);
+  std::string first, second, err;
+  ASSERT_EQ(RunCli({"time", video, "--no-cache", "--roi", "spot=100,50,40,30", "--capture-fps", "120", "--review", (dir / "review").string()},
+                   &first, &err),
+            kExitOk)
+      << err;
+  const std::string settings = (dir / "review" / "settings.json").string();
+  ASSERT_EQ(RunCli({"time", "--config", settings, video, "--no-cache"}, &second, &err), kExitOk) << err;
+  EXPECT_EQ(nlohmann::json::parse(first).at("settings"), nlohmann::json::parse(second).at("settings"));
+  EXPECT_EQ(first, second);
+  const nlohmann::json written = nlohmann::json::parse(ReadText(settings));
+  EXPECT_EQ(written.at("timing").at("roi").at("spot"), nlohmann::json({100, 50, 40, 30}));
+}
+
 TEST(TimeCommand, BadVideosExitTwoNamingEachFileAndTheRestIsStillWritten) {
   const auto dir = ScratchDir("cli_time_bad");
   const std::string good = (dir / "good.mp4").string();

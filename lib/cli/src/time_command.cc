@@ -101,7 +101,10 @@ int RunTime(const TimeCommandOptions& options, Context& ctx) {
     const nlohmann::json document = video::BatchJson(outcomes, batch);
     Emit(Render(document, outcomes, options.format), options.output, ctx);
     if (!batch.review_dir.empty()) {
-      WriteFileAtomic(std::filesystem::path(batch.review_dir) / "settings.json", DumpJson(document.at("settings")) + "\n");
+      // The settings as a config file: `stemcut time --config DIR/settings.json`
+      // times with them again.
+      WriteFileAtomic(std::filesystem::path(batch.review_dir) / "settings.json",
+                      DumpJson(nlohmann::json{{"timing", batch.timing.ConfigJson()}}) + "\n");
       WriteReviewPage(outcomes, batch.review_dir);
     }
     int failed = 0, cached = 0;

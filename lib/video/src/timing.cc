@@ -99,6 +99,16 @@ nlohmann::json TimingOptions::ToJson() const {
   return j;
 }
 
+nlohmann::json TimingOptions::ConfigJson() const {
+  nlohmann::json roi = nlohmann::json::object();
+  for (RoiKind k : kRoiKinds) {
+    if (const auto& r = region(k)) roi[ToString(k)] = {r->x, r->y, r->width, r->height};
+  }
+  nlohmann::json j = {{"roi", roi}, {"capture_fps", capture_fps}};
+  for (const TimingSettingInfo& s : kTimingSettings) j[std::string(s.key)] = this->*s.field;
+  return j;
+}
+
 namespace {
 
 using stats::Median;

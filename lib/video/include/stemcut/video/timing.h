@@ -150,6 +150,9 @@ struct TimingOptions {
   }
   // Stable JSON of every field (cache key, effective configuration).
   nlohmann::json ToJson() const;
+  // The same settings as a `timing:` section of a config file
+  // (ReadTimingConfig): regions as roi: {spot: [x, y, w, h], ...}.
+  nlohmann::json ConfigJson() const;
 };
 
 // One row of STEMCUT_TIMING_SETTINGS, for help, config readers and docs.
