@@ -123,6 +123,16 @@ set_tests_properties(video.review_page_browser PROPERTIES TIMEOUT 120
                      PASS_REGULAR_EXPRESSION "PASS: review page round trip")
 stemcut_add_test(NAME plot_test SOURCES plot/figure_test.cc DEPS stemcut::plot stemcut::core)
 stemcut_add_test(NAME browser_test SOURCES study/browser_test.cc DEPS stemcut::core PNG::PNG)
+# Each shipped report's first screen at 1280x800 in Chromium: the Summary
+# block within it, with D*, C*, the lens distance and the on-time limit; the
+# screenshot is kept under tests/artifacts/.
+foreach(study paper synthetic)
+  add_test(NAME report.first_screen_${study}
+           COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/study/first_screen.py
+                   ${PROJECT_SOURCE_DIR}/reports/${study}/index.html
+                   ${CMAKE_CURRENT_BINARY_DIR}/artifacts/first_screen_${study}.png)
+  set_tests_properties(report.first_screen_${study} PROPERTIES TIMEOUT 120)
+endforeach()
 stemcut_add_test(NAME controller_test SOURCES controller/param_store_test.cc controller/controller_test.cc
                  controller/link_test.cc
                  DEPS stemcut::controller)

@@ -527,6 +527,17 @@ void SummarySection(Report& report, const StudyResult& r) {
       t.AddRow({"optimum spot diameter D* (fit " + f.spec.name + ")", "none",
                 f.result.no_optimum_reason.empty() ? "no optimum" : f.result.no_optimum_reason});
     }
+    // C* of the model the optimum comes from (a joint fit's first session).
+    if (const optimum::ModelFit* best = f.result.Best(); best && q.d_star_mm) {
+      const optimum::Estimate& c = best->c_star;
+      t.AddRow({"peak pierce constant C* (fit " + f.spec.name + ")",
+                c.ci95.lo && c.ci95.hi ? fmt::format("{:.3g} mm²/s (95%: {:.3g} to {:.3g})", c.value, *c.ci95.lo,
+                                                     *c.ci95.hi)
+                                       : fmt::format("{:.3g} mm²/s", c.value),
+                "model " + f.result.best + (f.result.data.sessions.size() > 1
+                                                ? ", session " + f.result.data.sessions.front()
+                                                : std::string())});
+    }
   }
   if (r.tune) {
     const tune::Placement& p = r.tune->placement.robust;
