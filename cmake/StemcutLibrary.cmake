@@ -15,6 +15,8 @@ function(stemcut_add_library)
   target_link_libraries(${target} PUBLIC ${ARG_PUBLIC_DEPS} PRIVATE ${ARG_PRIVATE_DEPS}
                                          $<BUILD_INTERFACE:stemcut::warnings>)
   target_link_libraries(${target} PUBLIC $<BUILD_INTERFACE:stemcut::sanitizers>)
+  # The headers are C++20: a consumer's target gets the standard from ours.
+  target_compile_features(${target} PUBLIC cxx_std_20)
   install(TARGETS ${target} EXPORT stemcutTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
   install(DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 endfunction()
