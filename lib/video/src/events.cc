@@ -1,0 +1,301 @@
+// The events: laser_on and laser_off from the glow, pierce from the exit,
+// detach from the fruit with the ballistic release fit; Run calls them in order.
+#include "detector.h"
+
+#include <algorithm>
+#include <cmath>
+#include <fmt/format.h>
+
+#include "stemcut/core/error.h"
+#include "stemcut/core/number.h"
+
+namespace stemcut::video::detail {
+
+Event Detector::MakeEvent(int64_t frame, double score) const {
+  Event e;
+  e.frame = frame;
+  e.time_s = t_[frame];
+  e.time_hi_s = t_[frame];
+  e.time_lo_s = frame > 0 ? t_[frame - 1] : t_[frame];
+  e.score = std::isfinite(score) ? std::round(score * 10.0) / 10.0 : 0.0;
+  e.pts_estimated = !f_.pts_known[frame];
+  return e;
+}
+
+// The first frame at or after `from` (and before `to`) where `s` is at or above
+// `threshold` in it and the next frame (or the next frame is at/after `to`),
+// walked back (not past `floor`) while the frame before already shows a good
+// part of the step: above `noise_floor` and above 40% of the step at the
+// crossing. (Inter-frame codecs leak a faint trace of a change into the frames
+// before it; that trace is not the event.)
+int64_t FindStep(const std::vector<double>& s, int64_t from, int64_t to, double baseline,
+                 double threshold, double noise_floor, int64_t floor, double walkback_fraction) {
+  for (int64_t t = from; t < to; ++t) {
+    if (!(s[t] >= threshold)) continue;
+    if (t + 1 < to && !(s[t + 1] >= threshold)) continue;
+    const double low = std::max(noise_floor, baseline + walkback_fraction * (s[t] - baseline));
+    while (t - 1 > floor && s[t - 1] >= low) --t;
+    return t;
+  }
+  return -1;
+}
+
+void Detector::DetectGlow(VideoTiming* out) {
+  EventResult& on = out->events[static_cast<int>(EventKind::kLaserOn)];
+  EventResult& off = out->events[static_cast<int>(EventKind::kLaserOff)];
+  if (!spot_ || spot_->empty()) {
+    on.reason = "no glow found: no region brightened after the baseline (give --roi spot=x,y,w,h)";
+    off.reason = "no laser_on";
+    return;
+  }
+  const std::vector<double> s = MaxRise(*spot_);
+  const auto base = Slice(s, 0, k_);
+  const double b = Median(base);
+  const double sd = std::max({o_.min_noise_sigma, MadSigma(base), sigma_});
+  const double rise = std::max(o_.on_min_rise, o_.threshold_sigmas * sd);
+  on_frame_ = FindStep(s, 1, n_, b, b + rise, b + o_.step_floor_sigmas * sd, 0, o_.step_walkback_fraction);
+  out->signals.push_back(Signal{"spot rise", s, b, b + rise});
+  if (on_frame_ < 0) {
+    on.reason = fmt::format("no glow: the spot region never rose {:.0f} luma levels above its baseline",
+                            rise);
+    off.reason = "no laser_on";
+    return;
+  }
+  const auto plateau_values = Slice(s, on_frame_, on_frame_ + Frames(o_.plateau_s, 3));
+  const double plateau = Median(plateau_values);
+  on.event = MakeEvent(on_frame_, (plateau - b) / sd);
+  on_frame_partial_ = s[on_frame_] - b < o_.off_fraction * (plateau - b);
+  // The glow is often saturated, so its fall at laser_off shows as a drop to
+  // well under the plateau rather than to the baseline.
+  const double off_level = b + o_.off_fraction * (plateau - b);
+  const auto hold = static_cast<int64_t>(o_.off_hold_frames);
+  for (int64_t t = on_frame_ + 1; t < n_; ++t) {
+    bool below = true;
+    for (int64_t u = t; u < std::min(n_, t + hold) && below; ++u) below = s[u] < off_level;
+    if (below) {
+      off_frame_ = t;
+      break;
+    }
+  }
+  if (off_frame_ < 0) {
+    off.reason = "the glow lasts to the end of the video";
+  } else {
+    off.event = MakeEvent(off_frame_, (plateau - b) / sd);
+  }
+}
+
+void Detector::DetectPierce(VideoTiming* out) {
+  EventResult& pierce = out->events[static_cast<int>(EventKind::kPierce)];
+  if (!exit_ || exit_->empty()) {
+    pierce.reason = on_frame_ < 0 ? "no laser_on"
+                                  : "no light emerged beside the glow on the beam line (no exit region)";
+    return;
+  }
+  const std::vector<double> e = MaxRise(*exit_);
+  const auto base = Slice(e, 0, k_);
+  double b = Median(base);
+  const double sd = std::max({o_.min_noise_sigma, MadSigma(base), sigma_});
+  const double rise = std::max(o_.exit_min_rise, o_.threshold_sigmas * sd);
+  if (on_frame_ < 0) {
+    out->signals.push_back(Signal{"exit rise", e, b, kNaN});
+    pierce.reason = "no laser_on";
+    return;
+  }
+  const int64_t end = off_frame_ >= 0 ? off_frame_ : n_;
+  // Light that reached the exit region with the glow itself is not a pierce:
+  // its lowest level over the spill window is the pierce's base. A laser_on
+  // frame exposed while the laser came on (it shows less than off_fraction of
+  // the glow) is left out when the window has more: it shows only part of the
+  // spill, and would let the rest of it pass for a pierce.
+  const double b0 = b;
+  const int64_t spill_end = std::min(end, on_frame_ + Frames(o_.glow_spill_s, 2));
+  const int64_t spill_begin = on_frame_partial_ ? std::min(on_frame_ + 1, std::max(on_frame_, spill_end - 1)) : on_frame_;
+  const auto after_on = Slice(e, spill_begin, spill_end);
+  if (!after_on.empty()) b = std::max(b, *std::min_element(after_on.begin(), after_on.end()));
+  const int64_t t = FindStep(e, on_frame_ + 1, end, b, b + rise, b + o_.step_floor_sigmas * sd, on_frame_,
+                            o_.step_walkback_fraction);
+  out->signals.push_back(Signal{"exit rise", e, b, b + rise});
+  if (t < 0) {
+    pierce.reason = fmt::format(
+        "no light emerged in the exit region between laser_on and {} (needs a rise of {:.0f} luma levels)",
+        off_frame_ >= 0 ? "laser_off" : "the end", rise);
+    return;
+  }
+  const double level = Median(Slice(e, t, std::min(end, t + Frames(o_.glow_spill_s, 2))));
+  pierce.event = MakeEvent(t, (level - b) / sd);
+  if (level > b0) out->exit_rise_at_laser_on = (b - b0) / (level - b0);
+}
+
+void Detector::DetectDetach(VideoTiming* out) {
+  EventResult& detach = out->events[static_cast<int>(EventKind::kDetach)];
+  if (!fruit_ || fruit_->empty()) {
+    detach.reason = "no fruit found: no red region below the spot (give --roi fruit=x,y,w,h)";
+    return;
+  }
+  // The tracking band: the fruit's columns (widened by half) from a little
+  // above its top to the bottom of the frame.
+  const CellRect& fr = *fruit_;
+  const int w = fr.c1 - fr.c0, h = fr.r1 - fr.r0;
+  const int c0 = std::max(0, fr.c0 - w / 2), c1 = std::min(f_.cols, fr.c1 + w / 2);
+  const int r0 = std::max(0, fr.r0 - std::max(1, h / 4)), r1 = f_.rows;
+  const int band_rows = r1 - r0;
+  std::vector<double> mass(band_rows);
+  std::vector<double> top(n_, kNaN), total(n_, 0.0), row_peak(n_, 0.0);
+  std::vector<std::vector<double>> masses(n_);
+  for (int64_t t = 0; t < n_; ++t) {
+    for (int y = r0; y < r1; ++y) {
+      double m = 0.0;
+      for (int x = c0; x < c1; ++x) {
+        const int c = y * f_.cols + x;
+        m += std::max(0.0, Redness(t, c) - o_.red_min);
+      }
+      mass[y - r0] = m;
+      total[t] += m;
+      row_peak[t] = std::max(row_peak[t], m);
+    }
+    masses[t] = mass;
+  }
+  const double half = 0.5 * Median(Slice(row_peak, 0, k_));
+  const double mass0 = Median(Slice(total, 0, k_));
+  if (!(half > 0.0)) {
+    detach.reason = "the fruit region holds no red in the baseline frames";
+    return;
+  }
+  // Top edge: where the row mass first crosses half the fruit's widest row,
+  // interpolated between row centres; in pixels.
+  for (int64_t t = 0; t < n_; ++t) {
+    const auto& m = masses[t];
+    for (int y = 0; y < band_rows; ++y) {
+      if (m[y] < half) continue;
+      double row = y;
+      if (y > 0) row = (y - 1) + (half - m[y - 1]) / (m[y] - m[y - 1]);
+      top[t] = (r0 + row + 0.5) * f_.cell_px;
+      break;
+    }
+  }
+  const auto rest = Slice(top, 0, k_);
+  const double y0 = Median(rest);
+  const double sd = std::max(o_.min_edge_sigma_px, MadSigma(rest));
+  const double threshold = o_.fall_min_px + o_.fall_noise_sigmas * sd;
+  std::vector<double> drop(n_, kNaN);
+  for (int64_t t = 0; t < n_; ++t) drop[t] = top[t] - y0;
+  out->signals.push_back(Signal{"fruit drop (px)", drop, 0.0, threshold});
+  if (on_frame_ < 0) {
+    detach.reason = "no laser_on";
+    return;
+  }
+  auto gone = [&](int64_t t) { return std::isnan(top[t]) && total[t] < o_.gone_mass_fraction * mass0; };
+  auto moving = [&](int64_t t) { return gone(t) || drop[t] >= threshold; };
+  // Still falling in the next frame: lower still, gone, or its edge lost (a
+  // fast fall under a long exposure smears the fruit over many rows, none
+  // of them red enough to be its top; a fruit at rest keeps its edge).
+  auto falling_on = [&](int64_t t) {
+    return gone(t + 1) || std::isnan(top[t + 1]) || (moving(t + 1) && drop[t + 1] >= drop[t] - sd);
+  };
+  int64_t frame = -1;
+  for (int64_t t = on_frame_ + 1; t < n_; ++t) {
+    if (!moving(t)) continue;
+    if (t + 1 < n_ && !falling_on(t)) continue;
+    frame = t;
+    break;
+  }
+  if (frame < 0) {
+    detach.reason = "the fruit did not fall after laser_on";
+    return;
+  }
+  // A fruit gone from the band fell at least to the band's bottom.
+  const double frame_bottom_px = f_.rows * f_.cell_px;
+  Event e = MakeEvent(frame, (gone(frame) ? frame_bottom_px - y0 : drop[frame]) / sd);
+  // Release time from the fall: sqrt(drop) is linear in time from rest. The
+  // frames just before the detach frame whose edge had already moved beyond
+  // its shake at rest, though under the threshold, are the start of the fall
+  // and join the fit (at a low frame rate they may be the only other point).
+  std::vector<double> ts, roots;
+  int64_t first = frame;
+  const auto lower_than = [&](int64_t a, int64_t b) { return std::isnan(drop[b]) || drop[a] < drop[b]; };
+  while (first - 1 > on_frame_ && !std::isnan(drop[first - 1]) && drop[first - 1] >= o_.fall_noise_sigmas * sd &&
+         lower_than(first - 1, first)) {
+    --first;
+  }
+  for (int64_t t = first; t < frame; ++t) {
+    ts.push_back(t_[t]);
+    roots.push_back(std::sqrt(drop[t]));
+  }
+  for (int64_t t = frame; t < n_ && static_cast<double>(ts.size()) < o_.ballistic_max_frames; ++t) {
+    if (std::isnan(drop[t]) || drop[t] < threshold) break;
+    if (top[t] > (f_.rows - 1) * f_.cell_px) break;  // the edge leaves the frame
+    if (!roots.empty() && std::sqrt(drop[t]) < roots.back()) break;
+    ts.push_back(t_[t]);
+    roots.push_back(std::sqrt(drop[t]));
+  }
+  bool fitted = false;
+  if (ts.size() >= 2) {
+    double mt = 0, mr = 0;
+    for (size_t i = 0; i < ts.size(); ++i) {
+      mt += ts[i];
+      mr += roots[i];
+    }
+    mt /= ts.size();
+    mr /= ts.size();
+    double sxy = 0, sxx = 0;
+    for (size_t i = 0; i < ts.size(); ++i) {
+      sxy += (ts[i] - mt) * (roots[i] - mr);
+      sxx += (ts[i] - mt) * (ts[i] - mt);
+    }
+    if (sxx > 0 && sxy > 0) {
+      const double slope = sxy / sxx;  // sqrt(px) per s
+      const double t0 = mt - mr / slope;
+      // The fruit was still within half the threshold of rest at t_rest, so
+      // it cannot have let go more than sqrt(threshold / 2) / slope before.
+      int64_t at_rest = first - 1;
+      while (at_rest > 0 && !(drop[at_rest] < 0.5 * threshold)) --at_rest;
+      const double earliest = (at_rest >= 0 ? t_[at_rest] : t_[0]) - std::sqrt(0.5 * threshold) / slope - 0.5 * interval_;
+      if (t0 >= earliest && t0 <= e.time_s) {
+        e.refined_time_s = t0;
+        e.refined_method = "ballistic_fit";
+        fitted = true;
+      }
+    }
+  }
+  if (!fitted) {
+    e.refined_time_s = 0.5 * (e.time_lo_s + e.time_hi_s);
+    e.refined_method = "bracket_mid";
+  }
+  detach.event = e;
+}
+
+VideoTiming Detector::Run() {
+  VideoTiming out;
+  out.path = f_.info.path;
+  out.info = f_.info;
+  out.frames = n_;
+  out.decode_errors = f_.decode_errors;
+  ComputeTimes(&out);
+  out.frame_times_s = t_;
+  const Roi frame{0, 0, f_.info.width, f_.info.height};
+  for (RoiKind k : kRoiKinds) {
+    const auto& r = o_.region(k);
+    if (r && (r->x + r->width > frame.width || r->y + r->height > frame.height)) {
+      throw InputError(InFile(f_.info.path),
+                       fmt::format("ROI {}={} lies outside the {}x{} frame", ToString(k), r->ToString(),
+                                   frame.width, frame.height));
+    }
+  }
+  ComputeGainAndBaseline();
+  FindRois(&out);
+  DetectGlow(&out);
+  DetectPierce(&out);
+  DetectDetach(&out);
+  UpdateDurations(&out);
+  if (out.decode_errors > 0) {
+    out.warnings.push_back(fmt::format("{} damaged packets or frames were skipped", out.decode_errors));
+  }
+  if (out.pts_unknown_frames > 0) {
+    out.warnings.push_back(fmt::format("{} frames had no usable timestamp; their times are interpolated",
+                                       out.pts_unknown_frames));
+  }
+  if (n_ < 2 * k_) out.warnings.push_back("the video is too short for a reliable baseline");
+  return out;
+}
+
+}  // namespace stemcut::video::detail

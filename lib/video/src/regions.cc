@@ -1,0 +1,160 @@
+// Detector::FindRois: the spot, exit and fruit regions, given or found.
+#include "detector.h"
+
+#include <algorithm>
+#include <cmath>
+#include <fmt/format.h>
+
+#include "stemcut/core/number.h"
+
+namespace stemcut::video::detail {
+
+void Detector::FindRois(VideoTiming* out) {
+  const int cells = static_cast<int>(f_.cells());
+  const double low = std::min(o_.on_min_rise, o_.exit_min_rise);
+  const double threshold = std::max(low, o_.threshold_sigmas * sigma_);
+  // Onset of a lasting rise in every cell (two frames in a row above threshold).
+  onset_.assign(cells, -1);
+  peak_.assign(cells, 0.0);
+  for (int64_t t = 1; t < n_; ++t) {
+    for (int c = 0; c < cells; ++c) {
+      const double rise = Rise(t, c);
+      peak_[c] = std::max(peak_[c], rise);
+      if (onset_[c] < 0 && rise >= threshold && (t + 1 == n_ || Rise(t + 1, c) >= threshold)) {
+        onset_[c] = t;
+      }
+    }
+  }
+  const int64_t same = Frames(o_.onset_merge_s, 2);  // onsets this close count as one event
+  const double on_threshold = std::max(o_.on_min_rise, o_.threshold_sigmas * sigma_);
+  if (o_.spot) {
+    spot_ = ToCells(*o_.spot, f_);
+  } else {
+    int64_t first = -1;
+    for (int c = 0; c < cells; ++c) {
+      if (onset_[c] >= 0 && peak_[c] >= on_threshold && (first < 0 || onset_[c] < first)) first = onset_[c];
+    }
+    if (first >= 0) {
+      std::vector<uint8_t> member(cells, 0);
+      int seed = -1;
+      for (int c = 0; c < cells; ++c) {
+        member[c] = onset_[c] >= 0 && onset_[c] <= first + same && peak_[c] >= on_threshold;
+        if (member[c] && (seed < 0 || peak_[c] > peak_[seed])) seed = c;
+      }
+      int count = 0;
+      spot_ = GrowComponent(f_, member, seed, &count);
+      const CellRect padded{std::max(0, spot_->c0 - 1), std::max(0, spot_->r0 - 1),
+                            std::min(f_.cols, spot_->c1 + 1), std::min(f_.rows, spot_->r1 + 1)};
+      spot_ = padded;
+    }
+  }
+  if (o_.exit) {
+    exit_ = ToCells(*o_.exit, f_);
+  } else if (spot_) {
+    const CellRect s = *spot_;
+    const int h = std::max(2, s.r1 - s.r0);
+    const int64_t spot_onset = [&] {
+      int64_t first = -1;
+      for (int y = s.r0; y < s.r1; ++y) {
+        for (int x = s.c0; x < s.c1; ++x) {
+          const int64_t o = onset_[y * f_.cols + x];
+          if (o >= 0 && (first < 0 || o < first)) first = o;
+        }
+      }
+      return first;
+    }();
+    const double exit_threshold = std::max(o_.exit_min_rise, o_.threshold_sigmas * sigma_);
+    // Candidates: cells that rise later than the glow, high enough, in the
+    // rows beside the spot, outside `excluded`, in `rows`.
+    std::vector<uint8_t> member(cells, 0);
+    int seed = -1;
+    const auto search = [&](const std::vector<uint8_t>& excluded, int row0, int row1) {
+      std::fill(member.begin(), member.end(), 0);
+      seed = -1;
+      for (int y = std::max(0, row0); y < std::min(f_.rows, row1); ++y) {
+        for (int x = 0; x < f_.cols; ++x) {
+          const int c = y * f_.cols + x;
+          if (excluded[c]) continue;
+          if (onset_[c] < 0 || peak_[c] < exit_threshold) continue;
+          if (spot_onset >= 0 && onset_[c] <= spot_onset + same) continue;  // lit with the glow
+          member[c] = 1;
+          if (seed < 0 || onset_[c] < onset_[seed] || (onset_[c] == onset_[seed] && peak_[c] > peak_[seed])) {
+            seed = c;
+          }
+        }
+      }
+    };
+    // First beyond the spot's box and its rim (the columns it spans): its
+    // rim brightens as the glow blooms and smoke rises through it.
+    std::vector<uint8_t> strip(cells, 0);
+    for (int y = 0; y < f_.rows; ++y) {
+      for (int x = std::max(0, s.c0 - 1); x < std::min(f_.cols, s.c1 + 1); ++x) strip[y * f_.cols + x] = 1;
+    }
+    search(strip, s.r0 - h, s.r1 + h);
+    if (seed < 0) {
+      // An exit a few pixels from the glow (a thin stem, a close camera)
+      // lies inside the spot's box: then only the glow's own cells, grown by
+      // one, are left out, and the candidates must lie level with the glow's
+      // cells, on the beam line, not above them where smoke rises.
+      std::vector<uint8_t> near_glow(cells, 0);
+      int core_r0 = f_.rows, core_r1 = 0;
+      for (int y = s.r0; y < s.r1; ++y) {
+        for (int x = s.c0; x < s.c1; ++x) {
+          const int c = y * f_.cols + x;
+          if (onset_[c] < 0 || spot_onset < 0 || onset_[c] > spot_onset + same) continue;
+          core_r0 = std::min(core_r0, y);
+          core_r1 = std::max(core_r1, y + 1);
+          for (int dy = -1; dy <= 1; ++dy) {
+            for (int dx = -1; dx <= 1; ++dx) {
+              if (y + dy >= 0 && y + dy < f_.rows && x + dx >= 0 && x + dx < f_.cols) {
+                near_glow[(y + dy) * f_.cols + x + dx] = 1;
+              }
+            }
+          }
+        }
+      }
+      if (core_r0 < core_r1) search(near_glow, core_r0, core_r1);
+    }
+    if (seed >= 0) {
+      int count = 0;
+      const CellRect e = GrowComponent(f_, member, seed, &count);
+      exit_ = CellRect{std::max(0, e.c0 - 1), std::max(0, e.r0 - 1), std::min(f_.cols, e.c1 + 1),
+                       std::min(f_.rows, e.r1 + 1)};
+    }
+  }
+  if (o_.fruit) {
+    fruit_ = ToCells(*o_.fruit, f_);
+  } else {
+    std::vector<uint8_t> member(cells, 0);
+    std::vector<double> values(k_);
+    const int first_row = spot_ ? spot_->r1 : 0;
+    for (int c = first_row * f_.cols; c < cells; ++c) {
+      for (int64_t t = 0; t < k_; ++t) values[t] = Redness(t, static_cast<int>(c));
+      member[c] = Median(values) >= o_.red_min;
+    }
+    int best_count = 0;
+    std::vector<uint8_t> done(cells, 0);
+    for (int c = 0; c < cells; ++c) {
+      if (!member[c] || done[c]) continue;
+      int count = 0;
+      const CellRect box = GrowComponent(f_, member, c, &count);
+      for (int y = box.r0; y < box.r1; ++y) {
+        for (int x = box.c0; x < box.c1; ++x) done[y * f_.cols + x] = 1;
+      }
+      if (count > best_count && count >= 4) {
+        best_count = count;
+        fruit_ = box;
+      }
+    }
+  }
+  const std::optional<CellRect>* found[3] = {&spot_, &exit_, &fruit_};
+  for (RoiKind kind : kRoiKinds) {
+    const int k = static_cast<int>(kind);
+    const std::optional<Roi>& given = o_.region(kind);
+    out->roi_given[k] = given.has_value();
+    if (given) out->rois[k] = *given;
+    else if (*found[k]) out->rois[k] = ToPixels(**found[k], f_, 0);
+  }
+}
+
+}  // namespace stemcut::video::detail
