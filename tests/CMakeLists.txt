@@ -62,6 +62,11 @@ add_test(NAME stemcut.deb_install
                  ${CMAKE_CURRENT_BINARY_DIR}/deb_check ${PROJECT_SOURCE_DIR})
 set_tests_properties(stemcut.deb_install PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE)
 endif()
+# Ceres stays inside lib/fit: no library source above it pulls in a Ceres
+# header (asked of the compiler, with each file's own command).
+add_test(NAME architecture.ceres_boundary
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/architecture/ceres_boundary.py ${PROJECT_BINARY_DIR}
+                 ${PROJECT_SOURCE_DIR})
 # docs/your-own-study.md, every command block run in order in a scratch directory.
 add_test(NAME docs.walkthrough
          COMMAND /bin/bash ${CMAKE_CURRENT_SOURCE_DIR}/docs/walkthrough_test.sh $<TARGET_FILE:stemcut>

@@ -22,6 +22,16 @@ Problem ExpProblem(std::vector<double> x, std::vector<double> y, bool positive) 
       {{"a", positive}, {"b", positive}}, obs);
 }
 
+// The robust losses' weights against their formulas (Huber: 1 within the
+// scale a, a / |r| beyond; Cauchy: 1 / (1 + r^2 / a^2)).
+TEST(LossWeight, MatchesTheLossFormulas) {
+  EXPECT_EQ(LossWeight(LossType::kNone, 2.0, 100.0), 1.0);
+  EXPECT_DOUBLE_EQ(LossWeight(LossType::kHuber, 2.0, 1.5), 1.0);
+  EXPECT_DOUBLE_EQ(LossWeight(LossType::kHuber, 2.0, 8.0), 2.0 / 8.0);
+  EXPECT_DOUBLE_EQ(LossWeight(LossType::kHuber, 2.0, -8.0), 2.0 / 8.0);
+  EXPECT_DOUBLE_EQ(LossWeight(LossType::kCauchy, 2.0, 3.0), 1.0 / (1.0 + 9.0 / 4.0));
+}
+
 TEST(Solver, RecoversExactParametersInNaturalAndLogSpace) {
   std::vector<double> x, y;
   for (int i = 0; i < 10; ++i) {

@@ -407,4 +407,12 @@ FitResult MultiStartFit(const Problem& problem, const std::vector<std::vector<do
   return out;
 }
 
+double LossWeight(LossType loss, double loss_scale, double residual) {
+  const std::unique_ptr<ceres::LossFunction> f(MakeLoss(loss, loss_scale));
+  if (!f) return 1.0;
+  double rho[3];
+  f->Evaluate(residual * residual, rho);
+  return rho[1];
+}
+
 }  // namespace stemcut::fit

@@ -1,5 +1,7 @@
 #include "stemcut/optimum/cp_fit.h"
 
+#include "stemcut/fit/solver.h"
+
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -399,18 +401,12 @@ ModelFit FitModel(const Context& ctx) {
 
   // Points the robust loss down-weights by more than half.
   if (used.loss != fit::LossType::kNone) {
-    std::unique_ptr<ceres::LossFunction> loss;
-    if (used.loss == fit::LossType::kHuber)
-      loss = std::make_unique<ceres::HuberLoss>(used.loss_scale);
-    if (used.loss == fit::LossType::kCauchy)
-      loss = std::make_unique<ceres::CauchyLoss>(used.loss_scale);
     for (size_t i = 0; i < data.points.size(); ++i) {
-      double rho[3];
       const double r = m.fit.residuals[i];
-      loss->Evaluate(r * r, rho);
-      if (rho[1] < 0.5) {
+      const double weight = fit::LossWeight(used.loss, used.loss_scale, r);
+      if (weight < 0.5) {
         m.outliers.push_back({data.points[i].label, data.points[i].spot_diameter_mm,
-                              data.points[i].pierce_constant_mm2_s, r, rho[1]});
+                              data.points[i].pierce_constant_mm2_s, r, weight});
       }
     }
   }

@@ -25,7 +25,7 @@
 #include <string>
 #include <vector>
 
-#include "stemcut/fit/solver.h"
+#include "stemcut/fit/result.h"
 #include "stemcut/models/model.h"
 #include "stemcut/optimum/cp_data.h"
 
