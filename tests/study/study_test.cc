@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <fmt/format.h>
 #include <set>
+#include <thread>
 
 #include "stemcut/study/run.h"
 #include "test_util.h"
@@ -27,15 +28,9 @@ std::set<std::string> FilesUnder(const fs::path& dir) {
   return files;
 }
 
-// A copy of the repository's data/ in a scratch tree, run there, compared
-// with the committed fits/<study> and reports/<study>.
-void ExpectReproduces(const std::string& study) {
-  const fs::path root = ScratchDir("reproduce_" + study);
-  fs::copy(SourcePath("data"), root / "data", fs::copy_options::recursive);
-  const Manifest manifest = ReadManifest((root / "data/studies" / study / "study.yaml").string());
-  RunOptions options;  // no cache: every video decoded
-  const StudyResult result = RunStudy(manifest, options);
-  EXPECT_FALSE(result.written.empty());
+// The outputs of `study` run under the scratch tree `root` (a copy of data/)
+// against the committed fits/<study> and reports/<study>.
+void ExpectCommittedFiles(const fs::path& root, const std::string& study) {
   for (const char* kind : {"fits", "reports"}) {
     const fs::path committed = SourcePath(std::string(kind) + "/" + study);
     const fs::path fresh = root / kind / study;
@@ -49,9 +44,46 @@ void ExpectReproduces(const std::string& study) {
   }
 }
 
+// A copy of the repository's data/ in a scratch tree, run there, compared
+// with the committed fits/<study> and reports/<study>.
+void ExpectReproduces(const std::string& study) {
+  const fs::path root = ScratchDir("reproduce_" + study);
+  fs::copy(SourcePath("data"), root / "data", fs::copy_options::recursive);
+  const Manifest manifest = ReadManifest((root / "data/studies" / study / "study.yaml").string());
+  RunOptions options;  // no cache: every video decoded
+  const StudyResult result = RunStudy(manifest, options);
+  EXPECT_FALSE(result.written.empty());
+  ExpectCommittedFiles(root, study);
+}
+
 TEST(Reproducibility, PaperStudyGivesTheCommittedFilesByteForByte) { ExpectReproduces("paper"); }
 
 TEST(Reproducibility, SyntheticStudyGivesTheCommittedFilesByteForByte) { ExpectReproduces("synthetic"); }
+
+// Two studies at once in one process, each on its own thread, against the
+// files two separate `stemcut run` processes committed: no state is shared
+// between runs (no working directory, no globals), so they must be the same.
+TEST(Reproducibility, TwoStudiesOnTwoThreadsGiveWhatTwoProcessesGave) {
+  const fs::path root = ScratchDir("reproduce_concurrent");
+  fs::copy(SourcePath("data"), root / "data", fs::copy_options::recursive);
+  std::string errors[2];
+  const std::string studies[2] = {"paper", "synthetic"};
+  std::vector<std::thread> threads;
+  for (int i = 0; i < 2; ++i) {
+    threads.emplace_back([&, i] {
+      try {
+        RunStudy(ReadManifest((root / "data/studies" / studies[i] / "study.yaml").string()), RunOptions{});
+      } catch (const std::exception& e) {
+        errors[i] = e.what();
+      }
+    });
+  }
+  for (auto& t : threads) t.join();
+  for (int i = 0; i < 2; ++i) {
+    ASSERT_EQ(errors[i], "") << studies[i];
+    ExpectCommittedFiles(root, studies[i]);
+  }
+}
 
 TEST(RunStudy, VideoTimesFillTheRowsThatNameAVideo) {
   const fs::path root = ScratchDir("run_join");
