@@ -135,10 +135,14 @@ INSTANTIATE_TEST_SUITE_P(
     });
 
 TEST(Sim, FaultNamesRoundTrip) {
-  for (uint8_t i = 0; i <= static_cast<uint8_t>(plant::Fault::kStemNeverCuts); ++i) {
+  // Every row of the fault table: its name reads back as it, and the enum's
+  // values are the rows in order.
+  for (size_t i = 0; i < std::size(plant::kAllFaults); ++i) {
+    const plant::Fault want = plant::kAllFaults[i];
+    EXPECT_EQ(static_cast<size_t>(want), i);
     plant::Fault f = plant::Fault::kNone;
-    ASSERT_TRUE(plant::FaultFromString(plant::ToString(static_cast<plant::Fault>(i)), &f));
-    EXPECT_EQ(static_cast<uint8_t>(f), i);
+    ASSERT_TRUE(plant::FaultFromString(plant::ToString(want), &f));
+    EXPECT_EQ(f, want);
   }
   plant::Fault f;
   EXPECT_FALSE(plant::FaultFromString("laser_melted", &f));

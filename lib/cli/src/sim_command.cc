@@ -11,13 +11,24 @@
 #include "stemcut/paramio/param_files.h"
 
 namespace stemcut::cli {
+namespace {
+
+// "none, beam_never_breaks, ... <last> stem_never_cuts", from the plant's table.
+std::string FaultNames(const std::string& last) {
+  std::string out;
+  const size_t n = std::size(plant::kAllFaults);
+  for (size_t i = 0; i < n; ++i) {
+    out += (i == 0 ? "" : i + 1 == n ? last : ", ") + std::string(plant::ToString(plant::kAllFaults[i]));
+  }
+  return out;
+}
+
+}  // namespace
 
 bool SimCommandOptions::Validate(std::string* error) const {
   plant::Fault f;
   if (!plant::FaultFromString(fault.c_str(), &f)) {
-    *error = "--fault: unknown fault '" + fault +
-             "' (expected none, beam_never_breaks, beam_stuck, lens_switch_dead, lens_switch_stuck, "
-             "estop_mid_cut or stem_never_cuts)";
+    *error = "--fault: unknown fault '" + fault + "' (expected " + FaultNames(" or ") + ")";
     return false;
   }
   if (fault_fruit < 1) {
@@ -157,8 +168,7 @@ int SimMain(std::vector<std::string> args, Context& ctx) {
   app.add_flag("--overlap", options.overlap,
                "Overlap motions: re-home the lens while the gantry moves, descend while traversing");
   app.add_option("--fault", options.fault,
-                 "Inject a fault: beam_never_breaks, beam_stuck, lens_switch_dead, lens_switch_stuck, "
-                 "estop_mid_cut, stem_never_cuts");
+                 "Inject a fault: " + FaultNames(" or "));
   app.add_option("--fault-fruit", options.fault_fruit, "The fruit (1-based) the fault hits")->default_val(1);
   app.add_option("--fault-after", options.fault_after_s, "estop_mid_cut: seconds into the cut")->default_val(0.5);
   app.add_option("--targets", options.targets,

@@ -17,20 +17,17 @@ constexpr float kTrapperToleranceDeg = 1.0f;
 
 const char* ToString(Fault fault) {
   switch (fault) {
-    case Fault::kNone: return "none";
-    case Fault::kBeamNeverBreaks: return "beam_never_breaks";
-    case Fault::kBeamStuck: return "beam_stuck";
-    case Fault::kLensSwitchDead: return "lens_switch_dead";
-    case Fault::kLensSwitchStuck: return "lens_switch_stuck";
-    case Fault::kEstopMidCut: return "estop_mid_cut";
-    case Fault::kStemNeverCuts: return "stem_never_cuts";
+#define STEMCUT_FAULT_CASE(enumerator, name, meaning) \
+  case Fault::enumerator:                             \
+    return name;
+    STEMCUT_FAULTS(STEMCUT_FAULT_CASE)
+#undef STEMCUT_FAULT_CASE
   }
   return "unknown";
 }
 
 bool FaultFromString(const char* name, Fault* fault) {
-  for (uint8_t i = 0; i <= static_cast<uint8_t>(Fault::kStemNeverCuts); ++i) {
-    const Fault f = static_cast<Fault>(i);
+  for (const Fault f : kAllFaults) {
     if (std::strcmp(name, ToString(f)) == 0) {
       *fault = f;
       return true;

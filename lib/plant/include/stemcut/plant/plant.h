@@ -65,14 +65,27 @@ struct Fruit {
   float cut_time_s = 3.0f;    // laser exposure its stem needs
 };
 
+// The faults the plant can inject, one table: (enumerator, name as
+// `stemcut sim --fault` takes it, what happens). Help texts, the sim's
+// fault tests and ToString come from it.
+#define STEMCUT_FAULTS(X)                                                              \
+  X(kNone, "none", "no fault")                                                         \
+  X(kBeamNeverBreaks, "beam_never_breaks", "the beams miss the fruit as it falls (all three dead)") \
+  X(kBeamStuck, "beam_stuck", "beam 0 reads broken from the fruit's cycle on")         \
+  X(kLensSwitchDead, "lens_switch_dead", "the lens switch never closes")               \
+  X(kLensSwitchStuck, "lens_switch_stuck", "the lens switch never opens")              \
+  X(kEstopMidCut, "estop_mid_cut", "the interlock opens after_s into the fruit's cut") \
+  X(kStemNeverCuts, "stem_never_cuts", "the fruit's stem does not part (too thick, missed)")
+
 enum class Fault : uint8_t {
-  kNone,
-  kBeamNeverBreaks,  // the beams miss `fruit` as it falls (all three dead)
-  kBeamStuck,        // beam 0 reads broken from `fruit`'s cycle on
-  kLensSwitchDead,   // the lens switch never closes
-  kLensSwitchStuck,  // the lens switch never opens
-  kEstopMidCut,      // the interlock opens `after_s` into `fruit`'s cut
-  kStemNeverCuts,    // `fruit`'s stem does not part (too thick, missed)
+#define STEMCUT_FAULT_ENUM(enumerator, name, meaning) enumerator,
+  STEMCUT_FAULTS(STEMCUT_FAULT_ENUM)
+#undef STEMCUT_FAULT_ENUM
+};
+inline constexpr Fault kAllFaults[] = {
+#define STEMCUT_FAULT_ROW(enumerator, name, meaning) Fault::enumerator,
+    STEMCUT_FAULTS(STEMCUT_FAULT_ROW)
+#undef STEMCUT_FAULT_ROW
 };
 const char* ToString(Fault fault);
 // Parses a name as ToString prints it; false if unknown.
