@@ -10,6 +10,8 @@
 #include <sstream>
 
 #include "stemcut/cli/commands.h"
+#include "stemcut/models/all_models.h"
+#include "stemcut/plant/plant.h"
 #include "test_util.h"
 
 namespace stemcut::cli {
@@ -68,6 +70,26 @@ TEST(Cli, EveryCommandHasHelp) {
   const Result r = RunArgs({"synth", "study", "--help"});
   EXPECT_EQ(r.code, 0);
   EXPECT_THAT(r.out, HasSubstr("--curve"));
+}
+
+// The name tables reach the command line: every model is in `fit --help` and
+// fits under its name; every simulated fault is in `sim --help` and runs.
+TEST(Cli, EveryModelAndFaultIsInTheHelpAndAccepted) {
+  const std::string fit_help = RunArgs({"fit", "--help"}).out;
+  const std::string table = stemcut::testing::SourcePath("data/paper/table2_spot_coarse.csv");
+  for (const auto& m : stemcut::models::AllModels()) {
+    EXPECT_THAT(fit_help, HasSubstr(std::string(m.name))) << m.name;
+    const Result r = RunArgs({"fit", table, "--model", std::string(m.name), "--bootstrap", "0", "--format", "json"});
+    EXPECT_EQ(r.code, 0) << m.name << ": " << r.err;
+  }
+  for (const auto& m : stemcut::models::ReferenceModels()) EXPECT_THAT(fit_help, HasSubstr(std::string(m.name)));
+  const std::string sim_help = RunArgs({"sim", "--help"}).out;
+  for (const stemcut::plant::Fault f : stemcut::plant::kAllFaults) {
+    const std::string name = stemcut::plant::ToString(f);
+    EXPECT_THAT(sim_help, HasSubstr(name));
+    const Result r = RunArgs({"sim", "--fault", name, "--format", "csv"});
+    EXPECT_NE(r.code, kExitBadInput) << name << ": " << r.err;
+  }
 }
 
 TEST(Cli, UsageErrorsExitTwo) {

@@ -7,6 +7,7 @@
 #include "stemcut/cli/commands.h"
 #include "stemcut/core/error.h"
 #include "stemcut/core/atomic_file.h"
+#include "stemcut/models/all_models.h"
 #include "stemcut/optimum/cp_report.h"
 #include "stemcut/trials/table_reader.h"
 
@@ -66,9 +67,14 @@ int RunFit(const FitCommandOptions& options, Context& ctx) {
 class FitOptionBinding {
  public:
   FitOptionBinding(CLI::App& app, optimum::CpFitOptions* fit, optimum::CpDataOptions* data) : fit_(fit), data_(data) {
+    std::string references;
+    for (const models::ModelInfo& m : models::ReferenceModels()) {
+      references += (references.empty() ? "" : ", ") + std::string(m.name);
+    }
     app.add_option("--model", fit->model,
-                   "Model name (lognormal, gamma, rational, blowoff) or auto (all, ranked by AICc); the "
-                   "references without an optimum (constant, power) are always fitted beside it");
+                   "Model name (" + models::ModelNamesList() +
+                       ") or auto (all, ranked by AICc); the references without an optimum (" + references +
+                       ") are always fitted beside it");
     app.add_option("--noise", noise_,
                    "Scatter model: additive (fit C_p) or multiplicative (fit ln C_p: timing noise "
                    "that is a fraction of the time)")
