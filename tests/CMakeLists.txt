@@ -233,4 +233,4 @@ if(NOT STEMCUT_SANITIZE)
 endif()
 
 # The documentation's tables against the code's.
-stemcut_add_test(NAME docs_test SOURCES docs/docs_test.cc DEPS stemcut::controller stemcut::core stemcut::video stemcut::study)
+stemcut_add_test(NAME docs_test SOURCES docs/docs_test.cc DEPS stemcut::controller stemcut::core stemcut::video stemcut::study stemcut::sim)

@@ -4,7 +4,9 @@
 
 #include <algorithm>
 #include <fstream>
+#include <filesystem>
 #include <map>
+#include <set>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -15,6 +17,7 @@
 #include "stemcut/core/error.h"
 #include "stemcut/core/vocabulary.h"
 #include "stemcut/paramio/param_files.h"
+#include "stemcut/sim/scene.h"
 #include "stemcut/tune/config.h"
 #include "test_util.h"
 #include "stemcut/core/data_checks.h"
@@ -245,44 +248,70 @@ TEST(ParameterSetPage, EveryFieldAndRuleOfTheSchema) {
             std::string::npos);
 }
 
-// Every key path of a YAML mapping ("laser.m2").
-void KeyPaths(const YAML::Node& node, const std::string& prefix, std::vector<std::string>* out) {
+// Every key path of a YAML mapping ("laser.m2"; "fruit[].x_mm" for the
+// mappings of a list), each once.
+void KeyPaths(const YAML::Node& node, const std::string& prefix, std::set<std::string>* out) {
   for (const auto& kv : node) {
     const std::string key = prefix + kv.first.as<std::string>();
     if (kv.second.IsMap()) {
       KeyPaths(kv.second, key + ".", out);
+    } else if (kv.second.IsSequence() && kv.second.size() > 0 && kv.second[0].IsMap()) {
+      for (const auto& item : kv.second) KeyPaths(item, key + "[].", out);
     } else {
-      out->push_back(key);
+      out->insert(key);
     }
   }
 }
 
-// docs/configs.md against the readers, by what they do: the page's keys are
-// the shipped file's keys; a copy without a required key is refused naming
-// it; one without an optional key is read; an extra key is refused.
+// `file` without the key path `key` (from every item of a list for "a[].b").
+void RemoveKey(YAML::Node file, const std::string& key) {
+  const size_t dot = key.find('.');
+  if (dot == std::string::npos) {
+    file.remove(key);
+    return;
+  }
+  std::string head = key.substr(0, dot);
+  const std::string rest = key.substr(dot + 1);
+  if (head.size() > 2 && head.compare(head.size() - 2, 2, "[]") == 0) {
+    head.resize(head.size() - 2);
+    for (YAML::Node item : file[head]) RemoveKey(item, rest);
+    return;
+  }
+  RemoveKey(file[head], rest);
+}
+
+// A page's key table against its file's reader, by what the reader does: the
+// page's keys are the shipped file's keys; a copy without a required key is
+// refused naming it (a list item's as "fruit[0].x_mm"); one without an
+// optional key is read; an extra key is refused. `paths` lists the keys whose
+// values are paths relative to the file, made absolute in the copies.
 template <typename Reader>
-void ExpectConfigPage(const std::string& heading, const std::string& shipped, Reader read) {
-  const auto rows = Table(Read("docs/configs.md"), heading);
+void ExpectConfigPage(const std::string& page, const std::string& heading, const std::string& shipped, Reader read,
+                      const std::vector<std::string>& paths = {}) {
+  const auto rows = Table(Read(page), heading);
   ASSERT_GE(rows.size(), 5u) << heading;
-  const YAML::Node file = YAML::LoadFile(std::string(STEMCUT_SOURCE_DIR) + "/" + shipped);
-  std::vector<std::string> in_file, on_page;
+  const std::string shipped_path = std::string(STEMCUT_SOURCE_DIR) + "/" + shipped;
+  YAML::Node file = YAML::LoadFile(shipped_path);
+  for (const std::string& key : paths) {
+    YAML::Node node = file;
+    size_t start = 0;
+    for (size_t dot; (dot = key.find('.', start)) != std::string::npos; start = dot + 1) {
+      node.reset(node[key.substr(start, dot - start)]);
+    }
+    const std::string leaf = key.substr(start);
+    node[leaf] = (std::filesystem::path(shipped_path).parent_path() / node[leaf].as<std::string>()).string();
+  }
+  std::set<std::string> in_file, on_page;
   KeyPaths(file, "", &in_file);
-  for (const auto& row : rows) on_page.push_back(row.at(0));
-  std::sort(in_file.begin(), in_file.end());
-  std::vector<std::string> sorted_page = on_page;
-  std::sort(sorted_page.begin(), sorted_page.end());
-  EXPECT_EQ(sorted_page, in_file) << heading;
+  for (const auto& row : rows) on_page.insert(row.at(0));
+  EXPECT_EQ(on_page, in_file) << heading;
   const auto dir = stemcut::testing::ScratchDir("configs_page");
   for (const auto& row : rows) {
     const std::string& key = row.at(0);
     YAML::Node copy = YAML::Clone(file);
-    const size_t dot = key.find('.');
-    if (dot == std::string::npos) {
-      copy.remove(key);
-    } else {
-      YAML::Node section = copy[key.substr(0, dot)];
-      section.remove(key.substr(dot + 1));
-    }
+    RemoveKey(copy, key);
+    std::string named = key;
+    if (const size_t at = named.find("[]"); at != std::string::npos) named.replace(at, 2, "[0]");
     YAML::Emitter emitter;
     emitter << copy;
     const std::string path = stemcut::testing::WriteText(dir / "without.yaml", emitter.c_str());
@@ -292,7 +321,7 @@ void ExpectConfigPage(const std::string& heading, const std::string& shipped, Re
       EXPECT_FALSE(required) << key << " is required on the page, but the reader reads a file without it";
     } catch (const InputError& e) {
       EXPECT_TRUE(required) << key << " is optional on the page, but: " << e.what();
-      EXPECT_NE(std::string(e.what()).find("'" + key + "'"), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("'" + named + "'"), std::string::npos) << e.what();
     }
   }
   YAML::Node extra = YAML::Clone(file);
@@ -303,12 +332,18 @@ void ExpectConfigPage(const std::string& heading, const std::string& shipped, Re
 }
 
 TEST(ConfigsPage, OpticsKeysAreTheReadersKeys) {
-  ExpectConfigPage("## optics.yaml", "data/config/optics.yaml", [](const std::string& p) { tune::ReadOpticsConfig(p); });
+  ExpectConfigPage("docs/configs.md", "## optics.yaml", "data/config/optics.yaml",
+                   [](const std::string& p) { tune::ReadOpticsConfig(p); });
 }
 
 TEST(ConfigsPage, HarvesterKeysAreTheReadersKeys) {
-  ExpectConfigPage("## harvester.yaml", "data/config/harvester.yaml",
+  ExpectConfigPage("docs/configs.md", "## harvester.yaml", "data/config/harvester.yaml",
                    [](const std::string& p) { tune::ReadHarvesterConfig(p); });
+}
+
+TEST(ScenePage, EveryKeyOfTheSceneReader) {
+  ExpectConfigPage("docs/scene.md", "## Keys", "data/sim/scene.yaml", [](const std::string& p) { sim::LoadScene(p); },
+                   {"params", "tuned_params", "cut_time.curve"});
 }
 
 // data/README.md: the column and experiment tables, as the vocabulary has them.

@@ -107,6 +107,12 @@ Scene ReadScene(const std::string& path) {
   const YAML::Node gantry = root["gantry"];
   if (!gantry || !gantry.IsMap()) throw InputError(InFile(path), "missing 'gantry' (axis speed and acceleration limits)");
   CheckYamlKeys(path, gantry, "gantry.", {"max_speed_mm_s", "max_accel_mm_s2", "start_mm", "in_position_tolerance_mm"});
+  for (const char* key : {"max_speed_mm_s", "max_accel_mm_s2"}) {
+    if (!gantry[key]) {
+      throw InputError(YamlWhere(path, gantry, "gantry"),
+                       std::string("missing 'gantry.") + key + "' (a list of 3 numbers [x, y, z])");
+    }
+  }
   float speed[3], accel[3];
   Triple(path, gantry["max_speed_mm_s"], "gantry.max_speed_mm_s", true, speed);
   Triple(path, gantry["max_accel_mm_s2"], "gantry.max_accel_mm_s2", true, accel);
