@@ -84,7 +84,8 @@ int TabulateMain(std::vector<std::string> args, Context& ctx) {
   AddFormatOption(app, &options.format,
                   {OutputFormat::kCsv, OutputFormat::kJson, OutputFormat::kMd});
   app.add_flag("--per-trial", options.per_trial,
-               "csv/json: also list every trial with its derived quantities");
+               "Every trial with its derived quantities: json adds them beside the summary; csv writes one row "
+               "per trial instead of per setting (a CSV holds one table)");
   app.add_option("-o,--output", options.output,
                  "Write to this file (atomically) instead of stdout");
   if (int rc = ParseArgs(app, std::move(args), ctx); rc >= 0) return rc;
