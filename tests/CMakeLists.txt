@@ -185,11 +185,13 @@ if(STEMCUT_FIRMWARE_ENABLED)
     # The independent link client and safety checker (written from
     # docs/link-protocol.md and docs/firmware.md alone): stop bursts during a
     # cut and a randomised session against the serve image, judged from the
-    # plant's trace.
+    # plant's trace. One fixed seed here (the one whose session once drew a
+    # "broken" header that the schema had made valid); bench/oracle_soak.sh
+    # runs many.
     add_test(NAME firmware.qemu_oracle
              COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/firmware/qemu_oracle.sh ${STEMCUT_QEMU}
                      ${STEMCUT_FIRMWARE_DIR}/stemcut-fw-serve.elf ${PROJECT_SOURCE_DIR}/data/sim/scene.yaml
-                     ${CMAKE_CURRENT_BINARY_DIR}/qemu_oracle --seconds 20)
+                     ${CMAKE_CURRENT_BINARY_DIR}/qemu_oracle --seconds 20 --seed 56232)
     set_tests_properties(firmware.qemu_harvest firmware.qemu_push firmware.qemu_watchdog firmware.qemu_link_harvest
                          firmware.qemu_localized_harvest firmware.qemu_oracle PROPERTIES TIMEOUT 180)
     # The checker's session runs in real time against a host that waits on

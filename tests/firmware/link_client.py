@@ -451,10 +451,13 @@ def header_defect_blob(rng, params, kind):
     if kind == "magic":
         return encode_blob(params, magic=b"SCP2"), (BLOB_BAD_MAGIC, NONE, NONE)
     if kind == "version":
-        return encode_blob(params, version=rng.choice([0, 2, 7])), (BLOB_BAD_VERSION, NONE, NONE)
+        # any version but the schema's (0, the one before, the one after, far off)
+        wrong = [v for v in (0, BLOB_VERSION - 1, BLOB_VERSION + 1, 7) if v != BLOB_VERSION]
+        return encode_blob(params, version=rng.choice(wrong)), (BLOB_BAD_VERSION, NONE, NONE)
     if kind == "length":
-        # a header length that is not the schema's, the bytes to match it
-        n = rng.choice([58, 60])
+        # a header length that is not the schema's (one short, one long), the
+        # bytes to match it
+        n = rng.choice([BLOB_PAYLOAD_LEN - 1, BLOB_PAYLOAD_LEN + 1])
         good = encode_blob(params)
         data = good[:4] + struct.pack("<HH", BLOB_VERSION, n)
         payload = good[8:8 + BLOB_PAYLOAD_LEN]
@@ -776,8 +779,14 @@ def self_test():
     e = dict(base, expected_cut_time_s=f32(2.5), laser_on_time_limit_s=f32(2.5))
     check(check_params(e) is None, "expected == limit")
     for kind, st_ in (("magic", 3), ("version", 4), ("length", 5)):
-        hb, exp = header_defect_blob(rng, base, kind)
-        check(exp[0] == st_ and struct.unpack("<I", hb[-4:])[0] == crc32(hb[:-4]), "header " + kind)
+        for _ in range(40):  # every draw, not one: each must really be broken
+            hb, exp = header_defect_blob(rng, base, kind)
+            check(exp[0] == st_ and struct.unpack("<I", hb[-4:])[0] == crc32(hb[:-4]), "header " + kind)
+            mg = hb[0:4]
+            ver, ln = struct.unpack("<HH", hb[4:8])
+            check(mg != BLOB_MAGIC or ver != BLOB_VERSION or ln != BLOB_PAYLOAD_LEN,
+                  "header %s defect draws a valid header (%s %d %d)" % (kind, mg, ver, ln))
+            check(kind != "length" or len(hb) == 8 + ln + 4, "header length matches its bytes")
     # trace lines
     t = parse_trace_line("T 1234 L1 S120 B010 I1 A1 400 1250 2380")
     check((t.ms, t.laser, t.servo, t.beams, t.interlock, t.rest) == (1234, 1, 120, (0, 1, 0), 1, 1), "T line")
