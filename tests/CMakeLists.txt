@@ -137,7 +137,20 @@ foreach(study paper synthetic)
                    ${PROJECT_SOURCE_DIR}/reports/${study}/index.html
                    ${CMAKE_CURRENT_BINARY_DIR}/artifacts/first_screen_${study}.png)
   set_tests_properties(report.first_screen_${study} PROPERTIES TIMEOUT 120)
+  # Every figure as Chromium draws it: one visible glyph per data point (the
+  # count read from the figure's input tables), legends inside their plot
+  # area with no point under them, no shared id.
+  add_test(NAME report.figures_${study}
+           COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/study/figures_in_browser.py
+                   ${PROJECT_SOURCE_DIR}/reports/${study} ${PROJECT_SOURCE_DIR}/fits/${study})
+  set_tests_properties(report.figures_${study} PROPERTIES TIMEOUT 120)
 endforeach()
+# The figure checker reports a missing point, a legend out of place and a
+# shared id when the page is broken in the browser.
+add_test(NAME report.figures_checker_catches
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/study/figures_in_browser.py
+                 ${PROJECT_SOURCE_DIR}/reports/paper ${PROJECT_SOURCE_DIR}/fits/paper --tamper)
+set_tests_properties(report.figures_checker_catches PROPERTIES TIMEOUT 120)
 stemcut_add_test(NAME controller_test SOURCES controller/param_store_test.cc controller/controller_test.cc
                  controller/link_test.cc
                  DEPS stemcut::controller)

@@ -28,9 +28,19 @@ cd "$work/elsewhere"
 grep -q "$root/usr/share/stemcut/data/sim/scene.yaml" <("$root/usr/bin/stemcut" sim) || fail "sim scene not the installed one"
 "$root/usr/bin/stemcut" run "$root/usr/share/stemcut/data/studies/paper/study.yaml" --fits-dir out/fits \
   --reports-dir out/reports --no-cache 2> run.log || { cat run.log; fail "installed stemcut run"; }
-# The same fit, and the same parameter values (the provenance hash differs:
-# it covers the inputs' paths, relative to where the outputs went).
-cmp -s out/fits/joint.json "$src/fits/paper/joint.json" || fail "installed run's joint.json differs from fits/paper"
+# The same fit, and the same parameter values. The inputs' paths differ (each
+# output names its inputs from its own folder), and so does the provenance
+# hash, which covers them.
+without_inputs() { python3 -c 'import json,sys; d=json.load(open(sys.argv[1])); d.pop("inputs"); print(json.dumps(d, sort_keys=True))' "$1"; }
+[ "$(without_inputs out/fits/joint.json)" = "$(without_inputs "$src/fits/paper/joint.json")" ] \
+  || fail "installed run's joint.json differs from fits/paper (inputs aside)"
+python3 - out/fits/joint.json <<'PY' || fail "installed run's joint.json names an input that is not there"
+import json, os, sys
+f = sys.argv[1]
+for p in json.load(open(f))["inputs"]:
+    if not os.path.isfile(os.path.join(os.path.dirname(f), p)):
+        sys.exit("no %s from %s" % (p, f))
+PY
 diff <(grep -v '"provenance"' out/fits/params.json) <(grep -v '"provenance"' "$src/fits/paper/params.json") \
   || fail "installed run's params.json values differ from fits/paper"
 test -s out/reports/index.html || fail "no report"

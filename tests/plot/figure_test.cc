@@ -1,9 +1,11 @@
 // Figures, judged from the SVG they render: stacked panels share one x axis
 // (a vertical marker at the same x stands at the same pixel column in every
 // panel, whatever each panel's data span), ids are prefixed with everything
-// that refers to them, and points do not sit on the frame.
+// that refers to them, points do not sit on the frame, and the SVG keeps the
+// figure's structure (panels, frame, series, legend) with one glyph per point.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <regex>
 #include <set>
 #include <string>
@@ -105,6 +107,78 @@ TEST(Figure, IdPrefixReachesEveryIdAndReference) {
   EXPECT_GT(references, 0);
   f.svg_id_prefix = "a b";
   EXPECT_THROW(RenderSvg(f), std::invalid_argument);
+}
+
+// The <g ...> opening tag, and the text up to its matching </g>, of each
+// group whose class is `cls`, in document order.
+std::vector<std::pair<std::string, std::string>> Groups(const std::string& svg, const std::string& cls) {
+  std::vector<std::pair<std::string, std::string>> out;
+  const std::string opener = "<g class=\"" + cls + "\"";
+  for (size_t at = svg.find(opener); at != std::string::npos; at = svg.find(opener, at + 1)) {
+    const size_t tag_end = svg.find('>', at);
+    int depth = 0;
+    size_t i = at;
+    for (;;) {
+      const size_t open = svg.find("<g", i + 1), close = svg.find("</g>", i + 1);
+      if (close == std::string::npos) return out;  // unbalanced: the caller's counts fail
+      if (open < close && (svg[open + 2] == ' ' || svg[open + 2] == '\n' || svg[open + 2] == '>')) {
+        ++depth, i = open;
+      } else if (depth-- == 0) {
+        out.emplace_back(svg.substr(at, tag_end + 1 - at), svg.substr(tag_end + 1, close - tag_end - 1));
+        break;
+      } else {
+        i = close;
+      }
+    }
+  }
+  return out;
+}
+
+size_t Count(const std::string& text, const std::string& what) {
+  size_t n = 0;
+  for (size_t at = text.find(what); at != std::string::npos; at = text.find(what, at + 1)) ++n;
+  return n;
+}
+
+TEST(Figure, SvgKeepsPanelsSeriesAndLegendAsGroupsWithOneGlyphPerPoint) {
+  Figure f = TwoPanels();
+  Series pts;
+  pts.label = "trials & means";  // escaped in its attribute
+  pts.style = Series::Style::kPoints;
+  pts.x = {1.0, 2.0, NAN, 4.0, 5.0};
+  pts.y = {1.2, 1.4, 1.5, NAN, 1.9};  // two points have a non-finite coordinate: 3 drawn
+  f.panels[0].series.push_back(pts);
+  Series both;
+  both.name = "residuals";  // not in the legend, named all the same
+  both.style = Series::Style::kLinePoints;
+  both.x = {6.0, 8.0, 9.0, 10.0};
+  both.y = {0.1, -0.2, 0.0, 0.3};
+  f.panels[1].series.push_back(both);
+  const std::string svg = RenderSvg(f);
+  EXPECT_EQ(Count(svg, "<g"), Count(svg, "</g>")) << "groups balanced";
+  EXPECT_EQ(Count(svg, "&#x73;&#x74;&#x65;&#x6d;"), 0u) << "no sentinel text is left";
+  ASSERT_EQ(Groups(svg, "panel").size(), 2u);
+  ASSERT_EQ(Groups(svg, "frame").size(), 2u);
+  for (const auto& [tag, inside] : Groups(svg, "frame")) {
+    EXPECT_EQ(Count(inside, "<polyline"), 4u) << "the frame is the plot area's four edges alone";
+  }
+  const auto series = Groups(svg, "series");
+  ASSERT_EQ(series.size(), 4u);  // a, pts; b, both
+  EXPECT_NE(series[1].first.find("data-name=\"trials &amp; means\" data-style=\"points\""), std::string::npos)
+      << series[1].first;
+  EXPECT_EQ(Count(series[1].second, "&#x25cf;"), 3u) << "one glyph per finite point";
+  EXPECT_EQ(Count(series[1].second, "<polyline"), 0u) << "points only";
+  EXPECT_NE(series[3].first.find("data-name=\"residuals\" data-style=\"line-points\""), std::string::npos);
+  EXPECT_EQ(Count(series[3].second, "&#x25cf;"), 4u);
+  EXPECT_GE(Count(series[3].second, "<polyline"), 1u);
+  EXPECT_EQ(Count(series[0].second, "&#x25cf;"), 0u) << "a line has no glyphs";
+  const auto legends = Groups(svg, "legend");
+  ASSERT_EQ(legends.size(), 1u) << "only the top panel has a labelled series";
+  EXPECT_NE(legends[0].second.find("&#x74;&#x72;&#x69;&#x61;&#x6c;&#x73;"), std::string::npos) << "'trials' in it";
+  // The panel groups hold their own series.
+  EXPECT_EQ(Count(Groups(svg, "panel")[1].second, "class=\"series\""), 2u);
+  // PNG: the same figure renders (no sentinel reaches it).
+  EXPECT_EQ(RenderPng(f).substr(1, 3), "PNG");
 }
 
 }  // namespace

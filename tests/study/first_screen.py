@@ -32,14 +32,7 @@ def main():
     profile = tempfile.mkdtemp(prefix="first_screen_")
     chrome = DevTools(profile)
     try:
-        targets = chrome.call("Target.getTargets")["targetInfos"]
-        page = next(t for t in targets if t["type"] == "page")
-        chrome.session = chrome.call("Target.attachToTarget", targetId=page["targetId"], flatten=True)["sessionId"]
-        chrome.call("Emulation.setDeviceMetricsOverride", width=WIDTH, height=HEIGHT, deviceScaleFactor=1,
-                    mobile=False)
-        chrome.call("Page.enable")
-        chrome.call("Page.navigate", url="file://" + report)
-        chrome.wait_event("Page.loadEventFired")
+        chrome.open_page(report, WIDTH, HEIGHT)
         layout = chrome.evaluate("""(() => {
           const h = [...document.querySelectorAll('h2')].find(e => e.textContent.trim() === 'Summary');
           if (!h) return null;

@@ -95,6 +95,18 @@ class DevTools:
                     return self.events.pop(i)["params"]
             self.events.append(self._read_message(deadline))
 
+    def open_page(self, path, width, height):
+        """Attach to the browser's page, lay it out at width x height CSS
+        pixels (scale 1) and load the file at `path`."""
+        targets = self.call("Target.getTargets")["targetInfos"]
+        page = next(t for t in targets if t["type"] == "page")
+        self.session = self.call("Target.attachToTarget", targetId=page["targetId"], flatten=True)["sessionId"]
+        self.call("Emulation.setDeviceMetricsOverride", width=width, height=height, deviceScaleFactor=1,
+                  mobile=False)
+        self.call("Page.enable")
+        self.call("Page.navigate", url="file://" + os.path.abspath(path))
+        self.wait_event("Page.loadEventFired")
+
     def evaluate(self, expression):
         result = self.call("Runtime.evaluate", expression=expression, returnByValue=True)
         if "exceptionDetails" in result:

@@ -11,11 +11,13 @@
 #include <atomic>
 #include <cmath>
 #include <filesystem>
+#include <map>
 #include <mutex>
 #include <stdexcept>
 #include <unistd.h>
 
 #include "stemcut/core/atomic_file.h"
+#include "stemcut/core/output_table.h"
 
 namespace stemcut::plot {
 namespace {
@@ -118,6 +120,83 @@ void YRange(const Panel& p, double* y0, double* y1) {
   if (*y1 <= *y0) *y1 = *y0 + 1;
 }
 
+// Groups in the SVG. PLplot's SVG driver writes one flat list of elements.
+// To keep the figure's structure, Open and Close draw a sentinel text,
+// "stemcutmark<k>", where a group opens or closes, and Apply replaces each
+// sentinel's element (PLplot wraps every text in a <g clip-path=…> of its
+// own) with the tag k stands for. Only the SVG gets sentinels.
+class SvgGroups {
+ public:
+  explicit SvgGroups(bool enabled) : enabled_(enabled) {}
+
+  // `cls` and `attributes` (name, value pairs) of the new <g>.
+  void Open(plstream& pls, const std::string& cls,
+            const std::vector<std::pair<std::string, std::string>>& attributes = {}) {
+    std::string tag = "<g class=\"" + HtmlEscape(cls) + "\"";
+    for (const auto& [name, value] : attributes) tag += " " + name + "=\"" + HtmlEscape(value) + "\"";
+    Mark(pls, tag + ">");
+  }
+  void Close(plstream& pls) { Mark(pls, "</g>"); }
+
+  std::string Apply(std::string svg) const {
+    size_t from = 0;
+    for (size_t k = 0; k < marks_.size(); ++k) {
+      std::string encoded;
+      for (char c : Sentinel(k)) encoded += fmt_hex(c);
+      encoded += "</tspan>";
+      const size_t at = svg.find(encoded, from);
+      const size_t start = at == std::string::npos ? at : svg.rfind("<g", at);
+      const size_t end = at == std::string::npos ? at : svg.find("</g>", at);
+      if (start == std::string::npos || end == std::string::npos || start < from) {
+        throw std::logic_error("figure: PLplot's SVG has no element for group mark " + std::to_string(k));
+      }
+      svg.replace(start, end + 4 - start, marks_[k]);
+      from = start + marks_[k].size();
+    }
+    return svg;
+  }
+
+ private:
+  static std::string Sentinel(size_t k) { return "stemcutmark" + std::to_string(k); }
+  // How PLplot's SVG driver writes a character: &#x<lowercase hex>;.
+  static std::string fmt_hex(char c) {
+    static constexpr char kHex[] = "0123456789abcdef";
+    const auto u = static_cast<unsigned char>(c);
+    std::string s = "&#x";
+    if (u >= 16) s += kHex[u >> 4];
+    s += kHex[u & 15];
+    return s + ";";
+  }
+  void Mark(plstream& pls, std::string replacement) {
+    if (!enabled_) return;
+    // At the middle of the current window: inside any clip PLplot applies.
+    PLFLT x0, x1, y0, y1;
+    pls.gvpw(x0, x1, y0, y1);
+    pls.ptex(0.5 * (x0 + x1), 0.5 * (y0 + y1), 1.0, 0.0, 0.0, Sentinel(marks_.size()).c_str());
+    marks_.push_back(std::move(replacement));
+  }
+
+  bool enabled_;
+  std::vector<std::string> marks_;
+};
+
+// The glyph drawn at each point (and in the legend): one <text> per point in
+// the SVG, so that what is drawn can be counted.
+constexpr const char* kPointGlyph = "\u25CF";  // ●, black circle
+constexpr double kPointGlyphScale = 0.45;       // of the default character height
+// Character heights (of PLplot's default): axes and titles, marker and legend labels.
+constexpr double kTextScale = 0.85;
+constexpr double kSmallTextScale = 0.7;
+
+const char* StyleName(Series::Style s) {
+  switch (s) {
+    case Series::Style::kLine: return "line";
+    case Series::Style::kPoints: return "points";
+    case Series::Style::kLinePoints: return "line-points";
+  }
+  return "line";
+}
+
 // Draws `x`, `y` as polylines broken at non-finite values.
 void Polyline(plstream& pls, const std::vector<double>& x, const std::vector<double>& y) {
   std::vector<PLFLT> px, py;
@@ -138,42 +217,129 @@ void Polyline(plstream& pls, const std::vector<double>& x, const std::vector<dou
 }
 
 
-// The inside corner of the plot area the legend covers the fewest data
-// points in, as PLplot position flags: top right, top left, bottom right,
-// bottom left, in that order of preference. The legend is taken to fill
-// `width` × `height` of the plot area (fractions).
-PLINT LegendCorner(const Panel& p, double x0, double x1, double y0, double y1, double width, double height) {
+// A legend's size, as fractions of its panel's plot area, as PLplot drew it.
+struct LegendSize {
+  bool drawn = false;
+  double width = 0.0, height = 0.0;
+};
+
+// The legend's inset from the frame (fractions of the plot area).
+constexpr double kLegendInsetX = 0.015, kLegendInsetY = 0.03;
+
+// Where a legend goes: one of the plot area's inside corners, and the top of
+// the panel's y range.
+//
+// The legend fills `width` × `height` of the plot area at a corner, inset
+// from the frame. The corner chosen hides the fewest data points (a point of
+// a series, an error bar's end), then the fewest samples of lines and bands,
+// preferring top right, top left, bottom right, bottom left. When every
+// corner would hide something and the panel's y range is its data's (not
+// set by the caller), the range grows upward until a top corner hides
+// nothing: headroom above the data for the legend. Growth stops at 2.5 times
+// the range; beyond it, only the points are kept clear, and beyond that the
+// corner hiding the fewest is taken as it is.
+struct LegendPlace {
+  PLINT corner;
+  double y1;
+};
+
+LegendPlace PlaceLegend(const Panel& p, double x0, double x1, double y0, double y1, double width, double height) {
   static constexpr PLINT kCorners[] = {PL_POSITION_TOP | PL_POSITION_RIGHT, PL_POSITION_TOP | PL_POSITION_LEFT,
                                        PL_POSITION_BOTTOM | PL_POSITION_RIGHT, PL_POSITION_BOTTOM | PL_POSITION_LEFT};
-  PLINT best = kCorners[0];
-  size_t fewest = SIZE_MAX;
-  for (PLINT corner : kCorners) {
-    const bool right = corner & PL_POSITION_RIGHT, top = corner & PL_POSITION_TOP;
-    size_t covered = 0;
-    auto count = [&](const std::vector<double>& xs, const std::vector<double>& ys) {
-      for (size_t i = 0; i < xs.size() && i < ys.size(); ++i) {
-        const double u = (xs[i] - x0) / (x1 - x0), v = (ys[i] - y0) / (y1 - y0);
-        if (!std::isfinite(u) || !std::isfinite(v)) continue;
-        const bool in_x = right ? u >= 1.0 - width : u <= width;
-        const bool in_y = top ? v >= 1.0 - height : v <= height;
-        covered += in_x && in_y;
+  const double span_x = width + kLegendInsetX, span_y = height + kLegendInsetY;
+  // Every sample, in plot-area fractions, with whether it is a point.
+  struct Sample {
+    double u, v;
+    bool point;
+    bool fixed = false;  // a marker's label: stays where it is in the plot area whatever the range
+  };
+  std::vector<Sample> samples;
+  auto take = [&](const std::vector<double>& xs, const std::vector<double>& ys, bool point) {
+    for (size_t i = 0; i < xs.size() && i < ys.size(); ++i) {
+      const double u = (xs[i] - x0) / (x1 - x0), v = (ys[i] - y0) / (y1 - y0);
+      if (std::isfinite(u) && std::isfinite(v) && u >= 0.0 && u <= 1.0 && v >= 0.0 && v <= 1.0) {
+        samples.push_back({u, v, point});
       }
-    };
-    for (const Series& s : p.series) count(s.x, s.y);
-    for (const ErrorBars& e : p.error_bars) count(e.x, e.lo), count(e.x, e.hi);
-    for (const Band& b : p.bands) count(b.x, b.lo), count(b.x, b.hi);
-    if (covered < fewest) fewest = covered, best = corner;
+    }
+  };
+  for (const Series& s : p.series) take(s.x, s.y, s.style != Series::Style::kLine);
+  for (const ErrorBars& e : p.error_bars) take(e.x, e.lo, true), take(e.x, e.hi, true);
+  for (const Band& b : p.bands) take(b.x, b.lo, false), take(b.x, b.hi, false);
+  for (const Marker& m : p.markers) {  // a vertical marker's label, near the top (see DrawPanel)
+    const double u = (m.at - x0) / (x1 - x0);
+    if (m.axis == Marker::Axis::kVertical && !m.label.empty() && u >= 0.0 && u <= 1.0) {
+      samples.push_back({u, 0.95, true, true});
+      samples.push_back({u + 0.03, 0.95, true, true});
+    }
   }
-  return best;
+  auto in_x = [&](PLINT corner, const Sample& s) {
+    return (corner & PL_POSITION_RIGHT) ? s.u >= 1.0 - span_x : s.u <= span_x;
+  };
+  PLINT best = kCorners[0];
+  std::pair<size_t, size_t> fewest{SIZE_MAX, SIZE_MAX};  // points, then line samples
+  for (PLINT corner : kCorners) {
+    std::pair<size_t, size_t> hidden{0, 0};
+    for (const Sample& s : samples) {
+      const bool in_y = (corner & PL_POSITION_TOP) ? s.v >= 1.0 - span_y : s.v <= span_y;
+      if (in_x(corner, s) && in_y) (s.point ? hidden.first : hidden.second)++;
+    }
+    if (hidden < fewest) fewest = hidden, best = corner;
+  }
+  if (fewest == std::pair<size_t, size_t>{0, 0} || p.y_max || span_y >= 0.6) return {best, y1};
+  // Headroom: the top of the range at which a top corner hides nothing.
+  constexpr double kMaxGrowth = 2.5;
+  for (bool lines_too : {true, false}) {
+    double lowest = INFINITY;
+    PLINT chosen = kCorners[0];
+    for (PLINT corner : {kCorners[0], kCorners[1]}) {
+      double top = y1;
+      for (const Sample& s : samples) {
+        if (!in_x(corner, s) || !(s.point || lines_too)) continue;
+        if (s.fixed) top = INFINITY;  // headroom cannot clear a label that moves with the frame
+        const double y = y0 + s.v * (y1 - y0);
+        top = std::max(top, y0 + (y - y0) / (1.0 - span_y - 0.02));
+      }
+      if (top < lowest) lowest = top, chosen = corner;
+    }
+    if (lowest - y0 <= kMaxGrowth * (y1 - y0)) return {chosen, lowest};
+  }
+  return {best, y1};
 }
 
-void DrawPanel(plstream& pls, const Figure& f, const Panel& p, double vy0, double vy1, bool last) {
+// Draws panel `index` of `f` in the page's band [vy0, vy1]. `known` is the
+// size its legend was drawn at in a first pass (not drawn: unknown, and
+// estimated); the size it is drawn at now goes to `*measured`.
+void DrawPanel(plstream& pls, SvgGroups& groups, const Figure& f, int index, double vy0, double vy1, bool last,
+               const LegendSize& known, LegendSize* measured) {
+  const Panel& p = f.panels[static_cast<size_t>(index)];
   double x0, x1, y0, y1;
   SharedXRange(f, &x0, &x1);
   YRange(p, &y0, &y1);
   constexpr double kLeft = 0.10, kRight = 0.96;
+  const double page_h = f.height_px > 0 ? f.height_px : 90 + 200 * std::max<size_t>(1, f.panels.size());
+  // The legend's entries and its place, before anything is drawn: headroom
+  // for it changes the y range.
+  size_t entries = 0, longest = 0;
+  for (const Band& b : p.bands) {
+    if (!b.label.empty()) ++entries, longest = std::max(longest, b.label.size());
+  }
+  for (const Series& s : p.series) {
+    if (!s.label.empty()) ++entries, longest = std::max(longest, s.label.size());
+  }
+  constexpr int columns = 1;
+  LegendPlace place{PL_POSITION_TOP | PL_POSITION_RIGHT, y1};
+  if (entries > 0) {
+    double width = known.width, height = known.height;
+    if (!known.drawn) {  // about 0.0085 of the page width per character, 14 px per row
+      width = columns * (0.07 + 0.0085 * static_cast<double>(longest) * 900.0 / f.width_px) / (kRight - kLeft);
+      height = (14.0 * static_cast<double>((entries + columns - 1) / columns) + 10.0) / (page_h * (vy1 - vy0));
+    }
+    place = PlaceLegend(p, x0, x1, y0, y1, std::min(width, 0.9), std::min(height, 0.9));
+    y1 = place.y1;
+  }
   pls.vpor(kLeft, kRight, vy0, vy1);
   pls.wind(x0, x1, y0, y1);
+  groups.Open(pls, "panel", {{"data-panel", std::to_string(index)}, {"data-title", p.title}});
   std::vector<std::pair<std::string, const Series*>> legend;
   std::vector<const Band*> band_legend;
   for (const Band& b : p.bands) {
@@ -193,6 +359,9 @@ void DrawPanel(plstream& pls, const Figure& f, const Panel& p, double vy0, doubl
   pls.col0(1);
   pls.width(1.0);
   pls.lsty(1);
+  groups.Open(pls, "frame");  // the plot area's box alone
+  pls.box("bc", 0.0, 0, "bc", 0.0, 0);
+  groups.Close(pls);
   pls.box(last ? "bcnst" : "bcst", 0.0, 0, "bcnstv", 0.0, 0);  // x numbers under the last panel only
   pls.lab(last ? f.x_label.c_str() : "", p.y_label.c_str(), "");
   if (!p.title.empty()) pls.mtex("t", 0.8, 0.0, 0.0, p.title.c_str());
@@ -208,6 +377,7 @@ void DrawPanel(plstream& pls, const Figure& f, const Panel& p, double vy0, doubl
     if (!x.empty()) pls.erry(static_cast<PLINT>(x.size()), x.data(), lo.data(), hi.data());
   }
   for (const Series& s : p.series) {
+    groups.Open(pls, "series", {{"data-name", s.name.empty() ? s.label : s.name}, {"data-style", StyleName(s.style)}});
     pls.col0(Index(s.color));
     pls.width(s.line_width);
     pls.lsty(s.dashed ? 2 : 1);
@@ -218,11 +388,34 @@ void DrawPanel(plstream& pls, const Figure& f, const Panel& p, double vy0, doubl
         if (std::isfinite(s.x[i]) && std::isfinite(s.y[i])) px.push_back(s.x[i]), py.push_back(s.y[i]);
       }
       pls.lsty(1);
-      if (!px.empty()) pls.poin(static_cast<PLINT>(px.size()), px.data(), py.data(), 17);
+      pls.schr(0, kPointGlyphScale);
+      if (!px.empty()) pls.string(static_cast<PLINT>(px.size()), px.data(), py.data(), kPointGlyph);
+      pls.schr(0, kTextScale);
     }
+    groups.Close(pls);
     if (!s.label.empty()) legend.emplace_back(s.label, &s);
   }
   pls.lsty(1);
+  // Vertical markers' labels sit near the top, right of their line; a label
+  // that would run into the one before it (left to right) goes a row lower.
+  std::vector<const Marker*> labelled;
+  for (const Marker& m : p.markers) {
+    if (m.axis == Marker::Axis::kVertical && !m.label.empty() && std::isfinite(m.at)) labelled.push_back(&m);
+  }
+  std::sort(labelled.begin(), labelled.end(), [](const Marker* a, const Marker* b) { return a->at < b->at; });
+  std::map<const Marker*, int> label_row;
+  {
+    std::vector<double> row_end;  // per row, the right end of its last label (plot-area fraction)
+    for (const Marker* m : labelled) {
+      const double u = (m->at - x0) / (x1 - x0) + 0.006;
+      const double w = 0.008 * static_cast<double>(m->label.size()) * 900.0 / f.width_px / (kRight - kLeft);
+      size_t row = 0;
+      while (row < row_end.size() && row_end[row] > u) ++row;
+      if (row == row_end.size()) row_end.push_back(0.0);
+      row_end[row] = u + w + 0.01;
+      label_row[m] = static_cast<int>(row);
+    }
+  }
   for (const Marker& m : p.markers) {
     if (!std::isfinite(m.at)) continue;
     pls.col0(Index(m.color));
@@ -237,17 +430,18 @@ void DrawPanel(plstream& pls, const Figure& f, const Panel& p, double vy0, doubl
     pls.line(2, x, y);
     pls.lsty(1);
     if (!m.label.empty()) {
-      pls.schr(0, 0.7);
+      pls.schr(0, kSmallTextScale);
       if (m.axis == Marker::Axis::kVertical) {
-        pls.ptex(m.at, y1 - 0.04 * (y1 - y0), 0.0, -1.0, -0.05, m.label.c_str());
+        const double row_height = 16.0 / (page_h * (vy1 - vy0));  // of the plot area
+        pls.ptex(m.at + 0.006 * (x1 - x0), y1 - (0.05 + row_height * label_row[&m]) * (y1 - y0), 1.0, 0.0, 0.0,
+                 m.label.c_str());
       } else {
-        pls.ptex(x1, m.at + 0.02 * (y1 - y0), 1.0, 0.0, 1.0, m.label.c_str());
+        pls.ptex(x1 - 0.005 * (x1 - x0), m.at + 0.02 * (y1 - y0), 1.0, 0.0, 1.0, m.label.c_str());
       }
-      pls.schr(0, 1.0);
+      pls.schr(0, kTextScale);
     }
   }
-  // The legend inside the plot area, in the corner with the least data.
-  const int entries = static_cast<int>(legend.size() + band_legend.size());
+  // The legend inside the plot area, at the place chosen above.
   if (entries > 0) {
     std::vector<PLINT> opts, text_colors, line_colors, line_styles, symbol_colors, symbol_numbers,
         box_colors, box_patterns;
@@ -273,40 +467,40 @@ void DrawPanel(plstream& pls, const Figure& f, const Panel& p, double vy0, doubl
       line_widths.push_back(s->line_width);
       symbol_colors.push_back(Index(s->color));
       symbol_numbers.push_back(1);
-      symbol_scales.push_back(1.0);
-      symbols.push_back("#(850)");
+      symbol_scales.push_back(0.7 * kPointGlyphScale / kSmallTextScale);  // as large as in the plot
+      symbols.push_back(kPointGlyph);
     }
-    for (int i = 0; i < entries; ++i) {
+    for (size_t i = 0; i < entries; ++i) {
       text_colors.push_back(1);
       box_patterns.push_back(0);
       box_scales.push_back(0.8);
       box_line_widths.push_back(1.0);
     }
-    // Size, as a fraction of the plot area: about 0.0085 of the page width
-    // per character at the legend's text size, and one line per entry.
-    size_t longest = 0;
-    for (const char* t : texts) longest = std::max(longest, std::strlen(t));
-    const double page_h = f.height_px > 0 ? f.height_px : 90 + 200 * std::max<size_t>(1, f.panels.size());
-    const double width = (0.07 + 0.0085 * static_cast<double>(longest) * 900.0 / f.width_px) / (kRight - kLeft);
-    const double height = (16.0 * entries + 10.0) / (page_h * (vy1 - vy0));
-    const PLINT corner = LegendCorner(p, x0, x1, y0, y1, std::min(width, 0.9), std::min(height, 0.9));
     PLFLT lw = 0, lh = 0;
-    pls.schr(0, 0.7);
-    pls.legend(&lw, &lh, PL_LEGEND_BACKGROUND | PL_LEGEND_BOUNDING_BOX, corner | PL_POSITION_INSIDE, 0.015, 0.03,
-               0.06, 0, 1, 1, 0, 0, entries, opts.data(), 0.8, 0.9, 2.0, 0.0, text_colors.data(), texts.data(),
+    pls.schr(0, kSmallTextScale);
+    groups.Open(pls, "legend");
+    const auto n = static_cast<PLINT>(entries);
+    pls.legend(&lw, &lh, PL_LEGEND_BACKGROUND | PL_LEGEND_BOUNDING_BOX, place.corner | PL_POSITION_INSIDE,
+               kLegendInsetX, kLegendInsetY, 0.06, 0, 1, 1, (n + columns - 1) / columns, columns, n, opts.data(),
+               0.8, 0.8, 1.7, 0.0, text_colors.data(), texts.data(),
                box_colors.data(), box_patterns.data(), box_scales.data(), box_line_widths.data(),
                line_colors.data(), line_styles.data(), line_widths.data(), symbol_colors.data(),
                symbol_scales.data(), symbol_numbers.data(), symbols.data());
-    pls.schr(0, 1.0);
+    groups.Close(pls);
+    *measured = {true, lw, lh};
+    pls.schr(0, kTextScale);
   }
+  groups.Close(pls);  // the panel
 }
 
-std::string Render(const Figure& f, const char* device, const char* extension) {
-  std::lock_guard<std::mutex> lock(PlplotMutex());
+// One drawing of the figure on `device`; `legends` holds, per panel, the
+// size its legend was drawn at last time (not drawn: unknown), and is
+// updated.
+std::string RenderPass(const Figure& f, const char* device, std::vector<LegendSize>* legends) {
+  SvgGroups groups(std::strcmp(device, "svg") == 0);
   // PLplot writes to a file by name: an unlinked temporary file, named
   // through /proc/self/fd, so nothing is left behind whatever ends the
   // process (a kill included).
-  (void)extension;
   std::unique_ptr<FILE, int (*)(FILE*)> scratch(std::tmpfile(), &std::fclose);
   if (!scratch) throw std::runtime_error("cannot create a temporary file for a figure");
   const int fd = ::fileno(scratch.get());
@@ -328,13 +522,20 @@ std::string Render(const Figure& f, const char* device, const char* extension) {
     }
     pls.init();
     pls.adv(0);
-    pls.schr(0, 0.85);
+    pls.schr(0, kTextScale);
     const double top = 1.0 - 50.0 / height, bottom = 55.0 / height;
-    const double step = (top - bottom) / panels;
     const double gap = 30.0 / height;
+    double weights = 0.0;
+    for (const Panel& p : f.panels) weights += p.height_weight > 0.0 ? p.height_weight : 1.0;
+    double vy1 = top;
     for (int i = 0; i < static_cast<int>(f.panels.size()); ++i) {
-      const double vy1 = top - i * step, vy0 = top - (i + 1) * step + gap;
-      DrawPanel(pls, f, f.panels[i], vy0, vy1, i + 1 == static_cast<int>(f.panels.size()));
+      const double w = f.panels[static_cast<size_t>(i)].height_weight;
+      const double share = (top - bottom) * (w > 0.0 ? w : 1.0) / weights;
+      const double vy0 = vy1 - share + gap;
+      const LegendSize known = (*legends)[static_cast<size_t>(i)];
+      DrawPanel(pls, groups, f, i, vy0, vy1, i + 1 == static_cast<int>(f.panels.size()), known,
+                &(*legends)[static_cast<size_t>(i)]);
+      vy1 -= share;
     }
     if (!f.title.empty()) {
       pls.vpor(0.0, 1.0, 0.0, 1.0);
@@ -351,7 +552,18 @@ std::string Render(const Figure& f, const char* device, const char* extension) {
     if (n <= 0) throw std::runtime_error("cannot read back a rendered figure");
     done += static_cast<size_t>(n);
   }
-  return bytes;
+  return groups.Apply(std::move(bytes));
+}
+
+// The figure's bytes. A legend's place depends on its size, which PLplot
+// knows only once it has drawn it: a figure with a legend is drawn twice,
+// the second time with the sizes the first measured.
+std::string Render(const Figure& f, const char* device) {
+  std::lock_guard<std::mutex> lock(PlplotMutex());
+  std::vector<LegendSize> legends(f.panels.size());
+  std::string bytes = RenderPass(f, device, &legends);
+  if (std::none_of(legends.begin(), legends.end(), [](const LegendSize& l) { return l.drawn; })) return bytes;
+  return RenderPass(f, device, &legends);
 }
 
 }  // namespace
@@ -389,9 +601,9 @@ std::string RenderSvg(const Figure& figure) {
       throw std::invalid_argument("svg_id_prefix: letters, digits, '-' and '_' only");
     }
   }
-  return PrefixSvgIds(Render(figure, "svg", ".svg"), figure.svg_id_prefix);
+  return PrefixSvgIds(Render(figure, "svg"), figure.svg_id_prefix);
 }
 
-std::string RenderPng(const Figure& figure) { return Render(figure, "pngcairo", ".png"); }
+std::string RenderPng(const Figure& figure) { return Render(figure, "pngcairo"); }
 
 }  // namespace stemcut::plot

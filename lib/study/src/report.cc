@@ -283,6 +283,7 @@ void FitSection(Report& report, const FitRun& run) {
   residuals.y_label = "data − model (mm²/s)";
   for (size_t session = 0; session < r.data.sessions.size(); ++session) {
     plot::Series s;
+    s.name = "residuals " + r.data.sessions[session];
     s.style = plot::Series::Style::kPoints;
     s.color = kSessionColors[session % 4];
     for (const auto& p : points) {
@@ -293,6 +294,7 @@ void FitSection(Report& report, const FitRun& run) {
     residuals.series.push_back(s);
   }
   residuals.markers.push_back({plot::Marker::Axis::kHorizontal, 0.0, "", Color::kGray, true});
+  panel.height_weight = 2.0;  // the fit, with its legend, over a smaller residual panel
   plot::Figure figure;
   figure.title = "Fit " + run.spec.name;
   figure.x_label = "spot diameter (mm)";

@@ -108,6 +108,17 @@ bool JoinTimes(const std::string& table, CsvTable* csv, const std::map<std::stri
   return changed;
 }
 
+// `path` (named relative to the manifest directory `base`, as the manifest
+// names it) as seen from the folder of `output` (named the same way): every
+// path an output records is valid from where that output is, so it can be
+// opened from there whichever folder the run was started in.
+std::string FromFolderOf(const std::string& base, const std::string& output, const std::string& path) {
+  const fs::path from = fs::absolute(fs::path(base) / output).lexically_normal().parent_path();
+  const fs::path to = fs::absolute(fs::path(base) / path).lexically_normal();
+  const fs::path rel = to.lexically_relative(from);
+  return (rel.empty() ? to : rel).generic_string();
+}
+
 // The joined table as written for the record: a plain CSV (run.json says
 // where it came from), whose video column names each video as seen from the
 // joined table's own folder, so the table can be read, or run, from there.
@@ -115,7 +126,6 @@ bool JoinTimes(const std::string& table, CsvTable* csv, const std::map<std::stri
 std::string JoinedTableText(const std::string& base, const std::string& table, const std::string& out,
                             const CsvTable& csv) {
   const auto video_col = csv.Find(col::kVideo);
-  const fs::path out_dir = fs::absolute(fs::path(base) / out).lexically_normal().parent_path();
   std::string text;
   for (size_t i = 0; i < csv.header.size(); ++i) text += (i ? "," : "") + CsvEscape(csv.header[i]);
   text += "\n";
@@ -123,8 +133,7 @@ std::string JoinedTableText(const std::string& base, const std::string& table, c
     for (size_t i = 0; i < row.fields.size(); ++i) {
       std::string field = row.fields[i];
       if (video_col && static_cast<int>(i) == *video_col && !field.empty()) {
-        const fs::path video = fs::absolute(fs::path(base) / VideoPath(table, field)).lexically_normal();
-        field = video.lexically_relative(out_dir).generic_string();
+        field = FromFolderOf(base, out, VideoPath(table, field));
       }
       text += (i ? "," : "") + CsvEscape(field);
     }
@@ -412,7 +421,9 @@ StudyResult RunStudyIn(const Manifest& manifest, const RunOptions& options) {
     }
     add_flags(run.result.flags);
     run.output = (fs::path(m.fits_dir) / (spec.name + ".json")).generic_string();
-    WriteFileAtomic(io(run.output), DumpJson(optimum::FitJson(run.result, spec.options, run.tables)) + "\n");
+    std::vector<std::string> fit_inputs;  // as seen from the fit's file
+    for (const auto& t : run.tables) fit_inputs.push_back(FromFolderOf(m.dir, run.output, t));
+    WriteFileAtomic(io(run.output), DumpJson(optimum::FitJson(run.result, spec.options, fit_inputs)) + "\n");
     r.written.push_back(run.output);
     r.fits.push_back(std::move(run));
   }
@@ -423,6 +434,8 @@ StudyResult RunStudyIn(const Manifest& manifest, const RunOptions& options) {
   stage(6, "tuning and exporting");
   if (m.tune) {
     tune::TuneOptions t;
+    const std::string tuned = (fs::path(m.fits_dir) / "tuned.json").generic_string();
+    auto recorded = [&](const std::string& path) { return FromFolderOf(m.dir, tuned, path); };
     for (const auto& f : r.fits) {
       if (f.spec.name != m.tune->fit) continue;
       if (f.result.best.empty()) {
@@ -431,15 +444,15 @@ StudyResult RunStudyIn(const Manifest& manifest, const RunOptions& options) {
                                              f.result.no_optimum_reason + ")");
       }
       t.fit_path = io(f.output);
-      t.recorded_names[io(f.output)] = f.output;
+      t.recorded_names[io(f.output)] = recorded(f.output);
     }
     t.optics_path = io(m.tune->optics);
     t.harvester_path = io(m.tune->harvester);
-    t.recorded_names[t.optics_path] = m.tune->optics;
-    t.recorded_names[t.harvester_path] = m.tune->harvester;
+    t.recorded_names[t.optics_path] = recorded(m.tune->optics);
+    t.recorded_names[t.harvester_path] = recorded(m.tune->harvester);
     for (const auto& c : mapped(m.tune->cut_tables)) {
       t.cut_tables.push_back(io(c));
-      t.recorded_names[io(c)] = c;
+      t.recorded_names[io(c)] = recorded(c);
     }
     t.cut_trials = read(m.tune->cut_tables);
     t.placement.objective = m.tune->objective;
@@ -449,7 +462,6 @@ StudyResult RunStudyIn(const Manifest& manifest, const RunOptions& options) {
                                        "the report); resolve or exclude the flagged items before pushing it",
                                        r.flags.size(), r.flags.size() == 1 ? "" : "s"));
     }
-    const std::string tuned = (fs::path(m.fits_dir) / "tuned.json").generic_string();
     WriteFileAtomic(io(tuned), DumpJson(tune::TuneJson(*r.tune)) + "\n");
     paramio::WriteParamFiles(r.tune->params, io(m.fits_dir), "tuned.json");
     r.written.push_back(tuned);
@@ -515,7 +527,11 @@ StudyResult RunStudyIn(const Manifest& manifest, const RunOptions& options) {
   run_json["schema"] = "stemcut.run/1";
   run_json["study"] = m.study;
   run_json["tool_version"] = kVersion;
-  run_json["manifest"] = fs::path(m.path).filename().generic_string();
+  // The manifest as seen from run.json's folder; every other path here as
+  // the manifest names it (relative to the manifest's folder), so that this
+  // effective configuration reads as the manifest does.
+  const std::string run_path = (fs::path(m.fits_dir) / "run.json").generic_string();
+  run_json["manifest"] = FromFolderOf(m.dir, run_path, fs::path(m.path).filename().generic_string());
   nlohmann::ordered_json in = nlohmann::ordered_json::array();
   for (const auto& [path, digest] : r.inputs) in.push_back({{"path", path}, {"sha256", digest}});
   run_json["inputs"] = in;
@@ -572,7 +588,6 @@ StudyResult RunStudyIn(const Manifest& manifest, const RunOptions& options) {
                             {"params", r.localize->params_label}, {"scene_template", m.localize->scene_template},
                             {"settings", nlohmann::ordered_json::parse(localize::LocalizeJson(r.localize->result))["config"]}};
   }
-  const std::string run_path = (fs::path(m.fits_dir) / "run.json").generic_string();
   WriteFileAtomic(io(run_path), DumpJson(run_json) + "\n");
   r.written.push_back(run_path);
   const std::string reports_io = io(m.reports_dir);

@@ -5,6 +5,12 @@
 // SVG (PLplot's own SVG driver: text stays text) and to PNG (PLplot's cairo
 // driver). Neither output holds a date or a random id, so the same figure
 // gives the same bytes on every run.
+//
+// The SVG keeps the figure's structure for its readers (a script, a browser
+// test, a screen reader): each panel is a <g class="panel" data-panel="i">,
+// its plot area's frame a <g class="frame">, each series a
+// <g class="series" data-name="…" data-style="points|line|line-points">
+// (one <text> glyph per drawn point) and the legend a <g class="legend">.
 #pragma once
 
 #include <cstdint>
@@ -20,6 +26,7 @@ enum class Color { kBlack, kOrange, kSkyBlue, kGreen, kYellow, kBlue, kVermilion
 struct Series {
   enum class Style { kLine, kPoints, kLinePoints };
   std::string label;  // legend entry; "" = not in the legend
+  std::string name;   // the series' data-name in the SVG; "" = its label
   std::vector<double> x, y;  // NaN y values break a line
   Style style = Style::kLine;
   Color color = Color::kBlue;
@@ -58,6 +65,7 @@ struct Panel {
   std::vector<ErrorBars> error_bars;
   std::vector<Marker> markers;
   std::optional<double> y_min, y_max;  // default: the data's range with a margin
+  double height_weight = 1.0;          // share of the figure's height, against the other panels' (> 0)
 };
 
 struct Figure {
