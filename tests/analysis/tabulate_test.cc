@@ -13,6 +13,7 @@ namespace stemcut {
 namespace {
 
 using ::testing::HasSubstr;
+using ::testing::Not;
 
 TrialSet FromText(const std::string& text) {
   TrialSet set;
@@ -109,6 +110,29 @@ TEST(Tabulate, MarkdownLooksLikeThePaper) {
   EXPECT_THAT(md, HasSubstr("| spot_diameter_mm | n | stem_diameter_mm | pierce_time_s | "
                             "pierce_velocity_mm_s | pierce_constant_mm2_s | check |"));
   EXPECT_THAT(md, HasSubstr("| 0.8 | 10 | 2.1 | 1.50 | 1.4 | 1.14 | agrees |"));
+  EXPECT_THAT(md, Not(HasSubstr("### Trials"))) << "per-trial rows only when asked for";
+}
+
+TEST(Tabulate, MarkdownPerTrialAddsTheTrialsAfterTheSummary) {
+  ReadReport report;
+  const TrialSet set =
+      ReadTrialTables({stemcut::testing::SourcePath("fits/synthetic/tables/pierce.csv")}, &report);  // joined
+  const TabulateResult result = Tabulate(set);
+  const std::string summary = TabulateMarkdown(result);
+  const std::string md = TabulateMarkdown(result, true);
+  ASSERT_EQ(md.rfind(summary, 0), 0u) << "the summary comes first, unchanged";
+  const std::string trials = md.substr(summary.size());
+  EXPECT_THAT(trials, HasSubstr("### Trials"));
+  // A pierce table: no cut or lateral-speed columns, which no trial fills.
+  EXPECT_THAT(trials, HasSubstr("| trial_id | session | experiment | spot_diameter_mm | stem_diameter_mm | "
+                                "pierce_time_s | pierce_velocity_mm_s | pierce_constant_mm2_s |"));
+  EXPECT_THAT(trials, Not(HasSubstr("cut_time_s")));
+  // p0001: stem 2.15 mm pierced in 1.047 s by a 0.4 mm spot, so
+  // v_p = 2.15 / 1.047 = 2.053 mm/s and C_p = 2.053 × 0.4 = 0.8214 mm²/s.
+  EXPECT_THAT(trials, HasSubstr("| p0001 | synthetic | spot_coarse | 0.4 | 2.15 | 1.047 | 2.053 | 0.8214 |"));
+  size_t lines = 0;  // of the table starting "| ": its header, then one per trial (the rule is "|---")
+  for (size_t at = trials.find("\n| "); at != std::string::npos; at = trials.find("\n| ", at + 1)) ++lines;
+  EXPECT_EQ(lines, set.trials.size() + 1) << "one row per trial";
 }
 
 }  // namespace

@@ -130,7 +130,7 @@ OutputTable PerTrialTable(const TabulateResult& result) {
   return table;
 }
 
-std::string TabulateMarkdown(const TabulateResult& result) {
+std::string TabulateMarkdown(const TabulateResult& result, bool per_trial) {
   std::string out;
   // Sections in order of first appearance of (experiment, session).
   std::vector<std::pair<Experiment, std::string>> sections;
@@ -182,6 +182,10 @@ std::string TabulateMarkdown(const TabulateResult& result) {
     out +=
         "\nA mean of per-trial products (how C_p and v_p are usually averaged) need not equal "
         "the product of the means, so a disagreement flags the table, not the data.\n";
+  }
+  if (per_trial && !result.per_trial.empty()) {
+    if (!result.flags.empty()) out += '\n';
+    out += "### Trials\n\n" + ToMarkdown(WithoutEmptyColumns(PerTrialTable(result)));
   }
   return out;
 }

@@ -59,7 +59,7 @@ int RunTabulate(const TabulateOptions& options, Context& ctx) {
         break;
       }
       case OutputFormat::kMd:
-        content = TabulateMarkdown(result);
+        content = TabulateMarkdown(result, options.per_trial);
         break;
       default:
         content = ToCsv(options.per_trial ? PerTrialTable(result) : TabulateTable(result));
@@ -84,8 +84,9 @@ int TabulateMain(std::vector<std::string> args, Context& ctx) {
   AddFormatOption(app, &options.format,
                   {OutputFormat::kCsv, OutputFormat::kJson, OutputFormat::kMd});
   app.add_flag("--per-trial", options.per_trial,
-               "Every trial with its derived quantities: json adds them beside the summary; csv writes one row "
-               "per trial instead of per setting (a CSV holds one table)");
+               "Every trial with its derived quantities, besides the summary: json adds them under \"trials\", "
+               "md adds a Trials table; csv writes the per-trial table alone (one table per CSV, readable "
+               "again as a per-trial table)");
   app.add_option("-o,--output", options.output,
                  "Write to this file (atomically) instead of stdout");
   if (int rc = ParseArgs(app, std::move(args), ctx); rc >= 0) return rc;

@@ -131,6 +131,28 @@ std::string ToMarkdown(const OutputTable& table, int significant) {
   return out;
 }
 
+OutputTable WithoutEmptyColumns(const OutputTable& table) {
+  if (table.rows.empty()) return table;
+  std::vector<size_t> kept;
+  for (size_t c = 0; c < table.columns.size(); ++c) {
+    for (const auto& row : table.rows) {
+      if (!std::holds_alternative<std::monostate>(row[c]) &&
+          !(std::holds_alternative<std::string>(row[c]) && std::get<std::string>(row[c]).empty())) {
+        kept.push_back(c);
+        break;
+      }
+    }
+  }
+  OutputTable out;
+  for (size_t c : kept) out.columns.push_back(table.columns[c]);
+  for (const auto& row : table.rows) {
+    std::vector<Cell> cells;
+    for (size_t c : kept) cells.push_back(row[c]);
+    out.rows.push_back(std::move(cells));
+  }
+  return out;
+}
+
 std::string HtmlEscape(std::string_view text) {
   std::string out;
   out.reserve(text.size());

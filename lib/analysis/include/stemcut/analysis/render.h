@@ -17,7 +17,10 @@ OutputTable TabulateTable(const TabulateResult& result);
 OutputTable PerTrialTable(const TabulateResult& result);
 // Tables laid out like the paper's (one per experiment and session), with a
 // check column and a note for every published value that disagrees.
-std::string TabulateMarkdown(const TabulateResult& result);
+// Per setting, one section per experiment and session; with `per_trial`, a
+// "Trials" table after them (every trial with its derived quantities,
+// columns no trial fills left out).
+std::string TabulateMarkdown(const TabulateResult& result, bool per_trial = false);
 // {"schema": "stemcut.tabulate/1", "rows": [...], "flags": [...]} (+ "trials").
 nlohmann::json TabulateJson(const TabulateResult& result, bool per_trial);
 

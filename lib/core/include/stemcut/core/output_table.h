@@ -42,6 +42,10 @@ struct OutputTable {
   void AddRow(std::vector<Cell> cells);
 };
 
+// `table` without the columns every row leaves empty (all of them kept when
+// there are no rows).
+OutputTable WithoutEmptyColumns(const OutputTable& table);
+
 // CSV with a header line; numbers with at most 15 significant digits (DBL_DIG:
 // no floating-point noise such as 0.9000000000000001), null as an empty field.
 std::string ToCsv(const OutputTable& table);
