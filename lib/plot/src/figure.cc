@@ -197,6 +197,26 @@ const char* StyleName(Series::Style s) {
   return "line";
 }
 
+// Solid or dashed lines from here on. PLplot dashes in software, one SVG
+// element per dash: long dashes (4 mm, 2 mm gaps) keep a dashed line
+// readable and its file small.
+void SetDashed(plstream& pls, bool dashed) {
+  if (!dashed) {
+    pls.lsty(1);
+    return;
+  }
+  static constexpr PLINT kMark[] = {4000}, kSpace[] = {2000};  // micrometres
+  pls.styl(1, kMark, kSpace);
+}
+
+// The page's height: the figure's, or 200 per panel and margins, rounded up
+// to a multiple of 3 so that the SVG's size in points is whole CSS pixels (a
+// fractional height is laid out differently inline than alone).
+int PageHeight(const Figure& f) {
+  const int h = f.height_px > 0 ? f.height_px : 90 + 200 * std::max<int>(1, static_cast<int>(f.panels.size()));
+  return (h + 2) / 3 * 3;
+}
+
 // Draws `x`, `y` as polylines broken at non-finite values.
 void Polyline(plstream& pls, const std::vector<double>& x, const std::vector<double>& y) {
   std::vector<PLFLT> px, py;
@@ -316,7 +336,7 @@ void DrawPanel(plstream& pls, SvgGroups& groups, const Figure& f, int index, dou
   SharedXRange(f, &x0, &x1);
   YRange(p, &y0, &y1);
   constexpr double kLeft = 0.10, kRight = 0.96;
-  const double page_h = f.height_px > 0 ? f.height_px : 90 + 200 * std::max<size_t>(1, f.panels.size());
+  const double page_h = PageHeight(f);
   // The legend's entries and its place, before anything is drawn: headroom
   // for it changes the y range.
   size_t entries = 0, longest = 0;
@@ -380,7 +400,7 @@ void DrawPanel(plstream& pls, SvgGroups& groups, const Figure& f, int index, dou
     groups.Open(pls, "series", {{"data-name", s.name.empty() ? s.label : s.name}, {"data-style", StyleName(s.style)}});
     pls.col0(Index(s.color));
     pls.width(s.line_width);
-    pls.lsty(s.dashed ? 2 : 1);
+    SetDashed(pls, s.dashed);
     if (s.style != Series::Style::kPoints) Polyline(pls, s.x, s.y);
     if (s.style != Series::Style::kLine) {
       std::vector<PLFLT> px, py;
@@ -420,7 +440,7 @@ void DrawPanel(plstream& pls, SvgGroups& groups, const Figure& f, int index, dou
     if (!std::isfinite(m.at)) continue;
     pls.col0(Index(m.color));
     pls.width(1.2);
-    pls.lsty(m.dashed ? 2 : 1);
+    SetDashed(pls, m.dashed);
     PLFLT x[2], y[2];
     if (m.axis == Marker::Axis::kVertical) {
       x[0] = x[1] = m.at, y[0] = y0, y[1] = y1;
@@ -505,8 +525,7 @@ std::string RenderPass(const Figure& f, const char* device, std::vector<LegendSi
   if (!scratch) throw std::runtime_error("cannot create a temporary file for a figure");
   const int fd = ::fileno(scratch.get());
   const std::string path = "/proc/self/fd/" + std::to_string(fd);
-  const int panels = std::max<int>(1, static_cast<int>(f.panels.size()));
-  const int height = f.height_px > 0 ? f.height_px : 90 + 200 * panels;
+  const int height = PageHeight(f);
   {
     plstream pls;
     pls.sdev(device);

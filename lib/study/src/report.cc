@@ -485,6 +485,18 @@ void VideoSection(Report& report, const std::vector<video::VideoOutcome>& videos
     report.Image("contact sheet of " + o.path,
                  video::ContactSheetPng(*o.timing, 150, file == video_files.end() ? "" : file->second),
                  "figures/sheet_" + stem + ".png");
+    if (!o.timing->signals.empty() && !o.timing->frame_times_s.empty()) {
+      // The signals the events were found in, as on the review page; lines
+      // only (a glyph per frame would make the report several MB).
+      plot::Figure signals = video::SignalsFigure(*o.timing);
+      for (auto& panel : signals.panels) {
+        for (auto& series : panel.series) series.style = plot::Series::Style::kLine;
+      }
+      report.Figure("signals_" + stem,
+                    "The per-frame signals of " + o.path + " the events were detected in, with each signal's "
+                    "baseline and threshold and the events as vertical lines.",
+                    signals);
+    }
   }
 }
 

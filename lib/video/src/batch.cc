@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <cmath>
 #include <filesystem>
 #include <fmt/format.h>
 #include <map>
@@ -87,6 +88,38 @@ std::string InputDigest(const std::string& path) {
 
 namespace {
 
+// A cache entry holds a timing as timing.json does, and also what the review
+// figures are drawn from (the signals and the frame times, which timing.json
+// leaves out), so a report made from the cache is the report made without it.
+nlohmann::json CacheEntry(const VideoTiming& t) {
+  nlohmann::json j = ToJson(t);
+  j["frame_times_s"] = t.frame_times_s;
+  nlohmann::json signals = nlohmann::json::array();
+  for (const Signal& s : t.signals) {
+    signals.push_back({{"name", s.name}, {"value", s.value}, {"baseline", s.baseline},
+                       {"threshold", std::isfinite(s.threshold) ? nlohmann::json(s.threshold) : nlohmann::json()}});
+  }
+  j["signals"] = signals;
+  return j;
+}
+
+// The timing of a cache entry; throws if the entry has no signals (written
+// before they were kept): it is then recomputed.
+VideoTiming FromCacheEntry(const nlohmann::json& j) {
+  VideoTiming t = VideoTimingFromJson(j);
+  auto numbers = [](const nlohmann::json& a) {
+    std::vector<double> out;
+    for (const auto& v : a) out.push_back(v.is_null() ? std::nan("") : v.get<double>());
+    return out;
+  };
+  t.frame_times_s = numbers(j.at("frame_times_s"));
+  for (const auto& s : j.at("signals")) {
+    t.signals.push_back({s.at("name").get<std::string>(), numbers(s.at("value")), s.at("baseline").get<double>(),
+                         s.at("threshold").is_null() ? std::nan("") : s.at("threshold").get<double>()});
+  }
+  return t;
+}
+
 std::string CacheKey(const std::string& path, const BatchOptions& o, const TimingOptions& timing) {
   const std::string video_digest = InputDigest(path);
   return ToHex(Sha256(video_digest + "\n" + DumpJson(SettingsJson(o, timing), -1)));
@@ -123,7 +156,7 @@ std::vector<VideoOutcome> TimeOne(const std::string& path, int64_t index, const 
           const nlohmann::json cached = ParseJson(ReadFile(cache_file), cache_file);
           std::vector<VideoOutcome> outcomes;
           for (const auto& j : o.split_trials ? cached.at("trials") : nlohmann::json::array({cached})) {
-            VideoTiming t = VideoTimingFromJson(j);
+            VideoTiming t = FromCacheEntry(j);
             t.path = path;
             outcomes.push_back(outcome(std::move(t), true));
           }
@@ -143,9 +176,9 @@ std::vector<VideoOutcome> TimeOne(const std::string& path, int64_t index, const 
       nlohmann::json entry;
       if (o.split_trials) {
         entry["trials"] = nlohmann::json::array();
-        for (const VideoTiming& t : timings) entry["trials"].push_back(ToJson(t));
+        for (const VideoTiming& t : timings) entry["trials"].push_back(CacheEntry(t));
       } else {
-        entry = ToJson(timings.front());
+        entry = CacheEntry(timings.front());
       }
       try {
         WriteFileAtomic(cache_file, DumpJson(entry, 1) + "\n");

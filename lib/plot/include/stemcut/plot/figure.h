@@ -74,7 +74,7 @@ struct Figure {
   std::vector<Panel> panels;  // stacked top to bottom
   std::optional<double> x_min, x_max;
   int width_px = 900;
-  int height_px = 0;  // 0 = 200 per panel + margins
+  int height_px = 0;  // 0 = 200 per panel + margins; rounded up to a multiple of 3 (whole CSS pixels)
   // Put before every id of the SVG and every reference to one (PLplot names
   // its clip paths text-clipping0, 1, ... in every file), so that several
   // figures inlined in one HTML document keep their own; "" = as PLplot
