@@ -60,6 +60,23 @@ TEST(Reproducibility, PaperStudyGivesTheCommittedFilesByteForByte) { ExpectRepro
 
 TEST(Reproducibility, SyntheticStudyGivesTheCommittedFilesByteForByte) { ExpectReproduces("synthetic"); }
 
+// Through the timing cache: a first run fills it, a second reads every
+// video's timing from it (decoding none), and both give the committed files.
+TEST(Reproducibility, SyntheticStudyFromTheTimingCacheGivesTheCommittedFiles) {
+  const fs::path root = ScratchDir("reproduce_cached");
+  fs::copy(SourcePath("data"), root / "data", fs::copy_options::recursive);
+  const Manifest manifest = ReadManifest((root / "data/studies/synthetic/study.yaml").string());
+  RunOptions options;
+  options.cache_dir = (root / "cache").string();
+  const StudyResult first = RunStudy(manifest, options);
+  ASSERT_FALSE(fs::is_empty(root / "cache")) << "the first run filled the cache";
+  for (const auto& v : first.videos) EXPECT_FALSE(v.from_cache) << v.path;
+  const StudyResult second = RunStudy(manifest, options);
+  ASSERT_FALSE(second.videos.empty());
+  for (const auto& v : second.videos) EXPECT_TRUE(v.from_cache) << v.path << " was decoded again";
+  ExpectCommittedFiles(root, "synthetic");
+}
+
 // Two studies at once in one process, each on its own thread, against the
 // files two separate `stemcut run` processes committed: no state is shared
 // between runs (no working directory, no globals), so they must be the same.
