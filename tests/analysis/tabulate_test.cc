@@ -113,6 +113,39 @@ TEST(Tabulate, MarkdownLooksLikeThePaper) {
   EXPECT_THAT(md, Not(HasSubstr("### Trials"))) << "per-trial rows only when asked for";
 }
 
+// tabulate --per-trial's CSV: the settings, then the trials, one header; read
+// back it is the same trials, so it tabulates to the same summary.
+TEST(Tabulate, PerTrialCsvAddsTheTrialsAndReadsBackAsThem) {
+  ReadReport report;
+  const std::string input = stemcut::testing::SourcePath("fits/synthetic/tables/pierce.csv");
+  const TrialSet set = ReadTrialTables({input}, &report);
+  const TabulateResult result = Tabulate(set);
+  const std::string summary = ToCsv(TabulateTable(result));
+  const std::string both = ToCsv(SummaryAndTrialsTable(result));
+  EXPECT_EQ(both.rfind("level,trial_id,session,experiment,spot_diameter_mm,", 0), 0u) << both.substr(0, 80);
+  size_t settings = 0, trials = 0;
+  for (size_t at = both.find('\n'); at != std::string::npos && at + 1 < both.size(); at = both.find('\n', at + 1)) {
+    settings += both.compare(at + 1, 8, "setting,") == 0;
+    trials += both.compare(at + 1, 6, "trial,") == 0;
+  }
+  EXPECT_EQ(settings, result.rows.size());
+  EXPECT_EQ(trials, set.trials.size());
+  const std::string written = (stemcut::testing::ScratchDir("tabulate_level") / "both.csv").string();
+  stemcut::testing::WriteText(written, both);
+  ReadReport again_report;
+  const TrialSet again = ReadTrialTables({written}, &again_report);
+  EXPECT_TRUE(again_report.warnings.empty()) << again_report.warnings.front();
+  ASSERT_EQ(again.trials.size(), set.trials.size());
+  EXPECT_TRUE(again.summaries.empty()) << "setting rows are skipped, not read as summaries";
+  EXPECT_EQ(ToCsv(TabulateTable(Tabulate(again))), summary);
+  // Any other level is an error at its cell.
+  std::string bad = both;
+  bad.replace(bad.find("\ntrial,") + 1, 5, "trail");
+  stemcut::testing::WriteText(written, bad);
+  EXPECT_THAT(stemcut::testing::InputErrorMessage([&] { ReadTrialTables({written}, &again_report); }),
+              HasSubstr(":11:1 (level): expected 'trial' or 'setting', got 'trail'"));
+}
+
 TEST(Tabulate, MarkdownPerTrialAddsTheTrialsAfterTheSummary) {
   ReadReport report;
   const TrialSet set =

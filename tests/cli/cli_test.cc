@@ -137,10 +137,11 @@ TEST(Cli, TabulateCsvPerTrialAndOutputFile) {
   EXPECT_EQ(r.out, "");
   r = RunArgs({"tabulate", study, "--per-trial"});
   ASSERT_EQ(r.code, 0) << r.err;
-  EXPECT_THAT(r.out, StartsWith("trial_id,session,experiment,spot_diameter_mm,lateral_speed_mm_s,"
-                                "stem_diameter_mm,pierce_time_s,cut_time_s,pierce_velocity_mm_s,"
-                                "pierce_constant_mm2_s,cut_velocity_mm_s,video,notes\n"));
-  EXPECT_EQ(std::count(r.out.begin(), r.out.end(), '\n'), 13);
+  // The summary's 3 settings, then the 12 trials, under one header.
+  EXPECT_THAT(r.out, StartsWith("level,trial_id,session,experiment,spot_diameter_mm,lateral_speed_mm_s,n,source,"));
+  EXPECT_EQ(std::count(r.out.begin(), r.out.end(), '\n'), 1 + 3 + 12);
+  EXPECT_THAT(r.out, HasSubstr("\nsetting,,synth,spot_fine,0.9,,4,trials,"));
+  EXPECT_THAT(r.out, HasSubstr("\ntrial,T0005,synth,spot_fine,0.9,,1,trial,"));
   const std::string md = (dir / "table.md").string();
   r = RunArgs({"tabulate", study, "--format", "md", "--output", md});
   ASSERT_EQ(r.code, 0) << r.err;

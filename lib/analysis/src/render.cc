@@ -63,7 +63,7 @@ OutputTable TabulateTable(const TabulateResult& result) {
                    std::string(col::kSpotDiameter),
                    std::string(col::kLateralSpeed),
                    std::string(col::kN),
-                   "source"};
+                   std::string(col::kSource)};
   for (Quantity q : kAllQuantities) {
     for (std::string_view s : {std::string_view(), suffix::kSd, suffix::kCi95Lo, suffix::kCi95Hi}) {
       table.columns.push_back(Name(q, s));
@@ -125,6 +125,43 @@ OutputTable PerTrialTable(const TabulateResult& result) {
     for (Quantity q : kAllQuantities) cells.push_back(Opt(row.quantities[Index(q)]));
     cells.push_back(t.video);
     cells.push_back(t.notes);
+    table.AddRow(std::move(cells));
+  }
+  return table;
+}
+
+OutputTable SummaryAndTrialsTable(const TabulateResult& result) {
+  const OutputTable summary = TabulateTable(result);
+  OutputTable table;
+  table.columns = {std::string(col::kLevel), std::string(col::kTrialId)};
+  table.columns.insert(table.columns.end(), summary.columns.begin(), summary.columns.end() - 1);  // notes last
+  table.columns.push_back(std::string(col::kVideo));
+  table.columns.push_back(std::string(col::kNotes));
+  for (const auto& row : summary.rows) {
+    std::vector<Cell> cells = {std::string(col::kLevelSetting), Cell()};
+    cells.insert(cells.end(), row.begin(), row.end() - 1);
+    cells.push_back(Cell());
+    cells.push_back(row.back());
+    table.rows.push_back(std::move(cells));
+  }
+  // Trial rows: each quantity in its mean's column, the summary-only cells empty.
+  auto column = [&](std::string_view name) {
+    return static_cast<size_t>(std::find(table.columns.begin(), table.columns.end(), name) - table.columns.begin());
+  };
+  for (const PerTrialRow& row : result.per_trial) {
+    const Trial& t = *row.trial;
+    std::vector<Cell> cells(table.columns.size());
+    cells[column(col::kLevel)] = std::string(col::kLevelTrial);
+    cells[column(col::kTrialId)] = t.trial_id;
+    cells[column(col::kSession)] = t.session;
+    cells[column(col::kExperiment)] = std::string(ToString(t.experiment));
+    cells[column(col::kSpotDiameter)] = t.spot_diameter_mm;
+    cells[column(col::kLateralSpeed)] = Opt(t.lateral_speed_mm_s);
+    cells[column(col::kN)] = 1LL;
+    cells[column(col::kSource)] = std::string(col::kLevelTrial);
+    for (Quantity q : kAllQuantities) cells[column(Name(q))] = Opt(row.quantities[Index(q)]);
+    cells[column(col::kVideo)] = t.video;
+    cells[column(col::kNotes)] = t.notes;
     table.AddRow(std::move(cells));
   }
   return table;

@@ -62,7 +62,7 @@ int RunTabulate(const TabulateOptions& options, Context& ctx) {
         content = TabulateMarkdown(result, options.per_trial);
         break;
       default:
-        content = ToCsv(options.per_trial ? PerTrialTable(result) : TabulateTable(result));
+        content = ToCsv(options.per_trial ? SummaryAndTrialsTable(result) : TabulateTable(result));
         break;
     }
     if (options.format != OutputFormat::kMd) {
@@ -84,9 +84,9 @@ int TabulateMain(std::vector<std::string> args, Context& ctx) {
   AddFormatOption(app, &options.format,
                   {OutputFormat::kCsv, OutputFormat::kJson, OutputFormat::kMd});
   app.add_flag("--per-trial", options.per_trial,
-               "Every trial with its derived quantities, besides the summary: json adds them under \"trials\", "
-               "md adds a Trials table; csv writes the per-trial table alone (one table per CSV, readable "
-               "again as a per-trial table)");
+               "Add every trial with its derived quantities to the summary: json under \"trials\", md as a "
+               "Trials table, csv as rows after the settings' with a first column level (setting or trial; "
+               "read back, a level table gives its trials)");
   app.add_option("-o,--output", options.output,
                  "Write to this file (atomically) instead of stdout");
   if (int rc = ParseArgs(app, std::move(args), ctx); rc >= 0) return rc;

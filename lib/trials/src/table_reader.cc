@@ -86,10 +86,11 @@ std::optional<double> ValueOf(const std::optional<WrittenNumber>& n) {
 std::set<std::string> KnownColumns(bool summary) {
   std::set<std::string> known = {std::string(col::kSession), std::string(col::kExperiment),
                                  std::string(col::kSpotDiameter), std::string(col::kLateralSpeed),
-                                 std::string(col::kNotes)};
+                                 std::string(col::kNotes), std::string(col::kLevel)};
   for (Quantity q : kAllQuantities) known.insert(std::string(ColumnName(q)));
   if (summary) {
     known.insert(std::string(col::kN));
+    known.insert(std::string(col::kSource));
     for (Quantity q : kAllQuantities) {
       for (std::string_view s : {suffix::kSd, suffix::kCi95Lo, suffix::kCi95Hi}) {
         known.insert(std::string(ColumnName(q)) + std::string(s));
@@ -239,7 +240,22 @@ void AppendSummaries(const CsvTable& table, TrialSet* set) {
 
 }  // namespace
 
-void AppendTable(const CsvTable& table, TrialSet* set, ReadReport* report) {
+void AppendTable(const CsvTable& read, TrialSet* set, ReadReport* report) {
+  // `tabulate --per-trial`'s CSV: its trials, without the setting rows
+  // derived from them.
+  CsvTable table = read;
+  if (const auto level = read.Find(col::kLevel)) {
+    table.rows.clear();
+    for (const CsvRow& row : read.rows) {
+      const std::string& v = row.fields[*level];
+      if (v == col::kLevelTrial) {
+        table.rows.push_back(row);
+      } else if (v != col::kLevelSetting) {
+        throw InputError(read.Where(row, *level), "expected " + Quoted(std::string(col::kLevelTrial)) + " or " +
+                                                     Quoted(std::string(col::kLevelSetting)) + ", got " + Quoted(v));
+      }
+    }
+  }
   const auto n_column = table.Find(col::kN);
   const auto id_column = table.Find(col::kTrialId);
   if (n_column && id_column) {

@@ -17,6 +17,12 @@ OutputTable TabulateTable(const TabulateResult& result);
 OutputTable PerTrialTable(const TabulateResult& result);
 // Tables laid out like the paper's (one per experiment and session), with a
 // check column and a note for every published value that disagrees.
+// TabulateTable's rows (level "setting") and then one row per trial (level
+// "trial": its quantities in the means' columns, n 1, the statistics empty),
+// under one header: `tabulate --per-trial`'s CSV. Read back, its trials are
+// read and its setting rows skipped.
+OutputTable SummaryAndTrialsTable(const TabulateResult& result);
+
 // Per setting, one section per experiment and session; with `per_trial`, a
 // "Trials" table after them (every trial with its derived quantities,
 // columns no trial fills left out).

@@ -31,6 +31,15 @@ inline constexpr std::array<std::string_view, 14> kAll = {
     kTrialId,     kSession,         kExperiment,     kSpotDiameter, kLateralSpeed,
     kStemDiameter, kPierceTime,     kCutTime,        kPierceVelocity, kPierceConstant,
     kCutVelocity, kVideo,           kNotes,          kN};
+// Output columns the table reader also understands (documented with
+// `stemcut tabulate`): `level` marks the rows of `tabulate --per-trial`'s
+// CSV, "setting" (a summary of the file's trials: skipped when read back)
+// or "trial"; `source` says whether a setting row is "published" or from
+// "trials" (ignored when read).
+inline constexpr std::string_view kLevel = "level";
+inline constexpr std::string_view kSource = "source";
+inline constexpr std::string_view kLevelSetting = "setting";
+inline constexpr std::string_view kLevelTrial = "trial";
 }  // namespace col
 
 // Suffixes appended to a quantity's name for its summary statistics.
