@@ -181,5 +181,59 @@ TEST(Figure, SvgKeepsPanelsSeriesAndLegendAsGroupsWithOneGlyphPerPoint) {
   EXPECT_EQ(RenderPng(f).substr(1, 3), "PNG");
 }
 
+// The frame's box (left, right) in SVG units: its four edges' extremes.
+std::pair<double, double> FrameColumns(const std::string& frame_group) {
+  double lo = 1e9, hi = -1e9;
+  static const std::regex kPair(R"(([-0-9.e]+),([-0-9.e]+))");
+  for (auto it = std::sregex_iterator(frame_group.begin(), frame_group.end(), kPair); it != std::sregex_iterator();
+       ++it) {
+    lo = std::min(lo, std::stod((*it)[1])), hi = std::max(hi, std::stod((*it)[1]));
+  }
+  return {lo, hi};
+}
+
+// A legend that cannot sit inside without hiding points (a fixed y range,
+// points in every corner) goes right of the plot area, which narrows to make
+// room; one that fits stays inside with the plot area at full width.
+TEST(Figure, ALegendThatWouldHidePointsGoesOutsideTheNarrowedPlotArea) {
+  Figure f;
+  Panel p;
+  for (int k = 0; k < 6; ++k) {
+    Series s;
+    s.label = "session number " + std::to_string(k) + " with a long name";
+    s.style = Series::Style::kPoints;
+    for (int i = 0; i <= 20; ++i) {
+      for (int j = 0; j <= 10; ++j) s.x.push_back(i), s.y.push_back(j + 0.1 * k);  // a grid: every corner full
+    }
+    p.series.push_back(s);
+  }
+  p.y_max = 11.0;  // no headroom
+  f.panels = {p};
+  const std::string crowded = RenderSvg(f);
+  Panel sparse;
+  Series one;
+  one.label = "one";
+  one.style = Series::Style::kPoints;
+  one.x = {0.0, 1.0};
+  one.y = {0.0, 0.1};
+  sparse.series = {one};
+  f.panels = {sparse};
+  const std::string roomy = RenderSvg(f);
+  const auto crowded_frame = FrameColumns(Groups(crowded, "frame").at(0).second);
+  const auto roomy_frame = FrameColumns(Groups(roomy, "frame").at(0).second);
+  EXPECT_LT(crowded_frame.second, roomy_frame.second - 100) << "the crowded plot area gave room on the right";
+  // Where the legend's texts (glyphs and labels) stand.
+  double legend_left = 1e9;
+  const std::string legend = Groups(crowded, "legend").at(0).second;
+  static const std::regex kText(R"(matrix\([-0-9.]+ [-0-9.]+ [-0-9.]+ [-0-9.]+ ([-0-9.]+) )");
+  int texts = 0;
+  for (auto it = std::sregex_iterator(legend.begin(), legend.end(), kText); it != std::sregex_iterator(); ++it) {
+    legend_left = std::min(legend_left, std::stod((*it)[1])), ++texts;
+  }
+  EXPECT_EQ(texts, 12) << "6 labels and 6 glyphs";
+  EXPECT_GT(legend_left, crowded_frame.second) << "the legend lies right of the plot area";
+  EXPECT_LT(legend_left, 900.0);
+}
+
 }  // namespace
 }  // namespace stemcut::plot

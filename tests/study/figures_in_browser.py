@@ -10,7 +10,9 @@ from the laid-out page, checks each inline figure:
     figure was made from (the fit's and the tuning's input tables, read here
     with Python's csv module), not from the figure;
   - every line series draws inside its plot area;
-  - the legend's box lies inside the plot area, and no drawn point is under it;
+  - the legend's box lies inside the plot area with no drawn point under it,
+    or (when it could not fit there) inside the figure and clear of every
+    plot area;
   - no two elements of the page share an id.
 A figure with a series of points this checker does not know fails it: a new
 figure needs its data source named here.
@@ -129,6 +131,10 @@ def inside(inner, outer, slack=1.0):
             inner["top"] >= outer["top"] - slack and inner["bottom"] <= outer["bottom"] + slack)
 
 
+def overlaps(a, b):
+    return a["left"] < b["right"] and b["left"] < a["right"] and a["top"] < b["bottom"] and b["top"] < a["bottom"]
+
+
 def centre_in(g, b):
     x, y = (g["left"] + g["right"]) / 2, (g["top"] + g["bottom"]) / 2
     return b["left"] < x < b["right"] and b["top"] < y < b["bottom"]
@@ -186,8 +192,12 @@ def main():
                 continue
             if not inside(frame, fig["box"]):
                 problems.append("%s: the plot area %r sticks out of the figure %r" % (where, frame, fig["box"]))
-            if p["legend"] is not None and not inside(p["legend"], frame):
-                problems.append("%s: the legend %r is not inside the plot area %r" % (where, p["legend"], frame))
+            legend = p["legend"]
+            if legend is not None and not inside(legend, frame):
+                clear = all(not overlaps(legend, q["frame"]) for q in fig["panels"] if q["frame"])
+                if not (clear and inside(legend, fig["box"])):
+                    problems.append("%s: the legend %r is not inside the plot area %r, nor outside every plot "
+                                    "area within the figure" % (where, legend, frame))
             for s in p["series"]:
                 label = "%s, series %r" % (where, s["name"])
                 drawn = [g for g in s["glyphs"] if g["width"] > 0 and g["height"] > 0 and centre_in(g, frame)]

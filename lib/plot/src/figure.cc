@@ -237,11 +237,17 @@ void Polyline(plstream& pls, const std::vector<double>& x, const std::vector<dou
 }
 
 
-// A legend's size, as fractions of its panel's plot area, as PLplot drew it.
+// A legend's size as PLplot drew it, as fractions of the page (so that it
+// holds when the plot area changes width), and whether it had to go outside.
 struct LegendSize {
   bool drawn = false;
-  double width = 0.0, height = 0.0;
+  double page_width = 0.0, page_height = 0.0;
+  bool outside = false;
 };
+
+// The plot area's left and right edges on the page (fractions); the right
+// edge moves left when a legend goes outside the plot area.
+constexpr double kPlotLeft = 0.10, kPlotRight = 0.96;
 
 // The legend's inset from the frame (fractions of the plot area).
 constexpr double kLegendInsetX = 0.015, kLegendInsetY = 0.03;
@@ -257,10 +263,11 @@ constexpr double kLegendInsetX = 0.015, kLegendInsetY = 0.03;
 // set by the caller), the range grows upward until a top corner hides
 // nothing: headroom above the data for the legend. Growth stops at 2.5 times
 // the range; beyond it, only the points are kept clear, and beyond that the
-// corner hiding the fewest is taken as it is.
+// legend goes outside the plot area, right of it (`outside`).
 struct LegendPlace {
   PLINT corner;
   double y1;
+  bool outside = false;
 };
 
 LegendPlace PlaceLegend(const Panel& p, double x0, double x1, double y0, double y1, double width, double height) {
@@ -305,7 +312,8 @@ LegendPlace PlaceLegend(const Panel& p, double x0, double x1, double y0, double 
     }
     if (hidden < fewest) fewest = hidden, best = corner;
   }
-  if (fewest == std::pair<size_t, size_t>{0, 0} || p.y_max || span_y >= 0.6) return {best, y1};
+  if (fewest.first == 0 && (fewest.second == 0 || p.y_max || span_y >= 0.6)) return {best, y1};
+  if (p.y_max || span_y >= 0.6) return {best, y1, true};
   // Headroom: the top of the range at which a top corner hides nothing.
   constexpr double kMaxGrowth = 2.5;
   for (bool lines_too : {true, false}) {
@@ -323,19 +331,20 @@ LegendPlace PlaceLegend(const Panel& p, double x0, double x1, double y0, double 
     }
     if (lowest - y0 <= kMaxGrowth * (y1 - y0)) return {chosen, lowest};
   }
-  return {best, y1};
+  return {best, y1, true};
 }
 
-// Draws panel `index` of `f` in the page's band [vy0, vy1]. `known` is the
-// size its legend was drawn at in a first pass (not drawn: unknown, and
-// estimated); the size it is drawn at now goes to `*measured`.
+// Draws panel `index` of `f` in the page's band [vy0, vy1], its plot area
+// ending at `right`. `known` is the size its legend was drawn at in an
+// earlier pass (not drawn: unknown, and estimated); the size it is drawn at
+// now, and whether it wants to be outside the plot area, go to `*measured`.
 void DrawPanel(plstream& pls, SvgGroups& groups, const Figure& f, int index, double vy0, double vy1, bool last,
-               const LegendSize& known, LegendSize* measured) {
+               double right, const LegendSize& known, LegendSize* measured) {
   const Panel& p = f.panels[static_cast<size_t>(index)];
   double x0, x1, y0, y1;
   SharedXRange(f, &x0, &x1);
   YRange(p, &y0, &y1);
-  constexpr double kLeft = 0.10, kRight = 0.96;
+  const double kLeft = kPlotLeft, kRight = right;
   const double page_h = PageHeight(f);
   // The legend's entries and its place, before anything is drawn: headroom
   // for it changes the y range.
@@ -349,13 +358,14 @@ void DrawPanel(plstream& pls, SvgGroups& groups, const Figure& f, int index, dou
   constexpr int columns = 1;
   LegendPlace place{PL_POSITION_TOP | PL_POSITION_RIGHT, y1};
   if (entries > 0) {
-    double width = known.width, height = known.height;
+    double width = known.page_width / (kRight - kLeft), height = known.page_height / (vy1 - vy0);
     if (!known.drawn) {  // about 0.0085 of the page width per character, 14 px per row
       width = columns * (0.07 + 0.0085 * static_cast<double>(longest) * 900.0 / f.width_px) / (kRight - kLeft);
       height = (14.0 * static_cast<double>((entries + columns - 1) / columns) + 10.0) / (page_h * (vy1 - vy0));
     }
     place = PlaceLegend(p, x0, x1, y0, y1, std::min(width, 0.9), std::min(height, 0.9));
     y1 = place.y1;
+    measured->outside = place.outside;
   }
   pls.vpor(kLeft, kRight, vy0, vy1);
   pls.wind(x0, x1, y0, y1);
@@ -500,14 +510,21 @@ void DrawPanel(plstream& pls, SvgGroups& groups, const Figure& f, int index, dou
     pls.schr(0, kSmallTextScale);
     groups.Open(pls, "legend");
     const auto n = static_cast<PLINT>(entries);
-    pls.legend(&lw, &lh, PL_LEGEND_BACKGROUND | PL_LEGEND_BOUNDING_BOX, place.corner | PL_POSITION_INSIDE,
-               kLegendInsetX, kLegendInsetY, 0.06, 0, 1, 1, (n + columns - 1) / columns, columns, n, opts.data(),
+    // Outside: right of the plot area, level with its top (an inside
+    // top-right place pushed out by its own width).
+    const PLINT position = place.outside ? PL_POSITION_TOP | PL_POSITION_RIGHT | PL_POSITION_INSIDE
+                                         : place.corner | PL_POSITION_INSIDE;
+    const double outside_x = -(known.page_width / (kRight - kLeft) + 0.01);
+    pls.legend(&lw, &lh, PL_LEGEND_BACKGROUND | PL_LEGEND_BOUNDING_BOX, position,
+               place.outside ? outside_x : kLegendInsetX, place.outside ? 0.0 : kLegendInsetY, 0.06, 0, 1, 1, (n + columns - 1) / columns, columns, n, opts.data(),
                0.8, 0.8, 1.7, 0.0, text_colors.data(), texts.data(),
                box_colors.data(), box_patterns.data(), box_scales.data(), box_line_widths.data(),
                line_colors.data(), line_styles.data(), line_widths.data(), symbol_colors.data(),
                symbol_scales.data(), symbol_numbers.data(), symbols.data());
     groups.Close(pls);
-    *measured = {true, lw, lh};
+    measured->drawn = true;
+    measured->page_width = lw * (kRight - kLeft);
+    measured->page_height = lh * (vy1 - vy0);
     pls.schr(0, kTextScale);
   }
   groups.Close(pls);  // the panel
@@ -516,7 +533,7 @@ void DrawPanel(plstream& pls, SvgGroups& groups, const Figure& f, int index, dou
 // One drawing of the figure on `device`; `legends` holds, per panel, the
 // size its legend was drawn at last time (not drawn: unknown), and is
 // updated.
-std::string RenderPass(const Figure& f, const char* device, std::vector<LegendSize>* legends) {
+std::string RenderPass(const Figure& f, const char* device, double right, std::vector<LegendSize>* legends) {
   SvgGroups groups(std::strcmp(device, "svg") == 0);
   // PLplot writes to a file by name: an unlinked temporary file, named
   // through /proc/self/fd, so nothing is left behind whatever ends the
@@ -552,7 +569,7 @@ std::string RenderPass(const Figure& f, const char* device, std::vector<LegendSi
       const double share = (top - bottom) * (w > 0.0 ? w : 1.0) / weights;
       const double vy0 = vy1 - share + gap;
       const LegendSize known = (*legends)[static_cast<size_t>(i)];
-      DrawPanel(pls, groups, f, i, vy0, vy1, i + 1 == static_cast<int>(f.panels.size()), known,
+      DrawPanel(pls, groups, f, i, vy0, vy1, i + 1 == static_cast<int>(f.panels.size()), right, known,
                 &(*legends)[static_cast<size_t>(i)]);
       vy1 -= share;
     }
@@ -575,14 +592,24 @@ std::string RenderPass(const Figure& f, const char* device, std::vector<LegendSi
 }
 
 // The figure's bytes. A legend's place depends on its size, which PLplot
-// knows only once it has drawn it: a figure with a legend is drawn twice,
-// the second time with the sizes the first measured.
+// knows only once it has drawn it: a figure with a legend is drawn again
+// with the sizes the first drawing measured; and when a legend cannot sit
+// inside its plot area without hiding data, once more with every panel's
+// plot area narrowed (they share the x axis) to make room for it on the right.
 std::string Render(const Figure& f, const char* device) {
   std::lock_guard<std::mutex> lock(PlplotMutex());
   std::vector<LegendSize> legends(f.panels.size());
-  std::string bytes = RenderPass(f, device, &legends);
+  std::string bytes = RenderPass(f, device, kPlotRight, &legends);
   if (std::none_of(legends.begin(), legends.end(), [](const LegendSize& l) { return l.drawn; })) return bytes;
-  return RenderPass(f, device, &legends);
+  bytes = RenderPass(f, device, kPlotRight, &legends);
+  double outside_width = 0.0;
+  for (const LegendSize& l : legends) {
+    if (l.drawn && l.outside) outside_width = std::max(outside_width, l.page_width);
+  }
+  if (outside_width == 0.0) return bytes;
+  const double right = std::max(0.5, kPlotRight - outside_width - 0.025);
+  for (LegendSize& l : legends) l.outside = false;
+  return RenderPass(f, device, right, &legends);
 }
 
 }  // namespace

@@ -237,8 +237,12 @@ void FitSection(Report& report, const FitRun& run) {
   }
   for (size_t session = 0; session < r.data.sessions.size(); ++session) {
     const Color color = kSessionColors[session % 4];
+    // One legend entry per session when there are several: its curve, named
+    // with the session, in the colour of its points.
+    const bool several = r.data.sessions.size() > 1;
     plot::Series data;
-    data.label = r.data.sessions[session];
+    data.name = r.data.sessions[session];
+    if (!several) data.label = r.data.sessions[session];
     data.style = plot::Series::Style::kPoints;
     data.color = color;
     // Per setting: mean ± 95% CI (per-trial data), or the published mean ± t·σ.
@@ -265,7 +269,7 @@ void FitSection(Report& report, const FitRun& run) {
     }
     panel.error_bars.push_back(bars);
     plot::Series curve;
-    curve.label = shown->name + (r.data.sessions.size() > 1 ? " (" + r.data.sessions[session] + ")" : "");
+    curve.label = several ? r.data.sessions[session] + ": data and " + shown->name : shown->name;
     curve.x = grid;
     for (double d : grid) curve.y.push_back(shown->Evaluate(d, static_cast<int>(session)));
     curve.color = color;
