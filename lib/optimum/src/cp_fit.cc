@@ -76,7 +76,7 @@ std::vector<std::string> LevelNames(const models::ModelInfo& info, bool joint,
   const std::string base(info.params[0].name);
   if (!joint) return {base};
   std::vector<std::string> names;
-  for (const auto& s : sessions) names.push_back(base + "[" + s + "]");
+  for (const auto& s : sessions) names.push_back(models::SessionParameterName(base, s));
   return names;
 }
 

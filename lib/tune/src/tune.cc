@@ -98,13 +98,13 @@ FittedCurve ReadFittedCurveJson(const std::string& path, const nlohmann::json& j
   }
   const auto& params = (*m)["params"];
   const std::vector<std::string> sessions = j["data"]["sessions"].get<std::vector<std::string>>();
-  std::string level = "c_star_mm2_s";
+  std::string level(models::kCStar.name);
   if (!params.contains(level)) {
     c.session = session.empty() ? sessions.front() : session;
     if (std::find(sessions.begin(), sessions.end(), c.session) == sessions.end()) {
       throw InputError({path, 0, 0, "sessions"}, "the fit has no session '" + c.session + "'");
     }
-    level = "c_star_mm2_s[" + c.session + "]";
+    level = models::SessionParameterName(models::kCStar.name, c.session);
   } else {
     c.session = sessions.size() == 1 ? sessions.front() : "pooled";
   }
@@ -115,7 +115,7 @@ FittedCurve ReadFittedCurveJson(const std::string& path, const nlohmann::json& j
       throw InputError({path, 0, 0, name}, "the fit lacks parameter " + name);
     c.params.push_back(params[name]["value"].get<double>());
   }
-  c.d_star_mm = params["d_star_mm"]["value"].get<double>();
+  c.d_star_mm = params[std::string(models::kDStar.name)]["value"].get<double>();
   if (m->contains("bootstrap_params")) {
     const auto order = (*m)["bootstrap_param_order"].get<std::vector<std::string>>();
     std::vector<int> index;

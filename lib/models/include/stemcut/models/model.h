@@ -30,6 +30,16 @@ struct ParameterInfo {
 inline constexpr ParameterInfo kCStar{"c_star_mm2_s", "peak stem pierce constant, mm^2/s"};
 inline constexpr ParameterInfo kDStar{"d_star_mm", "spot diameter of the peak, mm"};
 
+// The name of a parameter fitted once per session in a joint fit, as fit
+// JSON writes it and tune reads it back: "c_star_mm2_s[paper_fine]".
+inline std::string SessionParameterName(std::string_view parameter, std::string_view session) {
+  std::string name(parameter);
+  name += '[';
+  name += session;
+  name += ']';
+  return name;
+}
+
 // A model seen at run time, without templates.
 struct ModelInfo {
   std::string_view name;
