@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cctype>
 #include <fstream>
 #include <filesystem>
 #include <map>
@@ -305,7 +306,10 @@ void ExpectConfigPage(const std::string& page, const std::string& heading, const
   KeyPaths(file, "", &in_file);
   for (const auto& row : rows) on_page.insert(row.at(0));
   EXPECT_EQ(on_page, in_file) << heading;
-  const auto dir = stemcut::testing::ScratchDir("configs_page");
+  // A folder of its own per page: the pages' tests run in parallel.
+  std::string folder = "configs_page_" + shipped;
+  for (char& c : folder) c = std::isalnum(static_cast<unsigned char>(c)) ? c : '_';
+  const auto dir = stemcut::testing::ScratchDir(folder);
   for (const auto& row : rows) {
     const std::string& key = row.at(0);
     YAML::Node copy = YAML::Clone(file);
