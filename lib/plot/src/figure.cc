@@ -142,7 +142,7 @@ class SvgGroups {
     size_t from = 0;
     for (size_t k = 0; k < marks_.size(); ++k) {
       std::string encoded;
-      for (char c : Sentinel(k)) encoded += fmt_hex(c);
+      for (char c : Sentinel(k)) encoded += Encoded(c);
       encoded += "</tspan>";
       const size_t at = svg.find(encoded, from);
       const size_t start = at == std::string::npos ? at : svg.rfind("<g", at);
@@ -159,7 +159,7 @@ class SvgGroups {
  private:
   static std::string Sentinel(size_t k) { return "stemcutmark" + std::to_string(k); }
   // How PLplot's SVG driver writes a character: &#x<lowercase hex>;.
-  static std::string fmt_hex(char c) {
+  static std::string Encoded(char c) {
     static constexpr char kHex[] = "0123456789abcdef";
     const auto u = static_cast<unsigned char>(c);
     std::string s = "&#x";
@@ -344,7 +344,7 @@ void DrawPanel(plstream& pls, SvgGroups& groups, const Figure& f, int index, dou
   double x0, x1, y0, y1;
   SharedXRange(f, &x0, &x1);
   YRange(p, &y0, &y1);
-  const double kLeft = kPlotLeft, kRight = right;
+  const double plot_width = right - kPlotLeft;  // of the page
   const double page_h = PageHeight(f);
   // The legend's entries and its place, before anything is drawn: headroom
   // for it changes the y range.
@@ -355,19 +355,18 @@ void DrawPanel(plstream& pls, SvgGroups& groups, const Figure& f, int index, dou
   for (const Series& s : p.series) {
     if (!s.label.empty()) ++entries, longest = std::max(longest, s.label.size());
   }
-  constexpr int columns = 1;
   LegendPlace place{PL_POSITION_TOP | PL_POSITION_RIGHT, y1};
   if (entries > 0) {
-    double width = known.page_width / (kRight - kLeft), height = known.page_height / (vy1 - vy0);
+    double width = known.page_width / plot_width, height = known.page_height / (vy1 - vy0);
     if (!known.drawn) {  // about 0.0085 of the page width per character, 14 px per row
-      width = columns * (0.07 + 0.0085 * static_cast<double>(longest) * 900.0 / f.width_px) / (kRight - kLeft);
-      height = (14.0 * static_cast<double>((entries + columns - 1) / columns) + 10.0) / (page_h * (vy1 - vy0));
+      width = (0.07 + 0.0085 * static_cast<double>(longest) * 900.0 / f.width_px) / plot_width;
+      height = (14.0 * static_cast<double>(entries) + 10.0) / (page_h * (vy1 - vy0));
     }
     place = PlaceLegend(p, x0, x1, y0, y1, std::min(width, 0.9), std::min(height, 0.9));
     y1 = place.y1;
     measured->outside = place.outside;
   }
-  pls.vpor(kLeft, kRight, vy0, vy1);
+  pls.vpor(kPlotLeft, right, vy0, vy1);
   pls.wind(x0, x1, y0, y1);
   groups.Open(pls, "panel", {{"data-panel", std::to_string(index)}, {"data-title", p.title}});
   std::vector<std::pair<std::string, const Series*>> legend;
@@ -438,7 +437,7 @@ void DrawPanel(plstream& pls, SvgGroups& groups, const Figure& f, int index, dou
     std::vector<double> row_end;  // per row, the right end of its last label (plot-area fraction)
     for (const Marker* m : labelled) {
       const double u = (m->at - x0) / (x1 - x0) + 0.006;
-      const double w = 0.008 * static_cast<double>(m->label.size()) * 900.0 / f.width_px / (kRight - kLeft);
+      const double w = 0.008 * static_cast<double>(m->label.size()) * 900.0 / f.width_px / plot_width;
       size_t row = 0;
       while (row < row_end.size() && row_end[row] > u) ++row;
       if (row == row_end.size()) row_end.push_back(0.0);
@@ -514,16 +513,16 @@ void DrawPanel(plstream& pls, SvgGroups& groups, const Figure& f, int index, dou
     // top-right place pushed out by its own width).
     const PLINT position = place.outside ? PL_POSITION_TOP | PL_POSITION_RIGHT | PL_POSITION_INSIDE
                                          : place.corner | PL_POSITION_INSIDE;
-    const double outside_x = -(known.page_width / (kRight - kLeft) + 0.01);
+    const double outside_x = -(known.page_width / plot_width + 0.01);
     pls.legend(&lw, &lh, PL_LEGEND_BACKGROUND | PL_LEGEND_BOUNDING_BOX, position,
-               place.outside ? outside_x : kLegendInsetX, place.outside ? 0.0 : kLegendInsetY, 0.06, 0, 1, 1, (n + columns - 1) / columns, columns, n, opts.data(),
+               place.outside ? outside_x : kLegendInsetX, place.outside ? 0.0 : kLegendInsetY, 0.06, 0, 1, 1, n, 1, n, opts.data(),
                0.8, 0.8, 1.7, 0.0, text_colors.data(), texts.data(),
                box_colors.data(), box_patterns.data(), box_scales.data(), box_line_widths.data(),
                line_colors.data(), line_styles.data(), line_widths.data(), symbol_colors.data(),
                symbol_scales.data(), symbol_numbers.data(), symbols.data());
     groups.Close(pls);
     measured->drawn = true;
-    measured->page_width = lw * (kRight - kLeft);
+    measured->page_width = lw * plot_width;
     measured->page_height = lh * (vy1 - vy0);
     pls.schr(0, kTextScale);
   }
@@ -561,12 +560,12 @@ std::string RenderPass(const Figure& f, const char* device, double right, std::v
     pls.schr(0, kTextScale);
     const double top = 1.0 - 50.0 / height, bottom = 55.0 / height;
     const double gap = 30.0 / height;
+    auto weight = [](const Panel& p) { return p.height_weight > 0.0 ? p.height_weight : 1.0; };
     double weights = 0.0;
-    for (const Panel& p : f.panels) weights += p.height_weight > 0.0 ? p.height_weight : 1.0;
+    for (const Panel& p : f.panels) weights += weight(p);
     double vy1 = top;
     for (int i = 0; i < static_cast<int>(f.panels.size()); ++i) {
-      const double w = f.panels[static_cast<size_t>(i)].height_weight;
-      const double share = (top - bottom) * (w > 0.0 ? w : 1.0) / weights;
+      const double share = (top - bottom) * weight(f.panels[static_cast<size_t>(i)]) / weights;
       const double vy0 = vy1 - share + gap;
       const LegendSize known = (*legends)[static_cast<size_t>(i)];
       DrawPanel(pls, groups, f, i, vy0, vy1, i + 1 == static_cast<int>(f.panels.size()), right, known,
@@ -608,7 +607,6 @@ std::string Render(const Figure& f, const char* device) {
   }
   if (outside_width == 0.0) return bytes;
   const double right = std::max(0.5, kPlotRight - outside_width - 0.025);
-  for (LegendSize& l : legends) l.outside = false;
   return RenderPass(f, device, right, &legends);
 }
 
