@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 
 #include "stemcut/core/number.h"
 
@@ -144,25 +145,21 @@ OutputTable SummaryAndTrialsTable(const TabulateResult& result) {
     cells.push_back(row.back());
     table.rows.push_back(std::move(cells));
   }
-  // Trial rows: each quantity in its mean's column, the summary-only cells empty.
+  // Trial rows: PerTrialTable's cells under their own columns (each quantity
+  // in its mean's), n 1, the summary-only cells empty.
   auto column = [&](std::string_view name) {
-    return static_cast<size_t>(std::find(table.columns.begin(), table.columns.end(), name) - table.columns.begin());
+    const auto at = std::find(table.columns.begin(), table.columns.end(), name);
+    if (at == table.columns.end()) throw std::logic_error("SummaryAndTrialsTable: no column " + std::string(name));
+    return static_cast<size_t>(at - table.columns.begin());
   };
-  for (const PerTrialRow& row : result.per_trial) {
-    const Trial& t = *row.trial;
+  const OutputTable trials = PerTrialTable(result);
+  for (const auto& row : trials.rows) {
     std::vector<Cell> cells(table.columns.size());
+    for (size_t c = 0; c < trials.columns.size(); ++c) cells[column(trials.columns[c])] = row[c];
     cells[column(col::kLevel)] = std::string(col::kLevelTrial);
-    cells[column(col::kTrialId)] = t.trial_id;
-    cells[column(col::kSession)] = t.session;
-    cells[column(col::kExperiment)] = std::string(ToString(t.experiment));
-    cells[column(col::kSpotDiameter)] = t.spot_diameter_mm;
-    cells[column(col::kLateralSpeed)] = Opt(t.lateral_speed_mm_s);
     cells[column(col::kN)] = 1LL;
     cells[column(col::kSource)] = std::string(col::kLevelTrial);
-    for (Quantity q : kAllQuantities) cells[column(Name(q))] = Opt(row.quantities[Index(q)]);
-    cells[column(col::kVideo)] = t.video;
-    cells[column(col::kNotes)] = t.notes;
-    table.AddRow(std::move(cells));
+    table.rows.push_back(std::move(cells));
   }
   return table;
 }

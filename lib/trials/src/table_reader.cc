@@ -238,24 +238,24 @@ void AppendSummaries(const CsvTable& table, TrialSet* set) {
   }
 }
 
-}  // namespace
-
-void AppendTable(const CsvTable& read, TrialSet* set, ReadReport* report) {
-  // `tabulate --per-trial`'s CSV: its trials, without the setting rows
-  // derived from them.
+// `tabulate --per-trial`'s CSV (a `level` column): its trial rows, without
+// the setting rows derived from them.
+CsvTable TrialRowsOf(const CsvTable& read, int level) {
   CsvTable table = read;
-  if (const auto level = read.Find(col::kLevel)) {
-    table.rows.clear();
-    for (const CsvRow& row : read.rows) {
-      const std::string& v = row.fields[*level];
-      if (v == col::kLevelTrial) {
-        table.rows.push_back(row);
-      } else if (v != col::kLevelSetting) {
-        throw InputError(read.Where(row, *level), "expected " + Quoted(std::string(col::kLevelTrial)) + " or " +
-                                                     Quoted(std::string(col::kLevelSetting)) + ", got " + Quoted(v));
-      }
+  table.rows.clear();
+  for (const CsvRow& row : read.rows) {
+    const std::string& v = row.fields[level];
+    if (v == col::kLevelTrial) {
+      table.rows.push_back(row);
+    } else if (v != col::kLevelSetting) {
+      throw InputError(read.Where(row, level), "expected " + Quoted(std::string(col::kLevelTrial)) + " or " +
+                                                  Quoted(std::string(col::kLevelSetting)) + ", got " + Quoted(v));
     }
   }
+  return table;
+}
+
+void AppendReadTable(const CsvTable& table, TrialSet* set, ReadReport* report) {
   const auto n_column = table.Find(col::kN);
   const auto id_column = table.Find(col::kTrialId);
   if (n_column && id_column) {
@@ -286,6 +286,16 @@ void AppendTable(const CsvTable& read, TrialSet* set, ReadReport* report) {
     AppendTrials(table, set);
   }
   set->files.push_back(table.path);
+}
+
+}  // namespace
+
+void AppendTable(const CsvTable& table, TrialSet* set, ReadReport* report) {
+  if (const auto level = table.Find(col::kLevel)) {
+    AppendReadTable(TrialRowsOf(table, *level), set, report);
+  } else {
+    AppendReadTable(table, set, report);
+  }
 }
 
 TrialSet ReadTrialTables(const std::vector<std::string>& paths, ReadReport* report) {
