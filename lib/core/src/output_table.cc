@@ -3,6 +3,7 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "stemcut/core/enum_names.h"
 #include "stemcut/core/csv.h"
 #include "stemcut/core/number.h"
 
@@ -50,14 +51,7 @@ const char* ToString(OutputFormat format) {
 }
 
 bool FromString(std::string_view name, OutputFormat* format) {
-  for (OutputFormat f :
-       {OutputFormat::kCsv, OutputFormat::kJson, OutputFormat::kMd, OutputFormat::kText}) {
-    if (name == ToString(f)) {
-      *format = f;
-      return true;
-    }
-  }
-  return false;
+  return FromStringIn<OutputFormat>({OutputFormat::kCsv, OutputFormat::kJson, OutputFormat::kMd, OutputFormat::kText}, name, format);
 }
 
 void OutputTable::AddRow(std::vector<Cell> cells) {

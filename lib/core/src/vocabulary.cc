@@ -1,5 +1,7 @@
 #include "stemcut/core/vocabulary.h"
 
+#include "stemcut/core/enum_names.h"
+
 namespace stemcut {
 
 const char* ToString(Experiment experiment) {
@@ -17,13 +19,7 @@ const char* ToString(Experiment experiment) {
 }
 
 bool FromString(std::string_view name, Experiment* experiment) {
-  for (Experiment e : kAllExperiments) {
-    if (name == ToString(e)) {
-      *experiment = e;
-      return true;
-    }
-  }
-  return false;
+  return FromStringIn(kAllExperiments, name, experiment);
 }
 
 std::string ExperimentNamesList() {

@@ -11,6 +11,7 @@
 #include <mutex>
 #include <stdexcept>
 
+#include "stemcut/core/enum_names.h"
 #include "stemcut/core/number.h"
 
 namespace stemcut::fit {
@@ -108,13 +109,7 @@ const char* ToString(LossType loss) {
 }
 
 bool FromString(std::string_view name, LossType* loss) {
-  for (LossType t : {LossType::kNone, LossType::kHuber, LossType::kCauchy}) {
-    if (name == ToString(t)) {
-      *loss = t;
-      return true;
-    }
-  }
-  return false;
+  return FromStringIn<LossType>({LossType::kNone, LossType::kHuber, LossType::kCauchy}, name, loss);
 }
 
 bool SolverOptions::Validate(std::string* error) const {

@@ -10,6 +10,7 @@
 #include <memory>
 #include <set>
 
+#include "stemcut/core/enum_names.h"
 #include "stemcut/core/error.h"
 #include "stemcut/core/number.h"
 #include "stemcut/core/random.h"
@@ -739,24 +740,11 @@ const char* ToString(NoiseModel noise) {
 }
 
 bool FromString(std::string_view name, NoiseModel* noise) {
-  for (NoiseModel n : {NoiseModel::kAdditive, NoiseModel::kMultiplicative}) {
-    if (name == ToString(n)) {
-      *noise = n;
-      return true;
-    }
-  }
-  return false;
+  return FromStringIn<NoiseModel>({NoiseModel::kAdditive, NoiseModel::kMultiplicative}, name, noise);
 }
 
 bool FromString(std::string_view name, BootstrapMethod* method) {
-  for (BootstrapMethod m : {BootstrapMethod::kNone, BootstrapMethod::kCases,
-                            BootstrapMethod::kParametric, BootstrapMethod::kRows}) {
-    if (name == ToString(m)) {
-      *method = m;
-      return true;
-    }
-  }
-  return false;
+  return FromStringIn<BootstrapMethod>({BootstrapMethod::kNone, BootstrapMethod::kCases, BootstrapMethod::kParametric, BootstrapMethod::kRows}, name, method);
 }
 
 bool CpFitOptions::Validate(std::string* error) const {

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <nlopt.hpp>
 
+#include "stemcut/core/enum_names.h"
 #include "stemcut/core/error.h"
 
 namespace stemcut::tune {
@@ -74,14 +75,7 @@ const char* ToString(PlacementObjective objective) {
 }
 
 bool FromString(std::string_view name, PlacementObjective* objective) {
-  for (PlacementObjective o :
-       {PlacementObjective::kWorstCase, PlacementObjective::kExpectedWorstCase}) {
-    if (name == ToString(o)) {
-      *objective = o;
-      return true;
-    }
-  }
-  return false;
+  return FromStringIn<PlacementObjective>({PlacementObjective::kWorstCase, PlacementObjective::kExpectedWorstCase}, name, objective);
 }
 
 bool PlacementOptions::Validate(std::string* error) const {

@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include "stemcut/core/enum_names.h"
 #include "stemcut/core/error.h"
 #include "stemcut/core/number.h"
 #include "stemcut/core/output_table.h"
@@ -19,13 +20,7 @@ const char* ToString(EventKind kind) {
 }
 
 bool FromString(std::string_view name, EventKind* kind) {
-  for (EventKind k : kEventKinds) {
-    if (name == ToString(k)) {
-      *kind = k;
-      return true;
-    }
-  }
-  return false;
+  return FromStringIn(kEventKinds, name, kind);
 }
 
 const char* ToString(RoiKind kind) {
@@ -38,13 +33,7 @@ const char* ToString(RoiKind kind) {
 }
 
 bool FromString(std::string_view name, RoiKind* kind) {
-  for (RoiKind k : kRoiKinds) {
-    if (name == ToString(k)) {
-      *kind = k;
-      return true;
-    }
-  }
-  return false;
+  return FromStringIn(kRoiKinds, name, kind);
 }
 
 std::optional<Roi>& TimingOptions::region(RoiKind kind) {
