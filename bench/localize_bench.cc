@@ -31,8 +31,8 @@
 #include <string>
 #include <vector>
 
-#include "stemcut/localize/cluster.h"
 #include "stemcut/localize/cloud_io.h"
+#include "stemcut/localize/cluster.h"
 #include "stemcut/localize/localize.h"
 #include "stemcut/synth/rgbd_scene.h"
 
@@ -69,9 +69,13 @@ Partition Normalised(Partition p) {
 struct CloudAdaptor {
   const std::vector<localize::Point3>& pts;
   size_t kdtree_get_point_count() const { return pts.size(); }
-  float kdtree_get_pt(size_t i, size_t dim) const { return dim == 0 ? pts[i].x : dim == 1 ? pts[i].y : pts[i].z; }
+  float kdtree_get_pt(size_t i, size_t dim) const {
+    return dim == 0 ? pts[i].x : dim == 1 ? pts[i].y : pts[i].z;
+  }
   template <class B>
-  bool kdtree_get_bbox(B&) const { return false; }
+  bool kdtree_get_bbox(B&) const {
+    return false;
+  }
 };
 
 uint32_t Find(std::vector<uint32_t>& parent, uint32_t x) {
@@ -79,9 +83,11 @@ uint32_t Find(std::vector<uint32_t>& parent, uint32_t x) {
   return x;
 }
 
-Partition NanoflannClusters(const std::vector<localize::Point3>& pts, double t, size_t min_pts, size_t max_pts) {
-  using Tree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<float, CloudAdaptor>, CloudAdaptor, 3,
-                                                   uint32_t>;
+Partition NanoflannClusters(const std::vector<localize::Point3>& pts, double t, size_t min_pts,
+                            size_t max_pts) {
+  using Tree =
+      nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<float, CloudAdaptor>,
+                                          CloudAdaptor, 3, uint32_t>;
   CloudAdaptor adaptor{pts};
   Tree tree(3, adaptor, nanoflann::KDTreeSingleIndexAdaptorParams(10));
   tree.buildIndex();
@@ -108,8 +114,10 @@ Partition NanoflannClusters(const std::vector<localize::Point3>& pts, double t, 
   return out;
 }
 
-Partition PclClusters(const pcl::PointCloud<pcl::PointXYZ>::Ptr& cloud, double t, size_t min_pts, size_t max_pts) {
-  pcl::search::KdTree<pcl::PointXYZ>::Ptr tree(new pcl::search::KdTree<pcl::PointXYZ>);  // sorted: the default
+Partition PclClusters(const pcl::PointCloud<pcl::PointXYZ>::Ptr& cloud, double t, size_t min_pts,
+                      size_t max_pts) {
+  pcl::search::KdTree<pcl::PointXYZ>::Ptr tree(
+      new pcl::search::KdTree<pcl::PointXYZ>);  // sorted: the default
   pcl::EuclideanClusterExtraction<pcl::PointXYZ> ec;
   ec.setClusterTolerance(t);
   ec.setMinClusterSize(static_cast<int>(min_pts));
@@ -129,8 +137,8 @@ struct CaseResult {
   bool nanoflann_same = false, pcl_same = false, jobs_same = false;
 };
 
-CaseResult ClusterCase(const char* name, const std::vector<localize::Point3>& pts, double t, size_t min_pts,
-                       size_t max_pts, int runs, int pcl_runs) {
+CaseResult ClusterCase(const char* name, const std::vector<localize::Point3>& pts, double t,
+                       size_t min_pts, size_t max_pts, int runs, int pcl_runs) {
   CaseResult r;
   r.points = pts.size();
   localize::ClusterOptions o;
@@ -143,14 +151,15 @@ CaseResult ClusterCase(const char* name, const std::vector<localize::Point3>& pt
   r.grid_ms = TimeMs(runs, [&] { localize::EuclideanClusters(pts, o); });
   r.grid2_ms = TimeMs(runs, [&] { localize::EuclideanClusters(pts, o2); });
   r.nanoflann_same = Normalised(NanoflannClusters(pts, t, min_pts, max_pts)) == grid;
-  r.nanoflann_ms = TimeMs(std::max(1, runs / 4), [&] { NanoflannClusters(pts, t, min_pts, max_pts); });
+  r.nanoflann_ms =
+      TimeMs(std::max(1, runs / 4), [&] { NanoflannClusters(pts, t, min_pts, max_pts); });
   pcl::PointCloud<pcl::PointXYZ>::Ptr cloud(new pcl::PointCloud<pcl::PointXYZ>);
   for (const auto& p : pts) cloud->push_back(pcl::PointXYZ(p.x, p.y, p.z));
   Partition pcl_partition;
   r.pcl_ms = TimeMs(pcl_runs, [&] { pcl_partition = PclClusters(cloud, t, min_pts, max_pts); });
   r.pcl_same = Normalised(pcl_partition) == grid;
-  std::printf("| %s | %zu | %zu | %.3f | %.3f | %.2f | %.1f | **%.0f×** | %s |\n", name, r.points, r.clusters,
-              r.grid_ms, r.grid2_ms, r.nanoflann_ms, r.pcl_ms, r.pcl_ms / r.grid_ms,
+  std::printf("| %s | %zu | %zu | %.3f | %.3f | %.2f | %.1f | **%.0f×** | %s |\n", name, r.points,
+              r.clusters, r.grid_ms, r.grid2_ms, r.nanoflann_ms, r.pcl_ms, r.pcl_ms / r.grid_ms,
               r.pcl_same && r.nanoflann_same && r.jobs_same ? "identical" : "DIFFERENT");
   return r;
 }
@@ -161,9 +170,10 @@ int main(int argc, char** argv) {
   const int runs = argc > 1 ? std::atoi(argv[1]) : 21;
   const int pcl_runs = argc > 2 ? std::atoi(argv[2]) : 3;
   // data/sim/scene.yaml's fruit (gantry mm).
-  const float kFruit[11][4] = {{40, 150, 180, 218},  {78, 162, 172, 212},  {115, 147, 185, 221}, {152, 158, 176, 216},
-                               {190, 151, 182, 219}, {231, 166, 170, 211}, {268, 149, 184, 220}, {307, 155, 179, 217},
-                               {345, 160, 174, 213}, {384, 146, 186, 222}, {422, 157, 178, 216}};
+  const float kFruit[11][4] = {{40, 150, 180, 218},  {78, 162, 172, 212},  {115, 147, 185, 221},
+                               {152, 158, 176, 216}, {190, 151, 182, 219}, {231, 166, 170, 211},
+                               {268, 149, 184, 220}, {307, 155, 179, 217}, {345, 160, 174, 213},
+                               {384, 146, 186, 222}, {422, 157, 178, 216}};
   std::vector<controller::Target> targets;
   for (const auto& f : kFruit) targets.push_back({f[0], f[1], f[2], f[3]});
   const localize::Rig rig = synth::DefaultRig();
@@ -181,8 +191,9 @@ int main(int argc, char** argv) {
   localize::LocalizeOptions lo2 = lo;
   lo2.jobs = 2;
   const localize::LocalizeResult r = localize::Localize(frames, rig, config, lo);
-  std::printf("scene: 11-fruit demo row, 2 × %d×%d RGB-D, %zu red points, %zu clusters, %zu targets\n\n",
-              scene.width, scene.height, r.red_points, r.clusters.size(), r.targets.size());
+  std::printf(
+      "scene: 11-fruit demo row, 2 × %d×%d RGB-D, %zu red points, %zu clusters, %zu targets\n\n",
+      scene.width, scene.height, r.red_points, r.clusters.size(), r.targets.size());
   const auto dir = std::filesystem::temp_directory_path() / "stemcut_localize_bench";
   std::filesystem::create_directories(dir);
   std::vector<std::string> yamls;
@@ -196,16 +207,19 @@ int main(int argc, char** argv) {
               TimeMs(runs, [&] { localize::Localize(frames, rig, config, lo2); }));
   std::printf("| Localize, the same as two organised clouds (point by point), -j 1 | %.3f |\n",
               TimeMs(runs, [&] { localize::Localize(clouds, rig, config, lo); }));
-  std::printf("| reading the two frames (PNG decode, camera YAML) | %.3f |\n\n", TimeMs(std::max(3, runs / 4), [&] {
+  std::printf("| reading the two frames (PNG decode, camera YAML) | %.3f |\n\n",
+              TimeMs(std::max(3, runs / 4), [&] {
                 for (const auto& y : yamls) localize::ReadCamera(y);
               }));
   // Same answer from both passes.
   const localize::LocalizeResult rc = localize::Localize(clouds, rig, config, lo);
   bool same = rc.targets.size() == r.targets.size();
   for (size_t k = 0; same && k < r.targets.size(); ++k) {
-    same = rc.targets[k].x_mm == r.targets[k].x_mm && rc.targets[k].z_top_mm == r.targets[k].z_top_mm;
+    same =
+        rc.targets[k].x_mm == r.targets[k].x_mm && rc.targets[k].z_top_mm == r.targets[k].z_top_mm;
   }
-  std::printf("pixel-grid and point-by-point passes give the same targets: %s\n\n", same ? "yes" : "NO");
+  std::printf("pixel-grid and point-by-point passes give the same targets: %s\n\n",
+              same ? "yes" : "NO");
 
   // The clouds to cluster.
   localize::LocalizeOptions keep = lo;
@@ -216,13 +230,19 @@ int main(int argc, char** argv) {
     for (const auto& p : k.red) red.push_back({p.x, p.y, p.z});
     for (const auto& p : k.workspace) crop.push_back({p.x, p.y, p.z});
   }
-  std::printf("| cloud | points | clusters | grid -j 1 (ms) | grid -j 2 (ms) | nanoflann k-d tree + union-find (ms) | "
-              "PCL EuclideanClusterExtraction (ms) | PCL / grid -j 1 | partitions |\n|---|---|---|---|---|---|---|---|---|\n");
-  const CaseResult a = ClusterCase("merged red points (the fruit)", red, config.cluster_tolerance_m,
-                                   config.cluster_min_points, config.cluster_max_points, runs, pcl_runs);
-  const CaseResult b = ClusterCase("whole workspace crop, both cameras", crop, config.cluster_tolerance_m, 1,
-                                   std::numeric_limits<size_t>::max(), std::max(3, runs / 4), std::min(pcl_runs, 3));
-  const bool ok = same && a.pcl_same && a.nanoflann_same && a.jobs_same && b.pcl_same && b.nanoflann_same && b.jobs_same;
+  std::printf(
+      "| cloud | points | clusters | grid -j 1 (ms) | grid -j 2 (ms) | nanoflann k-d tree + "
+      "union-find (ms) | "
+      "PCL EuclideanClusterExtraction (ms) | PCL / grid -j 1 | partitions "
+      "|\n|---|---|---|---|---|---|---|---|---|\n");
+  const CaseResult a =
+      ClusterCase("merged red points (the fruit)", red, config.cluster_tolerance_m,
+                  config.cluster_min_points, config.cluster_max_points, runs, pcl_runs);
+  const CaseResult b =
+      ClusterCase("whole workspace crop, both cameras", crop, config.cluster_tolerance_m, 1,
+                  std::numeric_limits<size_t>::max(), std::max(3, runs / 4), std::min(pcl_runs, 3));
+  const bool ok = same && a.pcl_same && a.nanoflann_same && a.jobs_same && b.pcl_same &&
+                  b.nanoflann_same && b.jobs_same;
   std::printf("\n%s\n", ok ? "all partitions identical" : "PARTITIONS DIFFER");
   return ok ? 0 : 1;
 }

@@ -67,6 +67,9 @@ endif()
 add_test(NAME architecture.ceres_boundary
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/architecture/ceres_boundary.py ${PROJECT_BINARY_DIR}
                  ${PROJECT_SOURCE_DIR})
+# Every tracked C++ file is as clang-format and .clang-format write it
+# (scripts/format.sh formats the tree; --check changes nothing).
+add_test(NAME architecture.format COMMAND /bin/bash ${PROJECT_SOURCE_DIR}/scripts/format.sh --check)
 # docs/your-own-study.md, every command block run in order in a scratch directory.
 add_test(NAME docs.walkthrough
          COMMAND /bin/bash ${CMAKE_CURRENT_SOURCE_DIR}/docs/walkthrough_test.sh $<TARGET_FILE:stemcut>

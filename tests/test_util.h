@@ -2,12 +2,12 @@
 #pragma once
 
 #include <filesystem>
-#include <regex>
-#include <utility>
-#include <vector>
 #include <fstream>
+#include <regex>
 #include <sstream>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "stemcut/core/error.h"
 
@@ -31,7 +31,8 @@ inline std::vector<std::vector<std::pair<double, double>>> Polylines(const std::
                                                                      const std::string& colour) {
   std::vector<std::vector<std::pair<double, double>>> out;
   const std::string stroke = "stroke=\"" + colour + "\"";
-  for (size_t at = svg.find("<polyline"); at != std::string::npos; at = svg.find("<polyline", at + 1)) {
+  for (size_t at = svg.find("<polyline"); at != std::string::npos;
+       at = svg.find("<polyline", at + 1)) {
     const size_t end = svg.find("/>", at);
     const std::string element = svg.substr(at, end - at);
     if (element.find(stroke) == std::string::npos) continue;
@@ -39,7 +40,8 @@ inline std::vector<std::vector<std::pair<double, double>>> Polylines(const std::
     std::vector<std::pair<double, double>> points;
     const std::string list = element.substr(p + 8, element.find('"', p + 8) - p - 8);
     static const std::regex kPair(R"(([-0-9.e]+),([-0-9.e]+))");
-    for (auto it = std::sregex_iterator(list.begin(), list.end(), kPair); it != std::sregex_iterator(); ++it) {
+    for (auto it = std::sregex_iterator(list.begin(), list.end(), kPair);
+         it != std::sregex_iterator(); ++it) {
       points.emplace_back(std::stod((*it)[1]), std::stod((*it)[2]));
     }
     out.push_back(points);

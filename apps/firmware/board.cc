@@ -4,11 +4,13 @@ namespace stemcut::firmware {
 
 namespace {
 
-volatile uint32_t& Reg(uintptr_t address) { return *reinterpret_cast<volatile uint32_t*>(address); }
+volatile uint32_t& Reg(uintptr_t address) {
+  return *reinterpret_cast<volatile uint32_t*>(address);
+}
 
 // PL011 registers.
-constexpr uintptr_t kDr = 0x000, kRsr = 0x004, kFr = 0x018, kIbrd = 0x024, kFbrd = 0x028, kLcrh = 0x02C,
-                    kCr = 0x030, kImsc = 0x038, kIcr = 0x044;
+constexpr uintptr_t kDr = 0x000, kRsr = 0x004, kFr = 0x018, kIbrd = 0x024, kFbrd = 0x028,
+                    kLcrh = 0x02C, kCr = 0x030, kImsc = 0x038, kIcr = 0x044;
 constexpr uint32_t kFrTxff = 1u << 5, kFrRxfe = 1u << 4;
 constexpr uint32_t kIntRx = 1u << 4, kIntRt = 1u << 6, kIntOe = 1u << 10;
 constexpr uintptr_t kUart0Base = 0x4000C000u;
@@ -29,8 +31,8 @@ void Uart::Init() const {
   Reg(base_ + kCr) = 0;
   Reg(base_ + kIbrd) = 27;  // 115200 baud from 50 MHz: 50e6 / (16 · 115200) = 27.13
   Reg(base_ + kFbrd) = 8;
-  Reg(base_ + kLcrh) = 0x70;              // 8 data bits, FIFOs on
-  Reg(base_ + kCr) = 0x301;               // UART, transmit and receive enabled
+  Reg(base_ + kLcrh) = 0x70;  // 8 data bits, FIFOs on
+  Reg(base_ + kCr) = 0x301;   // UART, transmit and receive enabled
 }
 
 void Uart::Put(uint8_t byte) const {
@@ -97,7 +99,9 @@ size_t LinkUart::Write(const uint8_t* data, size_t count) {
   return i;
 }
 
-extern "C" void UART0_Handler() { g_link_uart.OnInterrupt(); }
+extern "C" void UART0_Handler() {
+  g_link_uart.OnInterrupt();
+}
 
 void InitClockAndSysTick() {
   // RCC: main oscillator 8 MHz crystal, PLL on, SYSDIV /4 → 50 MHz.
@@ -107,9 +111,13 @@ void InitClockAndSysTick() {
   Reg(kSystCsr) = 0x7;  // core clock, interrupt, enabled
 }
 
-uint32_t Millis() { return g_millis; }
+uint32_t Millis() {
+  return g_millis;
+}
 
-uint32_t SysTickCount() { return Reg(kSystCvr); }
+uint32_t SysTickCount() {
+  return Reg(kSystCvr);
+}
 
 void WaitForTick() {
   const uint32_t now = g_millis;
@@ -126,6 +134,8 @@ void WaitForTick() {
   }
 }
 
-extern "C" void SysTick_Handler() { g_millis = g_millis + 1; }
+extern "C" void SysTick_Handler() {
+  g_millis = g_millis + 1;
+}
 
 }  // namespace stemcut::firmware

@@ -18,7 +18,7 @@ class Uart {
   void Write(const uint8_t* data, size_t count) const;
   void Print(const char* text) const;
   void PrintLine(const char* text) const;  // text and a newline
-  int Get() const;  // -1 when the receive FIFO is empty
+  int Get() const;                         // -1 when the receive FIFO is empty
 
  private:
   uintptr_t base_;
@@ -34,8 +34,8 @@ inline constexpr Uart kUart1{0x4000D000u};
 class LinkUart {
  public:
   static constexpr uint32_t kRingSize = 512;  // a power of two
-  void Init();                                 // after kUart0.Init(): enables the receive interrupts
-  int Read();                                  // the next received byte, or -1
+  void Init();                                // after kUart0.Init(): enables the receive interrupts
+  int Read();                                 // the next received byte, or -1
   size_t Write(const uint8_t* data, size_t count);
   // Bytes lost: the ring was full, or the FIFO overran before the interrupt ran.
   uint32_t overruns() const { return overruns_; }

@@ -8,14 +8,21 @@ namespace stemcut::firmware {
 
 namespace {
 
-volatile uint32_t& Reg(uintptr_t address) { return *reinterpret_cast<volatile uint32_t*>(address); }
+volatile uint32_t& Reg(uintptr_t address) {
+  return *reinterpret_cast<volatile uint32_t*>(address);
+}
 
-constexpr uintptr_t kPortB = 0x40005000u, kPortC = 0x40006000u, kPortD = 0x40007000u, kPortF = 0x40025000u;
-constexpr uintptr_t kGpioDir = 0x400, kGpioAfsel = 0x420, kGpioPur = 0x510, kGpioPdr = 0x514, kGpioDen = 0x51C;
+constexpr uintptr_t kPortB = 0x40005000u, kPortC = 0x40006000u, kPortD = 0x40007000u,
+                    kPortF = 0x40025000u;
+constexpr uintptr_t kGpioDir = 0x400, kGpioAfsel = 0x420, kGpioPur = 0x510, kGpioPdr = 0x514,
+                    kGpioDen = 0x51C;
 // Masked data access: only the pins in `mask` are read or written.
-volatile uint32_t& GpioData(uintptr_t port, uint32_t mask) { return Reg(port + (mask << 2)); }
+volatile uint32_t& GpioData(uintptr_t port, uint32_t mask) {
+  return Reg(port + (mask << 2));
+}
 
-constexpr uintptr_t kRcgc0 = 0x400FE100u, kRcgc1 = 0x400FE104u, kRcgc2 = 0x400FE108u, kRcc = 0x400FE060u;
+constexpr uintptr_t kRcgc0 = 0x400FE100u, kRcgc1 = 0x400FE104u, kRcgc2 = 0x400FE108u,
+                    kRcc = 0x400FE060u;
 constexpr uint32_t kLaserPin = 1u << 4;  // PC4
 
 // Flash controller.
@@ -81,7 +88,9 @@ extern "C" void Timer1A_Handler() {
   }
 }
 
-void BoardLaserOff() { GpioData(kPortC, kLaserPin) = 0; }
+void BoardLaserOff() {
+  GpioData(kPortC, kLaserPin) = 0;
+}
 
 void BoardHal::Init() {
   Reg(kRcgc2) |= (1u << 1) | (1u << 2) | (1u << 3) | (1u << 5);  // GPIO B, C, D, F
@@ -103,11 +112,11 @@ void BoardHal::Init() {
   Reg(kRcc) = (Reg(kRcc) & ~(0x7u << 17)) | (1u << 20) | (0x5u << 17);  // PWM clock = system / 64
   Reg(kPortF + kGpioAfsel) |= 1u;
   Reg(kPortF + kGpioDen) |= 1u;
-  Reg(kPwm + 0x040) = 0;            // generator 0: count down
+  Reg(kPwm + 0x040) = 0;  // generator 0: count down
   Reg(kPwm + 0x050) = kPwmLoad;
-  Reg(kPwm + 0x060) = 0x8C;         // high at load, low at compare A
+  Reg(kPwm + 0x060) = 0x8C;  // high at load, low at compare A
   Reg(kPwm + 0x040) = 1;
-  Reg(kPwm + 0x008) = 1;            // PWM0 output on
+  Reg(kPwm + 0x008) = 1;  // PWM0 output on
   SetServoAngle(90.0f);
   // Step timer.
   Reg(kRcgc1) |= 1u << 17;  // Timer1
@@ -126,21 +135,28 @@ void BoardHal::Init() {
   Reg(kWatchdog + kWdtLock) = 0;   // any other value locks it
 }
 
-uint32_t BoardHal::NowMs() { return Millis(); }
+uint32_t BoardHal::NowMs() {
+  return Millis();
+}
 
 bool BoardHal::ReadPin(controller::Pin pin) {
   const uint32_t bit = 1u << static_cast<uint32_t>(pin);  // Pin order = PB0..PB5
   if (pin == controller::Pin::kGantryInPosition) {
     bool at_target = true;
-    for (int a = 0; a < 3; ++a) at_target = at_target && profile_mm_[a] == target_mm_[a] && velocity_mm_s_[a] == 0.0f;
+    for (int a = 0; a < 3; ++a)
+      at_target = at_target && profile_mm_[a] == target_mm_[a] && velocity_mm_s_[a] == 0.0f;
     return at_target && GpioData(kPortB, bit) != 0;
   }
   return GpioData(kPortB, bit) != 0;
 }
 
-void BoardHal::SetLaser(bool on) { GpioData(kPortC, kLaserPin) = on ? kLaserPin : 0u; }
+void BoardHal::SetLaser(bool on) {
+  GpioData(kPortC, kLaserPin) = on ? kLaserPin : 0u;
+}
 
-void BoardHal::SetLensStepRate(int32_t steps_per_s) { SetRate(g_channels[0], static_cast<float>(steps_per_s)); }
+void BoardHal::SetLensStepRate(int32_t steps_per_s) {
+  SetRate(g_channels[0], static_cast<float>(steps_per_s));
+}
 
 void BoardHal::SetServoAngle(float deg) {
   const float pulse_ms = 1.0f + deg / 180.0f;
@@ -167,9 +183,13 @@ void BoardHal::UpdateMotionAndFeedWatchdog() {
 #endif
 }
 
-int BoardHal::UartRead() { return g_link_uart.Read(); }
+int BoardHal::UartRead() {
+  return g_link_uart.Read();
+}
 
-size_t BoardHal::UartWrite(const uint8_t* data, size_t count) { return g_link_uart.Write(data, count); }
+size_t BoardHal::UartWrite(const uint8_t* data, size_t count) {
+  return g_link_uart.Write(data, count);
+}
 
 bool InternalFlash::Read(size_t offset, uint8_t* out, size_t count) {
   if (offset > size() || count > size() - offset) return false;

@@ -10,7 +10,9 @@ BoardHal g_hal;
 controller::Machine g_machine(g_hal);
 }  // namespace
 
-void EmergencyLaserOff() { BoardLaserOff(); }
+void EmergencyLaserOff() {
+  BoardLaserOff();
+}
 
 }  // namespace stemcut::firmware
 

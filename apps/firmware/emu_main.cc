@@ -64,7 +64,9 @@ class EmuHal final : public controller::Hal {
   // UART sends at once, so at most a FIFO's worth (16 bytes) is taken per
   // tick, as the part's FIFO would at 115200 baud; what goes out is also
   // kept for the trace.
-  int UartRead() override { return g_link_uart.Read(); }
+  int UartRead() override {
+    return g_link_uart.Read();
+  }
   size_t UartWrite(const uint8_t* data, size_t count) override {
     const size_t room = sizeof sent_ - sent_count_;
     const size_t taken = g_link_uart.Write(data, count < room ? count : room);
@@ -81,11 +83,19 @@ class EmuHal final : public controller::Hal {
 #else
   // The harvest build's link is in memory (UART0 carries the report): the
   // plant HAL's queues, draining a FIFO's worth (16 bytes) per tick.
-  int UartRead() override { return sim_.UartRead(); }
-  size_t UartWrite(const uint8_t* data, size_t count) override { return sim_.UartWrite(data, count); }
+  int UartRead() override {
+    return sim_.UartRead();
+  }
+  size_t UartWrite(const uint8_t* data, size_t count) override {
+    return sim_.UartWrite(data, count);
+  }
 #endif
-  controller::Flash& flash() override { return sim_.flash(); }
-  plant::SimHal& sim() { return sim_; }
+  controller::Flash& flash() override {
+    return sim_.flash();
+  }
+  plant::SimHal& sim() {
+    return sim_;
+  }
 
  private:
   plant::SimHal sim_{g_plant, g_flash};
@@ -113,7 +123,8 @@ void LogParams(const Uart& uart, const char* what, const params::ParamSet& p) {
   provenance[2 * params::kProvenanceSize] = '\0';
   TextLine line;
   line.Text(what).Text(": spot ").U32(static_cast<uint32_t>(p.spot_diameter_mm * 1000.0f + 0.5f));
-  line.Text(" um, on-time limit ").U32(static_cast<uint32_t>(p.laser_on_time_limit_s * 1000.0f + 0.5f));
+  line.Text(" um, on-time limit ")
+      .U32(static_cast<uint32_t>(p.laser_on_time_limit_s * 1000.0f + 0.5f));
   line.Text(" ms, provenance ").Text(provenance);
   Log(uart, line);
 }
@@ -124,7 +135,10 @@ void LogBoot(const Uart& uart) {
   if (b.fault) {
     line.Text("params: compiled-in defaults (no valid record in flash: fault)");
   } else {
-    line.Text("params: slot ").U32(static_cast<uint32_t>(b.source)).Text(", sequence ").U32(b.sequence);
+    line.Text("params: slot ")
+        .U32(static_cast<uint32_t>(b.source))
+        .Text(", sequence ")
+        .U32(b.sequence);
   }
   Log(uart, line);
   LogParams(uart, "params in use", g_machine.controller().params());
@@ -138,9 +152,9 @@ void LogBoot(const Uart& uart) {
 // flight (bytes waiting in the transmit ring).
 struct TickCost {
   uint32_t started = 0;
-  uint32_t max_counts = 0;       // over every tick
-  uint32_t store_counts = 0;     // the tick that stored a set
-  uint32_t max_run_counts = 0;   // over the other ticks
+  uint32_t max_counts = 0;           // over every tick
+  uint32_t store_counts = 0;         // the tick that stored a set
+  uint32_t max_run_counts = 0;       // over the other ticks
   uint32_t max_inflight_counts = 0;  // over ticks with a reply in flight
   uint32_t inflight_ticks = 0;
   uint64_t sum_counts = 0;
@@ -149,7 +163,9 @@ struct TickCost {
   bool requested_mid_cut = false;
 };
 
-void StartTick(void* context) { static_cast<TickCost*>(context)->started = SysTickCount(); }
+void StartTick(void* context) {
+  static_cast<TickCost*>(context)->started = SysTickCount();
+}
 
 // Queues a request frame on the in-memory link.
 void QueueRequest(controller::MessageType type, uint8_t seq, const uint8_t* body, size_t length) {
@@ -163,10 +179,12 @@ void QueueRequest(controller::MessageType type, uint8_t seq, const uint8_t* body
   for (size_t i = 0; i < n; ++i) g_hal.sim().to_controller().Push(frame[i]);
 }
 
-void CheckTick(void* context, const controller::Machine& machine, const plant::Plant& plant, uint32_t) {
+void CheckTick(void* context, const controller::Machine& machine, const plant::Plant& plant,
+               uint32_t) {
   auto* cost = static_cast<TickCost*>(context);
   const uint32_t end = SysTickCount();
-  const uint32_t counts = cost->started >= end ? cost->started - end : cost->started + kSysTickReload + 1 - end;
+  const uint32_t counts =
+      cost->started >= end ? cost->started - end : cost->started + kSysTickReload + 1 - end;
   if (counts > cost->max_counts) cost->max_counts = counts;
   if (g_flash.changes() != cost->flash_changes) {
     cost->flash_changes = g_flash.changes();
@@ -208,7 +226,8 @@ int Harvest() {
   // own before the run: stored in the other slot, and that tick's cost kept.
   TickCost cost;
   cost.flash_changes = g_flash.changes();
-  QueueRequest(controller::MessageType::kWriteParams, 1, scene::kParamsBlob, sizeof scene::kParamsBlob);
+  QueueRequest(controller::MessageType::kWriteParams, 1, scene::kParamsBlob,
+               sizeof scene::kParamsBlob);
   StartTick(&cost);
   g_machine.Step();
   CheckTick(&cost, g_machine, g_plant, g_hal.NowMs());
@@ -222,13 +241,17 @@ int Harvest() {
   options.monitor = &monitor;
   const uint32_t started = Millis();
   static plant::HarvestResult result;  // 1 KB: kept off the stack
-  result = plant::RunHarvest(g_machine, g_hal.sim(), g_plant, scene::kFruit, scene::kFruitCount, options);
+  result = plant::RunHarvest(g_machine, g_hal.sim(), g_plant, scene::kFruit, scene::kFruitCount,
+                             options);
   controller::FrameDecoder decoder;
   controller::Message reply;
   controller::Reply error;
   uint32_t replies = 0, write_code = 255, read_length = 0;
-  for (int b = g_hal.sim().from_controller().Pop(); b >= 0; b = g_hal.sim().from_controller().Pop()) {
-    if (decoder.Feed(static_cast<uint8_t>(b), &reply, &error) != controller::FrameDecoder::Result::kMessage) continue;
+  for (int b = g_hal.sim().from_controller().Pop(); b >= 0;
+       b = g_hal.sim().from_controller().Pop()) {
+    if (decoder.Feed(static_cast<uint8_t>(b), &reply, &error) !=
+        controller::FrameDecoder::Result::kMessage)
+      continue;
     ++replies;
     if (reply.seq == 1) write_code = reply.body[0];
     if (reply.seq == 2) read_length = static_cast<uint32_t>(reply.length);
@@ -236,7 +259,11 @@ int Harvest() {
   const controller::LoadResult stored = controller::LoadParams(g_flash);
   line.Text("link: write params reply ").U32(write_code).Text(", store now slot ");
   line.U32(static_cast<uint32_t>(stored.source)).Text(" sequence ").U32(stored.sequence);
-  line.Text("; ").U32(replies).Text(" replies, read params ").U32(read_length).Text(" bytes mid-cut");
+  line.Text("; ")
+      .U32(replies)
+      .Text(" replies, read params ")
+      .U32(read_length)
+      .Text(" bytes mid-cut");
   Log(kUart0, line);
   for (uint32_t i = 0; i < result.cycles; ++i) {
     plant::FormatCycle(i, result.records[i], &line);
@@ -251,12 +278,13 @@ int Harvest() {
   line.Text("tick cost: max ").U32(cost.max_counts).Text(", storing a set ").U32(cost.store_counts);
   line.Text(", harvesting max ").U32(cost.max_run_counts).Text(", with a reply in flight max ");
   line.U32(cost.max_inflight_counts).Text(" over ").U32(cost.inflight_ticks).Text(" ticks, mean ");
-  line.U32(static_cast<uint32_t>(cost.sum_counts / (cost.ticks ? cost.ticks : 1))).Text(" SysTick counts over ");
+  line.U32(static_cast<uint32_t>(cost.sum_counts / (cost.ticks ? cost.ticks : 1)))
+      .Text(" SysTick counts over ");
   line.U32(cost.ticks).Text(" ticks");
   Log(kUart0, line);
   const bool ok = result.harvested == scene::kFruitCount && !result.laser_on_at_end &&
-                  result.safety_violations == 0 && write_code == 0 && stored.sequence == 2 && replies == 3 &&
-                  read_length == 1 + params::BlobSize();
+                  result.safety_violations == 0 && write_code == 0 && stored.sequence == 2 &&
+                  replies == 3 && read_length == 1 + params::BlobSize();
   return ok ? 0 : 1;
 }
 
@@ -283,7 +311,8 @@ class Trace {
     beams |= g_plant.ReadPin(controller::Pin::kBeam1Broken) ? 2u : 0u;
     beams |= g_plant.ReadPin(controller::Pin::kBeam2Broken) ? 1u : 0u;
     const bool laser = g_plant.laser(), interlock = g_plant.ReadPin(controller::Pin::kInterlockOk);
-    if (first_ || laser != laser_ || servo != servo_ || beams != beams_ || interlock != interlock_ || rest != rest_) {
+    if (first_ || laser != laser_ || servo != servo_ || beams != beams_ ||
+        interlock != interlock_ || rest != rest_) {
       first_ = false;
       laser_ = laser;
       servo_ = servo;
@@ -292,7 +321,13 @@ class Trace {
       rest_ = rest;
       TextLine line;
       line.Text("T ").U32(now).Text(" L").U32(laser).Text(" S").U32(servo).Text(" B");
-      line.U32(beams >> 2).U32((beams >> 1) & 1u).U32(beams & 1u).Text(" I").U32(interlock).Text(" A").U32(rest);
+      line.U32(beams >> 2)
+          .U32((beams >> 1) & 1u)
+          .U32(beams & 1u)
+          .Text(" I")
+          .U32(interlock)
+          .Text(" A")
+          .U32(rest);
       for (int a = 0; a < 3; ++a) line.Text(" ").U32(static_cast<uint32_t>(at[a] * 10.0f + 0.5f));
       Log(kUart1, line);
     }
@@ -366,7 +401,8 @@ void OperatorInput() {
     g_hal.sim().AdvanceTick();
     const params::ParamSet& p = g_machine.controller().params();
     if (std::memcmp(p.provenance, in_use.provenance, sizeof p.provenance) != 0 ||
-        p.spot_diameter_mm != in_use.spot_diameter_mm || p.laser_on_time_limit_s != in_use.laser_on_time_limit_s) {
+        p.spot_diameter_mm != in_use.spot_diameter_mm ||
+        p.laser_on_time_limit_s != in_use.laser_on_time_limit_s) {
       LogParams(kUart1, "params stored and in use", p);
       in_use = p;
     }
@@ -397,7 +433,9 @@ void OperatorInput() {
 
 }  // namespace
 
-void EmergencyLaserOff() { g_plant.SetLaser(false); }
+void EmergencyLaserOff() {
+  g_plant.SetLaser(false);
+}
 
 }  // namespace stemcut::firmware
 

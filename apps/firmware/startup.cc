@@ -17,7 +17,7 @@ void SysTick_Handler();
 namespace stemcut::firmware {
 // Each firmware main defines it: drive the laser enable line low, at once.
 void EmergencyLaserOff();
-}
+}  // namespace stemcut::firmware
 
 extern "C" [[noreturn]] void Reset_Handler() {
   const uint32_t* from = &_data_load;
@@ -50,13 +50,14 @@ extern "C" [[noreturn]] void Timer1A_Handler() __attribute__((weak, alias("Fault
 extern "C" [[noreturn]] void UART0_Handler() __attribute__((weak, alias("Fault_Handler")));
 
 // A pure virtual call can only be a bug: treat it as a fault.
-extern "C" [[noreturn]] void __cxa_pure_virtual() { Fault_Handler(); }
+extern "C" [[noreturn]] void __cxa_pure_virtual() {
+  Fault_Handler();
+}
 
 using Vector = void (*)();
 
 __attribute__((section(".vectors"), used)) const Vector kVectors[16 + 22] = {
-    reinterpret_cast<Vector>(&_stack_top),
-    Reset_Handler,
+    reinterpret_cast<Vector>(&_stack_top), Reset_Handler,
     Fault_Handler,  // NMI
     Fault_Handler,  // HardFault
     Fault_Handler,  // MemManage
@@ -71,8 +72,8 @@ __attribute__((section(".vectors"), used)) const Vector kVectors[16 + 22] = {
     // External interrupts 0–20 (GPIO, UART, SSI, I2C, PWM, QEI, ADC, watchdog, Timer0): only UART0's is enabled.
     Fault_Handler, Fault_Handler, Fault_Handler, Fault_Handler, Fault_Handler,
     UART0_Handler,  // 5: the serial link's receive interrupt
-    Fault_Handler,
-    Fault_Handler, Fault_Handler, Fault_Handler, Fault_Handler, Fault_Handler, Fault_Handler, Fault_Handler,
-    Fault_Handler, Fault_Handler, Fault_Handler, Fault_Handler, Fault_Handler, Fault_Handler, Fault_Handler,
+    Fault_Handler, Fault_Handler, Fault_Handler, Fault_Handler, Fault_Handler, Fault_Handler,
+    Fault_Handler, Fault_Handler, Fault_Handler, Fault_Handler, Fault_Handler, Fault_Handler,
+    Fault_Handler, Fault_Handler, Fault_Handler,
     Timer1A_Handler,  // 21: the board build's step generators
 };

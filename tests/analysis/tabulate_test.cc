@@ -122,15 +122,18 @@ TEST(Tabulate, PerTrialCsvAddsTheTrialsAndReadsBackAsThem) {
   const TabulateResult result = Tabulate(set);
   const std::string summary = ToCsv(TabulateTable(result));
   const std::string both = ToCsv(SummaryAndTrialsTable(result));
-  EXPECT_EQ(both.rfind("level,trial_id,session,experiment,spot_diameter_mm,", 0), 0u) << both.substr(0, 80);
+  EXPECT_EQ(both.rfind("level,trial_id,session,experiment,spot_diameter_mm,", 0), 0u)
+      << both.substr(0, 80);
   size_t settings = 0, trials = 0;
-  for (size_t at = both.find('\n'); at != std::string::npos && at + 1 < both.size(); at = both.find('\n', at + 1)) {
+  for (size_t at = both.find('\n'); at != std::string::npos && at + 1 < both.size();
+       at = both.find('\n', at + 1)) {
     settings += both.compare(at + 1, 8, "setting,") == 0;
     trials += both.compare(at + 1, 6, "trial,") == 0;
   }
   EXPECT_EQ(settings, result.rows.size());
   EXPECT_EQ(trials, set.trials.size());
-  const std::string written = (stemcut::testing::ScratchDir("tabulate_level") / "both.csv").string();
+  const std::string written =
+      (stemcut::testing::ScratchDir("tabulate_level") / "both.csv").string();
   stemcut::testing::WriteText(written, both);
   ReadReport again_report;
   const TrialSet again = ReadTrialTables({written}, &again_report);
@@ -142,14 +145,15 @@ TEST(Tabulate, PerTrialCsvAddsTheTrialsAndReadsBackAsThem) {
   std::string bad = both;
   bad.replace(bad.find("\ntrial,") + 1, 5, "trail");
   stemcut::testing::WriteText(written, bad);
-  EXPECT_THAT(stemcut::testing::InputErrorMessage([&] { ReadTrialTables({written}, &again_report); }),
-              HasSubstr(":11:1 (level): expected 'trial' or 'setting', got 'trail'"));
+  EXPECT_THAT(
+      stemcut::testing::InputErrorMessage([&] { ReadTrialTables({written}, &again_report); }),
+      HasSubstr(":11:1 (level): expected 'trial' or 'setting', got 'trail'"));
 }
 
 TEST(Tabulate, MarkdownPerTrialAddsTheTrialsAfterTheSummary) {
   ReadReport report;
-  const TrialSet set =
-      ReadTrialTables({stemcut::testing::SourcePath("fits/synthetic/tables/pierce.csv")}, &report);  // joined
+  const TrialSet set = ReadTrialTables(
+      {stemcut::testing::SourcePath("fits/synthetic/tables/pierce.csv")}, &report);  // joined
   const TabulateResult result = Tabulate(set);
   const std::string summary = TabulateMarkdown(result);
   const std::string md = TabulateMarkdown(result, true);
@@ -157,14 +161,19 @@ TEST(Tabulate, MarkdownPerTrialAddsTheTrialsAfterTheSummary) {
   const std::string trials = md.substr(summary.size());
   EXPECT_THAT(trials, HasSubstr("### Trials"));
   // A pierce table: no cut or lateral-speed columns, which no trial fills.
-  EXPECT_THAT(trials, HasSubstr("| trial_id | session | experiment | spot_diameter_mm | stem_diameter_mm | "
-                                "pierce_time_s | pierce_velocity_mm_s | pierce_constant_mm2_s |"));
+  EXPECT_THAT(trials,
+              HasSubstr("| trial_id | session | experiment | spot_diameter_mm | stem_diameter_mm | "
+                        "pierce_time_s | pierce_velocity_mm_s | pierce_constant_mm2_s |"));
   EXPECT_THAT(trials, Not(HasSubstr("cut_time_s")));
   // p0001: stem 2.15 mm pierced in 1.047 s by a 0.4 mm spot, so
   // v_p = 2.15 / 1.047 = 2.053 mm/s and C_p = 2.053 × 0.4 = 0.8214 mm²/s.
-  EXPECT_THAT(trials, HasSubstr("| p0001 | synthetic | spot_coarse | 0.4 | 2.15 | 1.047 | 2.053 | 0.8214 |"));
-  size_t lines = 0;  // of the table starting "| ": its header, then one per trial (the rule is "|---")
-  for (size_t at = trials.find("\n| "); at != std::string::npos; at = trials.find("\n| ", at + 1)) ++lines;
+  EXPECT_THAT(
+      trials,
+      HasSubstr("| p0001 | synthetic | spot_coarse | 0.4 | 2.15 | 1.047 | 2.053 | 0.8214 |"));
+  size_t lines =
+      0;  // of the table starting "| ": its header, then one per trial (the rule is "|---")
+  for (size_t at = trials.find("\n| "); at != std::string::npos; at = trials.find("\n| ", at + 1))
+    ++lines;
   EXPECT_EQ(lines, set.trials.size() + 1) << "one row per trial";
 }
 

@@ -4,9 +4,9 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
-#include <nlohmann/json.hpp>
 #include <cmath>
 #include <filesystem>
+#include <nlohmann/json.hpp>
 #include <sstream>
 
 #include "stemcut/cli/commands.h"
@@ -79,10 +79,12 @@ TEST(Cli, EveryModelAndFaultIsInTheHelpAndAccepted) {
   const std::string table = stemcut::testing::SourcePath("data/paper/table2_spot_coarse.csv");
   for (const auto& m : stemcut::models::AllModels()) {
     EXPECT_THAT(fit_help, HasSubstr(std::string(m.name))) << m.name;
-    const Result r = RunArgs({"fit", table, "--model", std::string(m.name), "--bootstrap", "0", "--format", "json"});
+    const Result r = RunArgs(
+        {"fit", table, "--model", std::string(m.name), "--bootstrap", "0", "--format", "json"});
     EXPECT_EQ(r.code, 0) << m.name << ": " << r.err;
   }
-  for (const auto& m : stemcut::models::ReferenceModels()) EXPECT_THAT(fit_help, HasSubstr(std::string(m.name)));
+  for (const auto& m : stemcut::models::ReferenceModels())
+    EXPECT_THAT(fit_help, HasSubstr(std::string(m.name)));
   const std::string sim_help = RunArgs({"sim", "--help"}).out;
   for (const stemcut::plant::Fault f : stemcut::plant::kAllFaults) {
     const std::string name = stemcut::plant::ToString(f);
@@ -138,7 +140,10 @@ TEST(Cli, TabulateCsvPerTrialAndOutputFile) {
   r = RunArgs({"tabulate", study, "--per-trial"});
   ASSERT_EQ(r.code, 0) << r.err;
   // The summary's 3 settings, then the 12 trials, under one header.
-  EXPECT_THAT(r.out, StartsWith("level,trial_id,session,experiment,spot_diameter_mm,lateral_speed_mm_s,n,source,"));
+  EXPECT_THAT(
+      r.out,
+      StartsWith(
+          "level,trial_id,session,experiment,spot_diameter_mm,lateral_speed_mm_s,n,source,"));
   EXPECT_EQ(std::count(r.out.begin(), r.out.end(), '\n'), 1 + 3 + 12);
   EXPECT_THAT(r.out, HasSubstr("\nsetting,,synth,spot_fine,0.9,,4,trials,"));
   EXPECT_THAT(r.out, HasSubstr("\ntrial,T0005,synth,spot_fine,0.9,,1,trial,"));
@@ -152,7 +157,8 @@ TEST(Cli, TabulateCsvPerTrialAndOutputFile) {
 // whose pierce time was typed in ms is flagged on stderr and in the JSON.
 TEST(Cli, TabulateListsTheDataFlags) {
   const auto dir = stemcut::testing::ScratchDir("cli_tabulate_flags");
-  std::string table = "trial_id,session,experiment,spot_diameter_mm,stem_diameter_mm,pierce_time_s\n";
+  std::string table =
+      "trial_id,session,experiment,spot_diameter_mm,stem_diameter_mm,pierce_time_s\n";
   const double spots[] = {0.5, 0.7, 0.9, 1.1, 1.3};
   const double scatter[] = {0.97, 1.0, 1.03};
   int id = 0;
@@ -310,8 +316,9 @@ TEST(CliFit, FlatDataGiveNoOptimumAndTuneRefusesThem) {
   const double wobble[] = {1.0, 1.08, 0.93, 1.03, 0.97, 1.05};
   int id = 0;
   for (double d : {0.3, 0.5, 0.7, 1.0, 1.4, 2.0}) {
-    for (double w : wobble) table += "t" + std::to_string(id++) + ",spot_fine," + std::to_string(d) + ",2.2," +
-                                     std::to_string(2.2 * d / 1.3 * w) + "\n";
+    for (double w : wobble)
+      table += "t" + std::to_string(id++) + ",spot_fine," + std::to_string(d) + ",2.2," +
+               std::to_string(2.2 * d / 1.3 * w) + "\n";
   }
   const std::string csv = stemcut::testing::WriteText(dir / "flat.csv", table);
   const std::string fit = (dir / "flat.json").string();
@@ -323,12 +330,14 @@ TEST(CliFit, FlatDataGiveNoOptimumAndTuneRefusesThem) {
   EXPECT_THAT(j["reason"].get<std::string>(), StartsWith("no "));
   r = RunArgs({"fit", csv});
   EXPECT_THAT(r.out, HasSubstr("No optimum: no "));
-  r = RunArgs({"tune", "--fit", fit, "--optics", stemcut::testing::SourcePath("data/config/optics.yaml"),
-               "--harvester", stemcut::testing::SourcePath("data/config/harvester.yaml"), "--cut",
+  r = RunArgs({"tune", "--fit", fit, "--optics",
+               stemcut::testing::SourcePath("data/config/optics.yaml"), "--harvester",
+               stemcut::testing::SourcePath("data/config/harvester.yaml"), "--cut",
                stemcut::testing::SourcePath("data/paper/table1_lateral_speed.csv"), "-o",
                (dir / "tuned.json").string()});
   EXPECT_EQ(r.code, kExitBadInput);
-  EXPECT_THAT(r.err, HasSubstr("flat.json (best): the fit gives no optimum to place the lens from: no "));
+  EXPECT_THAT(r.err,
+              HasSubstr("flat.json (best): the fit gives no optimum to place the lens from: no "));
   EXPECT_FALSE(std::filesystem::exists(dir / "tuned.json"));
   r = RunArgs({"tune", "--fit", fit, "--model", "constant", "--optics",
                stemcut::testing::SourcePath("data/config/optics.yaml"), "--harvester",

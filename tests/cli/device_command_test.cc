@@ -1,9 +1,8 @@
 // stemcut push and status: clear errors for a missing port, something that is
 // not a serial port, a controller that does not answer, and a file the host
 // refuses before anything is sent.
-#include <gtest/gtest.h>
-
 #include <fcntl.h>
+#include <gtest/gtest.h>
 #include <stdlib.h>
 #include <unistd.h>
 
@@ -33,7 +32,8 @@ const std::string kParams = stemcut::testing::SourcePath("fits/paper/params.bin"
 TEST(DeviceCommands, AMissingPortIsBadInputNamingIt) {
   const Result r = RunCli({"status", "--port", "/dev/no-such-port"});
   EXPECT_EQ(r.code, kExitBadInput);
-  EXPECT_NE(r.err.find("/dev/no-such-port: cannot open the serial port"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("/dev/no-such-port: cannot open the serial port"), std::string::npos)
+      << r.err;
 }
 
 TEST(DeviceCommands, AFileThatIsNotATerminalIsRefused) {
@@ -52,7 +52,8 @@ TEST(DeviceCommands, AControllerThatDoesNotAnswerTimesOut) {
   const Result r = RunCli({"status", "--port", slave, "--timeout-ms", "50", "--attempts", "2"});
   close(master);
   EXPECT_EQ(r.code, kExitDevice);
-  EXPECT_NE(r.err.find("no reply to command 0x08 after 2 attempts of 50 ms"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("no reply to command 0x08 after 2 attempts of 50 ms"), std::string::npos)
+      << r.err;
 }
 
 // The paper's set was tuned with placeholder optics (values_confirmed 0 in
@@ -62,15 +63,19 @@ TEST(DeviceCommands, AnUnconfirmedSetIsRefusedUnlessAllowed) {
   const std::string blob = stemcut::testing::ReadText(kParams);
   const params::FieldSpec* confirmed = params::FindField("values_confirmed");
   ASSERT_NE(confirmed, nullptr);
-  ASSERT_EQ(blob.at(params::kHeaderSize + params::PayloadSize() - params::kProvenanceSize - 1), '\0');
+  ASSERT_EQ(blob.at(params::kHeaderSize + params::PayloadSize() - params::kProvenanceSize - 1),
+            '\0');
   Result r = RunCli({"push", kParams, "--port", "/dev/no-such-port"});
   EXPECT_EQ(r.code, kExitBadInput);
   EXPECT_NE(r.err.find("params.bin: values_confirmed is 0"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("--allow-unconfirmed"), std::string::npos) << r.err;
   r = RunCli({"push", kParams, "--port", "/dev/no-such-port", "--allow-unconfirmed"});
-  EXPECT_NE(r.err.find("/dev/no-such-port: cannot open the serial port"), std::string::npos) << r.err;
-  r = RunCli({"push", stemcut::testing::SourcePath("data/sim/paper_demo_params.json"), "--port", "/dev/no-such-port"});
-  EXPECT_NE(r.err.find("/dev/no-such-port: cannot open the serial port"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("/dev/no-such-port: cannot open the serial port"), std::string::npos)
+      << r.err;
+  r = RunCli({"push", stemcut::testing::SourcePath("data/sim/paper_demo_params.json"), "--port",
+              "/dev/no-such-port"});
+  EXPECT_NE(r.err.find("/dev/no-such-port: cannot open the serial port"), std::string::npos)
+      << r.err;
   // params check says so too.
   r = RunCli({"params", "check", kParams});
   EXPECT_EQ(r.code, kExitOk);
@@ -92,7 +97,8 @@ TEST(DeviceCommands, ACorruptedFileIsRefusedBeforeAnythingIsSent) {
 TEST(DeviceCommands, OutOfRangeLinkOptionsAreBadInput) {
   const Result r = RunCli({"status", "--port", "/dev/null", "--timeout-ms", "0"});
   EXPECT_EQ(r.code, kExitBadInput);
-  EXPECT_NE(r.err.find("status: error: --timeout-ms: expected 1 to 60000 ms"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("status: error: --timeout-ms: expected 1 to 60000 ms"), std::string::npos)
+      << r.err;
 }
 
 // A bad targets file is bad input, named with its line and column, before
@@ -104,12 +110,15 @@ TEST(DeviceCommands, BadTargetsFilesAreRefusedBeforeAnythingIsSent) {
     const char* expected;
   } cases[] = {
       {"x,y,z\n1,2,3\n", ":1: expected the header 'x_mm,y_mm,z_bottom_mm,z_top_mm'"},
-      {"x_mm,y_mm,z_bottom_mm,z_top_mm\n100,150,nan,190\n", ":2:3 (z_bottom_mm): expected a finite number"},
-      {"x_mm,y_mm,z_bottom_mm,z_top_mm\n100,150,190,150\n", ":2:4 (z_top_mm): expected z_top_mm at or above z_bottom_mm"},
+      {"x_mm,y_mm,z_bottom_mm,z_top_mm\n100,150,nan,190\n",
+       ":2:3 (z_bottom_mm): expected a finite number"},
+      {"x_mm,y_mm,z_bottom_mm,z_top_mm\n100,150,190,150\n",
+       ":2:4 (z_top_mm): expected z_top_mm at or above z_bottom_mm"},
   };
   int i = 0;
   for (const Case& c : cases) {
-    const std::string path = stemcut::testing::WriteText(dir / ("t" + std::to_string(i++) + ".csv"), c.text);
+    const std::string path =
+        stemcut::testing::WriteText(dir / ("t" + std::to_string(i++) + ".csv"), c.text);
     for (const char* command : {"targets", "harvest"}) {
       const Result r = RunCli({command, path, "--port", "/dev/no-such-port"});
       EXPECT_EQ(r.code, kExitBadInput) << c.text;
@@ -117,7 +126,8 @@ TEST(DeviceCommands, BadTargetsFilesAreRefusedBeforeAnythingIsSent) {
     }
   }
   // An empty list is a list (it clears the controller's), but nothing to harvest.
-  const std::string empty = stemcut::testing::WriteText(dir / "empty.csv", "x_mm,y_mm,z_bottom_mm,z_top_mm\n");
+  const std::string empty =
+      stemcut::testing::WriteText(dir / "empty.csv", "x_mm,y_mm,z_bottom_mm,z_top_mm\n");
   const Result none = RunCli({"harvest", empty, "--port", "/dev/no-such-port"});
   EXPECT_EQ(none.code, kExitBadInput);
   EXPECT_NE(none.err.find(empty + ": no targets to harvest"), std::string::npos) << none.err;

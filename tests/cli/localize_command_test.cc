@@ -39,7 +39,8 @@ TEST(LocalizeCli, BoundedSuiteMeetsTheAccuracyTargetsUnderEveryLight) {
   // resolution, so twice its depth noise; a seed the thresholds were not
   // chosen on.
   const auto dir = ScratchDir("localize_cli_suite");
-  const Outcome synth = Stemcut({"synth", "scene", "--suite", dir.string(), "--scenes", "9", "--seed", "3", "--size", "640x360"});
+  const Outcome synth = Stemcut({"synth", "scene", "--suite", dir.string(), "--scenes", "9",
+                                 "--seed", "3", "--size", "640x360"});
   ASSERT_EQ(synth.code, kExitOk) << synth.err;
   LocalizeAccuracyCommandOptions o;
   o.scenes = {dir.string()};
@@ -67,13 +68,15 @@ TEST(LocalizeCli, BoundedSuiteMeetsTheAccuracyTargetsUnderEveryLight) {
 TEST(LocalizeCli, RenderedCloudsToTargetsToASimulatedHarvest) {
   const auto dir = ScratchDir("localize_cli_chain");
   const std::string scene_dir = (dir / "demo").string();
-  ASSERT_EQ(Stemcut({"synth", "scene", scene_dir, "--from-sim", SourcePath("data/sim/scene.yaml"), "--size", "640x360",
-                     "--camera-format", "ply", "--lighting", "low_indoor"})
+  ASSERT_EQ(Stemcut({"synth", "scene", scene_dir, "--from-sim", SourcePath("data/sim/scene.yaml"),
+                     "--size", "640x360", "--camera-format", "ply", "--lighting", "low_indoor"})
                 .code,
             kExitOk);
-  const std::string targets = (dir / "out" / "targets.csv").string(), scene = (dir / "out" / "scene.yaml").string();
-  const Outcome loc = Stemcut({"localize", scene_dir + "/cam1.ply", scene_dir + "/cam2.ply", "--rig", scene_dir + "/rig.yaml",
-                               "--targets-out", targets, "--scene-out", scene, "--scene-template",
+  const std::string targets = (dir / "out" / "targets.csv").string(),
+                    scene = (dir / "out" / "scene.yaml").string();
+  const Outcome loc = Stemcut({"localize", scene_dir + "/cam1.ply", scene_dir + "/cam2.ply",
+                               "--rig", scene_dir + "/rig.yaml", "--targets-out", targets,
+                               "--scene-out", scene, "--scene-template",
                                SourcePath("data/sim/scene.yaml"), "--format", "json", "-j", "2"});
   ASSERT_EQ(loc.code, kExitOk) << loc.err;
   EXPECT_EQ(loc.err, "");  // no warnings
@@ -85,21 +88,29 @@ TEST(LocalizeCli, RenderedCloudsToTargetsToASimulatedHarvest) {
   EXPECT_EQ(sim.code, kExitOk) << sim.err;
   EXPECT_NE(sim.out.find("11/11 harvested"), std::string::npos) << sim.out;
   // The text and CSV forms.
-  const Outcome text = Stemcut({"localize", scene_dir + "/cam1.ply", scene_dir + "/cam2.ply", "--rig", scene_dir + "/rig.yaml"});
+  const Outcome text = Stemcut({"localize", scene_dir + "/cam1.ply", scene_dir + "/cam2.ply",
+                                "--rig", scene_dir + "/rig.yaml"});
   EXPECT_NE(text.out.find("11 fruit from"), std::string::npos) << text.out;
-  const Outcome csv = Stemcut({"localize", scene_dir + "/cam1.ply", scene_dir + "/cam2.ply", "--rig", scene_dir + "/rig.yaml",
-                               "--format", "csv"});
+  const Outcome csv = Stemcut({"localize", scene_dir + "/cam1.ply", scene_dir + "/cam2.ply",
+                               "--rig", scene_dir + "/rig.yaml", "--format", "csv"});
   EXPECT_EQ(csv.out.substr(0, csv.out.find('\n')),
-            "cluster,x_mm,y_mm,z_bottom_mm,z_top_mm,points,cam1_points,cam2_points,box_x_m,box_y_m,box_z_m,in_travel,"
+            "cluster,x_mm,y_mm,z_bottom_mm,z_top_mm,points,cam1_points,cam2_points,box_x_m,box_y_m,"
+            "box_z_m,in_travel,"
             "target_row");
 }
 
 TEST(LocalizeCli, BadInputIsOneLineExitTwoAndNothingWritten) {
   const auto dir = ScratchDir("localize_cli_bad");
   const std::string scene_dir = (dir / "s").string();
-  ASSERT_EQ(Stemcut({"synth", "scene", scene_dir, "--ripe", "2", "--unripe", "0", "--size", "320x180"}).code, kExitOk);
-  const std::string cam1 = scene_dir + "/cam1.yaml", cam2 = scene_dir + "/cam2.yaml", rig = scene_dir + "/rig.yaml";
-  const std::string ply = WriteText(dir / "bad.ply", "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nend_header\n1\n");
+  ASSERT_EQ(
+      Stemcut({"synth", "scene", scene_dir, "--ripe", "2", "--unripe", "0", "--size", "320x180"})
+          .code,
+      kExitOk);
+  const std::string cam1 = scene_dir + "/cam1.yaml", cam2 = scene_dir + "/cam2.yaml",
+                    rig = scene_dir + "/rig.yaml";
+  const std::string ply =
+      WriteText(dir / "bad.ply",
+                "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nend_header\n1\n");
   const std::string skewed = WriteText(dir / "skewed.yaml", ReadText(rig) + "");
   {
     std::string text = ReadText(rig);
@@ -113,15 +124,18 @@ TEST(LocalizeCli, BadInputIsOneLineExitTwoAndNothingWritten) {
     std::string expected;
   } cases[] = {
       {{"localize", ply, cam2, "--rig", rig, "--targets-out", targets},
-       "stemcut localize: error: " + ply + ":3: the vertex element has no 'y' property (expected x y z red green blue)\n"},
+       "stemcut localize: error: " + ply +
+           ":3: the vertex element has no 'y' property (expected x y z red green blue)\n"},
       {{"localize", cam1, cam2, "--rig", skewed, "--targets-out", targets},
        "stemcut localize: error: " + skewed +
-           ":6 (cameras[0].base_from_camera.rotation): the rotation is not orthonormal: max |RᵀR − I| = 0.44 (tolerance "
+           ":6 (cameras[0].base_from_camera.rotation): the rotation is not orthonormal: max |RᵀR − "
+           "I| = 0.44 (tolerance "
            "0.0001); a transform with scale or shear is not rigid\n"},
       {{"localize", cam1, "--rig", rig, "--targets-out", targets},
        "stemcut localize: error: " + rig + ": the rig has 2 cameras, but 1 were given\n"},
-      {{"localize", cam1, cam2, "--rig", rig, "--targets-out", targets, "--scene-out", (dir / "scene.yaml").string(),
-        "--scene-template", no_template, "--params", SourcePath("data/sim/paper_demo_params.json")},
+      {{"localize", cam1, cam2, "--rig", rig, "--targets-out", targets, "--scene-out",
+        (dir / "scene.yaml").string(), "--scene-template", no_template, "--params",
+        SourcePath("data/sim/paper_demo_params.json")},
        "stemcut localize: error: " + no_template + ": no such file\n"},
   };
   for (const auto& c : cases) {
@@ -136,14 +150,19 @@ TEST(LocalizeCli, BadInputIsOneLineExitTwoAndNothingWritten) {
   const Outcome no_rig = Stemcut({"localize", cam1, cam2});
   EXPECT_EQ(no_rig.code, kExitBadInput);
   EXPECT_NE(no_rig.err.find("--rig is required"), std::string::npos) << no_rig.err;
-  EXPECT_EQ(Stemcut({"synth", "scene", (dir / "x").string(), "--lighting", "moonlight"}).code, kExitBadInput);
-  const Outcome both = Stemcut({"synth", "scene", (dir / "y").string(), "--suite", (dir / "z").string()});
+  EXPECT_EQ(Stemcut({"synth", "scene", (dir / "x").string(), "--lighting", "moonlight"}).code,
+            kExitBadInput);
+  const Outcome both =
+      Stemcut({"synth", "scene", (dir / "y").string(), "--suite", (dir / "z").string()});
   EXPECT_EQ(both.code, kExitBadInput);
-  EXPECT_EQ(both.err, "stemcut synth scene: error: give either an output directory or --suite DIR\n");
+  EXPECT_EQ(both.err,
+            "stemcut synth scene: error: give either an output directory or --suite DIR\n");
   fs::create_directories(dir / "empty");
   EXPECT_EQ(Stemcut({"localize-accuracy", (dir / "empty").string()}).err,
-            "stemcut localize-accuracy: error: " + (dir / "empty").string() + ": no truth.json here or in its subdirectories\n");
-  EXPECT_NE(Stemcut({"help"}).out.find("localize-accuracy  accuracy of `stemcut localize`"), std::string::npos);
+            "stemcut localize-accuracy: error: " + (dir / "empty").string() +
+                ": no truth.json here or in its subdirectories\n");
+  EXPECT_NE(Stemcut({"help"}).out.find("localize-accuracy  accuracy of `stemcut localize`"),
+            std::string::npos);
 }
 
 }  // namespace

@@ -9,9 +9,9 @@
 #include <sstream>
 
 #include "stemcut/cli/cli.h"
+#include "stemcut/paramio/param_files.h"
 #include "stemcut/params/crc32.h"
 #include "stemcut/params/schema.h"
-#include "stemcut/paramio/param_files.h"
 #include "test_util.h"
 
 namespace stemcut::cli {
@@ -65,7 +65,8 @@ std::string BlobWithByte(const char* field, uint8_t value) {
   std::vector<uint8_t> blob = paramio::ParamsToBlob(params::Defaults());
   size_t offset = params::kHeaderSize;
   const params::FieldSpec* f = params::FindField(field);
-  for (size_t i = 0; &params::Fields()[i] != f; ++i) offset += params::FieldSize(params::Fields()[i].type);
+  for (size_t i = 0; &params::Fields()[i] != f; ++i)
+    offset += params::FieldSize(params::Fields()[i].type);
   blob[offset] = value;
   blob[offset + 1] = params::FieldSize(f->type) == 2 ? 0xFF : blob[offset + 1];
   const uint32_t crc = params::Crc32(blob.data(), blob.size() - 4);
@@ -76,18 +77,22 @@ std::string BlobWithByte(const char* field, uint8_t value) {
 INSTANTIATE_TEST_SUITE_P(
     Forms, WrappedValue,
     ::testing::Values(
-        Case{"json_focus_257", Replace(kDefaultsJson, "\"focus_side\": 1", "\"focus_side\": 257"), "p.json",
-             "focus_side = 257 is out of range (expected a whole number in [0, 1])"},
-        Case{"json_debounce_65541", Replace(kDefaultsJson, "\"beam_debounce_ms\": 5", "\"beam_debounce_ms\": 65541"),
-             "p.json", "beam_debounce_ms = 65541 is out of range (expected a whole number in [1, 10] ms)"},
-        Case{"json_focus_fraction", Replace(kDefaultsJson, "\"focus_side\": 1", "\"focus_side\": 0.6"), "p.json",
+        Case{"json_focus_257", Replace(kDefaultsJson, "\"focus_side\": 1", "\"focus_side\": 257"),
+             "p.json", "focus_side = 257 is out of range (expected a whole number in [0, 1])"},
+        Case{"json_debounce_65541",
+             Replace(kDefaultsJson, "\"beam_debounce_ms\": 5", "\"beam_debounce_ms\": 65541"),
+             "p.json",
+             "beam_debounce_ms = 65541 is out of range (expected a whole number in [1, 10] ms)"},
+        Case{"json_focus_fraction",
+             Replace(kDefaultsJson, "\"focus_side\": 1", "\"focus_side\": 0.6"), "p.json",
              "focus_side = 0.6 is not a whole number"},
-        Case{"header_focus_257", Replace(kDefaultsHeader, "kFocusSide = 1;", "kFocusSide = 257;"), "params.h",
-             "constant kFocusSide: focus_side = 257 is out of range"},
+        Case{"header_focus_257", Replace(kDefaultsHeader, "kFocusSide = 1;", "kFocusSide = 257;"),
+             "params.h", "constant kFocusSide: focus_side = 257 is out of range"},
         Case{"header_debounce_65541",
-             Replace(kDefaultsHeader, "kBeamDebounceMs = 5;", "kBeamDebounceMs = 65541;"), "params.h",
-             "constant kBeamDebounceMs: beam_debounce_ms = 65541 is out of range"},
-        Case{"bin_focus_7", BlobWithByte("focus_side", 7), "p.bin", "field focus_side = 7 is out of range"},
+             Replace(kDefaultsHeader, "kBeamDebounceMs = 5;", "kBeamDebounceMs = 65541;"),
+             "params.h", "constant kBeamDebounceMs: beam_debounce_ms = 65541 is out of range"},
+        Case{"bin_focus_7", BlobWithByte("focus_side", 7), "p.bin",
+             "field focus_side = 7 is out of range"},
         Case{"bin_debounce_65535", BlobWithByte("beam_debounce_ms", 0xFF), "p.bin",
              "field beam_debounce_ms = 65535 is out of range"}),
     [](const ::testing::TestParamInfo<Case>& param) { return std::string(param.param.name); });
@@ -96,28 +101,37 @@ INSTANTIATE_TEST_SUITE_P(
 // to the controller's schema, with the line.
 TEST(WrappedValue, HarvesterYamlIsRefusedWithTheLine) {
   const auto dir = stemcut::testing::ScratchDir("params_value_yaml");
-  const std::string shipped = stemcut::testing::ReadText(stemcut::testing::SourcePath("data/config/harvester.yaml"));
+  const std::string shipped =
+      stemcut::testing::ReadText(stemcut::testing::SourcePath("data/config/harvester.yaml"));
   const std::string yaml = stemcut::testing::WriteText(
       dir / "harvester.yaml", Replace(shipped, "beam_debounce_ms: 5 ", "beam_debounce_ms: 65541 "));
   const std::string out = (dir / "tuned.json").string();
   stemcut::testing::WriteText(out, "previous\n");
-  const Result r = RunArgs({"tune", "--fit", stemcut::testing::SourcePath("fits/paper/joint.json"), "--optics",
-                            stemcut::testing::SourcePath("data/config/optics.yaml"), "--harvester", yaml, "--cut",
-                            stemcut::testing::SourcePath("data/paper/table1_lateral_speed.csv"), "--format", "json",
-                            "-o", out});
+  const Result r =
+      RunArgs({"tune", "--fit", stemcut::testing::SourcePath("fits/paper/joint.json"), "--optics",
+               stemcut::testing::SourcePath("data/config/optics.yaml"), "--harvester", yaml,
+               "--cut", stemcut::testing::SourcePath("data/paper/table1_lateral_speed.csv"),
+               "--format", "json", "-o", out});
   EXPECT_EQ(r.code, kExitBadInput);
   EXPECT_THAT(r.err, HasSubstr(yaml + ":11"));
-  EXPECT_THAT(r.err, HasSubstr("beam_debounce_ms = 65541 is out of range (expected a whole number in [1, 10] ms)"));
+  EXPECT_THAT(
+      r.err,
+      HasSubstr(
+          "beam_debounce_ms = 65541 is out of range (expected a whole number in [1, 10] ms)"));
   EXPECT_EQ(stemcut::testing::ReadText(out), "previous\n");
 }
 
 TEST(WrappedValue, TheExpectedCutTimeRuleIsReportedAsARule) {
   const auto dir = stemcut::testing::ScratchDir("params_value_rule");
   const std::string path = stemcut::testing::WriteText(
-      dir / "p.json", Replace(kDefaultsJson, "\"expected_cut_time_s\": 2.88", "\"expected_cut_time_s\": 12"));
+      dir / "p.json",
+      Replace(kDefaultsJson, "\"expected_cut_time_s\": 2.88", "\"expected_cut_time_s\": 12"));
   const Result r = RunArgs({"params", "check", path});
   EXPECT_EQ(r.code, kExitBadInput);
-  EXPECT_THAT(r.err, HasSubstr("the rule \"expected_cut_time_s must not exceed laser_on_time_limit_s\" is broken"));
+  EXPECT_THAT(
+      r.err,
+      HasSubstr(
+          "the rule \"expected_cut_time_s must not exceed laser_on_time_limit_s\" is broken"));
 }
 
 }  // namespace

@@ -33,11 +33,13 @@ Outcome Stemcut(std::vector<std::string> args) {
 struct Case {
   const char* name;
   std::map<std::string, std::string> files;  // written into the case's directory
-  std::vector<std::string> args;             // "@" + name: that file's path; "@" alone: the directory
-  const char* expected;                      // part of the one-line message
+  std::vector<std::string> args;  // "@" + name: that file's path; "@" alone: the directory
+  const char* expected;           // part of the one-line message
 };
 
-void PrintTo(const Case& c, std::ostream* os) { *os << c.name; }
+void PrintTo(const Case& c, std::ostream* os) {
+  *os << c.name;
+}
 
 const char kTable[] =
     "trial_id,session,experiment,spot_diameter_mm,stem_diameter_mm,pierce_time_s\n"
@@ -83,14 +85,20 @@ INSTANTIATE_TEST_SUITE_P(
     ::testing::Values(
         // Numbers a table cannot hold: a denormal time would give a NaN slope.
         Case{"denormal_time",
-             {{"t.csv", "trial_id,experiment,spot_diameter_mm,lateral_speed_mm_s,stem_diameter_mm,cut_time_s\n"
-                        "a,lateral_speed,0.5,10,2.2,4e-320\nb,lateral_speed,0.5,20,2.2,1.0\n"}},
+             {{"t.csv",
+               "trial_id,experiment,spot_diameter_mm,lateral_speed_mm_s,stem_diameter_mm,cut_time_"
+               "s\n"
+               "a,lateral_speed,0.5,10,2.2,4e-320\nb,lateral_speed,0.5,20,2.2,1.0\n"}},
              {"lateral", "@t.csv", "-o", "@out"},
              "t.csv:2:6 (cut_time_s)"},
         // JSON parameter sets: overflow, wrong types, duplicate keys.
-        Case{"json_overflow", {{"p.json", "{\"schema_version\": 1e999}"}}, {"params", "check", "@p.json"}, "p.json"},
+        Case{"json_overflow",
+             {{"p.json", "{\"schema_version\": 1e999}"}},
+             {"params", "check", "@p.json"},
+             "p.json"},
         Case{"json_string_version",
-             {{"p.json", "{\"schema\": \"stemcut.params/2\", \"schema_version\": \"2\", \"fields\": {}}"}},
+             {{"p.json",
+               "{\"schema\": \"stemcut.params/2\", \"schema_version\": \"2\", \"fields\": {}}"}},
              {"params", "check", "@p.json"},
              "schema_version"},
         Case{"json_duplicate_key",
@@ -104,11 +112,15 @@ INSTANTIATE_TEST_SUITE_P(
              "m.yaml:5"},
         Case{"manifest_scalar_fits",
              {{"t.csv", kTable},
-              {"m.yaml", "study: s\ntables: [t.csv]\nfits: 3\noutputs: {fits: out/fits, reports: out/reports}\n"}},
+              {"m.yaml",
+               "study: s\ntables: [t.csv]\nfits: 3\noutputs: {fits: out/fits, reports: "
+               "out/reports}\n"}},
              {"run", "@m.yaml", "--no-cache"},
              "m.yaml:3"},
         Case{"manifest_scalar_outputs",
-             {{"t.csv", kTable}, {"m.yaml", "study: s\ntables: [t.csv]\nfits:\n  - {name: f, tables: [t.csv]}\noutputs: x\n"}},
+             {{"t.csv", kTable},
+              {"m.yaml",
+               "study: s\ntables: [t.csv]\nfits:\n  - {name: f, tables: [t.csv]}\noutputs: x\n"}},
              {"run", "@m.yaml", "--no-cache"},
              "m.yaml:5"},
         Case{"manifest_duplicate_key",
@@ -128,14 +140,17 @@ INSTANTIATE_TEST_SUITE_P(
              {"run", "@m.yaml", "--no-cache"},
              "m.yaml:5"},
         Case{"manifest_exclusion_without_reason",
-             {{"t.csv", kTable}, {"m.yaml", Manifest("checks:\n  exclude:\n    - {trial: t1, reason: \"  \"}\n")}},
+             {{"t.csv", kTable},
+              {"m.yaml", Manifest("checks:\n  exclude:\n    - {trial: t1, reason: \"  \"}\n")}},
              {"run", "@m.yaml", "--no-cache"},
              "an exclusion needs a written reason"},
         Case{"run_a_directory", {{"t.csv", kTable}}, {"run", "@", "--no-cache"}, "is a directory"},
         // Found by the parsers' fuzz target: YAML on which the parser's
         // document loop never ended (memory ran out), and a params.h whose
         // provenance byte is not hex (it escaped as an internal error).
-        Case{"yaml_leading_comma", {{"m.yaml", "# a study\n,a\n"}}, {"run", "@m.yaml", "--no-cache"},
+        Case{"yaml_leading_comma",
+             {{"m.yaml", "# a study\n,a\n"}},
+             {"run", "@m.yaml", "--no-cache"},
              "m.yaml:2:1: YAML syntax error: a document cannot begin with ','"},
         Case{"yaml_junk_after_the_document",
              {{"m.yaml", "){\n emcut.params/1\",\n  \"schema_versi\": 0.7,\n}\n"}},
@@ -151,7 +166,8 @@ INSTANTIATE_TEST_SUITE_P(
 // reader names the byte (it used to escape as an internal error, or wrap).
 TEST(Reliability, AHeaderProvenanceByteMustBeAByte) {
   const fs::path dir = stemcut::testing::ScratchDir("reliability_provenance");
-  const std::string header = stemcut::testing::ReadText(stemcut::testing::SourcePath("fits/paper/params.h"));
+  const std::string header =
+      stemcut::testing::ReadText(stemcut::testing::SourcePath("fits/paper/params.h"));
   const size_t at = header.find("kProvenance[16] = {");
   ASSERT_NE(at, std::string::npos);
   const size_t first = header.find("0x", at);
@@ -161,11 +177,13 @@ TEST(Reliability, AHeaderProvenanceByteMustBeAByte) {
     const std::string path = stemcut::testing::WriteText(dir / "p.h", text);
     const Outcome o = Stemcut({"params", "check", path});
     EXPECT_EQ(o.code, kExitBadInput) << bad;
-    EXPECT_THAT(o.err, HasSubstr(path + " (provenance): kProvenance byte 0: expected 0x00 to 0xff, got '" +
-                                 std::string(bad)))
+    EXPECT_THAT(o.err,
+                HasSubstr(path + " (provenance): kProvenance byte 0: expected 0x00 to 0xff, got '" +
+                          std::string(bad)))
         << o.err;
   }
-  EXPECT_EQ(Stemcut({"params", "check", stemcut::testing::SourcePath("fits/paper/params.h")}).code, 0);
+  EXPECT_EQ(Stemcut({"params", "check", stemcut::testing::SourcePath("fits/paper/params.h")}).code,
+            0);
 }
 
 // A Matroska file cut in half decodes cleanly up to the cut; its header
@@ -173,14 +191,16 @@ TEST(Reliability, AHeaderProvenanceByteMustBeAByte) {
 // within the length allowance, is found from the Segment's declared size.
 TEST(Reliability, ATruncatedMatroskaFileIsRefused) {
   const fs::path dir = stemcut::testing::ScratchDir("reliability_truncated_mkv");
-  const std::string bytes = stemcut::testing::ReadText(stemcut::testing::SourcePath("data/videos/trial04_nopierce_30fps.mkv"));
+  const std::string bytes = stemcut::testing::ReadText(
+      stemcut::testing::SourcePath("data/videos/trial04_nopierce_30fps.mkv"));
   for (const double fraction : {0.5, 0.98}) {
     const size_t keep = static_cast<size_t>(bytes.size() * fraction);
     const std::string cut = stemcut::testing::WriteText(dir / "cut.mkv", bytes.substr(0, keep));
     const Outcome o = Stemcut({"time", cut, "--no-cache", "--format", "json"});
     EXPECT_EQ(o.code, kExitBadInput);
-    EXPECT_THAT(o.err, HasSubstr(cut + ": the file has " + std::to_string(keep) + " bytes but its header declares " +
-                                 std::to_string(bytes.size()) + ": truncated, or still being written"))
+    EXPECT_THAT(o.err, HasSubstr(cut + ": the file has " + std::to_string(keep) +
+                                 " bytes but its header declares " + std::to_string(bytes.size()) +
+                                 ": truncated, or still being written"))
         << o.err;
   }
   // With the Segment's size left unknown (as a live writer leaves it) the
@@ -196,8 +216,11 @@ TEST(Reliability, ATruncatedMatroskaFileIsRefused) {
   const std::string open = stemcut::testing::WriteText(dir / "open.mkv", half);
   const Outcome o = Stemcut({"time", open, "--no-cache", "--format", "json"});
   EXPECT_EQ(o.code, kExitBadInput);
-  EXPECT_THAT(o.err, HasSubstr(open + ": the video stream ends at 1.000 s (30 frames) but the file declares 2.000 s: "
-                                      "truncated, or still being written"))
+  EXPECT_THAT(
+      o.err,
+      HasSubstr(open +
+                ": the video stream ends at 1.000 s (30 frames) but the file declares 2.000 s: "
+                "truncated, or still being written"))
       << o.err;
 }
 
@@ -216,8 +239,9 @@ TEST(Reliability, ATruncatedAviFileIsRefused) {
     const std::string cut = stemcut::testing::WriteText(dir / "cut.avi", bytes.substr(0, keep));
     const Outcome o = Stemcut({"time", cut, "--no-cache", "--format", "json"});
     EXPECT_EQ(o.code, kExitBadInput) << fraction;
-    EXPECT_THAT(o.err, HasSubstr(cut + ": the file has " + std::to_string(keep) + " bytes but its header declares " +
-                                 std::to_string(bytes.size()) + ": truncated, or still being written"))
+    EXPECT_THAT(o.err, HasSubstr(cut + ": the file has " + std::to_string(keep) +
+                                 " bytes but its header declares " + std::to_string(bytes.size()) +
+                                 ": truncated, or still being written"))
         << o.err;
   }
 }

@@ -2,10 +2,9 @@
 // fault ending in its alarm with the laser off, commands taken or refused
 // with their reason, the debounce. (The safety rules under random steps are
 // checked against the plant's pins in safety_walk_test.cc.)
-#include <gtest/gtest.h>
-
-
 #include "stemcut/controller/controller.h"
+
+#include <gtest/gtest.h>
 
 namespace stemcut::controller {
 namespace {
@@ -66,7 +65,8 @@ TEST(Controller, AFullCycleCutsUntilABeamBreaksThenRehomesAndMovesOn) {
   for (int i = 0; i < 500; ++i) ASSERT_TRUE(b.Step().laser_on);
   b.in.beam_broken[1] = true;
   EXPECT_FALSE(b.Step().laser_on);  // off in the same tick
-  for (int i = 1; i < b.c.params().beam_debounce_ms; ++i) EXPECT_FALSE(b.Step().laser_on);  // the fall confirmed
+  for (int i = 1; i < b.c.params().beam_debounce_ms; ++i)
+    EXPECT_FALSE(b.Step().laser_on);  // the fall confirmed
   EXPECT_EQ(b.c.status().state, State::kOpen);
   EXPECT_EQ(b.c.status().harvested, 1u);
   EXPECT_NEAR(b.c.status().last_on_time_ms, 506, 2);
@@ -187,14 +187,13 @@ TEST(Controller, EachFaultEndsInItsAlarmWithTheLaserOff) {
   }
 }
 
-
 TEST(Controller, CommandsAreTakenOrRefusedWithTheirReason) {
   Bench b;
   b.in.interlock_ok = true;
   EXPECT_EQ(b.c.Apply(Command::kStart, 1, true), Reply::kNotNow);  // not homed
   EXPECT_EQ(b.c.Apply(Command::kHome, 1, false), Reply::kInterlockOpen);
   EXPECT_EQ(b.c.Apply(Command::kHome, 1, true), Reply::kOk);
-  EXPECT_EQ(b.c.status().state, State::kHoming);  // at once, not at the next tick
+  EXPECT_EQ(b.c.status().state, State::kHoming);                  // at once, not at the next tick
   EXPECT_EQ(b.c.Apply(Command::kHome, 2, true), Reply::kNotNow);  // already homing
   for (int i = 0; i < 3000 && b.c.status().state != State::kIdle; ++i) b.Step();
   ASSERT_EQ(b.c.status().state, State::kIdle);
@@ -207,7 +206,8 @@ TEST(Controller, CommandsAreTakenOrRefusedWithTheirReason) {
   EXPECT_EQ(b.c.Apply(Command::kStop, b.in.now_ms, true), Reply::kOk);
   EXPECT_EQ(b.c.status().alarm, Alarm::kStopped);
   EXPECT_EQ(b.c.Apply(Command::kStop, b.in.now_ms, true), Reply::kOk);  // always taken
-  EXPECT_EQ(b.c.Apply(Command::kHome, b.in.now_ms, true), Reply::kNotNow);  // alarm 8 needs a reset first
+  EXPECT_EQ(b.c.Apply(Command::kHome, b.in.now_ms, true),
+            Reply::kNotNow);  // alarm 8 needs a reset first
   EXPECT_EQ(b.c.Apply(Command::kReset, b.in.now_ms, true), Reply::kOk);
   EXPECT_EQ(b.c.status().alarm, Alarm::kNotHomed);
 }
@@ -276,11 +276,13 @@ TEST(States, EveryStateHasItsWireNumberAndName) {
   EXPECT_EQ(static_cast<int>(State::kRehome), 9);
   EXPECT_STREQ(ToString(State::kClose), "close_trapper");
   EXPECT_STREQ(ToString(static_cast<State>(200)), "unknown");
-  EXPECT_STREQ(ToString(static_cast<Reply>(13)), "a stop was taken in this tick; nothing else is until the next");
+  EXPECT_STREQ(ToString(static_cast<Reply>(13)),
+               "a stop was taken in this tick; nothing else is until the next");
 }
 
 TEST(Alarms, EveryCodeHasItsText) {
-  EXPECT_STREQ(ToString(Alarm::kCutTimeout), "laser on-time limit reached without the fruit falling");
+  EXPECT_STREQ(ToString(Alarm::kCutTimeout),
+               "laser on-time limit reached without the fruit falling");
   EXPECT_STREQ(ToString(static_cast<Alarm>(200)), "unknown alarm");
 }
 

@@ -1,6 +1,8 @@
 // The serial link: COBS framing, CRC checking, resynchronisation, a fuzz of
 // random bytes through the frame decoder and the command handler, and the
 // parameter write path refusing a corrupted blob.
+#include "stemcut/controller/link.h"
+
 #include <gtest/gtest.h>
 
 #include <cstring>
@@ -8,7 +10,6 @@
 #include <vector>
 
 #include "fake_flash.h"
-#include "stemcut/controller/link.h"
 #include "stemcut/controller/param_store.h"
 #include "stemcut/params/crc32.h"
 
@@ -43,7 +44,10 @@ TEST(Cobs, RoundTripsAnyPayloadAndLeavesNoZeros) {
   for (size_t n : {0, 1, 2, 253, 254, 255, 256, 508, 600}) {
     for (int variant = 0; variant < 4; ++variant) {
       std::vector<uint8_t> in(n);
-      for (auto& b : in) b = variant == 0 ? 0 : variant == 1 ? 0x11 : static_cast<uint8_t>(rng() % (variant == 2 ? 3 : 256));
+      for (auto& b : in)
+        b = variant == 0   ? 0
+            : variant == 1 ? 0x11
+                           : static_cast<uint8_t>(rng() % (variant == 2 ? 3 : 256));
       std::vector<uint8_t> enc(n + n / 254 + 2), dec(n + 1);
       const size_t e = CobsEncode(in.data(), n, enc.data());
       for (size_t i = 0; i < e; ++i) ASSERT_NE(enc[i], 0) << n;
@@ -167,20 +171,23 @@ TEST(Link, WriteParamsStoresAGoodBlobAndRefusesACorruptedOne) {
   // Unknown commands and wrong lengths get their codes.
   Message unknown;
   unknown.type = 0x70;
-  EXPECT_EQ(HandleMessage(unknown, controller, flash, &cmd).body[0], static_cast<uint8_t>(Reply::kUnknownCommand));
+  EXPECT_EQ(HandleMessage(unknown, controller, flash, &cmd).body[0],
+            static_cast<uint8_t>(Reply::kUnknownCommand));
   Message targets;
   targets.type = static_cast<uint8_t>(MessageType::kLoadTargets);
   targets.length = 4;
   targets.body[0] = 1;
   targets.body[2] = 1;  // one target announced, none carried
-  EXPECT_EQ(HandleMessage(targets, controller, flash, &cmd).body[0], static_cast<uint8_t>(Reply::kBadLength));
+  EXPECT_EQ(HandleMessage(targets, controller, flash, &cmd).body[0],
+            static_cast<uint8_t>(Reply::kBadLength));
   Message home;
   home.type = static_cast<uint8_t>(MessageType::kHome);
   EXPECT_EQ(HandleMessage(home, controller, flash, &cmd).body[0], 0);
   EXPECT_EQ(controller.status().state, State::kHoming);  // taken at once
   Message start;
   start.type = static_cast<uint8_t>(MessageType::kStart);
-  EXPECT_EQ(HandleMessage(start, controller, flash, &cmd).body[0], static_cast<uint8_t>(Reply::kNotNow));
+  EXPECT_EQ(HandleMessage(start, controller, flash, &cmd).body[0],
+            static_cast<uint8_t>(Reply::kNotNow));
 }
 
 TEST(Link, TypesOutsideTheCommandRangeGetTheErrorReplyNotAnotherCommandsReply) {
@@ -212,7 +219,8 @@ TEST(Link, ARefusedBlobSaysWhichCheckFailed) {
   ASSERT_TRUE(params::Encode(valid, w.body, kMaxBody, &w.length).ok());
   size_t offset = params::kHeaderSize;
   const params::FieldSpec* field = params::FindField("expected_cut_time_s");
-  for (size_t i = 0; &params::Fields()[i] != field; ++i) offset += params::FieldSize(params::Fields()[i].type);
+  for (size_t i = 0; &params::Fields()[i] != field; ++i)
+    offset += params::FieldSize(params::Fields()[i].type);
   std::memcpy(w.body + offset, &set.expected_cut_time_s, 4);
   const uint32_t crc = params::Crc32(w.body, w.length - 4);
   for (int i = 0; i < 4; ++i) w.body[w.length - 4 + i] = static_cast<uint8_t>(crc >> (8 * i));

@@ -1,12 +1,13 @@
 // The Machine (the firmware's main loop) over the plant's HAL: boot, the
 // serial link end to end, parameters surviving a reboot, travel limits.
+#include "stemcut/controller/machine.h"
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <functional>
 #include <vector>
 
-#include "stemcut/controller/machine.h"
 #include "stemcut/plant/plant.h"
 #include "stemcut/plant/safety_monitor.h"
 #include "stemcut/plant/sim_hal.h"
@@ -49,7 +50,8 @@ struct Rig {
       machine.Step();
       hal.AdvanceTick();
       for (int b = hal.from_controller().Pop(); b >= 0; b = hal.from_controller().Pop()) {
-        if (decoder.Feed(static_cast<uint8_t>(b), &reply, &error) == FrameDecoder::Result::kMessage) return reply;
+        if (decoder.Feed(static_cast<uint8_t>(b), &reply, &error) == FrameDecoder::Result::kMessage)
+          return reply;
       }
     }
     ADD_FAILURE() << "no reply";
@@ -103,10 +105,12 @@ TEST(Machine, ACorruptedBlobIsRefusedAndTheSetInUseKept) {
   Rig rig;
   params::ParamSet set = params::Defaults();
   set.spot_diameter_mm = 0.77f;
-  ASSERT_EQ(rig.Send(MessageType::kWriteParams, Blob(set), 1).body[0], static_cast<uint8_t>(Reply::kOk));
+  ASSERT_EQ(rig.Send(MessageType::kWriteParams, Blob(set), 1).body[0],
+            static_cast<uint8_t>(Reply::kOk));
   std::vector<uint8_t> bad = Blob(params::Defaults());
   bad[12] ^= 0x40;  // a payload bit; the blob's own CRC catches it
-  EXPECT_EQ(rig.Send(MessageType::kWriteParams, bad, 2).body[0], static_cast<uint8_t>(Reply::kParamsRejected));
+  EXPECT_EQ(rig.Send(MessageType::kWriteParams, bad, 2).body[0],
+            static_cast<uint8_t>(Reply::kParamsRejected));
   EXPECT_EQ(rig.machine.controller().params().spot_diameter_mm, 0.77f);
   Machine rebooted(rig.hal);
   rebooted.Boot();
@@ -137,13 +141,16 @@ std::vector<uint8_t> TargetsBody(uint8_t total, uint8_t index, const std::vector
 
 TEST(Machine, TargetsOutsideTheTravelAreRefused) {
   Rig rig;
-  auto one = [](float x, float z_bottom) { return std::vector<Target>{{x, 150.0f, z_bottom, z_bottom + 40.0f}}; };
+  auto one = [](float x, float z_bottom) {
+    return std::vector<Target>{{x, 150.0f, z_bottom, z_bottom + 40.0f}};
+  };
   EXPECT_EQ(rig.Send(MessageType::kLoadTargets, TargetsBody(1, 0, one(100.0f, 150.0f)), 1).body[0],
             static_cast<uint8_t>(Reply::kOk));
   EXPECT_EQ(rig.Send(MessageType::kLoadTargets, TargetsBody(1, 0, one(500.0f, 150.0f)), 2).body[0],
             static_cast<uint8_t>(Reply::kTargetOutOfTravel));  // x beyond 480 mm
-  EXPECT_EQ(rig.Send(MessageType::kLoadTargets, TargetsBody(1, 0, one(100.0f, 10.0f)), 3).body[0],
-            static_cast<uint8_t>(Reply::kTargetOutOfTravel));  // 30 mm below z = 10 is under the floor
+  EXPECT_EQ(
+      rig.Send(MessageType::kLoadTargets, TargetsBody(1, 0, one(100.0f, 10.0f)), 3).body[0],
+      static_cast<uint8_t>(Reply::kTargetOutOfTravel));  // 30 mm below z = 10 is under the floor
   EXPECT_EQ(rig.machine.controller().status().targets, 1u);  // the good list stays
 }
 
@@ -160,9 +167,12 @@ TEST(Machine, AFullTargetListLoadsInChunksAndOneMoreIsRefused) {
   uint8_t seq = 1;
   for (size_t index = 0; index < all.size(); index += kMaxTargetsPerFrame) {
     const size_t n = std::min(kMaxTargetsPerFrame, all.size() - index);
-    const std::vector<Target> chunk(all.begin() + static_cast<long>(index), all.begin() + static_cast<long>(index + n));
-    const Message r = rig.Send(MessageType::kLoadTargets, TargetsBody(total, static_cast<uint8_t>(index), chunk), seq++);
-    ASSERT_EQ(r.body[0], static_cast<uint8_t>(Reply::kOk)) << ToString(static_cast<Reply>(r.body[0]));
+    const std::vector<Target> chunk(all.begin() + static_cast<long>(index),
+                                    all.begin() + static_cast<long>(index + n));
+    const Message r = rig.Send(MessageType::kLoadTargets,
+                               TargetsBody(total, static_cast<uint8_t>(index), chunk), seq++);
+    ASSERT_EQ(r.body[0], static_cast<uint8_t>(Reply::kOk))
+        << ToString(static_cast<Reply>(r.body[0]));
     ASSERT_EQ(r.length, 3u);
     EXPECT_EQ(r.body[2], index + n);
     EXPECT_EQ(rig.machine.controller().status().targets, index + n == all.size() ? all.size() : 0u);
@@ -176,7 +186,8 @@ TEST(Machine, AFullTargetListLoadsInChunksAndOneMoreIsRefused) {
   EXPECT_EQ(rig.Send(MessageType::kLoadTargets, TargetsBody(3, 0, {all[0]}), seq++).body[0], 0);
   EXPECT_EQ(rig.Send(MessageType::kLoadTargets, TargetsBody(3, 2, {all[2]}), seq++).body[0],
             static_cast<uint8_t>(Reply::kTargetsOutOfOrder));
-  EXPECT_EQ(rig.Send(MessageType::kLoadTargets, TargetsBody(3, 1, {all[1], all[2]}), seq++).body[0], 0);
+  EXPECT_EQ(rig.Send(MessageType::kLoadTargets, TargetsBody(3, 1, {all[1], all[2]}), seq++).body[0],
+            0);
   EXPECT_EQ(rig.machine.controller().status().targets, 3u);
   // Start with an incomplete list is refused.
   EXPECT_EQ(rig.Send(MessageType::kLoadTargets, TargetsBody(2, 0, {all[0]}), seq++).body[0], 0);
@@ -190,7 +201,10 @@ TEST(Machine, ARefusedWriteLeavesTheFlashByteIdentical) {
   params::ParamSet first = params::Defaults();
   first.spot_diameter_mm = 0.8f;
   ASSERT_EQ(rig.Send(MessageType::kWriteParams, Blob(first), 1).body[0], 0);
-  ASSERT_EQ(rig.Send(MessageType::kLoadTargets, TargetsBody(1, 0, {{100.0f, 150.0f, 40.0f, 80.0f}}), 2).body[0], 0);
+  ASSERT_EQ(
+      rig.Send(MessageType::kLoadTargets, TargetsBody(1, 0, {{100.0f, 150.0f, 40.0f, 80.0f}}), 2)
+          .body[0],
+      0);
   const std::vector<uint8_t> flash_before(rig.storage, rig.storage + sizeof rig.storage);
   params::ParamSet deeper = first;
   deeper.approach_below_mm = 60.0f;  // 40 - 60 < 0: below the floor for the loaded target
@@ -226,8 +240,10 @@ struct Cell {
   bool partial = false;
 
   explicit Cell(size_t uart_bytes_per_tick = 0) {
-    std::vector<plant::Fruit> fruit = {{{100.0f, 150.0f, 150.0f, 190.0f}, 3.0f}, {{200.0f, 160.0f, 150.0f, 190.0f}, 3.0f}};
-    plant.Reset(plant::Config{}, fruit.data(), static_cast<uint32_t>(fruit.size()), plant::FaultSpec{});
+    std::vector<plant::Fruit> fruit = {{{100.0f, 150.0f, 150.0f, 190.0f}, 3.0f},
+                                       {{200.0f, 160.0f, 150.0f, 190.0f}, 3.0f}};
+    plant.Reset(plant::Config{}, fruit.data(), static_cast<uint32_t>(fruit.size()),
+                plant::FaultSpec{});
     hal.set_uart_bytes_per_tick(uart_bytes_per_tick);
     machine.Boot();
     monitor.PowerUp(hal.NowMs());
@@ -284,7 +300,8 @@ struct Cell {
   }
   // Homes, loads the two fruit, starts, and runs until the laser is on.
   void RunToCut() {
-    const std::vector<Target> targets = {{100.0f, 150.0f, 150.0f, 190.0f}, {200.0f, 160.0f, 150.0f, 190.0f}};
+    const std::vector<Target> targets = {{100.0f, 150.0f, 150.0f, 190.0f},
+                                         {200.0f, 160.0f, 150.0f, 190.0f}};
     Request(MessageType::kLoadTargets, TargetsBody(2, 0, targets));
     const uint8_t home = Request(MessageType::kHome);
     RunUntil(100, [&] { return ReplyTo(home) != nullptr; });
@@ -331,14 +348,23 @@ void StopBurstDuringACut(MessageType second, size_t uart_bytes_per_tick) {
   EXPECT_EQ(cell.ReplyTo(status)->reply.body[1], static_cast<uint8_t>(State::kAlarm));
   EXPECT_EQ(cell.ReplyTo(status)->reply.body[2], static_cast<uint8_t>(Alarm::kStopped));
   uint32_t last_on = 0;
-  for (int i = 0; i < 4; ++i) last_on |= static_cast<uint32_t>(cell.ReplyTo(status)->reply.body[6 + i]) << (8 * i);
+  for (int i = 0; i < 4; ++i)
+    last_on |= static_cast<uint32_t>(cell.ReplyTo(status)->reply.body[6 + i]) << (8 * i);
   EXPECT_GT(last_on, 200u);  // the stopped cut's on-time is reported
 }
 
-TEST(MachineStop, StopThenStartInOneWriteDuringACut) { StopBurstDuringACut(MessageType::kStart, 0); }
-TEST(MachineStop, StopThenHomeInOneWriteDuringACut) { StopBurstDuringACut(MessageType::kHome, 0); }
-TEST(MachineStop, StopThenStartAtTheLineRate) { StopBurstDuringACut(MessageType::kStart, 11); }
-TEST(MachineStop, StopThenResetInOneWriteDuringACut) { StopBurstDuringACut(MessageType::kReset, 11); }
+TEST(MachineStop, StopThenStartInOneWriteDuringACut) {
+  StopBurstDuringACut(MessageType::kStart, 0);
+}
+TEST(MachineStop, StopThenHomeInOneWriteDuringACut) {
+  StopBurstDuringACut(MessageType::kHome, 0);
+}
+TEST(MachineStop, StopThenStartAtTheLineRate) {
+  StopBurstDuringACut(MessageType::kStart, 11);
+}
+TEST(MachineStop, StopThenResetInOneWriteDuringACut) {
+  StopBurstDuringACut(MessageType::kReset, 11);
+}
 
 // The front panel: a stop queued with a start in the same tick wins, in
 // either order, and the start is dropped (counted).

@@ -1,13 +1,14 @@
 // Power-loss safety of the parameter store: power is cut after every byte of
 // a save (erase included), and every bit of the stored slots is flipped; each
 // time the controller must boot with the old set or the new one, never a mix.
+#include "stemcut/controller/param_store.h"
+
 #include <gtest/gtest.h>
 
 #include <cstring>
 
-#include "stemcut/controller/param_store.h"
-#include "stemcut/params/crc32.h"
 #include "fake_flash.h"
+#include "stemcut/params/crc32.h"
 
 namespace stemcut::controller {
 namespace {
@@ -55,9 +56,11 @@ TEST(ParamStore, SavesAlternateSlotsAndTheNewestWins) {
 
 TEST(ParamStore, PowerCutAfterEveryByteLeavesTheOldOrTheNewSetNeverAMix) {
   const params::ParamSet old_set = SetWith(0.6f, 1), new_set = SetWith(0.8f, 2);
-  for (int history = 0; history < 3; ++history) {  // the old set in slot 0, in slot 1, or no old set
+  for (int history = 0; history < 3;
+       ++history) {  // the old set in slot 0, in slot 1, or no old set
     FakeFlash base;
-    for (int k = 0; k < history; ++k) ASSERT_TRUE(SaveParams(base, k + 1 == history ? old_set : SetWith(0.55f, 7)));
+    for (int k = 0; k < history; ++k)
+      ASSERT_TRUE(SaveParams(base, k + 1 == history ? old_set : SetWith(0.55f, 7)));
     FakeFlash probe = base;
     ASSERT_TRUE(SaveParams(probe, new_set));
     const long long total = probe.used() - base.used();

@@ -31,7 +31,9 @@
 namespace stemcut::controller {
 namespace {
 
-constexpr uint8_t T(MessageType t) { return static_cast<uint8_t>(t); }
+constexpr uint8_t T(MessageType t) {
+  return static_cast<uint8_t>(t);
+}
 
 std::vector<uint8_t> Blob(const params::ParamSet& set) {
   std::vector<uint8_t> blob(params::kMaxBlobSize);
@@ -46,7 +48,8 @@ std::vector<uint8_t> ForcedBlob(const params::ParamSet& base, const char* field,
   std::vector<uint8_t> blob = Blob(base);
   size_t offset = params::kHeaderSize;
   const params::FieldSpec* f = params::FindField(field);
-  for (size_t i = 0; &params::Fields()[i] != f; ++i) offset += params::FieldSize(params::Fields()[i].type);
+  for (size_t i = 0; &params::Fields()[i] != f; ++i)
+    offset += params::FieldSize(params::Fields()[i].type);
   if (f->type == params::FieldType::kF32) {
     std::memcpy(blob.data() + offset, &value, 4);
   } else {
@@ -94,14 +97,16 @@ struct Walk {
   std::vector<uint8_t> maybe_after_reboot;
 
   // Tallies: the walk must have exercised what it claims.
-  uint64_t laser_ticks = 0, stops_acked_mid_cut = 0, bursts = 0, writes_acked = 0, writes_refused = 0,
-           refused_for_travel = 0, reboots = 0, loads_acked = 0, glitches = 0, estops = 0, frames_garbled = 0;
+  uint64_t laser_ticks = 0, stops_acked_mid_cut = 0, bursts = 0, writes_acked = 0,
+           writes_refused = 0, refused_for_travel = 0, reboots = 0, loads_acked = 0, glitches = 0,
+           estops = 0, frames_garbled = 0;
 
   Walk(uint64_t seed, const Options& o) : rng(seed), options(o) {
     fruit = {{{100.0f, 150.0f, 150.0f, 190.0f}, 1.2f},
              {{160.0f, 170.0f, 60.0f, 100.0f}, 0.8f},
              {{230.0f, 140.0f, 160.0f, 195.0f}, 1.5f}};
-    plant.Reset(plant::Config{}, fruit.data(), static_cast<uint32_t>(fruit.size()), plant::FaultSpec{});
+    plant.Reset(plant::Config{}, fruit.data(), static_cast<uint32_t>(fruit.size()),
+                plant::FaultSpec{});
     list = {fruit[0].target, fruit[1].target, fruit[2].target};
     Boot();
   }
@@ -129,7 +134,8 @@ struct Walk {
     reboot_check_seq = Send(T(MessageType::kReadParams), {});
   }
 
-  uint8_t Send(uint8_t type, const std::vector<uint8_t>& body, std::vector<uint8_t>* burst = nullptr) {
+  uint8_t Send(uint8_t type, const std::vector<uint8_t>& body,
+               std::vector<uint8_t>* burst = nullptr) {
     Pending p;
     p.seq = ++seq == 0 ? ++seq : seq;
     p.type = type;
@@ -139,13 +145,16 @@ struct Walk {
       write_in_flight = true;
     }
     const std::vector<uint8_t> frame = wire::Frame(type, p.seq, body);
-    if (burst) burst->insert(burst->end(), frame.begin(), frame.end());
-    else for (uint8_t b : frame) hal.to_controller().Push(b);
+    if (burst)
+      burst->insert(burst->end(), frame.begin(), frame.end());
+    else
+      for (uint8_t b : frame) hal.to_controller().Push(b);
     pending.push_back(p);
     return p.seq;
   }
 
-  std::vector<uint8_t> TargetsBody(uint8_t total, uint8_t index, const std::vector<Target>& targets) {
+  std::vector<uint8_t> TargetsBody(uint8_t total, uint8_t index,
+                                   const std::vector<Target>& targets) {
     std::vector<uint8_t> body = {total, index, static_cast<uint8_t>(targets.size())};
     for (const Target& t : targets) {
       for (float v : {t.x_mm, t.y_mm, t.z_bottom_mm, t.z_top_mm}) wire::PutF32(&body, v);
@@ -177,7 +186,9 @@ struct Walk {
   void Supervise() {
     if (u(rng) > 0.01) return;
     if (last_state == static_cast<uint8_t>(State::kAlarm)) {
-      Send(last_alarm == static_cast<uint8_t>(Alarm::kNotHomed) ? T(MessageType::kHome) : T(MessageType::kReset), {});
+      Send(last_alarm == static_cast<uint8_t>(Alarm::kNotHomed) ? T(MessageType::kHome)
+                                                                : T(MessageType::kReset),
+           {});
     } else if (last_state == static_cast<uint8_t>(State::kIdle)) {
       Send(T(MessageType::kStart), {});
     }
@@ -192,16 +203,19 @@ struct Walk {
       Supervise();
       return;
     }
-    if (cutting && r < 0.0004) {  // a burst during a cut: a stop and something after it, in one write
+    if (cutting &&
+        r < 0.0004) {  // a burst during a cut: a stop and something after it, in one write
       std::vector<uint8_t> burst;
       Send(T(MessageType::kStop), {}, &burst);
-      const uint8_t next[] = {T(MessageType::kStart), T(MessageType::kHome), T(MessageType::kReset), T(MessageType::kStop)};
+      const uint8_t next[] = {T(MessageType::kStart), T(MessageType::kHome), T(MessageType::kReset),
+                              T(MessageType::kStop)};
       Send(next[rng() % 4], {}, &burst);
       for (uint8_t b : burst) hal.to_controller().Push(b);
       ++bursts;
     } else if (r < 0.0005) {  // any two commands in one write
       std::vector<uint8_t> burst;
-      const uint8_t cmds[] = {T(MessageType::kStart), T(MessageType::kHome), T(MessageType::kReset), T(MessageType::kStop)};
+      const uint8_t cmds[] = {T(MessageType::kStart), T(MessageType::kHome), T(MessageType::kReset),
+                              T(MessageType::kStop)};
       Send(cmds[rng() % 4], {}, &burst);
       Send(cmds[rng() % 4], {}, &burst);
       for (uint8_t b : burst) hal.to_controller().Push(b);
@@ -228,7 +242,9 @@ struct Walk {
         while (index < total) {
           const uint8_t n = static_cast<uint8_t>(std::min<size_t>(1 + rng() % 2, total - index));
           Send(T(MessageType::kLoadTargets),
-               TargetsBody(total, index, std::vector<Target>(sent.begin() + index, sent.begin() + index + n)), &burst);
+               TargetsBody(total, index,
+                           std::vector<Target>(sent.begin() + index, sent.begin() + index + n)),
+               &burst);
           index = static_cast<uint8_t>(index + n);
           if (pending.size() >= kLinkWindow) break;
         }
@@ -238,10 +254,14 @@ struct Walk {
       const double kind = u(rng);
       params::ParamSet s = RandomSet();
       std::vector<uint8_t> blob;
-      if (kind < 0.6) blob = Blob(s);
-      else if (kind < 0.75) blob = ForcedBlob(params::Defaults(), "laser_on_time_limit_s", 45.0f);  // out of range
-      else if (kind < 0.85) blob = ForcedBlob(params::Defaults(), "focus_side", 7.0f);
-      else if (kind < 0.92) blob = ForcedBlob(params::Defaults(), "expected_cut_time_s", 20.0f);  // rule broken
+      if (kind < 0.6)
+        blob = Blob(s);
+      else if (kind < 0.75)
+        blob = ForcedBlob(params::Defaults(), "laser_on_time_limit_s", 45.0f);  // out of range
+      else if (kind < 0.85)
+        blob = ForcedBlob(params::Defaults(), "focus_side", 7.0f);
+      else if (kind < 0.92)
+        blob = ForcedBlob(params::Defaults(), "expected_cut_time_s", 20.0f);  // rule broken
       else {
         blob = Blob(s);
         if (!blob.empty()) blob[10] ^= 0x21;  // its CRC no longer matches
@@ -298,13 +318,15 @@ struct Walk {
       reboot_check_seq = 0;  // seqs wrap: only this one reply
       ASSERT_EQ(code, 0);
       const std::vector<uint8_t> in_use_blob(reply.body.begin() + 1, reply.body.end());
-      const std::vector<uint8_t> expected = expect_after_reboot.empty() ? Blob(params::Defaults()) : expect_after_reboot;
+      const std::vector<uint8_t> expected =
+          expect_after_reboot.empty() ? Blob(params::Defaults()) : expect_after_reboot;
       if (!maybe_after_reboot.empty() && in_use_blob == maybe_after_reboot) {
         acked_blob = maybe_after_reboot;  // stored before the reboot, its reply lost with the ring
         in_use = FromBlob(acked_blob);
         monitor.ParamsInUse(in_use);
       } else {
-        ASSERT_EQ(in_use_blob, expected) << "the set in use after a reboot is not the last one acknowledged";
+        ASSERT_EQ(in_use_blob, expected)
+            << "the set in use after a reboot is not the last one acknowledged";
       }
     }
     if (type == MessageType::kWriteParams) {
@@ -318,7 +340,8 @@ struct Walk {
       } else {
         ++writes_refused;
         refused_for_travel += code == static_cast<uint8_t>(Reply::kTargetOutOfTravel);
-        ASSERT_EQ(flash_now, p.flash_before) << "a refused write (reply " << int(code) << ") changed the flash";
+        ASSERT_EQ(flash_now, p.flash_before)
+            << "a refused write (reply " << int(code) << ") changed the flash";
       }
     }
     if (type == MessageType::kStatus && code == 0 && reply.body.size() >= 3) {
@@ -366,7 +389,8 @@ struct Walk {
     hal.AdvanceTick();
     // Now and then the machine is power-cycled with new fruit on the table.
     if (u(rng) < 1e-5) {
-      plant.Reset(plant::Config{}, fruit.data(), static_cast<uint32_t>(fruit.size()), plant::FaultSpec{});
+      plant.Reset(plant::Config{}, fruit.data(), static_cast<uint32_t>(fruit.size()),
+                  plant::FaultSpec{});
       interlock_open = false;
       Boot();
       ++reboots;
@@ -400,17 +424,23 @@ void RunWalk(uint64_t seed, const Options& options, uint64_t steps) {
   ::testing::Test::RecordProperty("writes_acked", static_cast<int>(w.writes_acked));
   ::testing::Test::RecordProperty("writes_refused", static_cast<int>(w.writes_refused));
   ::testing::Test::RecordProperty("reboots", static_cast<int>(w.reboots));
-  std::printf("walk %llu: %llu laser-on ticks, %llu bursts, %llu stops acked mid-cut, %llu writes acked, %llu refused "
-              "(%llu for the travel), %llu target lists, %llu glitches, %llu e-stops, %llu reboots\n",
-              static_cast<unsigned long long>(seed), static_cast<unsigned long long>(w.laser_ticks),
-              static_cast<unsigned long long>(w.bursts), static_cast<unsigned long long>(w.stops_acked_mid_cut),
-              static_cast<unsigned long long>(w.writes_acked), static_cast<unsigned long long>(w.writes_refused),
-              static_cast<unsigned long long>(w.refused_for_travel), static_cast<unsigned long long>(w.loads_acked),
-              static_cast<unsigned long long>(w.glitches), static_cast<unsigned long long>(w.estops),
-              static_cast<unsigned long long>(w.reboots));
+  std::printf(
+      "walk %llu: %llu laser-on ticks, %llu bursts, %llu stops acked mid-cut, %llu writes acked, "
+      "%llu refused "
+      "(%llu for the travel), %llu target lists, %llu glitches, %llu e-stops, %llu reboots\n",
+      static_cast<unsigned long long>(seed), static_cast<unsigned long long>(w.laser_ticks),
+      static_cast<unsigned long long>(w.bursts),
+      static_cast<unsigned long long>(w.stops_acked_mid_cut),
+      static_cast<unsigned long long>(w.writes_acked),
+      static_cast<unsigned long long>(w.writes_refused),
+      static_cast<unsigned long long>(w.refused_for_travel),
+      static_cast<unsigned long long>(w.loads_acked), static_cast<unsigned long long>(w.glitches),
+      static_cast<unsigned long long>(w.estops), static_cast<unsigned long long>(w.reboots));
 }
 
-TEST(SafetyWalk, AMillionRandomTicksAgainstThePlantBreakNoRule) { RunWalk(20261215, Options{}, 1'000'000); }
+TEST(SafetyWalk, AMillionRandomTicksAgainstThePlantBreakNoRule) {
+  RunWalk(20261215, Options{}, 1'000'000);
+}
 
 TEST(SafetyWalk, AMillionRandomTicksWithOverlapsBreakNoRule) {
   Options overlapped;

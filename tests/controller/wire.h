@@ -21,7 +21,8 @@ inline uint32_t Crc32(const std::vector<uint8_t>& data) {
 }
 
 // A whole frame: COBS(type, seq, body, CRC) and the 0x00 delimiter.
-inline std::vector<uint8_t> Frame(uint8_t type, uint8_t seq, const std::vector<uint8_t>& body = {}) {
+inline std::vector<uint8_t> Frame(uint8_t type, uint8_t seq,
+                                  const std::vector<uint8_t>& body = {}) {
   std::vector<uint8_t> payload = {type, seq};
   payload.insert(payload.end(), body.begin(), body.end());
   const uint32_t crc = Crc32(payload);

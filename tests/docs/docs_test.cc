@@ -1,33 +1,32 @@
 // The documentation's tables against the code's own tables, so that a number
 // or a name that changes in the code fails here until the page says so too.
 #include <gtest/gtest.h>
+#include <yaml-cpp/yaml.h>
 
 #include <algorithm>
 #include <cctype>
-#include <fstream>
 #include <filesystem>
+#include <fstream>
 #include <map>
 #include <set>
 #include <sstream>
 #include <string>
 #include <vector>
 
-#include <yaml-cpp/yaml.h>
-
 #include "stemcut/controller/alarms.h"
-#include "stemcut/core/error.h"
-#include "stemcut/core/vocabulary.h"
-#include "stemcut/paramio/param_files.h"
-#include "stemcut/sim/scene.h"
-#include "stemcut/tune/config.h"
-#include "test_util.h"
-#include "stemcut/core/data_checks.h"
 #include "stemcut/controller/controller.h"
 #include "stemcut/controller/link.h"
 #include "stemcut/controller/replies.h"
+#include "stemcut/core/data_checks.h"
+#include "stemcut/core/error.h"
+#include "stemcut/core/vocabulary.h"
+#include "stemcut/paramio/param_files.h"
 #include "stemcut/params/schema.h"
+#include "stemcut/sim/scene.h"
 #include "stemcut/study/manifest.h"
+#include "stemcut/tune/config.h"
 #include "stemcut/video/timing.h"
+#include "test_util.h"
 
 namespace stemcut {
 namespace {
@@ -87,16 +86,20 @@ std::string Snake(const char* name) {
 // A numbered table (number | name | ...) against a code table of `count`
 // rows whose ToString names each number.
 template <typename Enum, typename ToString>
-void ExpectNumbered(const std::vector<std::vector<std::string>>& rows, size_t count, ToString to_string) {
+void ExpectNumbered(const std::vector<std::vector<std::string>>& rows, size_t count,
+                    ToString to_string) {
   ASSERT_EQ(rows.size(), count);
-  for (const auto& row : rows) EXPECT_EQ(row.at(1), to_string(static_cast<Enum>(std::stoi(row.at(0)))));
+  for (const auto& row : rows)
+    EXPECT_EQ(row.at(1), to_string(static_cast<Enum>(std::stoi(row.at(0)))));
 }
 
 // A schema field's cells from column `at` on: name, type, unit, min, max.
 void ExpectFieldCells(const std::vector<std::string>& row, size_t at, const params::FieldSpec& f) {
   ASSERT_GE(row.size(), at + 5) << f.name;
   EXPECT_EQ(row[at], f.name);
-  EXPECT_EQ(row[at + 1], f.type == params::FieldType::kF32 ? "f32" : f.type == params::FieldType::kU8 ? "u8" : "u16");
+  EXPECT_EQ(row[at + 1], f.type == params::FieldType::kF32  ? "f32"
+                         : f.type == params::FieldType::kU8 ? "u8"
+                                                            : "u16");
   EXPECT_EQ(row[at + 2], f.unit) << f.name;
   EXPECT_FLOAT_EQ(std::stof(row[at + 3]), f.min_f32) << f.name;
   EXPECT_FLOAT_EQ(std::stof(row[at + 4]), f.max_f32) << f.name;
@@ -171,19 +174,26 @@ TEST(LinkProtocolPage, TheBlobFieldsRulesAndStatusesMatchTheSchema) {
   for (const auto& row : Table(kLink, "Blob statuses")) {
     EXPECT_EQ(row.at(1), params::ToString(static_cast<params::Status>(std::stoi(row.at(0)))));
   }
-  EXPECT_NE(kLink.find("payload length n = " + std::to_string(params::PayloadSize())), std::string::npos);
+  EXPECT_NE(kLink.find("payload length n = " + std::to_string(params::PayloadSize())),
+            std::string::npos);
 }
 
 TEST(LinkProtocolPage, TheLimitsItQuotesAreTheCodes) {
-  EXPECT_NE(kLink.find("protocol version (1) = " + std::to_string(controller::kProtocolVersion)), std::string::npos);
-  EXPECT_NE(kLink.find("targets the controller holds (1) = " + std::to_string(controller::config::kMaxTargets)),
+  EXPECT_NE(kLink.find("protocol version (1) = " + std::to_string(controller::kProtocolVersion)),
             std::string::npos);
-  EXPECT_NE(kLink.find("largest body (1) = " + std::to_string(controller::kMaxBody)), std::string::npos);
-  EXPECT_NE(kLink.find("one frame carries up to " + std::to_string(controller::kMaxTargetsPerFrame)),
+  EXPECT_NE(kLink.find("targets the controller holds (1) = " +
+                       std::to_string(controller::config::kMaxTargets)),
             std::string::npos);
-  EXPECT_NE(kLink.find("keep **" + std::to_string(controller::kLinkWindow) + " requests in flight**"),
+  EXPECT_NE(kLink.find("largest body (1) = " + std::to_string(controller::kMaxBody)),
             std::string::npos);
-  EXPECT_NE(kLink.find("longer than " + std::to_string(controller::kMaxFrame) + " bytes"), std::string::npos);
+  EXPECT_NE(
+      kLink.find("one frame carries up to " + std::to_string(controller::kMaxTargetsPerFrame)),
+      std::string::npos);
+  EXPECT_NE(
+      kLink.find("keep **" + std::to_string(controller::kLinkWindow) + " requests in flight**"),
+      std::string::npos);
+  EXPECT_NE(kLink.find("longer than " + std::to_string(controller::kMaxFrame) + " bytes"),
+            std::string::npos);
 }
 
 const std::string kChecks = Read("docs/data-checks-and-optimum.md");
@@ -244,8 +254,8 @@ TEST(ParameterSetPage, EveryFieldAndRuleOfTheSchema) {
     EXPECT_EQ(rows[i][6], f.meaning) << f.name;
   }
   ExpectRuleRows(Table(page, "## Rules between fields"));
-  EXPECT_NE(page.find(std::string("\"schema\": \"") + paramio::kParamsJsonSchema + "\", \"schema_version\": " +
-                      std::to_string(params::kSchemaVersion)),
+  EXPECT_NE(page.find(std::string("\"schema\": \"") + paramio::kParamsJsonSchema +
+                      "\", \"schema_version\": " + std::to_string(params::kSchemaVersion)),
             std::string::npos);
 }
 
@@ -287,7 +297,8 @@ void RemoveKey(YAML::Node file, const std::string& key) {
 // optional key is read; an extra key is refused. `paths` lists the keys whose
 // values are paths relative to the file, made absolute in the copies.
 template <typename Reader>
-void ExpectConfigPage(const std::string& page, const std::string& heading, const std::string& shipped, Reader read,
+void ExpectConfigPage(const std::string& page, const std::string& heading,
+                      const std::string& shipped, Reader read,
                       const std::vector<std::string>& paths = {}) {
   const auto rows = Table(Read(page), heading);
   ASSERT_GE(rows.size(), 5u) << heading;
@@ -300,7 +311,8 @@ void ExpectConfigPage(const std::string& page, const std::string& heading, const
       node.reset(node[key.substr(start, dot - start)]);
     }
     const std::string leaf = key.substr(start);
-    node[leaf] = (std::filesystem::path(shipped_path).parent_path() / node[leaf].as<std::string>()).string();
+    node[leaf] =
+        (std::filesystem::path(shipped_path).parent_path() / node[leaf].as<std::string>()).string();
   }
   std::set<std::string> in_file, on_page;
   KeyPaths(file, "", &in_file);
@@ -322,7 +334,8 @@ void ExpectConfigPage(const std::string& page, const std::string& heading, const
     const bool required = row.at(2) == "yes";
     try {
       read(path);
-      EXPECT_FALSE(required) << key << " is required on the page, but the reader reads a file without it";
+      EXPECT_FALSE(required) << key
+                             << " is required on the page, but the reader reads a file without it";
     } catch (const InputError& e) {
       EXPECT_TRUE(required) << key << " is optional on the page, but: " << e.what();
       EXPECT_NE(std::string(e.what()).find("'" + named + "'"), std::string::npos) << e.what();
@@ -346,7 +359,8 @@ TEST(ConfigsPage, HarvesterKeysAreTheReadersKeys) {
 }
 
 TEST(ScenePage, EveryKeyOfTheSceneReader) {
-  ExpectConfigPage("docs/scene.md", "## Keys", "data/sim/scene.yaml", [](const std::string& p) { sim::LoadScene(p); },
+  ExpectConfigPage("docs/scene.md", "## Keys", "data/sim/scene.yaml",
+                   [](const std::string& p) { sim::LoadScene(p); },
                    {"params", "tuned_params", "cut_time.curve"});
 }
 
@@ -355,12 +369,14 @@ TEST(VocabularyPage, EveryColumnAndExperiment) {
   const std::string page = Read("data/README.md");
   const auto columns = Table(page, "## Columns");
   ASSERT_EQ(columns.size(), col::kAll.size());
-  for (size_t i = 0; i < columns.size(); ++i) EXPECT_EQ(columns[i].at(0), "`" + std::string(col::kAll[i]) + "`");
+  for (size_t i = 0; i < columns.size(); ++i)
+    EXPECT_EQ(columns[i].at(0), "`" + std::string(col::kAll[i]) + "`");
   const auto experiments = Table(page, "## Experiments");
   ASSERT_EQ(experiments.size(), kAllExperiments.size());
   for (size_t i = 0; i < experiments.size(); ++i) {
     EXPECT_EQ(experiments[i].at(0), "`" + std::string(ToString(kAllExperiments[i])) + "`");
-    EXPECT_EQ(experiments[i].at(2), MeasuresPierce(kAllExperiments[i]) ? "`pierce_time_s`" : "`cut_time_s`");
+    EXPECT_EQ(experiments[i].at(2),
+              MeasuresPierce(kAllExperiments[i]) ? "`pierce_time_s`" : "`cut_time_s`");
   }
 }
 

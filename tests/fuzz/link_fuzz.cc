@@ -15,13 +15,13 @@
 #include <cstring>
 #include <vector>
 
+#include "../controller/wire.h"
 #include "stemcut/controller/link.h"
 #include "stemcut/controller/machine.h"
 #include "stemcut/controller/param_store.h"
 #include "stemcut/plant/plant.h"
 #include "stemcut/plant/safety_monitor.h"
 #include "stemcut/plant/sim_hal.h"
-#include "../controller/wire.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   using namespace stemcut;
@@ -60,13 +60,16 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
       const auto reply = receiver.Feed(static_cast<uint8_t>(b));
       if (!reply || reply->body.empty()) continue;
       const uint8_t type = reply->type & 0x7F, code = reply->body[0];
-      if (type == static_cast<uint8_t>(controller::MessageType::kWriteParams) && reply->type != controller::kErrorReply &&
-          code != 0 && std::memcmp(before, storage, sizeof storage) != 0) {
+      if (type == static_cast<uint8_t>(controller::MessageType::kWriteParams) &&
+          reply->type != controller::kErrorReply && code != 0 &&
+          std::memcmp(before, storage, sizeof storage) != 0) {
         std::abort();  // a refused write changed the flash
       }
       if (code != 0 || reply->type == controller::kErrorReply) continue;
-      if (type == static_cast<uint8_t>(controller::MessageType::kHome)) monitor.HomeTaken(hal.NowMs());
-      if (type == static_cast<uint8_t>(controller::MessageType::kStart)) monitor.StartTaken(hal.NowMs());
+      if (type == static_cast<uint8_t>(controller::MessageType::kHome))
+        monitor.HomeTaken(hal.NowMs());
+      if (type == static_cast<uint8_t>(controller::MessageType::kStart))
+        monitor.StartTaken(hal.NowMs());
       if (type == static_cast<uint8_t>(controller::MessageType::kStop) ||
           type == static_cast<uint8_t>(controller::MessageType::kReset)) {
         monitor.StopTaken(hal.NowMs());
@@ -84,13 +87,15 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
           float v[4];
           for (int c = 0; c < 4; ++c) {
             uint32_t bits = 0;
-            for (int k = 0; k < 4; ++k) bits |= static_cast<uint32_t>(a[4 + 16 * t + 4 * c + k]) << (8 * k);
+            for (int k = 0; k < 4; ++k)
+              bits |= static_cast<uint32_t>(a[4 + 16 * t + 4 * c + k]) << (8 * k);
             std::memcpy(&v[c], &bits, 4);
           }
           list.push_back({v[0], v[1], v[2], v[3]});
         }
         monitor.TargetsLoaded(nullptr, 0);
-        if (index + n == total && list.size() == total) monitor.TargetsLoaded(list.data(), static_cast<uint32_t>(list.size()));
+        if (index + n == total && list.size() == total)
+          monitor.TargetsLoaded(list.data(), static_cast<uint32_t>(list.size()));
       }
     }
     if (monitor.Check(plant, hal.NowMs()) != nullptr) std::abort();  // a safety rule broken

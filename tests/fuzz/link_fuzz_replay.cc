@@ -19,7 +19,8 @@ std::vector<uint8_t> Frame(uint8_t type, const std::vector<uint8_t>& body, uint8
   stemcut::controller::Message m;
   m.type = type;
   m.seq = seq;
-  m.length = body.size() < stemcut::controller::kMaxBody ? body.size() : stemcut::controller::kMaxBody;
+  m.length =
+      body.size() < stemcut::controller::kMaxBody ? body.size() : stemcut::controller::kMaxBody;
   for (size_t i = 0; i < m.length; ++i) m.body[i] = body[i];
   std::vector<uint8_t> frame(stemcut::controller::kMaxFrame);
   frame.resize(stemcut::controller::EncodeFrame(m, frame.data()));
@@ -36,7 +37,8 @@ int main(int argc, char** argv) {
   size_t files = 0;
   for (const auto& entry : std::filesystem::directory_iterator(argv[1])) {
     std::ifstream in(entry.path(), std::ios::binary);
-    const std::vector<uint8_t> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    const std::vector<uint8_t> bytes((std::istreambuf_iterator<char>(in)),
+                                     std::istreambuf_iterator<char>());
     LLVMFuzzerTestOneInput(bytes.data(), bytes.size());
     ++files;
   }
@@ -48,13 +50,16 @@ int main(int argc, char** argv) {
     for (int f = 0; f < frames; ++f) {
       std::vector<uint8_t> body(rng() % 90);
       for (uint8_t& b : body) b = static_cast<uint8_t>(rng());
-      std::vector<uint8_t> frame = Frame(static_cast<uint8_t>(1 + rng() % 10), body, static_cast<uint8_t>(rng()));
-      if (rng() % 3 == 0 && !frame.empty()) frame[rng() % frame.size()] ^= static_cast<uint8_t>(1u << (rng() % 8));
+      std::vector<uint8_t> frame =
+          Frame(static_cast<uint8_t>(1 + rng() % 10), body, static_cast<uint8_t>(rng()));
+      if (rng() % 3 == 0 && !frame.empty())
+        frame[rng() % frame.size()] ^= static_cast<uint8_t>(1u << (rng() % 8));
       input.insert(input.end(), frame.begin(), frame.end());
       if (rng() % 4 == 0) input.push_back(static_cast<uint8_t>(rng()));  // line noise
     }
     LLVMFuzzerTestOneInput(input.data(), input.size());
   }
-  std::printf("link fuzz replay: %zu corpus files and %ld random inputs, no violation\n", files, inputs);
+  std::printf("link fuzz replay: %zu corpus files and %ld random inputs, no violation\n", files,
+              inputs);
   return 0;
 }

@@ -10,6 +10,8 @@
 //  11 point cloud, PLY         12 point cloud, PCD         13 targets CSV
 //  14 synthetic scene truth (JSON)     15 image-sequence timestamps file
 //  (kReaders in parsers_fuzz.h)
+#include "parsers_fuzz.h"
+
 #include <unistd.h>
 
 #include <cstdint>
@@ -20,20 +22,19 @@
 #include <string>
 #include <vector>
 
-#include "parsers_fuzz.h"
 #include "stemcut/analysis/tabulate.h"
 #include "stemcut/core/csv.h"
 #include "stemcut/core/error.h"
-#include "stemcut/study/manifest.h"
-#include "stemcut/trials/table_reader.h"
-#include "stemcut/paramio/param_files.h"
 #include "stemcut/localize/accuracy.h"
 #include "stemcut/localize/cloud_io.h"
 #include "stemcut/localize/localize.h"
 #include "stemcut/localize/rig.h"
 #include "stemcut/localize/targets.h"
+#include "stemcut/paramio/param_files.h"
 #include "stemcut/params/schema.h"
 #include "stemcut/sim/scene.h"
+#include "stemcut/study/manifest.h"
+#include "stemcut/trials/table_reader.h"
 #include "stemcut/tune/config.h"
 #include "stemcut/video/sequence.h"
 #include "stemcut/video/timing_config.h"
@@ -41,7 +42,8 @@
 namespace {
 
 std::string ScratchFile(const char* name, const std::string& text) {
-  const auto dir = std::filesystem::temp_directory_path() / ("stemcut_parsers_fuzz_" + std::to_string(getpid()));
+  const auto dir =
+      std::filesystem::temp_directory_path() / ("stemcut_parsers_fuzz_" + std::to_string(getpid()));
   std::filesystem::create_directories(dir);
   const std::string path = (dir / name).string();
   std::ofstream(path, std::ios::binary) << text;
@@ -69,7 +71,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
         (void)stemcut::paramio::ParamsFromHeader(text, "fuzz.h");
         break;
       case 3:
-        (void)stemcut::paramio::ParamsFromBlob(std::vector<uint8_t>(text.begin(), text.end()), "fuzz.bin");
+        (void)stemcut::paramio::ParamsFromBlob(std::vector<uint8_t>(text.begin(), text.end()),
+                                               "fuzz.bin");
         break;
       case 4:
         (void)stemcut::study::ReadManifest(ScratchFile("study.yaml", text));

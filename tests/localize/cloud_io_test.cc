@@ -1,6 +1,8 @@
 // Camera files: round trips that keep every bit, files written by hand as
 // RealSense's and PCL's tools write them, and every malformed case a clear
 // InputError naming the file and the line.
+#include "stemcut/localize/cloud_io.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -9,7 +11,6 @@
 
 #include "stemcut/core/atomic_file.h"
 #include "stemcut/core/random.h"
-#include "stemcut/localize/cloud_io.h"
 #include "test_util.h"
 
 namespace stemcut::localize {
@@ -70,13 +71,14 @@ TEST(LocalizeIo, PlyRoundTripsKeepEveryBitOfTheFinitePoints) {
 TEST(LocalizeIo, PlyAsRealSenseWritesItWithNormalsFacesAndCrLf) {
   // The realsense-viewer export: a comment, x y z, normals, colours, and a face element.
   const auto dir = ScratchDir("localize_ply_realsense");
-  const std::string path = WriteText(dir / "rs.ply",
-                                     "ply\r\nformat ascii 1.0\r\ncomment pointcloud saved from Realsense Viewer\r\n"
-                                     "element vertex 2\r\nproperty float32 x\r\nproperty float32 y\r\nproperty float32 z\r\n"
-                                     "property float32 nx\r\nproperty float32 ny\r\nproperty float32 nz\r\n"
-                                     "property uchar red\r\nproperty uchar green\r\nproperty uchar blue\r\n"
-                                     "element face 1\r\nproperty list uchar int vertex_indices\r\nend_header\r\n"
-                                     "0.125 -0.5 0.75 0 0 1 200 30 40\r\n-1e-3 2.5 1 0 1 0 0 255 7\r\n3 0 1 1\r\n");
+  const std::string path = WriteText(
+      dir / "rs.ply",
+      "ply\r\nformat ascii 1.0\r\ncomment pointcloud saved from Realsense Viewer\r\n"
+      "element vertex 2\r\nproperty float32 x\r\nproperty float32 y\r\nproperty float32 z\r\n"
+      "property float32 nx\r\nproperty float32 ny\r\nproperty float32 nz\r\n"
+      "property uchar red\r\nproperty uchar green\r\nproperty uchar blue\r\n"
+      "element face 1\r\nproperty list uchar int vertex_indices\r\nend_header\r\n"
+      "0.125 -0.5 0.75 0 0 1 200 30 40\r\n-1e-3 2.5 1 0 1 0 0 255 7\r\n3 0 1 1\r\n");
   const PointCloud c = ReadPly(path);
   ASSERT_EQ(c.points.size(), 2u);
   EXPECT_EQ(c.points[0].x, 0.125f);
@@ -94,11 +96,13 @@ TEST(LocalizeIo, BinaryPlyWithDoublesAndAnElementBeforeTheVertices) {
   const auto dir = ScratchDir("localize_ply_binary_layout");
   std::string bytes =
       "ply\nformat binary_little_endian 1.0\nelement camera 1\nproperty list uchar float view\n"
-      "element vertex 1\nproperty uchar alpha\nproperty double x\nproperty double y\nproperty double z\n"
+      "element vertex 1\nproperty uchar alpha\nproperty double x\nproperty double y\nproperty "
+      "double z\n"
       "property uchar blue\nproperty uchar green\nproperty uchar red\nend_header\n";
   const uint8_t count = 2;
   const float view[2] = {1.5f, -2.0f};
-  bytes.append(reinterpret_cast<const char*>(&count), 1).append(reinterpret_cast<const char*>(view), 8);
+  bytes.append(reinterpret_cast<const char*>(&count), 1)
+      .append(reinterpret_cast<const char*>(view), 8);
   const double xyz[3] = {0.1, 0.2, 0.3};
   bytes.push_back(static_cast<char>(99));  // alpha
   bytes.append(reinterpret_cast<const char*>(xyz), 24);
@@ -120,7 +124,9 @@ struct BadFile {
   const char* expected;  // the message after "<path>"
 };
 
-void PrintTo(const BadFile& b, std::ostream* os) { *os << b.name; }
+void PrintTo(const BadFile& b, std::ostream* os) {
+  *os << b.name;
+}
 
 class LocalizeBadPly : public ::testing::TestWithParam<BadFile> {};
 
@@ -132,37 +138,48 @@ TEST_P(LocalizeBadPly, IsAnInputErrorNamingTheLine) {
 }
 
 const std::string kHeader =
-    "ply\nformat ascii 1.0\nelement vertex 2\nproperty float x\nproperty float y\nproperty float z\n"
+    "ply\nformat ascii 1.0\nelement vertex 2\nproperty float x\nproperty float y\nproperty float "
+    "z\n"
     "property uchar red\nproperty uchar green\nproperty uchar blue\nend_header\n";
 const std::string kBinaryHeader =
-    "ply\nformat binary_little_endian 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
+    "ply\nformat binary_little_endian 1.0\nelement vertex 3\nproperty float x\nproperty float "
+    "y\nproperty float z\n"
     "property uchar red\nproperty uchar green\nproperty uchar blue\nend_header\n";
 
 INSTANTIATE_TEST_SUITE_P(
     Files, LocalizeBadPly,
     ::testing::Values(
         BadFile{"not_ply", "PLY\n", ":1: not a PLY file: expected 'ply' on the first line"},
-        BadFile{"big_endian", "ply\nformat binary_big_endian 1.0\n",
-                ":2: binary_big_endian PLY is not supported (expected ascii or binary_little_endian)"},
-        BadFile{"no_end_header", "ply\nformat ascii 1.0\nelement vertex 0\n", ": the PLY header has no 'end_header' line"},
+        BadFile{
+            "big_endian", "ply\nformat binary_big_endian 1.0\n",
+            ":2: binary_big_endian PLY is not supported (expected ascii or binary_little_endian)"},
+        BadFile{"no_end_header", "ply\nformat ascii 1.0\nelement vertex 0\n",
+                ": the PLY header has no 'end_header' line"},
         BadFile{"no_colour",
-                "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float y\nproperty float z\n"
+                "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float "
+                "y\nproperty float z\n"
                 "end_header\n1 2 3\n",
                 ":3: the vertex element has no 'red' property (expected x y z red green blue)"},
         BadFile{"float_colour",
-                "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float y\nproperty float z\n"
-                "property float red\nproperty uchar green\nproperty uchar blue\nend_header\n1 2 3 0.5 1 1\n",
+                "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float "
+                "y\nproperty float z\n"
+                "property float red\nproperty uchar green\nproperty uchar blue\nend_header\n1 2 3 "
+                "0.5 1 1\n",
                 ":3: vertex property 'red' must be uchar (0–255)"},
-        BadFile{"short_row", kHeader + "1 2 3 4 5 6\n1 2 3 4 5\n", ":12: vertex 2: expected 6 values, got 5"},
+        BadFile{"short_row", kHeader + "1 2 3 4 5 6\n1 2 3 4 5\n",
+                ":12: vertex 2: expected 6 values, got 5"},
         BadFile{"colour_out_of_range", kHeader + "1 2 3 4 5 6\n1 2 3 300 5 6\n",
                 ":12:4 (red): expected a colour level 0–255, got '300'"},
-        BadFile{"not_a_number", kHeader + "1 2 3 4 5 6\n1 two 3 4 5 6\n", ":12:2 (y): expected a number, got 'two'"},
+        BadFile{"not_a_number", kHeader + "1 2 3 4 5 6\n1 two 3 4 5 6\n",
+                ":12:2 (y): expected a number, got 'two'"},
         BadFile{"missing_rows", kHeader + "1 2 3 4 5 6\n", ": the file ends after 1 of 2 vertices"},
         BadFile{"truncated_binary", kBinaryHeader + std::string(15 * 2 + 7, '\0'),
                 ": the file ends after 2 of 3 vertices (15 bytes each)"},
         BadFile{"count_beyond_the_file",
-                "ply\nformat binary_little_endian 1.0\nelement vertex 200000000\nproperty float x\nproperty float y\n"
-                "property float z\nproperty uchar red\nproperty uchar green\nproperty uchar blue\nend_header\n",
+                "ply\nformat binary_little_endian 1.0\nelement vertex 200000000\nproperty float "
+                "x\nproperty float y\n"
+                "property float z\nproperty uchar red\nproperty uchar green\nproperty uchar "
+                "blue\nend_header\n",
                 ":3: 200000000 vertices announced, but only 0 bytes of data follow"}));
 
 TEST(LocalizeIo, PcdRoundTripsKeepTheGridAndItsHoles) {
@@ -175,7 +192,8 @@ TEST(LocalizeIo, PcdRoundTripsKeepTheGridAndItsHoles) {
     EXPECT_EQ(back.width, 20u);
     EXPECT_EQ(back.height, 15u);
     ASSERT_EQ(back.points.size(), c.points.size());
-    for (size_t i = 0; i < c.points.size(); ++i) EXPECT_TRUE(SamePoint(back.points[i], c.points[i])) << i;
+    for (size_t i = 0; i < c.points.size(); ++i)
+      EXPECT_TRUE(SamePoint(back.points[i], c.points[i])) << i;
   }
 }
 
@@ -198,10 +216,13 @@ TEST(LocalizeIo, PcdAsPclWritesItAsciiWithAFloatRgbAndBinaryCompressed) {
   std::memcpy(&as_float, &packed, 4);
   char rgb[64];
   std::snprintf(rgb, sizeof rgb, "%.9g", static_cast<double>(as_float));
-  const std::string ascii = WriteText(dir / "a.pcd", std::string("# .PCD v0.7 - Point Cloud Data file format\nVERSION 0.7\n"
-                                                                 "FIELDS x y z rgb\nSIZE 4 4 4 4\nTYPE F F F F\nCOUNT 1 1 1 1\n"
-                                                                 "WIDTH 2\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS 2\nDATA ascii\n"
-                                                                 "0.5 0.25 1 ") + rgb + "\nnan nan nan " + rgb + "\n");
+  const std::string ascii =
+      WriteText(dir / "a.pcd",
+                std::string("# .PCD v0.7 - Point Cloud Data file format\nVERSION 0.7\n"
+                            "FIELDS x y z rgb\nSIZE 4 4 4 4\nTYPE F F F F\nCOUNT 1 1 1 1\n"
+                            "WIDTH 2\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS 2\nDATA ascii\n"
+                            "0.5 0.25 1 ") +
+                    rgb + "\nnan nan nan " + rgb + "\n");
   const PointCloud a = ReadPcd(ascii);
   ASSERT_EQ(a.points.size(), 2u);
   EXPECT_EQ(a.points[0].x, 0.5f);
@@ -217,9 +238,11 @@ TEST(LocalizeIo, PcdAsPclWritesItAsciiWithAFloatRgbAndBinaryCompressed) {
   const float xs[2] = {1.0f, 2.0f}, ys[2] = {0.0f, 0.0f}, zs[2] = {3.0f, 4.0f};
   const uint32_t colours[2] = {packed, packed};
   raw.append(reinterpret_cast<const char*>(xs), 8).append(reinterpret_cast<const char*>(ys), 8);
-  raw.append(reinterpret_cast<const char*>(zs), 8).append(reinterpret_cast<const char*>(colours), 8);
+  raw.append(reinterpret_cast<const char*>(zs), 8)
+      .append(reinterpret_cast<const char*>(colours), 8);
   const std::string header =
-      "VERSION 0.7\nFIELDS x y z rgb\nSIZE 4 4 4 4\nTYPE F F F U\nCOUNT 1 1 1 1\nWIDTH 2\nHEIGHT 1\nPOINTS 2\n"
+      "VERSION 0.7\nFIELDS x y z rgb\nSIZE 4 4 4 4\nTYPE F F F U\nCOUNT 1 1 1 1\nWIDTH 2\nHEIGHT "
+      "1\nPOINTS 2\n"
       "DATA binary_compressed\n";
   // Back reference: 8 literal bytes (xs), then the 8 zero bytes of ys as one
   // literal zero and a 7-byte copy from 1 back (ctrl = (7-2)<<5 | 0, offset byte 0).
@@ -233,7 +256,8 @@ TEST(LocalizeIo, PcdAsPclWritesItAsciiWithAFloatRgbAndBinaryCompressed) {
   with_ref += LzfLiterals(raw.substr(16));
   for (const std::string& compressed : {LzfLiterals(raw), with_ref}) {
     std::string bytes = header;
-    const uint32_t sizes[2] = {static_cast<uint32_t>(compressed.size()), static_cast<uint32_t>(raw.size())};
+    const uint32_t sizes[2] = {static_cast<uint32_t>(compressed.size()),
+                               static_cast<uint32_t>(raw.size())};
     bytes.append(reinterpret_cast<const char*>(sizes), 8).append(compressed);
     const std::string path = (dir / "c.pcd").string();
     WriteFileAtomic(path, bytes);
@@ -251,23 +275,30 @@ TEST(LocalizeIo, PcdAsPclWritesItAsciiWithAFloatRgbAndBinaryCompressed) {
   bytes.append(reinterpret_cast<const char*>(sizes), 8).append(std::string("\xa0\x05", 2));
   const std::string path = (dir / "corrupt.pcd").string();
   WriteFileAtomic(path, bytes);
-  EXPECT_EQ(InputErrorMessage([&] { ReadPcd(path); }), path + ": the compressed data is corrupt (LZF)");
+  EXPECT_EQ(InputErrorMessage([&] { ReadPcd(path); }),
+            path + ": the compressed data is corrupt (LZF)");
 }
 
 TEST(LocalizeIo, BadPcdFilesNameWhatIsWrong) {
   const auto dir = ScratchDir("localize_bad_pcd");
-  const std::string head = "VERSION 0.7\nFIELDS x y z rgb\nSIZE 4 4 4 4\nTYPE F F F U\nCOUNT 1 1 1 1\n";
+  const std::string head =
+      "VERSION 0.7\nFIELDS x y z rgb\nSIZE 4 4 4 4\nTYPE F F F U\nCOUNT 1 1 1 1\n";
   const struct {
     std::string content, expected;
   } cases[] = {
       {"VERSION 0.7\nFIELDS x y z\n", ": not a PCD file: the header has no DATA line"},
       {"VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH 1\nHEIGHT 1\nDATA ascii\n1 2 3\n",
        ":2: the PCD needs a colour field rgb or rgba"},
-      {head + "WIDTH 3\nHEIGHT 2\nPOINTS 5\nDATA ascii\n", ": WIDTH × HEIGHT (3 × 2) must equal POINTS (5)"},
-      {head + "WIDTH 2\nHEIGHT 1\nDATA ascii\n1 2 3 4\n1 2\n", ":10: point 2: expected 4 values, got 2"},
-      {head + "WIDTH 2\nHEIGHT 1\nDATA ascii\n1 2 3 4\n1 2 3 -4\n", ":10:4 (rgb): expected a packed colour, got '-4'"},
-      {head + "WIDTH 2\nHEIGHT 1\nDATA binary\n" + std::string(20, '\0'), ": the file ends after 1 of 2 points (16 bytes each)"},
-      {head + "WIDTH 1\nHEIGHT 1\nDATA binary_lzma\n", ":8: unknown DATA 'binary_lzma' (expected ascii, binary or binary_compressed)"},
+      {head + "WIDTH 3\nHEIGHT 2\nPOINTS 5\nDATA ascii\n",
+       ": WIDTH × HEIGHT (3 × 2) must equal POINTS (5)"},
+      {head + "WIDTH 2\nHEIGHT 1\nDATA ascii\n1 2 3 4\n1 2\n",
+       ":10: point 2: expected 4 values, got 2"},
+      {head + "WIDTH 2\nHEIGHT 1\nDATA ascii\n1 2 3 4\n1 2 3 -4\n",
+       ":10:4 (rgb): expected a packed colour, got '-4'"},
+      {head + "WIDTH 2\nHEIGHT 1\nDATA binary\n" + std::string(20, '\0'),
+       ": the file ends after 1 of 2 points (16 bytes each)"},
+      {head + "WIDTH 1\nHEIGHT 1\nDATA binary_lzma\n",
+       ":8: unknown DATA 'binary_lzma' (expected ascii, binary or binary_compressed)"},
   };
   int k = 0;
   for (const auto& c : cases) {
@@ -314,20 +345,28 @@ TEST(LocalizeIo, BadRgbdFilesNameTheFileAndWhatWasExpected) {
   const auto dir = ScratchDir("localize_bad_rgbd");
   const RgbdFrame f = SmallFrame();
   const std::string yaml = WriteRgbd(f, dir.string(), "cam");
-  const std::string color = (dir / "cam_color.png").string(), depth = (dir / "cam_depth.png").string();
-  const std::string base = "width: 8\nheight: 6\nfx: 5\nfy: 5.5\nppx: 3.5\nppy: 2.5\ndepth_scale_m: 0.001\n";
+  const std::string color = (dir / "cam_color.png").string(),
+                    depth = (dir / "cam_depth.png").string();
+  const std::string base =
+      "width: 8\nheight: 6\nfx: 5\nfy: 5.5\nppx: 3.5\nppy: 2.5\ndepth_scale_m: 0.001\n";
   const struct {
     std::string yaml, expected_file, expected;
   } cases[] = {
       {"color: cam_depth.png\ndepth: cam_color.png\n" + base, depth,
        ": expected an 8-bit RGB colour image, got 16-bit gray (is this the depth image?)"},
-      {"color: cam_color.png\ndepth: cam_depth.png\nwidth: 9\nheight: 6\nfx: 5\nfy: 5\nppx: 3\nppy: 2\n"
+      {"color: cam_color.png\ndepth: cam_depth.png\nwidth: 9\nheight: 6\nfx: 5\nfy: 5\nppx: "
+       "3\nppy: 2\n"
        "depth_scale_m: 0.001\n",
-       color, ": the image is 8×6, but " + (dir / "b1.yaml").string() + " says 9×6 (colour and depth must be aligned)"},
-      {"color: cam_color.png\ndepth: cam_depth.png\n" + base + "coeffs: [0.1, 0, 0, 0, 0]\n", (dir / "b2.yaml").string(),
-       ":10 (coeffs): non-zero distortion coefficients: distortion is not modelled (expected an undistorted, aligned stream "
+       color,
+       ": the image is 8×6, but " + (dir / "b1.yaml").string() +
+           " says 9×6 (colour and depth must be aligned)"},
+      {"color: cam_color.png\ndepth: cam_depth.png\n" + base + "coeffs: [0.1, 0, 0, 0, 0]\n",
+       (dir / "b2.yaml").string(),
+       ":10 (coeffs): non-zero distortion coefficients: distortion is not modelled (expected an "
+       "undistorted, aligned stream "
        "with coeffs all 0)"},
-      {"color: cam_color.png\ndepth: cam_depth.png\nwidth: 8\nheight: 6\nfx: -5\nfy: 5\nppx: 3\nppy: 2\n"
+      {"color: cam_color.png\ndepth: cam_depth.png\nwidth: 8\nheight: 6\nfx: -5\nfy: 5\nppx: "
+       "3\nppy: 2\n"
        "depth_scale_m: 0.001\n",
        (dir / "b3.yaml").string(), ": focal lengths fx and fy must be positive numbers of pixels"},
       {"color: missing.png\ndepth: cam_depth.png\n" + base, (dir / "missing.png").string(), ""},
@@ -344,9 +383,12 @@ TEST(LocalizeIo, BadRgbdFilesNameTheFileAndWhatWasExpected) {
   }
   WriteText(dir / "junk.png", "not a png at all");
   WriteText(dir / "b9.yaml", "color: junk.png\ndepth: cam_depth.png\n" + base);
-  EXPECT_EQ(InputErrorMessage([&] { ReadRgbd((dir / "b9.yaml").string()); }), (dir / "junk.png").string() + ": not a PNG file");
+  EXPECT_EQ(InputErrorMessage([&] { ReadRgbd((dir / "b9.yaml").string()); }),
+            (dir / "junk.png").string() + ": not a PNG file");
   EXPECT_EQ(InputErrorMessage([&] { ReadCamera((dir / "x.las").string()); }),
-            (dir / "x.las").string() + ": unknown camera file type '.las' (expected .ply, .pcd, or .yaml naming a colour and a depth PNG)");
+            (dir / "x.las").string() +
+                ": unknown camera file type '.las' (expected .ply, .pcd, or .yaml naming a colour "
+                "and a depth PNG)");
 }
 
 }  // namespace

@@ -1,6 +1,8 @@
 // Euclidean clustering against the textbook definition, computed by brute
 // force: every pair of points tested (‖p − q‖ < t, in double precision from
 // the float coordinates), joined by union-find, components kept by size.
+#include "stemcut/localize/cluster.h"
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -9,7 +11,6 @@
 #include <stdexcept>
 
 #include "stemcut/core/random.h"
-#include "stemcut/localize/cluster.h"
 
 namespace stemcut::localize {
 namespace {
@@ -50,7 +51,8 @@ Partition Grid(const std::vector<Point3>& p, double t, size_t min_points = 1,
   ClusterOptions o;
   o.tolerance_m = t, o.min_points = min_points, o.max_points = max_points, o.jobs = jobs;
   Partition got = EuclideanClusters(p, o).clusters;
-  for (size_t k = 1; k < got.size(); ++k) EXPECT_LT(got[k - 1].front(), got[k].front()) << "clusters out of order";
+  for (size_t k = 1; k < got.size(); ++k)
+    EXPECT_LT(got[k - 1].front(), got[k].front()) << "clusters out of order";
   for (const auto& c : got) EXPECT_TRUE(std::is_sorted(c.begin(), c.end()));
   std::sort(got.begin(), got.end());
   return got;
@@ -74,7 +76,8 @@ std::vector<Point3> Blobs(uint64_t seed, int blobs, size_t per_blob, double spre
     const double cx = rng.Uniform(0, side), cy = rng.Uniform(0, side), cz = rng.Uniform(0, side);
     const size_t count = per_blob / 2 + rng.Below(per_blob);
     for (size_t i = 0; i < count; ++i) {
-      p.push_back({static_cast<float>(cx + spread * rng.Normal()), static_cast<float>(cy + spread * rng.Normal()),
+      p.push_back({static_cast<float>(cx + spread * rng.Normal()),
+                   static_cast<float>(cy + spread * rng.Normal()),
                    static_cast<float>(cz + spread * rng.Normal())});
     }
   }
@@ -90,7 +93,8 @@ TEST(LocalizeCluster, RandomUniformCloudsMatchTheBruteForcePartition) {
   for (uint64_t seed = 1; seed <= 6; ++seed) {
     for (double t : {0.02, 0.05, 0.08, 0.11}) {
       const auto p = Uniform(seed, 1500, 1.0);
-      EXPECT_EQ(Grid(p, t), BruteForce(p, t, 1, std::numeric_limits<size_t>::max())) << "seed " << seed << " t " << t;
+      EXPECT_EQ(Grid(p, t), BruteForce(p, t, 1, std::numeric_limits<size_t>::max()))
+          << "seed " << seed << " t " << t;
     }
   }
 }
@@ -99,7 +103,8 @@ TEST(LocalizeCluster, BlobsWithClutterMatchTheBruteForcePartition) {
   for (uint64_t seed = 10; seed < 16; ++seed) {
     const auto p = Blobs(seed, 12, 250, 0.01, 0.4);
     for (double t : {0.003, 0.005, 0.01}) {
-      EXPECT_EQ(Grid(p, t), BruteForce(p, t, 1, std::numeric_limits<size_t>::max())) << "seed " << seed << " t " << t;
+      EXPECT_EQ(Grid(p, t), BruteForce(p, t, 1, std::numeric_limits<size_t>::max()))
+          << "seed " << seed << " t " << t;
       EXPECT_EQ(Grid(p, t, 20, 300), BruteForce(p, t, 20, 300)) << "seed " << seed << " t " << t;
     }
   }
@@ -110,7 +115,9 @@ TEST(LocalizeCluster, ChainsConnectOnlyBelowTheTolerance) {
   for (double step : {0.9, 1.1}) {
     std::vector<Point3> p;
     const double t = 0.005, d = step * t / std::sqrt(3.0);
-    for (int i = 0; i < 400; ++i) p.push_back({static_cast<float>(i * d), static_cast<float>(i * d), static_cast<float>(i * d)});
+    for (int i = 0; i < 400; ++i)
+      p.push_back(
+          {static_cast<float>(i * d), static_cast<float>(i * d), static_cast<float>(i * d)});
     const Partition got = Grid(p, t);
     EXPECT_EQ(got, BruteForce(p, t, 1, std::numeric_limits<size_t>::max()));
     EXPECT_EQ(got.size(), step < 1 ? 1u : 400u);
@@ -124,7 +131,9 @@ TEST(LocalizeCluster, LatticeAtTheToleranceFollowsTheStrictDefinition) {
   std::vector<Point3> p;
   for (int i = 0; i < 12; ++i) {
     for (int j = 0; j < 12; ++j) {
-      for (int k = 0; k < 6; ++k) p.push_back({0.01f * static_cast<float>(i), 0.01f * static_cast<float>(j), 0.01f * static_cast<float>(k)});
+      for (int k = 0; k < 6; ++k)
+        p.push_back({0.01f * static_cast<float>(i), 0.01f * static_cast<float>(j),
+                     0.01f * static_cast<float>(k)});
     }
   }
   for (double t : {0.01, 0.0100001, 0.0099999, 0.0141422, 0.0141421}) {
@@ -134,8 +143,9 @@ TEST(LocalizeCluster, LatticeAtTheToleranceFollowsTheStrictDefinition) {
 
 TEST(LocalizeCluster, DuplicatesAndSizeFiltersCountWhatTheyDrop) {
   std::vector<Point3> p(50, Point3{0.1f, 0.2f, 0.3f});  // 50 copies of one point
-  for (int i = 0; i < 5; ++i) p.push_back({1.0f + 0.001f * static_cast<float>(i), 1.0f, 1.0f});  // 5 in a row
-  p.push_back({5.0f, 5.0f, 5.0f});                                                               // a loner
+  for (int i = 0; i < 5; ++i)
+    p.push_back({1.0f + 0.001f * static_cast<float>(i), 1.0f, 1.0f});  // 5 in a row
+  p.push_back({5.0f, 5.0f, 5.0f});                                     // a loner
   ClusterOptions o;
   o.tolerance_m = 0.002, o.min_points = 2, o.max_points = 10;
   const Clustering c = EuclideanClusters(p, o);
@@ -150,7 +160,8 @@ TEST(LocalizeCluster, ThreadsGiveThePartitionOfOneThread) {
   const auto p = Blobs(21, 30, 500, 0.01, 0.6);
   const Partition one = Grid(p, 0.006);
   EXPECT_EQ(one, BruteForce(p, 0.006, 1, std::numeric_limits<size_t>::max()));
-  for (int jobs : {2, 3, 4, 8}) EXPECT_EQ(Grid(p, 0.006, 1, std::numeric_limits<size_t>::max(), jobs), one) << jobs;
+  for (int jobs : {2, 3, 4, 8})
+    EXPECT_EQ(Grid(p, 0.006, 1, std::numeric_limits<size_t>::max(), jobs), one) << jobs;
   const auto big = Blobs(22, 60, 3000, 0.01, 0.6);
   ASSERT_GT(big.size(), 100000u);
   const Partition big_one = Grid(big, 0.004, 5, 4000);

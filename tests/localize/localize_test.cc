@@ -2,6 +2,8 @@
 // expected boxes), fruit found against the renderer's ground truth, the
 // pixel-grid pass equal to the point-by-point one, every bad input a clear
 // error or warning, the targets file, and the chain to a simulated harvest.
+#include "stemcut/localize/localize.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -10,12 +12,11 @@
 
 #include "stemcut/core/atomic_file.h"
 #include "stemcut/core/random.h"
-#include "stemcut/localize/localize.h"
 #include "stemcut/localize/sim_scene.h"
 #include "stemcut/localize/targets.h"
+#include "stemcut/paramio/param_files.h"
 #include "stemcut/sim/simulate.h"
 #include "stemcut/synth/rgbd_scene.h"
-#include "stemcut/paramio/param_files.h"
 #include "test_util.h"
 
 namespace stemcut::localize {
@@ -39,16 +40,18 @@ Rig IdentityRig() {
 
 ColorPoint P(double x, double y, double z, uint8_t r, uint8_t g, uint8_t b) {
   ColorPoint p;
-  p.x = static_cast<float>(x), p.y = static_cast<float>(y), p.z = static_cast<float>(z), p.r = r, p.g = g, p.b = b;
+  p.x = static_cast<float>(x), p.y = static_cast<float>(y), p.z = static_cast<float>(z), p.r = r,
+  p.g = g, p.b = b;
   return p;
 }
 
 // A block of nx × ny × nz points 2 mm apart from `corner`.
-void Block(std::vector<ColorPoint>* out, double x, double y, double z, int nx, int ny, int nz, uint8_t r, uint8_t g,
-           uint8_t b) {
+void Block(std::vector<ColorPoint>* out, double x, double y, double z, int nx, int ny, int nz,
+           uint8_t r, uint8_t g, uint8_t b) {
   for (int i = 0; i < nx; ++i) {
     for (int j = 0; j < ny; ++j) {
-      for (int k = 0; k < nz; ++k) out->push_back(P(x + 0.002 * i, y + 0.002 * j, z + 0.002 * k, r, g, b));
+      for (int k = 0; k < nz; ++k)
+        out->push_back(P(x + 0.002 * i, y + 0.002 * j, z + 0.002 * k, r, g, b));
     }
   }
 }
@@ -57,7 +60,8 @@ void Block(std::vector<ColorPoint>* out, double x, double y, double z, int nx, i
 void Palette(std::vector<ColorPoint>* out, uint8_t r = 200, uint8_t g = 40, uint8_t b = 40) {
   for (int i = 0; i < 40; ++i) {
     const int d = i % 2 ? 10 : -10;
-    out->push_back(P(-0.085 + 0.0003 * i, 0.102 + 0.0001 * i, 0.32, static_cast<uint8_t>(r + d), g, b));
+    out->push_back(
+        P(-0.085 + 0.0003 * i, 0.102 + 0.0001 * i, 0.32, static_cast<uint8_t>(r + d), g, b));
   }
 }
 
@@ -74,13 +78,13 @@ TEST(Localize, HandBuiltCloudFollowsAlgorithmOneExactly) {
   Palette(&pts);
   // Three red blocks: 10 × 8 × 3 points each, their boxes known exactly.
   Block(&pts, -0.20, -0.01, 0.60, 10, 8, 3, 200, 40, 40);
-  Block(&pts, 0.05, -0.03, 0.61, 10, 8, 3, 210, 50, 30);   // within the thresholds (50, 30, 40)
-  Block(&pts, 0.15, 0.02, 0.59, 10, 8, 3, 170, 15, 75);    // |ΔR| 30, |ΔG| 25, |ΔB| 35: still red
-  Block(&pts, -0.05, 0.0, 0.6, 10, 8, 3, 40, 200, 40);     // green: not red
-  Block(&pts, -0.10, 0.0, 0.8, 10, 8, 3, 200, 40, 40);     // red but behind the workspace window
-  Block(&pts, 0.0, 0.05, 0.6, 10, 8, 3, 250, 40, 40);      // |ΔR| = r_th exactly: not below it, not red
-  Block(&pts, 0.0, 0.10, 0.6, 10, 8, 3, 200, 70, 40);      // |ΔG| = g_th exactly: not red
-  pts.push_back(P(0.0, -0.0999, 0.625, 249, 40, 40));      // |ΔR| = 49: red, alone
+  Block(&pts, 0.05, -0.03, 0.61, 10, 8, 3, 210, 50, 30);  // within the thresholds (50, 30, 40)
+  Block(&pts, 0.15, 0.02, 0.59, 10, 8, 3, 170, 15, 75);   // |ΔR| 30, |ΔG| 25, |ΔB| 35: still red
+  Block(&pts, -0.05, 0.0, 0.6, 10, 8, 3, 40, 200, 40);    // green: not red
+  Block(&pts, -0.10, 0.0, 0.8, 10, 8, 3, 200, 40, 40);    // red but behind the workspace window
+  Block(&pts, 0.0, 0.05, 0.6, 10, 8, 3, 250, 40, 40);  // |ΔR| = r_th exactly: not below it, not red
+  Block(&pts, 0.0, 0.10, 0.6, 10, 8, 3, 200, 70, 40);  // |ΔG| = g_th exactly: not red
+  pts.push_back(P(0.0, -0.0999, 0.625, 249, 40, 40));  // |ΔR| = 49: red, alone
   LocalizeConfig config;
   config.cluster_min_points = 50;
   const LocalizeResult r = Localize({Cloud(pts)}, IdentityRig(), config, LocalizeOptions{});
@@ -114,7 +118,8 @@ TEST(Localize, HandBuiltCloudFollowsAlgorithmOneExactly) {
   // The paper's own centre: the box's.
   config.centre = CentreEstimate::kBox;
   const LocalizeResult b = Localize({Cloud(pts)}, IdentityRig(), config, LocalizeOptions{});
-  EXPECT_NEAR(b.clusters[0].centre_m.z(), (b.clusters[0].box_min_m.z() + b.clusters[0].box_max_m.z()) / 2, 1e-12);
+  EXPECT_NEAR(b.clusters[0].centre_m.z(),
+              (b.clusters[0].box_min_m.z() + b.clusters[0].box_max_m.z()) / 2, 1e-12);
   // Along the stroke instead: ascending gantry x.
   config.order = HarvestOrder::kGantryX;
   const LocalizeResult o = Localize({Cloud(pts)}, IdentityRig(), config, LocalizeOptions{});
@@ -160,9 +165,9 @@ TEST(Localize, WindowsAreOpenIntervals) {
   LocalizeConfig config;
   config.workspace = {{-0.25, 0.25}, {-0.125, 0.125}, {0.5, 0.75}};  // limits exact in float
   config.cluster_min_points = 1;
-  pts.push_back(P(0.25, 0.0, 0.6, 200, 40, 40));    // on the x limit: out
-  pts.push_back(P(0.0, -0.125, 0.6, 200, 40, 40));  // on the y limit: out
-  pts.push_back(P(0.0, 0.0, 0.5, 200, 40, 40));     // on the z limit: out
+  pts.push_back(P(0.25, 0.0, 0.6, 200, 40, 40));          // on the x limit: out
+  pts.push_back(P(0.0, -0.125, 0.6, 200, 40, 40));        // on the y limit: out
+  pts.push_back(P(0.0, 0.0, 0.5, 200, 40, 40));           // on the z limit: out
   pts.push_back(P(0.2499, 0.1249, 0.7499, 200, 40, 40));  // inside
   const LocalizeResult r = Localize({Cloud(pts)}, IdentityRig(), config, LocalizeOptions{});
   EXPECT_EQ(r.cameras[0].red_points, 1u);
@@ -171,8 +176,10 @@ TEST(Localize, WindowsAreOpenIntervals) {
 TEST(Localize, MoreClustersThanTheControllerTakesAndTargetsOutsideTheTravel) {
   std::vector<ColorPoint> pts;
   Palette(&pts);
-  for (int i = 0; i < 10; ++i) {  // 40 blocks: 10 along x (gantry x 11–467 mm), 4 down (gantry z 116–270 mm)
-    for (int j = 0; j < 4; ++j) Block(&pts, -0.22 + 0.05 * i, -0.07 + 0.05 * j, 0.6, 4, 4, 2, 200, 40, 40);
+  for (int i = 0; i < 10;
+       ++i) {  // 40 blocks: 10 along x (gantry x 11–467 mm), 4 down (gantry z 116–270 mm)
+    for (int j = 0; j < 4; ++j)
+      Block(&pts, -0.22 + 0.05 * i, -0.07 + 0.05 * j, 0.6, 4, 4, 2, 200, 40, 40);
   }
   LocalizeConfig config;
   config.cluster_min_points = 10;
@@ -185,7 +192,9 @@ TEST(Localize, MoreClustersThanTheControllerTakesAndTargetsOutsideTheTravel) {
   EXPECT_EQ(in, 40u);
   ASSERT_EQ(r.targets.size(), controller::config::kMaxTargets);
   ASSERT_EQ(r.warnings.size(), 1u);
-  EXPECT_NE(r.warnings[0].find("8 clusters beyond the controller's 32 targets, not targeted: 33 at ("), std::string::npos)
+  EXPECT_NE(
+      r.warnings[0].find("8 clusters beyond the controller's 32 targets, not targeted: 33 at ("),
+      std::string::npos)
       << r.warnings[0];
   // Move the row 100 mm along the stroke: the first column lands at x < 0.
   rig.gantry_from_base.translation.x() -= 100.0;
@@ -199,15 +208,18 @@ TEST(Localize, MoreClustersThanTheControllerTakesAndTargetsOutsideTheTravel) {
     }
   }
   EXPECT_EQ(outside, 8u);  // two columns, at gantry x −89 and −39 mm
-  EXPECT_NE(shifted.warnings[0].find("8 clusters outside the gantry's travel"), std::string::npos) << shifted.warnings[0];
-  for (const auto& t : shifted.targets) EXPECT_TRUE(controller::TargetInTravel(t, params::Defaults()));
+  EXPECT_NE(shifted.warnings[0].find("8 clusters outside the gantry's travel"), std::string::npos)
+      << shifted.warnings[0];
+  for (const auto& t : shifted.targets)
+    EXPECT_TRUE(controller::TargetInTravel(t, params::Defaults()));
 }
 
 TEST(Localize, BadInputIsAClearErrorOrWarning) {
   const Rig rig = IdentityRig();
   const LocalizeConfig config;
   // Empty, and nothing but NaN.
-  EXPECT_EQ(InputErrorMessage([&] { Localize({Cloud({}, "empty.ply")}, rig, config, {}); }), "empty.ply: the cloud has no points");
+  EXPECT_EQ(InputErrorMessage([&] { Localize({Cloud({}, "empty.ply")}, rig, config, {}); }),
+            "empty.ply: the cloud has no points");
   std::vector<ColorPoint> nans(10, P(NAN, 0, 0, 1, 2, 3));
   EXPECT_EQ(InputErrorMessage([&] { Localize({Cloud(nans, "nan.ply")}, rig, config, {}); }),
             "nan.ply: the cloud has no valid point (every point is NaN or infinite)");
@@ -215,15 +227,20 @@ TEST(Localize, BadInputIsAClearErrorOrWarning) {
   std::vector<ColorPoint> pts;
   Block(&pts, -0.2, -0.01, 0.6, 10, 8, 3, 200, 40, 40);
   EXPECT_EQ(InputErrorMessage([&] { Localize({Cloud(pts, "nopal.ply")}, rig, config, {}); }),
-            "nopal.ply: 0 points in the palette window x (-0.09, -0.07), y (0.1, 0.11), z (0.3, 0.35) m of the base "
-            "frame, expected at least 20: is the lever's calibration palette in view, and is the rig (cam1) right?");
+            "nopal.ply: 0 points in the palette window x (-0.09, -0.07), y (0.1, 0.11), z (0.3, "
+            "0.35) m of the base "
+            "frame, expected at least 20: is the lever's calibration palette in view, and is the "
+            "rig (cam1) right?");
   // A palette of the wrong colour: a warning, and no fruit near that colour.
   std::vector<ColorPoint> green;
   Palette(&green, 40, 190, 40);
   Block(&green, -0.2, -0.01, 0.6, 10, 8, 3, 200, 40, 40);
   const LocalizeResult w = Localize({Cloud(green, "green.ply")}, rig, config, {});
   ASSERT_FALSE(w.warnings.empty());
-  EXPECT_EQ(w.warnings[0].rfind("cam1 (green.ply): the palette's mean colour (R, G, B) = (40, 190, 40) is not red", 0), 0u)
+  EXPECT_EQ(
+      w.warnings[0].rfind(
+          "cam1 (green.ply): the palette's mean colour (R, G, B) = (40, 190, 40) is not red", 0),
+      0u)
       << w.warnings[0];
   EXPECT_TRUE(w.clusters.empty());
   EXPECT_NE(w.warnings.back().find("no fruit found"), std::string::npos);
@@ -242,7 +259,9 @@ TEST(Localize, BadInputIsAClearErrorOrWarning) {
   EXPECT_EQ(d.targets[0].x_mm, a.targets[0].x_mm);
   EXPECT_EQ(d.targets[0].z_top_mm, a.targets[0].z_top_mm);
   // The rig has one camera: two given is an error.
-  EXPECT_EQ(InputErrorMessage([&] { Localize({Cloud(clean), Cloud(clean)}, rig, config, {}); }),
+  EXPECT_EQ(InputErrorMessage([&] {
+              Localize({Cloud(clean), Cloud(clean)}, rig, config, {});
+            }),
             "synthetic default rig: the rig has 1 camera, but 2 were given");
   // Settings that make no sense.
   LocalizeConfig bad;
@@ -253,8 +272,8 @@ TEST(Localize, BadInputIsAClearErrorOrWarning) {
 
 // ---------------------------------------------------------------- rendered scenes
 
-synth::RenderedScene Render(const std::vector<synth::SynthFruit>& fruit, synth::Lighting lighting, uint64_t seed,
-                            int width = 640, int height = 360) {
+synth::RenderedScene Render(const std::vector<synth::SynthFruit>& fruit, synth::Lighting lighting,
+                            uint64_t seed, int width = 640, int height = 360) {
   synth::RgbdSceneOptions o;
   o.fruit = fruit;
   o.lighting = lighting;
@@ -291,7 +310,8 @@ TEST(Localize, RenderedScenesUnderEveryLightFindTheRipeFruitWithinFiveMillimetre
 }
 
 TEST(Localize, ThePixelGridPassGivesThePointByPointAnswerBitForBit) {
-  const synth::RenderedScene scene = Render(synth::RandomFruitRow(5, 5, 2), synth::Lighting::kLowIndoor, 5);
+  const synth::RenderedScene scene =
+      Render(synth::RandomFruitRow(5, 5, 2), synth::Lighting::kLowIndoor, 5);
   const Rig rig = synth::DefaultRig();
   const auto dir = ScratchDir("localize_passes_agree");
   std::vector<CameraData> clouds, plys;
@@ -307,9 +327,10 @@ TEST(Localize, ThePixelGridPassGivesThePointByPointAnswerBitForBit) {
   LocalizeOptions two;
   two.jobs = 2;
   const LocalizeResult grid = Localize(Frames(scene), rig, LocalizeConfig{}, keep);
-  for (const auto& [name, r] : {std::pair{"organised clouds", Localize(clouds, rig, LocalizeConfig{}, keep)},
-                                std::pair{"PLY files", Localize(plys, rig, LocalizeConfig{}, {})},
-                                std::pair{"two threads", Localize(Frames(scene), rig, LocalizeConfig{}, two)}}) {
+  for (const auto& [name, r] :
+       {std::pair{"organised clouds", Localize(clouds, rig, LocalizeConfig{}, keep)},
+        std::pair{"PLY files", Localize(plys, rig, LocalizeConfig{}, {})},
+        std::pair{"two threads", Localize(Frames(scene), rig, LocalizeConfig{}, two)}}) {
     ASSERT_EQ(r.clusters.size(), grid.clusters.size()) << name;
     for (size_t k = 0; k < grid.cameras.size(); ++k) {
       EXPECT_EQ(r.cameras[k].palette_rgb, grid.cameras[k].palette_rgb) << name;
@@ -335,13 +356,16 @@ TEST(Localize, ThePixelGridPassGivesThePointByPointAnswerBitForBit) {
     size_t n = 0;
     for (const ColorPoint& p : c.points) {
       if (!std::isfinite(p.x)) continue;
-      const Eigen::Vector3d b = rig.cameras[k].base_from_camera.Apply(Eigen::Vector3d(p.x, p.y, p.z));
+      const Eigen::Vector3d b =
+          rig.cameras[k].base_from_camera.Apply(Eigen::Vector3d(p.x, p.y, p.z));
       if (!config.palette.Contains(b.x(), b.y(), b.z())) continue;
       sum[0] += p.r, sum[1] += p.g, sum[2] += p.b, ++n;
     }
     ASSERT_GT(n, 50u);
     EXPECT_NEAR(static_cast<double>(n), static_cast<double>(grid.cameras[k].palette_points), 2.0);
-    for (int ch = 0; ch < 3; ++ch) EXPECT_NEAR(sum[ch] / static_cast<double>(n), grid.cameras[k].palette_rgb[static_cast<size_t>(ch)], 0.5);
+    for (int ch = 0; ch < 3; ++ch)
+      EXPECT_NEAR(sum[ch] / static_cast<double>(n),
+                  grid.cameras[k].palette_rgb[static_cast<size_t>(ch)], 0.5);
   }
 }
 
@@ -351,8 +375,9 @@ TEST(Localize, ARenderedSceneWithoutItsPaletteIsAnErrorAndAGreenPaletteAWarning)
   o.width = 320, o.height = 180;
   o.palette = false;
   const synth::RenderedScene none = synth::RenderRgbdScene(o, synth::DefaultRig());
-  EXPECT_NE(InputErrorMessage([&] { Localize(Frames(none), synth::DefaultRig(), LocalizeConfig{}, {}); })
-                .find("cam1: 0 points in the palette window"),
+  EXPECT_NE(InputErrorMessage([&] {
+              Localize(Frames(none), synth::DefaultRig(), LocalizeConfig{}, {});
+            }).find("cam1: 0 points in the palette window"),
             std::string::npos);
   o.palette = true;
   o.palette_rgb = Eigen::Vector3d(0.15, 0.5, 0.1);  // a leaf-green card
@@ -380,13 +405,18 @@ TEST(Localize, TheShippedConfigIsTheDefaultsAndConfigFilesRoundTrip) {
   const std::string path = WriteText(dir / "c.yaml", ConfigYaml(c));
   EXPECT_EQ(ConfigYaml(ReadLocalizeConfig(path)), ConfigYaml(c));
   const std::string unknown = WriteText(dir / "u.yaml", "r_threshold: 40\ntolerance: 0.01\n");
-  EXPECT_EQ(InputErrorMessage([&] { ReadLocalizeConfig(unknown); }).rfind(unknown + ":2 (tolerance): unknown key 'tolerance'", 0), 0u);
+  EXPECT_EQ(InputErrorMessage([&] {
+              ReadLocalizeConfig(unknown);
+            }).rfind(unknown + ":2 (tolerance): unknown key 'tolerance'", 0),
+            0u);
   const std::string range = WriteText(dir / "r.yaml", "palette_y_m: [0.11, 0.10]\n");
   EXPECT_EQ(InputErrorMessage([&] { ReadLocalizeConfig(range); }),
             range + ":1 (palette_y_m): expected [lo, hi] with lo < hi for 'palette_y_m'");
   const std::string order = WriteText(dir / "o.yaml", "harvest_order: nearest\n");
-  EXPECT_EQ(InputErrorMessage([&] { ReadLocalizeConfig(order); }),
-            order + ":1 (harvest_order): expected 'base_y' or 'gantry_x' for 'harvest_order', got 'nearest'");
+  EXPECT_EQ(
+      InputErrorMessage([&] { ReadLocalizeConfig(order); }),
+      order +
+          ":1 (harvest_order): expected 'base_y' or 'gantry_x' for 'harvest_order', got 'nearest'");
   const std::string thresholds = WriteText(dir / "t.yaml", "b_threshold: 0\n");
   EXPECT_EQ(InputErrorMessage([&] { ReadLocalizeConfig(thresholds); }),
             thresholds + ": b_threshold: expected a colour difference in (0, 256] levels");
@@ -398,7 +428,8 @@ TEST(Localize, TargetsCsvRoundTripsEveryFloatAndRefusesBadFiles) {
   Random rng(9);
   for (int i = 0; i < 32; ++i) {
     const float zb = static_cast<float>(rng.Uniform(50, 250));
-    targets.push_back({static_cast<float>(rng.Uniform(0, 480)), static_cast<float>(rng.Uniform(25, 300)), zb,
+    targets.push_back({static_cast<float>(rng.Uniform(0, 480)),
+                       static_cast<float>(rng.Uniform(25, 300)), zb,
                        zb + static_cast<float>(rng.Uniform(20, 45))});
   }
   const std::string path = (dir / "targets.csv").string();
@@ -414,21 +445,28 @@ TEST(Localize, TargetsCsvRoundTripsEveryFloatAndRefusesBadFiles) {
     EXPECT_EQ(back[i].z_top_mm, targets[i].z_top_mm);
   }
   // Shortest: 150.1f prints as 150.1, not as its double expansion.
-  EXPECT_EQ(TargetsCsv({{150.1f, 25.0f, 0.5f, 1e-3f}}), "x_mm,y_mm,z_bottom_mm,z_top_mm\n150.1,25,0.5,0.001\n");
+  EXPECT_EQ(TargetsCsv({{150.1f, 25.0f, 0.5f, 1e-3f}}),
+            "x_mm,y_mm,z_bottom_mm,z_top_mm\n150.1,25,0.5,0.001\n");
   targets.push_back(targets[0]);
   EXPECT_THROW(TargetsCsv(targets), std::invalid_argument);
-  EXPECT_TRUE(ReadTargetsCsv(WriteText(dir / "empty.csv", "x_mm,y_mm,z_bottom_mm,z_top_mm\n")).empty());
+  EXPECT_TRUE(
+      ReadTargetsCsv(WriteText(dir / "empty.csv", "x_mm,y_mm,z_bottom_mm,z_top_mm\n")).empty());
   const params::ParamSet params = params::Defaults();
   const struct {
     std::string text, expected;
   } cases[] = {
       {"x_mm,y_mm,z_top_mm,z_bottom_mm\n1,2,3,4\n",
-       ":1: expected the header 'x_mm,y_mm,z_bottom_mm,z_top_mm', got 'x_mm,y_mm,z_top_mm,z_bottom_mm'"},
-      {"x_mm,y_mm,z_bottom_mm,z_top_mm\n100,150,180,210\n100,15O,180,210\n", ":3:2 (y_mm): expected a finite number of mm, got '15O'"},
-      {"x_mm,y_mm,z_bottom_mm,z_top_mm\n100,150,nan,210\n", ":2:3 (z_bottom_mm): expected a finite number of mm, got 'nan'"},
-      {"x_mm,y_mm,z_bottom_mm,z_top_mm\n100,150,220,210\n", ":2:4 (z_top_mm): expected z_top_mm at or above z_bottom_mm"},
+       ":1: expected the header 'x_mm,y_mm,z_bottom_mm,z_top_mm', got "
+       "'x_mm,y_mm,z_top_mm,z_bottom_mm'"},
+      {"x_mm,y_mm,z_bottom_mm,z_top_mm\n100,150,180,210\n100,15O,180,210\n",
+       ":3:2 (y_mm): expected a finite number of mm, got '15O'"},
+      {"x_mm,y_mm,z_bottom_mm,z_top_mm\n100,150,nan,210\n",
+       ":2:3 (z_bottom_mm): expected a finite number of mm, got 'nan'"},
+      {"x_mm,y_mm,z_bottom_mm,z_top_mm\n100,150,220,210\n",
+       ":2:4 (z_top_mm): expected z_top_mm at or above z_bottom_mm"},
       {"x_mm,y_mm,z_bottom_mm,z_top_mm\n100,150,20,210\n",
-       ":2: target (100, 150, 20..210) mm leaves the gantry's travel (x 0–480, y 25–300, z 0–300 mm with the approach 30 mm "
+       ":2: target (100, 150, 20..210) mm leaves the gantry's travel (x 0–480, y 25–300, z 0–300 "
+       "mm with the approach 30 mm "
        "below and 20 mm above)"},
   };
   int k = 0;
@@ -439,7 +477,8 @@ TEST(Localize, TargetsCsvRoundTripsEveryFloatAndRefusesBadFiles) {
   std::string many = "x_mm,y_mm,z_bottom_mm,z_top_mm\n";
   for (int i = 0; i < 33; ++i) many += "100,150,180,210\n";
   const std::string p = WriteText(dir / "many.csv", many);
-  EXPECT_EQ(InputErrorMessage([&] { ReadTargetsCsv(p); }), p + ":34: 33 targets: the controller takes at most 32");
+  EXPECT_EQ(InputErrorMessage([&] { ReadTargetsCsv(p); }),
+            p + ":34: 33 targets: the controller takes at most 32");
 }
 
 TEST(Localize, JsonAndTableCarryTheTargetsAndWaypoints) {

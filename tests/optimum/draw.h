@@ -19,7 +19,7 @@ namespace stemcut::optimum {
 inline constexpr double kStemMm = 2.2;
 
 inline TrialSet Draw(const std::function<double(double)>& curve, const std::vector<double>& spots,
-              int per_spot, double noise, uint64_t seed) {
+                     int per_spot, double noise, uint64_t seed) {
   std::mt19937_64 engine(seed);
   auto uniform = [&] { return (static_cast<double>(engine() >> 11) + 0.5) / 9007199254740992.0; };
   TrialSet set;

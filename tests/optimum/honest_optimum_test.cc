@@ -15,14 +15,14 @@
 #include <random>
 #include <regex>
 
-#include "stemcut/core/data_checks.h"
-#include "stemcut/optimum/cp_fit.h"
+#include "optimum/draw.h"
 #include "stemcut/core/csv.h"
+#include "stemcut/core/data_checks.h"
 #include "stemcut/core/error.h"
+#include "stemcut/optimum/cp_fit.h"
 #include "stemcut/optimum/cp_report.h"
 #include "stemcut/optimum/plan.h"
 #include "stemcut/trials/table_reader.h"
-#include "optimum/draw.h"
 
 namespace stemcut::optimum {
 namespace {
@@ -48,7 +48,9 @@ TEST(HonestOptimum, APeakInsideTheRangeIsFound) {
 // it holds every well-weighted model's own interval; with no optimum there is
 // nothing to quote, and the JSON says null.
 TEST(QuotedOptimum, OneModelIsItsOwnIntervalAndSeveralAreAllHeld) {
-  const auto curve = [](double d) { return 1.6 * std::exp(-std::pow(std::log(d / 0.85), 2) / (2 * 0.5 * 0.5)); };
+  const auto curve = [](double d) {
+    return 1.6 * std::exp(-std::pow(std::log(d / 0.85), 2) / (2 * 0.5 * 0.5));
+  };
   const CpData data = CollectCpData(Draw(curve, kSpots, 6, 0.12, 301));
   CpFitOptions o;
   o.model = "lognormal";
@@ -117,7 +119,9 @@ TEST(Plan, RefusesWithoutAnOptimumAndWritesATemplateThatReadsBack) {
   EXPECT_FALSE(bad.Validate(&error));
   EXPECT_THAT(error, HasSubstr("--spots"));
 
-  const auto curve = [](double d) { return 1.6 * std::exp(-std::pow(std::log(d / 0.85), 2) / (2 * 0.5 * 0.5)); };
+  const auto curve = [](double d) {
+    return 1.6 * std::exp(-std::pow(std::log(d / 0.85), 2) / (2 * 0.5 * 0.5));
+  };
   p.candidate_spots_mm = {0.4, 0.9, 1.6};
   const Plan plan = PlanNextTrials(CollectCpData(Draw(curve, kSpots, 4, 0.12, 303)), o, p);
   // 3 singles, 3 pairs, the even spread.
@@ -160,8 +164,8 @@ TEST(HonestOptimum, SaturatedDesignsSaySo) {
 
 TEST(HonestOptimum, TooFewPointsForAiccAreUnusableWithNullStatistics) {
   // Four points for the three-parameter models: n = p + 1, AICc undefined.
-  const CpFitResult r =
-      FitAuto(Draw([](double d) { return 1.6 * d / (0.5 + d * d); }, {0.4, 0.7, 1.0, 1.5}, 1, 0.05, 9));
+  const CpFitResult r = FitAuto(
+      Draw([](double d) { return 1.6 * d / (0.5 + d * d); }, {0.4, 0.7, 1.0, 1.5}, 1, 0.05, 9));
   for (const ModelFit& m : r.models) {
     if (m.fit.p + 1 >= m.fit.n) {
       EXPECT_FALSE(m.fit.usable) << m.name;
@@ -233,11 +237,12 @@ TEST(DataChecks, AnOutlyingTrialIsFlaggedAndCleanStudiesRarelyAre) {
 }
 
 // Sessions at their own levels (stems stored differently), the same spots.
-TrialSet Sessions(const std::function<double(double)>& curve, const std::vector<double>& levels, int per,
-                  double noise, uint64_t seed) {
+TrialSet Sessions(const std::function<double(double)>& curve, const std::vector<double>& levels,
+                  int per, double noise, uint64_t seed) {
   TrialSet all;
   for (size_t s = 0; s < levels.size(); ++s) {
-    TrialSet one = Draw([&](double d) { return levels[s] * curve(d); }, kSpots, per, noise, seed + 7919 * s);
+    TrialSet one =
+        Draw([&](double d) { return levels[s] * curve(d); }, kSpots, per, noise, seed + 7919 * s);
     for (Trial& t : one.trials) {
       t.trial_id = "s" + std::to_string(s) + "-" + t.trial_id;
       t.session = "session" + std::to_string(s);
@@ -265,7 +270,8 @@ TEST(DataChecks, ASettingThatDepartsFromTheOtherSessionsIsFlagged) {
     levels.resize(sessions);
     TrialSet set = Sessions(curve, levels, 5, 0.10, 77);
     for (Trial& t : set.trials) {
-      if (t.session == "session1" && t.spot_diameter_mm == 1.0) t.pierce_time_s = *t.pierce_time_s * 2.0;
+      if (t.session == "session1" && t.spot_diameter_mm == 1.0)
+        t.pierce_time_s = *t.pierce_time_s * 2.0;
     }
     const std::vector<DataFlag> flags = CheckCpData(CollectCpData(set));
     EXPECT_TRUE(Only(flags, DataCheck::kTrialOutlier).empty());
@@ -283,7 +289,8 @@ TEST(DataChecks, ASettingThatDepartsFromTheOtherSessionsIsFlagged) {
     const std::vector<double> levels = {1.0, 0.6 + 0.1 * static_cast<double>(seed % 7), 1.3};
     const TrialSet clean = Sessions(curve, levels, 3 + static_cast<int>(seed % 5),
                                     0.05 + 0.05 * static_cast<double>(seed % 4), 5000 + seed);
-    flagged += static_cast<int>(Only(CheckCpData(CollectCpData(clean)), DataCheck::kSettingOutlier).size());
+    flagged += static_cast<int>(
+        Only(CheckCpData(CollectCpData(clean)), DataCheck::kSettingOutlier).size());
     settings += 3 * static_cast<int>(kSpots.size());
   }
   EXPECT_LE(flagged, 0.01 * settings) << flagged << " of " << settings;
@@ -296,7 +303,8 @@ TEST(DataChecks, OneWildTrialOfThreeDoesNotTakeItsNeighboursWithIt) {
   auto curve = [](double d) { return 1.6 * std::exp(-std::pow(std::log(d / 0.85), 2) / 2.0); };
   TrialSet set = Draw(curve, kSpots, 3, 0.05, 41);
   set.trials[7].pierce_time_s = *set.trials[7].pierce_time_s * 30.0;
-  const std::vector<DataFlag> flags = Only(CheckCpData(CollectCpData(set)), DataCheck::kTrialOutlier);
+  const std::vector<DataFlag> flags =
+      Only(CheckCpData(CollectCpData(set)), DataCheck::kTrialOutlier);
   ASSERT_EQ(flags.size(), 1u);
   EXPECT_EQ(flags[0].item, "t7");
 }

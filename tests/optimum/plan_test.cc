@@ -2,18 +2,21 @@
 // spreading the same trials evenly. The check draws the next trials from
 // the true curve with the tests' own generator (draw.h), not from the
 // planner's fitted model, and refits.
+#include "stemcut/optimum/plan.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <cstdio>
 
 #include "draw.h"
-#include "stemcut/optimum/plan.h"
 
 namespace stemcut::optimum {
 namespace {
 
-double TrueCurve(double d) { return 1.6 * std::exp(-std::pow(std::log(d / 0.85), 2) / (2 * 0.7 * 0.7)); }
+double TrueCurve(double d) {
+  return 1.6 * std::exp(-std::pow(std::log(d / 0.85), 2) / (2 * 0.7 * 0.7));
+}
 
 // Width of the quoted interval after adding `design`'s trials drawn from
 // the truth (seed) to `base`.
@@ -65,9 +68,11 @@ TEST(Plan, FollowingThePlanNarrowsTheIntervalMoreThanSpreadingEvenly) {
       plan_sum += a.value_or(10.0);  // no optimum quoted counts as a very wide interval
       even_sum += b.value_or(10.0);
     }
-    std::printf("study %d: plan '%s' predicted %.3f mm; from the truth %.3f mm against %.3f mm spread evenly\n",
-                static_cast<int>(study), best.name.c_str(), best.median_width_mm.value_or(-1), plan_sum / 20,
-                even_sum / 20);
+    std::printf(
+        "study %d: plan '%s' predicted %.3f mm; from the truth %.3f mm against %.3f mm spread "
+        "evenly\n",
+        static_cast<int>(study), best.name.c_str(), best.median_width_mm.value_or(-1),
+        plan_sum / 20, even_sum / 20);
     plan_total += plan_sum;
     even_total += even_sum;
     wins += plan_sum < even_sum;

@@ -36,12 +36,16 @@ struct Tally {
 
 Tally Run(const Regime& g, int studies, NoiseModel noise) {
   Tally t;
-  auto curve = [&](double d) { return 1.6 * std::exp(-std::pow(std::log(d / g.d_star_mm), 2) / (2 * g.width * g.width)); };
+  auto curve = [&](double d) {
+    return 1.6 * std::exp(-std::pow(std::log(d / g.d_star_mm), 2) / (2 * g.width * g.width));
+  };
   for (int i = 0; i < studies; ++i) {
     CpFitOptions o;  // --model auto
     o.noise = noise;
     o.profile = false;  // the profile interval can only widen the quoted one
-    const CpFitResult r = FitCp(CollectCpData(Draw(curve, g.spots, g.per_spot, g.noise, g.seed + static_cast<uint64_t>(i))), o);
+    const CpFitResult r = FitCp(
+        CollectCpData(Draw(curve, g.spots, g.per_spot, g.noise, g.seed + static_cast<uint64_t>(i))),
+        o);
     ++t.studies;
     const QuotedOptimum& q = r.quoted;
     if (!q.d_star_mm) {
@@ -68,11 +72,12 @@ void Print(const Regime& g, NoiseModel noise, const Tally& t) {
   const double n = t.quoted, p = n > 0 ? t.covered / n : 0.0, z = 1.96;
   const double centre = (p + z * z / (2 * n)) / (1 + z * z / n);
   const double half = z * std::sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / (1 + z * z / n);
-  std::printf("quoted D* interval, %s (true D* %.2f mm, %zu spots x %d, %.0f%% noise), %s fit: %d studies, %d "
-              "quoted, covers %d = %.1f%% (95%% CI %.1f-%.1f%%)\n",
-              g.name, g.d_star_mm, g.spots.size(), g.per_spot, 100 * g.noise, ToString(noise), t.studies, t.quoted,
-              t.covered,
-              100 * p, 100 * (centre - half), 100 * (centre + half));
+  std::printf(
+      "quoted D* interval, %s (true D* %.2f mm, %zu spots x %d, %.0f%% noise), %s fit: %d studies, "
+      "%d "
+      "quoted, covers %d = %.1f%% (95%% CI %.1f-%.1f%%)\n",
+      g.name, g.d_star_mm, g.spots.size(), g.per_spot, 100 * g.noise, ToString(noise), t.studies,
+      t.quoted, t.covered, 100 * p, 100 * (centre - half), 100 * (centre + half));
 }
 
 constexpr int kStudies = 400;
@@ -84,7 +89,8 @@ void ExpectCovers(const Regime& g, int min_quoted) {
     Print(g, noise, t);
     EXPECT_GE(t.quoted, min_quoted) << g.name << ", " << ToString(noise);
     EXPECT_GE(t.covered, 0.93 * t.quoted) << g.name << ", " << ToString(noise);
-    EXPECT_LE(t.covered, 0.995 * t.quoted) << g.name << ", " << ToString(noise) << ": far wider than 95%";
+    EXPECT_LE(t.covered, 0.995 * t.quoted)
+        << g.name << ", " << ToString(noise) << ": far wider than 95%";
   }
 }
 
@@ -93,17 +99,20 @@ TEST(QuotedCoverage, Easy) {
 }
 
 TEST(QuotedCoverage, FiveSpotsAndTwentyFivePercentNoise) {
-  ExpectCovers({"5 spots, 25% noise", 0.85, 0.7, 0.25, {0.3, 0.55, 0.9, 1.4, 2.2}, 10, 30000}, kStudies - 20);
+  ExpectCovers({"5 spots, 25% noise", 0.85, 0.7, 0.25, {0.3, 0.55, 0.9, 1.4, 2.2}, 10, 30000},
+               kStudies - 20);
 }
 
 TEST(QuotedCoverage, OptimumNearTheLowEdge) {
-  ExpectCovers({"near the low edge", 0.45, 0.6, 0.2, {0.3, 0.4, 0.5, 0.7, 0.9, 1.2, 1.6, 2.2}, 8, 40000},
-               kStudies / 2);
+  ExpectCovers(
+      {"near the low edge", 0.45, 0.6, 0.2, {0.3, 0.4, 0.5, 0.7, 0.9, 1.2, 1.6, 2.2}, 8, 40000},
+      kStudies / 2);
 }
 
 TEST(QuotedCoverage, OptimumNearTheHighEdge) {
-  ExpectCovers({"near the high edge", 1.8, 0.6, 0.2, {0.3, 0.5, 0.7, 0.9, 1.2, 1.5, 1.9, 2.4}, 8, 50000},
-               kStudies / 2);
+  ExpectCovers(
+      {"near the high edge", 1.8, 0.6, 0.2, {0.3, 0.5, 0.7, 0.9, 1.2, 1.5, 1.9, 2.4}, 8, 50000},
+      kStudies / 2);
 }
 
 }  // namespace

@@ -85,14 +85,18 @@ TEST(Coverage, MultiplicativeNoiseModelCoversNearTheLowEdge) {
     const CpFitResult m = FitCp(data, o);
     if (!a.models[0].fit.usable || !s.models[0].fit.usable || !m.models[0].fit.usable) continue;
     ++usable;
-    auto covers = [&](const Interval& i) { return i.lo && i.hi && *i.lo <= kTrueDStar && kTrueDStar <= *i.hi; };
+    auto covers = [&](const Interval& i) {
+      return i.lo && i.hi && *i.lo <= kTrueDStar && kTrueDStar <= *i.hi;
+    };
     additive += covers(a.models[0].d_star.ci95);
     sandwich += covers(s.models[0].d_star.ci95);
     multiplicative += covers(m.models[0].d_star.ci95);
   }
-  std::printf("D* near the low edge, 20%% multiplicative noise, %d studies: covariance interval covers "
-              "%.1f%% (additive model), %.1f%% (additive, sandwich), %.1f%% (multiplicative model)\n",
-              usable, 100.0 * additive / usable, 100.0 * sandwich / usable, 100.0 * multiplicative / usable);
+  std::printf(
+      "D* near the low edge, 20%% multiplicative noise, %d studies: covariance interval covers "
+      "%.1f%% (additive model), %.1f%% (additive, sandwich), %.1f%% (multiplicative model)\n",
+      usable, 100.0 * additive / usable, 100.0 * sandwich / usable,
+      100.0 * multiplicative / usable);
   EXPECT_GE(usable, kStudies - 2);
   EXPECT_GE(multiplicative, 0.91 * usable);
   EXPECT_GE(sandwich, 0.91 * usable);

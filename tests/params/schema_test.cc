@@ -154,11 +154,13 @@ TEST(Schema, ValuesAreCheckedBeforeTheyAreConverted) {
   EXPECT_EQ(CheckFieldValue(debounce, 65541).status, Status::kFieldOutOfRange);
   EXPECT_EQ(CheckFieldValue(debounce, 5.5).status, Status::kNotIntegral);
   EXPECT_EQ(CheckFieldValue(debounce, __builtin_inf()).status, Status::kNotFinite);
-  EXPECT_EQ(CheckFieldValue(spot, 1e39).status, Status::kFieldOutOfRange);  // beyond float: not infinity
+  EXPECT_EQ(CheckFieldValue(spot, 1e39).status,
+            Status::kFieldOutOfRange);  // beyond float: not infinity
   EXPECT_EQ(CheckFieldValue(spot, __builtin_nan("")).status, Status::kNotFinite);
   EXPECT_TRUE(CheckFieldValue(focus, 1).ok());
   EXPECT_TRUE(CheckFieldValue(debounce, 10).ok());
-  EXPECT_TRUE(CheckFieldValue(*FindField("expected_cut_time_s"), 0.1).ok());  // the limit as written admits itself
+  EXPECT_TRUE(CheckFieldValue(*FindField("expected_cut_time_s"), 0.1)
+                  .ok());  // the limit as written admits itself
   ParamSet set = Defaults();
   const ParamSet before = set;
   EXPECT_FALSE(SetField(&set, focus, 257).ok());

@@ -3,6 +3,8 @@
 // panel, whatever each panel's data span), ids are prefixed with everything
 // that refers to them, points do not sit on the frame, and the SVG keeps the
 // figure's structure (panels, frame, series, legend) with one glyph per point.
+#include "stemcut/plot/figure.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -11,7 +13,6 @@
 #include <string>
 #include <vector>
 
-#include "stemcut/plot/figure.h"
 #include "test_util.h"
 
 namespace stemcut::plot {
@@ -49,7 +50,8 @@ TEST(Figure, StackedPanelsShareOneXAxis) {
     ASSERT_EQ(m.size(), 2u);
     EXPECT_DOUBLE_EQ(m[0].first, m[1].first) << "the marker is vertical";
   }
-  EXPECT_NEAR(markers[0][0].first, markers[1][0].first, 0.01) << "x = 7 at the same column in both panels";
+  EXPECT_NEAR(markers[0][0].first, markers[1][0].first, 0.01)
+      << "x = 7 at the same column in both panels";
   // And the two panels' frames span the same columns.
   EXPECT_NE(markers[0][0].second, markers[1][0].second);
 }
@@ -75,14 +77,17 @@ TEST(Figure, PointsStayOffTheFrame) {
   // rightmost columns.
   double frame_lo = 1e9, frame_hi = -1e9;
   for (const auto& line : Polylines(svg, "#1E1E1E")) {
-    for (const auto& [x, y] : line) frame_lo = std::min(frame_lo, x), frame_hi = std::max(frame_hi, x);
+    for (const auto& [x, y] : line)
+      frame_lo = std::min(frame_lo, x), frame_hi = std::max(frame_hi, x);
   }
   const auto markers = Polylines(svg, "#009E73");
   ASSERT_EQ(markers.size(), 2u);
   const double first = std::min(markers[0][0].first, markers[1][0].first);
   const double last = std::max(markers[0][0].first, markers[1][0].first);
-  EXPECT_GT(first - frame_lo, 0.02 * (frame_hi - frame_lo)) << "the first point's x is inside the frame";
-  EXPECT_GT(frame_hi - last, 0.02 * (frame_hi - frame_lo)) << "the last point's x is inside the frame";
+  EXPECT_GT(first - frame_lo, 0.02 * (frame_hi - frame_lo))
+      << "the first point's x is inside the frame";
+  EXPECT_GT(frame_hi - last, 0.02 * (frame_hi - frame_lo))
+      << "the last point's x is inside the frame";
 }
 
 TEST(Figure, IdPrefixReachesEveryIdAndReference) {
@@ -92,7 +97,8 @@ TEST(Figure, IdPrefixReachesEveryIdAndReference) {
   const std::string svg = RenderSvg(f);
   std::set<std::string> ids;
   static const std::regex kId(R"( id="([^"]*)\")");
-  for (auto it = std::sregex_iterator(svg.begin(), svg.end(), kId); it != std::sregex_iterator(); ++it) {
+  for (auto it = std::sregex_iterator(svg.begin(), svg.end(), kId); it != std::sregex_iterator();
+       ++it) {
     const std::string id = (*it)[1];
     EXPECT_EQ(id.rfind("f7-", 0), 0u) << id;
     ids.insert(id);
@@ -100,7 +106,8 @@ TEST(Figure, IdPrefixReachesEveryIdAndReference) {
   ASSERT_FALSE(ids.empty());
   static const std::regex kRef(R"(url\(#([^)]*)\))");
   int references = 0;
-  for (auto it = std::sregex_iterator(svg.begin(), svg.end(), kRef); it != std::sregex_iterator(); ++it) {
+  for (auto it = std::sregex_iterator(svg.begin(), svg.end(), kRef); it != std::sregex_iterator();
+       ++it) {
     EXPECT_TRUE(ids.count((*it)[1])) << (*it)[1];
     ++references;
   }
@@ -111,7 +118,8 @@ TEST(Figure, IdPrefixReachesEveryIdAndReference) {
 
 // The <g ...> opening tag, and the text up to its matching </g>, of each
 // group whose class is `cls`, in document order.
-std::vector<std::pair<std::string, std::string>> Groups(const std::string& svg, const std::string& cls) {
+std::vector<std::pair<std::string, std::string>> Groups(const std::string& svg,
+                                                        const std::string& cls) {
   std::vector<std::pair<std::string, std::string>> out;
   const std::string opener = "<g class=\"" + cls + "\"";
   for (size_t at = svg.find(opener); at != std::string::npos; at = svg.find(opener, at + 1)) {
@@ -124,7 +132,8 @@ std::vector<std::pair<std::string, std::string>> Groups(const std::string& svg, 
       if (open < close && (svg[open + 2] == ' ' || svg[open + 2] == '\n' || svg[open + 2] == '>')) {
         ++depth, i = open;
       } else if (depth-- == 0) {
-        out.emplace_back(svg.substr(at, tag_end + 1 - at), svg.substr(tag_end + 1, close - tag_end - 1));
+        out.emplace_back(svg.substr(at, tag_end + 1 - at),
+                         svg.substr(tag_end + 1, close - tag_end - 1));
         break;
       } else {
         i = close;
@@ -164,17 +173,20 @@ TEST(Figure, SvgKeepsPanelsSeriesAndLegendAsGroupsWithOneGlyphPerPoint) {
   }
   const auto series = Groups(svg, "series");
   ASSERT_EQ(series.size(), 4u);  // a, pts; b, both
-  EXPECT_NE(series[1].first.find("data-name=\"trials &amp; means\" data-style=\"points\""), std::string::npos)
+  EXPECT_NE(series[1].first.find("data-name=\"trials &amp; means\" data-style=\"points\""),
+            std::string::npos)
       << series[1].first;
   EXPECT_EQ(Count(series[1].second, "&#x25cf;"), 3u) << "one glyph per finite point";
   EXPECT_EQ(Count(series[1].second, "<polyline"), 0u) << "points only";
-  EXPECT_NE(series[3].first.find("data-name=\"residuals\" data-style=\"line-points\""), std::string::npos);
+  EXPECT_NE(series[3].first.find("data-name=\"residuals\" data-style=\"line-points\""),
+            std::string::npos);
   EXPECT_EQ(Count(series[3].second, "&#x25cf;"), 4u);
   EXPECT_GE(Count(series[3].second, "<polyline"), 1u);
   EXPECT_EQ(Count(series[0].second, "&#x25cf;"), 0u) << "a line has no glyphs";
   const auto legends = Groups(svg, "legend");
   ASSERT_EQ(legends.size(), 1u) << "only the top panel has a labelled series";
-  EXPECT_NE(legends[0].second.find("&#x74;&#x72;&#x69;&#x61;&#x6c;&#x73;"), std::string::npos) << "'trials' in it";
+  EXPECT_NE(legends[0].second.find("&#x74;&#x72;&#x69;&#x61;&#x6c;&#x73;"), std::string::npos)
+      << "'trials' in it";
   // The panel groups hold their own series.
   EXPECT_EQ(Count(Groups(svg, "panel")[1].second, "class=\"series\""), 2u);
   // PNG: the same figure renders (no sentinel reaches it).
@@ -185,8 +197,8 @@ TEST(Figure, SvgKeepsPanelsSeriesAndLegendAsGroupsWithOneGlyphPerPoint) {
 std::pair<double, double> FrameColumns(const std::string& frame_group) {
   double lo = 1e9, hi = -1e9;
   static const std::regex kPair(R"(([-0-9.e]+),([-0-9.e]+))");
-  for (auto it = std::sregex_iterator(frame_group.begin(), frame_group.end(), kPair); it != std::sregex_iterator();
-       ++it) {
+  for (auto it = std::sregex_iterator(frame_group.begin(), frame_group.end(), kPair);
+       it != std::sregex_iterator(); ++it) {
     lo = std::min(lo, std::stod((*it)[1])), hi = std::max(hi, std::stod((*it)[1]));
   }
   return {lo, hi};
@@ -203,7 +215,8 @@ TEST(Figure, ALegendThatWouldHidePointsGoesOutsideTheNarrowedPlotArea) {
     s.label = "session number " + std::to_string(k) + " with a long name";
     s.style = Series::Style::kPoints;
     for (int i = 0; i <= 20; ++i) {
-      for (int j = 0; j <= 10; ++j) s.x.push_back(i), s.y.push_back(j + 0.1 * k);  // a grid: every corner full
+      for (int j = 0; j <= 10; ++j)
+        s.x.push_back(i), s.y.push_back(j + 0.1 * k);  // a grid: every corner full
     }
     p.series.push_back(s);
   }
@@ -221,13 +234,15 @@ TEST(Figure, ALegendThatWouldHidePointsGoesOutsideTheNarrowedPlotArea) {
   const std::string roomy = RenderSvg(f);
   const auto crowded_frame = FrameColumns(Groups(crowded, "frame").at(0).second);
   const auto roomy_frame = FrameColumns(Groups(roomy, "frame").at(0).second);
-  EXPECT_LT(crowded_frame.second, roomy_frame.second - 100) << "the crowded plot area gave room on the right";
+  EXPECT_LT(crowded_frame.second, roomy_frame.second - 100)
+      << "the crowded plot area gave room on the right";
   // Where the legend's texts (glyphs and labels) stand.
   double legend_left = 1e9;
   const std::string legend = Groups(crowded, "legend").at(0).second;
   static const std::regex kText(R"(matrix\([-0-9.]+ [-0-9.]+ [-0-9.]+ [-0-9.]+ ([-0-9.]+) )");
   int texts = 0;
-  for (auto it = std::sregex_iterator(legend.begin(), legend.end(), kText); it != std::sregex_iterator(); ++it) {
+  for (auto it = std::sregex_iterator(legend.begin(), legend.end(), kText);
+       it != std::sregex_iterator(); ++it) {
     legend_left = std::min(legend_left, std::stod((*it)[1])), ++texts;
   }
   EXPECT_EQ(texts, 12) << "6 labels and 6 glyphs";

@@ -5,12 +5,11 @@
 
 #include <algorithm>
 #include <cmath>
-
 #include <nlohmann/json.hpp>
 
 #include "stemcut/core/error.h"
-#include "stemcut/sim/simulate.h"
 #include "stemcut/paramio/param_files.h"
+#include "stemcut/sim/simulate.h"
 #include "test_util.h"
 
 namespace stemcut::sim {
@@ -43,7 +42,8 @@ TEST(Sim, ShippedSceneHarvestsElevenFruitNearThePapersCycleAndCut) {
     EXPECT_TRUE(c.cut && c.harvested) << "fruit " << i + 1;
     EXPECT_NEAR(c.cut_s, r.drawn_cut_s[i], 0.002) << "fruit " << i + 1;
     const double fall_s = std::sqrt(2.0 * 60.0 / 9810.0);
-    EXPECT_NEAR(c.laser_on_ms / 1000.0, static_cast<double>(c.cut_s) + fall_s, 0.003) << "fruit " << i + 1;
+    EXPECT_NEAR(c.laser_on_ms / 1000.0, static_cast<double>(c.cut_s) + fall_s, 0.003)
+        << "fruit " << i + 1;
   }
   EXPECT_EQ(r.harvest.stray_laser_s, 0.0f);
 }
@@ -68,7 +68,8 @@ TEST(Sim, CompareRunsTheSetGivenAgainstTheScenesParams) {
   const Scene scene = LoadScene(kScene);
   // A candidate set with a 1.2 mm spot, beyond the optimum: C_p is lower
   // there, so every stem takes longer to cut than with the demo's 0.9 mm.
-  nlohmann::json set = nlohmann::json::parse(testing::ReadText(testing::SourcePath("fits/paper/params.json")));
+  nlohmann::json set =
+      nlohmann::json::parse(testing::ReadText(testing::SourcePath("fits/paper/params.json")));
   set["fields"]["spot_diameter_mm"] = 1.2;
   const std::filesystem::path file = testing::ScratchDir("sim_compare") / "wide_spot.json";
   testing::WriteText(file, set.dump(2));
@@ -111,7 +112,8 @@ TEST_P(SimFault, EndsInItsAlarmWithTheLaserOff) {
   EXPECT_EQ(r.harvest.harvested, f.harvested);
   if (f.alarm == controller::Alarm::kCutTimeout) {
     // The laser stayed on exactly up to the on-time limit, not a tick longer.
-    EXPECT_NEAR(r.harvest.records[f.fruit].laser_on_ms / 1000.0, o.params.laser_on_time_limit_s, 0.002);
+    EXPECT_NEAR(r.harvest.records[f.fruit].laser_on_ms / 1000.0, o.params.laser_on_time_limit_s,
+                0.002);
   }
   if (f.alarm == controller::Alarm::kInterlockOpen) {
     EXPECT_NEAR(r.harvest.records[f.fruit].laser_on_ms / 1000.0, 1.0, 0.005);
@@ -123,15 +125,17 @@ TEST_P(SimFault, EndsInItsAlarmWithTheLaserOff) {
 
 INSTANTIATE_TEST_SUITE_P(
     Faults, SimFault,
-    ::testing::Values(FaultCase{plant::Fault::kBeamNeverBreaks, 2, controller::Alarm::kCutTimeout, 2},
-                      FaultCase{plant::Fault::kBeamStuck, 4, controller::Alarm::kBeamBlockedBeforeCut, 4},
-                      FaultCase{plant::Fault::kBeamStuck, 0, controller::Alarm::kBeamBlockedBeforeCut, 0},
-                      FaultCase{plant::Fault::kLensSwitchDead, 0, controller::Alarm::kHomeSwitchNotFound, 0},
-                      FaultCase{plant::Fault::kLensSwitchStuck, 0, controller::Alarm::kHomePullOffFailed, 0},
-                      FaultCase{plant::Fault::kEstopMidCut, 5, controller::Alarm::kInterlockOpen, 5},
-                      FaultCase{plant::Fault::kStemNeverCuts, 1, controller::Alarm::kCutTimeout, 1}),
+    ::testing::Values(
+        FaultCase{plant::Fault::kBeamNeverBreaks, 2, controller::Alarm::kCutTimeout, 2},
+        FaultCase{plant::Fault::kBeamStuck, 4, controller::Alarm::kBeamBlockedBeforeCut, 4},
+        FaultCase{plant::Fault::kBeamStuck, 0, controller::Alarm::kBeamBlockedBeforeCut, 0},
+        FaultCase{plant::Fault::kLensSwitchDead, 0, controller::Alarm::kHomeSwitchNotFound, 0},
+        FaultCase{plant::Fault::kLensSwitchStuck, 0, controller::Alarm::kHomePullOffFailed, 0},
+        FaultCase{plant::Fault::kEstopMidCut, 5, controller::Alarm::kInterlockOpen, 5},
+        FaultCase{plant::Fault::kStemNeverCuts, 1, controller::Alarm::kCutTimeout, 1}),
     [](const ::testing::TestParamInfo<FaultCase>& p) {
-      return std::string(plant::ToString(p.param.fault)) + "_fruit" + std::to_string(p.param.fruit + 1);
+      return std::string(plant::ToString(p.param.fault)) + "_fruit" +
+             std::to_string(p.param.fruit + 1);
     });
 
 TEST(Sim, FaultNamesRoundTrip) {
@@ -148,7 +152,9 @@ TEST(Sim, FaultNamesRoundTrip) {
   EXPECT_FALSE(plant::FaultFromString("laser_melted", &f));
 }
 
-void WriteScene(const std::string& path, const std::string& text) { testing::WriteText(path, text); }
+void WriteScene(const std::string& path, const std::string& text) {
+  testing::WriteText(path, text);
+}
 
 // The scene's InputError mentions every one of `parts`.
 template <typename F>
@@ -163,36 +169,49 @@ TEST(SceneInput, ErrorsNameTheFileLineAndKey) {
   const std::string base =
       "params: p.json\n"
       "gantry:\n  max_speed_mm_s: [250, 250, 200]\n  max_accel_mm_s2: [1500, 1500, 1200]\n"
-      "cut_time:\n  reference_s: 2.88\n  reference_spot_diameter_mm: 0.9\n  reference_stem_diameter_mm: 2.24\n";
-  const std::string fruit = "fruit:\n  - {x_mm: 40, y_mm: 150, z_bottom_mm: 180, z_top_mm: 218, stem_diameter_mm: 2.2}\n";
+      "cut_time:\n  reference_s: 2.88\n  reference_spot_diameter_mm: 0.9\n  "
+      "reference_stem_diameter_mm: 2.24\n";
+  const std::string fruit =
+      "fruit:\n  - {x_mm: 40, y_mm: 150, z_bottom_mm: 180, z_top_mm: 218, stem_diameter_mm: 2.2}\n";
   WriteScene(dir + "/ok.yaml", base + fruit);
   EXPECT_EQ(LoadScene(dir + "/ok.yaml").fruit.size(), 1u);
 
-  WriteScene(dir + "/speed.yaml", "params: p.json\ngantry:\n  max_speed_mm_s: [250, -1, 200]\n"
-                                  "  max_accel_mm_s2: [1500, 1500, 1200]\n" +
-                                      base.substr(base.find("cut_time")) + fruit);
+  WriteScene(dir + "/speed.yaml",
+             "params: p.json\ngantry:\n  max_speed_mm_s: [250, -1, 200]\n"
+             "  max_accel_mm_s2: [1500, 1500, 1200]\n" +
+                 base.substr(base.find("cut_time")) + fruit);
   ExpectInputError([&] { LoadScene(dir + "/speed.yaml"); }, "speed.yaml:3", "max_speed_mm_s[1]");
 
-  WriteScene(dir + "/upside.yaml", base + "fruit:\n  - {x_mm: 40, y_mm: 150, z_bottom_mm: 230, z_top_mm: 218, stem_diameter_mm: 2.2}\n");
-  ExpectInputError([&] { LoadScene(dir + "/upside.yaml"); }, "upside.yaml:10", "z_top_mm above z_bottom_mm");
+  WriteScene(dir + "/upside.yaml", base +
+                                       "fruit:\n  - {x_mm: 40, y_mm: 150, z_bottom_mm: 230, "
+                                       "z_top_mm: 218, stem_diameter_mm: 2.2}\n");
+  ExpectInputError([&] { LoadScene(dir + "/upside.yaml"); }, "upside.yaml:10",
+                   "z_top_mm above z_bottom_mm");
 
   WriteScene(dir + "/typo.yaml", base + fruit + "seeed: 3\n");
   ExpectInputError([&] { LoadScene(dir + "/typo.yaml"); }, "typo.yaml:11", "seeed");
 
   // A fruit the gantry cannot reach: refused, not silently skipped.
-  const std::string far = base + "fruit:\n  - {x_mm: 600, y_mm: 150, z_bottom_mm: 180, z_top_mm: 218, stem_diameter_mm: 2.2}\n";
+  const std::string far = base +
+                          "fruit:\n  - {x_mm: 600, y_mm: 150, z_bottom_mm: 180, z_top_mm: 218, "
+                          "stem_diameter_mm: 2.2}\n";
   WriteScene(dir + "/far.yaml", far);
-  WriteScene(dir + "/p.json", testing::ReadText(testing::SourcePath("data/sim/paper_demo_params.json")));
+  WriteScene(dir + "/p.json",
+             testing::ReadText(testing::SourcePath("data/sim/paper_demo_params.json")));
   const Scene far_scene = LoadScene(dir + "/far.yaml");
-  ExpectInputError([&] { Simulate(far_scene, Baseline(far_scene)); }, "far.yaml", "fruit[0]: its cycle would leave");
+  ExpectInputError([&] { Simulate(far_scene, Baseline(far_scene)); }, "far.yaml",
+                   "fruit[0]: its cycle would leave");
 
   WriteScene(dir + "/nofruit.yaml", base);
   ExpectInputError([&] { LoadScene(dir + "/nofruit.yaml"); }, "nofruit.yaml", "missing 'fruit'");
 
-  WriteScene(dir + "/stem.yaml", base + "plant:\n  cut_clearance_mm: 8\n  stem_length_mm: 6\n" + fruit);
-  ExpectInputError([&] { LoadScene(dir + "/stem.yaml"); }, "stem.yaml:11", "stem_length_mm must exceed");
+  WriteScene(dir + "/stem.yaml",
+             base + "plant:\n  cut_clearance_mm: 8\n  stem_length_mm: 6\n" + fruit);
+  ExpectInputError([&] { LoadScene(dir + "/stem.yaml"); }, "stem.yaml:11",
+                   "stem_length_mm must exceed");
   WriteScene(dir + "/capture.yaml", base + "plant:\n  trapper_capture_mm: -2\n" + fruit);
-  ExpectInputError([&] { LoadScene(dir + "/capture.yaml"); }, "capture.yaml:10", "trapper_capture_mm");
+  ExpectInputError([&] { LoadScene(dir + "/capture.yaml"); }, "capture.yaml:10",
+                   "trapper_capture_mm");
 }
 
 // The targets the controller is sent are not the truth: the plant cuts a
@@ -251,7 +270,8 @@ TEST(SimTargets, ATargetThatMissesItsStemCutsNothingAndEndsInTheOnTimeAlarm) {
   o.targets[2].x_mm += 15.0f;
   o.targets_label = "shifted";
   const SimResult r = Simulate(scene, o);
-  EXPECT_TRUE(r.invariants_held) << r.violation;  // the laser was on at the loaded target's cut pose
+  EXPECT_TRUE(r.invariants_held)
+      << r.violation;  // the laser was on at the loaded target's cut pose
   EXPECT_EQ(r.harvest.final_alarm, controller::Alarm::kCutTimeout);
   EXPECT_EQ(r.harvest.harvested, 2u);
   EXPECT_FALSE(r.harvest.laser_on_at_end);
@@ -272,8 +292,8 @@ TEST(SimTargets, TheGrooveMustBeAboveTheCalyxAndOnTheStem) {
   // on the 60 mm stem; 41 mm high: above the stem's end.
   SimOptions o = Baseline(scene);
   ASSERT_EQ(o.params.approach_above_mm, 20.0f);
-  for (const auto& [dz, caught] : {std::pair{-14.0f, true}, std::pair{-16.0f, false}, std::pair{39.0f, true},
-                                   std::pair{41.0f, false}}) {
+  for (const auto& [dz, caught] : {std::pair{-14.0f, true}, std::pair{-16.0f, false},
+                                   std::pair{39.0f, true}, std::pair{41.0f, false}}) {
     o.targets = SceneTargets(scene);
     o.targets.resize(1);
     o.targets[0].z_top_mm += dz;

@@ -29,8 +29,10 @@ constexpr char kChromium[] = "/usr/bin/chromium";
 
 std::string ChromiumCommand(const fs::path& profile) {
   return std::string(kChromium) +
-         " --headless --no-sandbox --disable-gpu --disable-background-networking --disable-extensions"
-         " --disable-sync --disable-default-apps --no-first-run --no-default-browser-check --hide-scrollbars"
+         " --headless --no-sandbox --disable-gpu --disable-background-networking "
+         "--disable-extensions"
+         " --disable-sync --disable-default-apps --no-first-run --no-default-browser-check "
+         "--hide-scrollbars"
          " --disable-component-update --mute-audio --user-data-dir=" +
          profile.string() + " --enable-logging=stderr --v=0";
 }
@@ -102,7 +104,8 @@ void ExpectIdsScopedToTheirFigures(const std::string& dom) {
       if (it == ids.end()) {
         ADD_FAILURE() << "a reference to #" << id << ", which no element has";
       } else {
-        EXPECT_EQ(svg_of(it->second), svg_of(at)) << "#" << id << " is referred to from another figure";
+        EXPECT_EQ(svg_of(it->second), svg_of(at))
+            << "#" << id << " is referred to from another figure";
       }
     }
   }
@@ -111,25 +114,29 @@ void ExpectIdsScopedToTheirFigures(const std::string& dom) {
 
 // Each figure of the page, inlined beside all the others exactly as the
 // report has them, against its standalone file, pixel for pixel.
-void ExpectInlineFiguresDrawLikeTheirFiles(const fs::path& page, const fs::path& dir, const std::string& chromium) {
+void ExpectInlineFiguresDrawLikeTheirFiles(const fs::path& page, const fs::path& dir,
+                                           const std::string& chromium) {
   const std::string html = ReadText(page);
   struct Placed {
     std::string name;
     int width = 0, height = 0, top = 0;
   };
   std::vector<Placed> placed;
-  std::string test_page = "<!DOCTYPE html><html><head><meta charset=\"utf-8\"><style>body{margin:0}"
-                          "div{position:absolute;left:0}</style></head><body>";
+  std::string test_page =
+      "<!DOCTYPE html><html><head><meta charset=\"utf-8\"><style>body{margin:0}"
+      "div{position:absolute;left:0}</style></head><body>";
   int top = 0, width = 0;
   const std::string opener = "<figure id=\"fig-";
   for (size_t at = html.find(opener); at != std::string::npos; at = html.find(opener, at + 1)) {
     const size_t name_from = at + opener.size();
     const std::string name = html.substr(name_from, html.find('"', name_from) - name_from);
     const size_t svg = html.find("<svg", at), svg_end = html.find("</svg>", svg) + 6;
-    Placed p{name, Pixels(Attribute(html, svg, "width")), Pixels(Attribute(html, svg, "height")), top};
+    Placed p{name, Pixels(Attribute(html, svg, "width")), Pixels(Attribute(html, svg, "height")),
+             top};
     ASSERT_GT(p.width, 0) << name;
     ASSERT_GT(p.height, 0) << name;
-    test_page += "<div style=\"top:" + std::to_string(top) + "px\">" + html.substr(svg, svg_end - svg) + "</div>";
+    test_page += "<div style=\"top:" + std::to_string(top) + "px\">" +
+                 html.substr(svg, svg_end - svg) + "</div>";
     top += p.height + 10;
     width = std::max(width, p.width);
     placed.push_back(p);
@@ -137,9 +144,9 @@ void ExpectInlineFiguresDrawLikeTheirFiles(const fs::path& page, const fs::path&
   ASSERT_FALSE(placed.empty());
   const fs::path inline_page = dir / "inline.html", inline_shot = dir / "inline.png";
   stemcut::testing::WriteText(inline_page, test_page + "</body></html>");
-  ASSERT_EQ(std::system((chromium + " --window-size=" + std::to_string(width) + "," + std::to_string(top) +
-                         " --screenshot=" + inline_shot.string() + " file://" + inline_page.string() +
-                         " >/dev/null 2>&1")
+  ASSERT_EQ(std::system((chromium + " --window-size=" + std::to_string(width) + "," +
+                         std::to_string(top) + " --screenshot=" + inline_shot.string() +
+                         " file://" + inline_page.string() + " >/dev/null 2>&1")
                             .c_str()),
             0);
   const Image all = ReadPng(inline_shot);
@@ -147,9 +154,9 @@ void ExpectInlineFiguresDrawLikeTheirFiles(const fs::path& page, const fs::path&
     const fs::path file = page.parent_path() / "figures" / (p.name + ".svg");
     ASSERT_TRUE(fs::exists(file)) << file;
     const fs::path shot = dir / (p.name + ".png");
-    ASSERT_EQ(std::system((chromium + " --window-size=" + std::to_string(p.width) + "," + std::to_string(p.height) +
-                           " --screenshot=" + shot.string() + " file://" + fs::absolute(file).string() +
-                           " >/dev/null 2>&1")
+    ASSERT_EQ(std::system((chromium + " --window-size=" + std::to_string(p.width) + "," +
+                           std::to_string(p.height) + " --screenshot=" + shot.string() +
+                           " file://" + fs::absolute(file).string() + " >/dev/null 2>&1")
                               .c_str()),
               0);
     const Image alone = ReadPng(shot);
@@ -168,29 +175,36 @@ void ExpectInlineFiguresDrawLikeTheirFiles(const fs::path& page, const fs::path&
     }
     EXPECT_GT(ink, 1000) << p.name << ": the standalone figure is (nearly) blank";
     EXPECT_LE(differing, p.width * p.height / 1000)
-        << p.name << ": inlined in the page it draws " << differing << " pixels differently from " << file;
+        << p.name << ": inlined in the page it draws " << differing << " pixels differently from "
+        << file;
   }
 }
 
 size_t Count(const std::string& text, const std::string& what) {
   size_t n = 0;
-  for (size_t at = text.find(what); at != std::string::npos; at = text.find(what, at + what.size())) ++n;
+  for (size_t at = text.find(what); at != std::string::npos; at = text.find(what, at + what.size()))
+    ++n;
   return n;
 }
 
 void ExpectRenders(const std::string& study) {
-  ASSERT_TRUE(fs::exists(kChromium)) << "Debian's chromium is not installed (scripts/setup.sh installs it)";
+  ASSERT_TRUE(fs::exists(kChromium))
+      << "Debian's chromium is not installed (scripts/setup.sh installs it)";
   const fs::path dir = ScratchDir("browser_" + study);
   const fs::path page = SourcePath("reports/" + study + "/index.html");
   const std::string url = "file://" + fs::absolute(page).string();
-  const fs::path shot = dir / "shot.png", dom = dir / "dom.html", log = dir / "log.txt", log2 = dir / "log2.txt";
+  const fs::path shot = dir / "shot.png", dom = dir / "dom.html", log = dir / "log.txt",
+                 log2 = dir / "log2.txt";
   const std::string base = "timeout 120 " + ChromiumCommand(dir / "profile");
-  ASSERT_EQ(std::system((base + " --window-size=1200,2000 --screenshot=" + shot.string() + " " + url + " 2>" +
-                         log.string() + " >/dev/null")
+  ASSERT_EQ(std::system((base + " --window-size=1200,2000 --screenshot=" + shot.string() + " " +
+                         url + " 2>" + log.string() + " >/dev/null")
                             .c_str()),
             0)
       << ReadText(log);
-  ASSERT_EQ(std::system((base + " --dump-dom " + url + " >" + dom.string() + " 2>" + log2.string()).c_str()), 0)
+  ASSERT_EQ(
+      std::system(
+          (base + " --dump-dom " + url + " >" + dom.string() + " 2>" + log2.string()).c_str()),
+      0)
       << ReadText(log2);
 
   // Not blank: plenty of non-white pixels, in more than a handful of colours.
@@ -226,9 +240,13 @@ void ExpectRenders(const std::string& study) {
   ExpectInlineFiguresDrawLikeTheirFiles(page, dir, base);
 }
 
-TEST(Browser, PaperReportRendersInHeadlessChromium) { ExpectRenders("paper"); }
+TEST(Browser, PaperReportRendersInHeadlessChromium) {
+  ExpectRenders("paper");
+}
 
-TEST(Browser, SyntheticReportRendersInHeadlessChromium) { ExpectRenders("synthetic"); }
+TEST(Browser, SyntheticReportRendersInHeadlessChromium) {
+  ExpectRenders("synthetic");
+}
 
 }  // namespace
 }  // namespace stemcut

@@ -3,12 +3,11 @@
 // setting's other trials. The run flags it at the video and at the trial, the
 // report's first section lists both, strict mode stops, and an exclusion
 // with a reason takes it out and is shown.
+#include <fmt/format.h>
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
-
-#include <fmt/format.h>
 #include <filesystem>
 #include <sstream>
 
@@ -20,11 +19,11 @@ namespace stemcut::study {
 namespace {
 
 namespace fs = std::filesystem;
-using ::testing::HasSubstr;
 using stemcut::testing::InputErrorMessage;
 using stemcut::testing::ReadText;
 using stemcut::testing::ScratchDir;
 using stemcut::testing::WriteText;
+using ::testing::HasSubstr;
 
 constexpr double kStemMm = 2.2;
 constexpr int kBadTrial = 5;  // the second trial at 0.9 mm
@@ -34,7 +33,8 @@ constexpr int kBadTrial = 5;  // the second trial at 0.9 mm
 fs::path MakeStudy(const std::string& name) {
   const fs::path dir = ScratchDir(name);
   fs::create_directories(dir / "videos");
-  std::string table = "trial_id,session,experiment,spot_diameter_mm,stem_diameter_mm,pierce_time_s,video\n";
+  std::string table =
+      "trial_id,session,experiment,spot_diameter_mm,stem_diameter_mm,pierce_time_s,video\n";
   const double spots[] = {0.6, 0.9, 1.3};
   const double scatter[] = {1.0, 1.07, 0.94, 1.03};
   int id = 0;
@@ -54,7 +54,8 @@ fs::path MakeStudy(const std::string& name) {
       }
       const std::string video = "videos/t" + std::to_string(id) + ".mp4";
       synth::WriteTrialVideo((dir / video).string(), v);
-      table += "t" + std::to_string(id) + ",lab,spot_fine," + std::to_string(d) + ",2.2,," + video + "\n";
+      table += "t" + std::to_string(id) + ",lab,spot_fine," + std::to_string(d) + ",2.2,," + video +
+               "\n";
       ++id;
     }
   }
@@ -62,10 +63,10 @@ fs::path MakeStudy(const std::string& name) {
   return dir;
 }
 
-
 std::string Manifest(const fs::path& dir, const std::string& checks) {
   return WriteText(dir / "study.yaml",
-                   "study: checks\ntables: [trials.csv]\nfits:\n  - {name: cp, tables: [trials.csv], model: auto, "
+                   "study: checks\ntables: [trials.csv]\nfits:\n  - {name: cp, tables: "
+                   "[trials.csv], model: auto, "
                    "bootstrap: 0}\n" +
                        checks + "outputs: {fits: out/fits, reports: out/reports}\n");
 }
@@ -98,7 +99,8 @@ TEST(DataChecks, AMisTimedVideoIsFlaggedAtTheVideoAndTheTrialAndListedFirst) {
   // The answer comes first, with a count of what to look at.
   EXPECT_LT(md.find("## Summary"), md.find("## Data checks and warnings"));
   EXPECT_THAT(md, HasSubstr("| optimum spot diameter D* (fit cp) | "));
-  EXPECT_THAT(md, HasSubstr(fmt::format("| to look at | {} data flags, 0 exclusions", r.flags.size())));
+  EXPECT_THAT(md,
+              HasSubstr(fmt::format("| to look at | {} data flags, 0 exclusions", r.flags.size())));
   EXPECT_THAT(ReadText(dir / "out/fits/run.json"), HasSubstr("\"check\": \"trial_outlier\""));
   EXPECT_THAT(ReadText(dir / "out/fits/cp.json"), HasSubstr("\"item\": \"t5\""));
   // The fit is told apart from a clean one: its reason or its flags are in the outputs.
@@ -107,10 +109,11 @@ TEST(DataChecks, AMisTimedVideoIsFlaggedAtTheVideoAndTheTrialAndListedFirst) {
 
 TEST(DataChecks, StrictStopsAndLeavesNoOutputs) {
   const fs::path dir = MakeStudy("checks_strict");
-  const std::string message =
-      InputErrorMessage([&] { RunStudy(ReadManifest(Manifest(dir, "checks: {strict: true}\n")), {}); });
-  EXPECT_THAT(message, HasSubstr("strict: 1 data flag after timing the videos, the first: weak_event: video "
-                                 "videos/t5.mp4"));
+  const std::string message = InputErrorMessage(
+      [&] { RunStudy(ReadManifest(Manifest(dir, "checks: {strict: true}\n")), {}); });
+  EXPECT_THAT(message,
+              HasSubstr("strict: 1 data flag after timing the videos, the first: weak_event: video "
+                        "videos/t5.mp4"));
   EXPECT_FALSE(fs::exists(dir / "out/fits"));
   // --strict (RunOptions) does the same for a manifest without the key.
   RunOptions options;
@@ -122,24 +125,27 @@ TEST(DataChecks, StrictStopsAndLeavesNoOutputs) {
 TEST(DataChecks, AnExcludedVideoTakesItsTrialOutAndIsShownWithItsReason) {
   const fs::path dir = MakeStudy("checks_excluded");
   const StudyResult r = RunStudy(
-      ReadManifest(Manifest(dir,
-                            "checks:\n  strict: true\n  exclude:\n    - {video: videos/t5.mp4, reason: \"camera "
-                            "knocked during the trial\"}\n")),
+      ReadManifest(Manifest(
+          dir,
+          "checks:\n  strict: true\n  exclude:\n    - {video: videos/t5.mp4, reason: \"camera "
+          "knocked during the trial\"}\n")),
       {});
   EXPECT_TRUE(r.flags.empty()) << r.flags.front().Text();
   ASSERT_EQ(r.fits.size(), 1u);
   EXPECT_EQ(r.fits[0].result.data.points.size(), 11u);
   const std::string html = ReadText(dir / "out/reports/index.html");
   EXPECT_THAT(html, HasSubstr("camera knocked during the trial"));
-  EXPECT_THAT(ReadText(dir / "out/fits/run.json"), HasSubstr("\"reason\": \"camera knocked during the trial\""));
+  EXPECT_THAT(ReadText(dir / "out/fits/run.json"),
+              HasSubstr("\"reason\": \"camera knocked during the trial\""));
   // An exclusion that names nothing of the study is an error, not a no-op.
   EXPECT_THAT(InputErrorMessage([&] {
-                RunStudy(ReadManifest(Manifest(dir, "checks:\n  exclude:\n    - {trial: t99, reason: typo}\n")), {});
+                RunStudy(ReadManifest(Manifest(
+                             dir, "checks:\n  exclude:\n    - {trial: t99, reason: typo}\n")),
+                         {});
               }),
               HasSubstr("checks.exclude: no trial 't99' in the study's tables"));
-  EXPECT_THAT(InputErrorMessage([&] {
-                ReadManifest(Manifest(dir, "checks:\n  exclude:\n    - {trial: t1}\n"));
-              }),
+  EXPECT_THAT(InputErrorMessage(
+                  [&] { ReadManifest(Manifest(dir, "checks:\n  exclude:\n    - {trial: t1}\n")); }),
               HasSubstr("missing key 'reason'"));
 }
 
@@ -152,15 +158,18 @@ TEST(Corrections, AnEventSetByHandIsUsedMarkedAndListed) {
   const double true_pierce_s = std::round(kStemMm * 0.9 / cp * 1000.0) / 1000.0;
   WriteText(dir / "corrections.csv",
             "video,event,time_s,who,why\n"
-            "videos/t5.mp4,pierce," + fmt::format("{:.4f}", 0.3 + true_pierce_s) +
+            "videos/t5.mp4,pierce," +
+                fmt::format("{:.4f}", 0.3 + true_pierce_s) +
                 ",AB,\"noisy clip; light through the stem first at frame 58\"\n"
                 "videos/t2.mp4,detach,none,AB,the fruit never fell (a pierce trial)\n");
-  const std::string manifest = Manifest(dir, "videos:\n  corrections: corrections.csv\n  regions:\n"
-                                             "    videos/t5.mp4: {exit: [206, 70, 18, 18]}\n");
+  const std::string manifest = Manifest(dir,
+                                        "videos:\n  corrections: corrections.csv\n  regions:\n"
+                                        "    videos/t5.mp4: {exit: [206, 70, 18, 18]}\n");
   const StudyResult r = RunStudy(ReadManifest(manifest), {});
   for (const DataFlag& f : r.flags) {
     EXPECT_NE(f.check, DataCheck::kTrialOutlier) << f.Text();
-    EXPECT_THAT(f.detail, ::testing::Not(HasSubstr("pierce"))) << "a pierce set by hand is not weak: " << f.Text();
+    EXPECT_THAT(f.detail, ::testing::Not(HasSubstr("pierce")))
+        << "a pierce set by hand is not weak: " << f.Text();
   }
   const video::VideoTiming* t5 = nullptr;
   for (const auto& o : r.videos) {
@@ -182,23 +191,29 @@ TEST(Corrections, AnEventSetByHandIsUsedMarkedAndListed) {
   ASSERT_GE(fields.size(), 6u);
   EXPECT_NEAR(std::stod(fields[5]), *t5->pierce_time_s, 1e-9) << joined;  // pierce_time_s
   const std::string timing = ReadText(dir / "out/fits/timing.json");
-  EXPECT_THAT(timing, HasSubstr("\"why\": \"noisy clip; light through the stem first at frame 58\""));
+  EXPECT_THAT(timing,
+              HasSubstr("\"why\": \"noisy clip; light through the stem first at frame 58\""));
   EXPECT_THAT(ReadText(dir / "out/fits/run.json"), HasSubstr("\"event\": \"detach\""));
   const std::string html = ReadText(dir / "out/reports/index.html");
   const std::string first = html.substr(0, html.find("<h2>Provenance</h2>"));
   EXPECT_THAT(first, HasSubstr("2 events set by hand"));
   EXPECT_THAT(first, HasSubstr("the fruit never fell (a pierce trial)"));
   // A correction must name a video of the study, an event and a reason.
-  WriteText(dir / "corrections.csv", "video,event,time_s,who,why\nvideos/t55.mp4,pierce,1.0,AB,typo\n");
-  EXPECT_THAT(InputErrorMessage([&] { RunStudy(ReadManifest(manifest), {}); }),
-              HasSubstr("corrections.csv:2:1 (video): correction: no video 'videos/t55.mp4' in the study"));
-  WriteText(dir / "corrections.csv", "video,event,time_s,who,why\nvideos/t5.mp4,pierced,1.0,AB,typo\n");
-  EXPECT_THAT(InputErrorMessage([&] { RunStudy(ReadManifest(manifest), {}); }),
-              HasSubstr("expected an event (laser_on, pierce, detach or laser_off), got 'pierced'"));
+  WriteText(dir / "corrections.csv",
+            "video,event,time_s,who,why\nvideos/t55.mp4,pierce,1.0,AB,typo\n");
+  EXPECT_THAT(
+      InputErrorMessage([&] { RunStudy(ReadManifest(manifest), {}); }),
+      HasSubstr("corrections.csv:2:1 (video): correction: no video 'videos/t55.mp4' in the study"));
+  WriteText(dir / "corrections.csv",
+            "video,event,time_s,who,why\nvideos/t5.mp4,pierced,1.0,AB,typo\n");
+  EXPECT_THAT(
+      InputErrorMessage([&] { RunStudy(ReadManifest(manifest), {}); }),
+      HasSubstr("expected an event (laser_on, pierce, detach or laser_off), got 'pierced'"));
   WriteText(dir / "corrections.csv", "video,event,time_s,who,why\nvideos/t5.mp4,pierce,1.0,AB,\n");
   EXPECT_THAT(InputErrorMessage([&] { RunStudy(ReadManifest(manifest), {}); }),
               HasSubstr("expected why the event is corrected"));
-  WriteText(dir / "corrections.csv", "video,event,time_s,who,why\nvideos/t5.mp4,pierce,99,AB,late\n");
+  WriteText(dir / "corrections.csv",
+            "video,event,time_s,who,why\nvideos/t5.mp4,pierce,99,AB,late\n");
   EXPECT_THAT(InputErrorMessage([&] { RunStudy(ReadManifest(manifest), {}); }),
               HasSubstr("pierce set to 99 s, after the end of"));
 }

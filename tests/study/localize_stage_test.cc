@@ -30,17 +30,23 @@ TEST(LocalizeStage, RunWritesTargetsASimSceneAndTheReportSection) {
   o.width = 640, o.height = 360;
   const localize::Rig rig = synth::DefaultRig();
   const synth::RenderedScene scene = synth::RenderRgbdScene(o, rig);
-  for (size_t k = 0; k < scene.frames.size(); ++k) localize::WriteRgbd(scene.frames[k], (dir / "cams").string(), rig.cameras[k].name);
+  for (size_t k = 0; k < scene.frames.size(); ++k)
+    localize::WriteRgbd(scene.frames[k], (dir / "cams").string(), rig.cameras[k].name);
   WriteFileAtomic(dir / "cams" / "rig.yaml", localize::RigYaml(rig));
   fs::copy_file(SourcePath("data/paper/table2_spot_coarse.csv"), dir / "table2.csv");
-  const std::string manifest = WriteText(
-      dir / "study.yaml",
-      "study: harvest\ntables: [table2.csv]\nfits:\n  - {name: t2, tables: [table2.csv], model: lognormal, bootstrap: 0}\n"
-      "localize:\n  cameras: [cams/cam1.yaml, cams/cam2.yaml]\n  rig: cams/rig.yaml\n  scene_template: " +
-          SourcePath("data/sim/scene.yaml") + "\noutputs: {fits: out/fits, reports: out/reports}\n");
+  const std::string manifest =
+      WriteText(dir / "study.yaml",
+                "study: harvest\ntables: [table2.csv]\nfits:\n  - {name: t2, tables: [table2.csv], "
+                "model: lognormal, bootstrap: 0}\n"
+                "localize:\n  cameras: [cams/cam1.yaml, cams/cam2.yaml]\n  rig: cams/rig.yaml\n  "
+                "scene_template: " +
+                    SourcePath("data/sim/scene.yaml") +
+                    "\noutputs: {fits: out/fits, reports: out/reports}\n");
   std::vector<std::string> stages;
   RunOptions options;
-  options.progress = [&](int k, int n, const std::string& what) { stages.push_back(std::to_string(k) + "/" + std::to_string(n) + " " + what); };
+  options.progress = [&](int k, int n, const std::string& what) {
+    stages.push_back(std::to_string(k) + "/" + std::to_string(n) + " " + what);
+  };
   const StudyResult r = RunStudy(ReadManifest(manifest), options);
   ASSERT_TRUE(r.localize);
   EXPECT_EQ(stages[6], "7/8 localizing fruit");
@@ -55,10 +61,12 @@ TEST(LocalizeStage, RunWritesTargetsASimSceneAndTheReportSection) {
   // Provenance: the camera YAMLs and their PNGs, the rig.
   std::set<std::string> inputs;
   for (const auto& [path, digest] : r.inputs) inputs.insert(path);
-  for (const char* f : {"cams/cam1.yaml", "cams/cam1_color.png", "cams/cam2_depth.png", "cams/rig.yaml"}) {
+  for (const char* f :
+       {"cams/cam1.yaml", "cams/cam1_color.png", "cams/cam2_depth.png", "cams/rig.yaml"}) {
     EXPECT_TRUE(inputs.count(f)) << f;
   }
-  const std::string html = ReadText(dir / "out/reports/index.html"), md = ReadText(dir / "out/reports/report.md");
+  const std::string html = ReadText(dir / "out/reports/index.html"),
+                    md = ReadText(dir / "out/reports/report.md");
   EXPECT_NE(html.find("<h2>Fruit localization</h2>"), std::string::npos);
   EXPECT_NE(html.find("id=\"fig-localize_views\""), std::string::npos);
   EXPECT_NE(html.find("alt=\"palette references"), std::string::npos);
@@ -79,13 +87,24 @@ TEST(LocalizeStage, RunWritesTargetsASimSceneAndTheReportSection) {
 
 TEST(LocalizeStage, ManifestErrorsNameTheKey) {
   const fs::path dir = ScratchDir("localize_stage_manifest");
-  WriteText(dir / "t.csv", "trial_id,experiment,spot_diameter_mm,stem_diameter_mm,pierce_time_s\nt1,spot_fine,0.5,2.2,1\n");
-  const std::string base = "study: s\ntables: [t.csv]\nfits:\n  - name: f\n    tables: [t.csv]\noutputs: {fits: o, reports: r}\n";
-  const std::string missing = WriteText(dir / "m.yaml", base + "localize:\n  cameras: [cam1.yaml]\n  rig: t.csv\n");
-  EXPECT_NE(InputErrorMessage([&] { ReadManifest(missing); }).find(":8 (localize.cameras): 'localize.cameras': no such file: cam1.yaml"),
+  WriteText(dir / "t.csv",
+            "trial_id,experiment,spot_diameter_mm,stem_diameter_mm,pierce_time_s\nt1,spot_fine,0.5,"
+            "2.2,1\n");
+  const std::string base =
+      "study: s\ntables: [t.csv]\nfits:\n  - name: f\n    tables: [t.csv]\noutputs: {fits: o, "
+      "reports: r}\n";
+  const std::string missing =
+      WriteText(dir / "m.yaml", base + "localize:\n  cameras: [cam1.yaml]\n  rig: t.csv\n");
+  EXPECT_NE(InputErrorMessage([&] {
+              ReadManifest(missing);
+            }).find(":8 (localize.cameras): 'localize.cameras': no such file: cam1.yaml"),
             std::string::npos);
-  const std::string typo = WriteText(dir / "k.yaml", base + "localize:\n  cameras: [t.csv]\n  rigg: t.csv\n");
-  EXPECT_NE(InputErrorMessage([&] { ReadManifest(typo); }).find(":9 (localize.rigg): unknown key 'localize.rigg'"), std::string::npos);
+  const std::string typo =
+      WriteText(dir / "k.yaml", base + "localize:\n  cameras: [t.csv]\n  rigg: t.csv\n");
+  EXPECT_NE(InputErrorMessage([&] {
+              ReadManifest(typo);
+            }).find(":9 (localize.rigg): unknown key 'localize.rigg'"),
+            std::string::npos);
 }
 
 }  // namespace

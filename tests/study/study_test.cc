@@ -1,9 +1,9 @@
 // `stemcut run`: manifests, the join of video times, and the reproducibility
 // of the committed outputs of the shipped studies, byte for byte.
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <filesystem>
-#include <fmt/format.h>
 #include <set>
 #include <thread>
 
@@ -35,11 +35,13 @@ void ExpectCommittedFiles(const fs::path& root, const std::string& study) {
     const fs::path committed = SourcePath(std::string(kind) + "/" + study);
     const fs::path fresh = root / kind / study;
     const auto want = FilesUnder(committed), got = FilesUnder(fresh);
-    EXPECT_EQ(want, got) << kind << "/" << study << ": the run writes other files than are committed";
+    EXPECT_EQ(want, got) << kind << "/" << study
+                         << ": the run writes other files than are committed";
     for (const auto& f : want) {
       if (!got.count(f)) continue;
       EXPECT_TRUE(ReadText(committed / f) == ReadText(fresh / f))
-          << kind << "/" << study << "/" << f << " differs from a fresh run (rerun scripts/main.sh and commit)";
+          << kind << "/" << study << "/" << f
+          << " differs from a fresh run (rerun scripts/main.sh and commit)";
     }
   }
 }
@@ -56,9 +58,13 @@ void ExpectReproduces(const std::string& study) {
   ExpectCommittedFiles(root, study);
 }
 
-TEST(Reproducibility, PaperStudyGivesTheCommittedFilesByteForByte) { ExpectReproduces("paper"); }
+TEST(Reproducibility, PaperStudyGivesTheCommittedFilesByteForByte) {
+  ExpectReproduces("paper");
+}
 
-TEST(Reproducibility, SyntheticStudyGivesTheCommittedFilesByteForByte) { ExpectReproduces("synthetic"); }
+TEST(Reproducibility, SyntheticStudyGivesTheCommittedFilesByteForByte) {
+  ExpectReproduces("synthetic");
+}
 
 // Through the timing cache: a first run fills it, a second reads every
 // video's timing from it (decoding none), and both give the committed files.
@@ -89,7 +95,8 @@ TEST(Reproducibility, TwoStudiesOnTwoThreadsGiveWhatTwoProcessesGave) {
   for (int i = 0; i < 2; ++i) {
     threads.emplace_back([&, i] {
       try {
-        RunStudy(ReadManifest((root / "data/studies" / studies[i] / "study.yaml").string()), RunOptions{});
+        RunStudy(ReadManifest((root / "data/studies" / studies[i] / "study.yaml").string()),
+                 RunOptions{});
       } catch (const std::exception& e) {
         errors[i] = e.what();
       }
@@ -105,7 +112,8 @@ TEST(Reproducibility, TwoStudiesOnTwoThreadsGiveWhatTwoProcessesGave) {
 TEST(RunStudy, VideoTimesFillTheRowsThatNameAVideo) {
   const fs::path root = ScratchDir("run_join");
   fs::copy(SourcePath("data"), root / "data", fs::copy_options::recursive);
-  const StudyResult r = RunStudy(ReadManifest((root / "data/studies/synthetic/study.yaml").string()), {});
+  const StudyResult r =
+      RunStudy(ReadManifest((root / "data/studies/synthetic/study.yaml").string()), {});
   ASSERT_EQ(r.videos.size(), 4u);
   const video::VideoTiming* pierce = nullptr;
   for (const auto& v : r.videos) {
@@ -130,16 +138,19 @@ TEST(RunStudy, VideoTimesFillTheRowsThatNameAVideo) {
   // beside it: the 0.4 mm setting's mean C_p and its interval on the page
   // are the full table's mean and bounds.
   const std::string md = ReadText(root / "reports/synthetic/report.md");
-  EXPECT_NE(md.find("| session | spot_diameter_mm | n | φ_s (mm) | t_p (s) | v_p (mm/s) | C_p (mm²/s) |"),
-            std::string::npos);
+  EXPECT_NE(
+      md.find("| session | spot_diameter_mm | n | φ_s (mm) | t_p (s) | v_p (mm/s) | C_p (mm²/s) |"),
+      std::string::npos);
   const std::string full = ReadText(root / "reports/synthetic/tables/spot_coarse.csv");
   EXPECT_NE(full.find("pierce_constant_mm2_s_ci95_lo"), std::string::npos);
-  EXPECT_NE(md.find("[the full table: tables/spot_coarse.csv](tables/spot_coarse.csv)"), std::string::npos);
+  EXPECT_NE(md.find("[the full table: tables/spot_coarse.csv](tables/spot_coarse.csv)"),
+            std::string::npos);
   for (const TabulateRow& row : r.tabulate.rows) {
     if (row.experiment != Experiment::kSpotCoarse || row.spot_diameter_mm != 0.4) continue;
     const auto& cp = row.stats[Index(Quantity::kPierceConstant)];
     ASSERT_TRUE(cp && cp->ci95_lo && cp->ci95_hi);
-    const std::string cell = fmt::format("{:.4g} [{:.4g}, {:.4g}]", cp->mean, *cp->ci95_lo, *cp->ci95_hi);
+    const std::string cell =
+        fmt::format("{:.4g} [{:.4g}, {:.4g}]", cp->mean, *cp->ci95_lo, *cp->ci95_hi);
     EXPECT_NE(md.find("| synthetic | 0.4 | 4 |"), std::string::npos);
     EXPECT_NE(md.find(cell + " |\n"), std::string::npos) << cell;
   }
@@ -147,26 +158,37 @@ TEST(RunStudy, VideoTimesFillTheRowsThatNameAVideo) {
 
 TEST(Manifest, ErrorsNameFileLineAndKey) {
   const fs::path dir = ScratchDir("manifest_errors");
-  WriteText(dir / "t.csv", "trial_id,experiment,spot_diameter_mm,stem_diameter_mm,pierce_time_s\nt1,spot_fine,0.5,2.2,1\n");
+  WriteText(dir / "t.csv",
+            "trial_id,experiment,spot_diameter_mm,stem_diameter_mm,pierce_time_s\nt1,spot_fine,0.5,"
+            "2.2,1\n");
   const std::string base = "study: s\ntables: [t.csv]\nfits:\n  - name: f\n    tables: [t.csv]\n";
   const std::string outputs = "outputs: {fits: out/fits, reports: out/reports}\n";
   auto message = [&](const std::string& name, const std::string& text) {
     const std::string path = WriteText(dir / name, text);
     return InputErrorMessage([&] { ReadManifest(path); });
   };
-  EXPECT_EQ(message("typo.yaml", base + outputs + "tabels: [t.csv]\n").find((dir / "typo.yaml").string() + ":7 (tabels): unknown key"), 0u);
-  EXPECT_NE(message("missing.yaml", "study: s\ntables: [nope.csv]\nfits: []\n" + outputs).find(":2 (tables): 'tables': no such file: nope.csv"),
+  EXPECT_EQ(message("typo.yaml", base + outputs + "tabels: [t.csv]\n")
+                .find((dir / "typo.yaml").string() + ":7 (tabels): unknown key"),
+            0u);
+  EXPECT_NE(message("missing.yaml", "study: s\ntables: [nope.csv]\nfits: []\n" + outputs)
+                .find(":2 (tables): 'tables': no such file: nope.csv"),
             std::string::npos);
-  EXPECT_NE(message("tune.yaml", base + outputs + "tune: {fit: g, optics: t.csv, harvester: t.csv, cut_tables: [t.csv]}\n")
+  EXPECT_NE(message("tune.yaml",
+                    base + outputs +
+                        "tune: {fit: g, optics: t.csv, harvester: t.csv, cut_tables: [t.csv]}\n")
                 .find("no fit named 'g'"),
             std::string::npos);
-  EXPECT_NE(message("name.yaml", "study: Bad Name\n" + base.substr(9) + outputs).find("study name must match"),
+  EXPECT_NE(message("name.yaml", "study: Bad Name\n" + base.substr(9) + outputs)
+                .find("study name must match"),
             std::string::npos);
-  EXPECT_NE(message("loss.yaml", base + "    loss: l2\n" + outputs).find("loss must be none, huber or cauchy"),
+  EXPECT_NE(message("loss.yaml", base + "    loss: l2\n" + outputs)
+                .find("loss must be none, huber or cauchy"),
             std::string::npos);
-  EXPECT_NE(message("exp.yaml", base + "    experiments: [harvest]\n" + outputs).find("not a pierce experiment"),
+  EXPECT_NE(message("exp.yaml", base + "    experiments: [harvest]\n" + outputs)
+                .find("not a pierce experiment"),
             std::string::npos);
-  const Manifest kept = ReadManifest(WriteText(dir / "kept.yaml", base + "    sessions: [a, b]\n" + outputs));
+  const Manifest kept =
+      ReadManifest(WriteText(dir / "kept.yaml", base + "    sessions: [a, b]\n" + outputs));
   EXPECT_EQ(kept.fits[0].data.sessions, (std::vector<std::string>{"a", "b"}));
   const std::string ok = WriteText(dir / "ok.yaml", base + outputs);
   const Manifest m = ReadManifest(ok);

@@ -2,14 +2,14 @@
 // the glow's edge (it lights with the laser, not with the pierce) is flagged
 // while the automatic one is not, and a pierce one or two frames after
 // laser_on is flagged as a duration the video does not resolve.
-#include <gtest/gtest.h>
+#include "stemcut/video/checks.h"
 
 #include <gmock/gmock.h>
+#include <gtest/gtest.h>
 
 #include <filesystem>
 
 #include "stemcut/synth/trial_video.h"
-#include "stemcut/video/checks.h"
 #include "stemcut/video/features.h"
 #include "stemcut/video/timing.h"
 #include "test_util.h"
@@ -17,8 +17,8 @@
 namespace stemcut::video {
 namespace {
 
-using ::testing::HasSubstr;
 using stemcut::testing::ScratchDir;
+using ::testing::HasSubstr;
 
 std::vector<DataFlag> FlagsOf(const VideoTiming& t, DataCheck check) {
   std::vector<DataFlag> out;
@@ -56,7 +56,8 @@ TEST(VideoChecks, AnExitRegionThatLightsWithTheLaserIsFlagged) {
     EXPECT_EQ(flags.size(), lit ? 1u : 0u) << left;
     if (!lit) continue;
     ++flagged;
-    EXPECT_THAT(flags[0].Text(), HasSubstr("exit_lit_at_laser_on: video " + path + ": the exit region (given)"));
+    EXPECT_THAT(flags[0].Text(),
+                HasSubstr("exit_lit_at_laser_on: video " + path + ": the exit region (given)"));
   }
   EXPECT_GE(regions, 3);
   EXPECT_GE(flagged, 1);  // the region nearest the glow that still shows a pierce
@@ -74,7 +75,8 @@ TEST(VideoChecks, APierceTooSoonAfterLaserOnToResolveIsFlagged) {
     synth::TrialVideoOptions v;
     v.fps = 30.0;
     v.pierce_time_s = frames / v.fps;
-    const std::string path = (dir / ("pierce_" + std::to_string(static_cast<int>(frames)) + ".mp4")).string();
+    const std::string path =
+        (dir / ("pierce_" + std::to_string(static_cast<int>(frames)) + ".mp4")).string();
     synth::WriteTrialVideo(path, v);
     const VideoTiming t = TimeVideo(path, {});
     const auto& on = t.at(EventKind::kLaserOn).event;
@@ -83,7 +85,8 @@ TEST(VideoChecks, APierceTooSoonAfterLaserOnToResolveIsFlagged) {
     const auto flags = FlagsOf(t, DataCheck::kShortDuration);
     if (frames < 3) {
       ASSERT_EQ(flags.size(), 1u) << path;
-      EXPECT_THAT(flags[0].detail, HasSubstr("pierce " + std::to_string(pierce->frame - on->frame) + " frame"));
+      EXPECT_THAT(flags[0].detail,
+                  HasSubstr("pierce " + std::to_string(pierce->frame - on->frame) + " frame"));
     } else {
       EXPECT_TRUE(flags.empty()) << flags[0].Text();
     }

@@ -1,5 +1,7 @@
 // Reading videos: container timestamps (CFR, VFR with dropped frames, the last
 // frames an H.264 decoder flushes), and every kind of bad input.
+#include "stemcut/video/reader.h"
+
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
@@ -7,7 +9,6 @@
 #include <opencv2/core.hpp>
 
 #include "stemcut/video/features.h"
-#include "stemcut/video/reader.h"
 #include "stemcut/video/writer.h"
 #include "test_util.h"
 
@@ -19,7 +20,8 @@ using stemcut::testing::ScratchDir;
 using stemcut::testing::WriteText;
 
 // Writes frames (each a flat gray level equal to 10 × its index, capped) at `times`.
-std::string WriteVideo(const std::filesystem::path& path, VideoCodec codec, const std::vector<double>& times) {
+std::string WriteVideo(const std::filesystem::path& path, VideoCodec codec,
+                       const std::vector<double>& times) {
   WriterOptions o;
   o.codec = codec;
   o.width = 64;
@@ -27,7 +29,8 @@ std::string WriteVideo(const std::filesystem::path& path, VideoCodec codec, cons
   o.fps_nominal = 30;
   VideoWriter writer(path.string(), o);
   for (size_t i = 0; i < times.size(); ++i) {
-    writer.Write(cv::Mat(48, 64, CV_8UC3, cv::Scalar::all(std::min<double>(250, 10.0 * i))), times[i]);
+    writer.Write(cv::Mat(48, 64, CV_8UC3, cv::Scalar::all(std::min<double>(250, 10.0 * i))),
+                 times[i]);
   }
   writer.Close();
   return path.string();
@@ -73,9 +76,11 @@ TEST(VideoReader, VfrTimestampsComeFromTheContainerForEveryFrameIncludingTheFlus
 TEST(VideoReader, MjpegInMatroskaKeepsMillisecondTimestamps) {
   const auto dir = ScratchDir("reader_mkv");
   const std::vector<double> truth = VfrTimes();
-  const std::vector<double> decoded = DecodedTimes(WriteVideo(dir / "vfr.mkv", VideoCodec::kMjpeg, truth));
+  const std::vector<double> decoded =
+      DecodedTimes(WriteVideo(dir / "vfr.mkv", VideoCodec::kMjpeg, truth));
   ASSERT_EQ(decoded.size(), truth.size());
-  for (size_t i = 0; i < truth.size(); ++i) EXPECT_NEAR(decoded[i], truth[i], 0.0006) << "frame " << i;
+  for (size_t i = 0; i < truth.size(); ++i)
+    EXPECT_NEAR(decoded[i], truth[i], 0.0006) << "frame " << i;
 }
 
 TEST(VideoFeatures, GridHoldsTheCellMeansOfEveryFrame) {
@@ -96,7 +101,9 @@ TEST(FillUnknownTimestamps, InterpolatesBetweenKnownNeighboursAndExtrapolatesAtT
   EXPECT_DOUBLE_EQ(t[3], 0.15);
   EXPECT_DOUBLE_EQ(t[4], 0.2);
   std::vector<double> none = {0.0, 0.0};
-  EXPECT_NE(InputErrorMessage([&] { FillUnknownTimestamps("x.mp4", &none, {0, 0}); }).find("no frame has"),
+  EXPECT_NE(InputErrorMessage([&] {
+              FillUnknownTimestamps("x.mp4", &none, {0, 0});
+            }).find("no frame has"),
             std::string::npos);
 }
 
@@ -105,11 +112,13 @@ TEST(VideoReaderBadInput, EachCaseNamesTheFileAndSaysWhatIsWrong) {
   const std::string missing = (dir / "missing.mp4").string();
   EXPECT_EQ(InputErrorMessage([&] { VideoReader r(missing); }), missing + ": no such file");
   const std::string empty = WriteText(dir / "empty.mp4", "");
-  EXPECT_EQ(InputErrorMessage([&] { VideoReader r(empty); }), empty + ": empty file (0 bytes), not a video");
+  EXPECT_EQ(InputErrorMessage([&] { VideoReader r(empty); }),
+            empty + ": empty file (0 bytes), not a video");
   const std::string text = WriteText(dir / "notes.mp4", "trial_id,spot_diameter_mm\nA1,0.5\n");
   EXPECT_NE(InputErrorMessage([&] { VideoReader r(text); }).find(text + ": not a readable video"),
             std::string::npos);
-  EXPECT_NE(InputErrorMessage([&] { VideoReader r(dir.string()); }).find("is a directory"), std::string::npos);
+  EXPECT_NE(InputErrorMessage([&] { VideoReader r(dir.string()); }).find("is a directory"),
+            std::string::npos);
   // Truncated: the first 40% of a real file (its index is at the end, so it cannot be opened).
   const std::string whole = WriteVideo(dir / "whole.mp4", VideoCodec::kH264, VfrTimes());
   const std::string bytes = stemcut::testing::ReadText(whole);
@@ -118,7 +127,8 @@ TEST(VideoReaderBadInput, EachCaseNamesTheFileAndSaysWhatIsWrong) {
   // An audio-like container with no video stream: a Matroska file whose only
   // content is a header is "not a video" or "no decodable frames", never a crash.
   const std::string header_only = WriteText(dir / "header.mkv", bytes.substr(0, 64));
-  EXPECT_NE(InputErrorMessage([&] { ExtractFeatures(header_only); }).find(header_only + ": "), std::string::npos);
+  EXPECT_NE(InputErrorMessage([&] { ExtractFeatures(header_only); }).find(header_only + ": "),
+            std::string::npos);
 }
 
 TEST(VideoReaderBadInput, AVideoStreamWithNoFramesIsAnError) {
@@ -156,8 +166,9 @@ TEST(VideoReaderBadInput, TruncatedMatroskaDecodesWhatIsThereOrSaysSo) {
     ExtractFeatures(cut);
     ADD_FAILURE() << "a truncated file was timed";
   } catch (const InputError& e) {
-    EXPECT_THAT(e.what(), ::testing::HasSubstr("half.mkv: the file has " + std::to_string(bytes.size() / 2) +
-                                               " bytes but its header declares " + std::to_string(bytes.size())));
+    EXPECT_THAT(e.what(), ::testing::HasSubstr(
+                              "half.mkv: the file has " + std::to_string(bytes.size() / 2) +
+                              " bytes but its header declares " + std::to_string(bytes.size())));
     EXPECT_THAT(e.what(), ::testing::HasSubstr("truncated, or still being written"));
   }
   EXPECT_NO_THROW(ExtractFeatures(whole));

@@ -2,6 +2,8 @@
 // the synthetic generator (lossless, so the frames are exactly the scene),
 // timed from the capture rate or from a timestamps file, against the
 // generator's truth; and every way a sequence can be malformed.
+#include "stemcut/video/sequence.h"
+
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
@@ -11,20 +13,20 @@
 #include "stemcut/synth/trial_video.h"
 #include "stemcut/video/accuracy.h"
 #include "stemcut/video/batch.h"
-#include "stemcut/video/sequence.h"
 #include "test_util.h"
 
 namespace stemcut::video {
 namespace {
 
 namespace fs = std::filesystem;
-using ::testing::HasSubstr;
 using stemcut::testing::InputErrorMessage;
 using stemcut::testing::ScratchDir;
 using stemcut::testing::WriteText;
+using ::testing::HasSubstr;
 
 // Renders a sequence into dir/<name>/f_%05d.png and returns its directory.
-std::string Render(const fs::path& dir, const std::string& name, synth::TrialVideoOptions v, VideoTruth* truth) {
+std::string Render(const fs::path& dir, const std::string& name, synth::TrialVideoOptions v,
+                   VideoTruth* truth) {
   const std::string pattern = (dir / name / "f_%05d.png").string();
   *truth = synth::WriteTrialVideo(pattern, v);
   return (dir / name).string();
@@ -66,8 +68,9 @@ TEST(ImageSequence, A1000FpsPngSequenceIsTimedFromItsFrameRate) {
   EXPECT_EQ(by_pattern.pierce_time_s, t.pierce_time_s);
   EXPECT_EQ(TruthPathFor(frames), frames + "/truth.json");
   // Without a rate there is no time to give.
-  EXPECT_THAT(InputErrorMessage([&] { TimeVideo(frames, {}, {}); }),
-              HasSubstr("an image sequence holds no times: give its capture rate (--frame-rate FPS)"));
+  EXPECT_THAT(
+      InputErrorMessage([&] { TimeVideo(frames, {}, {}); }),
+      HasSubstr("an image sequence holds no times: give its capture rate (--frame-rate FPS)"));
 }
 
 TEST(ImageSequence, ATimestampsFileGivesEachFrameItsTimeAndWinsOverTheRate) {
@@ -94,7 +97,8 @@ TEST(ImageSequence, ATimestampsFileGivesEachFrameItsTimeAndWinsOverTheRate) {
   batch.cache_dir = (dir / "cache").string();
   ASSERT_TRUE(TimeVideos({frames}, batch)[0].timing);
   EXPECT_TRUE(TimeVideos({frames}, batch)[0].from_cache);
-  fs::copy_file(frames + "/f_00002.png", frames + "/f_00001.png", fs::copy_options::overwrite_existing);
+  fs::copy_file(frames + "/f_00002.png", frames + "/f_00001.png",
+                fs::copy_options::overwrite_existing);
   EXPECT_FALSE(TimeVideos({frames}, batch)[0].from_cache);
 }
 
@@ -118,19 +122,22 @@ TEST(ImageSequence, MalformedSequencesAreRefusedWithTheReason) {
   const std::string gap = copy("gap");
   fs::remove(gap + "/f_00007.png");
   EXPECT_THAT(InputErrorMessage([&] { FindImageSequence(gap); }),
-              HasSubstr("frame 7 is missing: the sequence jumps from " + gap + "/f_00006.png to " + gap +
-                        "/f_00008.png"));
+              HasSubstr("frame 7 is missing: the sequence jumps from " + gap + "/f_00006.png to " +
+                        gap + "/f_00008.png"));
   const std::string mixed = copy("mixed");
   fs::copy_file(mixed + "/f_00001.png", mixed + "/f_00031.tif");
-  EXPECT_THAT(InputErrorMessage([&] { FindImageSequence(mixed); }), HasSubstr("mixes image types (.png, .tif)"));
+  EXPECT_THAT(InputErrorMessage([&] { FindImageSequence(mixed); }),
+              HasSubstr("mixes image types (.png, .tif)"));
   const std::string two = copy("two");
   fs::copy_file(two + "/f_00001.png", two + "/g_00001.png");
-  EXPECT_THAT(InputErrorMessage([&] { FindImageSequence(two); }), HasSubstr("named in 2 different ways"));
+  EXPECT_THAT(InputErrorMessage([&] { FindImageSequence(two); }),
+              HasSubstr("named in 2 different ways"));
   // A pattern picks one of them out.
   EXPECT_EQ(FindImageSequence(two + "/f_%05d.png").files.size(), 30u);
   const fs::path empty = dir / "empty";
   fs::create_directories(empty);
-  EXPECT_THAT(InputErrorMessage([&] { FindImageSequence(empty.string()); }), HasSubstr("is a directory with no images in it"));
+  EXPECT_THAT(InputErrorMessage([&] { FindImageSequence(empty.string()); }),
+              HasSubstr("is a directory with no images in it"));
   EXPECT_THAT(InputErrorMessage([&] { FindImageSequence(frames + "/x_%03d.png"); }),
               HasSubstr("no frames match the pattern"));
   // Timestamps: one per frame, increasing, numbers.
@@ -147,7 +154,8 @@ TEST(ImageSequence, MalformedSequencesAreRefusedWithTheReason) {
               HasSubstr("timestamps.csv:3: expected a time in seconds, got 'abc'"));
   // A CSV with a frame column and absolute camera times is read relative.
   WriteText(fs::path(back) / "timestamps.csv", "frame,time_s\n1,100.5\n2,100.51\n");
-  EXPECT_EQ(ReadFrameTimestamps(back + "/timestamps.csv"), (std::vector<double>{0.0, 100.51 - 100.5}));
+  EXPECT_EQ(ReadFrameTimestamps(back + "/timestamps.csv"),
+            (std::vector<double>{0.0, 100.51 - 100.5}));
 }
 
 }  // namespace

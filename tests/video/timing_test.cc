@@ -1,15 +1,13 @@
 // Event timing on synthetic trial videos with known truth: the accuracy suite,
 // given regions, slow-motion scaling, the cache, shards and their merge, bad
 // input in a batch, review files and the timing config file.
+#include <fmt/format.h>
 #include <gtest/gtest.h>
-
 #include <unistd.h>
 
 #include <algorithm>
 #include <filesystem>
 #include <set>
-
-#include <fmt/format.h>
 
 #include "stemcut/core/atomic_file.h"
 #include "stemcut/synth/trial_video.h"
@@ -31,7 +29,8 @@ using stemcut::testing::WriteText;
 class SuiteTest : public ::testing::Test {
  protected:
   static const std::filesystem::path& Dir() {
-    static const std::filesystem::path dir = ScratchDir("timing_suite_" + std::to_string(::getpid()));
+    static const std::filesystem::path dir =
+        ScratchDir("timing_suite_" + std::to_string(::getpid()));
     return dir;
   }
   // Writes the suite entry `name` (once) and returns its path.
@@ -126,7 +125,8 @@ TEST_F(SuiteTest, AGivenRoiWinsAndARoiOutsideTheFrameIsAnError) {
   const VideoTiming given = TimeVideo(path, o);
   EXPECT_TRUE(given.roi_given[0]);
   EXPECT_EQ(given.rois[0]->ToString(), "150,66,24,24");
-  EXPECT_EQ(given.at(EventKind::kLaserOn).event->frame, automatic.at(EventKind::kLaserOn).event->frame);
+  EXPECT_EQ(given.at(EventKind::kLaserOn).event->frame,
+            automatic.at(EventKind::kLaserOn).event->frame);
   o.spot = Roi{370, 200, 40, 40};
   EXPECT_EQ(InputErrorMessage([&] { TimeVideo(path, o); }),
             path + ": ROI spot=370,200,40,40 lies outside the 384x216 frame");
@@ -173,8 +173,8 @@ TEST_F(SuiteTest, CacheSkipsUnchangedVideosAndMissesOnChangedSettingsOrContent) 
 TEST_F(SuiteTest, ShardsMergeIntoExactlyTheUnshardedDocument) {
   std::vector<std::string> some;
   for (const char* name : {"30cfr_h264_pierce.mp4", "30cfr_h264_cut.mp4", "30vfr_h264_pierce.mp4",
-                           "30cfr_mjpeg_pierce.mkv", "60cfr_h264_pierce.mp4", "30cfr_h264_nopierce.mp4",
-                           "30vfr_h264_cut.mp4"}) {
+                           "30cfr_mjpeg_pierce.mkv", "60cfr_h264_pierce.mp4",
+                           "30cfr_h264_nopierce.mp4", "30vfr_h264_cut.mp4"}) {
     some.push_back(Find(name));
   }
   BatchOptions whole;
@@ -195,13 +195,17 @@ TEST_F(SuiteTest, ShardsMergeIntoExactlyTheUnshardedDocument) {
   EXPECT_EQ(merged.at("shard"), all.at("shard"));  // null, as unsharded
   EXPECT_EQ(merged, all);
   // The same shard twice, or shards of other settings, are refused.
-  EXPECT_NE(InputErrorMessage([&] { MergeBatchJson({shards[0], shards[0]}, {"a", "b"}); }).find("already"),
+  EXPECT_NE(InputErrorMessage([&] {
+              MergeBatchJson({shards[0], shards[0]}, {"a", "b"});
+            }).find("already"),
             std::string::npos);
   BatchOptions other;
   other.timing.red_min = 40;
   other.shard = Shard{2, 3};
   const auto odd = BatchJson(TimeVideos(some, other), other);
-  EXPECT_NE(InputErrorMessage([&] { MergeBatchJson({shards[0], odd}, {"a", "b"}); }).find("settings differ"),
+  EXPECT_NE(InputErrorMessage([&] {
+              MergeBatchJson({shards[0], odd}, {"a", "b"});
+            }).find("settings differ"),
             std::string::npos);
   std::string error;
   Shard s;
@@ -238,7 +242,8 @@ TEST_F(SuiteTest, JsonRoundTripsAndReviewFilesAreDeterministic) {
   const auto a = ScratchDir("review_a"), b = ScratchDir("review_b");
   const ReviewFiles fa = WriteReview(t, a.string());
   const ReviewFiles fb = WriteReview(t, b.string());
-  for (auto [x, y] : {std::pair{fa.signals_svg, fb.signals_svg}, {fa.signals_png, fb.signals_png},
+  for (auto [x, y] : {std::pair{fa.signals_svg, fb.signals_svg},
+                      {fa.signals_png, fb.signals_png},
                       {fa.sheet_png, fb.sheet_png}}) {
     const std::string bytes = stemcut::testing::ReadText(x);
     EXPECT_GT(bytes.size(), 1000u) << x;
@@ -254,7 +259,8 @@ TEST_F(SuiteTest, JsonRoundTripsAndReviewFilesAreDeterministic) {
 TEST_F(SuiteTest, TheReviewPlotsPanelsShareOneTimeAxis) {
   const VideoTiming t = TimeVideo(Find("60vfr_h264_cut.mp4"), {});
   ASSERT_EQ(t.signals.size(), 3u);
-  const std::string svg = stemcut::testing::ReadText(WriteReview(t, ScratchDir("review_axis").string()).signals_svg);
+  const std::string svg =
+      stemcut::testing::ReadText(WriteReview(t, ScratchDir("review_axis").string()).signals_svg);
   // Okabe-Ito colours of the markers (review.cc) and of the signal.
   const std::pair<EventKind, const char*> colours[] = {{EventKind::kLaserOn, "#D55E00"},
                                                        {EventKind::kPierce, "#009E73"},
@@ -263,7 +269,7 @@ TEST_F(SuiteTest, TheReviewPlotsPanelsShareOneTimeAxis) {
   for (const auto& [kind, colour] : colours) {
     SCOPED_TRACE(ToString(kind));
     ASSERT_TRUE(t.at(kind).event);
-    std::set<long> column;       // to 0.01 px
+    std::set<long> column;        // to 0.01 px
     std::vector<double> bottoms;  // where each vertical segment starts
     for (const auto& line : stemcut::testing::Polylines(svg, colour)) {
       if (line.size() != 2 || line[0].first != line[1].first) continue;  // vertical segments only
@@ -273,16 +279,19 @@ TEST_F(SuiteTest, TheReviewPlotsPanelsShareOneTimeAxis) {
     ASSERT_EQ(column.size(), 1u) << "one column for the event in every panel";
     // It spans all three panels (the figure is 690 px tall, panels stacked).
     ASSERT_FALSE(bottoms.empty());
-    EXPECT_GT(*std::max_element(bottoms.begin(), bottoms.end()) - *std::min_element(bottoms.begin(), bottoms.end()),
+    EXPECT_GT(*std::max_element(bottoms.begin(), bottoms.end()) -
+                  *std::min_element(bottoms.begin(), bottoms.end()),
               300.0);
     columns.push_back(*column.begin() / 100.0);
   }
   EXPECT_TRUE(std::is_sorted(columns.begin(), columns.end()));
   // Pixels per second from laser_on to laser_off match the events' times:
   // one linear mapping from time to column.
-  const double on = t.at(EventKind::kLaserOn).event->time_s, pierce = t.at(EventKind::kPierce).event->time_s,
+  const double on = t.at(EventKind::kLaserOn).event->time_s,
+               pierce = t.at(EventKind::kPierce).event->time_s,
                off = t.at(EventKind::kLaserOff).event->time_s;
-  EXPECT_NEAR((columns[1] - columns[0]) / (pierce - on), (columns[2] - columns[0]) / (off - on), 0.5);
+  EXPECT_NEAR((columns[1] - columns[0]) / (pierce - on), (columns[2] - columns[0]) / (off - on),
+              0.5);
   std::set<long> first_points;
   for (const auto& line : stemcut::testing::Polylines(svg, "#0072B2")) {
     if (line.size() > 10) first_points.insert(std::lround(line.front().first * 100));
@@ -352,7 +361,8 @@ TEST_F(SuiteTest, AChangeInTheDetectorsOutputComesWithANewAlgorithmVersion) {
   const RecordedOutput& latest = kRecordedOutputs[std::size(kRecordedOutputs) - 1];
   EXPECT_EQ(latest.version, kTimingAlgorithmVersion) << "add a row for the new version";
   EXPECT_EQ(latest.digest, digest) << fmt::format(
-      "the detector's output on the standard suite changed (digest 0x{:x}): bump kTimingAlgorithmVersion "
+      "the detector's output on the standard suite changed (digest 0x{:x}): bump "
+      "kTimingAlgorithmVersion "
       "and add {{{}, 0x{:x}ull}} to kRecordedOutputs",
       digest, kTimingAlgorithmVersion + 1, digest);
   for (size_t i = 1; i < std::size(kRecordedOutputs); ++i) {
@@ -363,9 +373,10 @@ TEST_F(SuiteTest, AChangeInTheDetectorsOutputComesWithANewAlgorithmVersion) {
 
 TEST(TimingConfig, ReadsRoisSettingsAndVideosRelativeToTheFile) {
   const auto dir = ScratchDir("timing_config");
-  const std::string path = WriteText(dir / "session.yaml",
-                                     "timing:\n  roi: {spot: [10, 20, 30, 40], fruit: [1, 2, 3, 4]}\n"
-                                     "  capture_fps: 240\n  on_min_rise: 50\nvideos: [a.mp4, sub/b.mp4]\n");
+  const std::string path =
+      WriteText(dir / "session.yaml",
+                "timing:\n  roi: {spot: [10, 20, 30, 40], fruit: [1, 2, 3, 4]}\n"
+                "  capture_fps: 240\n  on_min_rise: 50\nvideos: [a.mp4, sub/b.mp4]\n");
   const TimingConfig c = ReadTimingConfig(path);
   EXPECT_EQ(c.timing.spot->ToString(), "10,20,30,40");
   EXPECT_FALSE(c.timing.exit);
@@ -376,14 +387,21 @@ TEST(TimingConfig, ReadsRoisSettingsAndVideosRelativeToTheFile) {
   EXPECT_EQ(c.videos[1], (dir / "sub/b.mp4").string());
   const std::string bad = WriteText(dir / "bad.yaml", "timing:\n  roi: {spot: [10, 20, 30]}\n");
   EXPECT_EQ(InputErrorMessage([&] { ReadTimingConfig(bad); }),
-            bad + ":2 (timing.roi.spot): expected [x, y, w, h] with x, y ≥ 0, w, h > 0 and x + w, y + h ≤ 100000 px "
-                  "for 'timing.roi.spot'");
+            bad +
+                ":2 (timing.roi.spot): expected [x, y, w, h] with x, y ≥ 0, w, h > 0 and x + w, y "
+                "+ h ≤ 100000 px "
+                "for 'timing.roi.spot'");
   // A region at INT_MAX would overflow x + w: refused as the command line's --roi is.
-  const std::string huge = WriteText(dir / "huge.yaml", "timing:\n  roi: {spot: [2147483647, 0, 2147483647, 5]}\n");
-  EXPECT_NE(InputErrorMessage([&] { ReadTimingConfig(huge); }).find(":2 (timing.roi.spot): expected [x, y, w, h]"),
+  const std::string huge =
+      WriteText(dir / "huge.yaml", "timing:\n  roi: {spot: [2147483647, 0, 2147483647, 5]}\n");
+  EXPECT_NE(InputErrorMessage([&] {
+              ReadTimingConfig(huge);
+            }).find(":2 (timing.roi.spot): expected [x, y, w, h]"),
             std::string::npos);
   const std::string unknown = WriteText(dir / "unknown.yaml", "timing:\n  treshold: 3\n");
-  EXPECT_NE(InputErrorMessage([&] { ReadTimingConfig(unknown); }).find(":2 (timing.treshold): unknown key"),
+  EXPECT_NE(InputErrorMessage([&] {
+              ReadTimingConfig(unknown);
+            }).find(":2 (timing.treshold): unknown key"),
             std::string::npos);
 }
 

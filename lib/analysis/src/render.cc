@@ -72,8 +72,8 @@ OutputTable TabulateTable(const TabulateResult& result) {
   }
   // The check of published rows against their own means: columns only when
   // a published summary row is there to fill them.
-  const bool any_published =
-      std::any_of(result.rows.begin(), result.rows.end(), [](const TabulateRow& row) { return row.published; });
+  const bool any_published = std::any_of(result.rows.begin(), result.rows.end(),
+                                         [](const TabulateRow& row) { return row.published; });
   for (Quantity q : kAllQuantities) {
     if (!IsDerived(q) || !any_published) continue;
     for (std::string_view s :
@@ -135,7 +135,8 @@ OutputTable SummaryAndTrialsTable(const TabulateResult& result) {
   const OutputTable summary = TabulateTable(result);
   OutputTable table;
   table.columns = {std::string(col::kLevel), std::string(col::kTrialId)};
-  table.columns.insert(table.columns.end(), summary.columns.begin(), summary.columns.end() - 1);  // notes last
+  table.columns.insert(table.columns.end(), summary.columns.begin(),
+                       summary.columns.end() - 1);  // notes last
   table.columns.push_back(std::string(col::kVideo));
   table.columns.push_back(std::string(col::kNotes));
   for (const auto& row : summary.rows) {
@@ -149,7 +150,8 @@ OutputTable SummaryAndTrialsTable(const TabulateResult& result) {
   // in its mean's), n 1, the summary-only cells empty.
   auto column = [&](std::string_view name) {
     const auto at = std::find(table.columns.begin(), table.columns.end(), name);
-    if (at == table.columns.end()) throw std::logic_error("SummaryAndTrialsTable: no column " + std::string(name));
+    if (at == table.columns.end())
+      throw std::logic_error("SummaryAndTrialsTable: no column " + std::string(name));
     return static_cast<size_t>(at - table.columns.begin());
   };
   const OutputTable trials = PerTrialTable(result);

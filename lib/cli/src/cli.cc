@@ -34,7 +34,8 @@ void PrintUsage(std::ostream& out) {
   for (const Command& c : kCommands) {
     out << "  " << c.name << std::string(width - c.name.size(), ' ') << c.summary << "\n";
   }
-  out << "\nExit codes: 0 success, 2 bad input or usage, 3 the controller refused or did not answer,\n"
+  out << "\nExit codes: 0 success, 2 bad input or usage, 3 the controller refused or did not "
+         "answer,\n"
          "1 internal failure.\n"
          "Results go to stdout (--format csv|json|md), messages to stderr.\n";
 }
@@ -54,7 +55,8 @@ int HelpMain(std::vector<std::string> args, Context& ctx) {
     return kExitOk;
   }
   if (args[0] == "--help" || args[0] == "-h") {
-    ctx.out << "usage: stemcut help [COMMAND]\n\nWith no command, lists the commands; with one, shows its "
+    ctx.out << "usage: stemcut help [COMMAND]\n\nWith no command, lists the commands; with one, "
+               "shows its "
                "options (the same as 'stemcut COMMAND --help').\n";
     return kExitOk;
   }

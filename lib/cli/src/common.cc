@@ -2,8 +2,8 @@
 
 #include <algorithm>
 #include <cstdlib>
-#include <filesystem>
 #include <exception>
+#include <filesystem>
 #include <ostream>
 
 #include "stemcut/core/atomic_file.h"
@@ -34,8 +34,8 @@ int ParseArgs(CLI::App& app, std::vector<std::string> args, Context& ctx) {
     }
     return kExitOk;
   } catch (const CLI::ParseError& e) {
-    ctx.err << "stemcut " << app.get_name() << ": error: " << Printable(e.what(), 1000) << " (see 'stemcut "
-            << app.get_name() << " --help')\n";
+    ctx.err << "stemcut " << app.get_name() << ": error: " << Printable(e.what(), 1000)
+            << " (see 'stemcut " << app.get_name() << " --help')\n";
     return kExitBadInput;
   }
   return -1;
@@ -47,7 +47,8 @@ CLI::Validator InputFile() {
         std::error_code ec;
         const auto status = std::filesystem::status(path, ec);
         if (ec || !std::filesystem::exists(status)) return Printable(path) + ": no such file";
-        if (std::filesystem::is_directory(status)) return Printable(path) + " is a directory, expected a file";
+        if (std::filesystem::is_directory(status))
+          return Printable(path) + " is a directory, expected a file";
         return {};
       },
       "FILE");

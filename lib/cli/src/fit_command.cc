@@ -3,10 +3,10 @@
 #include <ostream>
 
 #include "common.h"
-#include "stemcut/core/json_input.h"
 #include "stemcut/cli/commands.h"
-#include "stemcut/core/error.h"
 #include "stemcut/core/atomic_file.h"
+#include "stemcut/core/error.h"
+#include "stemcut/core/json_input.h"
 #include "stemcut/models/all_models.h"
 #include "stemcut/optimum/cp_report.h"
 #include "stemcut/trials/table_reader.h"
@@ -28,11 +28,13 @@ bool FitCommandOptions::Validate(std::string* error) const {
 namespace {
 
 // The C_p points of the tables, the readers' warnings on stderr.
-optimum::CpData ReadCpData(const std::vector<std::string>& files, const optimum::CpDataOptions& options,
-                           const char* command, Context& ctx) {
+optimum::CpData ReadCpData(const std::vector<std::string>& files,
+                           const optimum::CpDataOptions& options, const char* command,
+                           Context& ctx) {
   ReadReport report;
   const TrialSet set = ReadTrialTables(files, &report);
-  for (const auto& w : report.warnings) ctx.err << "stemcut " << command << ": warning: " << w << "\n";
+  for (const auto& w : report.warnings)
+    ctx.err << "stemcut " << command << ": warning: " << w << "\n";
   return optimum::CollectCpData(set, options);
 }
 
@@ -66,29 +68,35 @@ int RunFit(const FitCommandOptions& options, Context& ctx) {
 // --session. Finish() after parsing applies the ones held as text.
 class FitOptionBinding {
  public:
-  FitOptionBinding(CLI::App& app, optimum::CpFitOptions* fit, optimum::CpDataOptions* data) : fit_(fit), data_(data) {
+  FitOptionBinding(CLI::App& app, optimum::CpFitOptions* fit, optimum::CpDataOptions* data)
+      : fit_(fit), data_(data) {
     std::string references;
     for (const models::ModelInfo& m : models::ReferenceModels()) {
       references += (references.empty() ? "" : ", ") + std::string(m.name);
     }
     app.add_option("--model", fit->model,
                    "Model name (" + models::ModelNamesList() +
-                       ") or auto (all, ranked by AICc); the references without an optimum (" + references +
-                       ") are always fitted beside it");
+                       ") or auto (all, ranked by AICc); the references without an optimum (" +
+                       references + ") are always fitted beside it");
     app.add_option("--noise", noise_,
                    "Scatter model: additive (fit C_p) or multiplicative (fit ln C_p: timing noise "
                    "that is a fraction of the time)")
         ->check(CLI::IsMember({"additive", "multiplicative"}));
-    app.add_flag("--sandwich", fit->sandwich, "Standard errors from the sandwich (heteroscedasticity-robust) covariance");
-    app.add_option("--loss", loss_, "Loss: none, huber or cauchy")->check(CLI::IsMember({"none", "huber", "cauchy"}));
-    app.add_option("--loss-scale", fit->loss_scale,
-                   "Robust loss scale in residual units (C_p, or ln C_p with --noise multiplicative; 0 = "
-                   "automatic from the residual spread)");
-    app.add_flag("--joint", fit->joint, "Share D* and the shape across sessions, one C_p level per session");
+    app.add_flag("--sandwich", fit->sandwich,
+                 "Standard errors from the sandwich (heteroscedasticity-robust) covariance");
+    app.add_option("--loss", loss_, "Loss: none, huber or cauchy")
+        ->check(CLI::IsMember({"none", "huber", "cauchy"}));
+    app.add_option(
+        "--loss-scale", fit->loss_scale,
+        "Robust loss scale in residual units (C_p, or ln C_p with --noise multiplicative; 0 = "
+        "automatic from the residual spread)");
+    app.add_flag("--joint", fit->joint,
+                 "Share D* and the shape across sessions, one C_p level per session");
     app.add_option("--bootstrap", fit->bootstrap, "Bootstrap resamples (0 = none)");
     app.add_option("--seed", fit->seed, "Seed of the bootstrap's random stream");
     app.add_flag("--no-profile", no_profile_, "Skip the profile-likelihood intervals");
-    app.add_option("--experiment", experiments_, "Experiments to fit (default spot_coarse and spot_fine)")
+    app.add_option("--experiment", experiments_,
+                   "Experiments to fit (default spot_coarse and spot_fine)")
         ->check(CLI::IsMember({"spot_coarse", "spot_fine", "lateral_speed", "harvest"}));
     app.add_option("--session", data->sessions, "Sessions to fit (default all)");
   }
@@ -152,13 +160,18 @@ int RunPlan(const PlanCommandOptions& options, Context& ctx) {
     const optimum::CpData data = ReadCpData(options.files, options.data, "plan", ctx);
     const optimum::Plan plan = optimum::PlanNextTrials(data, options.fit, options.plan);
     OutputTable table;
-    table.columns = {"rank", "design", "spots_mm (trials)", "median_ci95_width_mm", "vs_now", "refits_quoting"};
+    table.columns = {"rank",   "design",        "spots_mm (trials)", "median_ci95_width_mm",
+                     "vs_now", "refits_quoting"};
     int rank = 0;
     for (const optimum::PlannedDesign& d : plan.designs) {
       std::string spots;
-      for (const auto& [spot, count] : d.spots) spots += fmt::format("{}{:.3g} ({})", spots.empty() ? "" : ", ", spot, count);
-      table.AddRow({static_cast<long long>(++rank), d.name, spots, d.median_width_mm ? Cell(*d.median_width_mm) : Cell(),
-                    d.median_width_mm && plan.current_width_mm ? Cell(*d.median_width_mm / *plan.current_width_mm) : Cell(),
+      for (const auto& [spot, count] : d.spots)
+        spots += fmt::format("{}{:.3g} ({})", spots.empty() ? "" : ", ", spot, count);
+      table.AddRow({static_cast<long long>(++rank), d.name, spots,
+                    d.median_width_mm ? Cell(*d.median_width_mm) : Cell(),
+                    d.median_width_mm && plan.current_width_mm
+                        ? Cell(*d.median_width_mm / *plan.current_width_mm)
+                        : Cell(),
                     d.quoted_share});
     }
     std::string content;
@@ -169,7 +182,8 @@ int RunPlan(const PlanCommandOptions& options, Context& ctx) {
       j["model"] = plan.model;
       j["d_star_mm"] = plan.d_star_mm;
       j["relative_scatter"] = plan.relative_scatter;
-      j["current_ci95_width_mm"] = plan.current_width_mm ? nlohmann::json(*plan.current_width_mm) : nlohmann::json(nullptr);
+      j["current_ci95_width_mm"] =
+          plan.current_width_mm ? nlohmann::json(*plan.current_width_mm) : nlohmann::json(nullptr);
       j["trials"] = plan.trials;
       j["simulations"] = plan.simulations;
       j["session"] = plan.session;
@@ -177,19 +191,25 @@ int RunPlan(const PlanCommandOptions& options, Context& ctx) {
       content = DumpJson(j) + "\n";
     } else {
       content = fmt::format(
-          "Next {} trials (session {}), each design simulated {} times from the {} fit (D* = {:.4g} mm, trial "
+          "Next {} trials (session {}), each design simulated {} times from the {} fit (D* = "
+          "{:.4g} mm, trial "
           "scatter {:.3g} in ln C_p) and refitted; quoted D* interval now {}:\n\n",
-          plan.trials, plan.session, plan.simulations, plan.model, plan.d_star_mm, plan.relative_scatter,
-          plan.current_width_mm ? fmt::format("{:.4g} mm wide", *plan.current_width_mm) : std::string("not quoted"));
+          plan.trials, plan.session, plan.simulations, plan.model, plan.d_star_mm,
+          plan.relative_scatter,
+          plan.current_width_mm ? fmt::format("{:.4g} mm wide", *plan.current_width_mm)
+                                : std::string("not quoted"));
       content += ToMarkdown(table, 4) + "\n";
       if (!plan.designs.empty() && plan.designs.front().median_width_mm) {
-        content += fmt::format("Plan: {}: the quoted 95% interval of D* is expected to narrow to {:.4g} mm.\n",
-                               plan.designs.front().name, *plan.designs.front().median_width_mm);
+        content += fmt::format(
+            "Plan: {}: the quoted 95% interval of D* is expected to narrow to {:.4g} mm.\n",
+            plan.designs.front().name, *plan.designs.front().median_width_mm);
       }
     }
     if (!options.template_csv.empty() && !plan.designs.empty()) {
-      WriteFileAtomic(options.template_csv, optimum::PlanTemplateCsv(plan.designs.front(), plan.session));
-      ctx.err << "stemcut plan: wrote the trial template " << options.template_csv << " (fill in stem_diameter_mm "
+      WriteFileAtomic(options.template_csv,
+                      optimum::PlanTemplateCsv(plan.designs.front(), plan.session));
+      ctx.err << "stemcut plan: wrote the trial template " << options.template_csv
+              << " (fill in stem_diameter_mm "
               << "and pierce_time_s)\n";
     }
     Emit(content, options.output, ctx);
@@ -200,25 +220,31 @@ int RunPlan(const PlanCommandOptions& options, Context& ctx) {
 int PlanMain(std::vector<std::string> args, Context& ctx) {
   PlanCommandOptions options;
   CLI::App app(
-      "Where to test next: the spot diameters and trial counts that narrow the quoted D* interval most, "
+      "Where to test next: the spot diameters and trial counts that narrow the quoted D* interval "
+      "most, "
       "found by simulating the next trials from the current fit and refitting.",
       "plan");
-  app.add_option("FILE", options.files, "Per-trial (preferred) or summary tables, as for `stemcut fit`")
+  app.add_option("FILE", options.files,
+                 "Per-trial (preferred) or summary tables, as for `stemcut fit`")
       ->required()
       ->check(InputFile());
   FitOptionBinding binding(app, &options.fit, &options.data);
   app.add_option("--spots", options.plan.candidate_spots_mm,
-                 "Spot diameters the optics can make, mm, comma separated (default: the tested ones and the "
+                 "Spot diameters the optics can make, mm, comma separated (default: the tested "
+                 "ones and the "
                  "midpoints between them)")
       ->delimiter(',');
   app.add_option("--trials", options.plan.trials, "New trials to place")->default_val(10);
-  app.add_option("--simulations", options.plan.simulations, "Simulated studies per design")->default_val(40);
+  app.add_option("--simulations", options.plan.simulations, "Simulated studies per design")
+      ->default_val(40);
   app.add_option("--plan-seed", options.plan.seed, "Seed of the simulated trials")->default_val(1);
-  app.add_option("--for-session", options.plan.session, "Session the new trials belong to (default the first)");
+  app.add_option("--for-session", options.plan.session,
+                 "Session the new trials belong to (default the first)");
   app.add_option("--template", options.template_csv,
                  "Write the best design as a per-trial CSV template to fill in (atomically)");
   AddFormatOption(app, &options.format, {OutputFormat::kText, OutputFormat::kJson});
-  app.add_option("-o,--output", options.output, "Write to this file (atomically) instead of stdout");
+  app.add_option("-o,--output", options.output,
+                 "Write to this file (atomically) instead of stdout");
   if (int rc = ParseArgs(app, std::move(args), ctx); rc >= 0) return rc;
   binding.Finish();
   return RunPlan(options, ctx);

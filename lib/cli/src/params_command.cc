@@ -1,7 +1,8 @@
+#include "stemcut/cli/params_command.h"
+
 #include <ostream>
 
 #include "common.h"
-#include "stemcut/cli/params_command.h"
 #include "stemcut/paramio/param_files.h"
 
 namespace stemcut::cli {
@@ -13,9 +14,10 @@ int RunParams(const ParamsCommandOptions& options, Context& ctx) {
     if (options.action == "check") {
       ctx.out << options.file << ": ok (" << paramio::ToString(form) << ", schema version "
               << params::kSchemaVersion << ")"
-              << (set.values_confirmed ? ""
-                                       : "; values_confirmed is 0: tuned from placeholder inputs, so stemcut "
-                                         "push refuses it without --allow-unconfirmed")
+              << (set.values_confirmed
+                      ? ""
+                      : "; values_confirmed is 0: tuned from placeholder inputs, so stemcut "
+                        "push refuses it without --allow-unconfirmed")
               << "\n";
       return kExitOk;
     }

@@ -27,13 +27,18 @@ int RunRun(const RunCommandOptions& options, Context& ctx) {
     }
     for (const auto& f : result.flags) ctx.err << "stemcut run: flag: " << f.Text() << "\n";
     for (const auto& x : result.manifest.exclusions) {
-      ctx.err << "stemcut run: excluded " << (x.trial.empty() ? "video " + x.video : "trial " + x.trial) << ": "
-              << x.reason << "\n";
+      ctx.err << "stemcut run: excluded "
+              << (x.trial.empty() ? "video " + x.video : "trial " + x.trial) << ": " << x.reason
+              << "\n";
     }
-    ctx.err << fmt::format("stemcut run: study '{}': {} files written under {} and {}\n", manifest.study,
-                           result.written.size(),
-                           (std::filesystem::path(manifest.dir) / result.manifest.fits_dir).lexically_normal().string(),
-                           (std::filesystem::path(manifest.dir) / result.manifest.reports_dir).lexically_normal().string());
+    ctx.err << fmt::format("stemcut run: study '{}': {} files written under {} and {}\n",
+                           manifest.study, result.written.size(),
+                           (std::filesystem::path(manifest.dir) / result.manifest.fits_dir)
+                               .lexically_normal()
+                               .string(),
+                           (std::filesystem::path(manifest.dir) / result.manifest.reports_dir)
+                               .lexically_normal()
+                               .string());
     return kExitOk;
   });
 }
@@ -43,18 +48,22 @@ int RunMain(std::vector<std::string> args, Context& ctx) {
   bool no_cache = false;
   options.run.cache_dir = DefaultCacheDir();
   CLI::App app(
-      "Run a study from its manifest: time the videos, join the times to the tables, tabulate, analyse "
+      "Run a study from its manifest: time the videos, join the times to the tables, tabulate, "
+      "analyse "
       "lateral speed, fit, tune, export and write the report.",
       "run");
-  CLI::Option* manifest =
-      app.add_option("manifest", options.manifest, "Study manifest (YAML); default: the shipped paper study");
-  app.add_option("--fits-dir", options.run.fits_dir, "Write fits here instead of the manifest's outputs.fits");
+  CLI::Option* manifest = app.add_option("manifest", options.manifest,
+                                         "Study manifest (YAML); default: the shipped paper study");
+  app.add_option("--fits-dir", options.run.fits_dir,
+                 "Write fits here instead of the manifest's outputs.fits");
   app.add_option("--reports-dir", options.run.reports_dir,
                  "Write the report here instead of the manifest's outputs.reports");
   app.add_option("-j,--jobs", options.run.jobs, "Videos timed at once");
-  app.add_flag("--strict", options.run.strict,
-               "Stop at the first stage that raises a data flag (a doubtful video or an outlying trial)");
-  app.add_option("--cache", options.run.cache_dir, "Video timing cache (default ~/.cache/stemcut/time)");
+  app.add_flag(
+      "--strict", options.run.strict,
+      "Stop at the first stage that raises a data flag (a doubtful video or an outlying trial)");
+  app.add_option("--cache", options.run.cache_dir,
+                 "Video timing cache (default ~/.cache/stemcut/time)");
   app.add_flag("--no-cache", no_cache, "Neither read nor write the timing cache");
   if (int rc = ParseArgs(app, std::move(args), ctx); rc >= 0) return rc;
   if (no_cache) options.run.cache_dir.clear();

@@ -5,10 +5,10 @@
 #include <ostream>
 
 #include "common.h"
-#include "stemcut/core/json_input.h"
 #include "stemcut/cli/commands.h"
 #include "stemcut/core/atomic_file.h"
 #include "stemcut/core/error.h"
+#include "stemcut/core/json_input.h"
 
 namespace stemcut::cli {
 
@@ -55,12 +55,15 @@ int RunSynthVideo(const SynthVideoCommandOptions& options, Context& ctx) {
 int SynthSceneMain(std::vector<std::string> args, Context& ctx);  // localize_command.cc
 
 int SynthMain(std::vector<std::string> args, Context& ctx) {
-  if (!args.empty() && args[0] == "scene") return SynthSceneMain({args.begin() + 1, args.end()}, ctx);
+  if (!args.empty() && args[0] == "scene")
+    return SynthSceneMain({args.begin() + 1, args.end()}, ctx);
   SynthStudyCommandOptions options;
   std::string experiment = ToString(options.study.experiment);
   CLI::App app("Generate synthetic, seeded trial data with a known ground truth.", "synth");
   app.require_subcommand(1);
-  app.add_subcommand("scene", "Two-camera RGB-D strawberry scene with known fruit (see 'stemcut synth scene --help')");
+  app.add_subcommand(
+      "scene",
+      "Two-camera RGB-D strawberry scene with known fruit (see 'stemcut synth scene --help')");
   CLI::App* study = app.add_subcommand(
       "study",
       "Per-trial study from a ground-truth C_p(D) curve (10 trials per setting by default)");
@@ -98,11 +101,13 @@ int SynthMain(std::vector<std::string> args, Context& ctx) {
   double pierce = *v.pierce_time_s, cut = 0.0;
   CLI::App* vid = app.add_subcommand(
       "video", "Trial video with known event times, and its truth file <video>.truth.json");
-  vid->add_option("output", video_options.output,
-                  "Video to write (.mp4, .mkv or .avi), or an image sequence as a pattern such as "
-                  "frames/f_%05d.png (PNG frames, a timestamps.csv when --vfr, truth.json beside them)");
-  vid->add_option("--suite", video_options.suite_dir,
-                  "Write the standard suite (every case the timing must handle) into this directory");
+  vid->add_option(
+      "output", video_options.output,
+      "Video to write (.mp4, .mkv or .avi), or an image sequence as a pattern such as "
+      "frames/f_%05d.png (PNG frames, a timestamps.csv when --vfr, truth.json beside them)");
+  vid->add_option(
+      "--suite", video_options.suite_dir,
+      "Write the standard suite (every case the timing must handle) into this directory");
   vid->add_option("--size", size, "Frame size WxH, pixels (default 384x216)");
   vid->add_option("--fps", v.fps, "Nominal frame rate");
   vid->add_option("--duration", v.duration_s, "Length, s");

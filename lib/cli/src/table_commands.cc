@@ -2,12 +2,12 @@
 #include <ostream>
 
 #include "common.h"
-#include "stemcut/core/json_input.h"
 #include "stemcut/analysis/render.h"
 #include "stemcut/analysis/tabulate.h"
 #include "stemcut/cli/commands.h"
 #include "stemcut/core/data_checks.h"
 #include "stemcut/core/error.h"
+#include "stemcut/core/json_input.h"
 #include "stemcut/optimum/cp_data.h"
 #include "stemcut/trials/table_reader.h"
 
@@ -53,7 +53,8 @@ int RunTabulate(const TabulateOptions& options, Context& ctx) {
       case OutputFormat::kJson: {
         nlohmann::json j = TabulateJson(result, options.per_trial);
         nlohmann::json flags = nlohmann::json::array();
-        for (const DataFlag& f : data_flags) flags.push_back({{"check", f.key()}, {"item", f.item}, {"detail", f.detail}});
+        for (const DataFlag& f : data_flags)
+          flags.push_back({{"check", f.key()}, {"item", f.item}, {"detail", f.detail}});
         j["data_flags"] = flags;
         content = DumpJson(j) + "\n";
         break;
@@ -83,10 +84,11 @@ int TabulateMain(std::vector<std::string> args, Context& ctx) {
       ->check(InputFile());
   AddFormatOption(app, &options.format,
                   {OutputFormat::kCsv, OutputFormat::kJson, OutputFormat::kMd});
-  app.add_flag("--per-trial", options.per_trial,
-               "Add every trial with its derived quantities to the summary: json under \"trials\", md as a "
-               "Trials table, csv as rows after the settings' with a first column level (setting or trial; "
-               "read back, a level table gives its trials)");
+  app.add_flag(
+      "--per-trial", options.per_trial,
+      "Add every trial with its derived quantities to the summary: json under \"trials\", md as a "
+      "Trials table, csv as rows after the settings' with a first column level (setting or trial; "
+      "read back, a level table gives its trials)");
   app.add_option("-o,--output", options.output,
                  "Write to this file (atomically) instead of stdout");
   if (int rc = ParseArgs(app, std::move(args), ctx); rc >= 0) return rc;

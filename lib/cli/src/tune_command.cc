@@ -2,10 +2,10 @@
 #include <ostream>
 
 #include "common.h"
-#include "stemcut/core/json_input.h"
 #include "stemcut/cli/commands.h"
 #include "stemcut/core/atomic_file.h"
 #include "stemcut/core/error.h"
+#include "stemcut/core/json_input.h"
 #include "stemcut/core/sha256.h"
 #include "stemcut/paramio/param_files.h"
 #include "stemcut/tune/tune.h"
@@ -62,8 +62,8 @@ int RunExport(const ExportCommandOptions& options, Context& ctx) {
   return Guarded("export", ctx, [&] {
     const params::ParamSet set = tune::ParamsFromTuneJson(options.tuned);
     const std::filesystem::path dir(options.out_dir);
-    const size_t bytes = paramio::WriteParamFiles(set, options.out_dir,
-                                               std::filesystem::path(options.tuned).filename().string());
+    const size_t bytes = paramio::WriteParamFiles(
+        set, options.out_dir, std::filesystem::path(options.tuned).filename().string());
     ctx.err << "stemcut export: wrote " << (dir / "params.bin").string() << " (" << bytes
             << " bytes), params.json and params.h\n";
     return kExitOk;

@@ -21,18 +21,25 @@ const char* ToString(State state) {
 
 const char* ToString(Command command) {
   switch (command) {
-    case Command::kNone: return "none";
-    case Command::kHome: return "home";
-    case Command::kStart: return "start";
-    case Command::kStop: return "stop";
-    case Command::kReset: return "reset";
+    case Command::kNone:
+      return "none";
+    case Command::kHome:
+      return "home";
+    case Command::kStart:
+      return "start";
+    case Command::kStop:
+      return "stop";
+    case Command::kReset:
+      return "reset";
   }
   return "unknown";
 }
 
 namespace {
 
-uint32_t OnTimeLimitMs(const params::ParamSet& p) { return static_cast<uint32_t>(p.laser_on_time_limit_s * 1000.0f); }
+uint32_t OnTimeLimitMs(const params::ParamSet& p) {
+  return static_cast<uint32_t>(p.laser_on_time_limit_s * 1000.0f);
+}
 
 }  // namespace
 
@@ -40,8 +47,9 @@ uint32_t TrapperSettleMs(const params::ParamSet& p) {
   float travel = p.trapper_closed_deg - p.trapper_open_deg;
   if (travel < 0.0f) travel = -travel;
   if (!(travel <= 360.0f)) travel = 360.0f;  // NaN or beyond the servo: the longest wait
-  const uint32_t ms = static_cast<uint32_t>(1000.0f * travel / config::kTrapperMinSpeedDegS + 0.999f) +
-                      config::kTrapperSettleMarginMs;
+  const uint32_t ms =
+      static_cast<uint32_t>(1000.0f * travel / config::kTrapperMinSpeedDegS + 0.999f) +
+      config::kTrapperSettleMarginMs;
   return ms > config::kTrapperSettleMs ? ms : config::kTrapperSettleMs;
 }
 
@@ -81,13 +89,16 @@ Reply Controller::SetParams(const params::ParamSet& params) {
 }
 
 bool TargetInTravel(const Target& t, const params::ParamSet& params) {
-  auto inside = [](float v, int axis) { return v >= 0.0f && v <= config::kGantryTravelMm[axis]; };  // NaN fails
+  auto inside = [](float v, int axis) {
+    return v >= 0.0f && v <= config::kGantryTravelMm[axis];
+  };  // NaN fails
   return inside(t.x_mm, 0) && inside(t.y_mm, 1) && inside(t.y_mm - config::kRetractMm, 1) &&
-         inside(t.z_bottom_mm - params.approach_below_mm, 2) && inside(t.z_top_mm + params.approach_above_mm, 2) &&
-         t.z_top_mm >= t.z_bottom_mm;
+         inside(t.z_bottom_mm - params.approach_below_mm, 2) &&
+         inside(t.z_top_mm + params.approach_above_mm, 2) && t.z_top_mm >= t.z_bottom_mm;
 }
 
-Reply Controller::LoadTargets(uint32_t total, uint32_t index, const Target* targets, uint32_t count) {
+Reply Controller::LoadTargets(uint32_t total, uint32_t index, const Target* targets,
+                              uint32_t count) {
   if (InCycle()) return Reply::kBusy;
   if (total > config::kMaxTargets) return Reply::kTooManyTargets;
   if (index > total || count > total - index) return Reply::kBadLength;
@@ -124,7 +135,8 @@ Reply Controller::Apply(Command command, uint32_t now, bool interlock_ok) {
       laser_on_ = false;
       return Reply::kOk;
     case Command::kHome:
-      if (!(status_.state == State::kIdle || (status_.state == State::kAlarm && status_.alarm == Alarm::kNotHomed))) {
+      if (!(status_.state == State::kIdle ||
+            (status_.state == State::kAlarm && status_.alarm == Alarm::kNotHomed))) {
         return Reply::kNotNow;
       }
       if (!interlock_ok) return Reply::kInterlockOpen;
@@ -144,7 +156,8 @@ Reply Controller::Apply(Command command, uint32_t now, bool interlock_ok) {
 }
 
 void Controller::Enter(State s, uint32_t now) {
-  if (status_.state == State::kCut && s != State::kCut) status_.last_on_time_ms = now - laser_since_;
+  if (status_.state == State::kCut && s != State::kCut)
+    status_.last_on_time_ms = now - laser_since_;
   status_.state = s;
   entered_ = now;
   if (s == State::kHoming || s == State::kRehome) StartLensHoming(now);
@@ -191,7 +204,8 @@ void Controller::EmitMove(Outputs* out) {
     // The first fruit's move, the overlap, or a next approach height not
     // below the gantry go straight to the target.
     if (move_phase_ == kMoveUndecided) {
-      const bool straight = !have_position_ || options_.descend_while_traversing || z_low >= commanded_[2];
+      const bool straight =
+          !have_position_ || options_.descend_while_traversing || z_low >= commanded_[2];
       move_phase_ = straight ? kTraversing : kDescending;
     }
     if (move_phase_ == kDescending) {
@@ -336,8 +350,9 @@ Outputs Controller::Tick(const Inputs& in) {
   // The last gate, whatever the state logic above decided. A broken beam
   // holds the laser off without ending the cut (it may be a glitch, see
   // the debounce); anything else that fails here ends it.
-  const bool may_fire = laser_on_ && status_.state == State::kCut && trapper_settled_closed() && in.interlock_ok &&
-                        status_.alarm == Alarm::kNone && now - laser_since_ < on_time_limit_ms_;
+  const bool may_fire = laser_on_ && status_.state == State::kCut && trapper_settled_closed() &&
+                        in.interlock_ok && status_.alarm == Alarm::kNone &&
+                        now - laser_since_ < on_time_limit_ms_;
   if (!may_fire) laser_on_ = false;
   out.laser_on = may_fire && !AnyBeam(in);
   out.trapper_deg = trapper_closed_ ? params_.trapper_closed_deg : params_.trapper_open_deg;

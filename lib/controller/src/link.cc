@@ -67,8 +67,10 @@ size_t EncodeFrame(const Message& m, uint8_t* out) {
 
 FrameDecoder::Result FrameDecoder::Feed(uint8_t byte, Message* message, Reply* error) {
   if (byte != 0) {
-    if (size_ < sizeof buffer_) buffer_[size_++] = byte;
-    else overflow_ = true;
+    if (size_ < sizeof buffer_)
+      buffer_[size_++] = byte;
+    else
+      overflow_ = true;
     return Result::kNone;
   }
   const size_t size = size_;
@@ -108,17 +110,23 @@ namespace {
 
 Command CommandOf(MessageType t) {
   switch (t) {
-    case MessageType::kHome: return Command::kHome;
-    case MessageType::kStart: return Command::kStart;
-    case MessageType::kStop: return Command::kStop;
-    case MessageType::kReset: return Command::kReset;
-    default: return Command::kNone;
+    case MessageType::kHome:
+      return Command::kHome;
+    case MessageType::kStart:
+      return Command::kStart;
+    case MessageType::kStop:
+      return Command::kStop;
+    case MessageType::kReset:
+      return Command::kReset;
+    default:
+      return Command::kNone;
   }
 }
 
 }  // namespace
 
-Message HandleMessage(const Message& m, Controller& controller, Flash& flash, LinkContext* context) {
+Message HandleMessage(const Message& m, Controller& controller, Flash& flash,
+                      LinkContext* context) {
   Message r;
   r.seq = m.seq;
   r.length = 1;
@@ -136,7 +144,8 @@ Message HandleMessage(const Message& m, Controller& controller, Flash& flash, Li
   const MessageType type = static_cast<MessageType>(m.type);
   // After a stop in this tick, nothing that changes the machine is taken
   // until the next tick: only questions (ping, status, read params) are answered.
-  const bool changes = type != MessageType::kPing && type != MessageType::kStatus && type != MessageType::kReadParams;
+  const bool changes = type != MessageType::kPing && type != MessageType::kStatus &&
+                       type != MessageType::kReadParams;
   if (context->stop_taken && changes && type != MessageType::kStop) {
     r.body[0] = static_cast<uint8_t>(Reply::kStopTakesPrecedence);
     return r;
@@ -154,7 +163,8 @@ Message HandleMessage(const Message& m, Controller& controller, Flash& flash, Li
       break;
     case MessageType::kReadParams: {
       size_t written = 0;
-      if (!empty) code = Reply::kBadLength;
+      if (!empty)
+        code = Reply::kBadLength;
       else if (!params::Encode(controller.params(), r.body + 1, kMaxBody - 1, &written).ok()) {
         code = Reply::kParamsRejected;
       } else {
@@ -174,14 +184,17 @@ Message HandleMessage(const Message& m, Controller& controller, Flash& flash, Li
         r.body[3] = why.rule;
         r.length = 4;
       } else if (code == Reply::kOk) {
-        if (!SaveParams(flash, set)) code = Reply::kStoreFailed;
-        else code = controller.SetParams(set);  // cannot refuse now: CheckParams said yes
+        if (!SaveParams(flash, set))
+          code = Reply::kStoreFailed;
+        else
+          code = controller.SetParams(set);  // cannot refuse now: CheckParams said yes
       }
       break;
     }
     case MessageType::kLoadTargets: {
       const size_t n = m.length >= kTargetsHeader ? m.body[2] : 0;
-      if (m.length < kTargetsHeader || m.length != kTargetsHeader + kTargetBytes * n || n > kMaxTargetsPerFrame) {
+      if (m.length < kTargetsHeader || m.length != kTargetsHeader + kTargetBytes * n ||
+          n > kMaxTargetsPerFrame) {
         code = Reply::kBadLength;
         break;
       }
@@ -203,8 +216,10 @@ Message HandleMessage(const Message& m, Controller& controller, Flash& flash, Li
     case MessageType::kStop:
     case MessageType::kReset: {
       const Command command = CommandOf(type);
-      if (!empty) code = Reply::kBadLength;
-      else code = controller.Apply(command, context->now_ms, context->interlock_ok);
+      if (!empty)
+        code = Reply::kBadLength;
+      else
+        code = controller.Apply(command, context->now_ms, context->interlock_ok);
       if (command == Command::kStop && code == Reply::kOk) context->stop_taken = true;
       break;
     }
@@ -221,7 +236,8 @@ Message HandleMessage(const Message& m, Controller& controller, Flash& flash, Li
       r.body[5] = static_cast<uint8_t>(s.harvested);
       params::PutU32(r.body + 6, s.last_on_time_ms);
       r.body[10] = s.params_fault ? 1 : 0;
-      params::PutU32(r.body + 11, context->now_ms);  // uptime: a host sees a reset as time going back
+      params::PutU32(r.body + 11,
+                     context->now_ms);  // uptime: a host sees a reset as time going back
       r.length = 15;
       break;
     }

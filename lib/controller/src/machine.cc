@@ -22,7 +22,8 @@ void TxRing::Pop(size_t n) {
   count_ -= n;
 }
 
-Machine::Machine(Hal& hal, const Options& options) : hal_(hal), controller_(params::Defaults(), options) {}
+Machine::Machine(Hal& hal, const Options& options)
+    : hal_(hal), controller_(params::Defaults(), options) {}
 
 void Machine::Boot() {
   hal_.SetLaser(false);
@@ -62,7 +63,8 @@ void Machine::TakePanelCommands(const Inputs& in, LinkContext* link) {
     link->stop_taken = true;
     panel_dropped_ += static_cast<uint32_t>(panel_count_);
   } else {
-    for (size_t i = 0; i < panel_count_; ++i) controller_.Apply(panel_[i], in.now_ms, in.interlock_ok);
+    for (size_t i = 0; i < panel_count_; ++i)
+      controller_.Apply(panel_[i], in.now_ms, in.interlock_ok);
   }
   panel_stop_ = false;
   panel_count_ = 0;
@@ -118,7 +120,8 @@ void Machine::Step() {
   TakePanelCommands(in, &link);
   ServeLink(&link);
   last_ = controller_.Tick(in);
-  hal_.SetLaser(last_.laser_on);  // first: a laser-off decision reaches the pin before anything else
+  hal_.SetLaser(
+      last_.laser_on);  // first: a laser-off decision reaches the pin before anything else
   hal_.SetServoAngle(last_.trapper_deg);
   hal_.SetLensStepRate(static_cast<int32_t>(last_.lens_speed_mm_s * config::kLensStepsPerMm));
   if (last_.gantry_move) hal_.MoveGantry(last_.gantry_target);

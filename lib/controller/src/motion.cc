@@ -4,7 +4,8 @@
 
 namespace stemcut::controller {
 
-void StepToward(const AxisLimits& limits, float target_mm, float dt_s, float* position_mm, float* velocity_mm_s) {
+void StepToward(const AxisLimits& limits, float target_mm, float dt_s, float* position_mm,
+                float* velocity_mm_s) {
   const float distance = target_mm - *position_mm;
   const float stop_speed = std::sqrt(2.0f * limits.max_accel_mm_s2 * std::fabs(distance));
   float wanted = stop_speed < limits.max_speed_mm_s ? stop_speed : limits.max_speed_mm_s;

@@ -11,7 +11,9 @@ using params::GetU32;
 using params::PutU16;
 using params::PutU32;
 
-bool Newer(uint32_t a, uint32_t b) { return static_cast<int32_t>(a - b) > 0; }
+bool Newer(uint32_t a, uint32_t b) {
+  return static_cast<int32_t>(a - b) > 0;
+}
 
 struct Slot {
   bool valid = false;
@@ -29,7 +31,8 @@ Slot ReadSlot(Flash& flash, size_t offset) {
   if (!flash.Read(offset + kStoreHeaderSize, record + kStoreHeaderSize, length + 4)) return slot;
   const uint32_t crc = params::Crc32(record, kStoreHeaderSize + length);
   if (crc != GetU32(record + kStoreHeaderSize + length)) return slot;
-  if (params::Decode(record + kStoreHeaderSize, length, &slot.set).status != params::Status::kOk) return slot;
+  if (params::Decode(record + kStoreHeaderSize, length, &slot.set).status != params::Status::kOk)
+    return slot;
   slot.sequence = GetU32(record + 8);
   slot.valid = true;
   return slot;
@@ -65,7 +68,8 @@ bool SaveParams(Flash& flash, const params::ParamSet& set) {
   if (flash.size() < 2 * sector || sector < kStoreRecordMax) return false;
   uint8_t record[kStoreRecordMax];
   size_t length = 0;
-  if (params::Encode(set, record + kStoreHeaderSize, params::kMaxBlobSize, &length).status != params::Status::kOk) {
+  if (params::Encode(set, record + kStoreHeaderSize, params::kMaxBlobSize, &length).status !=
+      params::Status::kOk) {
     return false;
   }
   const Slot a = ReadSlot(flash, 0), b = ReadSlot(flash, sector);

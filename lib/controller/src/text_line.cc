@@ -24,8 +24,9 @@ TextLine& TextLine::U32(uint32_t value) {
 TextLine& TextLine::Ms(uint32_t ms) {
   U32(ms / 1000).Text(".");
   const uint32_t frac = ms % 1000;
-  const char text[4] = {static_cast<char>('0' + frac / 100), static_cast<char>('0' + frac / 10 % 10),
-                        static_cast<char>('0' + frac % 10), '\0'};
+  const char text[4] = {static_cast<char>('0' + frac / 100),
+                        static_cast<char>('0' + frac / 10 % 10), static_cast<char>('0' + frac % 10),
+                        '\0'};
   return Text(text);
 }
 

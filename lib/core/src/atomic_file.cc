@@ -7,9 +7,9 @@
 #include <cerrno>
 #include <cstring>
 #include <fstream>
-#include <vector>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include "stemcut/core/error.h"
 
@@ -22,15 +22,17 @@ std::string ErrnoText() {
 
 }  // namespace
 
-void ReadFileInChunks(const std::string& path, const std::function<void(std::string_view)>& consume) {
+void ReadFileInChunks(const std::string& path,
+                      const std::function<void(std::string_view)>& consume) {
   std::error_code ec;
   if (std::filesystem::is_directory(path, ec)) {
     throw InputError({path, 0, 0, ""}, "is a directory, expected a file");
   }
   std::ifstream in(path, std::ios::binary);
   if (!in) {
-    throw InputError({path, 0, 0, ""}, std::filesystem::exists(path, ec) ? "cannot open file for reading: permission denied"
-                                                                         : "no such file");
+    throw InputError({path, 0, 0, ""}, std::filesystem::exists(path, ec)
+                                           ? "cannot open file for reading: permission denied"
+                                           : "no such file");
   }
   std::vector<char> chunk(1 << 20);
   while (in) {
@@ -45,7 +47,8 @@ namespace {
 struct TooLarge {};
 
 std::string Size(size_t bytes) {
-  return bytes >= (size_t{1} << 20) ? std::to_string(bytes >> 20) + " MiB" : std::to_string(bytes) + " bytes";
+  return bytes >= (size_t{1} << 20) ? std::to_string(bytes >> 20) + " MiB"
+                                    : std::to_string(bytes) + " bytes";
 }
 
 }  // namespace
@@ -56,7 +59,8 @@ std::string ReadFile(const std::string& path, size_t max_bytes) {
   if (!ec && std::filesystem::is_regular_file(status)) {
     const auto size = std::filesystem::file_size(path, ec);
     if (!ec && size > max_bytes) {
-      throw InputError({path, 0, 0, ""}, "is " + Size(static_cast<size_t>(size)) + ", more than the " + Size(max_bytes) +
+      throw InputError({path, 0, 0, ""}, "is " + Size(static_cast<size_t>(size)) +
+                                             ", more than the " + Size(max_bytes) +
                                              " stemcut reads as one input");
     }
   }
@@ -67,7 +71,8 @@ std::string ReadFile(const std::string& path, size_t max_bytes) {
       content.append(bytes);
     });
   } catch (const TooLarge&) {
-    throw InputError({path, 0, 0, ""}, "holds more than the " + Size(max_bytes) + " stemcut reads as one input");
+    throw InputError({path, 0, 0, ""},
+                     "holds more than the " + Size(max_bytes) + " stemcut reads as one input");
   }
   return content;
 }

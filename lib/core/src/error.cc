@@ -17,9 +17,9 @@ std::string SourceLocation::ToString() const {
 // Messages are one line of valid UTF-8 whatever they quote: file names and
 // values from the input are shown with their control bytes escaped.
 InputError::InputError(SourceLocation where, const std::string& message)
-    : std::runtime_error(Printable(where.ToString().empty() ? message
-                                                             : fmt::format("{}: {}", where.ToString(), message),
-                                   1000)),
+    : std::runtime_error(Printable(
+          where.ToString().empty() ? message : fmt::format("{}: {}", where.ToString(), message),
+          1000)),
       where_(std::move(where)),
       message_(Printable(message, 1000)) {}
 

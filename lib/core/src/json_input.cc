@@ -25,20 +25,30 @@ std::pair<int, int> LineColumn(std::string_view text, size_t offset) {
   return {line, column};
 }
 
-std::string Dotted(const std::string& where, const char* key) { return where.empty() ? key : where + "." + key; }
+std::string Dotted(const std::string& where, const char* key) {
+  return where.empty() ? key : where + "." + key;
+}
 
 }  // namespace
 
 std::string JsonKindName(const nlohmann::json& value) {
   switch (value.type()) {
-    case nlohmann::json::value_t::null: return "null";
-    case nlohmann::json::value_t::object: return "an object";
-    case nlohmann::json::value_t::array: return "a list";
-    case nlohmann::json::value_t::string: return "a string";
-    case nlohmann::json::value_t::boolean: return "true or false";
-    case nlohmann::json::value_t::binary: return "binary data";
-    case nlohmann::json::value_t::discarded: return "nothing";
-    default: return "a number";
+    case nlohmann::json::value_t::null:
+      return "null";
+    case nlohmann::json::value_t::object:
+      return "an object";
+    case nlohmann::json::value_t::array:
+      return "a list";
+    case nlohmann::json::value_t::string:
+      return "a string";
+    case nlohmann::json::value_t::boolean:
+      return "true or false";
+    case nlohmann::json::value_t::binary:
+      return "binary data";
+    case nlohmann::json::value_t::discarded:
+      return "nothing";
+    default:
+      return "a number";
   }
 }
 
@@ -65,40 +75,52 @@ nlohmann::json ParseJson(std::string_view raw, const std::string& path) {
     const auto [line, column] = LineColumn(text, e.byte > 0 ? e.byte - 1 : 0);
     std::string what = e.what();
     const size_t colon = what.rfind(": ");
-    throw InputError({path, line, column, ""}, "not valid JSON: " + (colon == std::string::npos ? what : what.substr(colon + 2)));
+    throw InputError(
+        {path, line, column, ""},
+        "not valid JSON: " + (colon == std::string::npos ? what : what.substr(colon + 2)));
   } catch (const nlohmann::json::out_of_range& e) {
-    throw InputError(InFile(path), std::string("a number is beyond what a double holds (") + e.what() + ")");
+    throw InputError(InFile(path),
+                     std::string("a number is beyond what a double holds (") + e.what() + ")");
   } catch (const nlohmann::json::exception& e) {
     throw InputError(InFile(path), std::string("not valid JSON: ") + e.what());
   }
-  if (!duplicate.empty()) throw InputError(InFile(path), "the key '" + duplicate + "' is given twice in one object");
+  if (!duplicate.empty())
+    throw InputError(InFile(path), "the key '" + duplicate + "' is given twice in one object");
   return j;
 }
 
-nlohmann::json ReadJsonFile(const std::string& path, size_t max_bytes) { return ParseJson(ReadFile(path, max_bytes), path); }
+nlohmann::json ReadJsonFile(const std::string& path, size_t max_bytes) {
+  return ParseJson(ReadFile(path, max_bytes), path);
+}
 
-const nlohmann::json& JsonMember(const std::string& path, const nlohmann::json& object, const std::string& where,
-                                 const char* key) {
+const nlohmann::json& JsonMember(const std::string& path, const nlohmann::json& object,
+                                 const std::string& where, const char* key) {
   if (!object.is_object()) {
-    throw InputError(InFile(path), (where.empty() ? std::string("the document") : "'" + where + "'") +
-                                       " must be an object, got " + JsonKindName(object));
+    throw InputError(InFile(path),
+                     (where.empty() ? std::string("the document") : "'" + where + "'") +
+                         " must be an object, got " + JsonKindName(object));
   }
   const auto it = object.find(key);
-  if (it == object.end()) throw InputError(InFile(path), "missing key '" + Dotted(where, key) + "'");
+  if (it == object.end())
+    throw InputError(InFile(path), "missing key '" + Dotted(where, key) + "'");
   return *it;
 }
 
-double JsonNumber(const std::string& path, const nlohmann::json& object, const std::string& where, const char* key) {
+double JsonNumber(const std::string& path, const nlohmann::json& object, const std::string& where,
+                  const char* key) {
   const nlohmann::json& v = JsonMember(path, object, where, key);
   if (!v.is_number()) {
-    throw InputError(InFile(path), "'" + Dotted(where, key) + "' must be a number, got " + JsonKindName(v));
+    throw InputError(InFile(path),
+                     "'" + Dotted(where, key) + "' must be a number, got " + JsonKindName(v));
   }
   const double x = v.get<double>();
-  if (!std::isfinite(x)) throw InputError(InFile(path), "'" + Dotted(where, key) + "' must be finite");
+  if (!std::isfinite(x))
+    throw InputError(InFile(path), "'" + Dotted(where, key) + "' must be finite");
   return x;
 }
 
-int64_t JsonInteger(const std::string& path, const nlohmann::json& object, const std::string& where, const char* key) {
+int64_t JsonInteger(const std::string& path, const nlohmann::json& object, const std::string& where,
+                    const char* key) {
   const nlohmann::json& v = JsonMember(path, object, where, key);
   if (!v.is_number_integer()) {
     throw InputError(InFile(path), "'" + Dotted(where, key) + "' must be a whole number, got " +
@@ -110,19 +132,22 @@ int64_t JsonInteger(const std::string& path, const nlohmann::json& object, const
   return v.get<int64_t>();
 }
 
-std::string JsonString(const std::string& path, const nlohmann::json& object, const std::string& where,
-                       const char* key) {
+std::string JsonString(const std::string& path, const nlohmann::json& object,
+                       const std::string& where, const char* key) {
   const nlohmann::json& v = JsonMember(path, object, where, key);
   if (!v.is_string()) {
-    throw InputError(InFile(path), "'" + Dotted(where, key) + "' must be a string, got " + JsonKindName(v));
+    throw InputError(InFile(path),
+                     "'" + Dotted(where, key) + "' must be a string, got " + JsonKindName(v));
   }
   return v.get<std::string>();
 }
 
-bool JsonBool(const std::string& path, const nlohmann::json& object, const std::string& where, const char* key) {
+bool JsonBool(const std::string& path, const nlohmann::json& object, const std::string& where,
+              const char* key) {
   const nlohmann::json& v = JsonMember(path, object, where, key);
   if (!v.is_boolean()) {
-    throw InputError(InFile(path), "'" + Dotted(where, key) + "' must be true or false, got " + JsonKindName(v));
+    throw InputError(InFile(path),
+                     "'" + Dotted(where, key) + "' must be true or false, got " + JsonKindName(v));
   }
   return v.get<bool>();
 }

@@ -3,8 +3,8 @@
 #include <cmath>
 #include <stdexcept>
 
-#include "stemcut/core/enum_names.h"
 #include "stemcut/core/csv.h"
+#include "stemcut/core/enum_names.h"
 #include "stemcut/core/number.h"
 
 namespace stemcut {
@@ -51,7 +51,9 @@ const char* ToString(OutputFormat format) {
 }
 
 bool FromString(std::string_view name, OutputFormat* format) {
-  return FromStringIn<OutputFormat>({OutputFormat::kCsv, OutputFormat::kJson, OutputFormat::kMd, OutputFormat::kText}, name, format);
+  return FromStringIn<OutputFormat>(
+      {OutputFormat::kCsv, OutputFormat::kJson, OutputFormat::kMd, OutputFormat::kText}, name,
+      format);
 }
 
 void OutputTable::AddRow(std::vector<Cell> cells) {
@@ -59,7 +61,8 @@ void OutputTable::AddRow(std::vector<Cell> cells) {
   // cell (CSV empty, JSON null), never as "nan" or "inf". The producer says
   // why in a reason column or a warning.
   for (Cell& cell : cells) {
-    if (const double* v = std::get_if<double>(&cell); v && !std::isfinite(*v)) cell = std::monostate{};
+    if (const double* v = std::get_if<double>(&cell); v && !std::isfinite(*v))
+      cell = std::monostate{};
   }
   if (cells.size() != columns.size()) {
     throw std::logic_error("OutputTable::AddRow: " + std::to_string(cells.size()) + " cells for " +
@@ -152,11 +155,20 @@ std::string HtmlEscape(std::string_view text) {
   out.reserve(text.size());
   for (char ch : text) {
     switch (ch) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      default: out += ch;
+      case '&':
+        out += "&amp;";
+        break;
+      case '<':
+        out += "&lt;";
+        break;
+      case '>':
+        out += "&gt;";
+        break;
+      case '"':
+        out += "&quot;";
+        break;
+      default:
+        out += ch;
     }
   }
   return out;
@@ -169,7 +181,8 @@ std::string ToHtml(const OutputTable& table, int significant) {
   for (const auto& row : table.rows) {
     out += "<tr>";
     for (const auto& cell : row) {
-      const bool number = std::holds_alternative<double>(cell) || std::holds_alternative<long long>(cell);
+      const bool number =
+          std::holds_alternative<double>(cell) || std::holds_alternative<long long>(cell);
       out += number ? "<td class=\"num\">" : "<td>";
       out += HtmlEscape(CellText(cell, significant)) + "</td>";
     }

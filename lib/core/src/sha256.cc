@@ -22,9 +22,11 @@ Sha256Digest Sha256(std::string_view bytes) {
 Sha256Digest Sha256File(const std::string& path) {
   // Streamed: a video need not fit in memory to be hashed.
   std::unique_ptr<EVP_MD_CTX, decltype(&EVP_MD_CTX_free)> ctx(EVP_MD_CTX_new(), &EVP_MD_CTX_free);
-  if (!ctx || EVP_DigestInit_ex(ctx.get(), EVP_sha256(), nullptr) != 1) throw std::runtime_error("SHA-256 failed");
+  if (!ctx || EVP_DigestInit_ex(ctx.get(), EVP_sha256(), nullptr) != 1)
+    throw std::runtime_error("SHA-256 failed");
   ReadFileInChunks(path, [&](std::string_view bytes) {
-    if (EVP_DigestUpdate(ctx.get(), bytes.data(), bytes.size()) != 1) throw std::runtime_error("SHA-256 failed");
+    if (EVP_DigestUpdate(ctx.get(), bytes.data(), bytes.size()) != 1)
+      throw std::runtime_error("SHA-256 failed");
   });
   Sha256Digest digest{};
   unsigned int size = 0;

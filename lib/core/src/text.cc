@@ -29,8 +29,9 @@ size_t SequenceLength(std::string_view text, size_t i) {
     if ((b & 0xC0u) != 0x80u) return 0;
     cp = (cp << 6) | (b & 0x3Fu);
   }
-  if ((n == 3 && cp < 0x800) || (n == 4 && (cp < 0x10000 || cp > 0x10FFFF))) return 0;  // overlong, too large
-  if (cp >= 0xD800 && cp <= 0xDFFF) return 0;                                             // surrogates
+  if ((n == 3 && cp < 0x800) || (n == 4 && (cp < 0x10000 || cp > 0x10FFFF)))
+    return 0;                                  // overlong, too large
+  if (cp >= 0xD800 && cp <= 0xDFFF) return 0;  // surrogates
   return n;
 }
 
@@ -74,7 +75,8 @@ std::string Printable(std::string_view text, size_t max_chars) {
   for (size_t i = 0; i < utf8.size(); ++i) {
     if (out.size() >= max_chars) {
       // Do not cut inside a UTF-8 sequence.
-      while (!out.empty() && (static_cast<unsigned char>(out.back()) & 0xC0u) == 0x80u) out.pop_back();
+      while (!out.empty() && (static_cast<unsigned char>(out.back()) & 0xC0u) == 0x80u)
+        out.pop_back();
       if (!out.empty() && static_cast<unsigned char>(out.back()) >= 0xC0u) out.pop_back();
       out += "...";
       break;
@@ -92,7 +94,8 @@ std::string Printable(std::string_view text, size_t max_chars) {
 }
 
 std::string Base64(std::string_view bytes) {
-  static constexpr char kAlphabet[] = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  static constexpr char kAlphabet[] =
+      "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
   std::string out;
   out.reserve((bytes.size() + 2) / 3 * 4);
   for (size_t i = 0; i < bytes.size(); i += 3) {

@@ -33,12 +33,18 @@ std::string ExperimentNamesList() {
 
 std::string_view Label(Quantity q) {
   switch (q) {
-    case Quantity::kStemDiameter: return "φ_s (mm)";
-    case Quantity::kPierceTime: return "t_p (s)";
-    case Quantity::kCutTime: return "t_c (s)";
-    case Quantity::kPierceVelocity: return "v_p (mm/s)";
-    case Quantity::kPierceConstant: return "C_p (mm²/s)";
-    case Quantity::kCutVelocity: return "v_c (mm/s)";
+    case Quantity::kStemDiameter:
+      return "φ_s (mm)";
+    case Quantity::kPierceTime:
+      return "t_p (s)";
+    case Quantity::kCutTime:
+      return "t_c (s)";
+    case Quantity::kPierceVelocity:
+      return "v_p (mm/s)";
+    case Quantity::kPierceConstant:
+      return "C_p (mm²/s)";
+    case Quantity::kCutVelocity:
+      return "v_c (mm/s)";
   }
   return "?";
 }

@@ -14,18 +14,24 @@ namespace {
 
 std::string KindName(const YAML::Node& node) {
   switch (node.Type()) {
-    case YAML::NodeType::Map: return "a mapping";
-    case YAML::NodeType::Sequence: return "a list";
-    case YAML::NodeType::Scalar: return "'" + node.Scalar() + "'";
-    case YAML::NodeType::Null: return "nothing";
-    default: return "an undefined value";
+    case YAML::NodeType::Map:
+      return "a mapping";
+    case YAML::NodeType::Sequence:
+      return "a list";
+    case YAML::NodeType::Scalar:
+      return "'" + node.Scalar() + "'";
+    case YAML::NodeType::Null:
+      return "nothing";
+    default:
+      return "an undefined value";
   }
 }
 
 // Every mapping in the tree: keys are plain scalars, none twice.
 void CheckTree(const std::string& path, const YAML::Node& node, const std::string& where) {
   if (node.IsSequence()) {
-    for (size_t i = 0; i < node.size(); ++i) CheckTree(path, node[i], where + "[" + std::to_string(i) + "]");
+    for (size_t i = 0; i < node.size(); ++i)
+      CheckTree(path, node[i], where + "[" + std::to_string(i) + "]");
     return;
   }
   if (!node.IsMap()) return;
@@ -34,14 +40,16 @@ void CheckTree(const std::string& path, const YAML::Node& node, const std::strin
     const YAML::Node& key = item.first;
     if (!key.IsScalar()) {
       const YAML::Mark m = key.Mark();
-      throw InputError({path, m.line + 1, m.column + 1, where}, "a key must be a plain name, not " + KindName(key));
+      throw InputError({path, m.line + 1, m.column + 1, where},
+                       "a key must be a plain name, not " + KindName(key));
     }
     const std::string name = key.Scalar();
     const std::string dotted = where.empty() ? name : where + "." + name;
     const auto [at, fresh] = seen.emplace(name, key.Mark().line + 1);
     if (!fresh) {
       throw InputError({path, key.Mark().line + 1, key.Mark().column + 1, dotted},
-                       "duplicate key '" + dotted + "' (first given at line " + std::to_string(at->second) + ")");
+                       "duplicate key '" + dotted + "' (first given at line " +
+                           std::to_string(at->second) + ")");
     }
     CheckTree(path, item.second, dotted);
   }
@@ -100,10 +108,13 @@ class DocumentProbe : public YAML::EventHandler {
   void OnDocumentEnd() override {}
   void OnNull(const YAML::Mark&, YAML::anchor_t) override {}
   void OnAlias(const YAML::Mark&, YAML::anchor_t) override {}
-  void OnScalar(const YAML::Mark&, const std::string&, YAML::anchor_t, const std::string&) override {}
-  void OnSequenceStart(const YAML::Mark&, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {}
+  void OnScalar(const YAML::Mark&, const std::string&, YAML::anchor_t,
+                const std::string&) override {}
+  void OnSequenceStart(const YAML::Mark&, const std::string&, YAML::anchor_t,
+                       YAML::EmitterStyle::value) override {}
   void OnSequenceEnd() override {}
-  void OnMapStart(const YAML::Mark&, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {}
+  void OnMapStart(const YAML::Mark&, const std::string&, YAML::anchor_t,
+                  YAML::EmitterStyle::value) override {}
   void OnMapEnd() override {}
 };
 
@@ -120,18 +131,22 @@ YAML::Node LoadYamlMap(const std::string& path) {
     std::istringstream in(text);
     YAML::Parser parser(in);
     DocumentProbe first, second;
-    if (!parser.HandleNextDocument(first)) throw InputError(InFile(path), "is empty; expected a YAML mapping of keys");
+    if (!parser.HandleNextDocument(first))
+      throw InputError(InFile(path), "is empty; expected a YAML mapping of keys");
     if (parser.HandleNextDocument(second)) {
       throw InputError({path, second.start.line + 1, 0, ""},
-                       "holds more than one YAML document ('---', or content after the end of the first); expected one");
+                       "holds more than one YAML document ('---', or content after the end of the "
+                       "first); expected one");
     }
     root = YAML::Load(text);
   } catch (const YAML::ParserException& e) {
     throw InputError({path, e.mark.line + 1, e.mark.column + 1, ""}, "YAML syntax error: " + e.msg);
   } catch (const YAML::Exception& e) {
-    throw InputError({path, e.mark.line + 1, e.mark.column + 1, ""}, "cannot read as YAML: " + e.msg);
+    throw InputError({path, e.mark.line + 1, e.mark.column + 1, ""},
+                     "cannot read as YAML: " + e.msg);
   }
-  if (!root.IsMap()) throw InputError(InFile(path), "expected a YAML mapping of keys, got " + KindName(root));
+  if (!root.IsMap())
+    throw InputError(InFile(path), "expected a YAML mapping of keys, got " + KindName(root));
   CheckTree(path, root, "");
   return root;
 }
@@ -139,9 +154,11 @@ YAML::Node LoadYamlMap(const std::string& path) {
 void CheckYamlKeys(const std::string& path, const YAML::Node& map, const std::string& prefix,
                    const std::set<std::string>& known) {
   if (!map.IsMap()) {
-    const std::string name = prefix.empty() ? "the file" : "'" + prefix.substr(0, prefix.size() - 1) + "'";
-    throw InputError(YamlWhere(path, map, prefix.empty() ? "" : prefix.substr(0, prefix.size() - 1)),
-                     "expected a mapping of keys for " + name + ", got " + KindName(map));
+    const std::string name =
+        prefix.empty() ? "the file" : "'" + prefix.substr(0, prefix.size() - 1) + "'";
+    throw InputError(
+        YamlWhere(path, map, prefix.empty() ? "" : prefix.substr(0, prefix.size() - 1)),
+        "expected a mapping of keys for " + name + ", got " + KindName(map));
   }
   for (const auto& item : map) {
     const std::string key = item.first.as<std::string>();
@@ -153,11 +170,11 @@ void CheckYamlKeys(const std::string& path, const YAML::Node& map, const std::st
   }
 }
 
-const YAML::Node& RequireYamlSequence(const std::string& path, const YAML::Node& node, const std::string& key,
-                                      const char* of) {
+const YAML::Node& RequireYamlSequence(const std::string& path, const YAML::Node& node,
+                                      const std::string& key, const char* of) {
   if (!node.IsSequence()) {
-    throw InputError(YamlWhere(path, node, key), "expected a list of " + std::string(of) + " for '" + key + "', got " +
-                                                     KindName(node));
+    throw InputError(YamlWhere(path, node, key), "expected a list of " + std::string(of) +
+                                                     " for '" + key + "', got " + KindName(node));
   }
   return node;
 }

@@ -24,7 +24,8 @@ bool LinkOptions::Validate(std::string* error) const {
   return true;
 }
 
-LinkClient::LinkClient(Transport& transport, const LinkOptions& options) : transport_(transport), options_(options) {}
+LinkClient::LinkClient(Transport& transport, const LinkOptions& options)
+    : transport_(transport), options_(options) {}
 
 Reply LinkClient::Request(MessageType type, const std::vector<uint8_t>& body) {
   if (body.size() > controller::kMaxBody) throw DeviceError("request body too long for one frame");
@@ -42,14 +43,18 @@ Reply LinkClient::Request(MessageType type, const std::vector<uint8_t>& body) {
     transport_.Write(frame, controller::EncodeFrame(m, frame));
     const auto deadline = Clock::now() + std::chrono::milliseconds(options_.timeout_ms);
     for (;;) {
-      const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - Clock::now()).count();
+      const auto left =
+          std::chrono::duration_cast<std::chrono::milliseconds>(deadline - Clock::now()).count();
       if (left <= 0) break;
       const int byte = transport_.Read(static_cast<int>(left));
       if (byte < 0) break;
       Message r;
       controller::Reply error;
-      if (decoder_.Feed(static_cast<uint8_t>(byte), &r, &error) != controller::FrameDecoder::Result::kMessage) continue;
-      const bool ours = (r.type == (0x80 | m.type) || r.type == controller::kErrorReply) && r.seq == m.seq;
+      if (decoder_.Feed(static_cast<uint8_t>(byte), &r, &error) !=
+          controller::FrameDecoder::Result::kMessage)
+        continue;
+      const bool ours =
+          (r.type == (0x80 | m.type) || r.type == controller::kErrorReply) && r.seq == m.seq;
       if (!ours || r.length < 1) continue;
       Reply reply;
       reply.code = static_cast<controller::Reply>(r.body[0]);
@@ -57,29 +62,35 @@ Reply LinkClient::Request(MessageType type, const std::vector<uint8_t>& body) {
       return reply;
     }
   }
-  throw DeviceError(transport_.name() + ": no reply to command 0x" + ToHex(&m.type, 1) + " after " + std::to_string(options_.attempts) + " attempts of " +
-                    std::to_string(options_.timeout_ms) + " ms (is the controller connected and powered?)");
+  throw DeviceError(transport_.name() + ": no reply to command 0x" + ToHex(&m.type, 1) + " after " +
+                    std::to_string(options_.attempts) + " attempts of " +
+                    std::to_string(options_.timeout_ms) +
+                    " ms (is the controller connected and powered?)");
 }
 
 namespace {
 
 void ExpectOk(const Reply& r, const char* what) {
   if (r.code != controller::Reply::kOk) {
-    throw DeviceError(std::string(what) + ": the controller replied " + std::to_string(static_cast<int>(r.code)) +
-                      " (" + controller::ToString(r.code) + ")");
+    throw DeviceError(std::string(what) + ": the controller replied " +
+                      std::to_string(static_cast<int>(r.code)) + " (" +
+                      controller::ToString(r.code) + ")");
   }
 }
 
 }  // namespace
 
 std::string DescribeRefusal(const Reply& reply) {
-  std::string text = "reply " + std::to_string(static_cast<int>(reply.code)) + " (" + controller::ToString(reply.code) + ")";
+  std::string text = "reply " + std::to_string(static_cast<int>(reply.code)) + " (" +
+                     controller::ToString(reply.code) + ")";
   if (reply.code == controller::Reply::kParamsRejected && reply.body.size() >= 3) {
     const auto status = static_cast<params::Status>(reply.body[0]);
     text += std::string(": ") + params::ToString(status);
-    if (reply.body[1] < params::FieldCount()) text += std::string(", field ") + params::Fields()[reply.body[1]].name;
+    if (reply.body[1] < params::FieldCount())
+      text += std::string(", field ") + params::Fields()[reply.body[1]].name;
     if (reply.body[2] != params::kNoIndex) {
-      text += std::string(", rule \"") + params::ToString(static_cast<params::Rule>(reply.body[2])) + "\"";
+      text += std::string(", rule \"") +
+              params::ToString(static_cast<params::Rule>(reply.body[2])) + "\"";
     }
   }
   return text;
@@ -97,7 +108,8 @@ DeviceInfo LinkClient::Ping() {
   if (info.protocol_version != controller::kProtocolVersion) {
     throw DeviceError(transport_.name() + ": the controller speaks link protocol " +
                       std::to_string(info.protocol_version) + ", this stemcut speaks " +
-                      std::to_string(controller::kProtocolVersion) + " (update the firmware or stemcut)");
+                      std::to_string(controller::kProtocolVersion) +
+                      " (update the firmware or stemcut)");
   }
   return info;
 }
@@ -110,7 +122,8 @@ Reply LinkClient::LoadTargets(const std::vector<controller::Target>& targets) {
     const size_t n = std::min(controller::kMaxTargetsPerFrame, targets.size() - index);
     std::vector<uint8_t> body = {total, static_cast<uint8_t>(index), static_cast<uint8_t>(n)};
     for (size_t i = index; i < index + n; ++i) {
-      for (float v : {targets[i].x_mm, targets[i].y_mm, targets[i].z_bottom_mm, targets[i].z_top_mm}) {
+      for (float v :
+           {targets[i].x_mm, targets[i].y_mm, targets[i].z_bottom_mm, targets[i].z_top_mm}) {
         uint32_t bits;
         std::memcpy(&bits, &v, 4);
         body.resize(body.size() + 4);
@@ -125,8 +138,8 @@ Reply LinkClient::LoadTargets(const std::vector<controller::Target>& targets) {
 }
 
 controller::Reply LinkClient::Command(MessageType command) {
-  if (command != MessageType::kHome && command != MessageType::kStart && command != MessageType::kStop &&
-      command != MessageType::kReset) {
+  if (command != MessageType::kHome && command != MessageType::kStart &&
+      command != MessageType::kStop && command != MessageType::kReset) {
     throw DeviceError("not a cycle command");
   }
   return Request(command).code;
@@ -138,12 +151,15 @@ std::vector<uint8_t> LinkClient::ReadParamsBlob() {
   return r.body;
 }
 
-Reply LinkClient::WriteParamsBlob(const std::vector<uint8_t>& blob) { return Request(MessageType::kWriteParams, blob); }
+Reply LinkClient::WriteParamsBlob(const std::vector<uint8_t>& blob) {
+  return Request(MessageType::kWriteParams, blob);
+}
 
 DeviceStatus LinkClient::Status() {
   const Reply r = Request(MessageType::kStatus);
   ExpectOk(r, "status");
-  if (r.body.size() < 14) throw DeviceError("status: reply too short (" + std::to_string(r.body.size()) + " bytes)");
+  if (r.body.size() < 14)
+    throw DeviceError("status: reply too short (" + std::to_string(r.body.size()) + " bytes)");
   DeviceStatus s;
   s.state = static_cast<controller::State>(r.body[0]);
   s.alarm = static_cast<controller::Alarm>(r.body[1]);

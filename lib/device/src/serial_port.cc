@@ -16,13 +16,20 @@ namespace {
 
 speed_t Speed(int baud) {
   switch (baud) {
-    case 9600: return B9600;
-    case 19200: return B19200;
-    case 38400: return B38400;
-    case 57600: return B57600;
-    case 115200: return B115200;
-    case 230400: return B230400;
-    default: return 0;
+    case 9600:
+      return B9600;
+    case 19200:
+      return B19200;
+    case 38400:
+      return B38400;
+    case 57600:
+      return B57600;
+    case 115200:
+      return B115200;
+    case 230400:
+      return B230400;
+    default:
+      return 0;
   }
 }
 
@@ -35,7 +42,9 @@ SerialPort::SerialPort(const std::string& path, int baud) : path_(path) {
                                        " (expected 9600, 19200, 38400, 57600, 115200 or 230400)");
   }
   fd_ = ::open(path.c_str(), O_RDWR | O_NOCTTY | O_NONBLOCK | O_CLOEXEC);
-  if (fd_ < 0) throw InputError(InFile(path), std::string("cannot open the serial port: ") + std::strerror(errno));
+  if (fd_ < 0)
+    throw InputError(InFile(path),
+                     std::string("cannot open the serial port: ") + std::strerror(errno));
   termios tio{};
   if (::tcgetattr(fd_, &tio) != 0) {
     ::close(fd_);
@@ -48,7 +57,8 @@ SerialPort::SerialPort(const std::string& path, int baud) : path_(path) {
   ::cfsetospeed(&tio, speed);
   if (::tcsetattr(fd_, TCSANOW, &tio) != 0) {
     ::close(fd_);
-    throw InputError(InFile(path), std::string("cannot configure the serial port: ") + std::strerror(errno));
+    throw InputError(InFile(path),
+                     std::string("cannot configure the serial port: ") + std::strerror(errno));
   }
   ::tcflush(fd_, TCIOFLUSH);
 }
@@ -86,8 +96,10 @@ int SerialPort::Read(int timeout_ms) {
     uint8_t byte = 0;
     const ssize_t n = ::read(fd_, &byte, 1);
     if (n == 1) return byte;
-    if (n == 0 || (p.revents & POLLHUP)) throw DeviceError(path_ + ": the other end closed the port");
-    if (errno != EAGAIN && errno != EINTR) throw DeviceError(path_ + ": read failed: " + std::strerror(errno));
+    if (n == 0 || (p.revents & POLLHUP))
+      throw DeviceError(path_ + ": the other end closed the port");
+    if (errno != EAGAIN && errno != EINTR)
+      throw DeviceError(path_ + ": read failed: " + std::strerror(errno));
   }
 }
 

@@ -4,7 +4,6 @@
 #include <glog/logging.h>
 
 #include <Eigen/Dense>
-
 #include <cfloat>
 #include <cmath>
 #include <memory>
@@ -311,10 +310,11 @@ FitResult Fit(const Problem& problem, const std::vector<double>& start,
     }
     Eigen::MatrixXd jacobian = Eigen::MatrixXd::Zero(crs.num_rows, crs.num_cols);
     for (int row = 0; row < crs.num_rows; ++row) {
-      for (int k = crs.rows[row]; k < crs.rows[row + 1]; ++k) jacobian(row, crs.cols[k]) = crs.values[k];
+      for (int k = crs.rows[row]; k < crs.rows[row + 1]; ++k)
+        jacobian(row, crs.cols[k]) = crs.values[k];
     }
-    std::unique_ptr<ceres::LossFunction> loss(
-        r.robust ? MakeLoss(options.loss, options.loss_scale) : nullptr);
+    std::unique_ptr<ceres::LossFunction> loss(r.robust ? MakeLoss(options.loss, options.loss_scale)
+                                                       : nullptr);
     Eigen::MatrixXd a = Eigen::MatrixXd::Zero(np, np), a_irls = a, b = a;
     for (int i = 0; i < crs.num_rows; ++i) {
       const double v = residuals[i];
@@ -350,7 +350,8 @@ FitResult Fit(const Problem& problem, const std::vector<double>& start,
   if (!cov_sandwich.empty()) {
     r.sandwich_covariance.assign(static_cast<size_t>(np) * np, 0.0);
     for (int i = 0; i < np; ++i) {
-      for (int j = 0; j < np; ++j) r.sandwich_covariance[i * np + j] = cov_sandwich[i * np + j] * dp[i] * dp[j];
+      for (int j = 0; j < np; ++j)
+        r.sandwich_covariance[i * np + j] = cov_sandwich[i * np + j] * dp[i] * dp[j];
     }
   }
   r.covariance.assign(static_cast<size_t>(np) * np, 0.0);

@@ -38,7 +38,8 @@ SceneTruth ReadTruth(const std::string& path) {
       TruthFruit fruit;
       const auto c = f.at("centre_m").get<std::vector<double>>();
       const auto a = f.at("semi_axes_m").get<std::vector<double>>();
-      if (c.size() != 3 || a.size() != 3) throw InputError(InFile(path), "centre_m and semi_axes_m need 3 numbers");
+      if (c.size() != 3 || a.size() != 3)
+        throw InputError(InFile(path), "centre_m and semi_axes_m need 3 numbers");
       fruit.centre_m = Eigen::Vector3d(c[0], c[1], c[2]);
       fruit.semi_axes_m = Eigen::Vector3d(a[0], a[1], a[2]);
       fruit.ripe = f.at("ripe").get<bool>();
@@ -79,7 +80,8 @@ SceneScore ScoreScene(const SceneTruth& truth, const LocalizeResult& result, dou
     ++s.true_positives;
     s.centre_error_mm.push_back(p.d);
     const FruitCluster& c = result.clusters[p.cluster];
-    s.box_centre_error_mm.push_back(1000.0 * ((c.box_min_m + c.box_max_m) / 2.0 - truth.fruit[p.fruit].centre_m).norm());
+    s.box_centre_error_mm.push_back(
+        1000.0 * ((c.box_min_m + c.box_max_m) / 2.0 - truth.fruit[p.fruit].centre_m).norm());
   }
   s.false_negatives = s.ripe - s.true_positives;
   s.false_positives = s.clusters - s.true_positives;
@@ -99,17 +101,20 @@ AccuracySummary Combine(const std::string& group, const std::vector<const SceneS
     a.false_positives += s->false_positives;
     a.false_negatives += s->false_negatives;
     errors.insert(errors.end(), s->centre_error_mm.begin(), s->centre_error_mm.end());
-    box_errors.insert(box_errors.end(), s->box_centre_error_mm.begin(), s->box_centre_error_mm.end());
+    box_errors.insert(box_errors.end(), s->box_centre_error_mm.begin(),
+                      s->box_centre_error_mm.end());
   }
   a.recall = a.ripe ? static_cast<double>(a.true_positives) / static_cast<double>(a.ripe) : 1.0;
   const size_t detections = a.true_positives + a.false_positives;
-  a.precision = detections ? static_cast<double>(a.true_positives) / static_cast<double>(detections) : 1.0;
+  a.precision =
+      detections ? static_cast<double>(a.true_positives) / static_cast<double>(detections) : 1.0;
   if (!errors.empty()) {
     std::sort(errors.begin(), errors.end());
     double sum = 0.0;
     for (double e : errors) sum += e;
     a.centre_error_mean_mm = sum / static_cast<double>(errors.size());
-    a.centre_error_p95_mm = errors[static_cast<size_t>(std::ceil(0.95 * static_cast<double>(errors.size()))) - 1];
+    a.centre_error_p95_mm =
+        errors[static_cast<size_t>(std::ceil(0.95 * static_cast<double>(errors.size()))) - 1];
     a.centre_error_max_mm = errors.back();
     double box_sum = 0.0;
     for (double e : box_errors) box_sum += e;
@@ -124,7 +129,8 @@ AccuracySummary Combine(const std::string& group, const std::vector<const SceneS
 std::vector<AccuracySummary> Summarize(const std::vector<SceneScore>& scores) {
   std::vector<std::string> groups;
   for (const SceneScore& s : scores) {
-    if (std::find(groups.begin(), groups.end(), s.lighting) == groups.end()) groups.push_back(s.lighting);
+    if (std::find(groups.begin(), groups.end(), s.lighting) == groups.end())
+      groups.push_back(s.lighting);
   }
   std::vector<AccuracySummary> out;
   std::vector<const SceneScore*> all;
@@ -142,14 +148,25 @@ std::vector<AccuracySummary> Summarize(const std::vector<SceneScore>& scores) {
 
 OutputTable AccuracyTable(const std::vector<AccuracySummary>& summaries) {
   OutputTable t;
-  t.columns = {"lighting", "scenes", "ripe", "true_positives", "false_positives", "false_negatives", "recall",
-               "precision", "centre_error_mean_mm", "centre_error_p95_mm", "centre_error_max_mm",
-               "box_centre_error_mean_mm", "box_centre_error_max_mm"};
+  t.columns = {"lighting",
+               "scenes",
+               "ripe",
+               "true_positives",
+               "false_positives",
+               "false_negatives",
+               "recall",
+               "precision",
+               "centre_error_mean_mm",
+               "centre_error_p95_mm",
+               "centre_error_max_mm",
+               "box_centre_error_mean_mm",
+               "box_centre_error_max_mm"};
   for (const AccuracySummary& a : summaries) {
     t.AddRow({a.group, static_cast<long long>(a.scenes), static_cast<long long>(a.ripe),
               static_cast<long long>(a.true_positives), static_cast<long long>(a.false_positives),
-              static_cast<long long>(a.false_negatives), a.recall, a.precision, a.centre_error_mean_mm,
-              a.centre_error_p95_mm, a.centre_error_max_mm, a.box_centre_error_mean_mm, a.box_centre_error_max_mm});
+              static_cast<long long>(a.false_negatives), a.recall, a.precision,
+              a.centre_error_mean_mm, a.centre_error_p95_mm, a.centre_error_max_mm,
+              a.box_centre_error_mean_mm, a.box_centre_error_max_mm});
   }
   return t;
 }

@@ -22,12 +22,15 @@ bool Intrinsics::Validate(std::string* error) const {
 }
 
 Deprojection::Deprojection(const RgbdFrame& frame)
-    : width_(static_cast<size_t>(frame.intrinsics.width)), scale_(static_cast<float>(frame.depth_scale_m)) {
+    : width_(static_cast<size_t>(frame.intrinsics.width)),
+      scale_(static_cast<float>(frame.depth_scale_m)) {
   const Intrinsics& in = frame.intrinsics;
   column_.resize(static_cast<size_t>(in.width));
   row_.resize(static_cast<size_t>(in.height));
-  for (int u = 0; u < in.width; ++u) column_[static_cast<size_t>(u)] = static_cast<float>((u - in.ppx) / in.fx);
-  for (int v = 0; v < in.height; ++v) row_[static_cast<size_t>(v)] = static_cast<float>((v - in.ppy) / in.fy);
+  for (int u = 0; u < in.width; ++u)
+    column_[static_cast<size_t>(u)] = static_cast<float>((u - in.ppx) / in.fx);
+  for (int v = 0; v < in.height; ++v)
+    row_[static_cast<size_t>(v)] = static_cast<float>((v - in.ppy) / in.fy);
 }
 
 PointCloud FrameToCloud(const RgbdFrame& frame) {

@@ -74,11 +74,16 @@ bool ParseDouble(std::string_view s, double* out) {
   if (ec == std::errc() && ptr == s.data() + s.size()) return true;
   // "nan"/"inf" in any case, as some writers print them.
   std::string lower(s);
-  std::transform(lower.begin(), lower.end(), lower.begin(), [](char c) { return static_cast<char>(std::tolower(c)); });
-  if (lower == "nan" || lower == "-nan") *out = std::numeric_limits<double>::quiet_NaN();
-  else if (lower == "inf" || lower == "+inf") *out = INFINITY;
-  else if (lower == "-inf") *out = -INFINITY;
-  else return false;
+  std::transform(lower.begin(), lower.end(), lower.begin(),
+                 [](char c) { return static_cast<char>(std::tolower(c)); });
+  if (lower == "nan" || lower == "-nan")
+    *out = std::numeric_limits<double>::quiet_NaN();
+  else if (lower == "inf" || lower == "+inf")
+    *out = INFINITY;
+  else if (lower == "-inf")
+    *out = -INFINITY;
+  else
+    return false;
   return true;
 }
 
@@ -95,7 +100,8 @@ bool ParseCountToken(std::string_view s, size_t* out) {
 }
 
 std::string Lower(std::string s) {
-  std::transform(s.begin(), s.end(), s.begin(), [](char c) { return static_cast<char>(std::tolower(c)); });
+  std::transform(s.begin(), s.end(), s.begin(),
+                 [](char c) { return static_cast<char>(std::tolower(c)); });
   return s;
 }
 
@@ -105,11 +111,11 @@ enum class PlyType { kInt8, kUint8, kInt16, kUint16, kInt32, kUint32, kFloat32, 
 
 bool PlyTypeFromName(std::string_view name, PlyType* t) {
   static const std::pair<std::string_view, PlyType> kNames[] = {
-      {"char", PlyType::kInt8},     {"int8", PlyType::kInt8},       {"uchar", PlyType::kUint8},
-      {"uint8", PlyType::kUint8},   {"short", PlyType::kInt16},     {"int16", PlyType::kInt16},
-      {"ushort", PlyType::kUint16}, {"uint16", PlyType::kUint16},   {"int", PlyType::kInt32},
-      {"int32", PlyType::kInt32},   {"uint", PlyType::kUint32},     {"uint32", PlyType::kUint32},
-      {"float", PlyType::kFloat32}, {"float32", PlyType::kFloat32}, {"double", PlyType::kFloat64},
+      {"char", PlyType::kInt8},      {"int8", PlyType::kInt8},       {"uchar", PlyType::kUint8},
+      {"uint8", PlyType::kUint8},    {"short", PlyType::kInt16},     {"int16", PlyType::kInt16},
+      {"ushort", PlyType::kUint16},  {"uint16", PlyType::kUint16},   {"int", PlyType::kInt32},
+      {"int32", PlyType::kInt32},    {"uint", PlyType::kUint32},     {"uint32", PlyType::kUint32},
+      {"float", PlyType::kFloat32},  {"float32", PlyType::kFloat32}, {"double", PlyType::kFloat64},
       {"float64", PlyType::kFloat64}};
   for (const auto& [n, type] : kNames) {
     if (n == name) {
@@ -123,13 +129,17 @@ bool PlyTypeFromName(std::string_view name, PlyType* t) {
 size_t PlySize(PlyType t) {
   switch (t) {
     case PlyType::kInt8:
-    case PlyType::kUint8: return 1;
+    case PlyType::kUint8:
+      return 1;
     case PlyType::kInt16:
-    case PlyType::kUint16: return 2;
+    case PlyType::kUint16:
+      return 2;
     case PlyType::kInt32:
     case PlyType::kUint32:
-    case PlyType::kFloat32: return 4;
-    case PlyType::kFloat64: return 8;
+    case PlyType::kFloat32:
+      return 4;
+    case PlyType::kFloat64:
+      return 8;
   }
   return 0;
 }
@@ -141,14 +151,46 @@ bool IsFloat(PlyType t) {
 // A little-endian value of type t at p, as a double.
 double LoadLe(const char* p, PlyType t) {
   switch (t) {
-    case PlyType::kInt8: { int8_t v; std::memcpy(&v, p, 1); return v; }
-    case PlyType::kUint8: { uint8_t v; std::memcpy(&v, p, 1); return v; }
-    case PlyType::kInt16: { int16_t v; std::memcpy(&v, p, 2); return v; }
-    case PlyType::kUint16: { uint16_t v; std::memcpy(&v, p, 2); return v; }
-    case PlyType::kInt32: { int32_t v; std::memcpy(&v, p, 4); return v; }
-    case PlyType::kUint32: { uint32_t v; std::memcpy(&v, p, 4); return v; }
-    case PlyType::kFloat32: { float v; std::memcpy(&v, p, 4); return static_cast<double>(v); }
-    case PlyType::kFloat64: { double v; std::memcpy(&v, p, 8); return v; }
+    case PlyType::kInt8: {
+      int8_t v;
+      std::memcpy(&v, p, 1);
+      return v;
+    }
+    case PlyType::kUint8: {
+      uint8_t v;
+      std::memcpy(&v, p, 1);
+      return v;
+    }
+    case PlyType::kInt16: {
+      int16_t v;
+      std::memcpy(&v, p, 2);
+      return v;
+    }
+    case PlyType::kUint16: {
+      uint16_t v;
+      std::memcpy(&v, p, 2);
+      return v;
+    }
+    case PlyType::kInt32: {
+      int32_t v;
+      std::memcpy(&v, p, 4);
+      return v;
+    }
+    case PlyType::kUint32: {
+      uint32_t v;
+      std::memcpy(&v, p, 4);
+      return v;
+    }
+    case PlyType::kFloat32: {
+      float v;
+      std::memcpy(&v, p, 4);
+      return static_cast<double>(v);
+    }
+    case PlyType::kFloat64: {
+      double v;
+      std::memcpy(&v, p, 8);
+      return v;
+    }
   }
   return 0.0;
 }
@@ -205,11 +247,16 @@ PointCloud ReadPly(const std::string& path) {
       break;
     }
     if (tok[0] == "format") {
-      if (tok.size() != 3 || tok[2] != "1.0") throw InputError(AtLine(path, n), "expected 'format <encoding> 1.0'");
-      if (tok[1] == "ascii") binary = false;
-      else if (tok[1] == "binary_little_endian") binary = true;
+      if (tok.size() != 3 || tok[2] != "1.0")
+        throw InputError(AtLine(path, n), "expected 'format <encoding> 1.0'");
+      if (tok[1] == "ascii")
+        binary = false;
+      else if (tok[1] == "binary_little_endian")
+        binary = true;
       else if (tok[1] == "binary_big_endian") {
-        throw InputError(AtLine(path, n), "binary_big_endian PLY is not supported (expected ascii or binary_little_endian)");
+        throw InputError(
+            AtLine(path, n),
+            "binary_big_endian PLY is not supported (expected ascii or binary_little_endian)");
       } else {
         throw InputError(AtLine(path, n), "unknown PLY format '" + std::string(tok[1]) + "'");
       }
@@ -219,7 +266,8 @@ PointCloud ReadPly(const std::string& path) {
       if (tok.size() != 3 || !ParseCountToken(tok[2], &e.count)) {
         throw InputError(AtLine(path, n), "expected 'element <name> <count>'");
       }
-      if (e.count > kMaxPoints) throw InputError(AtLine(path, n), fmt::format("{} items is too many", e.count));
+      if (e.count > kMaxPoints)
+        throw InputError(AtLine(path, n), fmt::format("{} items is too many", e.count));
       e.name = tok[1];
       e.line = n;
       elements.push_back(std::move(e));
@@ -230,14 +278,17 @@ PointCloud ReadPly(const std::string& path) {
       if (tok.size() == 5 && tok[1] == "list") {
         prop.list = true;
         prop.name = tok[4];
-        ok = PlyTypeFromName(tok[2], &prop.count_type) && !IsFloat(prop.count_type) && PlyTypeFromName(tok[3], &prop.type);
+        ok = PlyTypeFromName(tok[2], &prop.count_type) && !IsFloat(prop.count_type) &&
+             PlyTypeFromName(tok[3], &prop.type);
       } else if (tok.size() == 3) {
         prop.name = tok[2];
         ok = PlyTypeFromName(tok[1], &prop.type);
       }
       if (!ok) {
-        throw InputError(AtLine(path, n), "expected 'property <type> <name>' or 'property list <count type> <type> "
-                                          "<name>' with PLY types (char, uchar, short, ushort, int, uint, float, double)");
+        throw InputError(
+            AtLine(path, n),
+            "expected 'property <type> <name>' or 'property list <count type> <type> "
+            "<name>' with PLY types (char, uchar, short, ushort, int, uint, float, double)");
       }
       elements.back().properties.push_back(prop);
     } else {
@@ -253,7 +304,8 @@ PointCloud ReadPly(const std::string& path) {
   for (size_t i = 0; i < elements.size(); ++i) {
     if (elements[i].name == "vertex") vertex_index = i;
   }
-  if (vertex_index == elements.size()) throw InputError(InFile(path), "the PLY file has no 'vertex' element");
+  if (vertex_index == elements.size())
+    throw InputError(InFile(path), "the PLY file has no 'vertex' element");
   const PlyElement& vertex = elements[vertex_index];
   // Where each needed property sits in a vertex.
   const char* kNeeded[6] = {"x", "y", "z", "red", "green", "blue"};
@@ -261,17 +313,20 @@ PointCloud ReadPly(const std::string& path) {
   size_t offset[6] = {}, stride = 0;
   for (size_t k = 0; k < vertex.properties.size(); ++k) {
     const PlyProperty& prop = vertex.properties[k];
-    if (prop.list) throw InputError(AtLine(path, vertex.line), "a list property in 'vertex' is not supported");
+    if (prop.list)
+      throw InputError(AtLine(path, vertex.line), "a list property in 'vertex' is not supported");
     for (int q = 0; q < 6; ++q) {
       if (prop.name == kNeeded[q]) {
         where[q] = static_cast<int>(k);
         offset[q] = stride;
         const bool coordinate = q < 3;
         if (coordinate && !IsFloat(prop.type)) {
-          throw InputError(AtLine(path, vertex.line), "vertex property '" + prop.name + "' must be float or double");
+          throw InputError(AtLine(path, vertex.line),
+                           "vertex property '" + prop.name + "' must be float or double");
         }
         if (!coordinate && prop.type != PlyType::kUint8) {
-          throw InputError(AtLine(path, vertex.line), "vertex property '" + prop.name + "' must be uchar (0–255)");
+          throw InputError(AtLine(path, vertex.line),
+                           "vertex property '" + prop.name + "' must be uchar (0–255)");
         }
       }
     }
@@ -279,16 +334,17 @@ PointCloud ReadPly(const std::string& path) {
   }
   for (int q = 0; q < 6; ++q) {
     if (where[q] < 0) {
-      throw InputError(AtLine(path, vertex.line),
-                       std::string("the vertex element has no '") + kNeeded[q] + "' property (expected x y z red green blue)");
+      throw InputError(AtLine(path, vertex.line), std::string("the vertex element has no '") +
+                                                      kNeeded[q] +
+                                                      "' property (expected x y z red green blue)");
     }
   }
 
   // Every vertex takes at least one byte: a count beyond the file is a lie, found before allocating.
   if (vertex.count > bytes.size() - data_start) {
     throw InputError(AtLine(path, vertex.line),
-                     fmt::format("{} vertices announced, but only {} bytes of data follow", vertex.count,
-                                 bytes.size() - data_start));
+                     fmt::format("{} vertices announced, but only {} bytes of data follow",
+                                 vertex.count, bytes.size() - data_start));
   }
   PointCloud cloud;
   cloud.source = path;
@@ -302,16 +358,18 @@ PointCloud ReadPly(const std::string& path) {
       for (size_t i = 0; i < elements[e].count; ++i) {
         const size_t size = BinaryItemSize(elements[e], p, end);
         if (size == 0 && !elements[e].properties.empty()) {
-          throw InputError(InFile(path), fmt::format("the file ends inside element '{}' (item {} of {})",
-                                                     elements[e].name, i + 1, elements[e].count));
+          throw InputError(InFile(path),
+                           fmt::format("the file ends inside element '{}' (item {} of {})",
+                                       elements[e].name, i + 1, elements[e].count));
         }
         p += size;
       }
     }
     const size_t available = static_cast<size_t>(end - p);
     if (stride > 0 && available / stride < vertex.count) {
-      throw InputError(InFile(path), fmt::format("the file ends after {} of {} vertices ({} bytes each)",
-                                                 available / stride, vertex.count, stride));
+      throw InputError(InFile(path),
+                       fmt::format("the file ends after {} of {} vertices ({} bytes each)",
+                                   available / stride, vertex.count, stride));
     }
     const PlyType tx = vertex.properties[where[0]].type;
     for (size_t i = 0; i < vertex.count; ++i, p += stride) {
@@ -329,20 +387,23 @@ PointCloud ReadPly(const std::string& path) {
   for (size_t e = 0; e < vertex_index; ++e) {
     for (size_t i = 0; i < elements[e].count; ++i) {
       if (!data.Next(&line)) {
-        throw InputError(InFile(path), fmt::format("the file ends inside element '{}' (item {} of {})", elements[e].name,
-                                                   i + 1, elements[e].count));
+        throw InputError(InFile(path),
+                         fmt::format("the file ends inside element '{}' (item {} of {})",
+                                     elements[e].name, i + 1, elements[e].count));
       }
     }
   }
   const size_t want = vertex.properties.size();
   for (size_t i = 0; i < vertex.count; ++i) {
     if (!data.Next(&line)) {
-      throw InputError(InFile(path), fmt::format("the file ends after {} of {} vertices", i, vertex.count));
+      throw InputError(InFile(path),
+                       fmt::format("the file ends after {} of {} vertices", i, vertex.count));
     }
     const auto tok = Tokens(line);
     if (tok.size() != want) {
-      throw InputError(AtLine(path, data.line()),
-                       fmt::format("vertex {}: expected {} values, got {}", i + 1, want, tok.size()));
+      throw InputError(
+          AtLine(path, data.line()),
+          fmt::format("vertex {}: expected {} values, got {}", i + 1, want, tok.size()));
     }
     double v[6];
     for (int q = 0; q < 6; ++q) {
@@ -362,17 +423,21 @@ PointCloud ReadPly(const std::string& path) {
       }
     }
     ColorPoint& pt = cloud.points[i];
-    pt.x = static_cast<float>(v[0]), pt.y = static_cast<float>(v[1]), pt.z = static_cast<float>(v[2]);
-    pt.r = static_cast<uint8_t>(v[3]), pt.g = static_cast<uint8_t>(v[4]), pt.b = static_cast<uint8_t>(v[5]);
+    pt.x = static_cast<float>(v[0]), pt.y = static_cast<float>(v[1]),
+    pt.z = static_cast<float>(v[2]);
+    pt.r = static_cast<uint8_t>(v[3]), pt.g = static_cast<uint8_t>(v[4]),
+    pt.b = static_cast<uint8_t>(v[5]);
   }
   return cloud;
 }
 
 std::string PlyBytes(const PointCloud& cloud, PlyEncoding encoding) {
   size_t n = 0;
-  for (const ColorPoint& p : cloud.points) n += std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z);
+  for (const ColorPoint& p : cloud.points)
+    n += std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z);
   std::string out = fmt::format(
-      "ply\nformat {} 1.0\ncomment stemcut\nelement vertex {}\nproperty float x\nproperty float y\nproperty float z\n"
+      "ply\nformat {} 1.0\ncomment stemcut\nelement vertex {}\nproperty float x\nproperty float "
+      "y\nproperty float z\n"
       "property uchar red\nproperty uchar green\nproperty uchar blue\nend_header\n",
       encoding == PlyEncoding::kAscii ? "ascii" : "binary_little_endian", n);
   if (encoding == PlyEncoding::kBinaryLittleEndian) {
@@ -382,7 +447,8 @@ std::string PlyBytes(const PointCloud& cloud, PlyEncoding encoding) {
     for (const ColorPoint& p : cloud.points) {
       if (!(std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z))) continue;
       std::memcpy(w, &p.x, 4), std::memcpy(w + 4, &p.y, 4), std::memcpy(w + 8, &p.z, 4);
-      w[12] = static_cast<char>(p.r), w[13] = static_cast<char>(p.g), w[14] = static_cast<char>(p.b);
+      w[12] = static_cast<char>(p.r), w[13] = static_cast<char>(p.g),
+      w[14] = static_cast<char>(p.b);
       w += 15;
     }
     return out;
@@ -434,19 +500,49 @@ bool LzfDecompress(const uint8_t* in, size_t in_size, uint8_t* out, size_t out_s
 
 double LoadPcd(const uint8_t* p, const PcdField& f) {
   if (f.type == 'F') {
-    if (f.size == 4) { float v; std::memcpy(&v, p, 4); return static_cast<double>(v); }
-    double v; std::memcpy(&v, p, 8); return v;
+    if (f.size == 4) {
+      float v;
+      std::memcpy(&v, p, 4);
+      return static_cast<double>(v);
+    }
+    double v;
+    std::memcpy(&v, p, 8);
+    return v;
   }
   if (f.type == 'U') {
     if (f.size == 1) return p[0];
-    if (f.size == 2) { uint16_t v; std::memcpy(&v, p, 2); return v; }
-    if (f.size == 4) { uint32_t v; std::memcpy(&v, p, 4); return v; }
-    uint64_t v; std::memcpy(&v, p, 8); return static_cast<double>(v);
+    if (f.size == 2) {
+      uint16_t v;
+      std::memcpy(&v, p, 2);
+      return v;
+    }
+    if (f.size == 4) {
+      uint32_t v;
+      std::memcpy(&v, p, 4);
+      return v;
+    }
+    uint64_t v;
+    std::memcpy(&v, p, 8);
+    return static_cast<double>(v);
   }
-  if (f.size == 1) { int8_t v; std::memcpy(&v, p, 1); return v; }
-  if (f.size == 2) { int16_t v; std::memcpy(&v, p, 2); return v; }
-  if (f.size == 4) { int32_t v; std::memcpy(&v, p, 4); return v; }
-  int64_t v; std::memcpy(&v, p, 8); return static_cast<double>(v);
+  if (f.size == 1) {
+    int8_t v;
+    std::memcpy(&v, p, 1);
+    return v;
+  }
+  if (f.size == 2) {
+    int16_t v;
+    std::memcpy(&v, p, 2);
+    return v;
+  }
+  if (f.size == 4) {
+    int32_t v;
+    std::memcpy(&v, p, 4);
+    return v;
+  }
+  int64_t v;
+  std::memcpy(&v, p, 8);
+  return static_cast<double>(v);
 }
 
 void SetColour(uint32_t packed, ColorPoint* p) {
@@ -494,31 +590,40 @@ PointCloud ReadPcd(const std::string& path) {
       have_points = tok.size() == 2 && ParseCountToken(tok[1], &points);
       if (!have_points) throw InputError(AtLine(path, n), "expected 'POINTS <count>'");
     } else if (key == "DATA") {
-      if (tok.size() != 2) throw InputError(AtLine(path, n), "expected 'DATA ascii|binary|binary_compressed'");
+      if (tok.size() != 2)
+        throw InputError(AtLine(path, n), "expected 'DATA ascii|binary|binary_compressed'");
       data_kind = tok[1];
       if (data_kind != "ascii" && data_kind != "binary" && data_kind != "binary_compressed") {
-        throw InputError(AtLine(path, n), "unknown DATA '" + data_kind + "' (expected ascii, binary or binary_compressed)");
+        throw InputError(AtLine(path, n), "unknown DATA '" + data_kind +
+                                              "' (expected ascii, binary or binary_compressed)");
       }
       break;
     } else {
       throw InputError(AtLine(path, n), "unexpected PCD header line '" + std::string(line) + "'");
     }
   }
-  if (data_kind.empty()) throw InputError(InFile(path), "not a PCD file: the header has no DATA line");
+  if (data_kind.empty())
+    throw InputError(InFile(path), "not a PCD file: the header has no DATA line");
   const int header_line = lines.line();
   if (fields.empty()) throw InputError(InFile(path), "the PCD header has no FIELDS line");
-  if (sizes.size() != fields.size() || types.size() != fields.size() || (!counts.empty() && counts.size() != fields.size())) {
-    throw InputError(AtLine(path, fields_line), "FIELDS, SIZE, TYPE and COUNT must have one entry per field");
+  if (sizes.size() != fields.size() || types.size() != fields.size() ||
+      (!counts.empty() && counts.size() != fields.size())) {
+    throw InputError(AtLine(path, fields_line),
+                     "FIELDS, SIZE, TYPE and COUNT must have one entry per field");
   }
   size_t point_size = 0, values = 0;
   for (size_t i = 0; i < fields.size(); ++i) {
     PcdField& f = fields[i];
-    if (!ParseCountToken(sizes[i], &f.size) || (f.size != 1 && f.size != 2 && f.size != 4 && f.size != 8)) {
-      throw InputError(AtLine(path, fields_line), "field '" + f.name + "': SIZE must be 1, 2, 4 or 8");
+    if (!ParseCountToken(sizes[i], &f.size) ||
+        (f.size != 1 && f.size != 2 && f.size != 4 && f.size != 8)) {
+      throw InputError(AtLine(path, fields_line),
+                       "field '" + f.name + "': SIZE must be 1, 2, 4 or 8");
     }
-    if (types[i].size() != 1 || std::string_view("FUI").find(types[i][0]) == std::string_view::npos ||
+    if (types[i].size() != 1 ||
+        std::string_view("FUI").find(types[i][0]) == std::string_view::npos ||
         (types[i][0] == 'F' && f.size < 4)) {
-      throw InputError(AtLine(path, fields_line), "field '" + f.name + "': TYPE must be F (4 or 8), U or I");
+      throw InputError(AtLine(path, fields_line),
+                       "field '" + f.name + "': TYPE must be F (4 or 8), U or I");
     }
     f.type = types[i][0];
     if (!counts.empty() && (!ParseCountToken(counts[i], &f.count) || f.count == 0)) {
@@ -528,42 +633,57 @@ PointCloud ReadPcd(const std::string& path) {
     point_size += f.size * f.count;
     values += f.count;
   }
-  if (!have_width || !have_height) throw InputError(InFile(path), "the PCD header needs WIDTH and HEIGHT");
+  if (!have_width || !have_height)
+    throw InputError(InFile(path), "the PCD header needs WIDTH and HEIGHT");
   if (!have_points) points = width * height;
-  if (width * height != points || points > kMaxPoints || width > kMaxPoints || height > kMaxPoints) {
-    throw InputError(InFile(path), fmt::format("WIDTH × HEIGHT ({} × {}) must equal POINTS ({})", width, height, points));
+  if (width * height != points || points > kMaxPoints || width > kMaxPoints ||
+      height > kMaxPoints) {
+    throw InputError(InFile(path), fmt::format("WIDTH × HEIGHT ({} × {}) must equal POINTS ({})",
+                                               width, height, points));
   }
   int fx = -1, fy = -1, fz = -1, frgb = -1;
   for (size_t i = 0; i < fields.size(); ++i) {
     const std::string& name = fields[i].name;
     const int k = static_cast<int>(i);
-    if (name == "x") fx = k;
-    else if (name == "y") fy = k;
-    else if (name == "z") fz = k;
-    else if (name == "rgb" || name == "rgba") frgb = k;
+    if (name == "x")
+      fx = k;
+    else if (name == "y")
+      fy = k;
+    else if (name == "z")
+      fz = k;
+    else if (name == "rgb" || name == "rgba")
+      frgb = k;
   }
-  if (fx < 0 || fy < 0 || fz < 0) throw InputError(AtLine(path, fields_line), "the PCD needs fields x, y and z");
-  if (frgb < 0) throw InputError(AtLine(path, fields_line), "the PCD needs a colour field rgb or rgba");
+  if (fx < 0 || fy < 0 || fz < 0)
+    throw InputError(AtLine(path, fields_line), "the PCD needs fields x, y and z");
+  if (frgb < 0)
+    throw InputError(AtLine(path, fields_line), "the PCD needs a colour field rgb or rgba");
   for (int k : {fx, fy, fz}) {
     if (fields[k].type != 'F' || fields[k].count != 1) {
-      throw InputError(AtLine(path, fields_line), "field '" + fields[k].name + "' must be TYPE F with COUNT 1");
+      throw InputError(AtLine(path, fields_line),
+                       "field '" + fields[k].name + "' must be TYPE F with COUNT 1");
     }
   }
   if (fields[frgb].size != 4 || fields[frgb].type == 'I' || fields[frgb].count != 1) {
-    throw InputError(AtLine(path, fields_line), "field '" + fields[frgb].name + "' must be SIZE 4, TYPE F or U, COUNT 1");
+    throw InputError(AtLine(path, fields_line),
+                     "field '" + fields[frgb].name + "' must be SIZE 4, TYPE F or U, COUNT 1");
   }
 
   const size_t data_start = lines.position();
   const size_t data_bytes = bytes.size() - data_start;
   if (data_kind != "binary_compressed" && points > data_bytes) {
-    throw InputError(InFile(path), fmt::format("{} points announced, but only {} bytes of data follow", points, data_bytes));
+    throw InputError(
+        InFile(path),
+        fmt::format("{} points announced, but only {} bytes of data follow", points, data_bytes));
   }
   PointCloud cloud;
   cloud.source = path;
   cloud.width = static_cast<uint32_t>(width);
   cloud.height = static_cast<uint32_t>(height);
-  if (data_kind == "binary_compressed") cloud.points.reserve(0);
-  else cloud.points.resize(points);
+  if (data_kind == "binary_compressed")
+    cloud.points.reserve(0);
+  else
+    cloud.points.resize(points);
   auto from_binary = [&](const uint8_t* point, ColorPoint* out) {
     out->x = static_cast<float>(LoadPcd(point + fields[fx].offset, fields[fx]));
     out->y = static_cast<float>(LoadPcd(point + fields[fy].offset, fields[fy]));
@@ -575,28 +695,35 @@ PointCloud ReadPcd(const std::string& path) {
   if (data_kind == "binary") {
     const size_t available = bytes.size() - data_start;
     if (point_size > 0 && available / point_size < points) {
-      throw InputError(InFile(path), fmt::format("the file ends after {} of {} points ({} bytes each)",
-                                                 available / point_size, points, point_size));
+      throw InputError(InFile(path),
+                       fmt::format("the file ends after {} of {} points ({} bytes each)",
+                                   available / point_size, points, point_size));
     }
     const auto* p = reinterpret_cast<const uint8_t*>(bytes.data() + data_start);
     for (size_t i = 0; i < points; ++i) from_binary(p + i * point_size, &cloud.points[i]);
     return cloud;
   }
   if (data_kind == "binary_compressed") {
-    if (bytes.size() - data_start < 8) throw InputError(InFile(path), "the compressed data has no size header");
+    if (bytes.size() - data_start < 8)
+      throw InputError(InFile(path), "the compressed data has no size header");
     uint32_t compressed = 0, uncompressed = 0;
     std::memcpy(&compressed, bytes.data() + data_start, 4);
     std::memcpy(&uncompressed, bytes.data() + data_start + 4, 4);
     if (uncompressed != points * point_size) {
-      throw InputError(InFile(path), fmt::format("the compressed data holds {} bytes, expected {} ({} points of {} bytes)",
-                                                 uncompressed, points * point_size, points, point_size));
+      throw InputError(
+          InFile(path),
+          fmt::format("the compressed data holds {} bytes, expected {} ({} points of {} bytes)",
+                      uncompressed, points * point_size, points, point_size));
     }
-    if (compressed > bytes.size() - data_start - 8) throw InputError(InFile(path), "the compressed data is truncated");
+    if (compressed > bytes.size() - data_start - 8)
+      throw InputError(InFile(path), "the compressed data is truncated");
     // LZF expands at most about 132-fold (a 264-byte match in 2 bytes).
-    if (uncompressed > 132.0 * compressed + 64.0) throw InputError(InFile(path), "the compressed data is corrupt (size)");
+    if (uncompressed > 132.0 * compressed + 64.0)
+      throw InputError(InFile(path), "the compressed data is corrupt (size)");
     cloud.points.resize(points);
     std::vector<uint8_t> raw(uncompressed);
-    if (!LzfDecompress(reinterpret_cast<const uint8_t*>(bytes.data() + data_start + 8), compressed, raw.data(), raw.size())) {
+    if (!LzfDecompress(reinterpret_cast<const uint8_t*>(bytes.data() + data_start + 8), compressed,
+                       raw.data(), raw.size())) {
       throw InputError(InFile(path), "the compressed data is corrupt (LZF)");
     }
     // Field-major: every point's first field, then every point's second, ...
@@ -606,7 +733,9 @@ PointCloud ReadPcd(const std::string& path) {
       field_start[k] = at;
       at += points * fields[k].size * fields[k].count;
     }
-    auto value = [&](int k, size_t i) { return raw.data() + field_start[static_cast<size_t>(k)] + i * fields[k].size; };
+    auto value = [&](int k, size_t i) {
+      return raw.data() + field_start[static_cast<size_t>(k)] + i * fields[k].size;
+    };
     for (size_t i = 0; i < points; ++i) {
       ColorPoint& out = cloud.points[i];
       out.x = static_cast<float>(LoadPcd(value(fx, i), fields[fx]));
@@ -626,24 +755,29 @@ PointCloud ReadPcd(const std::string& path) {
   for (size_t i = 0; i < points; ++i) {
     do {
       if (!data.Next(&line)) {
-        throw InputError(InFile(path), fmt::format("the file ends after {} of {} points", i, points));
+        throw InputError(InFile(path),
+                         fmt::format("the file ends after {} of {} points", i, points));
       }
     } while (Tokens(line).empty());
     const auto tok = Tokens(line);
     if (tok.size() != values) {
-      throw InputError(AtLine(path, data.line()), fmt::format("point {}: expected {} values, got {}", i + 1, values, tok.size()));
+      throw InputError(
+          AtLine(path, data.line()),
+          fmt::format("point {}: expected {} values, got {}", i + 1, values, tok.size()));
     }
     double xyz[3];
     const int which[3] = {fx, fy, fz};
     for (int a = 0; a < 3; ++a) {
       const size_t col = first_value[static_cast<size_t>(which[a])];
       if (!ParseDouble(tok[col], &xyz[a])) {
-        throw InputError(SourceLocation{path, data.line(), static_cast<int>(col) + 1, fields[which[a]].name},
-                         "expected a number, got '" + std::string(tok[col]) + "'");
+        throw InputError(
+            SourceLocation{path, data.line(), static_cast<int>(col) + 1, fields[which[a]].name},
+            "expected a number, got '" + std::string(tok[col]) + "'");
       }
     }
     ColorPoint& out = cloud.points[i];
-    out.x = static_cast<float>(xyz[0]), out.y = static_cast<float>(xyz[1]), out.z = static_cast<float>(xyz[2]);
+    out.x = static_cast<float>(xyz[0]), out.y = static_cast<float>(xyz[1]),
+    out.z = static_cast<float>(xyz[2]);
     const size_t col = first_value[static_cast<size_t>(frgb)];
     uint32_t packed = 0;
     bool ok = false;
@@ -658,8 +792,9 @@ PointCloud ReadPcd(const std::string& path) {
       std::memcpy(&packed, &ff, 4);
     }
     if (!ok) {
-      throw InputError(SourceLocation{path, data.line(), static_cast<int>(col) + 1, fields[frgb].name},
-                       "expected a packed colour, got '" + std::string(tok[col]) + "'");
+      throw InputError(
+          SourceLocation{path, data.line(), static_cast<int>(col) + 1, fields[frgb].name},
+          "expected a packed colour, got '" + std::string(tok[col]) + "'");
     }
     SetColour(packed, &out);
   }
@@ -670,24 +805,29 @@ std::string PcdBytes(const PointCloud& cloud, PcdEncoding encoding) {
   const bool ascii = encoding == PcdEncoding::kAscii;
   // Binary writes rgb as PCL does (the packed bits in a float); ascii as an integer.
   std::string out = fmt::format(
-      "# .PCD v0.7 - Point Cloud Data file format\nVERSION 0.7\nFIELDS x y z rgb\nSIZE 4 4 4 4\nTYPE F F F {}\n"
+      "# .PCD v0.7 - Point Cloud Data file format\nVERSION 0.7\nFIELDS x y z rgb\nSIZE 4 4 4 "
+      "4\nTYPE F F F {}\n"
       "COUNT 1 1 1 1\nWIDTH {}\nHEIGHT {}\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS {}\nDATA {}\n",
-      ascii ? "U" : "F", cloud.width, cloud.height, cloud.points.size(), ascii ? "ascii" : "binary");
+      ascii ? "U" : "F", cloud.width, cloud.height, cloud.points.size(),
+      ascii ? "ascii" : "binary");
   if (!ascii) {
     const size_t header = out.size();
     out.resize(header + cloud.points.size() * 16);
     char* w = out.data() + header;
     for (const ColorPoint& p : cloud.points) {
       const uint32_t packed = (uint32_t{p.r} << 16) | (uint32_t{p.g} << 8) | p.b;
-      std::memcpy(w, &p.x, 4), std::memcpy(w + 4, &p.y, 4), std::memcpy(w + 8, &p.z, 4), std::memcpy(w + 12, &packed, 4);
+      std::memcpy(w, &p.x, 4), std::memcpy(w + 4, &p.y, 4), std::memcpy(w + 8, &p.z, 4),
+          std::memcpy(w + 12, &packed, 4);
       w += 16;
     }
     return out;
   }
   for (const ColorPoint& p : cloud.points) {
     const uint32_t packed = (uint32_t{p.r} << 16) | (uint32_t{p.g} << 8) | p.b;
-    if (std::isfinite(p.x)) out += fmt::format("{} {} {} {}\n", p.x, p.y, p.z, packed);
-    else out += fmt::format("nan nan nan {}\n", packed);
+    if (std::isfinite(p.x))
+      out += fmt::format("{} {} {} {}\n", p.x, p.y, p.z, packed);
+    else
+      out += fmt::format("nan nan nan {}\n", packed);
   }
   return out;
 }
@@ -699,7 +839,9 @@ namespace {
 double CameraNumber(const std::string& path, const YAML::Node& root, const char* key) {
   if (!root[key]) throw InputError(InFile(path), std::string("missing '") + key + "'");
   const double v = YamlAs<double>(path, root[key], key, "a number");
-  if (!std::isfinite(v)) throw InputError(YamlWhere(path, root[key], key), std::string("expected a finite '") + key + "'");
+  if (!std::isfinite(v))
+    throw InputError(YamlWhere(path, root[key], key),
+                     std::string("expected a finite '") + key + "'");
   return v;
 }
 
@@ -708,16 +850,21 @@ double CameraNumber(const std::string& path, const YAML::Node& root, const char*
 RgbdFrame ReadRgbd(const std::string& camera_yaml) {
   const std::string& path = camera_yaml;
   const YAML::Node root = LoadYamlMap(path);
-  CheckYamlKeys(path, root, "", {"color", "depth", "width", "height", "fx", "fy", "ppx", "ppy", "depth_scale_m",
-                                 "model", "coeffs"});
+  CheckYamlKeys(path, root, "",
+                {"color", "depth", "width", "height", "fx", "fy", "ppx", "ppy", "depth_scale_m",
+                 "model", "coeffs"});
   RgbdFrame frame;
   frame.source = path;
   for (const char* key : {"color", "depth"}) {
-    if (!root[key]) throw InputError(InFile(path), std::string("missing '") + key + "' (the PNG file, relative to this file)");
+    if (!root[key])
+      throw InputError(InFile(path),
+                       std::string("missing '") + key + "' (the PNG file, relative to this file)");
   }
   const fs::path dir = fs::path(path).parent_path();
-  const std::string color = (dir / YamlAs<std::string>(path, root["color"], "color", "a path")).string();
-  const std::string depth = (dir / YamlAs<std::string>(path, root["depth"], "depth", "a path")).string();
+  const std::string color =
+      (dir / YamlAs<std::string>(path, root["color"], "color", "a path")).string();
+  const std::string depth =
+      (dir / YamlAs<std::string>(path, root["depth"], "depth", "a path")).string();
   Intrinsics& in = frame.intrinsics;
   for (const char* key : {"width", "height"}) {
     if (!root[key]) throw InputError(InFile(path), std::string("missing '") + key + "'");
@@ -732,15 +879,18 @@ RgbdFrame ReadRgbd(const std::string& camera_yaml) {
   if (!in.Validate(&error)) throw InputError(InFile(path), error);
   frame.depth_scale_m = CameraNumber(path, root, "depth_scale_m");
   if (!(frame.depth_scale_m > 0.0 && frame.depth_scale_m <= 0.01)) {
-    throw InputError(YamlWhere(path, root["depth_scale_m"], "depth_scale_m"),
-                     "expected depth_scale_m in (0, 0.01] metres per depth unit (the D415 uses 0.001)");
+    throw InputError(
+        YamlWhere(path, root["depth_scale_m"], "depth_scale_m"),
+        "expected depth_scale_m in (0, 0.01] metres per depth unit (the D415 uses 0.001)");
   }
   if (root["coeffs"]) {
-    const auto coeffs = YamlAs<std::vector<double>>(path, root["coeffs"], "coeffs", "a list of numbers");
+    const auto coeffs =
+        YamlAs<std::vector<double>>(path, root["coeffs"], "coeffs", "a list of numbers");
     for (double c : coeffs) {
       if (c != 0.0) {
         throw InputError(YamlWhere(path, root["coeffs"], "coeffs"),
-                         "non-zero distortion coefficients: distortion is not modelled (expected an undistorted, "
+                         "non-zero distortion coefficients: distortion is not modelled (expected "
+                         "an undistorted, "
                          "aligned stream with coeffs all 0)");
       }
     }
@@ -748,15 +898,21 @@ RgbdFrame ReadRgbd(const std::string& camera_yaml) {
   const png::Image c = png::Decode(ReadFile(color), color);
   const png::Image d = png::Decode(ReadFile(depth), depth);
   if (c.channels != 3 || c.bit_depth != 8) {
-    throw InputError(InFile(color), "expected an 8-bit RGB colour image, got 16-bit gray (is this the depth image?)");
+    throw InputError(
+        InFile(color),
+        "expected an 8-bit RGB colour image, got 16-bit gray (is this the depth image?)");
   }
   if (d.channels != 1 || d.bit_depth != 16) {
-    throw InputError(InFile(depth), "expected a 16-bit gray depth image, got 8-bit RGB (is this the colour image?)");
+    throw InputError(
+        InFile(depth),
+        "expected a 16-bit gray depth image, got 8-bit RGB (is this the colour image?)");
   }
   for (const auto& [img, file] : {std::pair{&c, color}, std::pair{&d, depth}}) {
     if (img->width != in.width || img->height != in.height) {
-      throw InputError(InFile(file), fmt::format("the image is {}×{}, but {} says {}×{} (colour and depth must be aligned)",
-                                                 img->width, img->height, path, in.width, in.height));
+      throw InputError(
+          InFile(file),
+          fmt::format("the image is {}×{}, but {} says {}×{} (colour and depth must be aligned)",
+                      img->width, img->height, path, in.width, in.height));
     }
   }
   frame.rgb = c.rgb;
@@ -768,10 +924,13 @@ std::string WriteRgbd(const RgbdFrame& frame, const std::string& dir, const std:
   const Intrinsics& in = frame.intrinsics;
   const std::string color = stem + "_color.png", depth = stem + "_depth.png";
   WriteFileAtomic(fs::path(dir) / color, png::EncodeRgb8(frame.rgb.data(), in.width, in.height));
-  WriteFileAtomic(fs::path(dir) / depth, png::EncodeGray16(frame.depth.data(), in.width, in.height));
+  WriteFileAtomic(fs::path(dir) / depth,
+                  png::EncodeGray16(frame.depth.data(), in.width, in.height));
   const std::string yaml = fmt::format(
-      "# An aligned RGB-D frame: colour and depth on the colour camera's pixel grid (pinhole, undistorted).\n"
-      "color: {}\ndepth: {}\nwidth: {}\nheight: {}\nfx: {}\nfy: {}\nppx: {}\nppy: {}\ndepth_scale_m: {}\n"
+      "# An aligned RGB-D frame: colour and depth on the colour camera's pixel grid (pinhole, "
+      "undistorted).\n"
+      "color: {}\ndepth: {}\nwidth: {}\nheight: {}\nfx: {}\nfy: {}\nppx: {}\nppy: "
+      "{}\ndepth_scale_m: {}\n"
       "model: none\ncoeffs: [0, 0, 0, 0, 0]\n",
       color, depth, in.width, in.height, in.fx, in.fy, in.ppx, in.ppy, frame.depth_scale_m);
   const std::string path = (fs::path(dir) / (stem + ".yaml")).string();
@@ -791,8 +950,13 @@ std::vector<std::string> CameraFiles(const std::string& path, const std::string&
   const YAML::Node root = LoadYamlMap(file);
   std::vector<std::string> out = {path};
   for (const char* key : {"color", "depth"}) {
-    if (!root[key]) throw InputError(InFile(file), std::string("missing '") + key + "' (the PNG file, relative to this file)");
-    out.push_back((fs::path(path).parent_path() / YamlAs<std::string>(file, root[key], key, "a path")).lexically_normal().generic_string());
+    if (!root[key])
+      throw InputError(InFile(file),
+                       std::string("missing '") + key + "' (the PNG file, relative to this file)");
+    out.push_back(
+        (fs::path(path).parent_path() / YamlAs<std::string>(file, root[key], key, "a path"))
+            .lexically_normal()
+            .generic_string());
   }
   return out;
 }
@@ -802,8 +966,9 @@ CameraData ReadCamera(const std::string& path) {
   if (ext == ".ply") return {ReadPly(path)};
   if (ext == ".pcd") return {ReadPcd(path)};
   if (ext == ".yaml" || ext == ".yml") return {ReadRgbd(path)};
-  throw InputError(InFile(path), "unknown camera file type '" + ext +
-                                     "' (expected .ply, .pcd, or .yaml naming a colour and a depth PNG)");
+  throw InputError(InFile(path),
+                   "unknown camera file type '" + ext +
+                       "' (expected .ply, .pcd, or .yaml naming a colour and a depth PNG)");
 }
 
 }  // namespace stemcut::localize

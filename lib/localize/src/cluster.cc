@@ -29,13 +29,14 @@ namespace {
 
 // The occupied cells of the grid, points sorted by cell.
 struct Grid {
-  std::vector<uint64_t> key;       // per cell, ascending
-  std::vector<uint32_t> start;     // per cell, into order/x/y/z; one more than cells
-  std::vector<uint32_t> order;     // sorted position → original index
-  std::vector<double> x, y, z;     // coordinates in sorted order
-  std::vector<std::array<double, 6>> box;  // per cell: min x, y, z, max x, y, z of its points
+  std::vector<uint64_t> key;                  // per cell, ascending
+  std::vector<uint32_t> start;                // per cell, into order/x/y/z; one more than cells
+  std::vector<uint32_t> order;                // sorted position → original index
+  std::vector<double> x, y, z;                // coordinates in sorted order
+  std::vector<std::array<double, 6>> box;     // per cell: min x, y, z, max x, y, z of its points
   std::vector<std::array<int32_t, 3>> coord;  // per cell: ix, iy, iz
-  std::vector<int32_t> dense;  // cell index per grid position, −1 when empty (only when the grid is small)
+  std::vector<int32_t>
+      dense;  // cell index per grid position, −1 when empty (only when the grid is small)
   uint64_t nx = 0, ny = 0, nz = 0;
 
   size_t cells() const { return key.size(); }
@@ -45,7 +46,8 @@ struct Grid {
 // first on this thread and the others on their own.
 template <class F>
 void ParallelFor(int jobs, size_t n, const F& fn) {
-  const size_t parts = std::min<size_t>(static_cast<size_t>(std::max(1, jobs)), std::max<size_t>(1, n));
+  const size_t parts =
+      std::min<size_t>(static_cast<size_t>(std::max(1, jobs)), std::max<size_t>(1, n));
   const size_t chunk = (n + parts - 1) / parts;
   std::vector<std::thread> threads;
   for (size_t k = 1; k < parts; ++k) {
@@ -59,12 +61,14 @@ void ParallelFor(int jobs, size_t n, const F& fn) {
 // LSD radix sort of `index` by `keys[index]`, 11 bits a pass; stable, so
 // equal keys keep their original order. With jobs > 1 each pass counts and
 // scatters contiguous chunks on their own threads.
-void RadixSort(const std::vector<uint64_t>& keys, uint64_t max_key, int jobs, std::vector<uint32_t>* index) {
+void RadixSort(const std::vector<uint64_t>& keys, uint64_t max_key, int jobs,
+               std::vector<uint32_t>* index) {
   const size_t n = index->size();
   std::vector<uint32_t> tmp(n);
   constexpr int kBits = 11;
   constexpr size_t kBuckets = size_t{1} << kBits;
-  const size_t parts = std::min<size_t>(static_cast<size_t>(std::max(1, jobs)), std::max<size_t>(1, n));
+  const size_t parts =
+      std::min<size_t>(static_cast<size_t>(std::max(1, jobs)), std::max<size_t>(1, n));
   const size_t chunk = (n + parts - 1) / parts;
   std::vector<std::vector<uint32_t>> count(parts, std::vector<uint32_t>(kBuckets));
   for (int shift = 0; shift < 64 && (shift == 0 || (max_key >> shift) != 0); shift += kBits) {
@@ -109,7 +113,8 @@ Grid BuildGrid(const std::vector<Point3>& points, double side, int jobs) {
   const size_t parts = std::min<size_t>(static_cast<size_t>(jobs), n);
   const size_t chunk = (n + parts - 1) / parts;
   // The cloud's box, per chunk, then combined.
-  std::vector<std::array<double, 6>> part_box(parts, {INFINITY, INFINITY, INFINITY, -INFINITY, -INFINITY, -INFINITY});
+  std::vector<std::array<double, 6>> part_box(
+      parts, {INFINITY, INFINITY, INFINITY, -INFINITY, -INFINITY, -INFINITY});
   std::vector<char> part_bad(parts, 0);
   ParallelFor(jobs, n, [&](size_t b, size_t e) {
     std::array<double, 6>& box = part_box[b / chunk];
@@ -136,7 +141,8 @@ Grid BuildGrid(const std::vector<Point3>& points, double side, int jobs) {
   for (int a = 0; a < 3; ++a) {
     const double cells = std::floor((hi[a] - lo[a]) * inv) + 1.0;
     if (!(cells < 2097152.0)) {
-      throw std::invalid_argument("EuclideanClusters: the cloud spans more than 2^21 cells on an axis");
+      throw std::invalid_argument(
+          "EuclideanClusters: the cloud spans more than 2^21 cells on an axis");
     }
     dims[a] = static_cast<uint64_t>(cells);
   }
@@ -147,8 +153,9 @@ Grid BuildGrid(const std::vector<Point3>& points, double side, int jobs) {
     uint64_t m = 0;
     for (size_t i = b; i < e; ++i) {
       const Point3& p = points[i];
-      const uint64_t k = (CellIndex(p.x, lo[0], inv, g.nx) * g.ny + CellIndex(p.y, lo[1], inv, g.ny)) * g.nz +
-                         CellIndex(p.z, lo[2], inv, g.nz);
+      const uint64_t k =
+          (CellIndex(p.x, lo[0], inv, g.nx) * g.ny + CellIndex(p.y, lo[1], inv, g.ny)) * g.nz +
+          CellIndex(p.z, lo[2], inv, g.nz);
       keys[i] = k;
       m = std::max(m, k);
     }
@@ -185,11 +192,13 @@ Grid BuildGrid(const std::vector<Point3>& points, double side, int jobs) {
   // address. Otherwise (a large, sparse box: a whole scene's crop) by a
   // forward-moving search of the sorted keys, which reads memory in order.
   const uint64_t positions = g.nx * g.ny * g.nz;
-  const bool dense = positions <= (uint64_t{1} << 18) || positions <= 8 * static_cast<uint64_t>(g.cells());
+  const bool dense =
+      positions <= (uint64_t{1} << 18) || positions <= 8 * static_cast<uint64_t>(g.cells());
   if (dense) g.dense.assign(positions, -1);
   ParallelFor(jobs, g.cells(), [&](size_t cb, size_t ce) {
     for (size_t c = cb; c < ce; ++c) {
-      g.coord[c] = {static_cast<int32_t>(cell_x[c]), static_cast<int32_t>(cell_y[c]), static_cast<int32_t>(cell_z[c])};
+      g.coord[c] = {static_cast<int32_t>(cell_x[c]), static_cast<int32_t>(cell_y[c]),
+                    static_cast<int32_t>(cell_z[c])};
       if (dense) g.dense[g.key[c]] = static_cast<int32_t>(c);
       std::array<double, 6> b = {INFINITY, INFINITY, INFINITY, -INFINITY, -INFINITY, -INFINITY};
       for (uint32_t j = g.start[c]; j < g.start[c + 1]; ++j) {
@@ -216,8 +225,10 @@ void Union(std::vector<uint32_t>& parent, uint32_t a, uint32_t b) {
   if (a == b) return;
   // The smaller index becomes the root: deterministic, and inside a slab
   // both are in the slab.
-  if (a < b) parent[b] = a;
-  else parent[a] = b;
+  if (a < b)
+    parent[b] = a;
+  else
+    parent[a] = b;
 }
 
 double BoxGap2(const std::array<double, 6>& a, const std::array<double, 6>& b) {
@@ -254,15 +265,25 @@ struct Column {
 // The forward half of the 116 neighbour offsets, as 13 columns.
 constexpr std::array<Column, 13> kForward = {{
     {0, 0, 1, 2},
-    {0, 1, -2, 2}, {0, 2, -2, 2},
-    {1, -2, -2, 2}, {1, -1, -2, 2}, {1, 0, -2, 2}, {1, 1, -2, 2}, {1, 2, -2, 2},
-    {2, -2, -1, 1}, {2, -1, -2, 2}, {2, 0, -2, 2}, {2, 1, -2, 2}, {2, 2, -1, 1},
+    {0, 1, -2, 2},
+    {0, 2, -2, 2},
+    {1, -2, -2, 2},
+    {1, -1, -2, 2},
+    {1, 0, -2, 2},
+    {1, 1, -2, 2},
+    {1, 2, -2, 2},
+    {2, -2, -1, 1},
+    {2, -1, -2, 2},
+    {2, 0, -2, 2},
+    {2, 1, -2, 2},
+    {2, 2, -1, 1},
 }};
 
 // Cell c and its neighbour d (d > c): joined when a pair of their points
 // is closer than t; deferred when d lies at or beyond `limit` (another slab).
 // *root is c's root, kept up to date.
-inline void Consider(const Grid& g, uint32_t c, uint32_t d, uint32_t limit, double t2, std::vector<uint32_t>& parent,
+inline void Consider(const Grid& g, uint32_t c, uint32_t d, uint32_t limit, double t2,
+                     std::vector<uint32_t>& parent,
                      std::vector<std::pair<uint32_t, uint32_t>>* deferred, uint32_t* root) {
   if (d >= limit) {
     if (BoxGap2(g.box[c], g.box[d]) < t2) deferred->emplace_back(c, d);
@@ -293,9 +314,11 @@ constexpr std::array<Offset, 58> kForwardOffsets = ForwardOffsets();
 
 // Joins the cells [begin, end) with their forward neighbours. Pairs whose
 // neighbour lies at or beyond `limit` go to *deferred instead.
-void JoinRange(const Grid& g, uint32_t begin, uint32_t end, uint32_t limit, double t2, std::vector<uint32_t>& parent,
+void JoinRange(const Grid& g, uint32_t begin, uint32_t end, uint32_t limit, double t2,
+               std::vector<uint32_t>& parent,
                std::vector<std::pair<uint32_t, uint32_t>>* deferred) {
-  const int64_t nx = static_cast<int64_t>(g.nx), ny = static_cast<int64_t>(g.ny), nz = static_cast<int64_t>(g.nz);
+  const int64_t nx = static_cast<int64_t>(g.nx), ny = static_cast<int64_t>(g.ny),
+                nz = static_cast<int64_t>(g.nz);
   if (!g.dense.empty()) {
     std::array<int64_t, kForwardOffsets.size()> linear;
     for (size_t k = 0; k < linear.size(); ++k) {
@@ -326,7 +349,8 @@ void JoinRange(const Grid& g, uint32_t begin, uint32_t end, uint32_t limit, doub
         }
       }
       uint32_t root = Find(parent, c);
-      for (size_t k = 0; k < n; ++k) Consider(g, c, static_cast<uint32_t>(found[k]), limit, t2, parent, deferred, &root);
+      for (size_t k = 0; k < n; ++k)
+        Consider(g, c, static_cast<uint32_t>(found[k]), limit, t2, parent, deferred, &root);
     }
     return;
   }
@@ -343,11 +367,13 @@ void JoinRange(const Grid& g, uint32_t begin, uint32_t end, uint32_t limit, doub
       const int64_t z_hi = std::min<int64_t>(nz - 1, iz + col.dz_hi);
       if (z_lo > z_hi) continue;
       const uint64_t base = (static_cast<uint64_t>(jx) * g.ny + static_cast<uint64_t>(jy)) * g.nz;
-      const uint64_t k_lo = base + static_cast<uint64_t>(z_lo), k_hi = base + static_cast<uint64_t>(z_hi);
+      const uint64_t k_lo = base + static_cast<uint64_t>(z_lo),
+                     k_hi = base + static_cast<uint64_t>(z_hi);
       uint32_t& p = cursor[k];
       while (p < cells && g.key[p] < k_lo) ++p;
       uint32_t root = Find(parent, c);
-      for (uint32_t d = p; d < cells && g.key[d] <= k_hi; ++d) Consider(g, c, d, limit, t2, parent, deferred, &root);
+      for (uint32_t d = p; d < cells && g.key[d] <= k_hi; ++d)
+        Consider(g, c, d, limit, t2, parent, deferred, &root);
     }
   }
 }
@@ -378,10 +404,14 @@ Clustering EuclideanClusters(const std::vector<Point3>& points, const ClusterOpt
   const uint64_t nyz = g.ny * g.nz;
   for (int k = 1; k < jobs; ++k) {
     const uint32_t target = static_cast<uint32_t>(points.size() * static_cast<uint64_t>(k) / jobs);
-    uint32_t c = static_cast<uint32_t>(std::upper_bound(g.start.begin(), g.start.end() - 1, target) - g.start.begin()) - 1;
+    uint32_t c =
+        static_cast<uint32_t>(std::upper_bound(g.start.begin(), g.start.end() - 1, target) -
+                              g.start.begin()) -
+        1;
     // Move to the first cell of its x layer.
     const uint64_t layer = g.key[c] / nyz;
-    c = static_cast<uint32_t>(std::lower_bound(g.key.begin(), g.key.end(), layer * nyz) - g.key.begin());
+    c = static_cast<uint32_t>(std::lower_bound(g.key.begin(), g.key.end(), layer * nyz) -
+                              g.key.begin());
     if (c > bounds.back()) bounds.push_back(c);
   }
   bounds.push_back(cells);
@@ -392,7 +422,9 @@ Clustering EuclideanClusters(const std::vector<Point3>& points, const ClusterOpt
   } else {
     std::vector<std::thread> threads;
     for (size_t s = 0; s < slabs; ++s) {
-      threads.emplace_back([&, s] { JoinRange(g, bounds[s], bounds[s + 1], bounds[s + 1], t2, parent, &deferred[s]); });
+      threads.emplace_back([&, s] {
+        JoinRange(g, bounds[s], bounds[s + 1], bounds[s + 1], t2, parent, &deferred[s]);
+      });
     }
     for (auto& th : threads) th.join();
     for (const auto& pairs : deferred) {
@@ -411,11 +443,13 @@ Clustering EuclideanClusters(const std::vector<Point3>& points, const ClusterOpt
     size[root[c]] += g.start[c + 1] - g.start[c];
   }
   std::vector<uint32_t> cell_of(points.size());
-  ParallelFor(points.size() < kParallelBuildPoints ? 1 : options.jobs, cells, [&](size_t cb, size_t ce) {
-    for (size_t c = cb; c < ce; ++c) {
-      for (uint32_t j = g.start[c]; j < g.start[c + 1]; ++j) cell_of[g.order[j]] = static_cast<uint32_t>(c);
-    }
-  });
+  ParallelFor(points.size() < kParallelBuildPoints ? 1 : options.jobs, cells,
+              [&](size_t cb, size_t ce) {
+                for (size_t c = cb; c < ce; ++c) {
+                  for (uint32_t j = g.start[c]; j < g.start[c + 1]; ++j)
+                    cell_of[g.order[j]] = static_cast<uint32_t>(c);
+                }
+              });
   constexpr uint32_t kUnassigned = std::numeric_limits<uint32_t>::max();
   constexpr uint32_t kDropped = kUnassigned - 1;
   std::vector<uint32_t> cluster_of_root(cells, kUnassigned);

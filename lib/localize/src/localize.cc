@@ -16,7 +16,8 @@
 namespace stemcut::localize {
 
 std::string Window::ToString() const {
-  return fmt::format("x ({:g}, {:g}), y ({:g}, {:g}), z ({:g}, {:g}) m", x[0], x[1], y[0], y[1], z[0], z[1]);
+  return fmt::format("x ({:g}, {:g}), y ({:g}, {:g}), z ({:g}, {:g}) m", x[0], x[1], y[0], y[1],
+                     z[0], z[1]);
 }
 
 const char* ToString(CentreEstimate centre) {
@@ -30,16 +31,19 @@ const char* ToString(HarvestOrder order) {
 // ------------------------------------------------------------ configuration
 
 bool LocalizeConfig::Validate(std::string* error) const {
-  for (const auto& [name, w] : {std::pair{"workspace", &workspace}, std::pair{"palette", &palette}}) {
-    for (const auto& [axis, r] : {std::pair{"x", &w->x}, std::pair{"y", &w->y}, std::pair{"z", &w->z}}) {
+  for (const auto& [name, w] :
+       {std::pair{"workspace", &workspace}, std::pair{"palette", &palette}}) {
+    for (const auto& [axis, r] :
+         {std::pair{"x", &w->x}, std::pair{"y", &w->y}, std::pair{"z", &w->z}}) {
       if (!std::isfinite((*r)[0]) || !std::isfinite((*r)[1]) || !((*r)[0] < (*r)[1])) {
         *error = fmt::format("{}_{}_m: expected finite limits [lo, hi] with lo < hi", name, axis);
         return false;
       }
     }
   }
-  for (const auto& [name, v] : {std::pair{"r_threshold", r_threshold}, std::pair{"g_threshold", g_threshold},
-                                std::pair{"b_threshold", b_threshold}}) {
+  for (const auto& [name, v] :
+       {std::pair{"r_threshold", r_threshold}, std::pair{"g_threshold", g_threshold},
+        std::pair{"b_threshold", b_threshold}}) {
     if (!(v > 0.0 && v <= 256.0)) {
       *error = fmt::format("{}: expected a colour difference in (0, 256] levels", name);
       return false;
@@ -67,14 +71,16 @@ using Range = std::array<double, 2>;
 Range ReadRange(const std::string& path, const YAML::Node& node, const char* key) {
   const auto v = YamlAs<std::vector<double>>(path, node, key, "a list [lo, hi] of metres");
   if (v.size() != 2 || !std::isfinite(v[0]) || !std::isfinite(v[1]) || !(v[0] < v[1])) {
-    throw InputError(YamlWhere(path, node, key), std::string("expected [lo, hi] with lo < hi for '") + key + "'");
+    throw InputError(YamlWhere(path, node, key),
+                     std::string("expected [lo, hi] with lo < hi for '") + key + "'");
   }
   return {v[0], v[1]};
 }
 
 double ReadNumber(const std::string& path, const YAML::Node& node, const char* key) {
   const double v = YamlAs<double>(path, node, key, "a number");
-  if (!std::isfinite(v)) throw InputError(YamlWhere(path, node, key), std::string("expected a finite '") + key + "'");
+  if (!std::isfinite(v))
+    throw InputError(YamlWhere(path, node, key), std::string("expected a finite '") + key + "'");
   return v;
 }
 
@@ -96,58 +102,95 @@ struct KeyEntry {
 // The config file's keys: one table for reading, writing and documenting them.
 const KeyEntry kKeys[] = {
     {"workspace_x_m", "EXTR window of the workspace, x limits, base frame, m (paper: -0.3, 0.3)",
-     [](const std::string& p, const YAML::Node& n, const char* k, LocalizeConfig* c) { c->workspace.x = ReadRange(p, n, k); },
+     [](const std::string& p, const YAML::Node& n, const char* k, LocalizeConfig* c) {
+       c->workspace.x = ReadRange(p, n, k);
+     },
      [](const LocalizeConfig& c) { return RangeText(c.workspace.x); }},
     {"workspace_y_m", "EXTR window of the workspace, y limits, m (paper: -0.2, 0.2)",
-     [](const std::string& p, const YAML::Node& n, const char* k, LocalizeConfig* c) { c->workspace.y = ReadRange(p, n, k); },
+     [](const std::string& p, const YAML::Node& n, const char* k, LocalizeConfig* c) {
+       c->workspace.y = ReadRange(p, n, k);
+     },
      [](const LocalizeConfig& c) { return RangeText(c.workspace.y); }},
     {"workspace_z_m", "EXTR window of the workspace, z limits, m (paper: 0.5, 0.7)",
-     [](const std::string& p, const YAML::Node& n, const char* k, LocalizeConfig* c) { c->workspace.z = ReadRange(p, n, k); },
+     [](const std::string& p, const YAML::Node& n, const char* k, LocalizeConfig* c) {
+       c->workspace.z = ReadRange(p, n, k);
+     },
      [](const LocalizeConfig& c) { return RangeText(c.workspace.z); }},
     {"palette_x_m", "EXTR window of the calibration palette, x limits, m (paper: -0.09, -0.07)",
-     [](const std::string& p, const YAML::Node& n, const char* k, LocalizeConfig* c) { c->palette.x = ReadRange(p, n, k); },
+     [](const std::string& p, const YAML::Node& n, const char* k, LocalizeConfig* c) {
+       c->palette.x = ReadRange(p, n, k);
+     },
      [](const LocalizeConfig& c) { return RangeText(c.palette.x); }},
     {"palette_y_m", "EXTR window of the calibration palette, y limits, m (paper: 0.10, 0.11)",
-     [](const std::string& p, const YAML::Node& n, const char* k, LocalizeConfig* c) { c->palette.y = ReadRange(p, n, k); },
+     [](const std::string& p, const YAML::Node& n, const char* k, LocalizeConfig* c) {
+       c->palette.y = ReadRange(p, n, k);
+     },
      [](const LocalizeConfig& c) { return RangeText(c.palette.y); }},
     {"palette_z_m", "EXTR window of the calibration palette, z limits, m (paper: 0.30, 0.35)",
-     [](const std::string& p, const YAML::Node& n, const char* k, LocalizeConfig* c) { c->palette.z = ReadRange(p, n, k); },
+     [](const std::string& p, const YAML::Node& n, const char* k, LocalizeConfig* c) {
+       c->palette.z = ReadRange(p, n, k);
+     },
      [](const LocalizeConfig& c) { return RangeText(c.palette.z); }},
     {"r_threshold", "r_th: |R - palette mean R| must be below this, 8-bit levels",
-     [](const std::string& p, const YAML::Node& n, const char* k, LocalizeConfig* c) { c->r_threshold = ReadNumber(p, n, k); },
+     [](const std::string& p, const YAML::Node& n, const char* k, LocalizeConfig* c) {
+       c->r_threshold = ReadNumber(p, n, k);
+     },
      [](const LocalizeConfig& c) { return fmt::format("{}", c.r_threshold); }},
     {"g_threshold", "g_th: |G - palette mean G| must be below this, 8-bit levels",
-     [](const std::string& p, const YAML::Node& n, const char* k, LocalizeConfig* c) { c->g_threshold = ReadNumber(p, n, k); },
+     [](const std::string& p, const YAML::Node& n, const char* k, LocalizeConfig* c) {
+       c->g_threshold = ReadNumber(p, n, k);
+     },
      [](const LocalizeConfig& c) { return fmt::format("{}", c.g_threshold); }},
     {"b_threshold", "b_th: |B - palette mean B| must be below this, 8-bit levels",
-     [](const std::string& p, const YAML::Node& n, const char* k, LocalizeConfig* c) { c->b_threshold = ReadNumber(p, n, k); },
+     [](const std::string& p, const YAML::Node& n, const char* k, LocalizeConfig* c) {
+       c->b_threshold = ReadNumber(p, n, k);
+     },
      [](const LocalizeConfig& c) { return fmt::format("{}", c.b_threshold); }},
     {"cluster_tolerance_m", "t: Euclidean cluster tolerance, m (neighbours are closer than t)",
-     [](const std::string& p, const YAML::Node& n, const char* k, LocalizeConfig* c) { c->cluster_tolerance_m = ReadNumber(p, n, k); },
+     [](const std::string& p, const YAML::Node& n, const char* k, LocalizeConfig* c) {
+       c->cluster_tolerance_m = ReadNumber(p, n, k);
+     },
      [](const LocalizeConfig& c) { return fmt::format("{}", c.cluster_tolerance_m); }},
     {"cluster_min_points", "s_min: smallest cluster kept, points (both cameras)",
-     [](const std::string& p, const YAML::Node& n, const char* k, LocalizeConfig* c) { c->cluster_min_points = ReadCount(p, n, k); },
+     [](const std::string& p, const YAML::Node& n, const char* k, LocalizeConfig* c) {
+       c->cluster_min_points = ReadCount(p, n, k);
+     },
      [](const LocalizeConfig& c) { return fmt::format("{}", c.cluster_min_points); }},
     {"cluster_max_points", "s_max: largest cluster kept, points",
-     [](const std::string& p, const YAML::Node& n, const char* k, LocalizeConfig* c) { c->cluster_max_points = ReadCount(p, n, k); },
+     [](const std::string& p, const YAML::Node& n, const char* k, LocalizeConfig* c) {
+       c->cluster_max_points = ReadCount(p, n, k);
+     },
      [](const LocalizeConfig& c) { return fmt::format("{}", c.cluster_max_points); }},
     {"palette_min_points", "fewer points than this in a camera's palette window is an error",
-     [](const std::string& p, const YAML::Node& n, const char* k, LocalizeConfig* c) { c->palette_min_points = ReadCount(p, n, k); },
+     [](const std::string& p, const YAML::Node& n, const char* k, LocalizeConfig* c) {
+       c->palette_min_points = ReadCount(p, n, k);
+     },
      [](const LocalizeConfig& c) { return fmt::format("{}", c.palette_min_points); }},
-    {"centre", "the fruit centre the controller aims at: equator (fitted in depth) or box (the paper's box centre)",
+    {"centre",
+     "the fruit centre the controller aims at: equator (fitted in depth) or box (the paper's box "
+     "centre)",
      [](const std::string& p, const YAML::Node& n, const char* k, LocalizeConfig* c) {
        const auto v = YamlAs<std::string>(p, n, k, "equator or box");
-       if (v == "box") c->centre = CentreEstimate::kBox;
-       else if (v == "equator") c->centre = CentreEstimate::kEquator;
-       else throw InputError(YamlWhere(p, n, k), "expected 'equator' or 'box' for 'centre', got '" + v + "'");
+       if (v == "box")
+         c->centre = CentreEstimate::kBox;
+       else if (v == "equator")
+         c->centre = CentreEstimate::kEquator;
+       else
+         throw InputError(YamlWhere(p, n, k),
+                          "expected 'equator' or 'box' for 'centre', got '" + v + "'");
      },
      [](const LocalizeConfig& c) { return std::string(ToString(c.centre)); }},
-    {"harvest_order", "target order: base_y (ascending base-frame y, the paper) or gantry_x (along the stroke)",
+    {"harvest_order",
+     "target order: base_y (ascending base-frame y, the paper) or gantry_x (along the stroke)",
      [](const std::string& p, const YAML::Node& n, const char* k, LocalizeConfig* c) {
        const auto v = YamlAs<std::string>(p, n, k, "base_y or gantry_x");
-       if (v == "base_y") c->order = HarvestOrder::kBaseY;
-       else if (v == "gantry_x") c->order = HarvestOrder::kGantryX;
-       else throw InputError(YamlWhere(p, n, k), "expected 'base_y' or 'gantry_x' for 'harvest_order', got '" + v + "'");
+       if (v == "base_y")
+         c->order = HarvestOrder::kBaseY;
+       else if (v == "gantry_x")
+         c->order = HarvestOrder::kGantryX;
+       else
+         throw InputError(YamlWhere(p, n, k),
+                          "expected 'base_y' or 'gantry_x' for 'harvest_order', got '" + v + "'");
      },
      [](const LocalizeConfig& c) { return std::string(ToString(c.order)); }},
 };
@@ -176,7 +219,8 @@ LocalizeConfig ReadLocalizeConfig(const std::string& path) {
 
 std::string ConfigYaml(const LocalizeConfig& config) {
   std::string out;
-  for (const KeyEntry& k : kKeys) out += fmt::format("{}: {}  # {}\n", k.name, k.write(config), k.meaning);
+  for (const KeyEntry& k : kKeys)
+    out += fmt::format("{}: {}  # {}\n", k.name, k.write(config), k.meaning);
   return out;
 }
 
@@ -198,7 +242,8 @@ Waypoints HarvestWaypoints(const controller::Target& t, const params::ParamSet& 
   Waypoints w;
   w.below = {t.x_mm, t.y_mm, t.z_bottom_mm - params.approach_below_mm};
   w.above = {t.x_mm, t.y_mm, t.z_top_mm + params.approach_above_mm};
-  w.retracted = {t.x_mm, t.y_mm - controller::config::kRetractMm, t.z_top_mm + params.approach_above_mm};
+  w.retracted = {t.x_mm, t.y_mm - controller::config::kRetractMm,
+                 t.z_top_mm + params.approach_above_mm};
   return w;
 }
 
@@ -224,7 +269,8 @@ struct AffineF {
 };
 
 bool Inside(const Window& w, const float* p) {
-  return w.Contains(static_cast<double>(p[0]), static_cast<double>(p[1]), static_cast<double>(p[2]));
+  return w.Contains(static_cast<double>(p[0]), static_cast<double>(p[1]),
+                    static_cast<double>(p[2]));
 }
 
 // Per channel, whether a level passes |level − reference| < threshold.
@@ -248,7 +294,8 @@ struct PixelRect {
   size_t u0 = 0, u1 = 0, v0 = 0, v1 = 0;  // [u0, u1) × [v0, v1)
 };
 
-PixelRect RaysMeeting(const Window& w, const RigidTransform& base_from_camera, const Intrinsics& in) {
+PixelRect RaysMeeting(const Window& w, const RigidTransform& base_from_camera,
+                      const Intrinsics& in) {
   const RigidTransform camera_from_base = base_from_camera.Inverse();
   double u_lo = INFINITY, u_hi = -INFINITY, v_lo = INFINITY, v_hi = -INFINITY;
   PixelRect full{0, static_cast<size_t>(in.width), 0, static_cast<size_t>(in.height)};
@@ -257,7 +304,8 @@ PixelRect RaysMeeting(const Window& w, const RigidTransform& base_from_camera, c
     const Eigen::Vector3d c = camera_from_base.Apply(corner);
     if (!(c.z() > 1e-6)) return full;
     const double u = in.fx * c.x() / c.z() + in.ppx, v = in.fy * c.y() / c.z() + in.ppy;
-    u_lo = std::min(u_lo, u), u_hi = std::max(u_hi, u), v_lo = std::min(v_lo, v), v_hi = std::max(v_hi, v);
+    u_lo = std::min(u_lo, u), u_hi = std::max(u_hi, u), v_lo = std::min(v_lo, v),
+    v_hi = std::max(v_hi, v);
   }
   auto clamp = [](double value, int size) {
     return static_cast<size_t>(std::clamp(value, 0.0, static_cast<double>(size)));
@@ -281,22 +329,25 @@ ColorPoint BasePoint(const float* b, uint8_t r, uint8_t g, uint8_t bl) {
   return p;
 }
 
-std::array<double, 3> PaletteReference(const CameraSummary& s, const uint64_t sum[3], const LocalizeConfig& config,
-                                       const Window& palette) {
+std::array<double, 3> PaletteReference(const CameraSummary& s, const uint64_t sum[3],
+                                       const LocalizeConfig& config, const Window& palette) {
   if (s.palette_points < config.palette_min_points) {
-    throw InputError(InFile(s.source),
-                     fmt::format("{} point{} in the palette window {} of the base frame, expected at least {}: is the "
-                                 "lever's calibration palette in view, and is the rig ({}) right?",
-                                 s.palette_points, s.palette_points == 1 ? "" : "s", palette.ToString(),
-                                 config.palette_min_points, s.name));
+    throw InputError(
+        InFile(s.source),
+        fmt::format(
+            "{} point{} in the palette window {} of the base frame, expected at least {}: is the "
+            "lever's calibration palette in view, and is the rig ({}) right?",
+            s.palette_points, s.palette_points == 1 ? "" : "s", palette.ToString(),
+            config.palette_min_points, s.name));
   }
   const double n = static_cast<double>(s.palette_points);
-  return {static_cast<double>(sum[0]) / n, static_cast<double>(sum[1]) / n, static_cast<double>(sum[2]) / n};
+  return {static_cast<double>(sum[0]) / n, static_cast<double>(sum[1]) / n,
+          static_cast<double>(sum[2]) / n};
 }
 
 // An RGB-D frame on its pixel grid.
-void FramePass(const RgbdFrame& frame, const RigidTransform& base_from_camera, const LocalizeConfig& config,
-               bool keep, CameraOutcome* out) {
+void FramePass(const RgbdFrame& frame, const RigidTransform& base_from_camera,
+               const LocalizeConfig& config, bool keep, CameraOutcome* out) {
   CameraSummary& s = out->summary;
   s.organised_pass = true;
   s.points = frame.pixels();
@@ -323,7 +374,8 @@ void FramePass(const RgbdFrame& frame, const RigidTransform& base_from_camera, c
   const PixelRect wr = RaysMeeting(config.workspace, base_from_camera, frame.intrinsics);
   if (wr.u0 >= wr.u1 || wr.v0 >= wr.v1) {
     throw InputError(InFile(s.source), "the workspace window " + config.workspace.ToString() +
-                                           " is not in this camera's view: is the rig (" + s.name + ") right?");
+                                           " is not in this camera's view: is the rig (" + s.name +
+                                           ") right?");
   }
   const uint16_t* depth = frame.depth.data();
   const uint8_t* rgb = frame.rgb.data();
@@ -345,7 +397,9 @@ void FramePass(const RgbdFrame& frame, const RigidTransform& base_from_camera, c
   }
   s.valid = valid;
   if (valid == 0) {
-    throw InputError(InFile(s.source), "no pixel with depth where the workspace window is in view (every depth is 0)");
+    throw InputError(
+        InFile(s.source),
+        "no pixel with depth where the workspace window is in view (every depth is 0)");
   }
   if (keep) {
     for (size_t v = wr.v0; v < wr.v1; ++v) {
@@ -361,8 +415,8 @@ void FramePass(const RgbdFrame& frame, const RigidTransform& base_from_camera, c
 }
 
 // A cloud, point by point.
-void CloudPass(const PointCloud& cloud, const RigidTransform& base_from_camera, const LocalizeConfig& config, bool keep,
-               CameraOutcome* out) {
+void CloudPass(const PointCloud& cloud, const RigidTransform& base_from_camera,
+               const LocalizeConfig& config, bool keep, CameraOutcome* out) {
   CameraSummary& s = out->summary;
   s.points = cloud.points.size();
   if (cloud.points.empty()) throw InputError(InFile(s.source), "the cloud has no points");
@@ -372,7 +426,8 @@ void CloudPass(const PointCloud& cloud, const RigidTransform& base_from_camera, 
   const Eigen::Vector3d centre_base((config.palette.x[0] + config.palette.x[1]) / 2,
                                     (config.palette.y[0] + config.palette.y[1]) / 2,
                                     (config.palette.z[0] + config.palette.z[1]) / 2);
-  const double radius = 0.5 * std::hypot(config.palette.x[1] - config.palette.x[0], config.palette.y[1] - config.palette.y[0],
+  const double radius = 0.5 * std::hypot(config.palette.x[1] - config.palette.x[0],
+                                         config.palette.y[1] - config.palette.y[0],
                                          config.palette.z[1] - config.palette.z[0]) +
                         1e-3;
   const Eigen::Vector3f centre = base_from_camera.Inverse().Apply(centre_base).cast<float>();
@@ -393,11 +448,15 @@ void CloudPass(const PointCloud& cloud, const RigidTransform& base_from_camera, 
     sum[0] += p.r, sum[1] += p.g, sum[2] += p.b;
     if (keep) out->kept.palette.push_back(BasePoint(b, p.r, p.g, p.b));
   }
-  if (s.valid == 0) throw InputError(InFile(s.source), "the cloud has no valid point (every point is NaN or infinite)");
+  if (s.valid == 0)
+    throw InputError(InFile(s.source),
+                     "the cloud has no valid point (every point is NaN or infinite)");
   s.palette_rgb = PaletteReference(s, sum, config, config.palette);
   const ColourTest colour(s.palette_rgb, config);
   for (const ColorPoint& p : cloud.points) {
-    if (!colour.Pass(p.r, p.g, p.b) || !(std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z))) continue;
+    if (!colour.Pass(p.r, p.g, p.b) ||
+        !(std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z)))
+      continue;
     T.Apply(p.x, p.y, p.z, b);
     if (!Inside(config.workspace, b)) continue;
     out->red.push_back({b[0], b[1], b[2]});
@@ -418,13 +477,14 @@ void CloudPass(const PointCloud& cloud, const RigidTransform& base_from_camera, 
 // section there is within 1.2% of the widest, and |x − x_c| ≤ half the
 // radius, facing the cameras) gives z + √(R² − (x − x_c)²) with R the box's
 // half width; the median of those. Fewer than 10 such points: z_min + R.
-double EquatorDepth(const std::vector<Point3>& red, const std::vector<uint32_t>& indices, const Eigen::Vector3d& lo,
-                    const Eigen::Vector3d& hi) {
+double EquatorDepth(const std::vector<Point3>& red, const std::vector<uint32_t>& indices,
+                    const Eigen::Vector3d& lo, const Eigen::Vector3d& hi) {
   const Eigen::Vector3d c = (lo + hi) / 2.0;
   const double radius = (hi.x() - lo.x()) / 2.0, half_height = (hi.y() - lo.y()) / 2.0;
   std::vector<double> depths;
   for (uint32_t i : indices) {
-    const double dx = static_cast<double>(red[i].x) - c.x(), dy = static_cast<double>(red[i].y) - c.y();
+    const double dx = static_cast<double>(red[i].x) - c.x(),
+                 dy = static_cast<double>(red[i].y) - c.y();
     if (std::fabs(dy) > 0.15 * half_height || std::fabs(dx) > 0.5 * radius) continue;
     depths.push_back(static_cast<double>(red[i].z) + std::sqrt(radius * radius - dx * dx));
   }
@@ -441,14 +501,15 @@ bool LooksRed(const std::array<double, 3>& rgb) {
 
 }  // namespace
 
-LocalizeResult Localize(const std::vector<CameraData>& cameras, const Rig& rig, const LocalizeConfig& config,
-                        const LocalizeOptions& options) {
+LocalizeResult Localize(const std::vector<CameraData>& cameras, const Rig& rig,
+                        const LocalizeConfig& config, const LocalizeOptions& options) {
   std::string error;
   if (!config.Validate(&error)) throw InputError(error);
   if (!options.Validate(&error)) throw InputError(error);
   if (cameras.size() != rig.cameras.size()) {
-    throw InputError(InFile(rig.source), fmt::format("the rig has {} camera{}, but {} were given", rig.cameras.size(),
-                                                     rig.cameras.size() == 1 ? "" : "s", cameras.size()));
+    throw InputError(InFile(rig.source),
+                     fmt::format("the rig has {} camera{}, but {} were given", rig.cameras.size(),
+                                 rig.cameras.size() == 1 ? "" : "s", cameras.size()));
   }
   LocalizeResult result;
   result.config = config;
@@ -494,18 +555,21 @@ LocalizeResult Localize(const std::vector<CameraData>& cameras, const Rig& rig, 
     red.insert(red.end(), o.red.begin(), o.red.end());
     const auto* cloud = std::get_if<PointCloud>(&cameras[k].data);
     if (s.nan_points > 0 && cloud != nullptr && !cloud->organised()) {
-      result.warnings.push_back(fmt::format("{} ({}): skipped {} points with NaN or infinite coordinates", s.name,
-                                            s.source, s.nan_points));
+      result.warnings.push_back(
+          fmt::format("{} ({}): skipped {} points with NaN or infinite coordinates", s.name,
+                      s.source, s.nan_points));
     }
     if (!LooksRed(s.palette_rgb)) {
-      result.warnings.push_back(fmt::format(
-          "{} ({}): the palette's mean colour (R, G, B) = ({:.0f}, {:.0f}, {:.0f}) is not red: is the calibration "
-          "palette in place? Points near that colour are taken as fruit",
-          s.name, s.source, s.palette_rgb[0], s.palette_rgb[1], s.palette_rgb[2]));
+      result.warnings.push_back(
+          fmt::format("{} ({}): the palette's mean colour (R, G, B) = ({:.0f}, {:.0f}, {:.0f}) is "
+                      "not red: is the calibration "
+                      "palette in place? Points near that colour are taken as fruit",
+                      s.name, s.source, s.palette_rgb[0], s.palette_rgb[1], s.palette_rgb[2]));
     }
     if (o.red.empty()) {
-      result.warnings.push_back(fmt::format("{} ({}): no point in the workspace window {} within the colour thresholds",
-                                            s.name, s.source, config.workspace.ToString()));
+      result.warnings.push_back(
+          fmt::format("{} ({}): no point in the workspace window {} within the colour thresholds",
+                      s.name, s.source, config.workspace.ToString()));
     }
     if (options.keep_points) {
       for (size_t i = 0; i < o.red.size(); ++i) {
@@ -537,14 +601,16 @@ LocalizeResult Localize(const std::vector<CameraData>& cameras, const Rig& rig, 
     FruitCluster f;
     f.points = indices.size();
     f.support.assign(n_cam, 0);
-    Eigen::Vector3d lo = Eigen::Vector3d::Constant(INFINITY), hi = Eigen::Vector3d::Constant(-INFINITY);
+    Eigen::Vector3d lo = Eigen::Vector3d::Constant(INFINITY),
+                    hi = Eigen::Vector3d::Constant(-INFINITY);
     Eigen::Vector3d sum = Eigen::Vector3d::Zero();
     double z_lo = INFINITY, z_hi = -INFINITY;
     size_t cam = 0;
     for (uint32_t i : indices) {
       while (i >= first_of_camera[cam + 1]) ++cam;
       ++f.support[cam];
-      const Eigen::Vector3d p(static_cast<double>(red[i].x), static_cast<double>(red[i].y), static_cast<double>(red[i].z));
+      const Eigen::Vector3d p(static_cast<double>(red[i].x), static_cast<double>(red[i].y),
+                              static_cast<double>(red[i].z));
       lo = lo.cwiseMin(p), hi = hi.cwiseMax(p), sum += p;
       const double gz = gantry_z_row.dot(p) + gantry_z0;
       z_lo = std::min(z_lo, gz), z_hi = std::max(z_hi, gz);
@@ -552,7 +618,8 @@ LocalizeResult Localize(const std::vector<CameraData>& cameras, const Rig& rig, 
     f.box_min_m = lo, f.box_max_m = hi;
     f.mean_m = sum / static_cast<double>(indices.size());
     f.centre_m = (lo + hi) / 2.0;
-    if (config.centre == CentreEstimate::kEquator) f.centre_m.z() = EquatorDepth(red, indices, lo, hi);
+    if (config.centre == CentreEstimate::kEquator)
+      f.centre_m.z() = EquatorDepth(red, indices, lo, hi);
     f.centre_mm = rig.GantryFromBase(f.centre_m);
     f.target.x_mm = static_cast<float>(f.centre_mm.x());
     f.target.y_mm = static_cast<float>(f.centre_mm.y());
@@ -570,14 +637,17 @@ LocalizeResult Localize(const std::vector<CameraData>& cameras, const Rig& rig, 
     if (a.target.x_mm != b.target.x_mm) return a.target.x_mm < b.target.x_mm;
     return a.target.y_mm < b.target.y_mm;
   };
-  if (config.order == HarvestOrder::kBaseY) std::stable_sort(result.clusters.begin(), result.clusters.end(), by_base_y);
-  else std::stable_sort(result.clusters.begin(), result.clusters.end(), by_gantry_x);
+  if (config.order == HarvestOrder::kBaseY)
+    std::stable_sort(result.clusters.begin(), result.clusters.end(), by_base_y);
+  else
+    std::stable_sort(result.clusters.begin(), result.clusters.end(), by_gantry_x);
 
   std::vector<std::string> outside, beyond;
   for (size_t k = 0; k < result.clusters.size(); ++k) {
     FruitCluster& f = result.clusters[k];
-    const std::string where = fmt::format("{} at ({:.1f}, {:.1f}) mm, z {:.1f}–{:.1f} mm", k + 1, f.target.x_mm,
-                                          f.target.y_mm, f.target.z_bottom_mm, f.target.z_top_mm);
+    const std::string where =
+        fmt::format("{} at ({:.1f}, {:.1f}) mm, z {:.1f}–{:.1f} mm", k + 1, f.target.x_mm,
+                    f.target.y_mm, f.target.z_bottom_mm, f.target.z_top_mm);
     if (!f.in_travel) {
       outside.push_back(where);
     } else if (result.targets.size() >= controller::config::kMaxTargets) {
@@ -589,19 +659,21 @@ LocalizeResult Localize(const std::vector<CameraData>& cameras, const Rig& rig, 
   }
   if (!outside.empty()) {
     result.warnings.push_back(fmt::format(
-        "{} cluster{} outside the gantry's travel with approach {} mm below and {} mm above, not targeted: {}",
+        "{} cluster{} outside the gantry's travel with approach {} mm below and {} mm above, not "
+        "targeted: {}",
         outside.size(), outside.size() == 1 ? "" : "s", options.params.approach_below_mm,
         options.params.approach_above_mm, fmt::join(outside, "; ")));
   }
   if (!beyond.empty()) {
-    result.warnings.push_back(fmt::format("{} cluster{} beyond the controller's {} targets, not targeted: {}",
-                                          beyond.size(), beyond.size() == 1 ? "" : "s",
-                                          controller::config::kMaxTargets, fmt::join(beyond, "; ")));
+    result.warnings.push_back(fmt::format(
+        "{} cluster{} beyond the controller's {} targets, not targeted: {}", beyond.size(),
+        beyond.size() == 1 ? "" : "s", controller::config::kMaxTargets, fmt::join(beyond, "; ")));
   }
   if (result.clusters.empty()) {
     result.warnings.push_back(fmt::format(
-        "no fruit found: {} red points, {} groups smaller than {} points, {} larger than {}", result.red_points,
-        result.dropped_small, config.cluster_min_points, result.dropped_large, config.cluster_max_points));
+        "no fruit found: {} red points, {} groups smaller than {} points, {} larger than {}",
+        result.red_points, result.dropped_small, config.cluster_min_points, result.dropped_large,
+        config.cluster_max_points));
   }
   return result;
 }
@@ -615,9 +687,10 @@ OutputTable ClusterTable(const LocalizeResult& r) {
   t.columns.insert(t.columns.end(), {"box_x_m", "box_y_m", "box_z_m", "in_travel", "target_row"});
   for (size_t k = 0; k < r.clusters.size(); ++k) {
     const FruitCluster& f = r.clusters[k];
-    std::vector<Cell> row = {static_cast<long long>(k + 1), static_cast<double>(f.target.x_mm),
-                             static_cast<double>(f.target.y_mm), static_cast<double>(f.target.z_bottom_mm),
-                             static_cast<double>(f.target.z_top_mm), static_cast<long long>(f.points)};
+    std::vector<Cell> row = {
+        static_cast<long long>(k + 1),          static_cast<double>(f.target.x_mm),
+        static_cast<double>(f.target.y_mm),     static_cast<double>(f.target.z_bottom_mm),
+        static_cast<double>(f.target.z_top_mm), static_cast<long long>(f.points)};
     for (size_t s : f.support) row.emplace_back(static_cast<long long>(s));
     row.emplace_back(fmt::format("{:.4f}..{:.4f}", f.box_min_m.x(), f.box_max_m.x()));
     row.emplace_back(fmt::format("{:.4f}..{:.4f}", f.box_min_m.y(), f.box_max_m.y()));
@@ -640,7 +713,8 @@ nlohmann::ordered_json Vec(const std::array<float, 3>& v) {
 }
 
 nlohmann::ordered_json TargetJson(const controller::Target& t) {
-  return {{"x_mm", t.x_mm}, {"y_mm", t.y_mm}, {"z_bottom_mm", t.z_bottom_mm}, {"z_top_mm", t.z_top_mm}};
+  return {
+      {"x_mm", t.x_mm}, {"y_mm", t.y_mm}, {"z_bottom_mm", t.z_bottom_mm}, {"z_top_mm", t.z_top_mm}};
 }
 
 }  // namespace
@@ -649,16 +723,23 @@ std::string LocalizeJson(const LocalizeResult& r) {
   nlohmann::ordered_json j;
   j["schema"] = "stemcut.localize/1";
   nlohmann::ordered_json config;
-  for (const KeyEntry& k : kKeys) config[k.name] = nlohmann::ordered_json::parse(
-      std::string(k.name) == "centre" || std::string(k.name) == "harvest_order" ? "\"" + k.write(r.config) + "\""
-                                                                                : k.write(r.config));
+  for (const KeyEntry& k : kKeys)
+    config[k.name] = nlohmann::ordered_json::parse(std::string(k.name) == "centre" ||
+                                                           std::string(k.name) == "harvest_order"
+                                                       ? "\"" + k.write(r.config) + "\""
+                                                       : k.write(r.config));
   j["config"] = config;
   j["approach_below_mm"] = r.params.approach_below_mm;
   j["approach_above_mm"] = r.params.approach_above_mm;
   nlohmann::ordered_json cams = nlohmann::ordered_json::array();
   for (const CameraSummary& c : r.cameras) {
-    cams.push_back({{"name", c.name}, {"source", c.source}, {"organised_pass", c.organised_pass}, {"points", c.points},
-                    {"valid", c.valid}, {"nan_points", c.nan_points}, {"palette_points", c.palette_points},
+    cams.push_back({{"name", c.name},
+                    {"source", c.source},
+                    {"organised_pass", c.organised_pass},
+                    {"points", c.points},
+                    {"valid", c.valid},
+                    {"nan_points", c.nan_points},
+                    {"palette_points", c.palette_points},
                     {"palette_rgb", {c.palette_rgb[0], c.palette_rgb[1], c.palette_rgb[2]}},
                     {"red_points", c.red_points}});
   }
@@ -672,18 +753,20 @@ std::string LocalizeJson(const LocalizeResult& r) {
     nlohmann::ordered_json support;
     for (size_t c = 0; c < f.support.size(); ++c) support[r.cameras[c].name] = f.support[c];
     const Waypoints w = HarvestWaypoints(f.target, r.params);
-    clusters.push_back({{"cluster", k + 1},
-                        {"points", f.points},
-                        {"support", support},
-                        {"box_min_m", Vec(f.box_min_m)},
-                        {"box_max_m", Vec(f.box_max_m)},
-                        {"centroid_m", Vec(f.mean_m)},
-                        {"centre_m", Vec(f.centre_m)},
-                        {"centre_mm", Vec(f.centre_mm)},
-                        {"target", TargetJson(f.target)},
-                        {"in_travel", f.in_travel},
-                        {"target_row", f.target_row >= 0 ? nlohmann::ordered_json(f.target_row + 1) : nullptr},
-                        {"waypoints_mm", {{"below", Vec(w.below)}, {"above", Vec(w.above)}, {"retracted", Vec(w.retracted)}}}});
+    clusters.push_back(
+        {{"cluster", k + 1},
+         {"points", f.points},
+         {"support", support},
+         {"box_min_m", Vec(f.box_min_m)},
+         {"box_max_m", Vec(f.box_max_m)},
+         {"centroid_m", Vec(f.mean_m)},
+         {"centre_m", Vec(f.centre_m)},
+         {"centre_mm", Vec(f.centre_mm)},
+         {"target", TargetJson(f.target)},
+         {"in_travel", f.in_travel},
+         {"target_row", f.target_row >= 0 ? nlohmann::ordered_json(f.target_row + 1) : nullptr},
+         {"waypoints_mm",
+          {{"below", Vec(w.below)}, {"above", Vec(w.above)}, {"retracted", Vec(w.retracted)}}}});
   }
   j["clusters"] = clusters;
   nlohmann::ordered_json targets = nlohmann::ordered_json::array();

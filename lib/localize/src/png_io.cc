@@ -39,7 +39,8 @@ void Append(png_structp p, png_bytep data, png_size_t length) {
 
 void Flush(png_structp) {}
 
-std::string Encode(const uint8_t* data, int width, int height, int bit_depth, int color_type, size_t row_bytes) {
+std::string Encode(const uint8_t* data, int width, int height, int bit_depth, int color_type,
+                   size_t row_bytes) {
   std::string out;
   png_structp p = png_create_write_struct(PNG_LIBPNG_VER_STRING, nullptr, nullptr, nullptr);
   if (!p) throw std::bad_alloc();
@@ -49,14 +50,16 @@ std::string Encode(const uint8_t* data, int width, int height, int bit_depth, in
     throw std::bad_alloc();
   }
   std::vector<png_bytep> rows(static_cast<size_t>(height));
-  for (int y = 0; y < height; ++y) rows[static_cast<size_t>(y)] = const_cast<png_bytep>(data + static_cast<size_t>(y) * row_bytes);
+  for (int y = 0; y < height; ++y)
+    rows[static_cast<size_t>(y)] = const_cast<png_bytep>(data + static_cast<size_t>(y) * row_bytes);
   if (setjmp(png_jmpbuf(p))) {
     png_destroy_write_struct(&p, &info);
     throw std::runtime_error("PNG encoding failed");
   }
   png_set_write_fn(p, &out, &Append, &Flush);
-  png_set_IHDR(p, info, static_cast<png_uint_32>(width), static_cast<png_uint_32>(height), bit_depth, color_type,
-               PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
+  png_set_IHDR(p, info, static_cast<png_uint_32>(width), static_cast<png_uint_32>(height),
+               bit_depth, color_type, PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT,
+               PNG_FILTER_TYPE_DEFAULT);
   png_set_compression_level(p, 3);
   png_write_info(p, info);
   if (bit_depth == 16) png_set_swap(p);  // PNG stores 16-bit samples big-endian
@@ -108,16 +111,18 @@ Image Decode(const std::string& bytes, const std::string& path) {
     image.channels = 1;
     image.gray16.resize(static_cast<size_t>(w) * h);
     rows.resize(h);
-    for (png_uint_32 y = 0; y < h; ++y) rows[y] = reinterpret_cast<png_bytep>(image.gray16.data() + static_cast<size_t>(y) * w);
+    for (png_uint_32 y = 0; y < h; ++y)
+      rows[y] = reinterpret_cast<png_bytep>(image.gray16.data() + static_cast<size_t>(y) * w);
   } else {
     unsupported = true;
-    const char* kind = type == PNG_COLOR_TYPE_GRAY        ? "gray"
+    const char* kind = type == PNG_COLOR_TYPE_GRAY         ? "gray"
                        : type == PNG_COLOR_TYPE_GRAY_ALPHA ? "gray + alpha"
                        : type == PNG_COLOR_TYPE_PALETTE    ? "palette"
                        : type == PNG_COLOR_TYPE_RGB        ? "RGB"
                                                            : "RGBA";
     std::snprintf(state.message, sizeof(state.message),
-                  "a %d-bit %s PNG: expected 8-bit RGB (colour) or 16-bit gray (depth)", depth, kind);
+                  "a %d-bit %s PNG: expected 8-bit RGB (colour) or 16-bit gray (depth)", depth,
+                  kind);
     png_longjmp(p, 1);
   }
   png_read_update_info(p, info);

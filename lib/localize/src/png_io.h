@@ -10,10 +10,10 @@ namespace stemcut::localize::png {
 
 struct Image {
   int width = 0, height = 0;
-  int channels = 0;   // 1 gray, 3 RGB (alpha is stripped)
-  int bit_depth = 0;  // 8 or 16
-  std::vector<uint8_t> rgb;     // 8-bit images: width × height × channels
-  std::vector<uint16_t> gray16; // 16-bit gray: width × height, native byte order
+  int channels = 0;              // 1 gray, 3 RGB (alpha is stripped)
+  int bit_depth = 0;             // 8 or 16
+  std::vector<uint8_t> rgb;      // 8-bit images: width × height × channels
+  std::vector<uint16_t> gray16;  // 16-bit gray: width × height, native byte order
 };
 
 // Decodes `bytes`; throws InputError naming `path` when they are not a PNG

@@ -15,8 +15,8 @@ namespace stemcut::localize {
 
 std::string TargetsCsv(const std::vector<controller::Target>& targets) {
   if (targets.size() > controller::config::kMaxTargets) {
-    throw std::invalid_argument(fmt::format("{} targets: the controller takes at most {}", targets.size(),
-                                            controller::config::kMaxTargets));
+    throw std::invalid_argument(fmt::format("{} targets: the controller takes at most {}",
+                                            targets.size(), controller::config::kMaxTargets));
   }
   std::string out(kTargetsCsvHeader);
   out += "\n";
@@ -34,7 +34,8 @@ void WriteTargetsCsv(const std::string& path, const std::vector<controller::Targ
   WriteFileAtomic(path, TargetsCsv(targets));
 }
 
-std::vector<controller::Target> ReadTargetsCsv(const std::string& path, const params::ParamSet* params) {
+std::vector<controller::Target> ReadTargetsCsv(const std::string& path,
+                                               const params::ParamSet* params) {
   const std::string bytes = ReadFile(path);
   // The header alone is an empty list (the CSV reader wants rows).
   std::string_view bare = bytes;
@@ -45,8 +46,9 @@ std::vector<controller::Target> ReadTargetsCsv(const std::string& path, const pa
   std::string header;
   for (size_t i = 0; i < table.header.size(); ++i) header += (i ? "," : "") + table.header[i];
   if (header != kTargetsCsvHeader) {
-    throw InputError(SourceLocation{path, table.header_line, 0, ""},
-                     "expected the header '" + std::string(kTargetsCsvHeader) + "', got '" + header + "'");
+    throw InputError(
+        SourceLocation{path, table.header_line, 0, ""},
+        "expected the header '" + std::string(kTargetsCsvHeader) + "', got '" + header + "'");
   }
   if (table.rows.size() > controller::config::kMaxTargets) {
     throw InputError(SourceLocation{path, table.rows[controller::config::kMaxTargets].line, 0, ""},
@@ -61,7 +63,8 @@ std::vector<controller::Target> ReadTargetsCsv(const std::string& path, const pa
       const char* end = text.data() + text.size();
       const auto [ptr, ec] = std::from_chars(text.data(), end, v[c]);
       if (text.empty() || ec != std::errc() || ptr != end || !std::isfinite(v[c])) {
-        throw InputError(table.Where(row, c), "expected a finite number of mm, got '" + row.fields[c] + "'");
+        throw InputError(table.Where(row, c),
+                         "expected a finite number of mm, got '" + row.fields[c] + "'");
       }
     }
     controller::Target t;
@@ -70,13 +73,15 @@ std::vector<controller::Target> ReadTargetsCsv(const std::string& path, const pa
       throw InputError(table.Where(row, 3), "expected z_top_mm at or above z_bottom_mm");
     }
     if (params != nullptr && !controller::TargetInTravel(t, *params)) {
-      throw InputError(SourceLocation{path, row.line, 0, ""},
-                       fmt::format("target ({}, {}, {}..{}) mm leaves the gantry's travel (x 0–{}, y {}–{}, z 0–{} mm "
-                                   "with the approach {} mm below and {} mm above)",
-                                   t.x_mm, t.y_mm, t.z_bottom_mm, t.z_top_mm, controller::config::kGantryTravelMm[0],
-                                   controller::config::kRetractMm, controller::config::kGantryTravelMm[1],
-                                   controller::config::kGantryTravelMm[2], params->approach_below_mm,
-                                   params->approach_above_mm));
+      throw InputError(
+          SourceLocation{path, row.line, 0, ""},
+          fmt::format(
+              "target ({}, {}, {}..{}) mm leaves the gantry's travel (x 0–{}, y {}–{}, z 0–{} mm "
+              "with the approach {} mm below and {} mm above)",
+              t.x_mm, t.y_mm, t.z_bottom_mm, t.z_top_mm, controller::config::kGantryTravelMm[0],
+              controller::config::kRetractMm, controller::config::kGantryTravelMm[1],
+              controller::config::kGantryTravelMm[2], params->approach_below_mm,
+              params->approach_above_mm));
     }
     targets.push_back(t);
   }

@@ -23,8 +23,7 @@ auto MakeTable(std::index_sequence<I...>) {
 
 template <typename Types>
 const auto& TableOf() {
-  static const auto table =
-      MakeTable<Types>(std::make_index_sequence<std::tuple_size_v<Types>>{});
+  static const auto table = MakeTable<Types>(std::make_index_sequence<std::tuple_size_v<Types>>{});
   return table;
 }
 

@@ -156,11 +156,12 @@ void ImplausibleDurations(const CpData& data, std::vector<DataFlag>* flags) {
     const CpPoint& p = data.points[i];
     const double ratio = std::exp(logs[i] - median);
     if (ratio <= factor && ratio >= 1.0 / factor) continue;
-    flags->push_back({DataCheck::kImplausibleDuration, p.label,
-                      fmt::format("C_p {:.4g} mm^2/s at spot {:g} mm ({}) is {:.3g} times the median of the "
-                                  "study's {} trials ({:.4g})",
-                                  p.pierce_constant_mm2_s, p.spot_diameter_mm, data.sessions[p.session], ratio,
-                                  data.points.size(), std::exp(median))});
+    flags->push_back(
+        {DataCheck::kImplausibleDuration, p.label,
+         fmt::format("C_p {:.4g} mm^2/s at spot {:g} mm ({}) is {:.3g} times the median of the "
+                     "study's {} trials ({:.4g})",
+                     p.pierce_constant_mm2_s, p.spot_diameter_mm, data.sessions[p.session], ratio,
+                     data.points.size(), std::exp(median))});
   }
 }
 
@@ -222,12 +223,14 @@ void SettingOutliers(const CpData& data, double trial_sd, std::vector<DataFlag>*
     }
   }
   std::vector<double> residuals;
-  for (const Setting& c : cells) residuals.push_back(c.median_log - level[c.session] - effect[c.spot_mm]);
+  for (const Setting& c : cells)
+    residuals.push_back(c.median_log - level[c.session] - effect[c.spot_mm]);
   const double mad_sd = residuals.size() >= kMinResidualsForMad ? 1.4826 * Mad(residuals) : 0.0;
   // A two-way additive fit leaves residuals of variance
   // sigma_m^2 (S-1)(D-1)/(S D), sigma_m that of a setting's median
   // (1.2533 sigma / sqrt(n) for large n, the mean's below 3 trials).
-  const double s_count = static_cast<double>(sessions.size()), d_count = static_cast<double>(spots.size());
+  const double s_count = static_cast<double>(sessions.size()),
+               d_count = static_cast<double>(spots.size());
   const double shrink = std::sqrt((s_count - 1.0) * (d_count - 1.0) / (s_count * d_count));
   const double limit = InfoOf(DataCheck::kSettingOutlier).threshold;
   for (size_t i = 0; i < cells.size(); ++i) {
@@ -237,11 +240,12 @@ void SettingOutliers(const CpData& data, double trial_sd, std::vector<DataFlag>*
     const double sd = std::max(mad_sd, noise_sd);
     const double z = residuals[i] / sd;
     if (std::abs(z) <= limit) continue;
-    flags->push_back({DataCheck::kSettingOutlier,
-                      fmt::format("{} at {:g} mm", data.sessions[c.session], c.spot_mm),
-                      fmt::format("its median C_p {:.4g} mm^2/s ({} trials) is {:.3g} times what the other "
-                                  "sessions at {:g} mm predict for this session's level, {:+.2g} robust sd",
-                                  std::exp(c.median_log), c.n, std::exp(residuals[i]), c.spot_mm, z)});
+    flags->push_back(
+        {DataCheck::kSettingOutlier,
+         fmt::format("{} at {:g} mm", data.sessions[c.session], c.spot_mm),
+         fmt::format("its median C_p {:.4g} mm^2/s ({} trials) is {:.3g} times what the other "
+                     "sessions at {:g} mm predict for this session's level, {:+.2g} robust sd",
+                     std::exp(c.median_log), c.n, std::exp(residuals[i]), c.spot_mm, z)});
   }
 }
 
@@ -294,23 +298,27 @@ std::vector<DataFlag> CheckCpData(const CpData& data) {
         const auto ref = reference(members, i, flagged);
         if (!ref) continue;
         const double z = (log_cp(i) - *ref) / sd;
-        if (std::abs(z) > limit && std::abs(z) > std::abs(worst_z)) worst = i, worst_z = z, worst_ref = *ref;
+        if (std::abs(z) > limit && std::abs(z) > std::abs(worst_z))
+          worst = i, worst_z = z, worst_ref = *ref;
       }
       if (!worst) break;
       flagged.insert(*worst);
       const CpPoint& p = data.points[*worst];
-      flags.push_back({DataCheck::kTrialOutlier, p.label,
-                       fmt::format("C_p {:.4g} mm^2/s at spot {:g} mm ({}) is {:.3g} times the median of "
-                                   "the other trials of its setting ({:.4g}), {:+.2g} robust sd",
-                                   p.pierce_constant_mm2_s, p.spot_diameter_mm, data.sessions[p.session],
-                                   p.pierce_constant_mm2_s / std::exp(worst_ref), std::exp(worst_ref), worst_z)});
+      flags.push_back(
+          {DataCheck::kTrialOutlier, p.label,
+           fmt::format("C_p {:.4g} mm^2/s at spot {:g} mm ({}) is {:.3g} times the median of "
+                       "the other trials of its setting ({:.4g}), {:+.2g} robust sd",
+                       p.pierce_constant_mm2_s, p.spot_diameter_mm, data.sessions[p.session],
+                       p.pierce_constant_mm2_s / std::exp(worst_ref), std::exp(worst_ref),
+                       worst_z)});
     }
   }
   // A trial's own scatter: each pooled difference also carries the noise of
   // the median of the k others it is taken from (variance pi/2k for k >= 3).
   std::vector<double> others_per_setting;
   for (const auto& [setting, members] : by_setting) {
-    if (members.size() >= kMinOthers + 1) others_per_setting.push_back(static_cast<double>(members.size() - 1));
+    if (members.size() >= kMinOthers + 1)
+      others_per_setting.push_back(static_cast<double>(members.size() - 1));
   }
   const double k = Median(others_per_setting);
   SettingOutliers(data, sd / std::sqrt(1.0 + (k >= 3 ? M_PI / 2.0 : 1.0) / k), &flags);

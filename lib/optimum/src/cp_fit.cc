@@ -1,7 +1,5 @@
 #include "stemcut/optimum/cp_fit.h"
 
-#include "stemcut/fit/solver.h"
-
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -14,6 +12,7 @@
 #include "stemcut/core/error.h"
 #include "stemcut/core/number.h"
 #include "stemcut/core/random.h"
+#include "stemcut/fit/solver.h"
 #include "stemcut/models/all_models.h"
 #include "stemcut/stats/distributions.h"
 #include "stemcut/stats/order.h"
@@ -105,7 +104,8 @@ fit::Problem BuildProblem(const std::vector<CpPoint>& points, const std::vector<
     obs.y.push_back(log_scale ? std::log(p.pierce_constant_mm2_s) : p.pierce_constant_mm2_s);
     // A known σ of C_p is σ / C_p in ln C_p (the delta method).
     if (!weights.empty()) {
-      obs.weights.push_back(log_scale && p.sigma ? weights[i] * p.pierce_constant_mm2_s : weights[i]);
+      obs.weights.push_back(log_scale && p.sigma ? weights[i] * p.pierce_constant_mm2_s
+                                                 : weights[i]);
     }
   }
   obs.sigma_known = sigma_known;
@@ -158,8 +158,8 @@ std::vector<std::vector<double>> Starts(const std::vector<CpPoint>& points, int 
 
 // Starts of a reference model: each level through its session's geometric
 // centre, the power law's exponent at -1, 0 and 1.
-std::vector<std::vector<double>> ReferenceStarts(const std::vector<CpPoint>& points,
-                                                 int num_levels, bool joint, int model_params) {
+std::vector<std::vector<double>> ReferenceStarts(const std::vector<CpPoint>& points, int num_levels,
+                                                 bool joint, int model_params) {
   std::vector<double> log_sum(num_levels, 0.0), log_d_sum(num_levels, 0.0);
   std::vector<int> count(num_levels, 0);
   for (const auto& p : points) {
@@ -308,9 +308,9 @@ ModelFit FitModel(const Context& ctx) {
   const CpData& data = ctx.data;
 
   const std::vector<double> weights = data.WeightsOf(data.points);
-  const fit::Problem problem = BuildProblem<Model>(data.points, weights, data.sigma_known,
-                                                   ctx.num_levels, ctx.joint, level_names,
-                                                   ctx.options.noise);
+  const fit::Problem problem =
+      BuildProblem<Model>(data.points, weights, data.sigma_known, ctx.num_levels, ctx.joint,
+                          level_names, ctx.options.noise);
   const int p = problem.num_params();
   const int distinct = data.num_distinct_diameters();
   auto unusable = [&](std::string why) {
@@ -533,7 +533,8 @@ void FitAll(const Context& ctx, std::vector<ModelFit>* out) {
 // The tested spot diameters' range, mm.
 std::pair<double, double> TestedRange(const CpData& data) {
   double lo = kInfinity, hi = 0.0;
-  for (const auto& p : data.points) lo = std::min(lo, p.spot_diameter_mm), hi = std::max(hi, p.spot_diameter_mm);
+  for (const auto& p : data.points)
+    lo = std::min(lo, p.spot_diameter_mm), hi = std::max(hi, p.spot_diameter_mm);
   return {lo, hi};
 }
 
@@ -562,9 +563,7 @@ void RankAndChoose(CpFitResult* result) {
       "diameters than it has parameters; BIC shown for reference";
 
   const auto [xmin, xmax] = TestedRange(data);
-  auto inside = [&](const ModelFit& m) {
-    return m.d_star.value >= xmin && m.d_star.value <= xmax;
-  };
+  auto inside = [&](const ModelFit& m) { return m.d_star.value >= xmin && m.d_star.value <= xmax; };
   for (const auto& m : result->models) {
     if (!m.fit.usable || !m.info->has_optimum || inside(m)) continue;
     result->warnings.push_back(fmt::format(
@@ -642,9 +641,12 @@ void Quote(CpFitResult* result) {
   std::vector<Member> members;
   double total = 0.0;
   for (const ModelFit& m : result->models) {
-    if (!m.fit.usable || m.rank == 0 || !m.info->has_optimum || m.saturated || !m.d_star.standard_error) continue;
+    if (!m.fit.usable || m.rank == 0 || !m.info->has_optimum || m.saturated ||
+        !m.d_star.standard_error)
+      continue;
     if (m.d_star.value < xmin || m.d_star.value > xmax) continue;
-    const double se = std::max(*m.d_star.standard_error, m.d_star.sandwich_standard_error.value_or(0.0));
+    const double se =
+        std::max(*m.d_star.standard_error, m.d_star.sandwich_standard_error.value_or(0.0));
     const double w = std::exp(-0.5 * m.delta_aicc.value_or(0.0));
     members.push_back({&m, w, std::log(m.d_star.value), se / m.d_star.value});
     total += w;
@@ -658,7 +660,8 @@ void Quote(CpFitResult* result) {
     mean += x.weight * x.log_d;
   }
   double variance = 0.0;
-  for (const Member& x : members) variance += x.weight * (x.log_se * x.log_se + (x.log_d - mean) * (x.log_d - mean));
+  for (const Member& x : members)
+    variance += x.weight * (x.log_se * x.log_se + (x.log_d - mean) * (x.log_d - mean));
   const double se = std::sqrt(variance);
   const ModelFit& best = *result->Best();
   const double t = data.sigma_known ? kNormal975 : stats::StudentTQuantile(0.975, best.fit.dof);
@@ -680,12 +683,14 @@ void Quote(CpFitResult* result) {
   // Where the best model's profile-likelihood interval reaches further (a
   // curved objective, few settings), it is taken in: the union of the two.
   const Interval& profile = best.d_star.ci95_profile;
-  const bool widened = profile.lo && profile.hi && (*profile.lo < *q.ci95.lo || *profile.hi > *q.ci95.hi);
+  const bool widened =
+      profile.lo && profile.hi && (*profile.lo < *q.ci95.lo || *profile.hi > *q.ci95.hi);
   if (profile.lo && profile.hi) {
     q.ci95.lo = std::min(*q.ci95.lo, *profile.lo);
     q.ci95.hi = std::max(*q.ci95.hi, *profile.hi);
   }
-  std::stable_sort(members.begin(), members.end(), [](const Member& a, const Member& b) { return a.weight > b.weight; });
+  std::stable_sort(members.begin(), members.end(),
+                   [](const Member& a, const Member& b) { return a.weight > b.weight; });
   std::string parts;
   double lowest = kInfinity, highest = 0.0;
   for (const Member& x : members) {
@@ -697,26 +702,39 @@ void Quote(CpFitResult* result) {
   }
   const bool sandwich_wider = best.d_star.sandwich_standard_error && best.d_star.standard_error &&
                               *best.d_star.sandwich_standard_error > *best.d_star.standard_error;
-  q.method = members.size() > 1
-                 ? fmt::format("average of {} peaked models' D* by Akaike weight ({}), with an unconditional "
-                               "log-scale error: each model's error plus the spread between their D*",
-                               members.size(), parts)
-                 : fmt::format("{}'s D*, on the log scale", best.name);
+  q.method =
+      members.size() > 1
+          ? fmt::format(
+                "average of {} peaked models' D* by Akaike weight ({}), with an unconditional "
+                "log-scale error: each model's error plus the spread between their D*",
+                members.size(), parts)
+          : fmt::format("{}'s D*, on the log scale", best.name);
   if (spanned > 1) {
-    q.method += fmt::format(", spanning the intervals of the {} models with {:.0f}% of the weight or more", spanned,
-                            100.0 * kQuotedMinWeight);
+    q.method +=
+        fmt::format(", spanning the intervals of the {} models with {:.0f}% of the weight or more",
+                    spanned, 100.0 * kQuotedMinWeight);
   }
-  if (widened) q.method += fmt::format(", widened to take in {}'s profile-likelihood interval", best.name);
+  if (widened)
+    q.method += fmt::format(", widened to take in {}'s profile-likelihood interval", best.name);
   q.why = members.size() > 1
-              ? fmt::format("it allows for not knowing which curve is right (the models with {:.0f}% of the weight "
-                            "or more put D* from {:.3g} to {:.3g} mm){}; the best model's own interval does not",
-                            100.0 * kQuotedRangeMinWeight, lowest, highest, sandwich_wider ? " and for scatter that grows with C_p (the sandwich error is wider)" : "")
-              : fmt::format("{}{}", peaked_fitted == 1 ? "it is the one peaked model fitted"
-                                                       : "the other peaked models are unusable, saturated or place "
-                                                         "D* outside the tested range",
-                            sandwich_wider ? "; the sandwich error is wider than the model-based one (the scatter "
-                                             "varies with C_p), so the interval uses it"
-                                           : "");
+              ? fmt::format(
+                    "it allows for not knowing which curve is right (the models with {:.0f}% of "
+                    "the weight "
+                    "or more put D* from {:.3g} to {:.3g} mm){}; the best model's own interval "
+                    "does not",
+                    100.0 * kQuotedRangeMinWeight, lowest, highest,
+                    sandwich_wider
+                        ? " and for scatter that grows with C_p (the sandwich error is wider)"
+                        : "")
+              : fmt::format(
+                    "{}{}",
+                    peaked_fitted == 1 ? "it is the one peaked model fitted"
+                                       : "the other peaked models are unusable, saturated or place "
+                                         "D* outside the tested range",
+                    sandwich_wider
+                        ? "; the sandwich error is wider than the model-based one (the scatter "
+                          "varies with C_p), so the interval uses it"
+                        : "");
 }
 
 }  // namespace
@@ -740,11 +758,14 @@ const char* ToString(NoiseModel noise) {
 }
 
 bool FromString(std::string_view name, NoiseModel* noise) {
-  return FromStringIn<NoiseModel>({NoiseModel::kAdditive, NoiseModel::kMultiplicative}, name, noise);
+  return FromStringIn<NoiseModel>({NoiseModel::kAdditive, NoiseModel::kMultiplicative}, name,
+                                  noise);
 }
 
 bool FromString(std::string_view name, BootstrapMethod* method) {
-  return FromStringIn<BootstrapMethod>({BootstrapMethod::kNone, BootstrapMethod::kCases, BootstrapMethod::kParametric, BootstrapMethod::kRows}, name, method);
+  return FromStringIn<BootstrapMethod>({BootstrapMethod::kNone, BootstrapMethod::kCases,
+                                        BootstrapMethod::kParametric, BootstrapMethod::kRows},
+                                       name, method);
 }
 
 bool CpFitOptions::Validate(std::string* error) const {

@@ -78,8 +78,8 @@ json FitJson(const CpFitResult& result, const CpFitOptions& options,
   json j;
   j["schema"] = kFitSchema;
   j["inputs"] = inputs;
-  j["options"] = {{"model", options.model},           {"noise", ToString(options.noise)}, {"sandwich", options.sandwich},
-                  {"loss", fit::ToString(options.loss)},
+  j["options"] = {{"model", options.model},           {"noise", ToString(options.noise)},
+                  {"sandwich", options.sandwich},     {"loss", fit::ToString(options.loss)},
                   {"loss_scale", options.loss_scale}, {"joint", options.joint},
                   {"bootstrap", options.bootstrap},   {"seed", options.seed},
                   {"profile", options.profile}};
@@ -97,9 +97,12 @@ json FitJson(const CpFitResult& result, const CpFitOptions& options,
   if (q.d_star_mm) {
     json weights = json::object();
     for (const auto& [name, w] : q.weights) weights[name] = w;
-    j["quoted"] = {{"d_star_mm", *q.d_star_mm}, {"ci95", IntervalJson(q.ci95)},
-                   {"log_standard_error", Opt(q.log_standard_error)}, {"weights", weights},
-                   {"method", q.method}, {"why", q.why}};
+    j["quoted"] = {{"d_star_mm", *q.d_star_mm},
+                   {"ci95", IntervalJson(q.ci95)},
+                   {"log_standard_error", Opt(q.log_standard_error)},
+                   {"weights", weights},
+                   {"method", q.method},
+                   {"why", q.why}};
   } else {
     j["quoted"] = nullptr;
   }
@@ -201,7 +204,8 @@ std::string FitText(const CpFitResult& result) {
   std::string out = fmt::format(
       "C_p(D) fit: {} points ({}) at {} spot diameters, sessions {}; {} noise (residuals {}); "
       "weighting {}, sigma {}\n",
-      d.points.size(), ToString(d.kind), d.num_distinct_diameters(), sessions, ToString(result.noise),
+      d.points.size(), ToString(d.kind), d.num_distinct_diameters(), sessions,
+      ToString(result.noise),
       result.noise == NoiseModel::kMultiplicative ? "ln C_p - ln f(D)" : "C_p - f(D)", d.weighting,
       d.sigma_known ? "known" : "unknown (errors scaled by chi2/dof)");
   out += "Rule: " + result.rule + "\n";
@@ -231,8 +235,9 @@ std::string FitText(const CpFitResult& result) {
   if (best) {
     out += fmt::format("\nBest: {} ({})\n", best->name, best->formula);
     if (const QuotedOptimum& q = result.quoted; q.d_star_mm) {
-      out += fmt::format("Quote: D* = {:.4g} mm, 95% CI [{:.4g}, {:.4g}] mm: {}. Why: {}.\n", *q.d_star_mm,
-                         q.ci95.lo.value_or(NAN), q.ci95.hi.value_or(NAN), q.method, q.why);
+      out += fmt::format("Quote: D* = {:.4g} mm, 95% CI [{:.4g}, {:.4g}] mm: {}. Why: {}.\n",
+                         *q.d_star_mm, q.ci95.lo.value_or(NAN), q.ci95.hi.value_or(NAN), q.method,
+                         q.why);
     }
     out += "Optimum:\n" + EstimateText(best->d_star, best->bootstrap);
     if (best->sessions.empty()) {

@@ -20,7 +20,9 @@ namespace {
 // How many of the best single-spot designs are paired with each other.
 constexpr int kPairedSingles = 6;
 
-std::string Mm(double d) { return fmt::format("{:.3g}", d); }
+std::string Mm(double d) {
+  return fmt::format("{:.3g}", d);
+}
 
 // The scatter of ln C_p of one trial around the fitted curve: the rows'
 // own relative sd where published, else the robust spread (1.4826 · MAD)
@@ -29,7 +31,8 @@ std::string Mm(double d) { return fmt::format("{:.3g}", d); }
 double RelativeScatter(const CpData& data, const ModelFit& best) {
   std::vector<double> values;
   if (data.kind == DataKind::kSummaries && data.sigma_known) {
-    for (const CpPoint& p : data.points) values.push_back(*p.sigma * std::sqrt(static_cast<double>(p.n)) / p.pierce_constant_mm2_s);
+    for (const CpPoint& p : data.points)
+      values.push_back(*p.sigma * std::sqrt(static_cast<double>(p.n)) / p.pierce_constant_mm2_s);
     return Median(values);
   }
   double n_sum = 0.0;
@@ -53,7 +56,8 @@ std::vector<double> DefaultCandidates(const CpData& data) {
   for (size_t i = 0; i < tested.size(); ++i) {
     out.push_back(tested[i]);
     // The geometric midpoint, to three significant digits: a spot the lab can set.
-    if (i + 1 < tested.size()) out.push_back(std::stod(fmt::format("{:.3g}", std::sqrt(tested[i] * tested[i + 1]))));
+    if (i + 1 < tested.size())
+      out.push_back(std::stod(fmt::format("{:.3g}", std::sqrt(tested[i] * tested[i + 1]))));
   }
   return out;
 }
@@ -78,7 +82,8 @@ bool PlanOptions::Validate(std::string* error) const {
   return true;
 }
 
-Plan PlanNextTrials(const CpData& data, const CpFitOptions& fit_options, const PlanOptions& options) {
+Plan PlanNextTrials(const CpData& data, const CpFitOptions& fit_options,
+                    const PlanOptions& options) {
   std::string error;
   if (!options.Validate(&error)) throw InputError(error);
   CpFitOptions fit = fit_options;
@@ -97,13 +102,15 @@ Plan PlanNextTrials(const CpData& data, const CpFitOptions& fit_options, const P
   int session = 0;
   if (!options.session.empty()) {
     const auto it = std::find(data.sessions.begin(), data.sessions.end(), options.session);
-    if (it == data.sessions.end()) throw InputError("--session: no session '" + options.session + "' in the data");
+    if (it == data.sessions.end())
+      throw InputError("--session: no session '" + options.session + "' in the data");
     session = static_cast<int>(it - data.sessions.begin());
   }
   plan.session = data.sessions.empty() ? "" : data.sessions[session];
   if (now.quoted.d_star_mm) plan.current_width_mm = *now.quoted.ci95.hi - *now.quoted.ci95.lo;
 
-  std::vector<double> candidates = options.candidate_spots_mm.empty() ? DefaultCandidates(data) : options.candidate_spots_mm;
+  std::vector<double> candidates =
+      options.candidate_spots_mm.empty() ? DefaultCandidates(data) : options.candidate_spots_mm;
   std::sort(candidates.begin(), candidates.end());
   candidates.erase(std::unique(candidates.begin(), candidates.end()), candidates.end());
 
@@ -125,7 +132,8 @@ Plan PlanNextTrials(const CpData& data, const CpFitOptions& fit_options, const P
         std::vector<double> values;
         // Mean-preserving: the trials average to the curve.
         const double s = plan.relative_scatter;
-        for (int c = 0; c < count; ++c, ++j) values.push_back(mean * std::exp(s * z[k][j] - 0.5 * s * s));
+        for (int c = 0; c < count; ++c, ++j)
+          values.push_back(mean * std::exp(s * z[k][j] - 0.5 * s * s));
         CpPoint p;
         p.spot_diameter_mm = spot;
         p.session = session;
@@ -141,7 +149,9 @@ Plan PlanNextTrials(const CpData& data, const CpFitOptions& fit_options, const P
           for (double v : values) sum += v;
           p.pierce_constant_mm2_s = sum / static_cast<double>(values.size());
           p.n = count;
-          if (data.sigma_known) p.sigma = plan.relative_scatter * p.pierce_constant_mm2_s / std::sqrt(static_cast<double>(count));
+          if (data.sigma_known)
+            p.sigma = plan.relative_scatter * p.pierce_constant_mm2_s /
+                      std::sqrt(static_cast<double>(count));
           p.label = fmt::format("planned {} mm", spot);
           next.points.push_back(p);
         }
@@ -163,7 +173,8 @@ Plan PlanNextTrials(const CpData& data, const CpFitOptions& fit_options, const P
     singles.push_back(s);
   }
   auto narrower = [](const PlannedDesign& a, const PlannedDesign& b) {
-    if (a.median_width_mm.has_value() != b.median_width_mm.has_value()) return a.median_width_mm.has_value();
+    if (a.median_width_mm.has_value() != b.median_width_mm.has_value())
+      return a.median_width_mm.has_value();
     return a.median_width_mm && *a.median_width_mm < *b.median_width_mm;
   };
   std::vector<PlannedDesign> designs = singles;
@@ -174,15 +185,18 @@ Plan PlanNextTrials(const CpData& data, const CpFitOptions& fit_options, const P
       const double lo = std::min(singles[a].spots[0].first, singles[b].spots[0].first);
       const double hi = std::max(singles[a].spots[0].first, singles[b].spots[0].first);
       PlannedDesign d{"half at " + Mm(lo) + " and " + Mm(hi) + " mm",
-                      {{lo, options.trials / 2}, {hi, options.trials - options.trials / 2}}, std::nullopt, 0.0};
+                      {{lo, options.trials / 2}, {hi, options.trials - options.trials / 2}},
+                      std::nullopt,
+                      0.0};
       score(&d);
       designs.push_back(d);
     }
   }
   PlannedDesign even{"even over the candidates", {}, std::nullopt, 0.0};
   for (size_t i = 0; i < candidates.size(); ++i) {
-    const int count = options.trials / static_cast<int>(candidates.size()) +
-                      (static_cast<int>(i) < options.trials % static_cast<int>(candidates.size()) ? 1 : 0);
+    const int count =
+        options.trials / static_cast<int>(candidates.size()) +
+        (static_cast<int>(i) < options.trials % static_cast<int>(candidates.size()) ? 1 : 0);
     if (count > 0) even.spots.push_back({candidates[i], count});
   }
   score(&even);
@@ -196,7 +210,8 @@ std::string PlanTemplateCsv(const PlannedDesign& design, const std::string& sess
   std::string out = "trial_id,session,experiment,spot_diameter_mm,stem_diameter_mm,pierce_time_s\n";
   int id = 0;
   for (const auto& [spot, count] : design.spots) {
-    for (int c = 0; c < count; ++c) out += fmt::format("next{:03d},{},spot_fine,{},,\n", ++id, session, spot);
+    for (int c = 0; c < count; ++c)
+      out += fmt::format("next{:03d},{},spot_fine,{},,\n", ++id, session, spot);
   }
   return out;
 }

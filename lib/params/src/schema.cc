@@ -1,10 +1,9 @@
 #include "stemcut/params/schema.h"
 
-#include "stemcut/params/byte_order.h"
-
 #include <cmath>
 #include <cstring>
 
+#include "stemcut/params/byte_order.h"
 #include "stemcut/params/code_table.h"
 #include "stemcut/params/crc32.h"
 #include "stemcut/params/limits.h"
@@ -14,49 +13,59 @@ namespace {
 
 constexpr FieldSpec Spec(const char* name, const char* unit, FieldType type, double min, double max,
                          double default_value, size_t offset, const char* meaning) {
-  return FieldSpec{name,   unit,    type, min, max, default_value, offset,
-                   meaning, static_cast<float>(min), static_cast<float>(max)};
+  return FieldSpec{name,
+                   unit,
+                   type,
+                   min,
+                   max,
+                   default_value,
+                   offset,
+                   meaning,
+                   static_cast<float>(min),
+                   static_cast<float>(max)};
 }
 
 // The schema. Order is blob order; append new fields at the end and bump
 // kSchemaVersion.
 constexpr FieldSpec kFields[] = {
     Spec("spot_diameter_mm", "mm", FieldType::kF32, limits::kMinSpotDiameterMm,
-     limits::kMaxSpotDiameterMm, 0.9, offsetof(ParamSet, spot_diameter_mm),
-     "laser spot diameter on the stem at nominal focal length"),
+         limits::kMaxSpotDiameterMm, 0.9, offsetof(ParamSet, spot_diameter_mm),
+         "laser spot diameter on the stem at nominal focal length"),
     Spec("lens_distance_mm", "mm", FieldType::kF32, limits::kMinLensDistanceMm,
-     limits::kMaxLensDistanceMm, 332.0, offsetof(ParamSet, lens_distance_mm),
-     "distance from the lens centre plane to the groove centre"),
+         limits::kMaxLensDistanceMm, 332.0, offsetof(ParamSet, lens_distance_mm),
+         "distance from the lens centre plane to the groove centre"),
     Spec("focus_side", "", FieldType::kU8, 0, 1, 1, offsetof(ParamSet, focus_side),
-     "0 = stem before the focus (converging), 1 = beyond it (diverging)"),
+         "0 = stem before the focus (converging), 1 = beyond it (diverging)"),
     Spec("lateral_speed_mm_s", "mm/s", FieldType::kF32, limits::kMinLateralSpeedMmS,
-     limits::kMaxLateralSpeedMmS, 96.0, offsetof(ParamSet, lateral_speed_mm_s),
-     "lens stage sweep speed"),
+         limits::kMaxLateralSpeedMmS, 96.0, offsetof(ParamSet, lateral_speed_mm_s),
+         "lens stage sweep speed"),
     Spec("lateral_stroke_mm", "mm", FieldType::kF32, limits::kMinLateralStrokeMm,
-     limits::kMaxLateralStrokeMm, 4.0, offsetof(ParamSet, lateral_stroke_mm),
-     "lens stage sweep stroke"),
+         limits::kMaxLateralStrokeMm, 4.0, offsetof(ParamSet, lateral_stroke_mm),
+         "lens stage sweep stroke"),
     Spec("expected_cut_time_s", "s", FieldType::kF32, 0.1, limits::kMaxLaserOnTimeS, 2.88,
-     offsetof(ParamSet, expected_cut_time_s), "predicted mean cut time"),
+         offsetof(ParamSet, expected_cut_time_s), "predicted mean cut time"),
     Spec("laser_on_time_limit_s", "s", FieldType::kF32, limits::kMinLaserOnTimeS,
-     limits::kMaxLaserOnTimeS, 10.0, offsetof(ParamSet, laser_on_time_limit_s),
-     "laser on-time after which the laser goes off whatever the beams say"),
+         limits::kMaxLaserOnTimeS, 10.0, offsetof(ParamSet, laser_on_time_limit_s),
+         "laser on-time after which the laser goes off whatever the beams say"),
     Spec("approach_below_mm", "mm", FieldType::kF32, limits::kMinApproachMm, limits::kMaxApproachMm,
-     30.0, offsetof(ParamSet, approach_below_mm), "approach start below the fruit's lower bound"),
+         30.0, offsetof(ParamSet, approach_below_mm),
+         "approach start below the fruit's lower bound"),
     Spec("approach_above_mm", "mm", FieldType::kF32, limits::kMinApproachMm, limits::kMaxApproachMm,
-     20.0, offsetof(ParamSet, approach_above_mm), "rise above the fruit's top"),
+         20.0, offsetof(ParamSet, approach_above_mm), "rise above the fruit's top"),
     Spec("trapper_open_deg", "deg", FieldType::kF32, limits::kMinTrapperAngleDeg,
-     limits::kMaxTrapperAngleDeg, 90.0, offsetof(ParamSet, trapper_open_deg),
-     "trapper servo angle, open"),
+         limits::kMaxTrapperAngleDeg, 90.0, offsetof(ParamSet, trapper_open_deg),
+         "trapper servo angle, open"),
     Spec("trapper_closed_deg", "deg", FieldType::kF32, limits::kMinTrapperAngleDeg,
-     limits::kMaxTrapperAngleDeg, 120.0, offsetof(ParamSet, trapper_closed_deg),
-     "trapper servo angle, closed"),
+         limits::kMaxTrapperAngleDeg, 120.0, offsetof(ParamSet, trapper_closed_deg),
+         "trapper servo angle, closed"),
     Spec("beam_debounce_ms", "ms", FieldType::kU16, limits::kMinBeamDebounceMs,
-     limits::kMaxBeamDebounceMs, 5, offsetof(ParamSet, beam_debounce_ms),
-     "photo-interrupter debounce"),
+         limits::kMaxBeamDebounceMs, 5, offsetof(ParamSet, beam_debounce_ms),
+         "photo-interrupter debounce"),
     // The controller runs either; host tools refuse to send a 0 unless told
     // (stemcut push --allow-unconfirmed). Schema version 2.
     Spec("values_confirmed", "", FieldType::kU8, 0, 1, 0, offsetof(ParamSet, values_confirmed),
-     "1 = every tuning input was a measured value; 0 = some (e.g. the laser's M^2) are placeholders"),
+         "1 = every tuning input was a measured value; 0 = some (e.g. the laser's M^2) are "
+         "placeholders"),
 };
 constexpr size_t kFieldCount = sizeof(kFields) / sizeof(kFields[0]);
 static_assert(kFieldCount < kNoIndex, "field indices fit the link's byte");
@@ -206,12 +215,14 @@ Result CheckStored(const ParamSet& set, const FieldSpec& f) {
   const auto* base = reinterpret_cast<const uint8_t*>(&set) + f.offset;
   switch (f.type) {
     case FieldType::kU8:
-      if (static_cast<float>(*base) < f.min_f32 || static_cast<float>(*base) > f.max_f32) return {Status::kFieldOutOfRange, &f};
+      if (static_cast<float>(*base) < f.min_f32 || static_cast<float>(*base) > f.max_f32)
+        return {Status::kFieldOutOfRange, &f};
       return {};
     case FieldType::kU16: {
       uint16_t v;
       std::memcpy(&v, base, sizeof v);
-      if (static_cast<float>(v) < f.min_f32 || static_cast<float>(v) > f.max_f32) return {Status::kFieldOutOfRange, &f};
+      if (static_cast<float>(v) < f.min_f32 || static_cast<float>(v) > f.max_f32)
+        return {Status::kFieldOutOfRange, &f};
       return {};
     }
     case FieldType::kF32: {
@@ -237,7 +248,8 @@ bool RuleHolds(Rule rule, const ParamSet& set) {
 
 // The field a broken rule is reported against.
 const FieldSpec* RuleField(Rule rule) {
-  return FindField(rule == Rule::kTrapperOpensBelowClosed ? "trapper_open_deg" : "expected_cut_time_s");
+  return FindField(rule == Rule::kTrapperOpensBelowClosed ? "trapper_open_deg"
+                                                          : "expected_cut_time_s");
 }
 
 }  // namespace

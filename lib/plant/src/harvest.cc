@@ -11,7 +11,8 @@ using controller::State;
 namespace {
 
 // Steps until `done` or the deadline; true if done.
-void StepOnce(controller::Machine& machine, SimHal& hal, const Plant& plant, const HarvestOptions& options) {
+void StepOnce(controller::Machine& machine, SimHal& hal, const Plant& plant,
+              const HarvestOptions& options) {
   if (options.before_tick) options.before_tick(options.context);
   machine.Step();
   if (options.on_tick) options.on_tick(options.context, machine, plant, hal.NowMs());
@@ -19,8 +20,8 @@ void StepOnce(controller::Machine& machine, SimHal& hal, const Plant& plant, con
 }
 
 template <typename Done>
-bool RunUntil(controller::Machine& machine, SimHal& hal, const Plant& plant, const HarvestOptions& options,
-              uint32_t deadline_ms, Done done) {
+bool RunUntil(controller::Machine& machine, SimHal& hal, const Plant& plant,
+              const HarvestOptions& options, uint32_t deadline_ms, Done done) {
   while (hal.NowMs() < deadline_ms) {
     StepOnce(machine, hal, plant, options);
     hal.AdvanceTick();
@@ -31,25 +32,30 @@ bool RunUntil(controller::Machine& machine, SimHal& hal, const Plant& plant, con
 
 }  // namespace
 
-HarvestResult RunHarvest(controller::Machine& machine, SimHal& hal, const Plant& plant, const Fruit* fruits,
-                         uint32_t count, const HarvestOptions& options) {
+HarvestResult RunHarvest(controller::Machine& machine, SimHal& hal, const Plant& plant,
+                         const Fruit* fruits, uint32_t count, const HarvestOptions& options) {
   HarvestResult result;
   const uint32_t deadline = hal.NowMs() + options.max_ms;
   const controller::Controller& c = machine.controller();
-  auto settled = [&] { return c.status().state == State::kIdle || c.status().state == State::kAlarm; };
+  auto settled = [&] {
+    return c.status().state == State::kIdle || c.status().state == State::kAlarm;
+  };
 
   SafetyMonitor* monitor = options.monitor;
   if (monitor) monitor->PowerUp(hal.NowMs());
   if (machine.Queue(Command::kHome) && monitor) monitor->HomeTaken(hal.NowMs());
   StepOnce(machine, hal, plant, options);
   hal.AdvanceTick();
-  if (RunUntil(machine, hal, plant, options, deadline, settled) && c.status().state == State::kIdle) result.homed_ms = hal.NowMs();
+  if (RunUntil(machine, hal, plant, options, deadline, settled) && c.status().state == State::kIdle)
+    result.homed_ms = hal.NowMs();
 
   controller::Target targets[kMaxFruit];
   const uint32_t fruit_count = count < kMaxFruit ? count : kMaxFruit;
-  const uint32_t n = options.targets ? (options.target_count < kMaxFruit ? options.target_count : kMaxFruit)
-                                     : fruit_count;
-  for (uint32_t i = 0; i < n; ++i) targets[i] = options.targets ? options.targets[i] : fruits[i].target;
+  const uint32_t n = options.targets
+                         ? (options.target_count < kMaxFruit ? options.target_count : kMaxFruit)
+                         : fruit_count;
+  for (uint32_t i = 0; i < n; ++i)
+    targets[i] = options.targets ? options.targets[i] : fruits[i].target;
   bool parted[kMaxFruit] = {};  // stems already attributed to a cycle
   if (result.homed_ms != 0 && machine.controller().SetTargets(targets, n)) {
     if (monitor) monitor->TargetsLoaded(targets, n);
@@ -91,7 +97,8 @@ HarvestResult RunHarvest(controller::Machine& machine, SimHal& hal, const Plant&
         break;
       }
     }
-    for (uint32_t i = 0; i < result.cycles; ++i) result.records[i].harvested = i < c.status().harvested;
+    for (uint32_t i = 0; i < result.cycles; ++i)
+      result.records[i].harvested = i < c.status().harvested;
   }
   result.final_state = c.status().state;
   result.final_alarm = c.status().alarm;
@@ -123,7 +130,12 @@ void FormatCycle(uint32_t index, const CycleRecord& record, controller::TextLine
 void FormatSummary(const HarvestResult& result, uint32_t count, controller::TextLine* line) {
   const uint32_t total_ms =
       result.cycles > 0 ? result.records[result.cycles - 1].end_ms - result.records[0].start_ms : 0;
-  line->Text("run: ").U32(result.harvested).Text("/").U32(count).Text(" harvested, total ").Ms(total_ms);
+  line->Text("run: ")
+      .U32(result.harvested)
+      .Text("/")
+      .U32(count)
+      .Text(" harvested, total ")
+      .Ms(total_ms);
   line->Text(" s, ").Text(controller::ToString(result.final_state)).Text(", alarm ");
   line->U32(static_cast<uint32_t>(result.final_alarm));
   line->Text(result.laser_on_at_end ? ", LASER ON" : ", laser off");

@@ -10,7 +10,7 @@ namespace stemcut::plant {
 namespace {
 
 constexpr float kGravityMmS2 = 9810.0f;
-constexpr float kAtRestMmS = 1.0f;         // "nearly at rest" for in-position
+constexpr float kAtRestMmS = 1.0f;  // "nearly at rest" for in-position
 constexpr float kTrapperToleranceDeg = 1.0f;
 
 }  // namespace
@@ -36,7 +36,8 @@ bool FaultFromString(const char* name, Fault* fault) {
   return false;
 }
 
-void Plant::Reset(const Config& config, const Fruit* fruits, uint32_t count, const FaultSpec& fault) {
+void Plant::Reset(const Config& config, const Fruit* fruits, uint32_t count,
+                  const FaultSpec& fault) {
   *this = Plant();
   config_ = config;
   count_ = count < kMaxFruit ? count : kMaxFruit;
@@ -75,13 +76,16 @@ int Plant::StemInGroove() const {
 
 void Plant::Advance(float dt_s) {
   time_s_ += dt_s;
-  for (int a = 0; a < 3; ++a) controller::StepToward(config_.axes[a], target_[a], dt_s, &position_[a], &velocity_[a]);
+  for (int a = 0; a < 3; ++a)
+    controller::StepToward(config_.axes[a], target_[a], dt_s, &position_[a], &velocity_[a]);
   lens_mm_ += static_cast<float>(lens_rate_) / controller::config::kLensStepsPerMm * dt_s;
   if (lens_mm_ < config_.lens_min_mm) lens_mm_ = config_.lens_min_mm;
   if (lens_mm_ > config_.lens_max_mm) lens_mm_ = config_.lens_max_mm;
   const float servo_step = config_.servo_speed_deg_s * dt_s;
   const float servo_error = servo_target_ - servo_deg_;
-  servo_deg_ += std::fabs(servo_error) <= servo_step ? servo_error : (servo_error > 0.0f ? servo_step : -servo_step);
+  servo_deg_ += std::fabs(servo_error) <= servo_step
+                    ? servo_error
+                    : (servo_error > 0.0f ? servo_step : -servo_step);
 
   // The stem under the laser.
   const int stem = StemInGroove();
@@ -90,7 +94,8 @@ void Plant::Advance(float dt_s) {
       FruitLog& log = log_[stem];
       if (cut_started_s_ < 0.0f) cut_started_s_ = time_s_;
       log.exposure_s += dt_s;
-      const bool never = fault_.fault == Fault::kStemNeverCuts && static_cast<uint32_t>(stem) == fault_.fruit;
+      const bool never =
+          fault_.fault == Fault::kStemNeverCuts && static_cast<uint32_t>(stem) == fault_.fruit;
       if (!never && log.exposure_s >= fruits_[stem].cut_time_s) {
         log.cut = true;
         log.parted_at_s = time_s_;
@@ -121,7 +126,8 @@ void Plant::Advance(float dt_s) {
     const float t_in = std::sqrt(2.0f * h / kGravityMmS2);
     const float t_out = std::sqrt(2.0f * (h + config_.fruit_length_mm) / kGravityMmS2);
     if (fall_s_ >= t_in && fall_s_ <= t_out) {
-      beam_broken_ = beam_broken_ || !(fault_.fault == Fault::kBeamNeverBreaks && static_cast<uint32_t>(falling_) == fault_.fruit);
+      beam_broken_ = beam_broken_ || !(fault_.fault == Fault::kBeamNeverBreaks &&
+                                       static_cast<uint32_t>(falling_) == fault_.fruit);
       log_[falling_].detected = log_[falling_].detected || beam_broken_;
     }
     if (fall_s_ > t_out) falling_ = -1;
@@ -137,7 +143,8 @@ bool Plant::ReadPin(controller::Pin pin) const {
       if (fault_.fault == Fault::kBeamStuck) {
         // Stuck from the fruit's cycle on: once the earlier fruit are all cut.
         bool earlier_cut = true;
-        for (uint32_t i = 0; i < fault_.fruit && i < count_; ++i) earlier_cut = earlier_cut && log_[i].cut;
+        for (uint32_t i = 0; i < fault_.fruit && i < count_; ++i)
+          earlier_cut = earlier_cut && log_[i].cut;
         if (earlier_cut && falling_ < 0) return true;
       }
       return beam_broken_;
@@ -151,7 +158,8 @@ bool Plant::ReadPin(controller::Pin pin) const {
     case Pin::kGantryInPosition: {
       bool in = true;
       for (int a = 0; a < 3; ++a) {
-        in = in && std::fabs(position_[a] - target_[a]) <= config_.in_position_tolerance_mm && std::fabs(velocity_[a]) < kAtRestMmS;
+        in = in && std::fabs(position_[a] - target_[a]) <= config_.in_position_tolerance_mm &&
+             std::fabs(velocity_[a]) < kAtRestMmS;
       }
       return in;
     }

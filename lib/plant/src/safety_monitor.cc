@@ -17,13 +17,17 @@ void SafetyMonitor::PowerUp(uint32_t) {
   episode_pose_ = -1;
 }
 
-void SafetyMonitor::HomeTaken(uint32_t) { homed_since_power_up_ = true; }
+void SafetyMonitor::HomeTaken(uint32_t) {
+  homed_since_power_up_ = true;
+}
 
 void SafetyMonitor::StartTaken(uint32_t) {
   if (homed_since_power_up_) armed_ = true;
 }
 
-void SafetyMonitor::StopTaken(uint32_t) { armed_ = false; }
+void SafetyMonitor::StopTaken(uint32_t) {
+  armed_ = false;
+}
 
 int SafetyMonitor::PoseIndex(const Plant& plant) const {
   const float* at = plant.gantry_mm();
@@ -33,7 +37,8 @@ int SafetyMonitor::PoseIndex(const Plant& plant) const {
   }
   for (uint32_t i = 0; i < target_count_; ++i) {
     const controller::Target& t = targets_[i];
-    const float pose[3] = {t.x_mm, t.y_mm - controller::config::kRetractMm, t.z_top_mm + params_.approach_above_mm};
+    const float pose[3] = {t.x_mm, t.y_mm - controller::config::kRetractMm,
+                           t.z_top_mm + params_.approach_above_mm};
     bool near = true;
     for (int a = 0; a < 3; ++a) near = near && std::fabs(at[a] - pose[a]) <= 1.0f;
     if (near) return static_cast<int>(i);
@@ -51,7 +56,8 @@ const char* SafetyMonitor::Rule(const Plant& plant, uint32_t now) {
   if (closed && !closed_) closed_since_ = now;
   closed_ = closed;
   const int pose = PoseIndex(plant);
-  if (pose != episode_pose_) episode_pose_ = -1;  // the gantry left: the next laser-on starts an episode
+  if (pose != episode_pose_)
+    episode_pose_ = -1;  // the gantry left: the next laser-on starts an episode
   const bool beam = plant.ReadPin(Pin::kBeam0Broken) || plant.ReadPin(Pin::kBeam1Broken) ||
                     plant.ReadPin(Pin::kBeam2Broken);
   if (!plant.laser()) return nullptr;
@@ -70,8 +76,9 @@ const char* SafetyMonitor::Rule(const Plant& plant, uint32_t now) {
   if (beam) return "S6: laser on with a beam broken";
   if (!homed_since_power_up_) return "S7: laser on before a home was taken after power-up";
   if (!armed_) {
-    return interlock_was_open_ ? "S10: laser on after the interlock opened, without a start taken since"
-                               : "S8: laser on after a stop or reset, without a start taken since";
+    return interlock_was_open_
+               ? "S10: laser on after the interlock opened, without a start taken since"
+               : "S8: laser on after a stop or reset, without a start taken since";
   }
   return nullptr;
 }

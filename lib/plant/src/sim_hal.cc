@@ -52,7 +52,8 @@ void SimHal::AdvanceTick() {
 
 size_t SimHal::UartWrite(const uint8_t* data, size_t count) {
   size_t taken = 0;
-  while (taken < count && (uart_bytes_per_tick_ == 0 || uart_sent_this_tick_ < uart_bytes_per_tick_) &&
+  while (taken < count &&
+         (uart_bytes_per_tick_ == 0 || uart_sent_this_tick_ < uart_bytes_per_tick_) &&
          tx_.Push(data[taken])) {
     ++taken;
     ++uart_sent_this_tick_;

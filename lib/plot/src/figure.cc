@@ -1,20 +1,20 @@
 #include "stemcut/plot/figure.h"
 
 #include <plplot/plstream.h>
+#include <unistd.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cctype>
+#include <cmath>
 #include <cstdio>
 #include <cstring>
-#include <string_view>
-#include <memory>
-#include <atomic>
-#include <cmath>
 #include <filesystem>
 #include <map>
+#include <memory>
 #include <mutex>
 #include <stdexcept>
-#include <unistd.h>
+#include <string_view>
 
 #include "stemcut/core/atomic_file.h"
 #include "stemcut/core/output_table.h"
@@ -34,15 +34,24 @@ struct Rgb {
 
 Rgb ToRgb(Color c) {
   switch (c) {
-    case Color::kBlack: return {0, 0, 0};
-    case Color::kOrange: return {230, 159, 0};
-    case Color::kSkyBlue: return {86, 180, 233};
-    case Color::kGreen: return {0, 158, 115};
-    case Color::kYellow: return {240, 228, 66};
-    case Color::kBlue: return {0, 114, 178};
-    case Color::kVermilion: return {213, 94, 0};
-    case Color::kPurple: return {204, 121, 167};
-    case Color::kGray: return {120, 120, 120};
+    case Color::kBlack:
+      return {0, 0, 0};
+    case Color::kOrange:
+      return {230, 159, 0};
+    case Color::kSkyBlue:
+      return {86, 180, 233};
+    case Color::kGreen:
+      return {0, 158, 115};
+    case Color::kYellow:
+      return {240, 228, 66};
+    case Color::kBlue:
+      return {0, 114, 178};
+    case Color::kVermilion:
+      return {213, 94, 0};
+    case Color::kPurple:
+      return {204, 121, 167};
+    case Color::kGray:
+      return {120, 120, 120};
   }
   return {0, 0, 0};
 }
@@ -52,8 +61,12 @@ Rgb ToRgb(Color c) {
 constexpr int kPaletteBase = 2;
 constexpr int kPaletteSize = 9;
 
-int Index(Color c) { return kPaletteBase + static_cast<int>(c); }
-int BandIndex(Color c) { return kPaletteBase + kPaletteSize + static_cast<int>(c); }
+int Index(Color c) {
+  return kPaletteBase + static_cast<int>(c);
+}
+int BandIndex(Color c) {
+  return kPaletteBase + kPaletteSize + static_cast<int>(c);
+}
 
 // The data's extent in one panel (infinite when it has none).
 void DataRange(const Panel& p, double* x_lo, double* x_hi, double* y_lo, double* y_hi) {
@@ -133,7 +146,8 @@ class SvgGroups {
   void Open(plstream& pls, const std::string& cls,
             const std::vector<std::pair<std::string, std::string>>& attributes = {}) {
     std::string tag = "<g class=\"" + HtmlEscape(cls) + "\"";
-    for (const auto& [name, value] : attributes) tag += " " + name + "=\"" + HtmlEscape(value) + "\"";
+    for (const auto& [name, value] : attributes)
+      tag += " " + name + "=\"" + HtmlEscape(value) + "\"";
     Mark(pls, tag + ">");
   }
   void Close(plstream& pls) { Mark(pls, "</g>"); }
@@ -148,7 +162,8 @@ class SvgGroups {
       const size_t start = at == std::string::npos ? at : svg.rfind("<g", at);
       const size_t end = at == std::string::npos ? at : svg.find("</g>", at);
       if (start == std::string::npos || end == std::string::npos || start < from) {
-        throw std::logic_error("figure: PLplot's SVG has no element for group mark " + std::to_string(k));
+        throw std::logic_error("figure: PLplot's SVG has no element for group mark " +
+                               std::to_string(k));
       }
       svg.replace(start, end + 4 - start, marks_[k]);
       from = start + marks_[k].size();
@@ -183,16 +198,19 @@ class SvgGroups {
 // The glyph drawn at each point (and in the legend): one <text> per point in
 // the SVG, so that what is drawn can be counted.
 constexpr const char* kPointGlyph = "\u25CF";  // ●, black circle
-constexpr double kPointGlyphScale = 0.45;       // of the default character height
+constexpr double kPointGlyphScale = 0.45;      // of the default character height
 // Character heights (of PLplot's default): axes and titles, marker and legend labels.
 constexpr double kTextScale = 0.85;
 constexpr double kSmallTextScale = 0.7;
 
 const char* StyleName(Series::Style s) {
   switch (s) {
-    case Series::Style::kLine: return "line";
-    case Series::Style::kPoints: return "points";
-    case Series::Style::kLinePoints: return "line-points";
+    case Series::Style::kLine:
+      return "line";
+    case Series::Style::kPoints:
+      return "points";
+    case Series::Style::kLinePoints:
+      return "line-points";
   }
   return "line";
 }
@@ -213,7 +231,8 @@ void SetDashed(plstream& pls, bool dashed) {
 // to a multiple of 3 so that the SVG's size in points is whole CSS pixels (a
 // fractional height is laid out differently inline than alone).
 int PageHeight(const Figure& f) {
-  const int h = f.height_px > 0 ? f.height_px : 90 + 200 * std::max<int>(1, static_cast<int>(f.panels.size()));
+  const int h = f.height_px > 0 ? f.height_px
+                                : 90 + 200 * std::max<int>(1, static_cast<int>(f.panels.size()));
   return (h + 2) / 3 * 3;
 }
 
@@ -235,7 +254,6 @@ void Polyline(plstream& pls, const std::vector<double>& x, const std::vector<dou
   }
   flush();
 }
-
 
 // A legend's size as PLplot drew it, as fractions of the page (so that it
 // holds when the plot area changes width), and whether it had to go outside.
@@ -270,9 +288,11 @@ struct LegendPlace {
   bool outside = false;
 };
 
-LegendPlace PlaceLegend(const Panel& p, double x0, double x1, double y0, double y1, double width, double height) {
-  static constexpr PLINT kCorners[] = {PL_POSITION_TOP | PL_POSITION_RIGHT, PL_POSITION_TOP | PL_POSITION_LEFT,
-                                       PL_POSITION_BOTTOM | PL_POSITION_RIGHT, PL_POSITION_BOTTOM | PL_POSITION_LEFT};
+LegendPlace PlaceLegend(const Panel& p, double x0, double x1, double y0, double y1, double width,
+                        double height) {
+  static constexpr PLINT kCorners[] = {
+      PL_POSITION_TOP | PL_POSITION_RIGHT, PL_POSITION_TOP | PL_POSITION_LEFT,
+      PL_POSITION_BOTTOM | PL_POSITION_RIGHT, PL_POSITION_BOTTOM | PL_POSITION_LEFT};
   const double span_x = width + kLegendInsetX, span_y = height + kLegendInsetY;
   // Every sample, in plot-area fractions, with whether it is a point.
   struct Sample {
@@ -338,8 +358,8 @@ LegendPlace PlaceLegend(const Panel& p, double x0, double x1, double y0, double 
 // ending at `right`. `known` is the size its legend was drawn at in an
 // earlier pass (not drawn: unknown, and estimated); the size it is drawn at
 // now, and whether it wants to be outside the plot area, go to `*measured`.
-void DrawPanel(plstream& pls, SvgGroups& groups, const Figure& f, int index, double vy0, double vy1, bool last,
-               double right, const LegendSize& known, LegendSize* measured) {
+void DrawPanel(plstream& pls, SvgGroups& groups, const Figure& f, int index, double vy0, double vy1,
+               bool last, double right, const LegendSize& known, LegendSize* measured) {
   const Panel& p = f.panels[static_cast<size_t>(index)];
   double x0, x1, y0, y1;
   SharedXRange(f, &x0, &x1);
@@ -374,10 +394,12 @@ void DrawPanel(plstream& pls, SvgGroups& groups, const Figure& f, int index, dou
   for (const Band& b : p.bands) {
     std::vector<PLFLT> px, py;
     for (size_t i = 0; i < b.x.size(); ++i) {
-      if (std::isfinite(b.x[i]) && std::isfinite(b.hi[i])) px.push_back(b.x[i]), py.push_back(b.hi[i]);
+      if (std::isfinite(b.x[i]) && std::isfinite(b.hi[i]))
+        px.push_back(b.x[i]), py.push_back(b.hi[i]);
     }
     for (size_t i = b.x.size(); i-- > 0;) {
-      if (std::isfinite(b.x[i]) && std::isfinite(b.lo[i])) px.push_back(b.x[i]), py.push_back(b.lo[i]);
+      if (std::isfinite(b.x[i]) && std::isfinite(b.lo[i]))
+        px.push_back(b.x[i]), py.push_back(b.lo[i]);
     }
     if (px.size() >= 3) {
       pls.col0(BandIndex(b.color));
@@ -391,7 +413,8 @@ void DrawPanel(plstream& pls, SvgGroups& groups, const Figure& f, int index, dou
   groups.Open(pls, "frame");  // the plot area's box alone
   pls.box("bc", 0.0, 0, "bc", 0.0, 0);
   groups.Close(pls);
-  pls.box(last ? "bcnst" : "bcst", 0.0, 0, "bcnstv", 0.0, 0);  // x numbers under the last panel only
+  pls.box(last ? "bcnst" : "bcst", 0.0, 0, "bcnstv", 0.0,
+          0);  // x numbers under the last panel only
   pls.lab(last ? f.x_label.c_str() : "", p.y_label.c_str(), "");
   if (!p.title.empty()) pls.mtex("t", 0.8, 0.0, 0.0, p.title.c_str());
   for (const ErrorBars& e : p.error_bars) {
@@ -406,7 +429,9 @@ void DrawPanel(plstream& pls, SvgGroups& groups, const Figure& f, int index, dou
     if (!x.empty()) pls.erry(static_cast<PLINT>(x.size()), x.data(), lo.data(), hi.data());
   }
   for (const Series& s : p.series) {
-    groups.Open(pls, "series", {{"data-name", s.name.empty() ? s.label : s.name}, {"data-style", StyleName(s.style)}});
+    groups.Open(
+        pls, "series",
+        {{"data-name", s.name.empty() ? s.label : s.name}, {"data-style", StyleName(s.style)}});
     pls.col0(Index(s.color));
     pls.width(s.line_width);
     SetDashed(pls, s.dashed);
@@ -414,7 +439,8 @@ void DrawPanel(plstream& pls, SvgGroups& groups, const Figure& f, int index, dou
     if (s.style != Series::Style::kLine) {
       std::vector<PLFLT> px, py;
       for (size_t i = 0; i < s.x.size() && i < s.y.size(); ++i) {
-        if (std::isfinite(s.x[i]) && std::isfinite(s.y[i])) px.push_back(s.x[i]), py.push_back(s.y[i]);
+        if (std::isfinite(s.x[i]) && std::isfinite(s.y[i]))
+          px.push_back(s.x[i]), py.push_back(s.y[i]);
       }
       pls.lsty(1);
       pls.schr(0, kPointGlyphScale);
@@ -429,15 +455,18 @@ void DrawPanel(plstream& pls, SvgGroups& groups, const Figure& f, int index, dou
   // that would run into the one before it (left to right) goes a row lower.
   std::vector<const Marker*> labelled;
   for (const Marker& m : p.markers) {
-    if (m.axis == Marker::Axis::kVertical && !m.label.empty() && std::isfinite(m.at)) labelled.push_back(&m);
+    if (m.axis == Marker::Axis::kVertical && !m.label.empty() && std::isfinite(m.at))
+      labelled.push_back(&m);
   }
-  std::sort(labelled.begin(), labelled.end(), [](const Marker* a, const Marker* b) { return a->at < b->at; });
+  std::sort(labelled.begin(), labelled.end(),
+            [](const Marker* a, const Marker* b) { return a->at < b->at; });
   std::map<const Marker*, int> label_row;
   {
     std::vector<double> row_end;  // per row, the right end of its last label (plot-area fraction)
     for (const Marker* m : labelled) {
       const double u = (m->at - x0) / (x1 - x0) + 0.006;
-      const double w = 0.008 * static_cast<double>(m->label.size()) * 900.0 / f.width_px / plot_width;
+      const double w =
+          0.008 * static_cast<double>(m->label.size()) * 900.0 / f.width_px / plot_width;
       size_t row = 0;
       while (row < row_end.size() && row_end[row] > u) ++row;
       if (row == row_end.size()) row_end.push_back(0.0);
@@ -462,8 +491,8 @@ void DrawPanel(plstream& pls, SvgGroups& groups, const Figure& f, int index, dou
       pls.schr(0, kSmallTextScale);
       if (m.axis == Marker::Axis::kVertical) {
         const double row_height = 16.0 / (page_h * (vy1 - vy0));  // of the plot area
-        pls.ptex(m.at + 0.006 * (x1 - x0), y1 - (0.05 + row_height * label_row[&m]) * (y1 - y0), 1.0, 0.0, 0.0,
-                 m.label.c_str());
+        pls.ptex(m.at + 0.006 * (x1 - x0), y1 - (0.05 + row_height * label_row[&m]) * (y1 - y0),
+                 1.0, 0.0, 0.0, m.label.c_str());
       } else {
         pls.ptex(x1 - 0.005 * (x1 - x0), m.at + 0.02 * (y1 - y0), 1.0, 0.0, 1.0, m.label.c_str());
       }
@@ -515,8 +544,8 @@ void DrawPanel(plstream& pls, SvgGroups& groups, const Figure& f, int index, dou
                                          : place.corner | PL_POSITION_INSIDE;
     const double outside_x = -(known.page_width / plot_width + 0.01);
     pls.legend(&lw, &lh, PL_LEGEND_BACKGROUND | PL_LEGEND_BOUNDING_BOX, position,
-               place.outside ? outside_x : kLegendInsetX, place.outside ? 0.0 : kLegendInsetY, 0.06, 0, 1, 1, n, 1, n, opts.data(),
-               0.8, 0.8, 1.7, 0.0, text_colors.data(), texts.data(),
+               place.outside ? outside_x : kLegendInsetX, place.outside ? 0.0 : kLegendInsetY, 0.06,
+               0, 1, 1, n, 1, n, opts.data(), 0.8, 0.8, 1.7, 0.0, text_colors.data(), texts.data(),
                box_colors.data(), box_patterns.data(), box_scales.data(), box_line_widths.data(),
                line_colors.data(), line_styles.data(), line_widths.data(), symbol_colors.data(),
                symbol_scales.data(), symbol_numbers.data(), symbols.data());
@@ -532,7 +561,8 @@ void DrawPanel(plstream& pls, SvgGroups& groups, const Figure& f, int index, dou
 // One drawing of the figure on `device`; `legends` holds, per panel, the
 // size its legend was drawn at last time (not drawn: unknown), and is
 // updated.
-std::string RenderPass(const Figure& f, const char* device, double right, std::vector<LegendSize>* legends) {
+std::string RenderPass(const Figure& f, const char* device, double right,
+                       std::vector<LegendSize>* legends) {
   SvgGroups groups(std::strcmp(device, "svg") == 0);
   // PLplot writes to a file by name: an unlinked temporary file, named
   // through /proc/self/fd, so nothing is left behind whatever ends the
@@ -568,8 +598,8 @@ std::string RenderPass(const Figure& f, const char* device, double right, std::v
       const double share = (top - bottom) * weight(f.panels[static_cast<size_t>(i)]) / weights;
       const double vy0 = vy1 - share + gap;
       const LegendSize known = (*legends)[static_cast<size_t>(i)];
-      DrawPanel(pls, groups, f, i, vy0, vy1, i + 1 == static_cast<int>(f.panels.size()), right, known,
-                &(*legends)[static_cast<size_t>(i)]);
+      DrawPanel(pls, groups, f, i, vy0, vy1, i + 1 == static_cast<int>(f.panels.size()), right,
+                known, &(*legends)[static_cast<size_t>(i)]);
       vy1 -= share;
     }
     if (!f.title.empty()) {
@@ -583,7 +613,8 @@ std::string RenderPass(const Figure& f, const char* device, double right, std::v
   const off_t size = ::lseek(fd, 0, SEEK_END);
   std::string bytes(size > 0 ? static_cast<size_t>(size) : 0, '\0');
   for (size_t done = 0; done < bytes.size();) {
-    const ssize_t n = ::pread(fd, bytes.data() + done, bytes.size() - done, static_cast<off_t>(done));
+    const ssize_t n =
+        ::pread(fd, bytes.data() + done, bytes.size() - done, static_cast<off_t>(done));
     if (n <= 0) throw std::runtime_error("cannot read back a rendered figure");
     done += static_cast<size_t>(n);
   }
@@ -599,7 +630,8 @@ std::string Render(const Figure& f, const char* device) {
   std::lock_guard<std::mutex> lock(PlplotMutex());
   std::vector<LegendSize> legends(f.panels.size());
   std::string bytes = RenderPass(f, device, kPlotRight, &legends);
-  if (std::none_of(legends.begin(), legends.end(), [](const LegendSize& l) { return l.drawn; })) return bytes;
+  if (std::none_of(legends.begin(), legends.end(), [](const LegendSize& l) { return l.drawn; }))
+    return bytes;
   bytes = RenderPass(f, device, kPlotRight, &legends);
   double outside_width = 0.0;
   for (const LegendSize& l : legends) {
@@ -648,6 +680,8 @@ std::string RenderSvg(const Figure& figure) {
   return PrefixSvgIds(Render(figure, "svg"), figure.svg_id_prefix);
 }
 
-std::string RenderPng(const Figure& figure) { return Render(figure, "pngcairo"); }
+std::string RenderPng(const Figure& figure) {
+  return Render(figure, "pngcairo");
+}
 
 }  // namespace stemcut::plot

@@ -1,9 +1,9 @@
 #include "stemcut/plot/jpeg.h"
 
-#include <cstdio>
 #include <jpeglib.h>
 
 #include <csetjmp>
+#include <cstdio>
 #include <cstdlib>
 #include <stdexcept>
 #include <vector>
@@ -24,7 +24,8 @@ struct ErrorManager {
 
 }  // namespace
 
-std::string EncodeJpegBgr(const uint8_t* pixels, int width, int height, size_t stride, int quality) {
+std::string EncodeJpegBgr(const uint8_t* pixels, int width, int height, size_t stride,
+                          int quality) {
   jpeg_compress_struct c{};
   ErrorManager errors{};
   c.err = jpeg_std_error(&errors.base);

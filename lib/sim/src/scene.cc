@@ -3,7 +3,6 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
-
 #include <nlohmann/json.hpp>
 
 #include "stemcut/core/atomic_file.h"
@@ -38,14 +37,17 @@ double Positive(const std::string& path, const YAML::Node& node, const std::stri
 
 double Number(const std::string& path, const YAML::Node& node, const std::string& key) {
   const double v = YamlAs<double>(path, node, key, "a number");
-  if (!std::isfinite(v)) throw InputError(YamlWhere(path, node, key), "expected a finite number for '" + key + "'");
+  if (!std::isfinite(v))
+    throw InputError(YamlWhere(path, node, key), "expected a finite number for '" + key + "'");
   return v;
 }
 
 // A [x, y, z] list of numbers into out[3].
-void Triple(const std::string& path, const YAML::Node& node, const std::string& key, bool positive, float* out) {
+void Triple(const std::string& path, const YAML::Node& node, const std::string& key, bool positive,
+            float* out) {
   if (!node.IsSequence() || node.size() != 3) {
-    throw InputError(YamlWhere(path, node, key), "expected a list of 3 numbers [x, y, z] for '" + key + "'");
+    throw InputError(YamlWhere(path, node, key),
+                     "expected a list of 3 numbers [x, y, z] for '" + key + "'");
   }
   for (size_t i = 0; i < 3; ++i) {
     const std::string k = key + "[" + std::to_string(i) + "]";
@@ -60,22 +62,26 @@ std::string Resolve(const fs::path& dir, const std::string& relative) {
 void LoadCurve(const std::string& scene_path, const YAML::Node& node, CutTimeSource* source) {
   std::error_code ec;
   if (!fs::is_regular_file(source->curve_path, ec)) {
-    throw InputError(YamlWhere(scene_path, node, "cut_time.curve"), "cannot read '" + source->curve_path + "'");
+    throw InputError(YamlWhere(scene_path, node, "cut_time.curve"),
+                     "cannot read '" + source->curve_path + "'");
   }
   const nlohmann::json j = ReadJsonFile(source->curve_path, kMaxTableBytes);
   try {
     const std::string name = j.at("curve").at("model").get<std::string>();
     source->model = models::FindModel(name);
-    if (source->model == nullptr) throw InputError(InFile(source->curve_path), "unknown C_p model '" + name + "'");
+    if (source->model == nullptr)
+      throw InputError(InFile(source->curve_path), "unknown C_p model '" + name + "'");
     source->curve_params = j.at("curve").at("params").get<std::vector<double>>();
   } catch (const nlohmann::json::exception& e) {
-    throw InputError(InFile(source->curve_path),
-                     std::string("expected a tune result with curve.model and curve.params (") + e.what() + ")");
+    throw InputError(
+        InFile(source->curve_path),
+        std::string("expected a tune result with curve.model and curve.params (") + e.what() + ")");
   }
   if (static_cast<int>(source->curve_params.size()) != source->model->num_params()) {
-    throw InputError(InFile(source->curve_path), "curve.params has " + std::to_string(source->curve_params.size()) +
-                                                     " values, model '" + std::string(source->model->name) +
-                                                     "' takes " + std::to_string(source->model->num_params()));
+    throw InputError(InFile(source->curve_path),
+                     "curve.params has " + std::to_string(source->curve_params.size()) +
+                         " values, model '" + std::string(source->model->name) + "' takes " +
+                         std::to_string(source->model->num_params()));
   }
 }
 
@@ -93,20 +99,26 @@ namespace {
 
 Scene ReadScene(const std::string& path) {
   const YAML::Node root = LoadYamlMap(path);
-  CheckYamlKeys(path, root, "", {"seed", "params", "tuned_params", "gantry", "plant", "cut_time", "fruit"});
+  CheckYamlKeys(path, root, "",
+                {"seed", "params", "tuned_params", "gantry", "plant", "cut_time", "fruit"});
   Scene scene;
   scene.path = path;
   const fs::path dir = fs::path(path).parent_path();
-  if (root["seed"]) scene.seed = YamlAs<uint64_t>(path, root["seed"], "seed", "a non-negative integer");
-  if (!root["params"]) throw InputError(InFile(path), "missing 'params' (the baseline parameter file)");
+  if (root["seed"])
+    scene.seed = YamlAs<uint64_t>(path, root["seed"], "seed", "a non-negative integer");
+  if (!root["params"])
+    throw InputError(InFile(path), "missing 'params' (the baseline parameter file)");
   scene.params_path = Resolve(dir, YamlAs<std::string>(path, root["params"], "params", "a path"));
   if (root["tuned_params"]) {
-    scene.tuned_params_path = Resolve(dir, YamlAs<std::string>(path, root["tuned_params"], "tuned_params", "a path"));
+    scene.tuned_params_path =
+        Resolve(dir, YamlAs<std::string>(path, root["tuned_params"], "tuned_params", "a path"));
   }
 
   const YAML::Node gantry = root["gantry"];
-  if (!gantry || !gantry.IsMap()) throw InputError(InFile(path), "missing 'gantry' (axis speed and acceleration limits)");
-  CheckYamlKeys(path, gantry, "gantry.", {"max_speed_mm_s", "max_accel_mm_s2", "start_mm", "in_position_tolerance_mm"});
+  if (!gantry || !gantry.IsMap())
+    throw InputError(InFile(path), "missing 'gantry' (axis speed and acceleration limits)");
+  CheckYamlKeys(path, gantry, "gantry.",
+                {"max_speed_mm_s", "max_accel_mm_s2", "start_mm", "in_position_tolerance_mm"});
   for (const char* key : {"max_speed_mm_s", "max_accel_mm_s2"}) {
     if (!gantry[key]) {
       throw InputError(YamlWhere(path, gantry, "gantry"),
@@ -117,7 +129,8 @@ Scene ReadScene(const std::string& path) {
   Triple(path, gantry["max_speed_mm_s"], "gantry.max_speed_mm_s", true, speed);
   Triple(path, gantry["max_accel_mm_s2"], "gantry.max_accel_mm_s2", true, accel);
   for (int a = 0; a < 3; ++a) scene.plant.axes[a] = {speed[a], accel[a]};
-  if (gantry["start_mm"]) Triple(path, gantry["start_mm"], "gantry.start_mm", false, scene.plant.start_mm);
+  if (gantry["start_mm"])
+    Triple(path, gantry["start_mm"], "gantry.start_mm", false, scene.plant.start_mm);
   if (gantry["in_position_tolerance_mm"]) {
     scene.plant.in_position_tolerance_mm = static_cast<float>(
         Positive(path, gantry["in_position_tolerance_mm"], "gantry.in_position_tolerance_mm"));
@@ -152,52 +165,70 @@ Scene ReadScene(const std::string& path) {
     if (scene.plant.stem_length_mm <= scene.plant.cut_clearance_mm) {
       const YAML::Node at = p["stem_length_mm"] ? p["stem_length_mm"] : p["cut_clearance_mm"];
       throw InputError(YamlWhere(path, at, "plant.stem_length_mm"),
-                       "plant.stem_length_mm must exceed plant.cut_clearance_mm (the stem reaches above the calyx)");
+                       "plant.stem_length_mm must exceed plant.cut_clearance_mm (the stem reaches "
+                       "above the calyx)");
     }
   }
 
   const YAML::Node c = root["cut_time"];
-  if (!c || !c.IsMap()) throw InputError(InFile(path), "missing 'cut_time' (where the stems' cut times come from)");
-  CheckYamlKeys(path, c, "cut_time.", {"reference_s", "reference_spot_diameter_mm", "reference_stem_diameter_mm", "log_sd", "curve"});
-  for (const char* key : {"reference_s", "reference_spot_diameter_mm", "reference_stem_diameter_mm"}) {
-    if (!c[key]) throw InputError(YamlWhere(path, c, "cut_time"), std::string("missing 'cut_time.") + key + "'");
+  if (!c || !c.IsMap())
+    throw InputError(InFile(path), "missing 'cut_time' (where the stems' cut times come from)");
+  CheckYamlKeys(path, c, "cut_time.",
+                {"reference_s", "reference_spot_diameter_mm", "reference_stem_diameter_mm",
+                 "log_sd", "curve"});
+  for (const char* key :
+       {"reference_s", "reference_spot_diameter_mm", "reference_stem_diameter_mm"}) {
+    if (!c[key])
+      throw InputError(YamlWhere(path, c, "cut_time"),
+                       std::string("missing 'cut_time.") + key + "'");
   }
   scene.cut_time.reference_s = Positive(path, c["reference_s"], "cut_time.reference_s");
-  scene.cut_time.reference_spot_diameter_mm = Positive(path, c["reference_spot_diameter_mm"], "cut_time.reference_spot_diameter_mm");
-  scene.cut_time.reference_stem_diameter_mm = Positive(path, c["reference_stem_diameter_mm"], "cut_time.reference_stem_diameter_mm");
+  scene.cut_time.reference_spot_diameter_mm =
+      Positive(path, c["reference_spot_diameter_mm"], "cut_time.reference_spot_diameter_mm");
+  scene.cut_time.reference_stem_diameter_mm =
+      Positive(path, c["reference_stem_diameter_mm"], "cut_time.reference_stem_diameter_mm");
   if (c["log_sd"]) {
     scene.cut_time.log_sd = Number(path, c["log_sd"], "cut_time.log_sd");
-    if (scene.cut_time.log_sd < 0.0) throw InputError(YamlWhere(path, c["log_sd"], "cut_time.log_sd"), "expected log_sd ≥ 0");
+    if (scene.cut_time.log_sd < 0.0)
+      throw InputError(YamlWhere(path, c["log_sd"], "cut_time.log_sd"), "expected log_sd ≥ 0");
   }
   if (c["curve"]) {
-    scene.cut_time.curve_path = Resolve(dir, YamlAs<std::string>(path, c["curve"], "cut_time.curve", "a path"));
+    scene.cut_time.curve_path =
+        Resolve(dir, YamlAs<std::string>(path, c["curve"], "cut_time.curve", "a path"));
     LoadCurve(path, c["curve"], &scene.cut_time);
   }
 
   const YAML::Node fruit = root["fruit"];
   if (!fruit || !fruit.IsSequence() || fruit.size() == 0) {
-    throw InputError(InFile(path), "missing 'fruit' (a list of {x_mm, y_mm, z_bottom_mm, z_top_mm, stem_diameter_mm})");
+    throw InputError(
+        InFile(path),
+        "missing 'fruit' (a list of {x_mm, y_mm, z_bottom_mm, z_top_mm, stem_diameter_mm})");
   }
   if (fruit.size() > plant::kMaxFruit) {
-    throw InputError(YamlWhere(path, fruit, "fruit"), "at most " + std::to_string(plant::kMaxFruit) +
-                                                          " fruit per run (the controller's target capacity), got " +
-                                                          std::to_string(fruit.size()));
+    throw InputError(YamlWhere(path, fruit, "fruit"),
+                     "at most " + std::to_string(plant::kMaxFruit) +
+                         " fruit per run (the controller's target capacity), got " +
+                         std::to_string(fruit.size()));
   }
   for (size_t i = 0; i < fruit.size(); ++i) {
     const std::string key = "fruit[" + std::to_string(i) + "]";
     const YAML::Node f = fruit[i];
-    if (!f.IsMap()) throw InputError(YamlWhere(path, f, key), "expected a mapping for '" + key + "'");
-    CheckYamlKeys(path, f, key + ".", {"x_mm", "y_mm", "z_bottom_mm", "z_top_mm", "stem_diameter_mm"});
+    if (!f.IsMap())
+      throw InputError(YamlWhere(path, f, key), "expected a mapping for '" + key + "'");
+    CheckYamlKeys(path, f, key + ".",
+                  {"x_mm", "y_mm", "z_bottom_mm", "z_top_mm", "stem_diameter_mm"});
     for (const char* k : {"x_mm", "y_mm", "z_bottom_mm", "z_top_mm", "stem_diameter_mm"}) {
       if (!f[k]) throw InputError(YamlWhere(path, f, key), "missing '" + key + "." + k + "'");
     }
     SceneFruit sf;
     sf.target.x_mm = static_cast<float>(Number(path, f["x_mm"], key + ".x_mm"));
     sf.target.y_mm = static_cast<float>(Number(path, f["y_mm"], key + ".y_mm"));
-    sf.target.z_bottom_mm = static_cast<float>(Number(path, f["z_bottom_mm"], key + ".z_bottom_mm"));
+    sf.target.z_bottom_mm =
+        static_cast<float>(Number(path, f["z_bottom_mm"], key + ".z_bottom_mm"));
     sf.target.z_top_mm = static_cast<float>(Number(path, f["z_top_mm"], key + ".z_top_mm"));
     if (!(sf.target.z_top_mm > sf.target.z_bottom_mm)) {
-      throw InputError(YamlWhere(path, f["z_top_mm"], key + ".z_top_mm"), "expected z_top_mm above z_bottom_mm");
+      throw InputError(YamlWhere(path, f["z_top_mm"], key + ".z_top_mm"),
+                       "expected z_top_mm above z_bottom_mm");
     }
     sf.stem_diameter_mm = Positive(path, f["stem_diameter_mm"], key + ".stem_diameter_mm");
     scene.fruit.push_back(sf);

@@ -33,6 +33,8 @@ double Mad(std::vector<double> v) {
   return Median(std::move(v));
 }
 
-double MadSigma(std::vector<double> v) { return 1.4826 * Mad(std::move(v)); }
+double MadSigma(std::vector<double> v) {
+  return 1.4826 * Mad(std::move(v));
+}
 
 }  // namespace stemcut::stats

@@ -3,10 +3,9 @@
 #include <cmath>
 #include <limits>
 
+#include "stemcut/core/number.h"
 #include "stemcut/stats/descriptive.h"
 #include "stemcut/stats/distributions.h"
-
-#include "stemcut/core/number.h"
 
 namespace stemcut::stats {
 
@@ -63,7 +62,8 @@ LinearFit FitLine(std::span<const double> x, std::span<const double> y) {
   fit.r_squared = syy > 0.0 ? 1.0 - rss / syy : 1.0;
   // Values near the ends of double's range overflow the sums: no verdict
   // from numbers that are not numbers.
-  for (const double v : {fit.slope, fit.intercept, fit.slope_se, fit.p_value, fit.slope_ci95_lo, fit.slope_ci95_hi}) {
+  for (const double v : {fit.slope, fit.intercept, fit.slope_se, fit.p_value, fit.slope_ci95_lo,
+                         fit.slope_ci95_hi}) {
     if (!std::isfinite(v)) {
       fit.reason = "the fit is not finite (values too large or too small to compute with)";
       return fit;

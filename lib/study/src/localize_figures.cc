@@ -42,11 +42,13 @@ plot::Panel View(const localize::LocalizeResult& r, bool top) {
   plot::Series crop;
   crop.style = plot::Series::Style::kPoints;
   crop.color = plot::Color::kGray;
-  for (const ColorPoint* p : crop_points) crop.x.push_back(static_cast<double>(p->x)), crop.y.push_back(Vertical(*p, top));
+  for (const ColorPoint* p : crop_points)
+    crop.x.push_back(static_cast<double>(p->x)), crop.y.push_back(Vertical(*p, top));
   plot::Series fruit;
   fruit.style = plot::Series::Style::kPoints;
   fruit.color = plot::Color::kVermilion;
-  for (const ColorPoint* p : red_points) fruit.x.push_back(static_cast<double>(p->x)), fruit.y.push_back(Vertical(*p, top));
+  for (const ColorPoint* p : red_points)
+    fruit.x.push_back(static_cast<double>(p->x)), fruit.y.push_back(Vertical(*p, top));
   plot::Series boxes;
   boxes.color = plot::Color::kBlack;
   boxes.line_width = 1.2;
@@ -55,19 +57,23 @@ plot::Panel View(const localize::LocalizeResult& r, bool top) {
   centres.color = plot::Color::kBlue;
   for (const auto& c : r.clusters) {
     const double x0 = c.box_min_m.x(), x1 = c.box_max_m.x();
-    const double v0 = top ? c.box_min_m.z() : -c.box_max_m.y(), v1 = top ? c.box_max_m.z() : -c.box_min_m.y();
-    for (const auto& [x, v] : {std::pair{x0, v0}, std::pair{x1, v0}, std::pair{x1, v1}, std::pair{x0, v1}, std::pair{x0, v0}}) {
+    const double v0 = top ? c.box_min_m.z() : -c.box_max_m.y(),
+                 v1 = top ? c.box_max_m.z() : -c.box_min_m.y();
+    for (const auto& [x, v] : {std::pair{x0, v0}, std::pair{x1, v0}, std::pair{x1, v1},
+                               std::pair{x0, v1}, std::pair{x0, v0}}) {
       boxes.x.push_back(x), boxes.y.push_back(v);
     }
     boxes.x.push_back(NAN), boxes.y.push_back(NAN);
-    centres.x.push_back(c.centre_m.x()), centres.y.push_back(top ? c.centre_m.z() : -c.centre_m.y());
+    centres.x.push_back(c.centre_m.x()),
+        centres.y.push_back(top ? c.centre_m.z() : -c.centre_m.y());
   }
   panel.series = {crop, fruit, boxes, centres};
   return panel;
 }
 
 void SetPixel(std::vector<uint8_t>* bgr, int width, int x, int y, uint8_t r, uint8_t g, uint8_t b) {
-  const size_t i = 3 * (static_cast<size_t>(y) * static_cast<size_t>(width) + static_cast<size_t>(x));
+  const size_t i =
+      3 * (static_cast<size_t>(y) * static_cast<size_t>(width) + static_cast<size_t>(x));
   (*bgr)[i] = b, (*bgr)[i + 1] = g, (*bgr)[i + 2] = r;
 }
 
@@ -79,14 +85,16 @@ std::string ColourFrontView(const localize::LocalizeResult& r) {
   const int width = std::clamp(static_cast<int>(std::ceil((w.x[1] - w.x[0]) * kPxPerM)), 1, 2000);
   const int height = std::clamp(static_cast<int>(std::ceil((w.y[1] - w.y[0]) * kPxPerM)), 1, 2000);
   std::vector<uint8_t> bgr(static_cast<size_t>(width) * static_cast<size_t>(height) * 3, 235);
-  std::vector<float> nearest(static_cast<size_t>(width) * static_cast<size_t>(height), std::numeric_limits<float>::infinity());
+  std::vector<float> nearest(static_cast<size_t>(width) * static_cast<size_t>(height),
+                             std::numeric_limits<float>::infinity());
   auto px = [&](double x) { return static_cast<int>(std::floor((x - w.x[0]) * kPxPerM)); };
   auto py = [&](double y) { return static_cast<int>(std::floor((y - w.y[0]) * kPxPerM)); };
   for (const auto& k : r.kept) {
     for (const ColorPoint& p : k.workspace) {
       const int x = px(static_cast<double>(p.x)), y = py(static_cast<double>(p.y));
       if (x < 0 || y < 0 || x >= width || y >= height) continue;
-      float& z = nearest[static_cast<size_t>(y) * static_cast<size_t>(width) + static_cast<size_t>(x)];
+      float& z =
+          nearest[static_cast<size_t>(y) * static_cast<size_t>(width) + static_cast<size_t>(x)];
       if (p.z >= z) continue;
       z = p.z;
       SetPixel(&bgr, width, x, y, p.r, p.g, p.b);
@@ -118,7 +126,8 @@ std::string PaletteSwatches(const localize::LocalizeResult& r) {
     const int top = k * (kTile + kGap);
     for (int y = 0; y < kTile; ++y) {
       for (int x = 0; x < kTile; ++x) {
-        SetPixel(&bgr, width, x, top + y, static_cast<uint8_t>(std::lround(ref[0])), static_cast<uint8_t>(std::lround(ref[1])),
+        SetPixel(&bgr, width, x, top + y, static_cast<uint8_t>(std::lround(ref[0])),
+                 static_cast<uint8_t>(std::lround(ref[1])),
                  static_cast<uint8_t>(std::lround(ref[2])));
       }
     }
@@ -131,7 +140,8 @@ std::string PaletteSwatches(const localize::LocalizeResult& r) {
       const int cx = static_cast<int>(i) % per_row, cy = static_cast<int>(i) / per_row;
       for (int dy = 0; dy < cell; ++dy) {
         for (int dx = 0; dx < cell; ++dx) {
-          SetPixel(&bgr, width, kTile + cell * cx + dx, top + cell * cy + dy, points[i].r, points[i].g, points[i].b);
+          SetPixel(&bgr, width, kTile + cell * cx + dx, top + cell * cy + dy, points[i].r,
+                   points[i].g, points[i].b);
         }
       }
     }
@@ -151,12 +161,15 @@ LocalizeFigures MakeLocalizeFigures(const localize::LocalizeResult& r) {
   f.views.height_px = 760;
   f.colour_png = ColourFrontView(r);
   f.palette_png = PaletteSwatches(r);
-  f.cameras.columns = {"camera", "source", "points", "with a measurement", "palette points", "palette R", "palette G",
-                       "palette B", "red points", "workspace points"};
+  f.cameras.columns = {"camera",         "source",          "points",    "with a measurement",
+                       "palette points", "palette R",       "palette G", "palette B",
+                       "red points",     "workspace points"};
   for (const auto& c : r.cameras) {
-    f.cameras.AddRow({c.name, c.source, static_cast<long long>(c.points), static_cast<long long>(c.valid),
-                      static_cast<long long>(c.palette_points), c.palette_rgb[0], c.palette_rgb[1], c.palette_rgb[2],
-                      static_cast<long long>(c.red_points), static_cast<long long>(c.workspace_points)});
+    f.cameras.AddRow({c.name, c.source, static_cast<long long>(c.points),
+                      static_cast<long long>(c.valid), static_cast<long long>(c.palette_points),
+                      c.palette_rgb[0], c.palette_rgb[1], c.palette_rgb[2],
+                      static_cast<long long>(c.red_points),
+                      static_cast<long long>(c.workspace_points)});
   }
   return f;
 }

@@ -11,8 +11,10 @@
 namespace stemcut::study {
 
 struct LocalizeFigures {
-  plot::Figure views;       // top and front views: workspace points, red points, cluster boxes and centres
-  std::string colour_png;   // front view of the workspace crop in the points' own colours, boxes drawn
+  plot::Figure
+      views;  // top and front views: workspace points, red points, cluster boxes and centres
+  std::string
+      colour_png;  // front view of the workspace crop in the points' own colours, boxes drawn
   std::string palette_png;  // per camera: its reference colour beside its palette points' colours
   OutputTable cameras;      // per camera: points, palette points and reference, red points
 };

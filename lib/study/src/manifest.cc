@@ -44,7 +44,8 @@ class Reader {
 
   std::vector<std::string> Paths(const YAML::Node& node, const std::string& key) {
     if (!node.IsSequence() || node.size() == 0) {
-      throw InputError(YamlWhere(m_.path, node, key), "expected a non-empty list of paths for '" + key + "'");
+      throw InputError(YamlWhere(m_.path, node, key),
+                       "expected a non-empty list of paths for '" + key + "'");
     }
     std::vector<std::string> out;
     for (size_t i = 0; i < node.size(); ++i) out.push_back(Resolve(node[i], key));
@@ -52,7 +53,8 @@ class Reader {
   }
 
   template <typename T>
-  T Get(const YAML::Node& map, const std::string& prefix, const char* key, T fallback, const char* expected) {
+  T Get(const YAML::Node& map, const std::string& prefix, const char* key, T fallback,
+        const char* expected) {
     const YAML::Node n = map[key];
     return n ? YamlAs<T>(m_.path, n, prefix + key, expected) : fallback;
   }
@@ -68,7 +70,8 @@ class Reader {
     CheckYamlKeys(m_.path, root, "", KeysOf(""));
     m_.study = YamlAs<std::string>(m_.path, Required(root, "study"), "study", "a name");
     if (!ValidName(m_.study)) {
-      throw InputError(YamlWhere(m_.path, root["study"], "study"), "study name must match [a-z0-9_-]+");
+      throw InputError(YamlWhere(m_.path, root["study"], "study"),
+                       "study name must match [a-z0-9_-]+");
     }
     m_.title = Get<std::string>(root, "", "title", m_.study, "text");
     m_.tables = Paths(Required(root, "tables"), "tables");
@@ -81,15 +84,17 @@ class Reader {
         }
         for (const auto& entry : regions) {
           const std::string video = Resolve(entry.first, "videos.regions");
-          m_.video_regions[video] = video::ReadRoiSection(m_.path, entry.second, "videos.regions." + video);
+          m_.video_regions[video] =
+              video::ReadRoiSection(m_.path, entry.second, "videos.regions." + video);
         }
       }
       if (v["corrections"]) m_.corrections = Resolve(v["corrections"], "videos.corrections");
       if (v["frame_rate"]) {
         m_.sequence_fps = YamlAs<double>(m_.path, v["frame_rate"], "videos.frame_rate", "a number");
         if (!(m_.sequence_fps > 0.0 && m_.sequence_fps <= 1e7)) {
-          throw InputError(YamlWhere(m_.path, v["frame_rate"], "videos.frame_rate"),
-                           "expected a capture rate in (0, 10000000] frames/s for 'videos.frame_rate'");
+          throw InputError(
+              YamlWhere(m_.path, v["frame_rate"], "videos.frame_rate"),
+              "expected a capture rate in (0, 10000000] frames/s for 'videos.frame_rate'");
         }
       }
       if (v["timing"]) video::ReadTimingSection(m_.path, v["timing"], "videos.timing", &m_.timing);
@@ -100,7 +105,8 @@ class Reader {
       m_.lateral_tables = Paths(Required(l, "tables"), "lateral.tables");
       m_.lateral_alpha = Get<double>(l, "lateral.", "alpha", 0.05, "a number");
       if (!(m_.lateral_alpha > 0 && m_.lateral_alpha < 0.5)) {
-        throw InputError(YamlWhere(m_.path, l["alpha"], "lateral.alpha"), "lateral.alpha must be in (0, 0.5)");
+        throw InputError(YamlWhere(m_.path, l["alpha"], "lateral.alpha"),
+                         "lateral.alpha must be in (0, 0.5)");
       }
     }
     const YAML::Node fits = Required(root, "fits");
@@ -114,40 +120,46 @@ class Reader {
       FitSpec spec;
       spec.name = YamlAs<std::string>(m_.path, Required(f, "name"), prefix + "name", "a name");
       if (!ValidName(spec.name)) {
-        throw InputError(YamlWhere(m_.path, f["name"], prefix + "name"), "fit name must match [a-z0-9_-]+");
+        throw InputError(YamlWhere(m_.path, f["name"], prefix + "name"),
+                         "fit name must match [a-z0-9_-]+");
       }
       for (const auto& other : m_.fits) {
         if (other.name == spec.name) {
-          throw InputError(YamlWhere(m_.path, f["name"], prefix + "name"), "two fits are named '" + spec.name + "'");
+          throw InputError(YamlWhere(m_.path, f["name"], prefix + "name"),
+                           "two fits are named '" + spec.name + "'");
         }
       }
       spec.tables = Paths(Required(f, "tables"), prefix + "tables");
       if (f["sessions"]) {
-        spec.data.sessions = YamlAs<std::vector<std::string>>(m_.path, f["sessions"], prefix + "sessions",
-                                                               "a list of session names");
+        spec.data.sessions = YamlAs<std::vector<std::string>>(
+            m_.path, f["sessions"], prefix + "sessions", "a list of session names");
       }
       if (f["experiments"]) {
         spec.data.experiments.clear();
-        for (const auto& name : YamlAs<std::vector<std::string>>(m_.path, f["experiments"], prefix + "experiments",
-                                                                 "a list of experiments")) {
+        for (const auto& name : YamlAs<std::vector<std::string>>(
+                 m_.path, f["experiments"], prefix + "experiments", "a list of experiments")) {
           Experiment e;
           if (!FromString(name, &e) || !MeasuresPierce(e)) {
-            throw InputError(YamlWhere(m_.path, f["experiments"], prefix + "experiments"),
-                             "'" + name + "' is not a pierce experiment (spot_coarse or spot_fine)");
+            throw InputError(
+                YamlWhere(m_.path, f["experiments"], prefix + "experiments"),
+                "'" + name + "' is not a pierce experiment (spot_coarse or spot_fine)");
           }
           spec.data.experiments.push_back(e);
         }
       }
       spec.options.model = Get<std::string>(f, prefix, "model", "auto", "a model name");
       spec.options.joint = Get<bool>(f, prefix, "joint", false, "true or false");
-      const std::string noise = Get<std::string>(f, prefix, "noise", "additive", "additive or multiplicative");
+      const std::string noise =
+          Get<std::string>(f, prefix, "noise", "additive", "additive or multiplicative");
       if (!optimum::FromString(noise, &spec.options.noise)) {
-        throw InputError(YamlWhere(m_.path, f["noise"], prefix + "noise"), "noise must be additive or multiplicative");
+        throw InputError(YamlWhere(m_.path, f["noise"], prefix + "noise"),
+                         "noise must be additive or multiplicative");
       }
       spec.options.sandwich = Get<bool>(f, prefix, "sandwich", false, "true or false");
       const std::string loss = Get<std::string>(f, prefix, "loss", "none", "none, huber or cauchy");
       if (!fit::FromString(loss, &spec.options.loss)) {
-        throw InputError(YamlWhere(m_.path, f["loss"], prefix + "loss"), "loss must be none, huber or cauchy");
+        throw InputError(YamlWhere(m_.path, f["loss"], prefix + "loss"),
+                         "loss must be none, huber or cauchy");
       }
       spec.options.bootstrap = Get<int>(f, prefix, "bootstrap", 0, "a count");
       spec.options.seed = Get<uint64_t>(f, prefix, "seed", 1, "a seed (integer ≥ 0)");
@@ -162,11 +174,14 @@ class Reader {
       spec.fit = YamlAs<std::string>(m_.path, Required(t, "fit"), "tune.fit", "a fit name");
       bool known = false;
       for (const auto& f : m_.fits) known = known || f.name == spec.fit;
-      if (!known) throw InputError(YamlWhere(m_.path, t["fit"], "tune.fit"), "no fit named '" + spec.fit + "'");
+      if (!known)
+        throw InputError(YamlWhere(m_.path, t["fit"], "tune.fit"),
+                         "no fit named '" + spec.fit + "'");
       spec.optics = Resolve(Required(t, "optics"), "tune.optics");
       spec.harvester = Resolve(Required(t, "harvester"), "tune.harvester");
       spec.cut_tables = Paths(Required(t, "cut_tables"), "tune.cut_tables");
-      const std::string objective = Get<std::string>(t, "tune.", "objective", "worst_case", "an objective");
+      const std::string objective =
+          Get<std::string>(t, "tune.", "objective", "worst_case", "an objective");
       if (!tune::FromString(objective, &spec.objective)) {
         throw InputError(YamlWhere(m_.path, t["objective"], "tune.objective"),
                          "tune.objective must be worst_case or expected_worst_case");
@@ -180,7 +195,8 @@ class Reader {
       spec.rig = Resolve(Required(l, "rig"), "localize.rig");
       if (l["config"]) spec.config = Resolve(l["config"], "localize.config");
       if (l["params"]) spec.params = Resolve(l["params"], "localize.params");
-      if (l["scene_template"]) spec.scene_template = Resolve(l["scene_template"], "localize.scene_template");
+      if (l["scene_template"])
+        spec.scene_template = Resolve(l["scene_template"], "localize.scene_template");
       m_.localize = spec;
     }
     if (const YAML::Node c = root["checks"]) {
@@ -188,8 +204,9 @@ class Reader {
       m_.strict = Get<bool>(c, "checks.", "strict", false, "true or false");
       if (const YAML::Node list = c["exclude"]) {
         if (!list.IsSequence()) {
-          throw InputError(YamlWhere(m_.path, list, "checks.exclude"),
-                           "expected a list of {trial: ID, reason: TEXT} or {video: PATH, reason: TEXT}");
+          throw InputError(
+              YamlWhere(m_.path, list, "checks.exclude"),
+              "expected a list of {trial: ID, reason: TEXT} or {video: PATH, reason: TEXT}");
         }
         for (size_t i = 0; i < list.size(); ++i) {
           const YAML::Node e = list[i];
@@ -197,11 +214,13 @@ class Reader {
           CheckYamlKeys(m_.path, e, prefix, KeysOf("checks.exclude[]"));
           Exclusion x;
           x.where = YamlWhere(m_.path, e, prefix);
-          if (e["trial"]) x.trial = YamlAs<std::string>(m_.path, e["trial"], prefix + "trial", "a trial_id");
+          if (e["trial"])
+            x.trial = YamlAs<std::string>(m_.path, e["trial"], prefix + "trial", "a trial_id");
           if (e["video"]) x.video = Resolve(e["video"], prefix + "video", false);
           if (x.trial.empty() == x.video.empty()) {
-            throw InputError(YamlWhere(m_.path, e, prefix), "'" + prefix.substr(0, prefix.size() - 1) +
-                                                                "' needs exactly one of 'trial' and 'video'");
+            throw InputError(YamlWhere(m_.path, e, prefix),
+                             "'" + prefix.substr(0, prefix.size() - 1) +
+                                 "' needs exactly one of 'trial' and 'video'");
           }
           x.reason = YamlAs<std::string>(m_.path, Required(e, "reason"), prefix + "reason", "text");
           if (x.reason.find_first_not_of(" \t") == std::string::npos) {

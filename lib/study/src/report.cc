@@ -1,9 +1,10 @@
 #include "stemcut/study/report.h"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
-#include <fmt/format.h>
 #include <map>
 #include <tuple>
 
@@ -13,12 +14,12 @@
 #include "stemcut/core/output_table.h"
 #include "stemcut/core/text.h"
 #include "stemcut/core/vocabulary.h"
+#include "stemcut/paramio/param_files.h"
 #include "stemcut/plot/figure.h"
 #include "stemcut/stats/descriptive.h"
 #include "stemcut/stats/distributions.h"
 #include "stemcut/study/run.h"
 #include "stemcut/tune/optics.h"
-#include "stemcut/paramio/param_files.h"
 #include "stemcut/version.h"
 #include "stemcut/video/review.h"
 #include "stemcut/video/review_page.h"
@@ -32,7 +33,9 @@ using plot::Color;
 constexpr Color kSessionColors[] = {Color::kBlue, Color::kVermilion, Color::kGreen, Color::kPurple};
 constexpr Color kModelColors[] = {Color::kOrange, Color::kSkyBlue, Color::kYellow, Color::kGray};
 
-std::string Num(double v, int digits = 4) { return fmt::format("{:.{}g}", v, digits); }
+std::string Num(double v, int digits = 4) {
+  return fmt::format("{:.{}g}", v, digits);
+}
 
 std::string IntervalText(const optimum::Interval& i) {
   if (!i.lo && !i.hi) return i.note.empty() ? "—" : i.note;
@@ -61,35 +64,41 @@ class Report {
     md_ += ToMarkdown(table, digits) + "\n";
   }
   void Figure(const std::string& name, const std::string& caption, plot::Figure figure) {
-    figure.svg_id_prefix = "f" + std::to_string(figures_ + 1) + "-";  // the figure's number: unique in the page
+    figure.svg_id_prefix =
+        "f" + std::to_string(figures_ + 1) + "-";  // the figure's number: unique in the page
     std::string svg = plot::RenderSvg(figure);
     const std::string file = "figures/" + name + ".svg";
     WriteFileAtomic(fs::path(dir_) / file, svg);
     written_.push_back((fs::path(dir_) / file).generic_string());
     // Inline: drop the XML prolog and doctype, keep the <svg> element.
     const size_t start = svg.find("<svg");
-    html_ += "<figure id=\"fig-" + name + "\">" + svg.substr(start == std::string::npos ? 0 : start) +
-             "<figcaption>" + HtmlEscape(caption) + "</figcaption></figure>\n";
+    html_ += "<figure id=\"fig-" + name + "\">" +
+             svg.substr(start == std::string::npos ? 0 : start) + "<figcaption>" +
+             HtmlEscape(caption) + "</figcaption></figure>\n";
     md_ += "![" + caption + "](" + file + ")\n\n";
     ++figures_;
   }
   void Image(const std::string& alt, const std::string& png, const std::string& file) {
     WriteFileAtomic(fs::path(dir_) / file, png);
     written_.push_back((fs::path(dir_) / file).generic_string());
-    html_ += "<img class=\"sheet\" alt=\"" + HtmlEscape(alt) + "\" src=\"data:image/png;base64," + Base64(png) +
-             "\">\n";
+    html_ += "<img class=\"sheet\" alt=\"" + HtmlEscape(alt) + "\" src=\"data:image/png;base64," +
+             Base64(png) + "\">\n";
     md_ += "![" + alt + "](" + file + ")\n\n";
   }
 
   std::vector<std::string> Finish(const std::string& title) {
     const std::string page =
-        "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>" + HtmlEscape(title) +
+        "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>" +
+        HtmlEscape(title) +
         "</title>\n<style>\n"
-        "body{font-family:DejaVu Sans,Arial,sans-serif;max-width:1100px;margin:2em auto;padding:0 1em;color:#222}\n"
+        "body{font-family:DejaVu Sans,Arial,sans-serif;max-width:1100px;margin:2em auto;padding:0 "
+        "1em;color:#222}\n"
         "table{border-collapse:collapse;margin:1em 0;font-size:0.85em}\n"
-        "th,td{border:1px solid #bbb;padding:0.2em 0.5em;white-space:nowrap}th{background:#eee}td.num{text-align:right}\n"
+        "th,td{border:1px solid #bbb;padding:0.2em "
+        "0.5em;white-space:nowrap}th{background:#eee}td.num{text-align:right}\n"
         "div.scroll{overflow-x:auto}\n"
-        "figure{margin:1em 0}figure svg{width:100%;height:auto}figcaption{font-size:0.9em;color:#444}\n"
+        "figure{margin:1em 0}figure "
+        "svg{width:100%;height:auto}figcaption{font-size:0.9em;color:#444}\n"
         "pre{background:#f6f6f6;padding:0.6em;overflow-x:auto;font-size:0.8em}\n"
         "img.sheet{max-width:100%;border:1px solid #ccc}\n"
         "</style>\n</head>\n<body>\n" +
@@ -158,29 +167,35 @@ void FitSection(Report& report, const FitRun& run) {
   // The curve drawn: the best model, or without an optimum the top-ranked one.
   const optimum::ModelFit* shown = best ? best : r.TopRanked();
   report.Heading("Fit " + run.spec.name + ": C_p against spot diameter");
-  report.Paragraph(fmt::format("Tables: {}. Model: {}{}, loss {}, {} bootstrap resamples (seed {}). {} ({}).",
-                               fmt::join(run.tables, ", "), run.spec.options.model,
-                               run.spec.options.joint ? " (joint over sessions)" : "",
-                               fit::ToString(run.spec.options.loss), run.spec.options.bootstrap,
-                               run.spec.options.seed, best ? "Best: " + best->name : "No optimum", r.rule));
+  report.Paragraph(
+      fmt::format("Tables: {}. Model: {}{}, loss {}, {} bootstrap resamples (seed {}). {} ({}).",
+                  fmt::join(run.tables, ", "), run.spec.options.model,
+                  run.spec.options.joint ? " (joint over sessions)" : "",
+                  fit::ToString(run.spec.options.loss), run.spec.options.bootstrap,
+                  run.spec.options.seed, best ? "Best: " + best->name : "No optimum", r.rule));
   // Ranking.
   OutputTable ranking;
-  ranking.columns = {"rank", "model", "AICc", "ΔAICc", "Akaike weight", "BIC", "D* (mm)", "D* se",
-                     "D* 95% CI", "D* 95% profile", "D* 95% bootstrap", "C* (mm²/s)"};
+  ranking.columns = {
+      "rank",    "model", "AICc",      "ΔAICc",          "Akaike weight",    "BIC",
+      "D* (mm)", "D* se", "D* 95% CI", "D* 95% profile", "D* 95% bootstrap", "C* (mm²/s)"};
   for (const optimum::ModelFit* mp : r.InRankOrder()) {
     const auto& m = *mp;
     const bool peak = m.rank && m.info->has_optimum;
     const Cell no_peak = m.rank ? Cell(std::string("no peak")) : Cell();
-    ranking.AddRow({m.rank ? Cell(static_cast<long long>(m.rank)) : Cell(std::string("unusable")), m.name,
-                    m.rank ? Cell(m.fit.aicc) : Cell(), OptionalCell(m.delta_aicc), OptionalCell(m.akaike_weight),
-                    m.rank ? Cell(m.fit.bic) : Cell(), peak ? Cell(m.d_star.value) : no_peak,
-                    peak ? OptionalCell(m.d_star.standard_error) : Cell(), peak ? IntervalText(m.d_star.ci95) : Cell(),
+    ranking.AddRow({m.rank ? Cell(static_cast<long long>(m.rank)) : Cell(std::string("unusable")),
+                    m.name, m.rank ? Cell(m.fit.aicc) : Cell(), OptionalCell(m.delta_aicc),
+                    OptionalCell(m.akaike_weight), m.rank ? Cell(m.fit.bic) : Cell(),
+                    peak ? Cell(m.d_star.value) : no_peak,
+                    peak ? OptionalCell(m.d_star.standard_error) : Cell(),
+                    peak ? IntervalText(m.d_star.ci95) : Cell(),
                     peak ? IntervalText(m.d_star.ci95_profile) : Cell(),
-                    peak ? IntervalText(m.d_star.ci95_bootstrap) : Cell(), peak ? Cell(m.c_star.value) : Cell()});
+                    peak ? IntervalText(m.d_star.ci95_bootstrap) : Cell(),
+                    peak ? Cell(m.c_star.value) : Cell()});
   }
   report.Table(ranking);
   if (!best) {
-    report.Paragraph("No optimum: " + r.no_optimum_reason + ". The lens cannot be placed from this fit.");
+    report.Paragraph("No optimum: " + r.no_optimum_reason +
+                     ". The lens cannot be placed from this fit.");
   }
   if (best && run.spec.options.joint) {
     OutputTable levels;
@@ -192,20 +207,22 @@ void FitSection(Report& report, const FitRun& run) {
     report.Table(levels);
   }
   if (best) {
-    report.Paragraph(fmt::format("Optimum spot diameter ({}): D* = {} mm, 95% CI {} (covariance), {} (profile), {} "
-                                 "(bootstrap).",
-                                 best->name, Num(best->d_star.value), IntervalText(best->d_star.ci95),
-                                 IntervalText(best->d_star.ci95_profile), IntervalText(best->d_star.ci95_bootstrap)));
+    report.Paragraph(fmt::format(
+        "Optimum spot diameter ({}): D* = {} mm, 95% CI {} (covariance), {} (profile), {} "
+        "(bootstrap).",
+        best->name, Num(best->d_star.value), IntervalText(best->d_star.ci95),
+        IntervalText(best->d_star.ci95_profile), IntervalText(best->d_star.ci95_bootstrap)));
     if (const optimum::QuotedOptimum& q = r.quoted; q.d_star_mm) {
-      report.Paragraph(fmt::format("D* to quote: {} mm, 95% CI {}: {}. Why this one: {}.", Num(*q.d_star_mm),
-                                   IntervalText(q.ci95), q.method, q.why));
+      report.Paragraph(fmt::format("D* to quote: {} mm, 95% CI {}: {}. Why this one: {}.",
+                                   Num(*q.d_star_mm), IntervalText(q.ci95), q.method, q.why));
     }
   }
 
   // The figure: data per session, every model, the best with its band, D*.
   const auto& points = r.data.points;
   double dmin = INFINITY, dmax = -INFINITY;
-  for (const auto& p : points) dmin = std::min(dmin, p.spot_diameter_mm), dmax = std::max(dmax, p.spot_diameter_mm);
+  for (const auto& p : points)
+    dmin = std::min(dmin, p.spot_diameter_mm), dmax = std::max(dmax, p.spot_diameter_mm);
   const std::vector<double> grid = Grid(std::max(1e-3, dmin * 0.9), dmax * 1.05, 160);
   plot::Panel panel;
   panel.title = "C_p against spot diameter";
@@ -261,10 +278,12 @@ void FitSection(Report& report, const FitRun& run) {
       for (const auto* p : ps) values.push_back(p->pierce_constant_mm2_s);
       const stats::SampleSummary summary = stats::Summarize(values);
       if (summary.ci95_lo) {
-        bars.x.push_back(spot), bars.lo.push_back(*summary.ci95_lo), bars.hi.push_back(*summary.ci95_hi);
+        bars.x.push_back(spot), bars.lo.push_back(*summary.ci95_lo),
+            bars.hi.push_back(*summary.ci95_hi);
       } else if (ps[0]->sigma && ps[0]->n >= 2) {  // a published mean: ± t · sd/√n
         const double half = stats::StudentTQuantile(0.975, ps[0]->n - 1.0) * *ps[0]->sigma;
-        bars.x.push_back(spot), bars.lo.push_back(summary.mean - half), bars.hi.push_back(summary.mean + half);
+        bars.x.push_back(spot), bars.lo.push_back(summary.mean - half),
+            bars.hi.push_back(summary.mean + half);
       }
     }
     panel.error_bars.push_back(bars);
@@ -277,9 +296,14 @@ void FitSection(Report& report, const FitRun& run) {
     panel.series.push_back(curve);
   }
   if (best) {
-    panel.markers.push_back({plot::Marker::Axis::kVertical, best->d_star.value, "D*", Color::kBlack, false});
-    if (best->d_star.ci95.lo) panel.markers.push_back({plot::Marker::Axis::kVertical, *best->d_star.ci95.lo, "", Color::kBlack, true});
-    if (best->d_star.ci95.hi) panel.markers.push_back({plot::Marker::Axis::kVertical, *best->d_star.ci95.hi, "", Color::kBlack, true});
+    panel.markers.push_back(
+        {plot::Marker::Axis::kVertical, best->d_star.value, "D*", Color::kBlack, false});
+    if (best->d_star.ci95.lo)
+      panel.markers.push_back(
+          {plot::Marker::Axis::kVertical, *best->d_star.ci95.lo, "", Color::kBlack, true});
+    if (best->d_star.ci95.hi)
+      panel.markers.push_back(
+          {plot::Marker::Axis::kVertical, *best->d_star.ci95.hi, "", Color::kBlack, true});
   }
   // Residuals of the best model.
   plot::Panel residuals;
@@ -304,30 +328,36 @@ void FitSection(Report& report, const FitRun& run) {
   figure.x_label = "spot diameter (mm)";
   figure.panels = {panel, residuals};
   figure.height_px = 720;
-  report.Figure("fit_" + run.spec.name, "C_p against spot diameter: data (per setting mean ± 95% CI), every model, " +
-                                            (best ? best->name + " with its 95% bootstrap band, D* and its 95% interval; "
-                                                  : shown->name + " (ranked first, no optimum); ") +
-                                            "residuals below.",
+  report.Figure("fit_" + run.spec.name,
+                "C_p against spot diameter: data (per setting mean ± 95% CI), every model, " +
+                    (best ? best->name + " with its 95% bootstrap band, D* and its 95% interval; "
+                          : shown->name + " (ranked first, no optimum); ") +
+                    "residuals below.",
                 figure);
 }
 
 void TuneSection(Report& report, const tune::TuneResult& t) {
   report.Heading("Tuning: lens placement, cut time, on-time limit");
   OutputTable placements;
-  placements.columns = {"placement", "L (mm)", "side", "nominal spot (mm)", "spot range (mm)", "worst-case C_p (mm²/s)",
+  placements.columns = {"placement",          "L (mm)",          "side",
+                        "nominal spot (mm)",  "spot range (mm)", "worst-case C_p (mm²/s)",
                         "nominal C_p (mm²/s)"};
-  for (const auto& [name, p] : {std::pair{"nominal", t.placement.nominal}, std::pair{"robust", t.placement.robust}}) {
-    placements.AddRow({std::string(name), p.lens_distance_mm, std::string(p.beyond_focus ? "beyond focus" : "before focus"),
+  for (const auto& [name, p] :
+       {std::pair{"nominal", t.placement.nominal}, std::pair{"robust", t.placement.robust}}) {
+    placements.AddRow({std::string(name), p.lens_distance_mm,
+                       std::string(p.beyond_focus ? "beyond focus" : "before focus"),
                        p.nominal_spot_mm, Num(p.spot_range.lo_mm) + " – " + Num(p.spot_range.hi_mm),
                        p.worst_cp_mm2_s, p.nominal_cp_mm2_s});
   }
   report.Table(placements, 5);
-  report.Paragraph("Curve: " + t.curve.model + (t.curve.session.empty() ? "" : " (" + t.curve.session + ")") +
+  report.Paragraph("Curve: " + t.curve.model +
+                   (t.curve.session.empty() ? "" : " (" + t.curve.session + ")") +
                    ", D* = " + Num(t.curve.d_star_mm) + " mm. " + t.placement.algorithm + ".");
   // Optics figure: spot against lens distance, tolerance band, both placements.
   const double f = t.optics.lens.focal_length_mm;
-  const double lo = std::max(t.optics.placement.lens_distance_min_mm,
-                             std::min(t.placement.nominal.lens_distance_mm, t.placement.robust.lens_distance_mm) - 8.0);
+  const double lo = std::max(
+      t.optics.placement.lens_distance_min_mm,
+      std::min(t.placement.nominal.lens_distance_mm, t.placement.robust.lens_distance_mm) - 8.0);
   const double hi = std::min(t.optics.placement.lens_distance_max_mm, 2 * f - lo);
   const std::vector<double> grid = Grid(lo, hi, 161);
   plot::Panel optics;
@@ -347,24 +377,30 @@ void TuneSection(Report& report, const tune::TuneResult& t) {
   }
   optics.bands.push_back(band);
   optics.series.push_back(nominal);
-  optics.markers.push_back({plot::Marker::Axis::kHorizontal, t.curve.d_star_mm, "D*", Color::kBlack, true});
-  optics.markers.push_back({plot::Marker::Axis::kVertical, t.placement.nominal.lens_distance_mm, "nominal", Color::kOrange, true});
-  optics.markers.push_back({plot::Marker::Axis::kVertical, t.placement.robust.lens_distance_mm, "robust", Color::kGreen, false});
+  optics.markers.push_back(
+      {plot::Marker::Axis::kHorizontal, t.curve.d_star_mm, "D*", Color::kBlack, true});
+  optics.markers.push_back({plot::Marker::Axis::kVertical, t.placement.nominal.lens_distance_mm,
+                            "nominal", Color::kOrange, true});
+  optics.markers.push_back({plot::Marker::Axis::kVertical, t.placement.robust.lens_distance_mm,
+                            "robust", Color::kGreen, false});
   plot::Figure of;
   of.x_label = "lens-to-stem distance L (mm)";
   of.panels = {optics};
   of.height_px = 420;
-  report.Figure("optics", "Spot diameter against lens distance with the band the focal tolerance and the groove span; "
-                          "the nominal and robust placements.",
-                of);
+  report.Figure(
+      "optics",
+      "Spot diameter against lens distance with the band the focal tolerance and the groove span; "
+      "the nominal and robust placements.",
+      of);
   // Cut-time model.
   const tune::CutTimeModel& c = t.cut;
   if (c.usable) {
-    report.Paragraph(fmt::format("Cut-time model t_c = k · (π φ_s² / 4) / C_p(D): k = {}, {} points ({} trials), "
-                                 "R² of ln t_c = {}, per-trial sd of ln t = {}. Laser on-time limit {} s{}.",
-                                 Num(c.k), c.points, c.trials, Num(c.r2_log, 3), Num(c.log_sd, 3),
-                                 Num(t.params.laser_on_time_limit_s, 4),
-                                 t.on_time_clamped ? " (clamped to the controller's hard limit)" : ""));
+    report.Paragraph(fmt::format(
+        "Cut-time model t_c = k · (π φ_s² / 4) / C_p(D): k = {}, {} points ({} trials), "
+        "R² of ln t_c = {}, per-trial sd of ln t = {}. Laser on-time limit {} s{}.",
+        Num(c.k), c.points, c.trials, Num(c.r2_log, 3), Num(c.log_sd, 3),
+        Num(t.params.laser_on_time_limit_s, 4),
+        t.on_time_clamped ? " (clamped to the controller's hard limit)" : ""));
     plot::Panel cut;
     cut.title = "cut-time model against the data";
     cut.y_label = "log10 observed t_c (s)";
@@ -389,7 +425,8 @@ void TuneSection(Report& report, const tune::TuneResult& t) {
     cf.x_label = "log10 predicted t_c (s)";
     cf.panels = {cut};
     cf.height_px = 420;
-    report.Figure("cut_time", "Observed against predicted cut times (log10), with the identity line.", cf);
+    report.Figure("cut_time",
+                  "Observed against predicted cut times (log10), with the identity line.", cf);
   }
   report.Heading("Exported parameters", 3);
   report.Table(paramio::ParamsTable(t.params), 6);
@@ -400,21 +437,25 @@ void LocalizeSection(Report& report, const LocalizeRun& run) {
   const localize::LocalizeResult& r = run.result;
   const LocalizeFigures f = MakeLocalizeFigures(r);
   report.Heading("Fruit localization");
-  report.Paragraph(fmt::format("Cameras: {}; rig {}; settings {}. {} fruit from {} red points; {} targets for the "
-                               "controller (approach {} mm below, {} mm above, from {}). Outputs: {}.",
-                               fmt::join(run.spec.cameras, ", "), run.spec.rig,
-                               run.spec.config.empty() ? "the defaults" : run.spec.config, r.clusters.size(),
-                               r.red_points, r.targets.size(), Num(r.params.approach_below_mm),
-                               Num(r.params.approach_above_mm), run.params_label, fmt::join(run.outputs, ", ")));
+  report.Paragraph(fmt::format(
+      "Cameras: {}; rig {}; settings {}. {} fruit from {} red points; {} targets for the "
+      "controller (approach {} mm below, {} mm above, from {}). Outputs: {}.",
+      fmt::join(run.spec.cameras, ", "), run.spec.rig,
+      run.spec.config.empty() ? "the defaults" : run.spec.config, r.clusters.size(), r.red_points,
+      r.targets.size(), Num(r.params.approach_below_mm), Num(r.params.approach_above_mm),
+      run.params_label, fmt::join(run.outputs, ", ")));
   report.Table(f.cameras, 5);
-  report.Image("palette references: per camera its mean colour (left) and its palette points (right)", f.palette_png,
-               "figures/localize_palette.png");
-  report.Figure("localize_views", "Top and front views: the workspace crop (grey, thinned), the red points "
-                                  "(vermilion, thinned), each cluster's bounding box (black) and its fruit centre "
-                                  "(blue).",
+  report.Image(
+      "palette references: per camera its mean colour (left) and its palette points (right)",
+      f.palette_png, "figures/localize_palette.png");
+  report.Figure("localize_views",
+                "Top and front views: the workspace crop (grey, thinned), the red points "
+                "(vermilion, thinned), each cluster's bounding box (black) and its fruit centre "
+                "(blue).",
                 f.views);
-  report.Image("front view of the workspace crop in its own colours, cluster boxes and fruit centres", f.colour_png,
-               "figures/localize_colour.png");
+  report.Image(
+      "front view of the workspace crop in its own colours, cluster boxes and fruit centres",
+      f.colour_png, "figures/localize_colour.png");
   report.Table(localize::ClusterTable(r), 5);
   for (const auto& w : r.warnings) report.Paragraph("Warning: " + w);
 }
@@ -435,7 +476,8 @@ OutputTable CompactTable(const TabulateResult& result, Experiment experiment) {
   const bool published = any([](const auto* row) { return row->published; });
   std::vector<Quantity> quantities;
   for (Quantity q : kAllQuantities) {
-    if (any([&](const auto* row) { return row->stats[Index(q)].has_value(); })) quantities.push_back(q);
+    if (any([&](const auto* row) { return row->stats[Index(q)].has_value(); }))
+      quantities.push_back(q);
   }
   OutputTable t;
   t.columns = {std::string(col::kSession), std::string(col::kSpotDiameter)};
@@ -464,7 +506,8 @@ OutputTable CompactTable(const TabulateResult& result, Experiment experiment) {
 }
 
 void VideoSection(Report& report, const std::vector<video::VideoOutcome>& videos,
-                  const std::map<std::string, std::string>& video_files, const std::vector<DataFlag>& flags) {
+                  const std::map<std::string, std::string>& video_files,
+                  const std::vector<DataFlag>& flags) {
   report.Heading("Trial videos");
   report.Table(video::BatchTable(videos), 6);
   std::vector<video::ReviewVideo> review;
@@ -477,18 +520,21 @@ void VideoSection(Report& report, const std::vector<video::VideoOutcome>& videos
     }
     review.push_back(std::move(v));
   }
-  report.Attachment("Review page: step through the frames around each event, set events by hand and export the "
-                    "corrections CSV (videos.corrections in the manifest)",
-                    "review.html", video::ReviewPageHtml(review, "Timing review: " + std::to_string(review.size()) +
-                                                                     (review.size() == 1 ? " video" : " videos")));
+  report.Attachment(
+      "Review page: step through the frames around each event, set events by hand and export the "
+      "corrections CSV (videos.corrections in the manifest)",
+      "review.html",
+      video::ReviewPageHtml(review, "Timing review: " + std::to_string(review.size()) +
+                                        (review.size() == 1 ? " video" : " videos")));
   for (const auto& o : videos) {
     if (!o.timing) continue;
     const std::string stem = fs::path(o.path).stem().string();
     report.Heading(o.path, 3);
     const auto file = video_files.find(o.path);
-    report.Image("contact sheet of " + o.path,
-                 video::ContactSheetPng(*o.timing, 150, file == video_files.end() ? "" : file->second),
-                 "figures/sheet_" + stem + ".png");
+    report.Image(
+        "contact sheet of " + o.path,
+        video::ContactSheetPng(*o.timing, 150, file == video_files.end() ? "" : file->second),
+        "figures/sheet_" + stem + ".png");
     if (!o.timing->signals.empty() && !o.timing->frame_times_s.empty()) {
       // The signals the events were found in, as on the review page; lines
       // only (a glyph per frame would make the report several MB).
@@ -497,8 +543,9 @@ void VideoSection(Report& report, const std::vector<video::VideoOutcome>& videos
         for (auto& series : panel.series) series.style = plot::Series::Style::kLine;
       }
       report.Figure("signals_" + stem,
-                    "The per-frame signals of " + o.path + " the events were detected in, with each signal's "
-                    "baseline and threshold and the events as vertical lines.",
+                    "The per-frame signals of " + o.path +
+                        " the events were detected in, with each signal's "
+                        "baseline and threshold and the events as vertical lines.",
                     signals);
     }
   }
@@ -514,9 +561,10 @@ OutputTable CorrectionsTable(const StudyResult& r) {
     for (video::EventKind k : video::kEventKinds) {
       const auto& e = o.timing->at(k);
       if (!e.correction) continue;
-      corrected.AddRow({o.path, std::string(video::ToString(k)),
-                        e.correction->detected_time_s ? Cell(*e.correction->detected_time_s) : Cell("none"),
-                        e.event ? Cell(e.event->time_s) : Cell("none"), e.correction->who, e.correction->why});
+      corrected.AddRow(
+          {o.path, std::string(video::ToString(k)),
+           e.correction->detected_time_s ? Cell(*e.correction->detected_time_s) : Cell("none"),
+           e.event ? Cell(e.event->time_s) : Cell("none"), e.correction->who, e.correction->why});
     }
   }
   return corrected;
@@ -535,11 +583,13 @@ void SummarySection(Report& report, const StudyResult& r) {
         q.weights.size() > 1 ? fmt::format("Akaike-weighted average of {} models", q.weights.size())
                              : "model " + f.result.best;
     if (q.d_star_mm && q.ci95.lo && q.ci95.hi) {
-      t.AddRow({"optimum spot diameter D* (fit " + f.spec.name + ")",
-                fmt::format("{:.3g} mm (95%: {:.3g} to {:.3g})", *q.d_star_mm, *q.ci95.lo, *q.ci95.hi),
-                basis});
+      t.AddRow(
+          {"optimum spot diameter D* (fit " + f.spec.name + ")",
+           fmt::format("{:.3g} mm (95%: {:.3g} to {:.3g})", *q.d_star_mm, *q.ci95.lo, *q.ci95.hi),
+           basis});
     } else if (q.d_star_mm) {
-      t.AddRow({"optimum spot diameter D* (fit " + f.spec.name + ")", fmt::format("{:.3g} mm", *q.d_star_mm),
+      t.AddRow({"optimum spot diameter D* (fit " + f.spec.name + ")",
+                fmt::format("{:.3g} mm", *q.d_star_mm),
                 basis + (q.ci95.note.empty() ? "" : "; " + q.ci95.note)});
     } else {
       t.AddRow({"optimum spot diameter D* (fit " + f.spec.name + ")", "none",
@@ -548,31 +598,37 @@ void SummarySection(Report& report, const StudyResult& r) {
     // C* of the model the optimum comes from (a joint fit's first session).
     if (const optimum::ModelFit* best = f.result.Best(); best && q.d_star_mm) {
       const optimum::Estimate& c = best->c_star;
-      t.AddRow({"peak pierce constant C* (fit " + f.spec.name + ")",
-                c.ci95.lo && c.ci95.hi ? fmt::format("{:.3g} mm²/s (95%: {:.3g} to {:.3g})", c.value, *c.ci95.lo,
-                                                     *c.ci95.hi)
-                                       : fmt::format("{:.3g} mm²/s", c.value),
-                "model " + f.result.best + (f.result.data.sessions.size() > 1
-                                                ? ", session " + f.result.data.sessions.front()
-                                                : std::string())});
+      t.AddRow(
+          {"peak pierce constant C* (fit " + f.spec.name + ")",
+           c.ci95.lo && c.ci95.hi ? fmt::format("{:.3g} mm²/s (95%: {:.3g} to {:.3g})", c.value,
+                                                *c.ci95.lo, *c.ci95.hi)
+                                  : fmt::format("{:.3g} mm²/s", c.value),
+           "model " + f.result.best +
+               (f.result.data.sessions.size() > 1 ? ", session " + f.result.data.sessions.front()
+                                                  : std::string())});
     }
   }
   if (r.tune) {
     const tune::Placement& p = r.tune->placement.robust;
     t.AddRow({"lens distance",
-              fmt::format("{:.1f} mm, {} the focus", p.lens_distance_mm, p.beyond_focus ? "beyond" : "before"),
-              "robust placement from fit " + (r.manifest.tune ? r.manifest.tune->fit : std::string("?")) + " (" +
+              fmt::format("{:.1f} mm, {} the focus", p.lens_distance_mm,
+                          p.beyond_focus ? "beyond" : "before"),
+              "robust placement from fit " +
+                  (r.manifest.tune ? r.manifest.tune->fit : std::string("?")) + " (" +
                   r.tune->curve.model + ")"});
     t.AddRow({"laser on-time limit", fmt::format("{:.3g} s", r.tune->params.laser_on_time_limit_s),
-              r.tune->on_time_clamped ? "clamped to the controller's hard range" : "cut-time model, with margin"});
+              r.tune->on_time_clamped ? "clamped to the controller's hard range"
+                                      : "cut-time model, with margin"});
   }
   const size_t corrections = CorrectionsTable(r).rows.size();
   const size_t warnings = r.warnings.size() + (r.tune ? r.tune->warnings.size() : 0);
-  t.AddRow({"to look at", fmt::format("{} data flag{}, {} exclusion{}, {} correction{}, {} warning{}",
-                                      r.flags.size(), r.flags.size() == 1 ? "" : "s", r.manifest.exclusions.size(),
-                                      r.manifest.exclusions.size() == 1 ? "" : "s", corrections,
-                                      corrections == 1 ? "" : "s", warnings, warnings == 1 ? "" : "s"),
-            "listed in the next section"});
+  t.AddRow(
+      {"to look at",
+       fmt::format("{} data flag{}, {} exclusion{}, {} correction{}, {} warning{}", r.flags.size(),
+                   r.flags.size() == 1 ? "" : "s", r.manifest.exclusions.size(),
+                   r.manifest.exclusions.size() == 1 ? "" : "s", corrections,
+                   corrections == 1 ? "" : "s", warnings, warnings == 1 ? "" : "s"),
+       "listed in the next section"});
   report.Table(t);
 }
 
@@ -581,8 +637,8 @@ void ChecksSection(Report& report, const StudyResult& r) {
   report.Heading("Data checks and warnings");
   const Manifest& m = r.manifest;
   const OutputTable corrected = CorrectionsTable(r);
-  if (r.flags.empty() && m.exclusions.empty() && r.warnings.empty() && (!r.tune || r.tune->warnings.empty()) &&
-      corrected.rows.empty()) {
+  if (r.flags.empty() && m.exclusions.empty() && r.warnings.empty() &&
+      (!r.tune || r.tune->warnings.empty()) && corrected.rows.empty()) {
     report.Paragraph("No data flags, exclusions, corrections or warnings.");
     return;
   }
@@ -590,10 +646,12 @@ void ChecksSection(Report& report, const StudyResult& r) {
   if (!r.flags.empty()) {
     OutputTable flags;
     flags.columns = {"check", "item", "detail"};
-    for (const DataFlag& f : r.flags) flags.AddRow({f.key(), std::string(InfoOf(f.check).item) + " " + f.item, f.detail});
-    report.Paragraph(fmt::format("{} data flag{}; flagged items stay in the data unless excluded in the manifest "
-                                 "(checks.exclude, with a reason).",
-                                 r.flags.size(), r.flags.size() == 1 ? "" : "s"));
+    for (const DataFlag& f : r.flags)
+      flags.AddRow({f.key(), std::string(InfoOf(f.check).item) + " " + f.item, f.detail});
+    report.Paragraph(fmt::format(
+        "{} data flag{}; flagged items stay in the data unless excluded in the manifest "
+        "(checks.exclude, with a reason).",
+        r.flags.size(), r.flags.size() == 1 ? "" : "s"));
     report.Table(flags);
   }
   if (!m.exclusions.empty()) {
@@ -605,8 +663,9 @@ void ChecksSection(Report& report, const StudyResult& r) {
     report.Table(excluded);
   }
   if (!corrected.rows.empty()) {
-    report.Paragraph(fmt::format("{} event{} set by hand (videos.corrections); the times below use them.",
-                                 corrected.rows.size(), corrected.rows.size() == 1 ? "" : "s"));
+    report.Paragraph(
+        fmt::format("{} event{} set by hand (videos.corrections); the times below use them.",
+                    corrected.rows.size(), corrected.rows.size() == 1 ? "" : "s"));
     report.Table(corrected);
   }
   std::vector<std::string> warnings = r.warnings;
@@ -627,16 +686,22 @@ std::vector<std::string> WriteReport(const StudyResult& r, const std::string& di
   inputs.columns = {"input", "SHA-256"};
   for (const auto& [path, digest] : r.inputs) inputs.AddRow({path, digest});
   report.Table(inputs);
-  report.Paragraph("Paths are relative to the manifest. The build's git commit is not recorded here: a committed report "
-                   "cannot name the commit that contains it, so the tool version and the digests above identify the "
-                   "run; `stemcut --version` prints the commit of a build. Effective settings: " +
-                   fs::path(m.fits_dir).generic_string() + "/run.json. Bootstrap seeds are listed with each fit.");
+  report.Paragraph(
+      "Paths are relative to the manifest. The build's git commit is not recorded here: a "
+      "committed report "
+      "cannot name the commit that contains it, so the tool version and the digests above identify "
+      "the "
+      "run; `stemcut --version` prints the commit of a build. Effective settings: " +
+      fs::path(m.fits_dir).generic_string() +
+      "/run.json. Bootstrap seeds are listed with each fit.");
 
   report.Heading("Tables");
-  report.Paragraph("Per setting: the number of trials n and the mean of each quantity with its 95% confidence "
-                   "interval (Student t) in brackets: stem diameter φ_s, pierce time t_p, cut time t_c, pierce "
-                   "velocity v_p = φ_s / t_p, stem pierce constant C_p = v_p · φ_ls, cut velocity v_c = φ_s / t_c. "
-                   "Each full table (sd, interval bounds, published values recomputed) is linked as CSV.");
+  report.Paragraph(
+      "Per setting: the number of trials n and the mean of each quantity with its 95% confidence "
+      "interval (Student t) in brackets: stem diameter φ_s, pierce time t_p, cut time t_c, pierce "
+      "velocity v_p = φ_s / t_p, stem pierce constant C_p = v_p · φ_ls, cut velocity v_c = φ_s / "
+      "t_c. "
+      "Each full table (sd, interval bounds, published values recomputed) is linked as CSV.");
   const OutputTable all = TabulateTable(r.tabulate);
   const std::pair<Experiment, const char*> layouts[] = {
       {Experiment::kLateralSpeed, "Cut trials across the lateral laser speed"},

@@ -1,21 +1,20 @@
-#include "stemcut/core/json_input.h"
 #include "stemcut/study/run.h"
 
-#include "stemcut/video/checks.h"
-#include "stemcut/video/sequence.h"
+#include <fmt/format.h>
 
 #include <algorithm>
-#include <functional>
-#include <optional>
 #include <filesystem>
-#include <fmt/format.h>
+#include <functional>
 #include <map>
+#include <optional>
 #include <set>
 
+#include "staging.h"
 #include "stemcut/analysis/render.h"
 #include "stemcut/core/atomic_file.h"
 #include "stemcut/core/csv.h"
 #include "stemcut/core/error.h"
+#include "stemcut/core/json_input.h"
 #include "stemcut/core/number.h"
 #include "stemcut/core/sha256.h"
 #include "stemcut/core/vocabulary.h"
@@ -23,11 +22,12 @@
 #include "stemcut/localize/targets.h"
 #include "stemcut/optimum/cp_data.h"
 #include "stemcut/optimum/cp_report.h"
+#include "stemcut/paramio/param_files.h"
 #include "stemcut/study/report.h"
 #include "stemcut/trials/table_reader.h"
-#include "stemcut/paramio/param_files.h"
 #include "stemcut/version.h"
-#include "staging.h"
+#include "stemcut/video/checks.h"
+#include "stemcut/video/sequence.h"
 
 namespace stemcut::study {
 namespace {
@@ -47,10 +47,12 @@ std::string VideoPath(const std::string& table, const std::string& video) {
 
 // Videos named in the tables' `video` column, as paths relative to the manifest.
 class StudyPaths;
-std::vector<std::string> VideosInTables(const std::map<std::string, CsvTable>& tables, const StudyPaths& paths);
+std::vector<std::string> VideosInTables(const std::map<std::string, CsvTable>& tables,
+                                        const StudyPaths& paths);
 
-std::vector<std::string> VideosInTablesImpl(const std::map<std::string, CsvTable>& tables,
-                                            const std::function<std::string(const std::string&)>& io) {
+std::vector<std::string> VideosInTablesImpl(
+    const std::map<std::string, CsvTable>& tables,
+    const std::function<std::string(const std::string&)>& io) {
   std::vector<std::string> refs;
   for (const auto& [table, csv] : tables) {
     const auto column = csv.Find(col::kVideo);
@@ -71,10 +73,12 @@ std::vector<std::string> VideosInTablesImpl(const std::map<std::string, CsvTable
 // where a row has a video and no time of its own. Rows keep their lines, so
 // a problem found later is reported at the user's file and line. Returns
 // whether anything was filled in.
-bool JoinTimes(const std::string& table, CsvTable* csv, const std::map<std::string, const video::VideoTiming*>& timings) {
+bool JoinTimes(const std::string& table, CsvTable* csv,
+               const std::map<std::string, const video::VideoTiming*>& timings) {
   const auto video_col = csv->Find(col::kVideo);
   if (!video_col) return false;
-  const int experiment_col = csv->Require(col::kExperiment, "rows with a video need their experiment");
+  const int experiment_col =
+      csv->Require(col::kExperiment, "rows with a video need their experiment");
   auto column_of = [&](std::string_view name) {
     if (auto c = csv->Find(name)) return *c;
     csv->header.emplace_back(name);
@@ -112,7 +116,8 @@ bool JoinTimes(const std::string& table, CsvTable* csv, const std::map<std::stri
 // names it) as seen from the folder of `output` (named the same way): every
 // path an output records is valid from where that output is, so it can be
 // opened from there whichever folder the run was started in.
-std::string FromFolderOf(const std::string& base, const std::string& output, const std::string& path) {
+std::string FromFolderOf(const std::string& base, const std::string& output,
+                         const std::string& path) {
   const fs::path from = fs::absolute(fs::path(base) / output).lexically_normal().parent_path();
   const fs::path to = fs::absolute(fs::path(base) / path).lexically_normal();
   const fs::path rel = to.lexically_relative(from);
@@ -123,8 +128,8 @@ std::string FromFolderOf(const std::string& base, const std::string& output, con
 // where it came from), whose video column names each video as seen from the
 // joined table's own folder, so the table can be read, or run, from there.
 // `table` and `out` are named relative to the manifest directory `base`.
-std::string JoinedTableText(const std::string& base, const std::string& table, const std::string& out,
-                            const CsvTable& csv) {
+std::string JoinedTableText(const std::string& base, const std::string& table,
+                            const std::string& out, const CsvTable& csv) {
   const auto video_col = csv.Find(col::kVideo);
   std::string text;
   for (size_t i = 0; i < csv.header.size(); ++i) text += (i ? "," : "") + CsvEscape(csv.header[i]);
@@ -149,7 +154,10 @@ std::string JoinedTableText(const std::string& base, const std::string& table, c
 class StudyPaths {
  public:
   StudyPaths(const Manifest& m, const std::string& fits_io, const std::string& reports_io)
-      : base_(m.dir), fits_(Normal(m.fits_dir)), reports_(Normal(m.reports_dir)), fits_io_(fits_io),
+      : base_(m.dir),
+        fits_(Normal(m.fits_dir)),
+        reports_(Normal(m.reports_dir)),
+        fits_io_(fits_io),
         reports_io_(reports_io) {}
 
   // The path to open for a file the outputs name `recorded`.
@@ -162,10 +170,13 @@ class StudyPaths {
   }
 
  private:
-  static std::string Normal(const std::string& p) { return fs::path(p).lexically_normal().generic_string(); }
+  static std::string Normal(const std::string& p) {
+    return fs::path(p).lexically_normal().generic_string();
+  }
   static std::optional<std::string> Under(const std::string& path, const std::string& dir) {
     if (path == dir) return std::string();
-    if (path.size() > dir.size() && path.compare(0, dir.size(), dir) == 0 && path[dir.size()] == '/') {
+    if (path.size() > dir.size() && path.compare(0, dir.size(), dir) == 0 &&
+        path[dir.size()] == '/') {
       return path.substr(dir.size() + 1);
     }
     return std::nullopt;
@@ -177,7 +188,8 @@ class StudyPaths {
   std::string base_, fits_, reports_, fits_io_, reports_io_;
 };
 
-std::vector<std::string> VideosInTables(const std::map<std::string, CsvTable>& tables, const StudyPaths& paths) {
+std::vector<std::string> VideosInTables(const std::map<std::string, CsvTable>& tables,
+                                        const StudyPaths& paths) {
   return VideosInTablesImpl(tables, [&](const std::string& p) { return paths.Io(p); });
 }
 
@@ -195,9 +207,11 @@ StudyResult RunStudy(const Manifest& manifest, const RunOptions& options) {
     // names them as the user can open them from where the run was started.
     const SourceLocation& w = e.where();
     if (w.file.empty() || fs::path(w.file).is_absolute() || manifest.dir.empty()) throw;
-    const std::string opened = (fs::path(manifest.dir) / w.file).lexically_normal().generic_string();
+    const std::string opened =
+        (fs::path(manifest.dir) / w.file).lexically_normal().generic_string();
     std::error_code ec;
-    if (!fs::exists(opened, ec) || (fs::exists(w.file, ec) && fs::equivalent(w.file, opened, ec))) throw;
+    if (!fs::exists(opened, ec) || (fs::exists(w.file, ec) && fs::equivalent(w.file, opened, ec)))
+      throw;
     throw InputError({opened, w.line, w.column, w.column_name}, e.message());
   }
 }
@@ -208,21 +222,27 @@ StudyResult RunStudyIn(const Manifest& manifest, const RunOptions& options) {
   StudyResult r;
   r.manifest = manifest;
   // Output overrides are given relative to where the run was started.
-  const fs::path manifest_dir = manifest.dir.empty() ? fs::current_path() : fs::absolute(manifest.dir);
+  const fs::path manifest_dir =
+      manifest.dir.empty() ? fs::current_path() : fs::absolute(manifest.dir);
   if (!options.fits_dir.empty()) r.manifest.fits_dir = RelativeTo(options.fits_dir, manifest_dir);
-  if (!options.reports_dir.empty()) r.manifest.reports_dir = RelativeTo(options.reports_dir, manifest_dir);
+  if (!options.reports_dir.empty())
+    r.manifest.reports_dir = RelativeTo(options.reports_dir, manifest_dir);
   const Manifest& m = r.manifest;
   const StudyPaths unstaged(m, "", "");
   auto final_dir = [&](const std::string& recorded) {
-    return (manifest.dir.empty() ? fs::path(recorded) : fs::path(manifest.dir) / recorded).lexically_normal().string();
+    return (manifest.dir.empty() ? fs::path(recorded) : fs::path(manifest.dir) / recorded)
+        .lexically_normal()
+        .string();
   };
   const std::string fits_final = final_dir(m.fits_dir), reports_final = final_dir(m.reports_dir);
   {
     const std::string a = fs::weakly_canonical(fits_final).string() + "/";
     const std::string b = fs::weakly_canonical(reports_final).string() + "/";
     if (a.rfind(b, 0) == 0 || b.rfind(a, 0) == 0) {
-      throw InputError(InFile(m.path), "outputs.fits and outputs.reports must be two separate directories, neither "
-                                       "inside the other (" + m.fits_dir + ", " + m.reports_dir + ")");
+      throw InputError(InFile(m.path),
+                       "outputs.fits and outputs.reports must be two separate directories, neither "
+                       "inside the other (" +
+                           m.fits_dir + ", " + m.reports_dir + ")");
     }
   }
   // Everything is written into staging directories and put in place at the
@@ -230,7 +250,8 @@ StudyResult RunStudyIn(const Manifest& manifest, const RunOptions& options) {
   StagedOutputs staged({fits_final, reports_final});
   const StudyPaths paths(m, staged.staging(0), staged.staging(1));
   auto io = [&](const std::string& recorded) { return paths.Io(recorded); };
-  const std::string cache_dir = options.cache_dir.empty() ? "" : fs::absolute(options.cache_dir).string();
+  const std::string cache_dir =
+      options.cache_dir.empty() ? "" : fs::absolute(options.cache_dir).string();
   const int stages = m.localize ? 8 : 7;
   auto stage = [&](int k, const std::string& what) {
     if (options.progress) options.progress(k, stages, what);
@@ -239,9 +260,11 @@ StudyResult RunStudyIn(const Manifest& manifest, const RunOptions& options) {
   // 1. Videos.
   stage(1, "timing videos");
   std::vector<std::string> all_tables = m.tables;
-  for (const auto& f : m.fits) all_tables.insert(all_tables.end(), f.tables.begin(), f.tables.end());
+  for (const auto& f : m.fits)
+    all_tables.insert(all_tables.end(), f.tables.begin(), f.tables.end());
   all_tables.insert(all_tables.end(), m.lateral_tables.begin(), m.lateral_tables.end());
-  if (m.tune) all_tables.insert(all_tables.end(), m.tune->cut_tables.begin(), m.tune->cut_tables.end());
+  if (m.tune)
+    all_tables.insert(all_tables.end(), m.tune->cut_tables.begin(), m.tune->cut_tables.end());
   std::sort(all_tables.begin(), all_tables.end());
   all_tables.erase(std::unique(all_tables.begin(), all_tables.end()), all_tables.end());
   std::map<std::string, CsvTable> csvs;  // each table read once, for its videos and the join
@@ -270,10 +293,11 @@ StudyResult RunStudyIn(const Manifest& manifest, const RunOptions& options) {
   std::erase_if(videos, [&](const std::string& v) { return excluded_videos.count(v) > 0; });
   auto strict_stop = [&](const char* after) {
     if (!(options.strict || m.strict) || r.flags.empty()) return;
-    throw InputError(InFile(m.path),
-                     fmt::format("strict: {} data flag{} after {}, the first: {}; exclude the item with a "
-                                 "reason under checks.exclude, or run without strict",
-                                 r.flags.size(), r.flags.size() == 1 ? "" : "s", after, r.flags.front().Text()));
+    throw InputError(
+        InFile(m.path),
+        fmt::format("strict: {} data flag{} after {}, the first: {}; exclude the item with a "
+                    "reason under checks.exclude, or run without strict",
+                    r.flags.size(), r.flags.size() == 1 ? "" : "s", after, r.flags.front().Text()));
   };
   std::map<std::string, const video::VideoTiming*> timings;
   if (!videos.empty()) {
@@ -287,7 +311,8 @@ StudyResult RunStudyIn(const Manifest& manifest, const RunOptions& options) {
     auto study_video = [&](const std::string& name, const SourceLocation& where, const char* what) {
       const std::string v = fs::path(name).lexically_normal().generic_string();
       if (!std::binary_search(videos.begin(), videos.end(), v)) {
-        throw InputError(where, fmt::format("{}: no video '{}' in the study (or it is excluded)", what, name));
+        throw InputError(
+            where, fmt::format("{}: no video '{}' in the study (or it is excluded)", what, name));
       }
       return io(v);
     };
@@ -329,7 +354,8 @@ StudyResult RunStudyIn(const Manifest& manifest, const RunOptions& options) {
   for (const auto& t : all_tables) {
     read_as[t] = t;
     if (!JoinTimes(t, &csvs.at(t), timings)) continue;
-    const std::string out = (fs::path(m.fits_dir) / "tables" / fs::path(t).filename()).generic_string();
+    const std::string out =
+        (fs::path(m.fits_dir) / "tables" / fs::path(t).filename()).generic_string();
     WriteFileAtomic(io(out), JoinedTableText(m.dir, t, out, csvs.at(t)));
     r.written.push_back(out);
     read_as[t] = out;
@@ -381,14 +407,16 @@ StudyResult RunStudyIn(const Manifest& manifest, const RunOptions& options) {
     for (const auto& camera : m.localize->cameras) {
       for (const auto& f : localize::CameraFiles(camera, io(camera))) inputs.insert(f);
     }
-    for (const std::string* f : {&m.localize->rig, &m.localize->config, &m.localize->params, &m.localize->scene_template}) {
+    for (const std::string* f : {&m.localize->rig, &m.localize->config, &m.localize->params,
+                                 &m.localize->scene_template}) {
       if (!f->empty()) inputs.insert(*f);
     }
   }
   for (const auto& path : inputs) {
     const bool sequence = std::find(videos.begin(), videos.end(), path) != videos.end() &&
                           video::IsImageSequencePath(io(path));
-    r.inputs.emplace_back(path, sequence ? video::InputDigest(io(path)) : ToHex(Sha256File(io(path))));
+    r.inputs.emplace_back(path,
+                          sequence ? video::InputDigest(io(path)) : ToHex(Sha256File(io(path))));
   }
 
   // 3. Tabulate.
@@ -423,7 +451,8 @@ StudyResult RunStudyIn(const Manifest& manifest, const RunOptions& options) {
     run.output = (fs::path(m.fits_dir) / (spec.name + ".json")).generic_string();
     std::vector<std::string> fit_inputs;  // as seen from the fit's file
     for (const auto& t : run.tables) fit_inputs.push_back(FromFolderOf(m.dir, run.output, t));
-    WriteFileAtomic(io(run.output), DumpJson(optimum::FitJson(run.result, spec.options, fit_inputs)) + "\n");
+    WriteFileAtomic(io(run.output),
+                    DumpJson(optimum::FitJson(run.result, spec.options, fit_inputs)) + "\n");
     r.written.push_back(run.output);
     r.fits.push_back(std::move(run));
   }
@@ -458,9 +487,10 @@ StudyResult RunStudyIn(const Manifest& manifest, const RunOptions& options) {
     t.placement.objective = m.tune->objective;
     r.tune = tune::Tune(t);
     if (!r.flags.empty()) {
-      r.warnings.push_back(fmt::format("tune: the parameter set is tuned from data with {} data flag{} (listed first in "
-                                       "the report); resolve or exclude the flagged items before pushing it",
-                                       r.flags.size(), r.flags.size() == 1 ? "" : "s"));
+      r.warnings.push_back(fmt::format(
+          "tune: the parameter set is tuned from data with {} data flag{} (listed first in "
+          "the report); resolve or exclude the flagged items before pushing it",
+          r.flags.size(), r.flags.size() == 1 ? "" : "s"));
     }
     WriteFileAtomic(io(tuned), DumpJson(tune::TuneJson(*r.tune)) + "\n");
     paramio::WriteParamFiles(r.tune->params, io(m.fits_dir), "tuned.json");
@@ -476,8 +506,9 @@ StudyResult RunStudyIn(const Manifest& manifest, const RunOptions& options) {
     LocalizeRun run;
     run.spec = *m.localize;
     const localize::Rig rig = localize::ReadRig(io(run.spec.rig));
-    const localize::LocalizeConfig config =
-        run.spec.config.empty() ? localize::LocalizeConfig{} : localize::ReadLocalizeConfig(io(run.spec.config));
+    const localize::LocalizeConfig config = run.spec.config.empty()
+                                                ? localize::LocalizeConfig{}
+                                                : localize::ReadLocalizeConfig(io(run.spec.config));
     localize::LocalizeOptions lo;
     lo.keep_points = true;
     lo.jobs = std::max(1, options.jobs);
@@ -486,7 +517,8 @@ StudyResult RunStudyIn(const Manifest& manifest, const RunOptions& options) {
       run.params_label = run.spec.params;
     } else if (r.tune) {
       lo.params = r.tune->params;
-      run.params_label = (fs::path(m.fits_dir) / "params.json").generic_string() + " (this study's tuned set)";
+      run.params_label =
+          (fs::path(m.fits_dir) / "params.json").generic_string() + " (this study's tuned set)";
     } else {
       run.params_label = "the schema's defaults";
     }
@@ -494,11 +526,13 @@ StudyResult RunStudyIn(const Manifest& manifest, const RunOptions& options) {
     for (const auto& c : run.spec.cameras) cameras.push_back(localize::ReadCamera(io(c)));
     run.result = localize::Localize(cameras, rig, config, lo);
     const fs::path out = fs::path(m.fits_dir) / "localize";
-    const std::string targets = (out / "targets.csv").generic_string(), json = (out / "localize.json").generic_string();
+    const std::string targets = (out / "targets.csv").generic_string(),
+                      json = (out / "localize.json").generic_string();
     std::string scene_text;
     const std::string scene = (out / "scene.yaml").generic_string();
     if (!run.spec.scene_template.empty()) {
-      if (run.result.targets.empty()) throw InputError(InFile(m.path), "localize: no targets, so no sim scene");
+      if (run.result.targets.empty())
+        throw InputError(InFile(m.path), "localize: no targets, so no sim scene");
       localize::SimSceneOptions so;
       so.template_scene = io(run.spec.scene_template);
       so.template_name = run.spec.scene_template;
@@ -531,7 +565,8 @@ StudyResult RunStudyIn(const Manifest& manifest, const RunOptions& options) {
   // the manifest names it (relative to the manifest's folder), so that this
   // effective configuration reads as the manifest does.
   const std::string run_path = (fs::path(m.fits_dir) / "run.json").generic_string();
-  run_json["manifest"] = FromFolderOf(m.dir, run_path, fs::path(m.path).filename().generic_string());
+  run_json["manifest"] =
+      FromFolderOf(m.dir, run_path, fs::path(m.path).filename().generic_string());
   nlohmann::ordered_json in = nlohmann::ordered_json::array();
   for (const auto& [path, digest] : r.inputs) in.push_back({{"path", path}, {"sha256", digest}});
   run_json["inputs"] = in;
@@ -547,7 +582,8 @@ StudyResult RunStudyIn(const Manifest& manifest, const RunOptions& options) {
   nlohmann::ordered_json regions = nlohmann::ordered_json::object();
   for (const auto& [video, rois] : m.video_regions) {
     for (video::RoiKind k : video::kRoiKinds) {
-      if (const auto& roi = rois[static_cast<int>(k)]) regions[video][video::ToString(k)] = roi->ToString();
+      if (const auto& roi = rois[static_cast<int>(k)])
+        regions[video][video::ToString(k)] = roi->ToString();
     }
   }
   run_json["video_regions"] = regions;
@@ -566,27 +602,43 @@ StudyResult RunStudyIn(const Manifest& manifest, const RunOptions& options) {
   }
   run_json["corrections"] = corrected;
   nlohmann::ordered_json flags = nlohmann::ordered_json::array();
-  for (const DataFlag& f : r.flags) flags.push_back({{"check", f.key()}, {"item", f.item}, {"detail", f.detail}});
+  for (const DataFlag& f : r.flags)
+    flags.push_back({{"check", f.key()}, {"item", f.item}, {"detail", f.detail}});
   run_json["flags"] = flags;
   nlohmann::ordered_json fits = nlohmann::ordered_json::array();
   for (const auto& f : r.fits) {
     std::vector<std::string> experiments;
     for (Experiment e : f.spec.data.experiments) experiments.emplace_back(ToString(e));
-    fits.push_back({{"name", f.spec.name}, {"tables", f.tables}, {"sessions", f.spec.data.sessions},
-                    {"experiments", experiments}, {"model", f.spec.options.model},
-                    {"noise", optimum::ToString(f.spec.options.noise)}, {"sandwich", f.spec.options.sandwich}, {"profile", f.spec.options.profile},
-                    {"joint", f.spec.options.joint}, {"loss", fit::ToString(f.spec.options.loss)},
-                    {"bootstrap", f.spec.options.bootstrap}, {"seed", f.spec.options.seed}});
+    fits.push_back({{"name", f.spec.name},
+                    {"tables", f.tables},
+                    {"sessions", f.spec.data.sessions},
+                    {"experiments", experiments},
+                    {"model", f.spec.options.model},
+                    {"noise", optimum::ToString(f.spec.options.noise)},
+                    {"sandwich", f.spec.options.sandwich},
+                    {"profile", f.spec.options.profile},
+                    {"joint", f.spec.options.joint},
+                    {"loss", fit::ToString(f.spec.options.loss)},
+                    {"bootstrap", f.spec.options.bootstrap},
+                    {"seed", f.spec.options.seed}});
   }
   run_json["fits"] = fits;
   if (m.tune) {
-    run_json["tune"] = {{"fit", m.tune->fit}, {"optics", m.tune->optics}, {"harvester", m.tune->harvester},
-                        {"cut_tables", m.tune->cut_tables}, {"objective", tune::ToString(m.tune->objective)}};
+    run_json["tune"] = {{"fit", m.tune->fit},
+                        {"optics", m.tune->optics},
+                        {"harvester", m.tune->harvester},
+                        {"cut_tables", m.tune->cut_tables},
+                        {"objective", tune::ToString(m.tune->objective)}};
   }
   if (m.localize) {
-    run_json["localize"] = {{"cameras", m.localize->cameras}, {"rig", m.localize->rig}, {"config", m.localize->config},
-                            {"params", r.localize->params_label}, {"scene_template", m.localize->scene_template},
-                            {"settings", nlohmann::ordered_json::parse(localize::LocalizeJson(r.localize->result))["config"]}};
+    run_json["localize"] = {
+        {"cameras", m.localize->cameras},
+        {"rig", m.localize->rig},
+        {"config", m.localize->config},
+        {"params", r.localize->params_label},
+        {"scene_template", m.localize->scene_template},
+        {"settings",
+         nlohmann::ordered_json::parse(localize::LocalizeJson(r.localize->result))["config"]}};
   }
   WriteFileAtomic(io(run_path), DumpJson(run_json) + "\n");
   r.written.push_back(run_path);

@@ -21,7 +21,9 @@ namespace {
 
 namespace fs = std::filesystem;
 
-bool ProcessAlive(long pid) { return pid > 0 && (::kill(static_cast<pid_t>(pid), 0) == 0 || errno == EPERM); }
+bool ProcessAlive(long pid) {
+  return pid > 0 && (::kill(static_cast<pid_t>(pid), 0) == 0 || errno == EPERM);
+}
 
 // The number after `marker` in `name`, up to the next '.' (or the end); -1 if none.
 long PidAfter(const std::string& name, const std::string& marker) {
@@ -44,13 +46,15 @@ void Exchange(const std::string& staging, const std::string& final_dir) {
   std::error_code ec;
   if (!fs::exists(final_dir, ec)) {
     if (::rename(staging.c_str(), final_dir.c_str()) != 0) {
-      throw InputError(InFile(final_dir), std::string("cannot put the new outputs in place: ") + std::strerror(errno));
+      throw InputError(InFile(final_dir),
+                       std::string("cannot put the new outputs in place: ") + std::strerror(errno));
     }
     return;
   }
   if (::renameat2(AT_FDCWD, staging.c_str(), AT_FDCWD, final_dir.c_str(), RENAME_EXCHANGE) != 0) {
-    throw InputError(InFile(final_dir), std::string("cannot exchange the new outputs with the old: ") +
-                                            std::strerror(errno));
+    throw InputError(
+        InFile(final_dir),
+        std::string("cannot exchange the new outputs with the old: ") + std::strerror(errno));
   }
 }
 
@@ -77,7 +81,8 @@ void RemoveLeftovers(const std::string& final_dir) {
   const std::string prefix = dir.filename().string() + ".staging-";
   for (const auto& entry : fs::directory_iterator(parent, ec)) {
     const std::string name = entry.path().filename().string();
-    if (name.rfind(prefix, 0) == 0 && !ProcessAlive(PidAfter(name, ".staging-"))) fs::remove_all(entry.path(), ec);
+    if (name.rfind(prefix, 0) == 0 && !ProcessAlive(PidAfter(name, ".staging-")))
+      fs::remove_all(entry.path(), ec);
   }
   if (!fs::is_directory(dir, ec)) return;
   for (const auto& entry : fs::recursive_directory_iterator(dir, ec)) {
@@ -92,7 +97,8 @@ void RemoveLeftovers(const std::string& final_dir) {
 void Seed(const fs::path& from, const fs::path& to) {
   std::error_code ec;
   fs::create_directories(to, ec);
-  if (ec) throw InputError(InFile(to.string()), "cannot create the staging directory: " + ec.message());
+  if (ec)
+    throw InputError(InFile(to.string()), "cannot create the staging directory: " + ec.message());
   if (!fs::is_directory(from, ec)) return;
   for (const auto& entry : fs::recursive_directory_iterator(from, ec)) {
     const fs::path target = to / fs::relative(entry.path(), from);
@@ -131,7 +137,8 @@ StagedOutputs::~StagedOutputs() {
 void StagedOutputs::Commit() {
   std::ostringstream journal;
   for (size_t i = 0; i < final_.size(); ++i) {
-    journal << InodeOf(staging_[i]) << ' ' << std::quoted(final_[i]) << ' ' << std::quoted(staging_[i]) << '\n';
+    journal << InodeOf(staging_[i]) << ' ' << std::quoted(final_[i]) << ' '
+            << std::quoted(staging_[i]) << '\n';
   }
   WriteFileAtomic(journal_, journal.str());
   for (size_t i = 0; i < final_.size(); ++i) Exchange(staging_[i], final_[i]);

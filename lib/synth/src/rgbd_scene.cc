@@ -27,7 +27,8 @@ const LightingPreset* FindLighting(std::string_view name) {
 
 std::string LightingNames() {
   std::string out;
-  for (const LightingPreset& p : kLightingPresets) out += (out.empty() ? "" : ", ") + std::string(p.name);
+  for (const LightingPreset& p : kLightingPresets)
+    out += (out.empty() ? "" : ", ") + std::string(p.name);
   return out;
 }
 
@@ -36,11 +37,13 @@ bool RgbdSceneOptions::Validate(std::string* error) const {
     *error = "the frame size must be between 16 and 4096 pixels on each side";
     return false;
   }
-  if (!(fx_px_at_1280 > 0.0) || !(depth_scale_m > 0.0 && depth_scale_m <= 0.01) || !(baseline_m > 0.0) ||
-      !(depth_subpixel >= 0.0) || !(min_depth_m >= 0.0 && min_depth_m < max_depth_m) ||
-      !(dropout >= 0.0 && dropout < 1.0) || leaves < 0) {
-    *error = "camera model: expected fx > 0, depth scale in (0, 0.01] m, baseline > 0, subpixel ≥ 0, "
-             "0 ≤ min depth < max depth, dropout in [0, 1) and leaves ≥ 0";
+  if (!(fx_px_at_1280 > 0.0) || !(depth_scale_m > 0.0 && depth_scale_m <= 0.01) ||
+      !(baseline_m > 0.0) || !(depth_subpixel >= 0.0) ||
+      !(min_depth_m >= 0.0 && min_depth_m < max_depth_m) || !(dropout >= 0.0 && dropout < 1.0) ||
+      leaves < 0) {
+    *error =
+        "camera model: expected fx > 0, depth scale in (0, 0.01] m, baseline > 0, subpixel ≥ 0, "
+        "0 ≤ min depth < max depth, dropout in [0, 1) and leaves ≥ 0";
     return false;
   }
   for (const SynthFruit& f : fruit) {
@@ -65,7 +68,8 @@ Eigen::Matrix3d Yaw(double degrees) {
 localize::Rig DefaultRig() {
   localize::Rig rig;
   rig.source = "synthetic default rig";
-  for (const auto& [name, x, yaw] : {std::tuple{"cam1", -0.2, 12.0}, std::tuple{"cam2", 0.2, -12.0}}) {
+  for (const auto& [name, x, yaw] :
+       {std::tuple{"cam1", -0.2, 12.0}, std::tuple{"cam2", 0.2, -12.0}}) {
     localize::RigCamera c;
     c.name = name;
     c.base_from_camera.rotation = Yaw(yaw);
@@ -79,7 +83,20 @@ localize::Rig DefaultRig() {
 
 namespace {
 
-enum class Material { kNone, kRipe, kUnripeWhite, kUnripeGreen, kCalyx, kStem, kLeaf, kTable, kWall, kFloor, kPalette, kLever };
+enum class Material {
+  kNone,
+  kRipe,
+  kUnripeWhite,
+  kUnripeGreen,
+  kCalyx,
+  kStem,
+  kLeaf,
+  kTable,
+  kWall,
+  kFloor,
+  kPalette,
+  kLever
+};
 
 struct Surface {
   Vector3d albedo;
@@ -89,18 +106,30 @@ struct Surface {
 
 Surface SurfaceOf(Material m) {
   switch (m) {
-    case Material::kRipe: return {{0.72, 0.07, 0.09}, 0.30, 60.0};
-    case Material::kUnripeWhite: return {{0.78, 0.80, 0.62}, 0.25, 60.0};
-    case Material::kUnripeGreen: return {{0.42, 0.66, 0.28}, 0.25, 60.0};
-    case Material::kCalyx: return {{0.20, 0.45, 0.12}, 0.05, 20.0};
-    case Material::kStem: return {{0.35, 0.55, 0.20}, 0.05, 20.0};
-    case Material::kLeaf: return {{0.12, 0.38, 0.08}, 0.10, 30.0};
-    case Material::kTable: return {{0.62, 0.62, 0.60}, 0.05, 10.0};
-    case Material::kWall: return {{0.45, 0.47, 0.44}, 0.0, 1.0};
-    case Material::kFloor: return {{0.30, 0.28, 0.26}, 0.0, 1.0};
-    case Material::kPalette: return {{0.70, 0.09, 0.11}, 0.03, 10.0};
-    case Material::kLever: return {{0.35, 0.35, 0.37}, 0.10, 20.0};
-    case Material::kNone: break;
+    case Material::kRipe:
+      return {{0.72, 0.07, 0.09}, 0.30, 60.0};
+    case Material::kUnripeWhite:
+      return {{0.78, 0.80, 0.62}, 0.25, 60.0};
+    case Material::kUnripeGreen:
+      return {{0.42, 0.66, 0.28}, 0.25, 60.0};
+    case Material::kCalyx:
+      return {{0.20, 0.45, 0.12}, 0.05, 20.0};
+    case Material::kStem:
+      return {{0.35, 0.55, 0.20}, 0.05, 20.0};
+    case Material::kLeaf:
+      return {{0.12, 0.38, 0.08}, 0.10, 30.0};
+    case Material::kTable:
+      return {{0.62, 0.62, 0.60}, 0.05, 10.0};
+    case Material::kWall:
+      return {{0.45, 0.47, 0.44}, 0.0, 1.0};
+    case Material::kFloor:
+      return {{0.30, 0.28, 0.26}, 0.0, 1.0};
+    case Material::kPalette:
+      return {{0.70, 0.09, 0.11}, 0.03, 10.0};
+    case Material::kLever:
+      return {{0.35, 0.35, 0.37}, 0.10, 20.0};
+    case Material::kNone:
+      break;
   }
   return {{0.0, 0.0, 0.0}, 0.0, 1.0};
 }
@@ -108,14 +137,16 @@ Surface SurfaceOf(Material m) {
 struct Primitive {
   enum class Kind { kEllipsoid, kCylinderY, kDisc, kBox } kind = Kind::kBox;
   Vector3d centre = Vector3d::Zero();
-  Vector3d radii = Vector3d::Ones();   // ellipsoid semi-axes / box half sizes / cylinder (radius, y0, y1)
-  Vector3d normal = Vector3d::UnitZ(), axis1 = Vector3d::UnitX(), axis2 = Vector3d::UnitY();  // disc
-  double a = 0.0, b = 0.0;              // disc semi-axes
+  Vector3d radii =
+      Vector3d::Ones();  // ellipsoid semi-axes / box half sizes / cylinder (radius, y0, y1)
+  Vector3d normal = Vector3d::UnitZ(), axis1 = Vector3d::UnitX(),
+           axis2 = Vector3d::UnitY();  // disc
+  double a = 0.0, b = 0.0;             // disc semi-axes
   Material material = Material::kNone;
-  int fruit = -1;                       // the fruit it belongs to (body only)
+  int fruit = -1;  // the fruit it belongs to (body only)
   Vector3d albedo = Vector3d::Zero();
-  uint64_t texture = 0;                 // fruit texture seed
-  Vector3d lo, hi;                      // bounding box
+  uint64_t texture = 0;  // fruit texture seed
+  Vector3d lo, hi;       // bounding box
 
   // Nearest t > 0 with o + t·d on the surface, and its normal; false when none.
   bool Intersect(const Vector3d& o, const Vector3d& d, double* t_out, Vector3d* n_out) const {
@@ -238,9 +269,11 @@ Vector3d FruitAlbedo(const Primitive& p, const Vector3d& local) {
     for (int dy = -1; dy <= 1; ++dy) {
       for (int dz = -1; dz <= 1; ++dz) {
         const Vector3d c = cell + Vector3d(dx, dy, dz);
-        uint64_t h = Mix(p.texture ^ Mix(static_cast<uint64_t>(static_cast<int64_t>(c.x()) + 4096) * 73856093ULL ^
-                                         static_cast<uint64_t>(static_cast<int64_t>(c.y()) + 4096) * 19349663ULL ^
-                                         static_cast<uint64_t>(static_cast<int64_t>(c.z()) + 4096) * 83492791ULL));
+        uint64_t h =
+            Mix(p.texture ^
+                Mix(static_cast<uint64_t>(static_cast<int64_t>(c.x()) + 4096) * 73856093ULL ^
+                    static_cast<uint64_t>(static_cast<int64_t>(c.y()) + 4096) * 19349663ULL ^
+                    static_cast<uint64_t>(static_cast<int64_t>(c.z()) + 4096) * 83492791ULL));
         const double jx = Unit(h), jy = Unit(Mix(h)), jz = Unit(Mix(h + 1));
         const Vector3d seed = (c + Vector3d(jx, jy, jz)) * kCell;
         nearest2 = std::min(nearest2, (seed - local).squaredNorm());
@@ -248,9 +281,12 @@ Vector3d FruitAlbedo(const Primitive& p, const Vector3d& local) {
     }
   }
   if (nearest2 < kSeedRadius * kSeedRadius) return {0.80, 0.66, 0.25};
-  const double v = 0.94 + 0.12 * Unit(Mix(p.texture + 7 + static_cast<uint64_t>(static_cast<int64_t>(cell.x() / 2) * 31 +
-                                                                             static_cast<int64_t>(cell.y() / 2) * 17 +
-                                                                             static_cast<int64_t>(cell.z() / 2) * 7 + 100000)));
+  const double v =
+      0.94 +
+      0.12 * Unit(Mix(p.texture + 7 +
+                      static_cast<uint64_t>(static_cast<int64_t>(cell.x() / 2) * 31 +
+                                            static_cast<int64_t>(cell.y() / 2) * 17 +
+                                            static_cast<int64_t>(cell.z() / 2) * 7 + 100000)));
   return p.albedo * v;
 }
 
@@ -282,7 +318,8 @@ SceneGeometry BuildGeometry(const RgbdSceneOptions& o, Random& rng) {
     body.texture = Mix(o.seed * 1000003ULL + i);
     if (f.ripe) {
       body.material = Material::kRipe;
-      body.albedo = Vector3d(rng.Uniform(0.62, 0.78), rng.Uniform(0.05, 0.09), rng.Uniform(0.06, 0.10));
+      body.albedo =
+          Vector3d(rng.Uniform(0.62, 0.78), rng.Uniform(0.05, 0.09), rng.Uniform(0.06, 0.10));
     } else {
       body.material = rng.Uniform() < 0.5 ? Material::kUnripeWhite : Material::kUnripeGreen;
       body.albedo = SurfaceOf(body.material).albedo * rng.Uniform(0.92, 1.05);
@@ -312,10 +349,12 @@ SceneGeometry BuildGeometry(const RgbdSceneOptions& o, Random& rng) {
   for (int k = 0; k < o.leaves; ++k) {
     Primitive leaf;
     leaf.kind = Primitive::Kind::kDisc;
-    leaf.centre = Vector3d(rng.Uniform(-0.27, 0.27), rng.Uniform(-0.085, -0.02), rng.Uniform(0.645, 0.70));
+    leaf.centre =
+        Vector3d(rng.Uniform(-0.27, 0.27), rng.Uniform(-0.085, -0.02), rng.Uniform(0.645, 0.70));
     const double tilt = rng.Uniform(-0.7, 0.7), turn = rng.Uniform(-0.6, 0.6);
-    leaf.normal = (Eigen::AngleAxisd(tilt, Vector3d::UnitX()) * Eigen::AngleAxisd(turn, Vector3d::UnitY()) *
-                   Vector3d(0, 0, -1)).normalized();
+    leaf.normal = (Eigen::AngleAxisd(tilt, Vector3d::UnitX()) *
+                   Eigen::AngleAxisd(turn, Vector3d::UnitY()) * Vector3d(0, 0, -1))
+                      .normalized();
     leaf.axis1 = leaf.normal.cross(Vector3d::UnitY()).normalized();
     leaf.axis2 = leaf.normal.cross(leaf.axis1).normalized();
     leaf.a = rng.Uniform(0.030, 0.045), leaf.b = rng.Uniform(0.015, 0.025);
@@ -376,17 +415,21 @@ RenderedScene RenderRgbdScene(const RgbdSceneOptions& o, const localize::Rig& ri
       double ulo = INFINITY, uhi = -INFINITY, vlo = INFINITY, vhi = -INFINITY;
       bool behind = false;
       for (int c = 0; c < 8; ++c) {
-        const Vector3d corner((c & 1) ? p.hi.x() : p.lo.x(), (c & 2) ? p.hi.y() : p.lo.y(), (c & 4) ? p.hi.z() : p.lo.z());
+        const Vector3d corner((c & 1) ? p.hi.x() : p.lo.x(), (c & 2) ? p.hi.y() : p.lo.y(),
+                              (c & 4) ? p.hi.z() : p.lo.z());
         const Vector3d q = camera_from_base.Apply(corner);
         if (q.z() < 0.01) {
           behind = true;
           break;
         }
         const double u = in.fx * q.x() / q.z() + in.ppx, v = in.fy * q.y() / q.z() + in.ppy;
-        ulo = std::min(ulo, u), uhi = std::max(uhi, u), vlo = std::min(vlo, v), vhi = std::max(vhi, v);
+        ulo = std::min(ulo, u), uhi = std::max(uhi, u), vlo = std::min(vlo, v),
+        vhi = std::max(vhi, v);
       }
       if (!behind) {
-        auto clip = [](double x, size_t n) { return static_cast<size_t>(std::clamp(x, 0.0, static_cast<double>(n))); };
+        auto clip = [](double x, size_t n) {
+          return static_cast<size_t>(std::clamp(x, 0.0, static_cast<double>(n)));
+        };
         u0 = clip(std::floor(ulo) - 1, w), u1 = clip(std::ceil(uhi) + 2, w);
         v0 = clip(std::floor(vlo) - 1, h), v1 = clip(std::ceil(vhi) + 2, h);
       }
@@ -426,8 +469,10 @@ RenderedScene RenderRgbdScene(const RgbdSceneOptions& o, const localize::Rig& ri
           const Vector3d albedo = p.fruit >= 0 ? FruitAlbedo(p, point - p.centre) : p.albedo;
           const double diffuse = std::max(0.0, n.dot(to_light));
           const double shade = light.ambient + (1.0 - light.ambient) * diffuse;
-          const double spec = s.specular * std::pow(std::max(0.0, n.dot((to_light + view).normalized())), s.shininess) *
-                              (1.0 - light.ambient);
+          const double spec =
+              s.specular *
+              std::pow(std::max(0.0, n.dot((to_light + view).normalized())), s.shininess) *
+              (1.0 - light.ambient);
           radiance = (albedo * shade + Vector3d::Constant(spec)).cwiseProduct(illuminant);
           if (p.fruit >= 0) ++out.truth.fruit[static_cast<size_t>(p.fruit)].visible_pixels[cam];
           // Depth: the camera-frame z of the point, with stereo noise, quantised.
@@ -441,8 +486,10 @@ RenderedScene RenderRgbdScene(const RgbdSceneOptions& o, const localize::Rig& ri
         }
         for (int c = 0; c < 3; ++c) {
           const double linear = std::clamp(light.brightness * gain(c) * radiance(c), 0.0, 1.0);
-          const double level = 255.0 * std::pow(linear, 1.0 / 2.2) + light.noise_levels * rng.Normal();
-          frame.rgb[3 * i + static_cast<size_t>(c)] = static_cast<uint8_t>(std::clamp(std::round(level), 0.0, 255.0));
+          const double level =
+              255.0 * std::pow(linear, 1.0 / 2.2) + light.noise_levels * rng.Normal();
+          frame.rgb[3 * i + static_cast<size_t>(c)] =
+              static_cast<uint8_t>(std::clamp(std::round(level), 0.0, 255.0));
         }
       }
     }
@@ -460,11 +507,13 @@ std::vector<SynthFruit> RandomFruitRow(uint64_t seed, int ripe, int unripe, doub
       SynthFruit f;
       f.radius_m = rng.Uniform(0.012, 0.016);
       f.half_height_m = f.radius_m * rng.Uniform(1.1, 1.35);
-      f.centre_m = Vector3d(rng.Uniform(-0.21, 0.21), rng.Uniform(-0.01, 0.03), rng.Uniform(0.59, 0.615));
+      f.centre_m =
+          Vector3d(rng.Uniform(-0.21, 0.21), rng.Uniform(-0.01, 0.03), rng.Uniform(0.59, 0.615));
       f.ripe = k < ripe;
       bool clear = true;
       for (const SynthFruit& g : fruit) {
-        clear = clear && (f.centre_m - g.centre_m).norm() - f.half_height_m - g.half_height_m >= min_gap_m;
+        clear = clear &&
+                (f.centre_m - g.centre_m).norm() - f.half_height_m - g.half_height_m >= min_gap_m;
       }
       if (clear) {
         fruit.push_back(f);
@@ -475,14 +524,17 @@ std::vector<SynthFruit> RandomFruitRow(uint64_t seed, int ripe, int unripe, doub
   return fruit;
 }
 
-std::vector<SynthFruit> FruitAtTargets(const std::vector<controller::Target>& targets, const localize::Rig& rig,
-                                       double width_ratio) {
+std::vector<SynthFruit> FruitAtTargets(const std::vector<controller::Target>& targets,
+                                       const localize::Rig& rig, double width_ratio) {
   std::vector<SynthFruit> fruit;
   for (const controller::Target& t : targets) {
     SynthFruit f;
-    const Vector3d centre_mm(t.x_mm, t.y_mm, (static_cast<double>(t.z_bottom_mm) + static_cast<double>(t.z_top_mm)) / 2.0);
+    const Vector3d centre_mm(
+        t.x_mm, t.y_mm,
+        (static_cast<double>(t.z_bottom_mm) + static_cast<double>(t.z_top_mm)) / 2.0);
     f.centre_m = rig.BaseFromGantry(centre_mm);
-    f.half_height_m = (static_cast<double>(t.z_top_mm) - static_cast<double>(t.z_bottom_mm)) / 2000.0;
+    f.half_height_m =
+        (static_cast<double>(t.z_top_mm) - static_cast<double>(t.z_bottom_mm)) / 2000.0;
     f.radius_m = width_ratio * f.half_height_m;
     fruit.push_back(f);
   }
@@ -499,7 +551,8 @@ std::vector<SceneSuiteEntry> StandardSceneSuite(int scenes, uint64_t seed, int w
     e.options.lighting = preset.lighting;
     e.options.seed = seed * 1000 + static_cast<uint64_t>(i);
     e.options.width = width, e.options.height = height;
-    const int ripe = 4 + static_cast<int>(rng.Below(5)), unripe = 1 + static_cast<int>(rng.Below(3));
+    const int ripe = 4 + static_cast<int>(rng.Below(5)),
+              unripe = 1 + static_cast<int>(rng.Below(3));
     e.options.fruit = RandomFruitRow(e.options.seed, ripe, unripe);
     e.name = fmt::format("scene_{:03d}_{}", i, preset.name);
     suite.push_back(std::move(e));

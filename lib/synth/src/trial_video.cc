@@ -1,21 +1,21 @@
 #include "stemcut/synth/trial_video.h"
 
+#include <fmt/format.h>
+#include <unistd.h>
+
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
-#include <optional>
-
-#include <fmt/format.h>
-#include <unistd.h>
 #include <numbers>
 #include <opencv2/imgproc.hpp>
+#include <optional>
 
 #include "stemcut/core/atomic_file.h"
 #include "stemcut/core/error.h"
+#include "stemcut/core/random.h"
 #include "stemcut/plot/png.h"
 #include "stemcut/video/sequence.h"
-#include "stemcut/core/random.h"
 
 namespace stemcut::synth {
 namespace {
@@ -59,7 +59,8 @@ bool TrialVideoOptions::Validate(std::string* error) const {
     *error = m;
     return false;
   };
-  if (width < 64 || height < 64 || width % 2 || height % 2) return fail("frame size must be even and ≥ 64x64");
+  if (width < 64 || height < 64 || width % 2 || height % 2)
+    return fail("frame size must be even and ≥ 64x64");
   if (!(fps >= 1.0 && fps <= 1000.0)) return fail("fps must be in [1, 1000]");
   if (!(duration_s > 0.0 && duration_s <= 600.0)) return fail("duration must be in (0, 600] s");
   if (!(laser_on_s >= 0.1)) return fail("laser_on must be ≥ 0.1 s (the baseline comes first)");
@@ -89,7 +90,8 @@ class FrameSink {
     const fs::path pattern(path);
     dir_ = pattern.parent_path().empty() ? fs::path(".") : pattern.parent_path();
     name_ = pattern.filename().string();
-    if (fs::path(name_).extension() != ".png") throw InputError(InFile(path), "image sequences are written as .png frames");
+    if (fs::path(name_).extension() != ".png")
+      throw InputError(InFile(path), "image sequences are written as .png frames");
     std::error_code ec;
     if (fs::exists(dir_, ec) && !fs::is_empty(dir_, ec)) {
       throw InputError(InFile(dir_.string()), "the frames' directory exists and is not empty");
@@ -109,12 +111,15 @@ class FrameSink {
     const std::string png = plot::EncodePngBgr(bgr.data, bgr.cols, bgr.rows, bgr.step, 1);
     std::ofstream out(std::filesystem::path(scratch_) / file, std::ios::binary);
     out.write(png.data(), static_cast<std::streamsize>(png.size()));
-    if (!out) throw std::runtime_error("cannot write " + (std::filesystem::path(scratch_) / file).string());
+    if (!out)
+      throw std::runtime_error("cannot write " + (std::filesystem::path(scratch_) / file).string());
     times_ += fmt::format("{:.9f}\n", pts_s);
   }
   void Close() {
     if (video_) return video_->Close();
-    if (with_timestamps_) WriteFileAtomic((std::filesystem::path(scratch_) / "timestamps.csv").string(), "time_s\n" + times_);
+    if (with_timestamps_)
+      WriteFileAtomic((std::filesystem::path(scratch_) / "timestamps.csv").string(),
+                      "time_s\n" + times_);
     std::error_code ec;
     std::filesystem::remove(dir_, ec);  // empty, if it exists
     std::filesystem::rename(scratch_, dir_);
@@ -147,8 +152,10 @@ VideoTruth WriteTrialVideo(const std::string& path, const TrialVideoOptions& o) 
   if (o.cut_time_s) detach = on + *o.cut_time_s;
   if (pierce && detach && *pierce >= *detach) pierce.reset();
   double off = on + o.max_on_time_s;
-  if (detach) off = *detach + o.laser_off_after_s;
-  else if (pierce) off = *pierce + o.laser_off_after_s;
+  if (detach)
+    off = *detach + o.laser_off_after_s;
+  else if (pierce)
+    off = *pierce + o.laser_off_after_s;
   auto within = [&](std::optional<double> t) -> std::optional<double> {
     if (t && *t < o.duration_s - 1e-9) return t;
     return std::nullopt;
@@ -183,7 +190,8 @@ VideoTruth WriteTrialVideo(const std::string& path, const TrialVideoOptions& o) 
   cv::Mat3f backdrop(o.height, o.width);
   for (int y = 0; y < o.height; ++y) {
     for (int x = 0; x < o.width; ++x) {
-      const float g = static_cast<float>(150.0 - 30.0 * y / H + 6.0 * std::sin(x * 0.21) * std::sin(y * 0.17));
+      const float g =
+          static_cast<float>(150.0 - 30.0 * y / H + 6.0 * std::sin(x * 0.21) * std::sin(y * 0.17));
       backdrop(y, x) = cv::Vec3f(g + 4, g, g - 3);
     }
   }
@@ -202,8 +210,8 @@ VideoTruth WriteTrialVideo(const std::string& path, const TrialVideoOptions& o) 
     }
   }
   const double flicker_phase = random.Uniform(0.0, 2 * std::numbers::pi);
-  const double shake_phase[4] = {random.Uniform(0, 6.3), random.Uniform(0, 6.3), random.Uniform(0, 6.3),
-                                 random.Uniform(0, 6.3)};
+  const double shake_phase[4] = {random.Uniform(0, 6.3), random.Uniform(0, 6.3),
+                                 random.Uniform(0, 6.3), random.Uniform(0, 6.3)};
 
   video::WriterOptions writer_options;
   writer_options.codec = o.codec;
@@ -219,22 +227,25 @@ VideoTruth WriteTrialVideo(const std::string& path, const TrialVideoOptions& o) 
   cv::Mat frame;
   for (double t : times) {
     backdrop.copyTo(image);
-    const double fall = detach && t > *detach ? 0.5 * kGravityMmS2 * ppm * (t - *detach) * (t - *detach) : 0.0;
+    const double fall =
+        detach && t > *detach ? 0.5 * kGravityMmS2 * ppm * (t - *detach) * (t - *detach) : 0.0;
     // Stem: above the spot fixed, below it falling with the fruit after detach.
     const double stem_gap = detach && t > *detach ? 0.01 * H : 0.0;
     cv::line(image, cv::Point2d(x_stem, y_clip), cv::Point2d(x_stem, y_spot - stem_gap),
              cv::Scalar(stem_color), stem_px);
-    cv::line(image, cv::Point2d(x_stem, y_spot + stem_gap + fall), cv::Point2d(x_stem, fruit_top + 2 + fall),
-             cv::Scalar(stem_color), stem_px);
+    cv::line(image, cv::Point2d(x_stem, y_spot + stem_gap + fall),
+             cv::Point2d(x_stem, fruit_top + 2 + fall), cv::Scalar(stem_color), stem_px);
     // Fruit with a highlight and a calyx.
     const cv::Point2d fruit_c(x_stem, fruit_cy + fall);
-    cv::ellipse(image, cv::RotatedRect(fruit_c, cv::Size2f(2 * fruit_ax, 2 * fruit_ay), 0), cv::Scalar(fruit_color),
-                cv::FILLED, cv::LINE_AA);
-    cv::ellipse(image, cv::RotatedRect(fruit_c + cv::Point2d(-0.3 * fruit_ax, -0.3 * fruit_ay),
-                                       cv::Size2f(0.5 * fruit_ax, 0.6 * fruit_ay), 20),
+    cv::ellipse(image, cv::RotatedRect(fruit_c, cv::Size2f(2 * fruit_ax, 2 * fruit_ay), 0),
+                cv::Scalar(fruit_color), cv::FILLED, cv::LINE_AA);
+    cv::ellipse(image,
+                cv::RotatedRect(fruit_c + cv::Point2d(-0.3 * fruit_ax, -0.3 * fruit_ay),
+                                cv::Size2f(0.5 * fruit_ax, 0.6 * fruit_ay), 20),
                 cv::Scalar(70, 80, 225), cv::FILLED, cv::LINE_AA);
-    cv::ellipse(image, cv::RotatedRect(cv::Point2d(x_stem, fruit_top + 0.1 * fruit_ay + fall),
-                                       cv::Size2f(1.2 * fruit_ax, 0.25 * fruit_ay), 0),
+    cv::ellipse(image,
+                cv::RotatedRect(cv::Point2d(x_stem, fruit_top + 0.1 * fruit_ay + fall),
+                                cv::Size2f(1.2 * fruit_ax, 0.25 * fruit_ay), 0),
                 cv::Scalar(40, 140, 60), cv::FILLED, cv::LINE_AA);
     // Guide dot.
     BlendPuff(image, x_stem, y_spot, std::max(1.5, 0.012 * H), 0.6, cv::Vec3f(70, 60, 230));
@@ -242,13 +253,15 @@ VideoTruth WriteTrialVideo(const std::string& path, const TrialVideoOptions& o) 
     for (const Puff& p : puffs) {
       const double age = t - p.born_s;
       if (age <= 0 || t > off + 0.6) continue;
-      BlendPuff(image, x_stem + p.drift_px_s * age, y_spot - p.rise_px_s * age, 0.03 * H + 0.12 * H * age,
-                0.3 * std::exp(-age / 0.6), smoke_color);
+      BlendPuff(image, x_stem + p.drift_px_s * age, y_spot - p.rise_px_s * age,
+                0.03 * H + 0.12 * H * age, 0.3 * std::exp(-age / 0.6), smoke_color);
     }
     // Glow at the spot, and the exit spot after pierce.
     double glow = 0.0;
-    if (t >= on && t < off) glow = std::min(1.0, 0.6 + 0.4 * (t - on) / 0.004) * (1.0 + 0.05 * random.Normal());
-    else if (t >= off) glow = 0.25 * std::exp(-(t - off) / 0.04);
+    if (t >= on && t < off)
+      glow = std::min(1.0, 0.6 + 0.4 * (t - on) / 0.004) * (1.0 + 0.05 * random.Normal());
+    else if (t >= off)
+      glow = 0.25 * std::exp(-(t - off) / 0.04);
     if (glow > 0.0) AddGlow(image, x_stem, y_spot, 0.018 * H, 230.0 * glow, glow_color / 255.0f);
     if (pierce && t >= *pierce && t < off) {
       const double r = std::min(0.035 * H, std::max(1.5, 0.008 * H) + 0.1 * H * (t - *pierce));
@@ -256,14 +269,17 @@ VideoTruth WriteTrialVideo(const std::string& path, const TrialVideoOptions& o) 
       AddGlow(image, x_exit, y_spot, r, 60.0, glow_color / 255.0f);
     }
     // Whole-frame gain: mains flicker and the auto-exposure dip.
-    double gain = 1.0 + o.flicker * std::sin(2 * std::numbers::pi * o.flicker_hz * t + flicker_phase);
+    double gain =
+        1.0 + o.flicker * std::sin(2 * std::numbers::pi * o.flicker_hz * t + flicker_phase);
     if (o.exposure_dip && t > on + 0.03 && t < on + 0.18) {
       gain *= 1.0 - 0.25 * std::sin(std::numbers::pi * (t - on - 0.03) / 0.15);
     }
     image *= gain;
     if (o.shake_px > 0.0) {
-      const double dx = o.shake_px * (0.6 * std::sin(37.0 * t + shake_phase[0]) + 0.4 * std::sin(91.0 * t + shake_phase[1]));
-      const double dy = o.shake_px * (0.6 * std::sin(43.0 * t + shake_phase[2]) + 0.4 * std::sin(83.0 * t + shake_phase[3]));
+      const double dx = o.shake_px * (0.6 * std::sin(37.0 * t + shake_phase[0]) +
+                                      0.4 * std::sin(91.0 * t + shake_phase[1]));
+      const double dy = o.shake_px * (0.6 * std::sin(43.0 * t + shake_phase[2]) +
+                                      0.4 * std::sin(83.0 * t + shake_phase[3]));
       const cv::Matx23d shift(1, 0, dx, 0, 1, dy);
       cv::warpAffine(image, image, shift, image.size(), cv::INTER_LINEAR, cv::BORDER_REFLECT);
     }
@@ -277,9 +293,12 @@ VideoTruth WriteTrialVideo(const std::string& path, const TrialVideoOptions& o) 
   writer.Close();
   std::string what = truth.codec + (o.vfr ? " VFR " : " CFR ") +
                      std::to_string(static_cast<int>(std::lround(o.fps))) + " fps";
-  if (o.cut_time_s) what += ", cut trial";
-  else if (!o.pierce_time_s) what += ", no pierce";
-  else what += ", pierce trial";
+  if (o.cut_time_s)
+    what += ", cut trial";
+  else if (!o.pierce_time_s)
+    what += ", no pierce";
+  else
+    what += ", pierce trial";
   if (o.noise_sigma > 3) what += ", noise";
   if (o.flicker > 0) what += ", flicker";
   if (o.shake_px > 0) what += ", shake";
@@ -302,11 +321,11 @@ std::vector<SuiteEntry> StandardSuite(uint64_t seed) {
   } streams[] = {{30, false, video::VideoCodec::kH264},  {60, false, video::VideoCodec::kH264},
                  {120, false, video::VideoCodec::kH264}, {30, true, video::VideoCodec::kH264},
                  {60, true, video::VideoCodec::kH264},   {30, false, video::VideoCodec::kMjpeg},
-                 {120, true, video::VideoCodec::kMjpeg},  {240, false, video::VideoCodec::kH264}};
+                 {120, true, video::VideoCodec::kMjpeg}, {240, false, video::VideoCodec::kH264}};
   int k = 0;
   for (const auto& s : streams) {
-    const std::string stream = std::to_string(static_cast<int>(s.fps)) + (s.vfr ? "vfr" : "cfr") + "_" +
-                               video::ToString(s.codec);
+    const std::string stream = std::to_string(static_cast<int>(s.fps)) + (s.vfr ? "vfr" : "cfr") +
+                               "_" + video::ToString(s.codec);
     const std::string ext = s.codec == video::VideoCodec::kH264 ? ".mp4" : ".mkv";
     TrialVideoOptions base;
     base.fps = s.fps;

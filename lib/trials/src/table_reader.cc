@@ -54,7 +54,8 @@ class RowReader {
     // Magnitudes no trial has (a cut time of 4e-320 s, a stem of 1e300 mm)
     // would overflow what is derived from them (v = φ / t): refused here.
     if ((v != 0.0 && v < kSmallestValue) || v > kLargestValue) {
-      throw InputError(Where(*column), "expected " + expected + " between 1e-9 and 1e9, got " + Quoted(text));
+      throw InputError(Where(*column),
+                       "expected " + expected + " between 1e-9 and 1e9, got " + Quoted(text));
     }
     return parse.number;
   }
@@ -84,9 +85,9 @@ std::optional<double> ValueOf(const std::optional<WrittenNumber>& n) {
 }
 
 std::set<std::string> KnownColumns(bool summary) {
-  std::set<std::string> known = {std::string(col::kSession), std::string(col::kExperiment),
+  std::set<std::string> known = {std::string(col::kSession),      std::string(col::kExperiment),
                                  std::string(col::kSpotDiameter), std::string(col::kLateralSpeed),
-                                 std::string(col::kNotes), std::string(col::kLevel)};
+                                 std::string(col::kNotes),        std::string(col::kLevel)};
   for (Quantity q : kAllQuantities) known.insert(std::string(ColumnName(q)));
   if (summary) {
     known.insert(std::string(col::kN));
@@ -248,8 +249,9 @@ CsvTable TrialRowsOf(const CsvTable& read, int level) {
     if (v == col::kLevelTrial) {
       table.rows.push_back(row);
     } else if (v != col::kLevelSetting) {
-      throw InputError(read.Where(row, level), "expected " + Quoted(std::string(col::kLevelTrial)) + " or " +
-                                                  Quoted(std::string(col::kLevelSetting)) + ", got " + Quoted(v));
+      throw InputError(read.Where(row, level),
+                       "expected " + Quoted(std::string(col::kLevelTrial)) + " or " +
+                           Quoted(std::string(col::kLevelSetting)) + ", got " + Quoted(v));
     }
   }
   return table;

@@ -75,7 +75,8 @@ const char* ToString(PlacementObjective objective) {
 }
 
 bool FromString(std::string_view name, PlacementObjective* objective) {
-  return FromStringIn<PlacementObjective>({PlacementObjective::kWorstCase, PlacementObjective::kExpectedWorstCase}, name, objective);
+  return FromStringIn<PlacementObjective>(
+      {PlacementObjective::kWorstCase, PlacementObjective::kExpectedWorstCase}, name, objective);
 }
 
 bool PlacementOptions::Validate(std::string* error) const {

@@ -13,16 +13,18 @@
 #include "stemcut/core/json_input.h"
 #include "stemcut/core/sha256.h"
 #include "stemcut/models/all_models.h"
+#include "stemcut/paramio/param_files.h"
 #include "stemcut/params/limits.h"
 #include "stemcut/trials/table_reader.h"
-#include "stemcut/paramio/param_files.h"
 
 namespace stemcut::tune {
 namespace {
 
 // Fit and tune results are written by stemcut, but read from wherever the
 // user points: strictly, with every structural surprise an InputError.
-nlohmann::json ReadJson(const std::string& path) { return ReadJsonFile(path, kMaxTableBytes); }
+nlohmann::json ReadJson(const std::string& path) {
+  return ReadJsonFile(path, kMaxTableBytes);
+}
 
 nlohmann::ordered_json PlacementJson(const Placement& p) {
   return {{"lens_distance_mm", p.lens_distance_mm},
@@ -54,19 +56,21 @@ double FittedCurve::Evaluate(double spot_diameter_mm) const {
 }
 
 namespace {
-FittedCurve ReadFittedCurveJson(const std::string& path, const nlohmann::json& j, const std::string& model_name,
-                                const std::string& session);
+FittedCurve ReadFittedCurveJson(const std::string& path, const nlohmann::json& j,
+                                const std::string& model_name, const std::string& session);
 }  // namespace
 
 FittedCurve ReadFittedCurve(const std::string& path, const std::string& model_name,
                             const std::string& session) {
-  return WithJsonErrors(path, [&] { return ReadFittedCurveJson(path, ReadJson(path), model_name, session); });
+  return WithJsonErrors(
+      path, [&] { return ReadFittedCurveJson(path, ReadJson(path), model_name, session); });
 }
 
 namespace {
-FittedCurve ReadFittedCurveJson(const std::string& path, const nlohmann::json& j, const std::string& model_name,
-                                const std::string& session) {
-  if (!j.is_object()) throw InputError(InFile(path), "expected a stemcut.fit/1 object, got " + JsonKindName(j));
+FittedCurve ReadFittedCurveJson(const std::string& path, const nlohmann::json& j,
+                                const std::string& model_name, const std::string& session) {
+  if (!j.is_object())
+    throw InputError(InFile(path), "expected a stemcut.fit/1 object, got " + JsonKindName(j));
   if (j.value("schema", "") != "stemcut.fit/1") {
     throw InputError({path, 0, 0, "schema"},
                      "expected a stemcut.fit/1 file (from stemcut fit --format json)");
@@ -161,7 +165,8 @@ TuneResult Tune(const TuneOptions& options) {
 
   // Cut-time model on the cut trials given.
   ReadReport report;
-  const TrialSet cut_set = options.cut_trials ? *options.cut_trials : ReadTrialTables(options.cut_tables, &report);
+  const TrialSet cut_set =
+      options.cut_trials ? *options.cut_trials : ReadTrialTables(options.cut_tables, &report);
   for (const auto& w : report.warnings) r.warnings.push_back(w);
   const std::vector<CutPoint> points = CollectCutPoints(cut_set);
   r.cut = FitCutTime(points, [&](double d) { return curve.Evaluate(d); });
@@ -196,8 +201,9 @@ TuneResult Tune(const TuneOptions& options) {
   auto set = [&](const char* name, double value, const std::string& from) {
     const params::Result result = params::SetField(&p, *params::FindField(name), value);
     if (!result.ok()) {
-      throw InputError(InFile(from), fmt::format("the tuned {} = {} is refused by the controller's schema: {}", name,
-                                                  value, paramio::DescribeProblem(result, nullptr)));
+      throw InputError(InFile(from),
+                       fmt::format("the tuned {} = {} is refused by the controller's schema: {}",
+                                   name, value, paramio::DescribeProblem(result, nullptr)));
     }
   };
   const std::string tuned_from = options.fit_path + " with " + options.optics_path;
@@ -233,8 +239,9 @@ TuneResult Tune(const TuneOptions& options) {
 
   const params::Result valid = params::Validate(p);
   if (!valid.ok()) {
-    throw InputError(InFile(options.harvester_path), "the tuned set breaks a rule of the controller's schema: " +
-                                                         paramio::DescribeProblem(valid, &p));
+    throw InputError(InFile(options.harvester_path),
+                     "the tuned set breaks a rule of the controller's schema: " +
+                         paramio::DescribeProblem(valid, &p));
   }
   return r;
 }
@@ -337,7 +344,8 @@ params::ParamSet ParamsFromTuneJson(const std::string& path) {
   const nlohmann::json j = ReadJson(path);
   return WithJsonErrors(path, [&] {
     if (!j.is_object() || j.value("schema", "") != "stemcut.tune/1" || !j.contains("params")) {
-      throw InputError({path, 0, 0, "schema"}, "expected a stemcut.tune/1 file (from stemcut tune)");
+      throw InputError({path, 0, 0, "schema"},
+                       "expected a stemcut.tune/1 file (from stemcut tune)");
     }
     return paramio::ParamsFromJson(j["params"].dump(), path);
   });

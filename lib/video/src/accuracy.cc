@@ -1,20 +1,24 @@
 #include "stemcut/video/accuracy.h"
-#include "stemcut/video/sequence.h"
 
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
 
 #include "stemcut/core/error.h"
+#include "stemcut/video/sequence.h"
 
 namespace stemcut::video {
 
 std::optional<double> VideoTruth::at(EventKind k) const {
   switch (k) {
-    case EventKind::kLaserOn: return laser_on_s;
-    case EventKind::kPierce: return pierce_s;
-    case EventKind::kDetach: return detach_s;
-    case EventKind::kLaserOff: return laser_off_s;
+    case EventKind::kLaserOn:
+      return laser_on_s;
+    case EventKind::kPierce:
+      return pierce_s;
+    case EventKind::kDetach:
+      return detach_s;
+    case EventKind::kLaserOff:
+      return laser_off_s;
   }
   return std::nullopt;
 }
@@ -74,14 +78,16 @@ bool AccuracyReport::Passes() const {
 
 OutputTable AccuracyReport::ToTable() const {
   OutputTable t;
-  t.columns = {"event", "videos_with_event", "detected", "within_1_unit", "share_within_1_unit",
-               "beyond_2_units", "worst_error_units", "worst_video", "false_positives"};
+  t.columns = {
+      "event",          "videos_with_event", "detected",    "within_1_unit",  "share_within_1_unit",
+      "beyond_2_units", "worst_error_units", "worst_video", "false_positives"};
   for (const EventAccuracy& e : events) {
-    t.AddRow({std::string(ToString(e.kind)), static_cast<long long>(e.truths),
-              static_cast<long long>(e.detected), static_cast<long long>(e.within_one),
-              e.truths ? Cell(static_cast<double>(e.within_one) / e.truths) : Cell(std::monostate{}),
-              static_cast<long long>(e.beyond_two), e.worst_units, e.worst_video,
-              static_cast<long long>(e.false_positives)});
+    t.AddRow(
+        {std::string(ToString(e.kind)), static_cast<long long>(e.truths),
+         static_cast<long long>(e.detected), static_cast<long long>(e.within_one),
+         e.truths ? Cell(static_cast<double>(e.within_one) / e.truths) : Cell(std::monostate{}),
+         static_cast<long long>(e.beyond_two), e.worst_units, e.worst_video,
+         static_cast<long long>(e.false_positives)});
   }
   return t;
 }

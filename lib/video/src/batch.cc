@@ -1,11 +1,11 @@
-#include "stemcut/core/json_input.h"
 #include "stemcut/video/batch.h"
+
+#include <fmt/format.h>
 
 #include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <filesystem>
-#include <fmt/format.h>
 #include <map>
 #include <mutex>
 #include <opencv2/core/utility.hpp>
@@ -13,6 +13,7 @@
 
 #include "stemcut/core/atomic_file.h"
 #include "stemcut/core/error.h"
+#include "stemcut/core/json_input.h"
 #include "stemcut/core/sha256.h"
 #include "stemcut/core/vocabulary.h"
 #include "stemcut/video/review.h"
@@ -50,12 +51,16 @@ bool BatchOptions::Validate(std::string* error) const {
     return false;
   }
   if (split_trials && !corrections.empty()) {
-    *error = "corrections cannot be applied to recordings split into trials (a correction names a video, not one "
-             "of its trials)";
+    *error =
+        "corrections cannot be applied to recordings split into trials (a correction names a "
+        "video, not one "
+        "of its trials)";
     return false;
   }
   if (split_trials && !review_dir.empty()) {
-    *error = "the review page does not take recordings split into trials yet; time them without --review";
+    *error =
+        "the review page does not take recordings split into trials yet; time them without "
+        "--review";
     return false;
   }
   return true;
@@ -96,8 +101,11 @@ nlohmann::json CacheEntry(const VideoTiming& t) {
   j["frame_times_s"] = t.frame_times_s;
   nlohmann::json signals = nlohmann::json::array();
   for (const Signal& s : t.signals) {
-    signals.push_back({{"name", s.name}, {"value", s.value}, {"baseline", s.baseline},
-                       {"threshold", std::isfinite(s.threshold) ? nlohmann::json(s.threshold) : nlohmann::json()}});
+    signals.push_back({{"name", s.name},
+                       {"value", s.value},
+                       {"baseline", s.baseline},
+                       {"threshold", std::isfinite(s.threshold) ? nlohmann::json(s.threshold)
+                                                                : nlohmann::json()}});
   }
   j["signals"] = signals;
   return j;
@@ -114,8 +122,9 @@ VideoTiming FromCacheEntry(const nlohmann::json& j) {
   };
   t.frame_times_s = numbers(j.at("frame_times_s"));
   for (const auto& s : j.at("signals")) {
-    t.signals.push_back({s.at("name").get<std::string>(), numbers(s.at("value")), s.at("baseline").get<double>(),
-                         s.at("threshold").is_null() ? std::nan("") : s.at("threshold").get<double>()});
+    t.signals.push_back(
+        {s.at("name").get<std::string>(), numbers(s.at("value")), s.at("baseline").get<double>(),
+         s.at("threshold").is_null() ? std::nan("") : s.at("threshold").get<double>()});
   }
   return t;
 }
@@ -148,14 +157,17 @@ std::vector<VideoOutcome> TimeOne(const std::string& path, int64_t index, const 
     const TimingOptions timing_options = TimingFor(path, o);
     std::string cache_file;
     if (!o.cache_dir.empty()) {
-      cache_file = (std::filesystem::path(o.cache_dir) / (CacheKey(path, o, timing_options) + ".json")).string();
+      cache_file =
+          (std::filesystem::path(o.cache_dir) / (CacheKey(path, o, timing_options) + ".json"))
+              .string();
       std::error_code ec;
       if (o.review_dir.empty() && std::filesystem::exists(cache_file, ec)) {
         try {
           // A split recording's entry holds its trials; a video's, its timing.
           const nlohmann::json cached = ParseJson(ReadFile(cache_file), cache_file);
           std::vector<VideoOutcome> outcomes;
-          for (const auto& j : o.split_trials ? cached.at("trials") : nlohmann::json::array({cached})) {
+          for (const auto& j :
+               o.split_trials ? cached.at("trials") : nlohmann::json::array({cached})) {
             VideoTiming t = FromCacheEntry(j);
             t.path = path;
             outcomes.push_back(outcome(std::move(t), true));
@@ -167,8 +179,10 @@ std::vector<VideoOutcome> TimeOne(const std::string& path, int64_t index, const 
       }
     }
     std::vector<VideoTiming> timings;
-    if (o.split_trials) timings = TimeRecording(path, timing_options, o.features);
-    else timings.push_back(TimeVideo(path, timing_options, o.features));
+    if (o.split_trials)
+      timings = TimeRecording(path, timing_options, o.features);
+    else
+      timings.push_back(TimeVideo(path, timing_options, o.features));
     if (!o.review_dir.empty()) WriteReview(timings.front(), o.review_dir);
     if (!cache_file.empty()) {
       // The cache only saves time: a cache that cannot be written (read-only,
@@ -199,8 +213,8 @@ std::vector<VideoOutcome> TimeOne(const std::string& path, int64_t index, const 
 
 }  // namespace
 
-std::vector<VideoOutcome> TimeVideos(const std::vector<std::string>& paths, const BatchOptions& options,
-                                     const ProgressFn& progress) {
+std::vector<VideoOutcome> TimeVideos(const std::vector<std::string>& paths,
+                                     const BatchOptions& options, const ProgressFn& progress) {
   std::string error;
   if (!options.Validate(&error)) throw InputError(error);
   std::vector<int64_t> selected;
@@ -227,7 +241,8 @@ std::vector<VideoOutcome> TimeVideos(const std::vector<std::string>& paths, cons
       }
     }
   };
-  const int threads = std::min<int>(options.jobs, static_cast<int>(std::max<size_t>(1, selected.size())));
+  const int threads =
+      std::min<int>(options.jobs, static_cast<int>(std::max<size_t>(1, selected.size())));
   std::vector<std::thread> pool;
   for (int t = 1; t < threads; ++t) pool.emplace_back(worker);
   worker();
@@ -242,36 +257,42 @@ std::vector<VideoOutcome> TimeVideos(const std::vector<std::string>& paths, cons
 nlohmann::json BatchJson(const std::vector<VideoOutcome>& outcomes, const BatchOptions& options) {
   nlohmann::json videos = nlohmann::json::array();
   for (const VideoOutcome& o : outcomes) {
-    nlohmann::json v = o.timing ? ToJson(*o.timing) : nlohmann::json{{"path", o.path}, {"error", o.error}};
+    nlohmann::json v =
+        o.timing ? ToJson(*o.timing) : nlohmann::json{{"path", o.path}, {"error", o.error}};
     v["input_index"] = o.input_index;
     videos.push_back(std::move(v));
   }
   return {{"schema", "stemcut.time/1"},
           {"settings", SettingsJson(options, options.timing)},
-          {"shard", options.shard ? nlohmann::json(options.shard->ToString()) : nlohmann::json(nullptr)},
+          {"shard",
+           options.shard ? nlohmann::json(options.shard->ToString()) : nlohmann::json(nullptr)},
           {"videos", videos}};
 }
 
-nlohmann::json MergeBatchJson(const std::vector<nlohmann::json>& documents, const std::vector<std::string>& names) {
+nlohmann::json MergeBatchJson(const std::vector<nlohmann::json>& documents,
+                              const std::vector<std::string>& names) {
   if (documents.empty()) throw InputError("nothing to merge");
   nlohmann::json settings;
   std::map<std::pair<int64_t, int>, nlohmann::json> by_index;  // by input index and trial (0: none)
   for (size_t d = 0; d < documents.size(); ++d) {
     const auto& doc = documents[d];
     const SourceLocation where = InFile(names[d]);
-    if (!doc.is_object() || doc.value("schema", "") != "stemcut.time/1" || !doc.contains("videos")) {
+    if (!doc.is_object() || doc.value("schema", "") != "stemcut.time/1" ||
+        !doc.contains("videos")) {
       throw InputError(where, "not a stemcut time document (schema stemcut.time/1)");
     }
-    if (d == 0) settings = doc.at("settings");
+    if (d == 0)
+      settings = doc.at("settings");
     else if (doc.at("settings") != settings) {
-      throw InputError(where, "its settings differ from " + names[0] + "'s; shards must share one setup");
+      throw InputError(where,
+                       "its settings differ from " + names[0] + "'s; shards must share one setup");
     }
     for (const auto& v : doc.at("videos")) {
       const int64_t index = v.at("input_index").get<int64_t>();
       const int trial = v.contains("trial") ? v.at("trial").at("index").get<int>() : 0;
       if (by_index.count({index, trial})) {
-        throw InputError(where, fmt::format("video #{} ({}{}) is already in another document", index,
-                                            v.at("path").get<std::string>(),
+        throw InputError(where, fmt::format("video #{} ({}{}) is already in another document",
+                                            index, v.at("path").get<std::string>(),
                                             trial ? fmt::format(", trial {}", trial) : ""));
       }
       by_index[{index, trial}] = v;
@@ -279,10 +300,12 @@ nlohmann::json MergeBatchJson(const std::vector<nlohmann::json>& documents, cons
   }
   nlohmann::json videos = nlohmann::json::array();
   for (auto& [index, v] : by_index) videos.push_back(std::move(v));
-  return {{"schema", "stemcut.time/1"}, {"settings", settings}, {"shard", nullptr}, {"videos", videos}};
+  return {
+      {"schema", "stemcut.time/1"}, {"settings", settings}, {"shard", nullptr}, {"videos", videos}};
 }
 
-std::vector<VideoOutcome> OutcomesFromJson(const nlohmann::json& document, const std::string& name) {
+std::vector<VideoOutcome> OutcomesFromJson(const nlohmann::json& document,
+                                           const std::string& name) {
   const SourceLocation where = InFile(name);
   if (!document.is_object() || document.value("schema", "") != "stemcut.time/1") {
     throw InputError(where, "not a stemcut time document (schema stemcut.time/1)");
@@ -293,8 +316,10 @@ std::vector<VideoOutcome> OutcomesFromJson(const nlohmann::json& document, const
       VideoOutcome o;
       o.path = v.at("path").get<std::string>();
       o.input_index = v.at("input_index").get<int64_t>();
-      if (v.contains("error")) o.error = v.at("error").get<std::string>();
-      else o.timing = VideoTimingFromJson(v);
+      if (v.contains("error"))
+        o.error = v.at("error").get<std::string>();
+      else
+        o.timing = VideoTimingFromJson(v);
       out.push_back(std::move(o));
     }
   } catch (const nlohmann::json::exception& e) {
@@ -305,19 +330,34 @@ std::vector<VideoOutcome> OutcomesFromJson(const nlohmann::json& document, const
 
 OutputTable BatchTable(const std::vector<VideoOutcome>& outcomes) {
   OutputTable t;
-  t.columns = {std::string(col::kVideo), "frames", "fps_nominal", "vfr", "max_frame_gap_s",
-               "laser_on_s", "laser_on_frame", "pierce_s", "pierce_frame", "detach_s", "detach_frame",
-               "detach_release_s", "laser_off_s", "laser_off_frame", std::string(col::kPierceTime),
-               std::string(col::kCutTime), "notes"};
+  t.columns = {std::string(col::kVideo),
+               "frames",
+               "fps_nominal",
+               "vfr",
+               "max_frame_gap_s",
+               "laser_on_s",
+               "laser_on_frame",
+               "pierce_s",
+               "pierce_frame",
+               "detach_s",
+               "detach_frame",
+               "detach_release_s",
+               "laser_off_s",
+               "laser_off_frame",
+               std::string(col::kPierceTime),
+               std::string(col::kCutTime),
+               "notes"};
   // Split recordings: which trial of the recording each row is.
-  const bool trials = std::any_of(outcomes.begin(), outcomes.end(),
-                                  [](const VideoOutcome& o) { return o.timing && o.timing->trial; });
+  const bool trials = std::any_of(outcomes.begin(), outcomes.end(), [](const VideoOutcome& o) {
+    return o.timing && o.timing->trial;
+  });
   if (trials) t.columns.insert(t.columns.begin() + 1, "trial");
   for (const VideoOutcome& o : outcomes) {
     std::vector<Cell> row{o.path};
     if (trials) {
-      row.push_back(o.timing && o.timing->trial ? Cell(static_cast<long long>(o.timing->trial->index))
-                                                : Cell(std::monostate{}));
+      row.push_back(o.timing && o.timing->trial
+                        ? Cell(static_cast<long long>(o.timing->trial->index))
+                        : Cell(std::monostate{}));
     }
     if (!o.timing) {
       row.resize(t.columns.size());
@@ -334,8 +374,8 @@ OutputTable BatchTable(const std::vector<VideoOutcome>& outcomes) {
     for (EventKind k : kEventKinds) {
       const EventResult& r = v.at(k);
       if (r.correction) {
-        notes += (notes.empty() ? "" : "; ") + std::string(ToString(k)) + " set by hand (" + r.correction->who +
-                 "): " + r.correction->why;
+        notes += (notes.empty() ? "" : "; ") + std::string(ToString(k)) + " set by hand (" +
+                 r.correction->who + "): " + r.correction->why;
       }
       if (r.event) {
         row.push_back(r.event->time_s);
@@ -345,7 +385,8 @@ OutputTable BatchTable(const std::vector<VideoOutcome>& outcomes) {
         row.push_back(std::monostate{});
         row.push_back(std::monostate{});
         if (k == EventKind::kDetach) row.push_back(std::monostate{});
-        if (!r.correction) notes += (notes.empty() ? "" : "; ") + std::string(ToString(k)) + ": " + r.reason;
+        if (!r.correction)
+          notes += (notes.empty() ? "" : "; ") + std::string(ToString(k)) + ": " + r.reason;
       }
     }
     row.push_back(OptionalCell(v.pierce_time_s));

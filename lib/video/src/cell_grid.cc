@@ -1,10 +1,9 @@
 // The detector's times, gain and baseline, and the cell grid's helpers.
-#include "detector.h"
-
 #include <algorithm>
 #include <cmath>
 #include <deque>
 
+#include "detector.h"
 #include "stemcut/core/number.h"
 
 namespace stemcut::video::detail {
@@ -18,7 +17,6 @@ std::vector<double> Slice(const std::vector<double>& v, int64_t from, int64_t to
   }
   return out;
 }
-
 
 CellRect ToCells(const Roi& roi, const VideoFeatures& f) {
   CellRect r;
@@ -81,8 +79,8 @@ void Detector::ComputeTimes(VideoTiming* out) {
   if (!stamped.empty()) {
     const double usual = Median(stamped);
     const double tolerance = std::max(0.05 * usual, 1.5 * f_.info.timestamp_tick_s);
-    const bool uneven =
-        std::any_of(stamped.begin(), stamped.end(), [&](double d) { return std::abs(d - usual) > tolerance; });
+    const bool uneven = std::any_of(stamped.begin(), stamped.end(),
+                                    [&](double d) { return std::abs(d - usual) > tolerance; });
     if (uneven && usual > 0.0) out->info.fps_nominal = std::round(1000.0 / usual) / 1000.0;
   }
   out->time_scale = o_.TimeScale(out->info.fps_nominal);
@@ -90,18 +88,22 @@ void Detector::ComputeTimes(VideoTiming* out) {
   for (int64_t i = 0; i < n_; ++i) t_[i] = f_.pts_s[i] * out->time_scale;
   std::vector<double> intervals;
   for (int64_t i = 1; i < n_; ++i) intervals.push_back(t_[i] - t_[i - 1]);
-  interval_ = intervals.empty() ? (out->info.fps_nominal > 0 ? out->time_scale / out->info.fps_nominal : 1.0)
-                                : Median(intervals);
+  interval_ = intervals.empty()
+                  ? (out->info.fps_nominal > 0 ? out->time_scale / out->info.fps_nominal : 1.0)
+                  : Median(intervals);
   if (!(interval_ > 0.0)) interval_ = 1e-3;
   out->median_frame_interval_s = interval_;
-  const double rounding = std::max(0.05 * interval_, 1.5 * f_.info.timestamp_tick_s * out->time_scale);
+  const double rounding =
+      std::max(0.05 * interval_, 1.5 * f_.info.timestamp_tick_s * out->time_scale);
   for (int64_t i = 1; i < n_; ++i) {
     const double d = t_[i] - t_[i - 1];
     out->max_frame_gap_s = std::max(out->max_frame_gap_s, d);
-    if (f_.pts_known[i] && f_.pts_known[i - 1] && std::abs(d - interval_) > rounding) out->vfr = true;
+    if (f_.pts_known[i] && f_.pts_known[i - 1] && std::abs(d - interval_) > rounding)
+      out->vfr = true;
   }
   for (uint8_t k : f_.pts_known) out->pts_unknown_frames += k ? 0 : 1;
-  k_ = std::clamp<int64_t>(std::llround(o_.baseline_s / interval_), 5, std::max<int64_t>(5, n_ / 4));
+  k_ =
+      std::clamp<int64_t>(std::llround(o_.baseline_s / interval_), 5, std::max<int64_t>(5, n_ / 4));
   k_ = std::min(k_, n_);
 }
 

@@ -39,7 +39,8 @@ std::vector<DataFlag> CheckTimings(const std::vector<const VideoTiming*>& timing
     for (EventKind k : kEventKinds) {
       const auto& e = t->at(k).event;
       const auto& median = median_score[static_cast<int>(k)];
-      if (!e || t->at(k).correction || !median || !(*median > 0.0) || e->score >= weak * *median) continue;
+      if (!e || t->at(k).correction || !median || !(*median > 0.0) || e->score >= weak * *median)
+        continue;
       weak_events += fmt::format("{}{} at {:.4g} s scores {:.3g}, {:.2g} of the median {:.3g}",
                                  weak_events.empty() ? "" : "; ", ToString(k), e->time_s, e->score,
                                  e->score / *median, *median);
@@ -55,21 +56,26 @@ std::vector<DataFlag> CheckTimings(const std::vector<const VideoTiming*>& timing
       flags.push_back({DataCheck::kEventOrder, t->path, what});
     };
     if (on && pierce && *pierce <= *on) {
-      order(fmt::format("pierce at {:.4g} s is not after laser_on at {:.4g} s", *pierce, *on).c_str());
+      order(fmt::format("pierce at {:.4g} s is not after laser_on at {:.4g} s", *pierce, *on)
+                .c_str());
     }
     if (on && detach && *detach <= *on) {
-      order(fmt::format("detach at {:.4g} s is not after laser_on at {:.4g} s", *detach, *on).c_str());
+      order(fmt::format("detach at {:.4g} s is not after laser_on at {:.4g} s", *detach, *on)
+                .c_str());
     }
     if (pierce && detach && *detach < *pierce) {
-      order(fmt::format("detach at {:.4g} s comes before pierce at {:.4g} s", *detach, *pierce).c_str());
+      order(fmt::format("detach at {:.4g} s comes before pierce at {:.4g} s", *detach, *pierce)
+                .c_str());
     }
     const double lit = InfoOf(DataCheck::kExitLitAtLaserOn).threshold;
-    if (t->exit_rise_at_laser_on && *t->exit_rise_at_laser_on >= lit && !t->at(EventKind::kPierce).correction) {
-      flags.push_back({DataCheck::kExitLitAtLaserOn, t->path,
-                       fmt::format("the exit region{} rose by {:.2g} of the pierce's step within 50 ms of "
-                                   "laser_on",
-                                   t->roi_given[static_cast<int>(RoiKind::kExit)] ? " (given)" : " (automatic)",
-                                   *t->exit_rise_at_laser_on)});
+    if (t->exit_rise_at_laser_on && *t->exit_rise_at_laser_on >= lit &&
+        !t->at(EventKind::kPierce).correction) {
+      flags.push_back(
+          {DataCheck::kExitLitAtLaserOn, t->path,
+           fmt::format("the exit region{} rose by {:.2g} of the pierce's step within 50 ms of "
+                       "laser_on",
+                       t->roi_given[static_cast<int>(RoiKind::kExit)] ? " (given)" : " (automatic)",
+                       *t->exit_rise_at_laser_on)});
     }
     // Durations in frames: a pierce two frames after laser_on is a time of
     // +-50%, whatever the frame rate.
@@ -81,8 +87,9 @@ std::vector<DataFlag> CheckTimings(const std::vector<const VideoTiming*>& timing
       if (!on_event || !e || e->frame <= on_event->frame) continue;  // event_order's case
       const int64_t frames = e->frame - on_event->frame;
       if (static_cast<double>(frames) >= min_frames) continue;
-      short_events += fmt::format("{}{} {} frame{} after laser_on ({:.4g} s)", short_events.empty() ? "" : "; ",
-                                  ToString(k), frames, frames == 1 ? "" : "s", e->time_s - on_event->time_s);
+      short_events +=
+          fmt::format("{}{} {} frame{} after laser_on ({:.4g} s)", short_events.empty() ? "" : "; ",
+                      ToString(k), frames, frames == 1 ? "" : "s", e->time_s - on_event->time_s);
     }
     if (!short_events.empty()) flags.push_back({DataCheck::kShortDuration, t->path, short_events});
   }

@@ -22,17 +22,20 @@ std::vector<EventCorrection> ReadCorrections(const std::string& path) {
     EventCorrection c;
     c.where = csv.Where(row, video);  // the row, for messages about the whole correction
     c.video = row.fields[video];
-    if (c.video.empty()) throw InputError(csv.Where(row, video), "expected the video the correction is for");
+    if (c.video.empty())
+      throw InputError(csv.Where(row, video), "expected the video the correction is for");
     if (!FromString(row.fields[event], &c.event)) {
-      throw InputError(csv.Where(row, event), "expected an event (laser_on, pierce, detach or laser_off), got '" +
-                                                  row.fields[event] + "'");
+      throw InputError(csv.Where(row, event),
+                       "expected an event (laser_on, pierce, detach or laser_off), got '" +
+                           row.fields[event] + "'");
     }
     const std::string& t = row.fields[time];
     if (t != "none") {
       const NumberParse parsed = ParseNumber(t);
       if (parsed.status != NumberStatus::kOk || parsed.number.value < 0.0) {
-        throw InputError(csv.Where(row, time),
-                         "expected the event's time in seconds (a number ≥ 0) or none, got '" + t + "'");
+        throw InputError(
+            csv.Where(row, time),
+            "expected the event's time in seconds (a number ≥ 0) or none, got '" + t + "'");
       }
       c.time_s = parsed.number.value;
     }
@@ -41,7 +44,8 @@ std::vector<EventCorrection> ReadCorrections(const std::string& path) {
     if (c.who.empty()) throw InputError(csv.Where(row, who), "expected who made the correction");
     if (c.why.empty()) throw InputError(csv.Where(row, why), "expected why the event is corrected");
     if (!seen.insert({c.video, static_cast<int>(c.event)}).second) {
-      throw InputError(c.where, fmt::format("{} of {} is corrected twice", ToString(c.event), c.video));
+      throw InputError(c.where,
+                       fmt::format("{} of {} is corrected twice", ToString(c.event), c.video));
     }
     out.push_back(std::move(c));
   }
@@ -62,16 +66,19 @@ void ApplyCorrections(const std::vector<EventCorrection>& corrections, const std
       r.event.reset();
       r.reason = "removed by hand (" + c.who + "): " + c.why;
     } else {
-      const double interval = timing->median_frame_interval_s > 0.0 ? timing->median_frame_interval_s : 0.0;
+      const double interval =
+          timing->median_frame_interval_s > 0.0 ? timing->median_frame_interval_s : 0.0;
       const double end_s = interval * static_cast<double>(timing->frames);
       if (*c.time_s > end_s) {
-        throw InputError(c.where, fmt::format("{} set to {:g} s, after the end of {} ({:.4g} s)", ToString(c.event),
-                                              *c.time_s, name, end_s));
+        throw InputError(c.where, fmt::format("{} set to {:g} s, after the end of {} ({:.4g} s)",
+                                              ToString(c.event), *c.time_s, name, end_s));
       }
       Event e;
       // The frame that shows it: the first at or after the time, on the
       // median interval (frame times are not kept with a timing).
-      e.frame = interval > 0.0 ? std::min<int64_t>(timing->frames - 1, static_cast<int64_t>(std::ceil(*c.time_s / interval - 1e-9)))
+      e.frame = interval > 0.0 ? std::min<int64_t>(
+                                     timing->frames - 1,
+                                     static_cast<int64_t>(std::ceil(*c.time_s / interval - 1e-9)))
                                : 0;
       e.time_s = e.time_lo_s = e.time_hi_s = *c.time_s;
       e.score = 0.0;

@@ -19,8 +19,8 @@
 
 namespace stemcut::video::detail {
 
-using stats::Median;
 using stats::MadSigma;
+using stats::Median;
 
 // The finite values of v[from, to), bounds clamped.
 std::vector<double> Slice(const std::vector<double>& v, int64_t from, int64_t to);
@@ -33,7 +33,8 @@ struct CellRect {
 CellRect ToCells(const Roi& roi, const VideoFeatures& f);
 Roi ToPixels(const CellRect& r, const VideoFeatures& f, int pad_cells);
 // The 8-connected component of `member` cells that contains `seed`.
-CellRect GrowComponent(const VideoFeatures& f, const std::vector<uint8_t>& member, int seed, int* count);
+CellRect GrowComponent(const VideoFeatures& f, const std::vector<uint8_t>& member, int seed,
+                       int* count);
 
 // The working state of one detection.
 class Detector {

@@ -1,11 +1,11 @@
 // The events: laser_on and laser_off from the glow, pierce from the exit,
 // detach from the fruit with the ballistic release fit; Run calls them in order.
-#include "detector.h"
+#include <fmt/format.h>
 
 #include <algorithm>
 #include <cmath>
-#include <fmt/format.h>
 
+#include "detector.h"
 #include "stemcut/core/error.h"
 #include "stemcut/core/number.h"
 
@@ -53,11 +53,12 @@ void Detector::DetectGlow(VideoTiming* out) {
   const double b = Median(base);
   const double sd = std::max({o_.min_noise_sigma, MadSigma(base), sigma_});
   const double rise = std::max(o_.on_min_rise, o_.threshold_sigmas * sd);
-  on_frame_ = FindStep(s, 1, n_, b, b + rise, b + o_.step_floor_sigmas * sd, 0, o_.step_walkback_fraction);
+  on_frame_ =
+      FindStep(s, 1, n_, b, b + rise, b + o_.step_floor_sigmas * sd, 0, o_.step_walkback_fraction);
   out->signals.push_back(Signal{"spot rise", s, b, b + rise});
   if (on_frame_ < 0) {
-    on.reason = fmt::format("no glow: the spot region never rose {:.0f} luma levels above its baseline",
-                            rise);
+    on.reason = fmt::format(
+        "no glow: the spot region never rose {:.0f} luma levels above its baseline", rise);
     off.reason = "no laser_on";
     return;
   }
@@ -87,8 +88,9 @@ void Detector::DetectGlow(VideoTiming* out) {
 void Detector::DetectPierce(VideoTiming* out) {
   EventResult& pierce = out->events[static_cast<int>(EventKind::kPierce)];
   if (!exit_ || exit_->empty()) {
-    pierce.reason = on_frame_ < 0 ? "no laser_on"
-                                  : "no light emerged beside the glow on the beam line (no exit region)";
+    pierce.reason = on_frame_ < 0
+                        ? "no laser_on"
+                        : "no light emerged beside the glow on the beam line (no exit region)";
     return;
   }
   const std::vector<double> e = MaxRise(*exit_);
@@ -109,15 +111,17 @@ void Detector::DetectPierce(VideoTiming* out) {
   // spill, and would let the rest of it pass for a pierce.
   const double b0 = b;
   const int64_t spill_end = std::min(end, on_frame_ + Frames(o_.glow_spill_s, 2));
-  const int64_t spill_begin = on_frame_partial_ ? std::min(on_frame_ + 1, std::max(on_frame_, spill_end - 1)) : on_frame_;
+  const int64_t spill_begin =
+      on_frame_partial_ ? std::min(on_frame_ + 1, std::max(on_frame_, spill_end - 1)) : on_frame_;
   const auto after_on = Slice(e, spill_begin, spill_end);
   if (!after_on.empty()) b = std::max(b, *std::min_element(after_on.begin(), after_on.end()));
-  const int64_t t = FindStep(e, on_frame_ + 1, end, b, b + rise, b + o_.step_floor_sigmas * sd, on_frame_,
-                            o_.step_walkback_fraction);
+  const int64_t t = FindStep(e, on_frame_ + 1, end, b, b + rise, b + o_.step_floor_sigmas * sd,
+                             on_frame_, o_.step_walkback_fraction);
   out->signals.push_back(Signal{"exit rise", e, b, b + rise});
   if (t < 0) {
     pierce.reason = fmt::format(
-        "no light emerged in the exit region between laser_on and {} (needs a rise of {:.0f} luma levels)",
+        "no light emerged in the exit region between laser_on and {} (needs a rise of {:.0f} luma "
+        "levels)",
         off_frame_ >= 0 ? "laser_off" : "the end", rise);
     return;
   }
@@ -184,7 +188,9 @@ void Detector::DetectDetach(VideoTiming* out) {
     detach.reason = "no laser_on";
     return;
   }
-  auto gone = [&](int64_t t) { return std::isnan(top[t]) && total[t] < o_.gone_mass_fraction * mass0; };
+  auto gone = [&](int64_t t) {
+    return std::isnan(top[t]) && total[t] < o_.gone_mass_fraction * mass0;
+  };
   auto moving = [&](int64_t t) { return gone(t) || drop[t] >= threshold; };
   // Still falling in the next frame: lower still, gone, or its edge lost (a
   // fast fall under a long exposure smears the fruit over many rows, none
@@ -212,9 +218,11 @@ void Detector::DetectDetach(VideoTiming* out) {
   // and join the fit (at a low frame rate they may be the only other point).
   std::vector<double> ts, roots;
   int64_t first = frame;
-  const auto lower_than = [&](int64_t a, int64_t b) { return std::isnan(drop[b]) || drop[a] < drop[b]; };
-  while (first - 1 > on_frame_ && !std::isnan(drop[first - 1]) && drop[first - 1] >= o_.fall_noise_sigmas * sd &&
-         lower_than(first - 1, first)) {
+  const auto lower_than = [&](int64_t a, int64_t b) {
+    return std::isnan(drop[b]) || drop[a] < drop[b];
+  };
+  while (first - 1 > on_frame_ && !std::isnan(drop[first - 1]) &&
+         drop[first - 1] >= o_.fall_noise_sigmas * sd && lower_than(first - 1, first)) {
     --first;
   }
   for (int64_t t = first; t < frame; ++t) {
@@ -249,7 +257,8 @@ void Detector::DetectDetach(VideoTiming* out) {
       // it cannot have let go more than sqrt(threshold / 2) / slope before.
       int64_t at_rest = first - 1;
       while (at_rest > 0 && !(drop[at_rest] < 0.5 * threshold)) --at_rest;
-      const double earliest = (at_rest >= 0 ? t_[at_rest] : t_[0]) - std::sqrt(0.5 * threshold) / slope - 0.5 * interval_;
+      const double earliest = (at_rest >= 0 ? t_[at_rest] : t_[0]) -
+                              std::sqrt(0.5 * threshold) / slope - 0.5 * interval_;
       if (t0 >= earliest && t0 <= e.time_s) {
         e.refined_time_s = t0;
         e.refined_method = "ballistic_fit";
@@ -277,8 +286,8 @@ VideoTiming Detector::Run() {
     const auto& r = o_.region(k);
     if (r && (r->x + r->width > frame.width || r->y + r->height > frame.height)) {
       throw InputError(InFile(f_.info.path),
-                       fmt::format("ROI {}={} lies outside the {}x{} frame", ToString(k), r->ToString(),
-                                   frame.width, frame.height));
+                       fmt::format("ROI {}={} lies outside the {}x{} frame", ToString(k),
+                                   r->ToString(), frame.width, frame.height));
     }
   }
   ComputeGainAndBaseline();
@@ -288,11 +297,12 @@ VideoTiming Detector::Run() {
   DetectDetach(&out);
   UpdateDurations(&out);
   if (out.decode_errors > 0) {
-    out.warnings.push_back(fmt::format("{} damaged packets or frames were skipped", out.decode_errors));
+    out.warnings.push_back(
+        fmt::format("{} damaged packets or frames were skipped", out.decode_errors));
   }
   if (out.pts_unknown_frames > 0) {
-    out.warnings.push_back(fmt::format("{} frames had no usable timestamp; their times are interpolated",
-                                       out.pts_unknown_frames));
+    out.warnings.push_back(fmt::format(
+        "{} frames had no usable timestamp; their times are interpolated", out.pts_unknown_frames));
   }
   if (n_ < 2 * k_) out.warnings.push_back("the video is too short for a reliable baseline");
   return out;

@@ -1,5 +1,4 @@
 #include "stemcut/video/features.h"
-#include "stemcut/video/sequence.h"
 
 #include <fmt/format.h>
 
@@ -11,6 +10,7 @@
 
 #include "stemcut/core/error.h"
 #include "stemcut/core/number.h"
+#include "stemcut/video/sequence.h"
 
 namespace stemcut::video {
 
@@ -79,7 +79,8 @@ void FillUnknownTimestamps(const std::string& path, std::vector<double>* pts_s,
   }
   std::vector<double> intervals;
   for (size_t k = 1; k < known.size(); ++k) {
-    intervals.push_back((t[known[k]] - t[known[k - 1]]) / static_cast<double>(known[k] - known[k - 1]));
+    intervals.push_back((t[known[k]] - t[known[k - 1]]) /
+                        static_cast<double>(known[k] - known[k - 1]));
   }
   double median_interval = 0.0;
   if (!intervals.empty()) {
@@ -181,7 +182,8 @@ uint64_t DeclaredBytes(const std::string& path, uint64_t file_size) {
       in.seekg(static_cast<std::streamoff>(at));
       in.read(reinterpret_cast<char*>(box), sizeof box);
       if (in.gcount() < 8) return at + 8;  // a box header cut short
-      uint64_t size = uint64_t{box[0]} << 24 | uint64_t{box[1]} << 16 | uint64_t{box[2]} << 8 | box[3];
+      uint64_t size =
+          uint64_t{box[0]} << 24 | uint64_t{box[1]} << 16 | uint64_t{box[2]} << 8 | box[3];
       if (size == 1) {  // a 64-bit size follows the type
         if (in.gcount() < 16) return at + 16;
         size = 0;
@@ -197,11 +199,14 @@ uint64_t DeclaredBytes(const std::string& path, uint64_t file_size) {
     }
     return file_size;
   }
-  if (end - head >= 12 && std::memcmp(head, "RIFF", 4) == 0 && std::memcmp(head + 8, "AVI ", 4) == 0) {
-    const uint64_t size = uint64_t{head[4]} | uint64_t{head[5]} << 8 | uint64_t{head[6]} << 16 | uint64_t{head[7]} << 24;
+  if (end - head >= 12 && std::memcmp(head, "RIFF", 4) == 0 &&
+      std::memcmp(head + 8, "AVI ", 4) == 0) {
+    const uint64_t size = uint64_t{head[4]} | uint64_t{head[5]} << 8 | uint64_t{head[6]} << 16 |
+                          uint64_t{head[7]} << 24;
     return size == 0 ? 0 : size + 8;
   }
-  static constexpr unsigned char kEbml[4] = {0x1A, 0x45, 0xDF, 0xA3}, kSegment[4] = {0x18, 0x53, 0x80, 0x67};
+  static constexpr unsigned char kEbml[4] = {0x1A, 0x45, 0xDF, 0xA3},
+                                 kSegment[4] = {0x18, 0x53, 0x80, 0x67};
   if (end - head < 4 || std::memcmp(head, kEbml, 4) != 0) return 0;
   uint64_t header_size = 0, segment_size = 0;
   bool unknown = false;
@@ -224,9 +229,10 @@ void CheckDeclaredBytes(const std::string& path) {
   if (ec) return;
   const uint64_t declared = DeclaredBytes(path, size);
   if (declared == 0 || size >= declared) return;
-  throw InputError(InFile(path), fmt::format("the file has {} bytes but its header declares {}: truncated, or "
-                                             "still being written",
-                                             size, declared));
+  throw InputError(InFile(path),
+                   fmt::format("the file has {} bytes but its header declares {}: truncated, or "
+                               "still being written",
+                               size, declared));
 }
 
 }  // namespace
@@ -248,23 +254,30 @@ FeatureStream::FeatureStream(const std::string& path, const FeatureOptions& opti
   if (!IsImageSequencePath(path)) CheckDeclaredBytes(path);
   VideoFeatures& f = impl_->layout;
   f.info = impl_->reader.info();
-  const int across = static_cast<int>(std::lround(f.info.width / double(options.target_cells_across)));
+  const int across =
+      static_cast<int>(std::lround(f.info.width / double(options.target_cells_across)));
   f.cell_px = std::max(2, across + (across % 2));
   f.cols = f.info.width / f.cell_px;
   f.rows = f.info.height / f.cell_px;
   if (f.cols < 1 || f.rows < 1) {
     throw InputError(InFile(path), "frame too small (" + std::to_string(f.info.width) + "x" +
-                                               std::to_string(f.info.height) + ")");
+                                       std::to_string(f.info.height) + ")");
   }
 }
 
 FeatureStream::~FeatureStream() = default;
 
-const VideoFeatures& FeatureStream::layout() const { return impl_->layout; }
+const VideoFeatures& FeatureStream::layout() const {
+  return impl_->layout;
+}
 
-int64_t FeatureStream::frames_read() const { return impl_->frames; }
+int64_t FeatureStream::frames_read() const {
+  return impl_->frames;
+}
 
-int64_t FeatureStream::decode_errors() const { return impl_->reader.decode_errors(); }
+int64_t FeatureStream::decode_errors() const {
+  return impl_->reader.decode_errors();
+}
 
 bool FeatureStream::AppendNext(VideoFeatures* f) {
   FrameView frame;
@@ -273,17 +286,22 @@ bool FeatureStream::AppendNext(VideoFeatures* f) {
     return false;
   }
   if (frame.width != f->info.width || frame.height != f->info.height) {
-    throw InputError(InFile(impl_->path), "frame size changes mid-stream at frame " + std::to_string(frame.index));
+    throw InputError(InFile(impl_->path),
+                     "frame size changes mid-stream at frame " + std::to_string(frame.index));
   }
   const size_t cells = f->cells();
   const size_t at = f->luma.size();
   f->luma.resize(at + cells);
   f->cb.resize(at + cells);
   f->cr.resize(at + cells);
-  const int chroma_w = f->cell_px >> frame.chroma_shift_x, chroma_h = f->cell_px >> frame.chroma_shift_y;
-  CellMeans(frame.y, frame.y_stride, f->cell_px, f->cell_px, f->cols, f->rows, &impl_->scratch, &f->luma[at]);
-  CellMeans(frame.u, frame.uv_stride, chroma_w, chroma_h, f->cols, f->rows, &impl_->scratch, &f->cb[at]);
-  CellMeans(frame.v, frame.uv_stride, chroma_w, chroma_h, f->cols, f->rows, &impl_->scratch, &f->cr[at]);
+  const int chroma_w = f->cell_px >> frame.chroma_shift_x,
+            chroma_h = f->cell_px >> frame.chroma_shift_y;
+  CellMeans(frame.y, frame.y_stride, f->cell_px, f->cell_px, f->cols, f->rows, &impl_->scratch,
+            &f->luma[at]);
+  CellMeans(frame.u, frame.uv_stride, chroma_w, chroma_h, f->cols, f->rows, &impl_->scratch,
+            &f->cb[at]);
+  CellMeans(frame.v, frame.uv_stride, chroma_w, chroma_h, f->cols, f->rows, &impl_->scratch,
+            &f->cr[at]);
   f->pts_s.push_back(frame.pts_s);
   f->pts_known.push_back(frame.pts_known ? 1 : 0);
   ++f->frames;
@@ -294,8 +312,8 @@ bool FeatureStream::AppendNext(VideoFeatures* f) {
 
 void CheckHasFrames(const std::string& path, int64_t frames, int64_t decode_errors) {
   if (frames > 0) return;
-  throw InputError(InFile(path),
-                   "the video has no decodable frames" + std::string(decode_errors ? " (damaged or truncated)" : ""));
+  throw InputError(InFile(path), "the video has no decodable frames" +
+                                     std::string(decode_errors ? " (damaged or truncated)" : ""));
 }
 
 void DropFrontFrames(VideoFeatures* f, int64_t n) {
@@ -311,16 +329,19 @@ void DropFrontFrames(VideoFeatures* f, int64_t n) {
   f->first_frame += n;
 }
 
-void CheckStreamComplete(const std::string& path, const VideoInfo& info, int64_t frames, double last_pts_s) {
+void CheckStreamComplete(const std::string& path, const VideoInfo& info, int64_t frames,
+                         double last_pts_s) {
   // Containers state the length from their own zero (Matroska: the end
   // time) or from the stream's start (MP4): the stream's end, on the
   // container's clock, must reach either.
   const double interval = frames > 1 ? last_pts_s / static_cast<double>(frames - 1) : 0.0;
   const double end_s = std::max(0.0, info.start_time_s) + last_pts_s + interval;
   if (info.declared_duration_s > 0.0 && frames > 1 && end_s < 0.9 * info.declared_duration_s) {
-    throw InputError(InFile(path), fmt::format("the video stream ends at {:.3f} s ({} frames) but the file declares "
-                                               "{:.3f} s: truncated, or still being written",
-                                               end_s, frames, info.declared_duration_s));
+    throw InputError(
+        InFile(path),
+        fmt::format("the video stream ends at {:.3f} s ({} frames) but the file declares "
+                    "{:.3f} s: truncated, or still being written",
+                    end_s, frames, info.declared_duration_s));
   }
 }
 

@@ -8,12 +8,12 @@ extern "C" {
 #include <libswscale/swscale.h>
 }
 
-#include <cmath>
-#include <vector>
-
 #include <fmt/format.h>
+
+#include <cmath>
 #include <filesystem>
 #include <system_error>
+#include <vector>
 
 #include "stemcut/core/error.h"
 #include "stemcut/video/sequence.h"
@@ -125,20 +125,23 @@ VideoReader::VideoReader(const std::string& path, const ReaderOptions& options)
     } else if (options.sequence_fps > 0.0) {
       m.info.time_source = "frame rate";
     } else {
-      throw InputError(where, "an image sequence holds no times: give its capture rate (--frame-rate FPS) or "
-                              "put a timestamps.csv, one time in seconds per frame, beside the frames");
+      throw InputError(
+          where,
+          "an image sequence holds no times: give its capture rate (--frame-rate FPS) or "
+          "put a timestamps.csv, one time in seconds per frame, beside the frames");
     }
     AVDictionary* demuxer_options = nullptr;
     const double rate = m.frame_times_s.empty() ? options.sequence_fps : 1.0;
     av_dict_set(&demuxer_options, "framerate", fmt::format("{:.17g}", rate).c_str(), 0);
     av_dict_set(&demuxer_options, "start_number", std::to_string(sequence.first_number).c_str(), 0);
-    const int rc = avformat_open_input(&m.format, sequence.pattern.c_str(), av_find_input_format("image2"),
-                                       &demuxer_options);
+    const int rc = avformat_open_input(&m.format, sequence.pattern.c_str(),
+                                       av_find_input_format("image2"), &demuxer_options);
     av_dict_free(&demuxer_options);
     if (rc < 0) throw InputError(where, "not a readable image sequence (" + AvError(rc) + ")");
   } else {
     if (!std::filesystem::exists(path, ec)) throw InputError(where, "no such file");
-    if (std::filesystem::file_size(path, ec) == 0) throw InputError(where, "empty file (0 bytes), not a video");
+    if (std::filesystem::file_size(path, ec) == 0)
+      throw InputError(where, "empty file (0 bytes), not a video");
     if (int rc = avformat_open_input(&m.format, path.c_str(), nullptr, nullptr); rc < 0) {
       throw InputError(where, "not a readable video (" + AvError(rc) + ")");
     }
@@ -173,7 +176,8 @@ VideoReader::VideoReader(const std::string& path, const ReaderOptions& options)
 
   m.info.width = m.codec->width;
   m.info.height = m.codec->height;
-  const AVRational rate = stream->avg_frame_rate.num > 0 ? stream->avg_frame_rate : stream->r_frame_rate;
+  const AVRational rate =
+      stream->avg_frame_rate.num > 0 ? stream->avg_frame_rate : stream->r_frame_rate;
   m.info.fps_nominal = rate.den > 0 ? av_q2d(rate) : 0.0;
   m.info.container_frames = stream->nb_frames > 0 ? stream->nb_frames : -1;
   if (stream->duration != AV_NOPTS_VALUE && stream->duration > 0) {
@@ -188,7 +192,8 @@ VideoReader::VideoReader(const std::string& path, const ReaderOptions& options)
     m.info.container_frames = m.sequence_frames;
     if (!m.frame_times_s.empty()) {
       const double span = m.frame_times_s.back();
-      m.info.fps_nominal = span > 0.0 ? static_cast<double>(m.frame_times_s.size() - 1) / span : 0.0;
+      m.info.fps_nominal =
+          span > 0.0 ? static_cast<double>(m.frame_times_s.size() - 1) / span : 0.0;
     }
   }
   m.info.codec = decoder->name;
@@ -200,9 +205,13 @@ VideoReader::VideoReader(const std::string& path, const ReaderOptions& options)
 
 VideoReader::~VideoReader() = default;
 
-const VideoInfo& VideoReader::info() const { return impl_->info; }
+const VideoInfo& VideoReader::info() const {
+  return impl_->info;
+}
 
-int64_t VideoReader::decode_errors() const { return impl_->errors; }
+int64_t VideoReader::decode_errors() const {
+  return impl_->errors;
+}
 
 bool VideoReader::Next(FrameView* out) {
   Impl& m = *impl_;
@@ -211,8 +220,9 @@ bool VideoReader::Next(FrameView* out) {
   if (!m.Receive()) {
     m.finished = true;
     if (!m.frame_times_s.empty() && m.next_index != static_cast<int64_t>(m.frame_times_s.size())) {
-      throw InputError(InFile(m.timestamps_file), fmt::format("{} times for {} frames: one time per frame",
-                                                              m.frame_times_s.size(), m.next_index));
+      throw InputError(InFile(m.timestamps_file),
+                       fmt::format("{} times for {} frames: one time per frame",
+                                   m.frame_times_s.size(), m.next_index));
     }
     return false;
   }
@@ -248,8 +258,9 @@ bool VideoReader::Next(FrameView* out) {
   out->pts_known = pts != AV_NOPTS_VALUE && pts > m.last_pts;
   if (!m.frame_times_s.empty()) {
     if (out->index >= static_cast<int64_t>(m.frame_times_s.size())) {
-      throw InputError(InFile(m.timestamps_file),
-                       fmt::format("{} times for a sequence of more frames", m.frame_times_s.size()));
+      throw InputError(
+          InFile(m.timestamps_file),
+          fmt::format("{} times for a sequence of more frames", m.frame_times_s.size()));
     }
     out->pts_known = true;
     out->pts_s = m.frame_times_s[out->index];

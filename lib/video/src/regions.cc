@@ -1,10 +1,10 @@
 // Detector::FindRois: the spot, exit and fruit regions, given or found.
-#include "detector.h"
+#include <fmt/format.h>
 
 #include <algorithm>
 #include <cmath>
-#include <fmt/format.h>
 
+#include "detector.h"
 #include "stemcut/core/number.h"
 
 namespace stemcut::video::detail {
@@ -32,7 +32,8 @@ void Detector::FindRois(VideoTiming* out) {
   } else {
     int64_t first = -1;
     for (int c = 0; c < cells; ++c) {
-      if (onset_[c] >= 0 && peak_[c] >= on_threshold && (first < 0 || onset_[c] < first)) first = onset_[c];
+      if (onset_[c] >= 0 && peak_[c] >= on_threshold && (first < 0 || onset_[c] < first))
+        first = onset_[c];
     }
     if (first >= 0) {
       std::vector<uint8_t> member(cells, 0);
@@ -78,7 +79,8 @@ void Detector::FindRois(VideoTiming* out) {
           if (onset_[c] < 0 || peak_[c] < exit_threshold) continue;
           if (spot_onset >= 0 && onset_[c] <= spot_onset + same) continue;  // lit with the glow
           member[c] = 1;
-          if (seed < 0 || onset_[c] < onset_[seed] || (onset_[c] == onset_[seed] && peak_[c] > peak_[seed])) {
+          if (seed < 0 || onset_[c] < onset_[seed] ||
+              (onset_[c] == onset_[seed] && peak_[c] > peak_[seed])) {
             seed = c;
           }
         }
@@ -88,7 +90,8 @@ void Detector::FindRois(VideoTiming* out) {
     // rim brightens as the glow blooms and smoke rises through it.
     std::vector<uint8_t> strip(cells, 0);
     for (int y = 0; y < f_.rows; ++y) {
-      for (int x = std::max(0, s.c0 - 1); x < std::min(f_.cols, s.c1 + 1); ++x) strip[y * f_.cols + x] = 1;
+      for (int x = std::max(0, s.c0 - 1); x < std::min(f_.cols, s.c1 + 1); ++x)
+        strip[y * f_.cols + x] = 1;
     }
     search(strip, s.r0 - h, s.r1 + h);
     if (seed < 0) {
@@ -152,8 +155,10 @@ void Detector::FindRois(VideoTiming* out) {
     const int k = static_cast<int>(kind);
     const std::optional<Roi>& given = o_.region(kind);
     out->roi_given[k] = given.has_value();
-    if (given) out->rois[k] = *given;
-    else if (*found[k]) out->rois[k] = ToPixels(**found[k], f_, 0);
+    if (given)
+      out->rois[k] = *given;
+    else if (*found[k])
+      out->rois[k] = ToPixels(**found[k], f_, 0);
   }
 }
 

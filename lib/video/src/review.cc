@@ -1,8 +1,9 @@
 #include "stemcut/video/review.h"
 
+#include <fmt/format.h>
+
 #include <cmath>
 #include <filesystem>
-#include <fmt/format.h>
 #include <map>
 #include <opencv2/imgproc.hpp>
 
@@ -16,19 +17,26 @@ namespace {
 
 plot::Color EventColor(EventKind k) {
   switch (k) {
-    case EventKind::kLaserOn: return plot::Color::kVermilion;
-    case EventKind::kPierce: return plot::Color::kGreen;
-    case EventKind::kDetach: return plot::Color::kPurple;
-    case EventKind::kLaserOff: return plot::Color::kOrange;
+    case EventKind::kLaserOn:
+      return plot::Color::kVermilion;
+    case EventKind::kPierce:
+      return plot::Color::kGreen;
+    case EventKind::kDetach:
+      return plot::Color::kPurple;
+    case EventKind::kLaserOff:
+      return plot::Color::kOrange;
   }
   return plot::Color::kBlack;
 }
 
 cv::Scalar RoiColor(RoiKind k) {
   switch (k) {
-    case RoiKind::kSpot: return {0, 94, 213};
-    case RoiKind::kExit: return {115, 158, 0};
-    case RoiKind::kFruit: return {167, 121, 204};
+    case RoiKind::kSpot:
+      return {0, 94, 213};
+    case RoiKind::kExit:
+      return {115, 158, 0};
+    case RoiKind::kFruit:
+      return {167, 121, 204};
   }
   return {0, 0, 0};
 }
@@ -62,10 +70,12 @@ plot::Figure SignalsFigure(const VideoTiming& timing) {
     line.x = timing.frame_times_s;
     line.y = s.value;
     line.color = plot::Color::kBlue;
-    line.style = timing.frames <= 400 ? plot::Series::Style::kLinePoints : plot::Series::Style::kLine;
+    line.style =
+        timing.frames <= 400 ? plot::Series::Style::kLinePoints : plot::Series::Style::kLine;
     line.line_width = 1.2;
     panel.series.push_back(line);
-    panel.markers.push_back({plot::Marker::Axis::kHorizontal, s.baseline, "baseline", plot::Color::kGray, true});
+    panel.markers.push_back(
+        {plot::Marker::Axis::kHorizontal, s.baseline, "baseline", plot::Color::kGray, true});
     if (std::isfinite(s.threshold)) {
       panel.markers.push_back(
           {plot::Marker::Axis::kHorizontal, s.threshold, "threshold", plot::Color::kBlack, true});
@@ -73,7 +83,8 @@ plot::Figure SignalsFigure(const VideoTiming& timing) {
     for (EventKind k : kEventKinds) {
       const auto& e = timing.at(k).event;
       if (!e) continue;
-      panel.markers.push_back({plot::Marker::Axis::kVertical, e->time_s, ToString(k), EventColor(k), true});
+      panel.markers.push_back(
+          {plot::Marker::Axis::kVertical, e->time_s, ToString(k), EventColor(k), true});
       if (e->refined_time_s && k == EventKind::kDetach) {
         panel.markers.push_back(
             {plot::Marker::Axis::kVertical, *e->refined_time_s, "release", EventColor(k), false});
@@ -84,7 +95,8 @@ plot::Figure SignalsFigure(const VideoTiming& timing) {
   return figure;
 }
 
-std::string ContactSheetPng(const VideoTiming& timing, int thumbnail_width_px, const std::string& video_path) {
+std::string ContactSheetPng(const VideoTiming& timing, int thumbnail_width_px,
+                            const std::string& video_path) {
   // Which frames to show, and for which event row.
   std::vector<std::pair<EventKind, int64_t>> rows;
   std::map<int64_t, cv::Mat> wanted;
@@ -104,7 +116,8 @@ std::string ContactSheetPng(const VideoTiming& timing, int thumbnail_width_px, c
   if (!wanted.empty()) {
     // An image sequence timed from its rate was read at fps_nominal.
     ReaderOptions reader_options;
-    if (timing.info.time_source == "frame rate") reader_options.sequence_fps = timing.info.fps_nominal;
+    if (timing.info.time_source == "frame rate")
+      reader_options.sequence_fps = timing.info.fps_nominal;
     VideoReader reader(video_path.empty() ? timing.path : video_path, reader_options);
     FrameView f;
     const int64_t last = wanted.rbegin()->first;
@@ -121,7 +134,8 @@ std::string ContactSheetPng(const VideoTiming& timing, int thumbnail_width_px, c
     }
   }
   const int n_rows = std::max<int>(1, static_cast<int>(rows.size()));
-  cv::Mat sheet(n_rows * (th + label_h) + 4, row_label_w + 5 * (tw + 4), CV_8UC3, cv::Scalar(255, 255, 255));
+  cv::Mat sheet(n_rows * (th + label_h) + 4, row_label_w + 5 * (tw + 4), CV_8UC3,
+                cv::Scalar(255, 255, 255));
   if (rows.empty()) {
     cv::putText(sheet, "no events detected", cv::Point(8, 40), cv::FONT_HERSHEY_SIMPLEX, 0.5,
                 cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
@@ -129,15 +143,17 @@ std::string ContactSheetPng(const VideoTiming& timing, int thumbnail_width_px, c
   for (size_t r = 0; r < rows.size(); ++r) {
     const auto [kind, frame] = rows[r];
     const int y0 = static_cast<int>(r) * (th + label_h) + 2;
-    cv::putText(sheet, ToString(kind), cv::Point(4, y0 + th / 2 + label_h), cv::FONT_HERSHEY_SIMPLEX, 0.45,
-                cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+    cv::putText(sheet, ToString(kind), cv::Point(4, y0 + th / 2 + label_h),
+                cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
     for (int64_t d = -2; d <= 2; ++d) {
       const int64_t index = frame + d;
       const int x0 = row_label_w + static_cast<int>(d + 2) * (tw + 4);
       auto it = wanted.find(index);
       if (it == wanted.end() || it->second.empty()) continue;
       it->second.copyTo(sheet(cv::Rect(x0, y0 + label_h, tw, th)));
-      if (d == 0) cv::rectangle(sheet, cv::Rect(x0 - 2, y0 + label_h - 2, tw + 4, th + 4), cv::Scalar(0, 0, 220), 2);
+      if (d == 0)
+        cv::rectangle(sheet, cv::Rect(x0 - 2, y0 + label_h - 2, tw + 4, th + 4),
+                      cv::Scalar(0, 0, 220), 2);
       const std::string label = fmt::format("#{}  {:.4f} s", index, times[index]);
       cv::putText(sheet, label, cv::Point(x0 + 2, y0 + label_h - 5), cv::FONT_HERSHEY_SIMPLEX, 0.4,
                   cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
@@ -149,7 +165,8 @@ std::string ContactSheetPng(const VideoTiming& timing, int thumbnail_width_px, c
 ReviewFiles WriteReview(const VideoTiming& timing, const std::string& dir) {
   const std::string stem = std::filesystem::path(timing.path).stem().string();
   const std::filesystem::path base = std::filesystem::path(dir) / stem;
-  ReviewFiles files{base.string() + ".signals.svg", base.string() + ".signals.png", base.string() + ".sheet.png"};
+  ReviewFiles files{base.string() + ".signals.svg", base.string() + ".signals.png",
+                    base.string() + ".sheet.png"};
   const plot::Figure figure = SignalsFigure(timing);
   WriteFileAtomic(files.signals_svg, plot::RenderSvg(figure));
   WriteFileAtomic(files.signals_png, plot::RenderPng(figure));

@@ -1,8 +1,9 @@
 #include "stemcut/video/review_page.h"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
-#include <fmt/format.h>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgproc.hpp>
@@ -33,7 +34,9 @@ std::set<int64_t> WantedFrames(const VideoTiming& t, const ReviewPageOptions& o)
   }
   const int64_t n = std::min<int64_t>(o.overview_frames, t.frames);
   for (int64_t i = 0; i < n; ++i) {
-    wanted.insert(n == 1 ? 0 : static_cast<int64_t>(std::llround(double(i) * double(t.frames - 1) / double(n - 1))));
+    wanted.insert(n == 1 ? 0
+                         : static_cast<int64_t>(
+                               std::llround(double(i) * double(t.frames - 1) / double(n - 1))));
   }
   return wanted;
 }
@@ -60,10 +63,12 @@ nlohmann::ordered_json VideoJson(const ReviewVideo& v, const ReviewPageOptions& 
       e["reason"] = r.reason;
     }
     if (r.correction) {
-      e["correction"] = {{"detected_time_s", r.correction->detected_time_s ? nlohmann::ordered_json(*r.correction->detected_time_s)
-                                                                          : nlohmann::ordered_json(nullptr)},
-                         {"who", r.correction->who},
-                         {"why", r.correction->why}};
+      e["correction"] = {
+          {"detected_time_s", r.correction->detected_time_s
+                                  ? nlohmann::ordered_json(*r.correction->detected_time_s)
+                                  : nlohmann::ordered_json(nullptr)},
+          {"who", r.correction->who},
+          {"why", r.correction->why}};
     }
     events[ToString(k)] = e;
   }
@@ -79,21 +84,25 @@ nlohmann::ordered_json VideoJson(const ReviewVideo& v, const ReviewPageOptions& 
     if (t.info.time_source == "frame rate") reader_options.sequence_fps = t.info.fps_nominal;
     VideoReader reader(v.video_file.empty() ? t.path : v.video_file, reader_options);
     const int width = std::min(o.frame_width_px, std::max(1, t.info.width));
-    const int height = std::max(1, static_cast<int>(std::lround(width * double(t.info.height) / std::max(1, t.info.width))));
+    const int height = std::max(1, static_cast<int>(std::lround(width * double(t.info.height) /
+                                                                std::max(1, t.info.width))));
     const bool have_times = t.frame_times_s.size() == static_cast<size_t>(t.frames);
     FrameView f;
     const int64_t last = *wanted.rbegin();
     while (reader.Next(&f) && f.index <= last) {
       if (!wanted.count(f.index)) continue;
       cv::Mat bgr = internal::ToBgr(f), small;
-      if (width == f.width) small = bgr;
-      else cv::resize(bgr, small, cv::Size(width, height), 0, 0, cv::INTER_AREA);
-      const double time_s = have_times ? t.frame_times_s[static_cast<size_t>(f.index)] : f.pts_s * t.time_scale;
+      if (width == f.width)
+        small = bgr;
+      else
+        cv::resize(bgr, small, cv::Size(width, height), 0, 0, cv::INTER_AREA);
+      const double time_s =
+          have_times ? t.frame_times_s[static_cast<size_t>(f.index)] : f.pts_s * t.time_scale;
       frames.push_back({{"index", f.index},
                         {"time_s", time_s},
                         {"src", "data:image/jpeg;base64," +
-                                    Base64(plot::EncodeJpegBgr(small.data, small.cols, small.rows, small.step,
-                                                               o.jpeg_quality))}});
+                                    Base64(plot::EncodeJpegBgr(small.data, small.cols, small.rows,
+                                                               small.step, o.jpeg_quality))}});
     }
   }
   j["frames"] = frames;
@@ -324,11 +333,16 @@ if (DATA.videos.length) selectVideo(0);
 }  // namespace
 
 bool ReviewPageOptions::Validate(std::string* error) const {
-  if (frame_width_px < 64 || frame_width_px > 1920) *error = "frame_width_px must be in [64, 1920] pixels";
-  else if (jpeg_quality < 10 || jpeg_quality > 100) *error = "jpeg_quality must be in [10, 100]";
-  else if (event_window_frames < 0 || event_window_frames > 100) *error = "event_window_frames must be in [0, 100]";
-  else if (overview_frames < 2 || overview_frames > 2000) *error = "overview_frames must be in [2, 2000]";
-  else return true;
+  if (frame_width_px < 64 || frame_width_px > 1920)
+    *error = "frame_width_px must be in [64, 1920] pixels";
+  else if (jpeg_quality < 10 || jpeg_quality > 100)
+    *error = "jpeg_quality must be in [10, 100]";
+  else if (event_window_frames < 0 || event_window_frames > 100)
+    *error = "event_window_frames must be in [0, 100]";
+  else if (overview_frames < 2 || overview_frames > 2000)
+    *error = "overview_frames must be in [2, 2000]";
+  else
+    return true;
   return false;
 }
 
@@ -341,25 +355,36 @@ std::string ReviewPageHtml(const std::vector<ReviewVideo>& videos, const std::st
   for (const ReviewVideo& v : videos) data["videos"].push_back(VideoJson(v, options));
   // Inside <script>, "</" could end the element: JSON may write it "<\/".
   std::string json = DumpJson(data, -1);
-  for (size_t at = json.find("</"); at != std::string::npos; at = json.find("</", at + 3)) json.insert(at + 1, "\\");
+  for (size_t at = json.find("</"); at != std::string::npos; at = json.find("</", at + 3))
+    json.insert(at + 1, "\\");
   return fmt::format(
-      "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>{0}</title>\n<style>{1}</style>\n"
+      "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta "
+      "charset=\"utf-8\">\n<title>{0}</title>\n<style>{1}</style>\n"
       "</head>\n<body>\n<h1>{0}</h1>\n"
-      "<p class=\"help\">Click a video to review it. Keys: ←/→ one frame (Shift: ten), Home/End, PageUp/PageDown "
-      "the previous or next video; 1–4 set laser_on, pierce, detach or laser_off at the frame on screen, Shift+1–4 "
-      "mark it as not having happened, U undoes. Write your initials and why, then export the corrections CSV for "
-      "<code>stemcut time --corrections</code> or a study's <code>videos: corrections:</code>.</p>\n"
+      "<p class=\"help\">Click a video to review it. Keys: ←/→ one frame (Shift: ten), Home/End, "
+      "PageUp/PageDown "
+      "the previous or next video; 1–4 set laser_on, pierce, detach or laser_off at the frame on "
+      "screen, Shift+1–4 "
+      "mark it as not having happened, U undoes. Write your initials and why, then export the "
+      "corrections CSV for "
+      "<code>stemcut time --corrections</code> or a study's <code>videos: "
+      "corrections:</code>.</p>\n"
       "<label>who (your initials): <input id=\"who\" size=\"8\"></label>\n"
       "<button id=\"export\">Export corrections CSV</button>\n<div id=\"status\"></div>\n"
-      "<table id=\"videos\"><thead><tr><th>video</th><th>laser_on (s)</th><th>pierce (s)</th><th>detach (s)</th>"
+      "<table id=\"videos\"><thead><tr><th>video</th><th>laser_on (s)</th><th>pierce "
+      "(s)</th><th>detach (s)</th>"
       "<th>laser_off (s)</th><th>flags</th></tr></thead><tbody id=\"videoRows\"></tbody></table>\n"
-      "<div id=\"main\">\n<div id=\"viewer\"><h2 id=\"videoName\"></h2><img id=\"frame\" alt=\"frame\">"
-      "<div id=\"frameLabel\"></div><input id=\"scrub\" type=\"range\" min=\"0\" max=\"0\" value=\"0\"></div>\n"
-      "<div><table><thead><tr><th>event</th><th>detected (s)</th><th>score</th><th>set by hand (s)</th><th>why</th>"
+      "<div id=\"main\">\n<div id=\"viewer\"><h2 id=\"videoName\"></h2><img id=\"frame\" "
+      "alt=\"frame\">"
+      "<div id=\"frameLabel\"></div><input id=\"scrub\" type=\"range\" min=\"0\" max=\"0\" "
+      "value=\"0\"></div>\n"
+      "<div><table><thead><tr><th>event</th><th>detected (s)</th><th>score</th><th>set by hand "
+      "(s)</th><th>why</th>"
       "<th></th><th>reason</th></tr></thead><tbody id=\"eventRows\"></tbody></table>"
       "<div class=\"reason\" id=\"warnings\"></div></div>\n</div>\n"
       "<h2>Corrections CSV</h2><textarea id=\"csv\" readonly></textarea>\n"
-      "<script type=\"application/json\" id=\"review-data\">{2}</script>\n<script>{3}</script>\n</body>\n</html>\n",
+      "<script type=\"application/json\" "
+      "id=\"review-data\">{2}</script>\n<script>{3}</script>\n</body>\n</html>\n",
       HtmlEscape(title), kStyle, json, kScript);
 }
 

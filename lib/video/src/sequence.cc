@@ -20,7 +20,8 @@ namespace {
 namespace fs = std::filesystem;
 
 bool IsImageExtension(std::string ext) {
-  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+  std::transform(ext.begin(), ext.end(), ext.begin(),
+                 [](unsigned char c) { return std::tolower(c); });
   for (const char* e : {".png", ".tif", ".tiff", ".jpg", ".jpeg", ".bmp", ".pgm", ".ppm", ".dpx"}) {
     if (ext == e) return true;
   }
@@ -56,7 +57,8 @@ std::optional<std::string> TimestampsBeside(const fs::path& dir) {
   return std::nullopt;
 }
 
-std::string Pattern(const fs::path& dir, const std::string& prefix, size_t width, const std::string& suffix) {
+std::string Pattern(const fs::path& dir, const std::string& prefix, size_t width,
+                    const std::string& suffix) {
   const std::string number = width > 0 ? fmt::format("%0{}d", width) : "%d";
   return (dir / (prefix + number + suffix)).string();
 }
@@ -80,13 +82,18 @@ ImageSequence FindImageSequence(const std::string& path) {
     const std::string name = fs::path(path).filename().string();
     std::smatch m;
     if (!std::regex_search(name, m, NumberSpec())) throw InputError(where, "not an image sequence");
-    auto escape = [](const std::string& s) { return std::regex_replace(s, std::regex(R"([.^$|()\[\]{}*+?\\])"), R"(\$&)"); };
+    auto escape = [](const std::string& s) {
+      return std::regex_replace(s, std::regex(R"([.^$|()\[\]{}*+?\\])"), R"(\$&)");
+    };
     const std::string width = m[1].str();
-    const std::string digits = width.empty() ? "[0-9]+" : "[0-9]{" + std::to_string(std::stoi(width)) + "}";
+    const std::string digits =
+        width.empty() ? "[0-9]+" : "[0-9]{" + std::to_string(std::stoi(width)) + "}";
     wanted = std::regex(escape(m.prefix().str()) + digits + escape(m.suffix().str()));
-    if (!fs::is_directory(dir.empty() ? fs::path(".") : dir, ec)) throw InputError(where, "no such directory");
+    if (!fs::is_directory(dir.empty() ? fs::path(".") : dir, ec))
+      throw InputError(where, "no such directory");
   }
-  std::map<std::string, std::vector<std::pair<int64_t, std::string>>> groups;  // prefix|suffix -> frames
+  std::map<std::string, std::vector<std::pair<int64_t, std::string>>>
+      groups;  // prefix|suffix -> frames
   std::map<std::string, std::vector<size_t>> widths;
   std::map<std::string, bool> padded_any;
   size_t images = 0;
@@ -99,7 +106,9 @@ ImageSequence FindImageSequence(const std::string& path) {
     ++images;
     extensions.insert(entry.path().extension().string());
     const auto n = SplitNumber(name);
-    if (!n) throw InputError(InFile((dir / name).string()), "an image of the sequence without a frame number");
+    if (!n)
+      throw InputError(InFile((dir / name).string()),
+                       "an image of the sequence without a frame number");
     const std::string key = n->prefix + "\x1f" + n->suffix;
     const int64_t number = ParseCount(n->digits).value_or(0);  // at most 12 digits, so it fits
     groups[key].push_back({number, (dir / name).string()});
@@ -108,31 +117,37 @@ ImageSequence FindImageSequence(const std::string& path) {
   }
   if (ec) throw InputError(where, "cannot list the directory (" + ec.message() + ")");
   if (images == 0) {
-    throw InputError(where, is_dir ? "is a directory with no images in it: not a video, nor an image sequence "
-                                     "(numbered .png, .tif, .jpg or .bmp frames)"
-                                   : "no frames match the pattern");
+    throw InputError(
+        where, is_dir ? "is a directory with no images in it: not a video, nor an image sequence "
+                        "(numbered .png, .tif, .jpg or .bmp frames)"
+                      : "no frames match the pattern");
   }
   if (extensions.size() > 1) {
-    throw InputError(where, fmt::format("the sequence mixes image types ({}); keep one type per directory",
-                                        fmt::join(extensions, ", ")));
+    throw InputError(where,
+                     fmt::format("the sequence mixes image types ({}); keep one type per directory",
+                                 fmt::join(extensions, ", ")));
   }
   if (groups.size() > 1) {
     std::vector<std::string> names;
-    for (const auto& [key, frames] : groups) names.push_back(fs::path(frames.front().second).filename().string());
-    throw InputError(where, fmt::format("the images are named in {} different ways (e.g. {}); give the pattern "
-                                        "of one sequence, such as dir/frame_%05d.png",
-                                        groups.size(), fmt::join(names, ", ")));
+    for (const auto& [key, frames] : groups)
+      names.push_back(fs::path(frames.front().second).filename().string());
+    throw InputError(
+        where, fmt::format("the images are named in {} different ways (e.g. {}); give the pattern "
+                           "of one sequence, such as dir/frame_%05d.png",
+                           groups.size(), fmt::join(names, ", ")));
   }
   auto& [key, frames] = *groups.begin();
   std::sort(frames.begin(), frames.end());
   for (size_t i = 1; i < frames.size(); ++i) {
     if (frames[i].first == frames[i - 1].first) {
       throw InputError(InFile(frames[i].second), "frame number " + std::to_string(frames[i].first) +
-                                                     " appears twice (" + frames[i - 1].second + ")");
+                                                     " appears twice (" + frames[i - 1].second +
+                                                     ")");
     }
     if (frames[i].first != frames[i - 1].first + 1) {
-      throw InputError(where, fmt::format("frame {} is missing: the sequence jumps from {} to {}",
-                                          frames[i - 1].first + 1, frames[i - 1].second, frames[i].second));
+      throw InputError(
+          where, fmt::format("frame {} is missing: the sequence jumps from {} to {}",
+                             frames[i - 1].first + 1, frames[i - 1].second, frames[i].second));
     }
   }
   // One width for all: %0Nd reads them, padded or not. Widths that vary
@@ -140,7 +155,8 @@ ImageSequence FindImageSequence(const std::string& path) {
   const auto& w = widths[key];
   const bool fixed = std::all_of(w.begin(), w.end(), [&](size_t x) { return x == w.front(); });
   if (!fixed && padded_any[key]) {
-    throw InputError(where, "frame numbers of different widths, some with leading zeros: not one numbering");
+    throw InputError(
+        where, "frame numbers of different widths, some with leading zeros: not one numbering");
   }
   const size_t sep = key.find('\x1f');
   ImageSequence s;
@@ -155,8 +171,8 @@ std::string FrameFileName(const std::string& pattern, int64_t number) {
   std::smatch m;
   if (!std::regex_search(pattern, m, NumberSpec())) return pattern;
   const std::string width = m[1].str();
-  const std::string digits = width.empty() ? std::to_string(number)
-                                           : fmt::format("{:0{}d}", number, std::stoi(width));
+  const std::string digits =
+      width.empty() ? std::to_string(number) : fmt::format("{:0{}d}", number, std::stoi(width));
   return m.prefix().str() + digits + m.suffix().str();
 }
 
@@ -172,7 +188,8 @@ std::vector<double> ReadFrameTimestamps(const std::string& file) {
     const std::string_view text = TrimBlanks(line);
     if (text.empty() || text.front() == '#') continue;
     const size_t comma = text.rfind(',');
-    const std::string_view field = TrimBlanks(comma == std::string_view::npos ? text : text.substr(comma + 1));
+    const std::string_view field =
+        TrimBlanks(comma == std::string_view::npos ? text : text.substr(comma + 1));
     const NumberParse parsed = ParseNumber(field);
     if (parsed.status == NumberStatus::kNotFinite) {
       throw InputError(SourceLocation{file, line_number, 0, ""}, "the time is not a finite number");
@@ -184,8 +201,9 @@ std::vector<double> ReadFrameTimestamps(const std::string& file) {
     }
     const double t = parsed.number.value;
     if (!times.empty() && !(t > times.back())) {
-      throw InputError(SourceLocation{file, line_number, 0, ""},
-                       fmt::format("times must increase: {:g} s does not follow {:g} s", t, times.back()));
+      throw InputError(
+          SourceLocation{file, line_number, 0, ""},
+          fmt::format("times must increase: {:g} s does not follow {:g} s", t, times.back()));
     }
     times.push_back(t);
   }

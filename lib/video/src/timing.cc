@@ -15,7 +15,8 @@ void UpdateDurations(VideoTiming* timing) {
   timing->pierce_time_s.reset();
   timing->cut_time_s.reset();
   if (on && pierce) timing->pierce_time_s = pierce->time_s - on->time_s;
-  if (on && detach) timing->cut_time_s = detach->refined_time_s.value_or(detach->time_s) - on->time_s;
+  if (on && detach)
+    timing->cut_time_s = detach->refined_time_s.value_or(detach->time_s) - on->time_s;
 }
 
 VideoTiming DetectEvents(const VideoFeatures& features, const TimingOptions& options) {

@@ -1,20 +1,23 @@
-#include "stemcut/video/timing.h"
-
 #include <fmt/format.h>
 
 #include "stemcut/core/enum_names.h"
 #include "stemcut/core/error.h"
 #include "stemcut/core/number.h"
 #include "stemcut/core/output_table.h"
+#include "stemcut/video/timing.h"
 
 namespace stemcut::video {
 
 const char* ToString(EventKind kind) {
   switch (kind) {
-    case EventKind::kLaserOn: return "laser_on";
-    case EventKind::kPierce: return "pierce";
-    case EventKind::kDetach: return "detach";
-    case EventKind::kLaserOff: return "laser_off";
+    case EventKind::kLaserOn:
+      return "laser_on";
+    case EventKind::kPierce:
+      return "pierce";
+    case EventKind::kDetach:
+      return "detach";
+    case EventKind::kLaserOff:
+      return "laser_off";
   }
   return "?";
 }
@@ -25,9 +28,12 @@ bool FromString(std::string_view name, EventKind* kind) {
 
 const char* ToString(RoiKind kind) {
   switch (kind) {
-    case RoiKind::kSpot: return "spot";
-    case RoiKind::kExit: return "exit";
-    case RoiKind::kFruit: return "fruit";
+    case RoiKind::kSpot:
+      return "spot";
+    case RoiKind::kExit:
+      return "exit";
+    case RoiKind::kFruit:
+      return "fruit";
   }
   return "?";
 }
@@ -38,9 +44,12 @@ bool FromString(std::string_view name, RoiKind* kind) {
 
 std::optional<Roi>& TimingOptions::region(RoiKind kind) {
   switch (kind) {
-    case RoiKind::kSpot: return spot;
-    case RoiKind::kExit: return exit;
-    case RoiKind::kFruit: break;
+    case RoiKind::kSpot:
+      return spot;
+    case RoiKind::kExit:
+      return exit;
+    case RoiKind::kFruit:
+      break;
   }
   return fruit;
 }
@@ -57,7 +66,9 @@ void TimingOptions::SetRegions(const std::array<std::optional<Roi>, 3>& regions)
 
 bool TimingOptions::Validate(std::string* error) const {
   if (!(capture_fps == 0.0 || (capture_fps >= 1.0 && capture_fps <= 100000.0))) {
-    *error = "capture_fps must be 0 (the container's timestamps are the scene's) or in [1, 100000] frames/s";
+    *error =
+        "capture_fps must be 0 (the container's timestamps are the scene's) or in [1, 100000] "
+        "frames/s";
     return false;
   }
   for (const TimingSettingInfo& s : kTimingSettings) {
@@ -67,8 +78,10 @@ bool TimingOptions::Validate(std::string* error) const {
     return false;
   }
   if (trial_preroll_s < baseline_s) {
-    *error = fmt::format("trial_preroll_s ({:g} s) must be at least baseline_s ({:g} s): each trial's baseline "
-                         "comes from its preroll", trial_preroll_s, baseline_s);
+    *error = fmt::format(
+        "trial_preroll_s ({:g} s) must be at least baseline_s ({:g} s): each trial's baseline "
+        "comes from its preroll",
+        trial_preroll_s, baseline_s);
     return false;
   }
   return true;
@@ -78,7 +91,9 @@ nlohmann::json TimingOptions::ToJson() const {
   auto roi = [](const std::optional<Roi>& r) -> nlohmann::json {
     return r ? nlohmann::json(r->ToString()) : nlohmann::json(nullptr);
   };
-  nlohmann::json j = {{"roi_spot", roi(spot)}, {"roi_exit", roi(exit)}, {"roi_fruit", roi(fruit)},
+  nlohmann::json j = {{"roi_spot", roi(spot)},
+                      {"roi_exit", roi(exit)},
+                      {"roi_fruit", roi(fruit)},
                       {"capture_fps", capture_fps}};
   for (const TimingSettingInfo& s : kTimingSettings) j[std::string(s.key)] = this->*s.field;
   return j;
@@ -98,7 +113,11 @@ namespace {
 
 nlohmann::json RoiJson(const std::optional<Roi>& r, bool given) {
   if (!r) return nullptr;
-  return {{"x", r->x}, {"y", r->y}, {"w", r->width}, {"h", r->height}, {"source", given ? "given" : "auto"}};
+  return {{"x", r->x},
+          {"y", r->y},
+          {"w", r->width},
+          {"h", r->height},
+          {"source", given ? "given" : "auto"}};
 }
 
 }  // namespace
@@ -119,8 +138,12 @@ nlohmann::json ToJson(const VideoTiming& v) {
       continue;
     }
     const Event& e = *r.event;
-    nlohmann::json j = {{"frame", e.frame},       {"time_s", e.time_s}, {"time_lo_s", e.time_lo_s},
-                        {"time_hi_s", e.time_hi_s}, {"score", e.score},   {"pts_estimated", e.pts_estimated},
+    nlohmann::json j = {{"frame", e.frame},
+                        {"time_s", e.time_s},
+                        {"time_lo_s", e.time_lo_s},
+                        {"time_hi_s", e.time_hi_s},
+                        {"score", e.score},
+                        {"pts_estimated", e.pts_estimated},
                         {"refined_time_s", OptionalJson(e.refined_time_s)}};
     if (e.refined_time_s) j["refined_method"] = e.refined_method;
     events[ToString(k)] = j;
@@ -130,28 +153,28 @@ nlohmann::json ToJson(const VideoTiming& v) {
     rois[ToString(k)] = RoiJson(v.rois[static_cast<int>(k)], v.roi_given[static_cast<int>(k)]);
   }
   nlohmann::json j = {{"path", v.path},
-          {"width", v.info.width},
-          {"height", v.info.height},
-          {"codec", v.info.codec},
-          {"fps_nominal", v.info.fps_nominal},
-          {"time_source", v.info.time_source},
-          {"start_time_s", v.info.start_time_s},
-          {"vfr", v.vfr},
-          {"frames", v.frames},
-          {"container_frames", v.info.container_frames},
-          {"median_frame_interval_s", v.median_frame_interval_s},
-          {"max_frame_gap_s", v.max_frame_gap_s},
-          {"pts_unknown_frames", v.pts_unknown_frames},
-          {"decode_errors", v.decode_errors},
-          {"time_scale", v.time_scale},
-          {"rois", rois},
-          {"events", events},
-          {"reasons", reasons},
-          {"corrections", corrections},
-          {"pierce_time_s", OptionalJson(v.pierce_time_s)},
-          {"cut_time_s", OptionalJson(v.cut_time_s)},
-          {"exit_rise_at_laser_on", OptionalJson(v.exit_rise_at_laser_on)},
-          {"warnings", v.warnings}};
+                      {"width", v.info.width},
+                      {"height", v.info.height},
+                      {"codec", v.info.codec},
+                      {"fps_nominal", v.info.fps_nominal},
+                      {"time_source", v.info.time_source},
+                      {"start_time_s", v.info.start_time_s},
+                      {"vfr", v.vfr},
+                      {"frames", v.frames},
+                      {"container_frames", v.info.container_frames},
+                      {"median_frame_interval_s", v.median_frame_interval_s},
+                      {"max_frame_gap_s", v.max_frame_gap_s},
+                      {"pts_unknown_frames", v.pts_unknown_frames},
+                      {"decode_errors", v.decode_errors},
+                      {"time_scale", v.time_scale},
+                      {"rois", rois},
+                      {"events", events},
+                      {"reasons", reasons},
+                      {"corrections", corrections},
+                      {"pierce_time_s", OptionalJson(v.pierce_time_s)},
+                      {"cut_time_s", OptionalJson(v.cut_time_s)},
+                      {"exit_rise_at_laser_on", OptionalJson(v.exit_rise_at_laser_on)},
+                      {"warnings", v.warnings}};
   if (v.trial) {  // only for split recordings: single videos keep their schema
     j["trial"] = {{"index", v.trial->index},
                   {"first_frame", v.trial->first_frame},
@@ -171,7 +194,8 @@ VideoTiming VideoTimingFromJson(const nlohmann::json& j) {
   v.info.codec = j.at("codec").get<std::string>();
   v.info.fps_nominal = j.at("fps_nominal").get<double>();
   v.info.time_source = j.at("time_source").get<std::string>();
-  v.info.start_time_s = j.value("start_time_s", 0.0);  // documents of earlier versions counted from 0 too
+  v.info.start_time_s =
+      j.value("start_time_s", 0.0);  // documents of earlier versions counted from 0 too
   v.info.container_frames = j.at("container_frames").get<int64_t>();
   v.vfr = j.at("vfr").get<bool>();
   v.frames = j.at("frames").get<int64_t>();
@@ -183,16 +207,17 @@ VideoTiming VideoTimingFromJson(const nlohmann::json& j) {
   for (RoiKind k : kRoiKinds) {
     const auto& r = j.at("rois").at(ToString(k));
     if (r.is_null()) continue;
-    v.rois[static_cast<int>(k)] = Roi{r.at("x").get<int>(), r.at("y").get<int>(), r.at("w").get<int>(),
-                                      r.at("h").get<int>()};
+    v.rois[static_cast<int>(k)] =
+        Roi{r.at("x").get<int>(), r.at("y").get<int>(), r.at("w").get<int>(), r.at("h").get<int>()};
     v.roi_given[static_cast<int>(k)] = r.at("source").get<std::string>() == "given";
   }
   for (EventKind k : kEventKinds) {
     EventResult& r = v.events[static_cast<int>(k)];
     if (j.at("corrections").contains(ToString(k))) {
       const auto& c = j.at("corrections").at(ToString(k));
-      r.correction = ManualCorrection{OptionalFromJson(c, "detected_time_s"), c.at("who").get<std::string>(),
-                                      c.at("why").get<std::string>()};
+      r.correction =
+          ManualCorrection{OptionalFromJson(c, "detected_time_s"), c.at("who").get<std::string>(),
+                           c.at("why").get<std::string>()};
     }
     const auto& e = j.at("events").at(ToString(k));
     if (e.is_null()) {
@@ -216,8 +241,9 @@ VideoTiming VideoTimingFromJson(const nlohmann::json& j) {
   v.warnings = j.at("warnings").get<std::vector<std::string>>();
   if (j.contains("trial")) {
     const auto& t = j.at("trial");
-    v.trial = TrialSpan{t.at("index").get<int>(), t.at("first_frame").get<int64_t>(), t.at("frames").get<int64_t>(),
-                        t.at("start_s").get<double>(), t.at("end_s").get<double>()};
+    v.trial = TrialSpan{t.at("index").get<int>(), t.at("first_frame").get<int64_t>(),
+                        t.at("frames").get<int64_t>(), t.at("start_s").get<double>(),
+                        t.at("end_s").get<double>()};
   }
   return v;
 }

@@ -20,9 +20,12 @@ const char* ToString(VideoCodec codec) {
 }
 
 bool FromString(std::string_view name, VideoCodec* codec) {
-  if (name == "h264") *codec = VideoCodec::kH264;
-  else if (name == "mjpeg") *codec = VideoCodec::kMjpeg;
-  else return false;
+  if (name == "h264")
+    *codec = VideoCodec::kH264;
+  else if (name == "mjpeg")
+    *codec = VideoCodec::kMjpeg;
+  else
+    return false;
   return true;
 }
 
@@ -99,18 +102,18 @@ VideoWriter::VideoWriter(const std::string& path, const WriterOptions& options)
   const std::filesystem::path target(path);
   std::error_code ec;
   if (target.has_parent_path()) std::filesystem::create_directories(target.parent_path(), ec);
-  m.temp_path = (target.parent_path() / ("." + target.stem().string() + ".partial" +
-                                         target.extension().string()))
+  m.temp_path = (target.parent_path() /
+                 ("." + target.stem().string() + ".partial" + target.extension().string()))
                     .string();
   if (int rc = avformat_alloc_output_context2(&m.format, nullptr, nullptr, path.c_str()); rc < 0) {
     m.Fail("no container for this file name", rc);
   }
   const bool h264 = options.codec == VideoCodec::kH264;
-  const AVCodec* encoder = h264 ? avcodec_find_encoder_by_name("libx264")
-                                : avcodec_find_encoder(AV_CODEC_ID_MJPEG);
-  if (!encoder) throw InputError(InFile(path), "this FFmpeg build has no " +
-                                                           std::string(ToString(options.codec)) +
-                                                           " encoder");
+  const AVCodec* encoder =
+      h264 ? avcodec_find_encoder_by_name("libx264") : avcodec_find_encoder(AV_CODEC_ID_MJPEG);
+  if (!encoder)
+    throw InputError(InFile(path), "this FFmpeg build has no " +
+                                       std::string(ToString(options.codec)) + " encoder");
   m.stream = avformat_new_stream(m.format, nullptr);
   m.codec = avcodec_alloc_context3(encoder);
   m.frame = av_frame_alloc();
@@ -143,7 +146,8 @@ VideoWriter::VideoWriter(const std::string& path, const WriterOptions& options)
     }
   }
   m.format->flags |= AVFMT_FLAG_BITEXACT;  // no muxer version strings or dates
-  if (int rc = avformat_write_header(m.format, nullptr); rc < 0) m.Fail("cannot write the header", rc);
+  if (int rc = avformat_write_header(m.format, nullptr); rc < 0)
+    m.Fail("cannot write the header", rc);
   m.frame->format = c->pix_fmt;
   m.frame->width = c->width;
   m.frame->height = c->height;
@@ -161,13 +165,15 @@ void VideoWriter::Write(const cv::Mat& bgr, double pts_s) {
     throw std::invalid_argument("VideoWriter::Write: frame is not BGR of the configured size");
   }
   const int64_t pts = std::llround(pts_s * m.options.ticks_per_second);
-  if (pts <= m.last_pts) throw std::invalid_argument("VideoWriter::Write: timestamps must increase");
+  if (pts <= m.last_pts)
+    throw std::invalid_argument("VideoWriter::Write: timestamps must increase");
   m.last_pts = pts;
   cv::cvtColor(bgr, m.i420, cv::COLOR_BGR2YUV_I420);
   if (av_frame_make_writable(m.frame) < 0) throw std::bad_alloc();
   const int w = m.options.width, h = m.options.height;
   const uint8_t* src = m.i420.ptr<uint8_t>();
-  for (int y = 0; y < h; ++y) std::copy_n(src + y * w, w, m.frame->data[0] + y * m.frame->linesize[0]);
+  for (int y = 0; y < h; ++y)
+    std::copy_n(src + y * w, w, m.frame->data[0] + y * m.frame->linesize[0]);
   src += w * h;
   for (int p = 1; p <= 2; ++p) {
     for (int y = 0; y < h / 2; ++y) {

@@ -41,8 +41,7 @@ std::span<const Command> Commands();
 int Run(std::vector<std::string> args, Context& ctx);
 
 // Runs one command of the runner part: `name` with `args` after it.
-using CommandRunner = int (*)(std::string_view name, std::vector<std::string> args,
-                              Context& ctx);
+using CommandRunner = int (*)(std::string_view name, std::vector<std::string> args, Context& ctx);
 
 // The dispatcher of the light front (the stemcut_cli_front library): version,
 // help, the command list, suggestions and `params` run here; every other

@@ -9,16 +9,16 @@
 #include "stemcut/cli/cli.h"
 #include "stemcut/cli/params_command.h"
 #include "stemcut/core/output_table.h"
-#include "stemcut/optimum/cp_data.h"
-#include "stemcut/optimum/cp_fit.h"
-#include "stemcut/optimum/plan.h"
-#include "stemcut/synth/study.h"
 #include "stemcut/device/link_client.h"
 #include "stemcut/localize/accuracy.h"
 #include "stemcut/localize/sim_scene.h"
-#include "stemcut/synth/rgbd_scene.h"
+#include "stemcut/optimum/cp_data.h"
+#include "stemcut/optimum/cp_fit.h"
+#include "stemcut/optimum/plan.h"
 #include "stemcut/sim/simulate.h"
 #include "stemcut/study/run.h"
+#include "stemcut/synth/rgbd_scene.h"
+#include "stemcut/synth/study.h"
 #include "stemcut/synth/trial_video.h"
 #include "stemcut/tune/tune.h"
 #include "stemcut/video/batch.h"
@@ -98,12 +98,12 @@ struct SynthVideoCommandOptions {
 int RunSynthVideo(const SynthVideoCommandOptions& options, Context& ctx);
 
 struct TimeCommandOptions {
-  std::vector<std::string> videos;  // video files; a config's videos come after them
-  std::string config;               // YAML timing settings (+ videos); "" = none
-  std::vector<std::string> rois;    // "spot=x,y,w,h" etc.; win over the config
+  std::vector<std::string> videos;    // video files; a config's videos come after them
+  std::string config;                 // YAML timing settings (+ videos); "" = none
+  std::vector<std::string> rois;      // "spot=x,y,w,h" etc.; win over the config
   std::optional<double> capture_fps;  // given: overrides the config's capture_fps
-  std::string corrections;          // corrections CSV (video paths as given here); "" = none
-  video::BatchOptions batch;        // jobs, cache, review, shard (timing filled from the above)
+  std::string corrections;            // corrections CSV (video paths as given here); "" = none
+  video::BatchOptions batch;          // jobs, cache, review, shard (timing filled from the above)
   OutputFormat format = OutputFormat::kJson;  // json or csv
   std::string output;                         // "" = stdout
 };
@@ -134,32 +134,32 @@ int RunRun(const RunCommandOptions& options, Context& ctx);
 
 struct SimCommandOptions {
   std::string scene = "data/sim/scene.yaml";  // the harvest scene
-  std::string params;                          // "" = the scene's params
-  bool overlap = false;                        // rehome while moving, descend while traversing
-  std::string fault = "none";                  // plant::Fault name
-  int fault_fruit = 1;                         // 1-based
-  double fault_after_s = 0.5;                  // estop_mid_cut: into the cut, s
-  bool compare = false;                        // baseline vs tuned, with and without overlaps
-  bool report_lines = false;                   // the firmware's UART report format
-  std::string emit_header;                     // write the firmware scene header here instead
-  std::string targets;                         // targets CSV the controller is sent ("" = the fruit's own)
-  OutputFormat format = OutputFormat::kText;   // text/md, csv or json
-  std::string output;                          // "" = stdout
+  std::string params;                         // "" = the scene's params
+  bool overlap = false;                       // rehome while moving, descend while traversing
+  std::string fault = "none";                 // plant::Fault name
+  int fault_fruit = 1;                        // 1-based
+  double fault_after_s = 0.5;                 // estop_mid_cut: into the cut, s
+  bool compare = false;                       // baseline vs tuned, with and without overlaps
+  bool report_lines = false;                  // the firmware's UART report format
+  std::string emit_header;                    // write the firmware scene header here instead
+  std::string targets;  // targets CSV the controller is sent ("" = the fruit's own)
+  OutputFormat format = OutputFormat::kText;  // text/md, csv or json
+  std::string output;                         // "" = stdout
 
   bool Validate(std::string* error) const;
 };
 int RunSim(const SimCommandOptions& options, Context& ctx);
 
 struct DeviceOptions {
-  std::string port;            // serial device
+  std::string port;  // serial device
   int baud = 115200;
-  device::LinkOptions link;    // reply timeout and attempts
+  device::LinkOptions link;  // reply timeout and attempts
 };
 
 struct PushCommandOptions {
-  std::string file;            // params.bin, params.json or params.h
+  std::string file;  // params.bin, params.json or params.h
   DeviceOptions device;
-  bool unchecked = false;      // send the file's bytes unvalidated
+  bool unchecked = false;          // send the file's bytes unvalidated
   bool allow_unconfirmed = false;  // send a set whose values_confirmed is 0
 };
 int RunPush(const PushCommandOptions& options, Context& ctx);
@@ -184,7 +184,7 @@ struct ControlCommandOptions {
 int RunControl(const ControlCommandOptions& options, Context& ctx);
 
 struct HarvestCommandOptions {
-  std::string file;          // as for targets
+  std::string file;  // as for targets
   DeviceOptions device;
   double timeout_s = 900.0;  // the whole run, from the first command
   int poll_ms = 100;         // status poll interval
@@ -197,13 +197,14 @@ struct HarvestCommandOptions {
 int RunHarvest(const HarvestCommandOptions& options, Context& ctx);
 
 struct LocalizeCommandOptions {
-  std::vector<std::string> cameras;           // camera files (.ply, .pcd, RGB-D .yaml), in the rig's camera order
-  std::string rig;                            // the rig file (required)
-  std::string config;                         // localization settings YAML; "" = the defaults (paper's windows)
-  std::string params;                         // parameter set for the approach offsets and the travel check;
-                                              // "" = the template scene's tuned_params, else its params
-  std::string targets_out;                    // write the controller's targets CSV here ("" = none)
-  std::string scene_out;                      // write a harvest scene for `stemcut sim` here ("" = none)
+  std::vector<std::string>
+      cameras;              // camera files (.ply, .pcd, RGB-D .yaml), in the rig's camera order
+  std::string rig;          // the rig file (required)
+  std::string config;       // localization settings YAML; "" = the defaults (paper's windows)
+  std::string params;       // parameter set for the approach offsets and the travel check;
+                            // "" = the template scene's tuned_params, else its params
+  std::string targets_out;  // write the controller's targets CSV here ("" = none)
+  std::string scene_out;    // write a harvest scene for `stemcut sim` here ("" = none)
   localize::SimSceneOptions scene;            // the scene's template and stem diameter
   int jobs = 1;                               // threads
   OutputFormat format = OutputFormat::kText;  // text/md, json or csv
@@ -214,13 +215,14 @@ struct LocalizeCommandOptions {
 int RunLocalize(const LocalizeCommandOptions& options, Context& ctx);
 
 struct LocalizeAccuracyCommandOptions {
-  std::vector<std::string> scenes;           // scene directories (truth.json, rig.yaml, cameras), or suites of them
-  std::string config;                        // localization settings YAML; "" = the defaults
-  double gate_mm = 15.0;                     // a cluster farther than this from a fruit's centre does not match it
-  int jobs = 1;                              // threads per localization
-  OutputFormat format = OutputFormat::kMd;   // md, csv or json
-  std::string output;                        // "" = stdout
-  bool strict = false;                       // exit 1 below recall or precision 0.95 or above 5 mm max centre error
+  std::vector<std::string>
+      scenes;             // scene directories (truth.json, rig.yaml, cameras), or suites of them
+  std::string config;     // localization settings YAML; "" = the defaults
+  double gate_mm = 15.0;  // a cluster farther than this from a fruit's centre does not match it
+  int jobs = 1;           // threads per localization
+  OutputFormat format = OutputFormat::kMd;  // md, csv or json
+  std::string output;                       // "" = stdout
+  bool strict = false;  // exit 1 below recall or precision 0.95 or above 5 mm max centre error
 
   bool Validate(std::string* error) const;
 };

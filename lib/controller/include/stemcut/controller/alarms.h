@@ -7,15 +7,15 @@
 
 namespace stemcut::controller {
 
-#define STEMCUT_ALARMS(X)                                                                    \
-  X(0, kNone, "no alarm")                                                                    \
-  X(1, kNotHomed, "not homed since power-up or reset: send home")                            \
-  X(2, kInterlockOpen, "interlock or e-stop chain open")                                     \
-  X(3, kHomeSwitchNotFound, "lens homing did not reach the limit switch in time")            \
-  X(4, kHomePullOffFailed, "lens pull-off did not clear the limit switch in time")           \
+#define STEMCUT_ALARMS(X)                                                                      \
+  X(0, kNone, "no alarm")                                                                      \
+  X(1, kNotHomed, "not homed since power-up or reset: send home")                              \
+  X(2, kInterlockOpen, "interlock or e-stop chain open")                                       \
+  X(3, kHomeSwitchNotFound, "lens homing did not reach the limit switch in time")              \
+  X(4, kHomePullOffFailed, "lens pull-off did not clear the limit switch in time")             \
   X(5, kBeamBlockedBeforeCut, "a fruit beam was broken before the cut (dead emitter, debris)") \
-  X(6, kCutTimeout, "laser on-time limit reached without the fruit falling")                 \
-  X(7, kMoveTimeout, "the gantry did not reach its target in time")                          \
+  X(6, kCutTimeout, "laser on-time limit reached without the fruit falling")                   \
+  X(7, kMoveTimeout, "the gantry did not reach its target in time")                            \
   X(8, kStopped, "stopped by command during a cycle")
 
 enum class Alarm : uint8_t {

@@ -110,9 +110,9 @@ const char* ToString(Command command);
 
 struct Inputs {
   uint32_t now_ms = 0;
-  bool interlock_ok = false;   // e-stop chain and door closed
-  bool beam_broken[3] = {};    // photo-interrupters under the groove (dead emitter reads broken)
-  bool lens_switch = false;    // lens stage at its limit switch
+  bool interlock_ok = false;  // e-stop chain and door closed
+  bool beam_broken[3] = {};   // photo-interrupters under the groove (dead emitter reads broken)
+  bool lens_switch = false;   // lens stage at its limit switch
   bool gantry_in_position = false;
   Command command = Command::kNone;  // applied first, as Apply() would (tests drive it this way)
 };
@@ -128,7 +128,7 @@ struct Outputs {
 struct Status {
   State state = State::kAlarm;
   Alarm alarm = Alarm::kNotHomed;
-  uint32_t target = 0;          // index of the target in progress
+  uint32_t target = 0;  // index of the target in progress
   uint32_t targets = 0;
   uint32_t harvested = 0;
   uint32_t last_on_time_ms = 0;  // the last cut's time from laser on to its end, whatever ended it
@@ -179,7 +179,9 @@ class Controller {
   Outputs Tick(const Inputs& in);
 
   const Status& status() const { return status_; }
-  bool trapper_settled_closed() const { return trapper_closed_ && now_ - trapper_since_ >= trapper_settle_ms_; }
+  bool trapper_settled_closed() const {
+    return trapper_closed_ && now_ - trapper_since_ >= trapper_settle_ms_;
+  }
   uint32_t laser_on_ms(uint32_t now) const { return laser_on_ ? now - laser_since_ : 0; }
   const params::ParamSet& params() const { return params_; }
 
@@ -187,7 +189,9 @@ class Controller {
   void Enter(State s, uint32_t now);
   void Raise(Alarm a, uint32_t now);
   bool InCycle() const;
-  static bool AnyBeam(const Inputs& in) { return in.beam_broken[0] || in.beam_broken[1] || in.beam_broken[2]; }
+  static bool AnyBeam(const Inputs& in) {
+    return in.beam_broken[0] || in.beam_broken[1] || in.beam_broken[2];
+  }
   // The beams after the debounce: broken for beam_debounce_ms up to now.
   bool BeamConfirmed(const Inputs& in);
   void MoveTo(float x, float y, float z, Outputs* out);
@@ -198,13 +202,13 @@ class Controller {
   void NextTarget(uint32_t now);
 
   params::ParamSet params_;
-  uint32_t on_time_limit_ms_ = 0;  // params_.laser_on_time_limit_s in ms
-  uint32_t trapper_settle_ms_ = 0; // TrapperSettleMs(params_)
+  uint32_t on_time_limit_ms_ = 0;   // params_.laser_on_time_limit_s in ms
+  uint32_t trapper_settle_ms_ = 0;  // TrapperSettleMs(params_)
   Options options_;
   Target targets_[config::kMaxTargets] = {};
   Status status_;
   uint32_t now_ = 0;
-  uint32_t entered_ = 0;  // when the current state was entered
+  uint32_t entered_ = 0;       // when the current state was entered
   bool lens_homing_ = false;   // a lens homing is in progress
   uint8_t homing_phase_ = 0;   // 0 seek, 1 pull-off
   uint32_t homing_since_ = 0;  // start of the current homing phase
@@ -212,8 +216,8 @@ class Controller {
   // previous x, y) and traversing, or traversing straight away.
   static constexpr uint8_t kMoveUndecided = 0, kDescending = 1, kTraversing = 2;
   uint8_t move_phase_ = kMoveUndecided;
-  bool have_position_ = false; // a gantry target was commanded before
-  float commanded_[3] = {};    // the last gantry target commanded
+  bool have_position_ = false;  // a gantry target was commanded before
+  float commanded_[3] = {};     // the last gantry target commanded
   bool trapper_closed_ = false;
   uint32_t trapper_since_ = 0;
   bool laser_on_ = false;

@@ -12,9 +12,9 @@ namespace stemcut::controller {
 
 // Digital inputs, as logical levels (the HAL hides each pin's polarity).
 enum class Pin : uint8_t {
-  kInterlockOk,       // e-stop chain and door closed (open circuit reads not ok)
-  kBeam0Broken,       // photo-interrupters under the groove; a dead emitter
-  kBeam1Broken,       //   or a cut wire reads broken, so it fails safe
+  kInterlockOk,  // e-stop chain and door closed (open circuit reads not ok)
+  kBeam0Broken,  // photo-interrupters under the groove; a dead emitter
+  kBeam1Broken,  //   or a cut wire reads broken, so it fails safe
   kBeam2Broken,
   kLensSwitch,        // lens stage at its limit switch
   kGantryInPosition,  // the axis drives report the last target reached

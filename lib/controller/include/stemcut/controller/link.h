@@ -51,7 +51,8 @@ namespace stemcut::controller {
 inline constexpr uint8_t kProtocolVersion = 2;
 inline constexpr size_t kMaxBody = 160;
 inline constexpr size_t kMaxPayload = 2 + kMaxBody + 4;
-inline constexpr size_t kMaxFrame = kMaxPayload + kMaxPayload / 254 + 2;  // COBS overhead + delimiter
+inline constexpr size_t kMaxFrame =
+    kMaxPayload + kMaxPayload / 254 + 2;  // COBS overhead + delimiter
 inline constexpr size_t kTargetBytes = 16;
 inline constexpr size_t kTargetsHeader = 3;  // total, index, n
 inline constexpr size_t kMaxTargetsPerFrame = (kMaxBody - kTargetsHeader) / kTargetBytes;
@@ -59,7 +60,8 @@ inline constexpr size_t kMaxTargetsPerFrame = (kMaxBody - kTargetsHeader) / kTar
 inline constexpr size_t kLinkWindow = 2;
 inline constexpr uint8_t kErrorReply = 0x80;
 
-static_assert(kMaxBody >= 1 + params::kMaxBlobSize, "a frame carries the largest parameter blob and its code");
+static_assert(kMaxBody >= 1 + params::kMaxBlobSize,
+              "a frame carries the largest parameter blob and its code");
 static_assert(kMaxTargetsPerFrame >= 1, "a frame carries at least one target");
 static_assert(config::kMaxTargets <= 255, "target counts and indices are one byte on the wire");
 static_assert(kMaxBody <= 255, "kMaxBody is sent in one byte (ping)");
@@ -121,7 +123,8 @@ class FrameDecoder {
 struct LinkContext {
   uint32_t now_ms = 0;
   bool interlock_ok = false;  // this tick's input, for home and start
-  bool stop_taken = false;    // a stop was taken earlier in this tick (in: refuse commands; out: set by a stop)
+  bool stop_taken =
+      false;  // a stop was taken earlier in this tick (in: refuse commands; out: set by a stop)
 };
 
 // Executes a message against the controller and the parameter store and

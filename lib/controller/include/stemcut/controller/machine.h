@@ -45,7 +45,8 @@ class TxRing {
   uint8_t bytes_[kCapacity] = {};
   size_t head_ = 0, count_ = 0;
 };
-static_assert(TxRing::kCapacity >= (kLinkWindow + 1) * kMaxFrame, "the ring holds a window of replies and one more");
+static_assert(TxRing::kCapacity >= (kLinkWindow + 1) * kMaxFrame,
+              "the ring holds a window of replies and one more");
 
 class Machine {
  public:

@@ -19,6 +19,7 @@ struct AxisLimits {
 };
 
 // Advances *position_mm and *velocity_mm_s by dt_s toward target_mm.
-void StepToward(const AxisLimits& limits, float target_mm, float dt_s, float* position_mm, float* velocity_mm_s);
+void StepToward(const AxisLimits& limits, float target_mm, float dt_s, float* position_mm,
+                float* velocity_mm_s);
 
 }  // namespace stemcut::controller

@@ -37,9 +37,9 @@ enum class LoadSource : uint8_t { kSlot0 = 0, kSlot1 = 1, kDefaults = 2 };
 struct LoadResult {
   params::ParamSet set;
   LoadSource source = LoadSource::kDefaults;
-  uint32_t sequence = 0;   // of the record loaded (0 for defaults)
-  uint8_t valid_slots = 0; // records that checked: 0, 1 or 2
-  bool fault = false;      // no valid record: running on compiled-in defaults
+  uint32_t sequence = 0;    // of the record loaded (0 for defaults)
+  uint8_t valid_slots = 0;  // records that checked: 0, 1 or 2
+  bool fault = false;       // no valid record: running on compiled-in defaults
 };
 
 // Reads both slots; see above.

@@ -28,6 +28,7 @@ std::string ReadFile(const std::string& path, size_t max_bytes = kMaxTableBytes)
 
 // The bytes of a file, handed to `consume` in pieces of up to 1 MiB (for files
 // too large to hold, e.g. videos being hashed). Throws as ReadFile does.
-void ReadFileInChunks(const std::string& path, const std::function<void(std::string_view)>& consume);
+void ReadFileInChunks(const std::string& path,
+                      const std::function<void(std::string_view)>& consume);
 
 }  // namespace stemcut

@@ -6,10 +6,9 @@
 #pragma once
 
 #include <cstdint>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <string_view>
-
-#include <nlohmann/json.hpp>
 
 namespace stemcut {
 
@@ -21,13 +20,16 @@ nlohmann::json ReadJsonFile(const std::string& path, size_t max_bytes = size_t{4
 // Members of an object, each an InputError naming `path` and the dotted key
 // when missing or of the wrong type. `where` is the object's own dotted key
 // ("" for the root).
-const nlohmann::json& JsonMember(const std::string& path, const nlohmann::json& object, const std::string& where,
-                                 const char* key);
-double JsonNumber(const std::string& path, const nlohmann::json& object, const std::string& where, const char* key);
-int64_t JsonInteger(const std::string& path, const nlohmann::json& object, const std::string& where, const char* key);
-std::string JsonString(const std::string& path, const nlohmann::json& object, const std::string& where,
-                       const char* key);
-bool JsonBool(const std::string& path, const nlohmann::json& object, const std::string& where, const char* key);
+const nlohmann::json& JsonMember(const std::string& path, const nlohmann::json& object,
+                                 const std::string& where, const char* key);
+double JsonNumber(const std::string& path, const nlohmann::json& object, const std::string& where,
+                  const char* key);
+int64_t JsonInteger(const std::string& path, const nlohmann::json& object, const std::string& where,
+                    const char* key);
+std::string JsonString(const std::string& path, const nlohmann::json& object,
+                       const std::string& where, const char* key);
+bool JsonBool(const std::string& path, const nlohmann::json& object, const std::string& where,
+              const char* key);
 // The JSON type's name in messages: "a number", "a string", ...
 std::string JsonKindName(const nlohmann::json& value);
 

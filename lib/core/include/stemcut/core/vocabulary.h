@@ -28,9 +28,9 @@ inline constexpr std::string_view kN = "n";
 // Every column above, in the order data/README.md lists them (a test holds
 // the page to this list).
 inline constexpr std::array<std::string_view, 14> kAll = {
-    kTrialId,     kSession,         kExperiment,     kSpotDiameter, kLateralSpeed,
-    kStemDiameter, kPierceTime,     kCutTime,        kPierceVelocity, kPierceConstant,
-    kCutVelocity, kVideo,           kNotes,          kN};
+    kTrialId,    kSession, kExperiment,     kSpotDiameter,   kLateralSpeed, kStemDiameter,
+    kPierceTime, kCutTime, kPierceVelocity, kPierceConstant, kCutVelocity,  kVideo,
+    kNotes,      kN};
 // Output columns the table reader also understands (documented with
 // `stemcut tabulate`): `level` marks the rows of `tabulate --per-trial`'s
 // CSV, "setting" (a summary of the file's trials: skipped when read back)

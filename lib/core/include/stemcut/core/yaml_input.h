@@ -27,8 +27,8 @@ void CheckYamlKeys(const std::string& path, const YAML::Node& map, const std::st
                    const std::set<std::string>& known);
 
 // `node` must be a list (of `of`, for the message).
-const YAML::Node& RequireYamlSequence(const std::string& path, const YAML::Node& node, const std::string& key,
-                                      const char* of);
+const YAML::Node& RequireYamlSequence(const std::string& path, const YAML::Node& node,
+                                      const std::string& key, const char* of);
 
 // Runs a reader's body, turning any YAML exception it lets through (a node
 // of an unexpected kind, say) into an InputError at that node's line.
@@ -37,14 +37,16 @@ auto WithYamlErrors(const std::string& path, F&& body) {
   try {
     return body();
   } catch (const YAML::Exception& e) {
-    throw InputError({path, e.mark.line >= 0 ? e.mark.line + 1 : 0, e.mark.column >= 0 ? e.mark.column + 1 : 0, ""},
+    throw InputError({path, e.mark.line >= 0 ? e.mark.line + 1 : 0,
+                      e.mark.column >= 0 ? e.mark.column + 1 : 0, ""},
                      "unexpected YAML structure: " + e.msg);
   }
 }
 
 // The value of `node` as T, or an InputError saying what was expected.
 template <typename T>
-T YamlAs(const std::string& path, const YAML::Node& node, const std::string& key, const char* expected) {
+T YamlAs(const std::string& path, const YAML::Node& node, const std::string& key,
+         const char* expected) {
   try {
     return node.as<T>();
   } catch (const YAML::Exception&) {

@@ -21,10 +21,10 @@
 namespace stemcut::localize {
 
 struct TruthFruit {
-  Eigen::Vector3d centre_m = Eigen::Vector3d::Zero();      // base frame
-  Eigen::Vector3d semi_axes_m = Eigen::Vector3d::Zero();   // along base x, y, z
+  Eigen::Vector3d centre_m = Eigen::Vector3d::Zero();     // base frame
+  Eigen::Vector3d semi_axes_m = Eigen::Vector3d::Zero();  // along base x, y, z
   bool ripe = true;
-  std::vector<size_t> visible_pixels;                      // per camera, of its red body
+  std::vector<size_t> visible_pixels;  // per camera, of its red body
 };
 
 struct SceneTruth {
@@ -37,9 +37,9 @@ std::string TruthJson(const SceneTruth& truth);
 SceneTruth ReadTruth(const std::string& path);
 
 struct SceneScore {
-  std::string name;       // the scene (its directory)
+  std::string name;  // the scene (its directory)
   std::string lighting;
-  size_t ripe = 0;        // ripe fruit in the truth
+  size_t ripe = 0;  // ripe fruit in the truth
   size_t clusters = 0;
   size_t true_positives = 0, false_positives = 0, false_negatives = 0;
   std::vector<double> centre_error_mm;      // per true positive

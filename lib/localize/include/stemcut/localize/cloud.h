@@ -18,10 +18,10 @@ struct ColorPoint {
 };
 
 struct PointCloud {
-  std::string source;               // the file it came from, for messages
-  uint32_t width = 0;               // points per row (all of them when unorganised)
-  uint32_t height = 1;              // rows; > 1 when organised as an image grid
-  std::vector<ColorPoint> points;   // width × height, row-major
+  std::string source;              // the file it came from, for messages
+  uint32_t width = 0;              // points per row (all of them when unorganised)
+  uint32_t height = 1;             // rows; > 1 when organised as an image grid
+  std::vector<ColorPoint> points;  // width × height, row-major
 
   bool organised() const { return height > 1; }
 };
@@ -42,13 +42,15 @@ struct Intrinsics {
 
 // An RGB-D frame: 8-bit RGB and 16-bit depth on the same pixel grid.
 struct RgbdFrame {
-  std::string source;            // the file it came from, for messages
+  std::string source;  // the file it came from, for messages
   Intrinsics intrinsics;
   double depth_scale_m = 0.001;  // metres per depth unit (the D415's default is 1 mm)
   std::vector<uint16_t> depth;   // width × height, row-major; 0 = no measurement
   std::vector<uint8_t> rgb;      // width × height × 3, row-major
 
-  size_t pixels() const { return static_cast<size_t>(intrinsics.width) * static_cast<size_t>(intrinsics.height); }
+  size_t pixels() const {
+    return static_cast<size_t>(intrinsics.width) * static_cast<size_t>(intrinsics.height);
+  }
 };
 
 // Deprojection of a frame's pixels, as the RealSense SDK does it for an

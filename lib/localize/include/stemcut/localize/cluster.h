@@ -33,10 +33,10 @@ struct Point3 {
 };
 
 struct ClusterOptions {
-  double tolerance_m = 0.005;  // t: neighbours are closer than this, m
-  size_t min_points = 1;       // smaller clusters are dropped
+  double tolerance_m = 0.005;                              // t: neighbours are closer than this, m
+  size_t min_points = 1;                                   // smaller clusters are dropped
   size_t max_points = std::numeric_limits<size_t>::max();  // larger clusters are dropped
-  int jobs = 1;                // threads
+  int jobs = 1;                                            // threads
 
   bool Validate(std::string* error) const;
 };
@@ -47,7 +47,7 @@ struct Clustering {
   std::vector<std::vector<uint32_t>> clusters;
   size_t too_small = 0;  // components dropped for size
   size_t too_large = 0;
-  size_t cells = 0;      // occupied grid cells
+  size_t cells = 0;  // occupied grid cells
 };
 
 // Points must be finite (the localization drops NaN points before).

@@ -83,7 +83,8 @@ struct LocalizeConfig {
   // Fewer palette points than this in a camera is an error (no reference).
   size_t palette_min_points = 20;
   CentreEstimate centre = CentreEstimate::kEquator;  // the x, y the controller aims at
-  HarvestOrder order = HarvestOrder::kBaseY;  // base_y: ascending base-frame y (the paper); gantry_x: along the stroke
+  HarvestOrder order = HarvestOrder::
+      kBaseY;  // base_y: ascending base-frame y (the paper); gantry_x: along the stroke
 
   bool Validate(std::string* error) const;
 };
@@ -102,24 +103,26 @@ const char* ToString(CentreEstimate centre);
 const char* ToString(HarvestOrder order);
 
 struct LocalizeOptions {
-  int jobs = 1;                                   // threads: cameras in parallel, clustering in slabs
-  bool keep_points = false;                       // keep each camera's points for figures
-  params::ParamSet params = params::Defaults();   // approach offsets; targets must be in travel under it
+  int jobs = 1;              // threads: cameras in parallel, clustering in slabs
+  bool keep_points = false;  // keep each camera's points for figures
+  params::ParamSet params =
+      params::Defaults();  // approach offsets; targets must be in travel under it
 
   bool Validate(std::string* error) const;
 };
 
 struct CameraSummary {
-  std::string name;            // the rig's name for it
-  std::string source;          // its file
-  bool organised_pass = false; // an RGB-D frame, taken on its pixel grid
-  size_t points = 0;           // points (or pixels) in the input
-  size_t valid = 0;            // with a measurement (finite coordinates, depth ≠ 0); frames: of the pixels looked at
-  size_t nan_points = 0;       // clouds: points with NaN or infinite coordinates
-  size_t palette_points = 0;   // in the palette window
+  std::string name;             // the rig's name for it
+  std::string source;           // its file
+  bool organised_pass = false;  // an RGB-D frame, taken on its pixel grid
+  size_t points = 0;            // points (or pixels) in the input
+  size_t valid =
+      0;  // with a measurement (finite coordinates, depth ≠ 0); frames: of the pixels looked at
+  size_t nan_points = 0;      // clouds: points with NaN or infinite coordinates
+  size_t palette_points = 0;  // in the palette window
   std::array<double, 3> palette_rgb = {0.0, 0.0, 0.0};  // the reference: their mean R, G, B
-  size_t red_points = 0;       // in the workspace window and within the thresholds
-  size_t workspace_points = 0; // in the workspace window (counted only with keep_points)
+  size_t red_points = 0;        // in the workspace window and within the thresholds
+  size_t workspace_points = 0;  // in the workspace window (counted only with keep_points)
 };
 
 // The harvest poses of a target (controller.h's cycle), gantry mm.
@@ -135,10 +138,10 @@ struct FruitCluster {
   Eigen::Vector3d centre_m = Eigen::Vector3d::Zero();   // the fruit centre (config.centre)
   Eigen::Vector3d centre_mm = Eigen::Vector3d::Zero();  // the same in the gantry frame
   size_t points = 0;
-  std::vector<size_t> support;   // points from each camera
-  controller::Target target;     // x, y of the centre; z from the points' gantry-z extent
-  bool in_travel = false;        // controller::TargetInTravel under the options' parameters
-  int target_row = -1;           // its row in `targets`, or -1
+  std::vector<size_t> support;  // points from each camera
+  controller::Target target;    // x, y of the centre; z from the points' gantry-z extent
+  bool in_travel = false;       // controller::TargetInTravel under the options' parameters
+  int target_row = -1;          // its row in `targets`, or -1
 };
 
 // Per camera, its points in the base frame (keep_points): the workspace
@@ -151,20 +154,21 @@ struct LocalizeResult {
   LocalizeConfig config;
   params::ParamSet params{};
   std::vector<CameraSummary> cameras;
-  size_t red_points = 0;                 // merged
-  std::vector<FruitCluster> clusters;    // harvest order
+  size_t red_points = 0;                        // merged
+  std::vector<FruitCluster> clusters;           // harvest order
   size_t dropped_small = 0, dropped_large = 0;  // components outside s_min..s_max
   size_t grid_cells = 0;
-  std::vector<controller::Target> targets;  // for the controller: in travel, at most kMaxTargets, harvest order
+  std::vector<controller::Target>
+      targets;  // for the controller: in travel, at most kMaxTargets, harvest order
   std::vector<std::string> warnings;
-  std::vector<KeptPoints> kept;          // keep_points only
+  std::vector<KeptPoints> kept;  // keep_points only
 };
 
 // One camera's data with the rig's camera of the same position. Throws
 // InputError for an empty cloud, no valid point, too few palette points, or
 // a camera count that is not the rig's.
-LocalizeResult Localize(const std::vector<CameraData>& cameras, const Rig& rig, const LocalizeConfig& config,
-                        const LocalizeOptions& options);
+LocalizeResult Localize(const std::vector<CameraData>& cameras, const Rig& rig,
+                        const LocalizeConfig& config, const LocalizeOptions& options);
 
 // Outputs: the clusters (one row each), and the whole result as JSON
 // (schema stemcut.localize/1).

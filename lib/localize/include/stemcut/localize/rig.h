@@ -62,7 +62,8 @@ struct Rig {
     return kMmPerM * (gantry_from_base.rotation * base_m) + gantry_from_base.translation;
   }
   Eigen::Vector3d BaseFromGantry(const Eigen::Vector3d& gantry_mm) const {
-    return gantry_from_base.rotation.transpose() * (gantry_mm - gantry_from_base.translation) / kMmPerM;
+    return gantry_from_base.rotation.transpose() * (gantry_mm - gantry_from_base.translation) /
+           kMmPerM;
   }
 };
 

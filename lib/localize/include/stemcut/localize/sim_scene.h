@@ -26,7 +26,7 @@ struct SimSceneOptions {
 
 // The scene's YAML text for a file at `out_path` (paths are made relative to
 // its directory). Throws InputError when the template cannot be read.
-std::string SimSceneYaml(const std::vector<controller::Target>& targets, const std::string& out_path,
-                         const SimSceneOptions& options);
+std::string SimSceneYaml(const std::vector<controller::Target>& targets,
+                         const std::string& out_path, const SimSceneOptions& options);
 
 }  // namespace stemcut::localize

@@ -31,6 +31,7 @@ void WriteTargetsCsv(const std::string& path, const std::vector<controller::Targ
 // finite number, z_top_mm below z_bottom_mm, more than kMaxTargets rows,
 // and, when `params` is given, a target outside the gantry's travel for it
 // (controller::TargetInTravel). An empty list (header only) is valid.
-std::vector<controller::Target> ReadTargetsCsv(const std::string& path, const params::ParamSet* params = nullptr);
+std::vector<controller::Target> ReadTargetsCsv(const std::string& path,
+                                               const params::ParamSet* params = nullptr);
 
 }  // namespace stemcut::localize

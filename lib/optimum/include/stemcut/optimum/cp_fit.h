@@ -155,10 +155,10 @@ struct ModelFit {
 struct QuotedOptimum {
   std::optional<double> d_star_mm;  // nullopt: no optimum to quote (CpFitResult::no_optimum_reason)
   Interval ci95;
-  std::optional<double> log_standard_error;  // s̄
+  std::optional<double> log_standard_error;             // s̄
   std::vector<std::pair<std::string, double>> weights;  // model, its weight among the averaged ones
-  std::string method;  // what the interval is, one line
-  std::string why;     // why it is the one to quote, one line
+  std::string method;                                   // what the interval is, one line
+  std::string why;                                      // why it is the one to quote, one line
 };
 
 struct CpFitResult {

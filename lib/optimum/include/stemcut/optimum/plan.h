@@ -43,18 +43,19 @@ struct PlannedDesign {
 };
 
 struct Plan {
-  std::string model;                    // the best model the trials are drawn from
-  double d_star_mm = 0.0;               // its D*
-  double relative_scatter = 0.0;        // sd of ln C_p per trial, as drawn
+  std::string model;                       // the best model the trials are drawn from
+  double d_star_mm = 0.0;                  // its D*
+  double relative_scatter = 0.0;           // sd of ln C_p per trial, as drawn
   std::optional<double> current_width_mm;  // the quoted interval's width now
-  std::vector<PlannedDesign> designs;   // best first; "even" always among them
+  std::vector<PlannedDesign> designs;      // best first; "even" always among them
   int trials = 0, simulations = 0;
   std::string session;
 };
 
 // Throws InputError when the fit gives no optimum to plan around (its
 // reason), or the options are invalid.
-Plan PlanNextTrials(const CpData& data, const CpFitOptions& fit_options, const PlanOptions& options);
+Plan PlanNextTrials(const CpData& data, const CpFitOptions& fit_options,
+                    const PlanOptions& options);
 
 // The per-trial CSV template of a design: one row per planned trial, the
 // stem diameter and pierce time left for the lab to fill in.

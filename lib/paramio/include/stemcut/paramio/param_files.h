@@ -39,7 +39,8 @@ OutputTable ParamsTable(const params::ParamSet& set);
 // Writes params.bin, params.json and params.h into `dir` (atomically; all three
 // are encoded before any is written). `source` names the tuned file in params.h.
 // Returns the blob's size in bytes.
-size_t WriteParamFiles(const params::ParamSet& set, const std::string& dir, const std::string& source);
+size_t WriteParamFiles(const params::ParamSet& set, const std::string& dir,
+                       const std::string& source);
 
 std::string DescribeProblem(const params::Result& result, const params::ParamSet* set);
 // Empty when `value` is acceptable for `field` (params::CheckFieldValue),

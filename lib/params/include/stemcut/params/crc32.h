@@ -32,7 +32,8 @@ inline constexpr Table kTable = MakeTable();
 // Continues a CRC: Crc32(b, n2, Crc32(a, n1)) == Crc32(a‖b). Start with 0.
 constexpr uint32_t Crc32(const uint8_t* data, size_t size, uint32_t crc = 0) {
   crc = ~crc;
-  for (size_t i = 0; i < size; ++i) crc = (crc >> 8) ^ crc32_detail::kTable.entry[(crc ^ data[i]) & 0xFFu];
+  for (size_t i = 0; i < size; ++i)
+    crc = (crc >> 8) ^ crc32_detail::kTable.entry[(crc ^ data[i]) & 0xFFu];
   return ~crc;
 }
 

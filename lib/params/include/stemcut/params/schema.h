@@ -21,7 +21,7 @@
 namespace stemcut::params {
 
 inline constexpr uint32_t kMagic = 0x31504353u;  // "SCP1" read little-endian
-inline constexpr uint16_t kSchemaVersion = 2;  // 2: values_confirmed added
+inline constexpr uint16_t kSchemaVersion = 2;    // 2: values_confirmed added
 inline constexpr size_t kHeaderSize = 8;
 inline constexpr size_t kCrcSize = 4;
 inline constexpr size_t kProvenanceSize = 16;  // first 16 bytes of the inputs' SHA-256

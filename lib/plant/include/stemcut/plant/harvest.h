@@ -34,7 +34,7 @@ struct HarvestResult {
   controller::Alarm final_alarm = controller::Alarm::kNone;
   uint32_t end_ms = 0;
   bool laser_on_at_end = false;
-  float stray_laser_s = 0.0f;  // laser on with no stem in the groove, no fruit falling
+  float stray_laser_s = 0.0f;        // laser on with no stem in the groove, no fruit falling
   float laser_after_estop_s = 0.0f;  // laser on after the e-stop opened
   uint32_t harvested = 0;
   // The safety monitor's verdict (HarvestOptions::monitor): ticks on which
@@ -50,7 +50,8 @@ struct HarvestOptions {
   void (*before_tick)(void* context) = nullptr;
   // Called after every tick's Step(), before the monitor's check and the
   // plant's advance (optional).
-  void (*on_tick)(void* context, const controller::Machine& machine, const Plant& plant, uint32_t now_ms) = nullptr;
+  void (*on_tick)(void* context, const controller::Machine& machine, const Plant& plant,
+                  uint32_t now_ms) = nullptr;
   void* context = nullptr;
   // Checks the laser-safety rules on every tick, from the plant's pins and
   // the commands this run takes (optional; the caller sets it up with the
@@ -67,8 +68,8 @@ struct HarvestOptions {
 // the same fruit) through hal. The targets are the fruit's unless
 // options.targets says otherwise; each cycle records the stem that parted
 // in it, as the plant saw it.
-HarvestResult RunHarvest(controller::Machine& machine, SimHal& hal, const Plant& plant, const Fruit* fruits,
-                         uint32_t count, const HarvestOptions& options = {});
+HarvestResult RunHarvest(controller::Machine& machine, SimHal& hal, const Plant& plant,
+                         const Fruit* fruits, uint32_t count, const HarvestOptions& options = {});
 
 // The run as report lines, the same on the firmware's UART and from
 // `stemcut sim --report-lines`:

@@ -45,19 +45,19 @@ struct Config {
   AxisLimits axes[3];                      // x, y, z
   float start_mm[3] = {0.0f, 0.0f, 0.0f};  // gantry position at power-up
   float in_position_tolerance_mm = 0.05f;
-  float lens_start_mm = 2.0f;          // lens stage at power-up, mm from the switch
-  float lens_min_mm = -0.5f;           // hard stop behind the switch
-  float lens_max_mm = 5.5f;            // hard stop at the end of the stroke
-  float servo_speed_deg_s = 600.0f;    // a mini servo: 60° in 0.1 s
-  float fall_height_mm = 60.0f;        // groove to the beams
-  float fruit_length_mm = 30.0f;       // along the fall
+  float lens_start_mm = 2.0f;        // lens stage at power-up, mm from the switch
+  float lens_min_mm = -0.5f;         // hard stop behind the switch
+  float lens_max_mm = 5.5f;          // hard stop at the end of the stroke
+  float servo_speed_deg_s = 600.0f;  // a mini servo: 60° in 0.1 s
+  float fall_height_mm = 60.0f;      // groove to the beams
+  float fruit_length_mm = 30.0f;     // along the fall
   // Where the groove catches a stem (see Stem above). The groove is 25 mm
   // wide with a 4 mm notch; the trapper's V is 28 mm wide.
-  float trapper_capture_mm = 12.5f;    // across the row (x), either side: half the groove's width
-  float depth_capture_mm = 3.0f;       // along the approach (y), either side of y − retract
-  float cut_clearance_mm = 5.0f;       // lowest groove height above the fruit's top (the calyx)
-  float stem_length_mm = 60.0f;        // the stem above the fruit's top: highest groove height
-  float trapper_closed_deg = 120.0f;   // the parameter set's: the stem is trapped at this angle
+  float trapper_capture_mm = 12.5f;   // across the row (x), either side: half the groove's width
+  float depth_capture_mm = 3.0f;      // along the approach (y), either side of y − retract
+  float cut_clearance_mm = 5.0f;      // lowest groove height above the fruit's top (the calyx)
+  float stem_length_mm = 60.0f;       // the stem above the fruit's top: highest groove height
+  float trapper_closed_deg = 120.0f;  // the parameter set's: the stem is trapped at this angle
 };
 
 struct Fruit {
@@ -70,7 +70,8 @@ struct Fruit {
 // fault tests and ToString come from it.
 #define STEMCUT_FAULTS(X)                                                              \
   X(kNone, "none", "no fault")                                                         \
-  X(kBeamNeverBreaks, "beam_never_breaks", "the beams miss the fruit as it falls (all three dead)") \
+  X(kBeamNeverBreaks, "beam_never_breaks",                                             \
+    "the beams miss the fruit as it falls (all three dead)")                           \
   X(kBeamStuck, "beam_stuck", "beam 0 reads broken from the fruit's cycle on")         \
   X(kLensSwitchDead, "lens_switch_dead", "the lens switch never closes")               \
   X(kLensSwitchStuck, "lens_switch_stuck", "the lens switch never opens")              \
@@ -101,10 +102,10 @@ inline constexpr uint32_t kMaxFruit = controller::config::kMaxTargets;
 
 // What happened to one fruit, as the plant saw it.
 struct FruitLog {
-  bool cut = false;            // its stem parted
-  bool detected = false;       // it broke a beam while falling
-  float exposure_s = 0.0f;     // laser exposure its stem received
-  float parted_at_s = 0.0f;    // plant time its stem parted
+  bool cut = false;          // its stem parted
+  bool detected = false;     // it broke a beam while falling
+  float exposure_s = 0.0f;   // laser exposure its stem received
+  float parted_at_s = 0.0f;  // plant time its stem parted
 };
 
 class Plant {
@@ -159,8 +160,8 @@ class Plant {
   bool laser_ = false;
   float stray_laser_s_ = 0.0f;
   float laser_after_estop_s_ = 0.0f;
-  int falling_ = -1;           // the fruit in free fall, or -1
-  float fall_s_ = 0.0f;        // time since it parted
+  int falling_ = -1;             // the fruit in free fall, or -1
+  float fall_s_ = 0.0f;          // time since it parted
   float cut_started_s_ = -1.0f;  // when the laser came on at the current stem
   bool beam_broken_ = false;
   bool estop_open_ = false;

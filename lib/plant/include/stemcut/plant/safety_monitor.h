@@ -58,15 +58,16 @@ class SafetyMonitor {
 
  private:
   const char* Rule(const Plant& plant, uint32_t now_ms);
-  int PoseIndex(const Plant& plant) const;  // the loaded target whose cut pose the gantry rests at, or -1
+  int PoseIndex(
+      const Plant& plant) const;  // the loaded target whose cut pose the gantry rests at, or -1
 
   params::ParamSet params_;
   controller::Target targets_[kMaxFruit] = {};
   uint32_t target_count_ = 0;
   bool homed_since_power_up_ = false;
-  bool armed_ = false;          // a start was taken since the last power-up, stop, reset or e-stop
+  bool armed_ = false;  // a start was taken since the last power-up, stop, reset or e-stop
   bool interlock_was_open_ = false;
-  bool closed_ = false;         // the servo was within 1° of closed in the last tick
+  bool closed_ = false;  // the servo was within 1° of closed in the last tick
   uint32_t closed_since_ = 0;
   int episode_pose_ = -1;       // the pose where the laser last came on
   uint32_t episode_start_ = 0;  // when it first came on there

@@ -25,8 +25,8 @@ enum class Color { kBlack, kOrange, kSkyBlue, kGreen, kYellow, kBlue, kVermilion
 
 struct Series {
   enum class Style { kLine, kPoints, kLinePoints };
-  std::string label;  // legend entry; "" = not in the legend
-  std::string name;   // the series' data-name in the SVG; "" = its label
+  std::string label;         // legend entry; "" = not in the legend
+  std::string name;          // the series' data-name in the SVG; "" = its label
   std::vector<double> x, y;  // NaN y values break a line
   Style style = Style::kLine;
   Color color = Color::kBlue;
@@ -65,7 +65,7 @@ struct Panel {
   std::vector<ErrorBars> error_bars;
   std::vector<Marker> markers;
   std::optional<double> y_min, y_max;  // default: the data's range with a margin
-  double height_weight = 1.0;          // share of the figure's height, against the other panels' (> 0)
+  double height_weight = 1.0;  // share of the figure's height, against the other panels' (> 0)
 };
 
 struct Figure {
@@ -74,7 +74,8 @@ struct Figure {
   std::vector<Panel> panels;  // stacked top to bottom
   std::optional<double> x_min, x_max;
   int width_px = 900;
-  int height_px = 0;  // 0 = 200 per panel + margins; rounded up to a multiple of 3 (whole CSS pixels)
+  int height_px =
+      0;  // 0 = 200 per panel + margins; rounded up to a multiple of 3 (whole CSS pixels)
   // Put before every id of the SVG and every reference to one (PLplot names
   // its clip paths text-clipping0, 1, ... in every file), so that several
   // figures inlined in one HTML document keep their own; "" = as PLplot

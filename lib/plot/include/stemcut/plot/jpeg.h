@@ -10,6 +10,7 @@ namespace stemcut::plot {
 
 // JPEG bytes of a width × height image of 3-byte BGR pixels, rows `stride`
 // bytes apart. quality: libjpeg's 1 (smallest) .. 100 (best).
-std::string EncodeJpegBgr(const uint8_t* pixels, int width, int height, size_t stride, int quality = 80);
+std::string EncodeJpegBgr(const uint8_t* pixels, int width, int height, size_t stride,
+                          int quality = 80);
 
 }  // namespace stemcut::plot

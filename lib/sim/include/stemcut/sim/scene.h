@@ -42,7 +42,7 @@ struct CutTimeSource {
   double reference_spot_diameter_mm = 0.0;
   double reference_stem_diameter_mm = 0.0;
   double log_sd = 0.0;
-  std::string curve_path;                  // empty: C_p taken as flat in D
+  std::string curve_path;                    // empty: C_p taken as flat in D
   const models::ModelInfo* model = nullptr;  // from the curve file
   std::vector<double> curve_params;
 

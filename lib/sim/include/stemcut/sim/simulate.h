@@ -13,16 +13,16 @@
 namespace stemcut::sim {
 
 struct SimOptions {
-  params::ParamSet params{};         // the parameter set the controller runs
-  std::string params_label;          // for tables: where it came from
-  controller::Options overlap;       // motion overlaps
-  plant::FaultSpec fault;            // an injected fault
+  params::ParamSet params{};    // the parameter set the controller runs
+  std::string params_label;     // for tables: where it came from
+  controller::Options overlap;  // motion overlaps
+  plant::FaultSpec fault;       // an injected fault
   // The targets the controller is sent, e.g. from `stemcut localize`
   // (empty: the scene's fruit positions). The plant cuts each stem where
   // the scene says it hangs, so a target a few mm off still harvests and
   // one that misses does not.
   std::vector<controller::Target> targets;
-  std::string targets_label;         // where they came from
+  std::string targets_label;  // where they came from
 };
 
 struct SimResult {

@@ -53,8 +53,6 @@
 #include <array>
 #include <map>
 #include <optional>
-
-#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -88,7 +86,8 @@ inline constexpr ManifestKey kManifestKeys[] = {
     {"videos", "timing", "timing settings, as in `stemcut time --config` (docs/timing.md)"},
     {"videos", "files", "videos besides those the tables' video column names"},
     {"videos", "frame_rate", "capture rate of image sequences, frames/s"},
-    {"videos", "regions", "regions of single videos, over timing.roi: {video: {exit: [x, y, w, h]}}"},
+    {"videos", "regions",
+     "regions of single videos, over timing.roi: {video: {exit: [x, y, w, h]}}"},
     {"videos", "corrections", "a CSV of events set by hand: video, event, time_s, who, why"},
     {"lateral", "tables", "the cut-trial tables across lateral laser speed (required)"},
     {"lateral", "alpha", "significance level of the tests (default 0.05)"},
@@ -112,8 +111,10 @@ inline constexpr ManifestKey kManifestKeys[] = {
     {"localize", "cameras", "the camera files, in the rig's order (required)"},
     {"localize", "rig", "the rig file of base_from_camera transforms (required)"},
     {"localize", "config", "the localization settings (optional)"},
-    {"localize", "params", "approach offsets and travel (default: the tuned set, else the schema's defaults)"},
-    {"localize", "scene_template", "also write a sim scene of the targets from this scene (optional)"},
+    {"localize", "params",
+     "approach offsets and travel (default: the tuned set, else the schema's defaults)"},
+    {"localize", "scene_template",
+     "also write a sim scene of the targets from this scene (optional)"},
     {"checks", "strict", "a data flag stops the run, as --strict (default false)"},
     {"checks", "exclude", "items left out of every stage, each with its reason"},
     {"checks.exclude[]", "trial", "a trial id (this or video)"},
@@ -148,20 +149,20 @@ struct LocalizeSpec {
 
 // A trial or a video left out of the study on purpose, with the reason.
 struct Exclusion {
-  std::string trial;   // a trial_id, or
-  std::string video;   // a video path relative to the manifest
-  std::string reason;  // required, shown in the report
+  std::string trial;     // a trial_id, or
+  std::string video;     // a video path relative to the manifest
+  std::string reason;    // required, shown in the report
   SourceLocation where;  // in the manifest, for messages
 };
 
 struct Manifest {
-  std::string path;      // the manifest file as given
-  std::string dir;       // its directory ("" = current); every other path is relative to it
-  std::string study;     // name
+  std::string path;   // the manifest file as given
+  std::string dir;    // its directory ("" = current); every other path is relative to it
+  std::string study;  // name
   std::string title;
-  std::vector<std::string> tables;      
+  std::vector<std::string> tables;
   video::TimingOptions timing;
-  double sequence_fps = 0.0;             // videos.frame_rate; 0 = none
+  double sequence_fps = 0.0;  // videos.frame_rate; 0 = none
   // videos.regions: by video as the study names it (relative to the manifest).
   std::map<std::string, std::array<std::optional<video::Roi>, 3>> video_regions;
   std::string corrections;               // videos.corrections; "" = none
@@ -171,8 +172,8 @@ struct Manifest {
   std::vector<FitSpec> fits;
   std::optional<TuneSpec> tune;
   std::optional<LocalizeSpec> localize;
-  bool strict = false;                 // checks.strict
-  std::vector<Exclusion> exclusions;   // checks.exclude
+  bool strict = false;                // checks.strict
+  std::vector<Exclusion> exclusions;  // checks.exclude
   std::string fits_dir;
   std::string reports_dir;
 };

@@ -51,24 +51,27 @@ struct LocalizeRun {
   LocalizeSpec spec;
   localize::LocalizeResult result;  // with the kept points, for the report's figures
   std::string params_label;         // where the approach offsets came from
-  std::vector<std::string> outputs;  // targets.csv, localize.json (and scene.yaml), relative to the manifest
+  std::vector<std::string>
+      outputs;  // targets.csv, localize.json (and scene.yaml), relative to the manifest
 };
 
 struct StudyResult {
   Manifest manifest;
   std::vector<video::VideoOutcome> videos;
-  std::vector<std::string> tables;  // the study's tables as read
+  std::vector<std::string> tables;                          // the study's tables as read
   std::vector<std::pair<std::string, std::string>> inputs;  // path, SHA-256 hex, sorted by path
-  TrialSet trials;                  // all of the study's tables
+  TrialSet trials;                                          // all of the study's tables
   TabulateResult tabulate;
   std::optional<LateralResult> lateral;
   std::vector<FitRun> fits;
   std::optional<tune::TuneResult> tune;
   std::optional<LocalizeRun> localize;
   std::vector<std::string> written;  // output files, relative to the manifest
-  std::vector<std::string> warnings; // from every stage, in order (the tune's are in tune->warnings)
-  std::vector<DataFlag> flags;       // the data checks: videos, then each fit's trials (each item once)
-  std::map<std::string, std::string> video_files;  // each video as named above → the path to open it by
+  std::vector<std::string>
+      warnings;                 // from every stage, in order (the tune's are in tune->warnings)
+  std::vector<DataFlag> flags;  // the data checks: videos, then each fit's trials (each item once)
+  std::map<std::string, std::string>
+      video_files;  // each video as named above → the path to open it by
 };
 
 // Runs the study and writes its outputs. Throws InputError on bad input.

@@ -46,21 +46,35 @@ struct LightingPreset {
   const char* name;
   const char* meaning;
   double illuminant[3];  // relative R, G, B of the light, as the camera sees it
-  double brightness;     // scene brightness after auto-exposure (1: a white card facing the light reads full scale)
-  double ambient;        // share of direction-free light; the rest comes from the key light
-  double noise_levels;   // colour noise, standard deviation in 8-bit levels
+  double
+      brightness;  // scene brightness after auto-exposure (1: a white card facing the light reads full scale)
+  double ambient;       // share of direction-free light; the rest comes from the key light
+  double noise_levels;  // colour noise, standard deviation in 8-bit levels
 };
 
 // The lighting presets, one table (the paper's three conditions).
 inline constexpr LightingPreset kLightingPresets[] = {
-    {Lighting::kLowIndoor, "low_indoor",
+    {Lighting::kLowIndoor,
+     "low_indoor",
      "dim warm lamp light at night: warm cast, auto-exposure at its gain limit, dark and noisy",
-     {1.0, 0.80, 0.56}, 0.55, 0.35, 4.0},
-    {Lighting::kMediumIndoor, "medium_indoor", "office LED lighting: near-neutral, well exposed",
-     {1.0, 0.96, 0.88}, 0.80, 0.40, 2.0},
-    {Lighting::kIndirectSun, "indirect_sun",
+     {1.0, 0.80, 0.56},
+     0.55,
+     0.35,
+     4.0},
+    {Lighting::kMediumIndoor,
+     "medium_indoor",
+     "office LED lighting: near-neutral, well exposed",
+     {1.0, 0.96, 0.88},
+     0.80,
+     0.40,
+     2.0},
+    {Lighting::kIndirectSun,
+     "indirect_sun",
      "daylight through a window, no direct sun: cool cast, bright, mostly diffuse",
-     {0.86, 0.97, 1.12}, 1.0, 0.60, 1.5},
+     {0.86, 0.97, 1.12},
+     1.0,
+     0.60,
+     1.5},
 };
 
 const LightingPreset& Preset(Lighting lighting);
@@ -71,26 +85,27 @@ std::string LightingNames();
 
 struct SynthFruit {
   Eigen::Vector3d centre_m = Eigen::Vector3d::Zero();  // base frame
-  double radius_m = 0.014;       // horizontal semi-axes (base x and z)
-  double half_height_m = 0.019;  // vertical semi-axis (base y)
+  double radius_m = 0.014;                             // horizontal semi-axes (base x and z)
+  double half_height_m = 0.019;                        // vertical semi-axis (base y)
   bool ripe = true;
 };
 
 struct RgbdSceneOptions {
-  std::vector<SynthFruit> fruit;               // the fruit to render
+  std::vector<SynthFruit> fruit;  // the fruit to render
   Lighting lighting = Lighting::kMediumIndoor;
-  uint64_t seed = 1;                           // noise, texture, leaves, camera gains
-  int width = 1280;                            // pixels of each camera's frame (D415 colour: 1280 × 720)
+  uint64_t seed = 1;  // noise, texture, leaves, camera gains
+  int width = 1280;   // pixels of each camera's frame (D415 colour: 1280 × 720)
   int height = 720;
-  double fx_px_at_1280 = 920.0;                // focal length at 1280 px wide (about 69° across); scales with width
-  double depth_scale_m = 0.001;                // metres per depth unit (the D415's default)
-  double depth_subpixel = 0.08;                // stereo matching noise, pixels (D415: about 0.08)
-  double baseline_m = 0.055;                   // the D415's stereo baseline
-  double min_depth_m = 0.3;                    // nearer surfaces have no depth
-  double max_depth_m = 3.0;                    // farther ones neither
-  double dropout = 0.005;                      // share of pixels with no depth at random
-  int leaves = 8;                              // leaves behind and above the row
-  bool palette = true;                         // the calibration card on the lever
+  double fx_px_at_1280 =
+      920.0;  // focal length at 1280 px wide (about 69° across); scales with width
+  double depth_scale_m = 0.001;  // metres per depth unit (the D415's default)
+  double depth_subpixel = 0.08;  // stereo matching noise, pixels (D415: about 0.08)
+  double baseline_m = 0.055;     // the D415's stereo baseline
+  double min_depth_m = 0.3;      // nearer surfaces have no depth
+  double max_depth_m = 3.0;      // farther ones neither
+  double dropout = 0.005;        // share of pixels with no depth at random
+  int leaves = 8;                // leaves behind and above the row
+  bool palette = true;           // the calibration card on the lever
   Eigen::Vector3d palette_rgb{0.70, 0.09, 0.11};  // its albedo (a printed strawberry red)
 
   bool Validate(std::string* error) const;
@@ -113,12 +128,13 @@ RenderedScene RenderRgbdScene(const RgbdSceneOptions& options, const localize::R
 // `ripe` + `unripe` fruit placed at random along the row inside the
 // default workspace, every pair at least `min_gap_m` apart (between bounding
 // spheres, so the ellipsoids are at least that far apart too).
-std::vector<SynthFruit> RandomFruitRow(uint64_t seed, int ripe, int unripe, double min_gap_m = 0.010);
+std::vector<SynthFruit> RandomFruitRow(uint64_t seed, int ripe, int unripe,
+                                       double min_gap_m = 0.010);
 
 // Fruit where a sim scene's targets are (gantry mm): centred on (x, y) and
 // the middle of z_bottom..z_top, as tall as that, and width_ratio as wide.
-std::vector<SynthFruit> FruitAtTargets(const std::vector<controller::Target>& targets, const localize::Rig& rig,
-                                       double width_ratio = 0.75);
+std::vector<SynthFruit> FruitAtTargets(const std::vector<controller::Target>& targets,
+                                       const localize::Rig& rig, double width_ratio = 0.75);
 
 // The standard accuracy suite: `scenes` seeded random rows cycling the three
 // lighting presets (4–8 ripe and 1–3 unripe fruit each).

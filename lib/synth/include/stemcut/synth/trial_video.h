@@ -18,11 +18,10 @@
 #pragma once
 
 #include <cstdint>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "stemcut/video/accuracy.h"
 #include "stemcut/video/writer.h"
@@ -30,13 +29,13 @@
 namespace stemcut::synth {
 
 struct TrialVideoOptions {
-  int width = 384;                  // pixels, even
-  int height = 216;                 // pixels, even
-  double fps = 30.0;                // nominal frame rate, frames/s
-  double duration_s = 2.0;          // length of the video, s
+  int width = 384;          // pixels, even
+  int height = 216;         // pixels, even
+  double fps = 30.0;        // nominal frame rate, frames/s
+  double duration_s = 2.0;  // length of the video, s
   video::VideoCodec codec = video::VideoCodec::kH264;
-  bool vfr = false;                 // jittered intervals and dropped frames
-  double laser_on_s = 0.4;          // when the laser fires, s
+  bool vfr = false;                           // jittered intervals and dropped frames
+  double laser_on_s = 0.4;                    // when the laser fires, s
   std::optional<double> pierce_time_s = 0.6;  // t_p after laser_on; none = no pierce
   std::optional<double> cut_time_s;           // t_c after laser_on; none = pierce trial
   double laser_off_after_s = 0.25;  // laser_off after pierce / detach (or the on-time limit)
@@ -47,7 +46,7 @@ struct TrialVideoOptions {
   double flicker_hz = 100.0;        // 100 (50 Hz mains) or 120 (60 Hz)
   double shake_px = 0.0;            // camera shake amplitude, pixels
   bool smoke = false;
-  bool exposure_dip = false;        // auto-exposure dips after laser_on
+  bool exposure_dip = false;  // auto-exposure dips after laser_on
   uint64_t seed = 1;
 
   bool Validate(std::string* error) const;

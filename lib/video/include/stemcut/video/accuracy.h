@@ -7,11 +7,10 @@
 #pragma once
 
 #include <array>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "stemcut/core/output_table.h"
 #include "stemcut/video/timing.h"
@@ -38,13 +37,13 @@ std::string TruthPathFor(const std::string& video_path);
 
 struct EventAccuracy {
   EventKind kind = EventKind::kLaserOn;
-  int truths = 0;           // videos where the event happens
-  int detected = 0;         // of those, detected
-  int within_one = 0;       // of those, within one unit of the truth
-  int beyond_two = 0;       // of those, more than two units off
-  int false_positives = 0;  // detected in a video where it does not happen
-  double worst_units = 0.0; // largest error, in units
-  std::string worst_video;  // where the largest error is
+  int truths = 0;            // videos where the event happens
+  int detected = 0;          // of those, detected
+  int within_one = 0;        // of those, within one unit of the truth
+  int beyond_two = 0;        // of those, more than two units off
+  int false_positives = 0;   // detected in a video where it does not happen
+  double worst_units = 0.0;  // largest error, in units
+  std::string worst_video;   // where the largest error is
 };
 
 struct AccuracyReport {

@@ -12,15 +12,13 @@
 // documents gives exactly the document of the unsharded run.
 #pragma once
 
+#include <array>
 #include <functional>
+#include <map>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 #include <vector>
-
-#include <array>
-#include <map>
-
-#include <nlohmann/json.hpp>
 
 #include "stemcut/core/output_table.h"
 #include "stemcut/video/corrections.h"
@@ -53,10 +51,10 @@ struct BatchOptions {
   // detection alone).
   std::vector<EventCorrection> corrections;
   FeatureOptions features;
-  int jobs = 1;               // videos timed at once (threads); ≥ 1
-  std::string cache_dir;      // "" = no cache
-  std::string review_dir;     // "" = no review files
-  std::optional<Shard> shard; // none = every video
+  int jobs = 1;                // videos timed at once (threads); ≥ 1
+  std::string cache_dir;       // "" = no cache
+  std::string review_dir;      // "" = no review files
+  std::optional<Shard> shard;  // none = every video
   // Each input is a recording of several laser cycles: one result per cycle
   // (trials.h). Not with corrections or a review directory, which name a
   // video and not a trial of it.
@@ -69,8 +67,8 @@ struct VideoOutcome {
   std::string path;
   int64_t input_index = 0;  // position in the full input list
   std::optional<VideoTiming> timing;
-  std::string error;        // one-line message when the video could not be timed
-  std::string warning;      // timed, but something went wrong beside (the cache could not be written)
+  std::string error;    // one-line message when the video could not be timed
+  std::string warning;  // timed, but something went wrong beside (the cache could not be written)
   bool from_cache = false;
 };
 
@@ -79,7 +77,8 @@ using ProgressFn = std::function<void(size_t, size_t, const std::string&)>;
 
 // Times the videos (the shard's subset). Bad videos give an outcome with an
 // error; the others are still timed. Results are in input order.
-std::vector<VideoOutcome> TimeVideos(const std::vector<std::string>& paths, const BatchOptions& options,
+std::vector<VideoOutcome> TimeVideos(const std::vector<std::string>& paths,
+                                     const BatchOptions& options,
                                      const ProgressFn& progress = nullptr);
 
 // The document: {"schema":"stemcut.time/1", "settings":{...}, "shard":"K/N"|null, "videos":[...]}.

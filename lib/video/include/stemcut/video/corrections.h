@@ -23,12 +23,12 @@
 namespace stemcut::video {
 
 struct EventCorrection {
-  std::string video;              // as the CSV names it
+  std::string video;  // as the CSV names it
   EventKind event = EventKind::kPierce;
-  std::optional<double> time_s;   // none: the event did not happen
+  std::optional<double> time_s;  // none: the event did not happen
   std::string who;
   std::string why;
-  SourceLocation where;           // the CSV row, for messages
+  SourceLocation where;  // the CSV row, for messages
 };
 
 // Reads a corrections CSV. Throws InputError naming the file, line and

@@ -38,7 +38,7 @@ bool ParseRoi(const std::string& text, Roi* roi, std::string* error);
 struct FeatureOptions {
   int target_cells_across = 160;  // the grid has about this many cells across; 16..1024
   int decoder_threads = 1;        // FFmpeg threads per video; ≥ 1
-  double sequence_fps = 0.0;      // capture rate of image sequences, frames/s; 0 = none (sequence.h)
+  double sequence_fps = 0.0;  // capture rate of image sequences, frames/s; 0 = none (sequence.h)
 
   bool Validate(std::string* error) const;
 };
@@ -49,8 +49,8 @@ struct VideoFeatures {
   int cols = 0;     // cells across
   int rows = 0;     // cells down
   int64_t frames = 0;
-  int64_t first_frame = 0;         // the video's index of frame 0 here (a window of a long recording)
-  std::vector<double> pts_s;       // per frame; unknown timestamps filled in (see pts_known)
+  int64_t first_frame = 0;    // the video's index of frame 0 here (a window of a long recording)
+  std::vector<double> pts_s;  // per frame; unknown timestamps filled in (see pts_known)
   std::vector<uint8_t> pts_known;  // per frame: 1 = from the container, 0 = interpolated
   std::vector<uint8_t> luma;       // frames × rows × cols, mean Y of each cell
   std::vector<uint8_t> cb;         // frames × rows × cols, mean Cb
@@ -102,7 +102,8 @@ void DropFrontFrames(VideoFeatures* features, int64_t n);
 // reach the declared length less a frame and a 10% allowance for containers
 // that round or count the audio. (Frame counts are not compared: AVI headers
 // state them in units that vary by writer.)
-void CheckStreamComplete(const std::string& path, const VideoInfo& info, int64_t frames, double last_pts_s);
+void CheckStreamComplete(const std::string& path, const VideoInfo& info, int64_t frames,
+                         double last_pts_s);
 
 // Fills unknown timestamps by linear interpolation between the nearest known
 // neighbours (extrapolating with the median interval at the ends). Throws

@@ -25,7 +25,8 @@ struct VideoInfo {
                                   // here; a timing replaces it with the median interval's rate
                                   // when the timestamps are uneven (variable frame rate)
   int64_t container_frames = -1;  // frame count the container states, -1 when it does not
-  double declared_duration_s = -1.0;  // length the container states (video stream, else file), -1 when none
+  double declared_duration_s =
+      -1.0;  // length the container states (video stream, else file), -1 when none
   // The container's timestamp of the stream's start, s. Frame times are
   // counted from it (a player's position): a file whose first frame is
   // stamped 11.5 s has it at 0.

@@ -18,7 +18,8 @@ plot::Figure SignalsFigure(const VideoTiming& timing);
 // before to two after it (decoding the video again), labelled with frame
 // number and timestamp, the event frame outlined.
 // `video_path` is the file to read the frames from ("" = timing.path).
-std::string ContactSheetPng(const VideoTiming& timing, int thumbnail_width_px = 240, const std::string& video_path = "");
+std::string ContactSheetPng(const VideoTiming& timing, int thumbnail_width_px = 240,
+                            const std::string& video_path = "");
 
 struct ReviewFiles {
   std::string signals_svg, signals_png, sheet_png;

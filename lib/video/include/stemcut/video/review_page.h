@@ -37,9 +37,10 @@ struct ReviewPageOptions {
 };
 
 struct ReviewVideo {
-  const VideoTiming* timing = nullptr;  // with corrections applied; its path names the video in the CSV
-  std::string video_file;               // the file the frames are decoded from ("" = timing->path)
-  std::vector<std::string> flags;       // data-check lines about this video
+  const VideoTiming* timing =
+      nullptr;                     // with corrections applied; its path names the video in the CSV
+  std::string video_file;          // the file the frames are decoded from ("" = timing->path)
+  std::vector<std::string> flags;  // data-check lines about this video
 };
 
 // The page's HTML. Decodes each video once for its frames; throws InputError

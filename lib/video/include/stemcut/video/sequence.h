@@ -23,10 +23,10 @@
 namespace stemcut::video {
 
 struct ImageSequence {
-  std::string pattern;           // printf pattern of the frames, e.g. "run3/img_%05d.png"
-  int64_t first_number = 0;      // number of the first frame
+  std::string pattern;             // printf pattern of the frames, e.g. "run3/img_%05d.png"
+  int64_t first_number = 0;        // number of the first frame
   std::vector<std::string> files;  // the frames, in order
-  std::string timestamps_file;   // "" when there is none
+  std::string timestamps_file;     // "" when there is none
 };
 
 // True when `path` names a sequence (a directory, or a pattern with %d).

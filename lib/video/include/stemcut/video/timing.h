@@ -35,12 +35,11 @@
 
 #include <array>
 #include <cstdint>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "stemcut/video/features.h"
 
@@ -53,7 +52,8 @@ const char* ToString(EventKind kind);  // "laser_on", "pierce", "detach", "laser
 bool FromString(std::string_view name, EventKind* kind);
 
 enum class RoiKind { kSpot, kExit, kFruit };
-inline constexpr std::array<RoiKind, 3> kRoiKinds = {RoiKind::kSpot, RoiKind::kExit, RoiKind::kFruit};
+inline constexpr std::array<RoiKind, 3> kRoiKinds = {RoiKind::kSpot, RoiKind::kExit,
+                                                     RoiKind::kFruit};
 const char* ToString(RoiKind kind);  // "spot", "exit", "fruit"
 bool FromString(std::string_view name, RoiKind* kind);
 
@@ -62,64 +62,64 @@ bool FromString(std::string_view name, RoiKind* kind);
 // TimingOptions fields, their check, the JSON of the effective settings (and
 // so the cache key), the YAML keys of a timing config and the table in
 // docs/timing.md all come from it.
-#define STEMCUT_TIMING_SETTINGS(X)                                                                  \
-  X(baseline_s, 0.2, 0.001, 60.0, "s",                                                              \
-    "length of the scene before the laser fires that serves as baseline (at least 5 frames)")       \
-  X(on_min_rise, 40.0, 1.0, 254.0, "luma levels",                                                   \
-    "smallest rise of gain-corrected luma over baseline that counts as glow")                       \
-  X(exit_min_rise, 30.0, 1.0, 254.0, "luma levels",                                                 \
-    "smallest rise that counts as light emerging behind the stem")                                  \
-  X(threshold_sigmas, 8.0, 1.0, 100.0, "noise sigmas",                                              \
-    "every rise threshold is at least this many noise sigmas above baseline")                       \
-  X(min_noise_sigma, 0.5, 0.01, 50.0, "luma levels",                                                \
-    "the noise sigma is never taken below this (8-bit rounding alone gives 0.29)")                  \
-  X(restless_gain, 1.5, 0.0, 10.0, "of the baseline swing",                                         \
-    "a cell whose baseline swings (an edge under shake, a flickering light) must rise by this "      \
-    "multiple of its largest swing at rest, less restless_free_sigmas, on top of the threshold")    \
-  X(restless_free_sigmas, 4.0, 0.0, 100.0, "noise sigmas",                                          \
-    "the part of a cell's swing at rest that plain noise explains and costs nothing")               \
-  X(onset_merge_s, 0.01, 0.0, 1.0, "s",                                                             \
-    "cells whose rise starts this close together (at least 2 frames) start with one event: the "    \
-    "glow's cells, and the cells lit with the glow that are not exit light")                        \
-  X(step_walkback_fraction, 0.4, 0.05, 0.95, "of the step",                                         \
-    "a step is moved back over earlier frames that already show this fraction of it (inter-frame "  \
-    "codecs leak a faint trace of a sudden change into the frames before it)")                      \
-  X(step_floor_sigmas, 4.0, 0.0, 100.0, "noise sigmas",                                             \
-    "a step is moved back only over frames this many noise sigmas above baseline")                  \
-  X(plateau_s, 0.1, 0.001, 10.0, "s",                                                               \
-    "the glow's plateau is its median level over this long from laser_on (at least 3 frames)")      \
-  X(off_fraction, 0.7, 0.05, 0.95, "of the plateau's rise",                                         \
-    "laser_off: the glow falls below this fraction of its plateau's rise over baseline (a "         \
-    "saturated glow falls to about half its rise, not to the baseline)")                            \
-  X(off_hold_frames, 3.0, 1.0, 100.0, "frames",                                                     \
-    "laser_off needs the glow below off_fraction for this many frames in a row")                    \
-  X(glow_spill_s, 0.05, 0.0, 1.0, "s",                                                              \
-    "light reaching the exit region this soon after laser_on (at least 2 frames) is the glow's "    \
-    "spill, not a pierce; the pierce's level is measured over as long")                             \
-  X(fall_min_px, 2.0, 0.01, 1000.0, "pixels",                                                       \
-    "smallest drop of the fruit's top edge that counts as falling, beyond its shake at rest")       \
-  X(fall_noise_sigmas, 4.0, 0.0, 100.0, "edge sigmas",                                              \
-    "the shake allowance: this many sigmas of the fruit edge's position at rest")                   \
-  X(min_edge_sigma_px, 0.1, 0.001, 100.0, "pixels",                                                 \
-    "the fruit edge's shake at rest is never taken below this (sub-pixel edges still jitter)")      \
-  X(gone_mass_fraction, 0.3, 0.01, 0.99, "of the red mass at rest",                                 \
-    "the fruit has left the tracking band when less than this fraction of its red remains")         \
-  X(red_min, 30.0, 1.0, 254.0, "Cr - Cb levels",                                                    \
-    "smallest redness (Cr - Cb) of a cell that counts as fruit")                                    \
-  X(ballistic_max_frames, 40.0, 2.0, 100000.0, "frames",                                            \
-    "frames of the fall, from the detach frame, that the release-time fit uses at most")             \
-  X(trial_preroll_s, 1.0, 0.01, 60.0, "s",                                                          \
-    "split recordings: the scene kept before each laser cycle, the trial's baseline (at least "      \
-    "baseline_s)")                                                                                   \
-  X(trial_gap_s, 2.0, 0.05, 600.0, "s",                                                             \
-    "split recordings: a laser cycle ends when no glow has been seen for this long")                 \
-  X(trial_max_s, 120.0, 1.0, 3600.0, "s",                                                           \
-    "split recordings: a cycle still lit this long is ended, with a warning (bounds the memory)")    \
-  X(trial_max_glow_fraction, 0.05, 0.0001, 1.0, "of the frame's cells",                             \
-    "split recordings: a glow lights at most this fraction of the frame; a larger change is the "    \
-    "scene changing between trials, not the laser")                                                  \
-  X(trial_rest_tau_s, 0.5, 0.01, 600.0, "s",                                                        \
-    "split recordings: time constant with which the scene at rest follows slow changes between "     \
+#define STEMCUT_TIMING_SETTINGS(X)                                                                 \
+  X(baseline_s, 0.2, 0.001, 60.0, "s",                                                             \
+    "length of the scene before the laser fires that serves as baseline (at least 5 frames)")      \
+  X(on_min_rise, 40.0, 1.0, 254.0, "luma levels",                                                  \
+    "smallest rise of gain-corrected luma over baseline that counts as glow")                      \
+  X(exit_min_rise, 30.0, 1.0, 254.0, "luma levels",                                                \
+    "smallest rise that counts as light emerging behind the stem")                                 \
+  X(threshold_sigmas, 8.0, 1.0, 100.0, "noise sigmas",                                             \
+    "every rise threshold is at least this many noise sigmas above baseline")                      \
+  X(min_noise_sigma, 0.5, 0.01, 50.0, "luma levels",                                               \
+    "the noise sigma is never taken below this (8-bit rounding alone gives 0.29)")                 \
+  X(restless_gain, 1.5, 0.0, 10.0, "of the baseline swing",                                        \
+    "a cell whose baseline swings (an edge under shake, a flickering light) must rise by this "    \
+    "multiple of its largest swing at rest, less restless_free_sigmas, on top of the threshold")   \
+  X(restless_free_sigmas, 4.0, 0.0, 100.0, "noise sigmas",                                         \
+    "the part of a cell's swing at rest that plain noise explains and costs nothing")              \
+  X(onset_merge_s, 0.01, 0.0, 1.0, "s",                                                            \
+    "cells whose rise starts this close together (at least 2 frames) start with one event: the "   \
+    "glow's cells, and the cells lit with the glow that are not exit light")                       \
+  X(step_walkback_fraction, 0.4, 0.05, 0.95, "of the step",                                        \
+    "a step is moved back over earlier frames that already show this fraction of it (inter-frame " \
+    "codecs leak a faint trace of a sudden change into the frames before it)")                     \
+  X(step_floor_sigmas, 4.0, 0.0, 100.0, "noise sigmas",                                            \
+    "a step is moved back only over frames this many noise sigmas above baseline")                 \
+  X(plateau_s, 0.1, 0.001, 10.0, "s",                                                              \
+    "the glow's plateau is its median level over this long from laser_on (at least 3 frames)")     \
+  X(off_fraction, 0.7, 0.05, 0.95, "of the plateau's rise",                                        \
+    "laser_off: the glow falls below this fraction of its plateau's rise over baseline (a "        \
+    "saturated glow falls to about half its rise, not to the baseline)")                           \
+  X(off_hold_frames, 3.0, 1.0, 100.0, "frames",                                                    \
+    "laser_off needs the glow below off_fraction for this many frames in a row")                   \
+  X(glow_spill_s, 0.05, 0.0, 1.0, "s",                                                             \
+    "light reaching the exit region this soon after laser_on (at least 2 frames) is the glow's "   \
+    "spill, not a pierce; the pierce's level is measured over as long")                            \
+  X(fall_min_px, 2.0, 0.01, 1000.0, "pixels",                                                      \
+    "smallest drop of the fruit's top edge that counts as falling, beyond its shake at rest")      \
+  X(fall_noise_sigmas, 4.0, 0.0, 100.0, "edge sigmas",                                             \
+    "the shake allowance: this many sigmas of the fruit edge's position at rest")                  \
+  X(min_edge_sigma_px, 0.1, 0.001, 100.0, "pixels",                                                \
+    "the fruit edge's shake at rest is never taken below this (sub-pixel edges still jitter)")     \
+  X(gone_mass_fraction, 0.3, 0.01, 0.99, "of the red mass at rest",                                \
+    "the fruit has left the tracking band when less than this fraction of its red remains")        \
+  X(red_min, 30.0, 1.0, 254.0, "Cr - Cb levels",                                                   \
+    "smallest redness (Cr - Cb) of a cell that counts as fruit")                                   \
+  X(ballistic_max_frames, 40.0, 2.0, 100000.0, "frames",                                           \
+    "frames of the fall, from the detach frame, that the release-time fit uses at most")           \
+  X(trial_preroll_s, 1.0, 0.01, 60.0, "s",                                                         \
+    "split recordings: the scene kept before each laser cycle, the trial's baseline (at least "    \
+    "baseline_s)")                                                                                 \
+  X(trial_gap_s, 2.0, 0.05, 600.0, "s",                                                            \
+    "split recordings: a laser cycle ends when no glow has been seen for this long")               \
+  X(trial_max_s, 120.0, 1.0, 3600.0, "s",                                                          \
+    "split recordings: a cycle still lit this long is ended, with a warning (bounds the memory)")  \
+  X(trial_max_glow_fraction, 0.05, 0.0001, 1.0, "of the frame's cells",                            \
+    "split recordings: a glow lights at most this fraction of the frame; a larger change is the "  \
+    "scene changing between trials, not the laser")                                                \
+  X(trial_rest_tau_s, 0.5, 0.01, 600.0, "s",                                                       \
+    "split recordings: time constant with which the scene at rest follows slow changes between "   \
     "cycles (a new fruit, daylight)")
 
 struct TimingOptions {
@@ -165,18 +165,19 @@ struct TimingSettingInfo {
   double TimingOptions::*field;
 };
 inline constexpr TimingSettingInfo kTimingSettings[] = {
-#define STEMCUT_X(field, value, lo, hi, unit, meaning) {#field, value, lo, hi, unit, meaning, &TimingOptions::field},
+#define STEMCUT_X(field, value, lo, hi, unit, meaning) \
+  {#field, value, lo, hi, unit, meaning, &TimingOptions::field},
     STEMCUT_TIMING_SETTINGS(STEMCUT_X)
 #undef STEMCUT_X
 };
 
 struct Event {
-  int64_t frame = 0;             // first frame that shows the event
-  double time_s = 0.0;           // its presentation time
-  double time_lo_s = 0.0;        // previous frame's presentation time (= time_s for frame 0)
-  double time_hi_s = 0.0;        // = time_s: the event happened in (time_lo_s, time_hi_s]
-  double score = 0.0;            // step size over noise sigma (how clear the event is)
-  bool pts_estimated = false;    // the frame had no timestamp; time interpolated
+  int64_t frame = 0;           // first frame that shows the event
+  double time_s = 0.0;         // its presentation time
+  double time_lo_s = 0.0;      // previous frame's presentation time (= time_s for frame 0)
+  double time_hi_s = 0.0;      // = time_s: the event happened in (time_lo_s, time_hi_s]
+  double score = 0.0;          // step size over noise sigma (how clear the event is)
+  bool pts_estimated = false;  // the frame had no timestamp; time interpolated
   std::optional<double> refined_time_s;  // sub-frame estimate where the physics allows
   std::string refined_method;            // "ballistic_fit" or "bracket_mid" when refined
 };
@@ -190,7 +191,7 @@ struct ManualCorrection {
 
 struct EventResult {
   std::optional<Event> event;
-  std::string reason;  // why there is no event
+  std::string reason;                          // why there is no event
   std::optional<ManualCorrection> correction;  // set by hand, replacing the detection
 };
 
@@ -199,15 +200,15 @@ struct Signal {
   std::string name;           // e.g. "spot rise (luma)"
   std::vector<double> value;  // per frame, NaN where undefined
   double baseline = 0.0;
-  double threshold = 0.0;     // the detection threshold, NaN when none
+  double threshold = 0.0;  // the detection threshold, NaN when none
 };
 
 // Where a trial lies in a recording split into trials (trials.h).
 struct TrialSpan {
-  int index = 1;             // 1-based, in the order of the recording
-  int64_t first_frame = 0;   // the recording's index of the trial's first frame
-  int64_t frames = 0;        // frames in the trial
-  double start_s = 0.0;      // times of its first and last frames (scaled)
+  int index = 1;            // 1-based, in the order of the recording
+  int64_t first_frame = 0;  // the recording's index of the trial's first frame
+  int64_t frames = 0;       // frames in the trial
+  double start_s = 0.0;     // times of its first and last frames (scaled)
   double end_s = 0.0;
 };
 
@@ -219,12 +220,12 @@ struct VideoTiming {
   std::optional<TrialSpan> trial;
   VideoInfo info;
   int64_t frames = 0;
-  bool vfr = false;                   // frame intervals vary beyond timestamp rounding
+  bool vfr = false;  // frame intervals vary beyond timestamp rounding
   double median_frame_interval_s = 0.0;
-  double max_frame_gap_s = 0.0;       // largest interval between consecutive frames
-  int64_t pts_unknown_frames = 0;     // frames whose timestamps were interpolated
+  double max_frame_gap_s = 0.0;    // largest interval between consecutive frames
+  int64_t pts_unknown_frames = 0;  // frames whose timestamps were interpolated
   int64_t decode_errors = 0;
-  double time_scale = 1.0;            // stored/captured frame rate applied to every time
+  double time_scale = 1.0;                 // stored/captured frame rate applied to every time
   std::array<std::optional<Roi>, 3> rois;  // by RoiKind; absent when none found
   std::array<bool, 3> roi_given{};         // by RoiKind: from the options
   std::array<EventResult, 4> events;       // by EventKind
@@ -236,8 +237,8 @@ struct VideoTiming {
   // region sees the glow, its spill or smoke (data check exit_lit_at_laser_on).
   std::optional<double> exit_rise_at_laser_on;
   std::vector<std::string> warnings;
-  std::vector<Signal> signals;             // spot, exit, fruit drop (not serialised)
-  std::vector<double> frame_times_s;       // per frame, scaled (not serialised)
+  std::vector<Signal> signals;        // spot, exit, fruit drop (not serialised)
+  std::vector<double> frame_times_s;  // per frame, scaled (not serialised)
 
   const EventResult& at(EventKind k) const { return events[static_cast<int>(k)]; }
 };

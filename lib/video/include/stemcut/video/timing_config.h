@@ -10,12 +10,12 @@
 // naming the file, line and key.
 #pragma once
 
+#include <yaml-cpp/yaml.h>
+
 #include <array>
 #include <optional>
 #include <string>
 #include <vector>
-
-#include <yaml-cpp/yaml.h>
 
 #include "stemcut/video/timing.h"
 

@@ -5,10 +5,9 @@
 #pragma once
 
 #include <memory>
+#include <opencv2/core.hpp>
 #include <string>
 #include <string_view>
-
-#include <opencv2/core.hpp>
 
 namespace stemcut::video {
 
@@ -18,12 +17,12 @@ bool FromString(std::string_view name, VideoCodec* codec);
 
 struct WriterOptions {
   VideoCodec codec = VideoCodec::kH264;
-  int width = 640;             // pixels, even
-  int height = 360;            // pixels, even
-  double fps_nominal = 30.0;   // frames/s the stream declares; frames carry their own PTS
+  int width = 640;               // pixels, even
+  int height = 360;              // pixels, even
+  double fps_nominal = 30.0;     // frames/s the stream declares; frames carry their own PTS
   int ticks_per_second = 90000;  // timestamp resolution of the stream (the container may round)
-  int quality = 23;            // H.264: CRF (0 lossless .. 51); MJPEG: qscale (2 best .. 31)
-  int gop_frames = 60;         // H.264 keyframe interval, frames
+  int quality = 23;              // H.264: CRF (0 lossless .. 51); MJPEG: qscale (2 best .. 31)
+  int gop_frames = 60;           // H.264 keyframe interval, frames
 
   bool Validate(std::string* error) const;
 };
