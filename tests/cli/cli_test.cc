@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "run_cli.h"
 #include "stemcut/cli/commands.h"
 #include "stemcut/models/all_models.h"
 #include "stemcut/plant/plant.h"
@@ -20,32 +21,22 @@ namespace {
 using ::testing::HasSubstr;
 using ::testing::StartsWith;
 
-struct Result {
-  int code;
-  std::string out;
-  std::string err;
-};
-
-Result RunArgs(std::vector<std::string> args) {
-  std::ostringstream out, err;
-  Context ctx{out, err};
-  const int code = Run(std::move(args), ctx);
-  return {code, out.str(), err.str()};
-}
+using stemcut::testing::CliResult;
+using stemcut::testing::RunCli;
 
 TEST(Cli, VersionHelpAndUnknownCommands) {
-  Result r = RunArgs({"--version"});
+  CliResult r = RunCli({"--version"});
   EXPECT_EQ(r.code, 0);
   EXPECT_THAT(r.out, StartsWith("stemcut 0.1.0 (commit "));
-  r = RunArgs({"help"});
+  r = RunCli({"help"});
   EXPECT_EQ(r.code, 0);
-  for (const Command& c : Commands()) EXPECT_THAT(r.out, HasSubstr(std::string(c.name)));
-  r = RunArgs({"tabluate"});
+  for (const Subcommand& c : Commands()) EXPECT_THAT(r.out, HasSubstr(std::string(c.name)));
+  r = RunCli({"tabluate"});
   EXPECT_EQ(r.code, kExitBadInput);
   EXPECT_EQ(r.err,
             "stemcut: 'tabluate' is not a stemcut command; did you mean 'tabulate'? See 'stemcut "
             "help'.\n");
-  r = RunArgs({});
+  r = RunCli({});
   EXPECT_EQ(r.code, kExitBadInput);
   EXPECT_THAT(r.err, HasSubstr("usage: stemcut <command>"));
   EXPECT_EQ(SuggestCommand("lat"), "lateral");
@@ -53,21 +44,21 @@ TEST(Cli, VersionHelpAndUnknownCommands) {
 }
 
 TEST(Cli, EveryCommandHasHelp) {
-  for (const Command& c : Commands()) {
+  for (const Subcommand& c : Commands()) {
     if (c.name == "help" || c.name == "version") continue;
-    const Result r = RunArgs({std::string(c.name), "--help"});
+    const CliResult r = RunCli({std::string(c.name), "--help"});
     EXPECT_EQ(r.code, 0) << c.name;
     // The usage line names the command as a user types it.
     EXPECT_THAT(r.out, HasSubstr("Usage: stemcut " + std::string(c.name))) << c.name;
     // ... and ends with the table's example, which runs that command.
     EXPECT_THAT(r.out, HasSubstr("\nExample:\n  stemcut " + std::string(c.name) + " ")) << c.name;
     EXPECT_EQ(c.example.substr(0, 8 + c.name.size() + 1), "stemcut " + std::string(c.name) + " ");
-    EXPECT_EQ(RunArgs({"help", std::string(c.name)}).out, r.out);
+    EXPECT_EQ(RunCli({"help", std::string(c.name)}).out, r.out);
   }
-  const Result help = RunArgs({"help", "--help"});
+  const CliResult help = RunCli({"help", "--help"});
   EXPECT_EQ(help.code, 0);
   EXPECT_THAT(help.out, HasSubstr("usage: stemcut help [COMMAND]"));
-  const Result r = RunArgs({"synth", "study", "--help"});
+  const CliResult r = RunCli({"synth", "study", "--help"});
   EXPECT_EQ(r.code, 0);
   EXPECT_THAT(r.out, HasSubstr("--curve"));
 }
@@ -75,46 +66,46 @@ TEST(Cli, EveryCommandHasHelp) {
 // The name tables reach the command line: every model is in `fit --help` and
 // fits under its name; every simulated fault is in `sim --help` and runs.
 TEST(Cli, EveryModelAndFaultIsInTheHelpAndAccepted) {
-  const std::string fit_help = RunArgs({"fit", "--help"}).out;
+  const std::string fit_help = RunCli({"fit", "--help"}).out;
   const std::string table = stemcut::testing::SourcePath("data/paper/table2_spot_coarse.csv");
   for (const auto& m : stemcut::models::AllModels()) {
     EXPECT_THAT(fit_help, HasSubstr(std::string(m.name))) << m.name;
-    const Result r = RunArgs(
+    const CliResult r = RunCli(
         {"fit", table, "--model", std::string(m.name), "--bootstrap", "0", "--format", "json"});
     EXPECT_EQ(r.code, 0) << m.name << ": " << r.err;
   }
   for (const auto& m : stemcut::models::ReferenceModels())
     EXPECT_THAT(fit_help, HasSubstr(std::string(m.name)));
-  const std::string sim_help = RunArgs({"sim", "--help"}).out;
+  const std::string sim_help = RunCli({"sim", "--help"}).out;
   for (const stemcut::plant::Fault f : stemcut::plant::kAllFaults) {
     const std::string name = stemcut::plant::ToString(f);
     EXPECT_THAT(sim_help, HasSubstr(name));
-    const Result r = RunArgs({"sim", "--fault", name, "--format", "csv"});
+    const CliResult r = RunCli({"sim", "--fault", name, "--format", "csv"});
     EXPECT_NE(r.code, kExitBadInput) << name << ": " << r.err;
   }
 }
 
 TEST(Cli, UsageErrorsExitTwo) {
-  Result r = RunArgs({"tabulate"});
+  CliResult r = RunCli({"tabulate"});
   EXPECT_EQ(r.code, kExitBadInput);
   EXPECT_THAT(r.err, HasSubstr("stemcut tabulate: error: FILE is required"));
-  r = RunArgs({"tabulate", stemcut::testing::SourcePath("data/paper/table2_spot_coarse.csv"),
-               "--format", "xml"});
+  r = RunCli({"tabulate", stemcut::testing::SourcePath("data/paper/table2_spot_coarse.csv"),
+              "--format", "xml"});
   EXPECT_EQ(r.code, kExitBadInput);
   EXPECT_THAT(r.err, HasSubstr("--format"));
-  r = RunArgs({"tabulate", "/no/such/file.csv"});
+  r = RunCli({"tabulate", "/no/such/file.csv"});
   EXPECT_EQ(r.code, kExitBadInput);
   EXPECT_THAT(r.err, HasSubstr("/no/such/file.csv"));
-  r = RunArgs({"lateral", stemcut::testing::SourcePath("data/paper/table1_lateral_speed.csv"),
-               "--alpha", "2"});
+  r = RunCli({"lateral", stemcut::testing::SourcePath("data/paper/table1_lateral_speed.csv"),
+              "--alpha", "2"});
   EXPECT_EQ(r.code, kExitBadInput);
   EXPECT_EQ(r.err, "stemcut lateral: error: alpha must be in (0, 1), got 2\n");
 }
 
 TEST(Cli, TabulateJsonCarriesTheVocabulary) {
-  const Result r =
-      RunArgs({"tabulate", stemcut::testing::SourcePath("data/paper/table2_spot_coarse.csv"),
-               "--format", "json"});
+  const CliResult r =
+      RunCli({"tabulate", stemcut::testing::SourcePath("data/paper/table2_spot_coarse.csv"),
+              "--format", "json"});
   ASSERT_EQ(r.code, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);
   ASSERT_TRUE(j["rows"].is_array());
@@ -133,11 +124,11 @@ TEST(Cli, TabulateJsonCarriesTheVocabulary) {
 TEST(Cli, TabulateCsvPerTrialAndOutputFile) {
   const auto dir = stemcut::testing::ScratchDir("cli_output");
   const std::string study = (dir / "study.csv").string();
-  Result r = RunArgs({"synth", "study", "--curve", "gamma:c_star_mm2_s=1.5,d_star_mm=0.9,n=3",
-                      "--spots", "0.5,0.9,1.3", "--trials", "4", "--seed", "3", "-o", study});
+  CliResult r = RunCli({"synth", "study", "--curve", "gamma:c_star_mm2_s=1.5,d_star_mm=0.9,n=3",
+                        "--spots", "0.5,0.9,1.3", "--trials", "4", "--seed", "3", "-o", study});
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_EQ(r.out, "");
-  r = RunArgs({"tabulate", study, "--per-trial"});
+  r = RunCli({"tabulate", study, "--per-trial"});
   ASSERT_EQ(r.code, 0) << r.err;
   // The summary's 3 settings, then the 12 trials, under one header.
   EXPECT_THAT(
@@ -148,7 +139,7 @@ TEST(Cli, TabulateCsvPerTrialAndOutputFile) {
   EXPECT_THAT(r.out, HasSubstr("\nsetting,,synth,spot_fine,0.9,,4,trials,"));
   EXPECT_THAT(r.out, HasSubstr("\ntrial,T0005,synth,spot_fine,0.9,,1,trial,"));
   const std::string md = (dir / "table.md").string();
-  r = RunArgs({"tabulate", study, "--format", "md", "--output", md});
+  r = RunCli({"tabulate", study, "--format", "md", "--output", md});
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_THAT(stemcut::testing::ReadText(md), HasSubstr("mean ± sd [95% CI]"));
 }
@@ -171,12 +162,12 @@ TEST(Cli, TabulateListsTheDataFlags) {
     }
   }
   const std::string file = stemcut::testing::WriteText(dir / "trials.csv", table);
-  Result r = RunArgs({"tabulate", file});
+  CliResult r = RunCli({"tabulate", file});
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_THAT(r.err, HasSubstr("stemcut tabulate: flag: implausible_duration: trial t4: "));
   EXPECT_THAT(r.err, HasSubstr("stemcut tabulate: flag: trial_outlier: trial t4: "));
   EXPECT_THAT(r.err, ::testing::Not(HasSubstr("trial t3:")));
-  r = RunArgs({"tabulate", file, "--format", "json"});
+  r = RunCli({"tabulate", file, "--format", "json"});
   ASSERT_EQ(r.code, 0) << r.err;
   const auto flags = nlohmann::json::parse(r.out).at("data_flags");
   ASSERT_EQ(flags.size(), 2u);
@@ -184,9 +175,9 @@ TEST(Cli, TabulateListsTheDataFlags) {
 }
 
 TEST(Cli, LateralOnPaperTableOne) {
-  const Result r =
-      RunArgs({"lateral", stemcut::testing::SourcePath("data/paper/table1_lateral_speed.csv"),
-               "--format", "json"});
+  const CliResult r =
+      RunCli({"lateral", stemcut::testing::SourcePath("data/paper/table1_lateral_speed.csv"),
+              "--format", "json"});
   ASSERT_EQ(r.code, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);
   EXPECT_EQ(j["groups"].size(), 2u);
@@ -217,9 +208,9 @@ namespace stemcut::cli {
 namespace {
 
 TEST(CliFit, PaperTablesJointJsonAndBadInput) {
-  Result r = RunArgs({"fit", stemcut::testing::SourcePath("data/paper/table2_spot_coarse.csv"),
-                      stemcut::testing::SourcePath("data/paper/table3_spot_fine.csv"), "--joint",
-                      "--model", "lognormal", "--bootstrap", "100", "--format", "json"});
+  CliResult r = RunCli({"fit", stemcut::testing::SourcePath("data/paper/table2_spot_coarse.csv"),
+                        stemcut::testing::SourcePath("data/paper/table3_spot_fine.csv"), "--joint",
+                        "--model", "lognormal", "--bootstrap", "100", "--format", "json"});
   ASSERT_EQ(r.code, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);
   EXPECT_EQ(j["best"], "lognormal");
@@ -231,11 +222,11 @@ TEST(CliFit, PaperTablesJointJsonAndBadInput) {
   EXPECT_LT(ci[0].get<double>(), m["optimum"]["spot_diameter_mm"]["value"].get<double>());
   EXPECT_EQ(m["bootstrap"]["method"], "rows");
 
-  r = RunArgs({"fit", stemcut::testing::SourcePath("data/paper/table2_spot_coarse.csv"), "--model",
-               "cubic"});
+  r = RunCli({"fit", stemcut::testing::SourcePath("data/paper/table2_spot_coarse.csv"), "--model",
+              "cubic"});
   EXPECT_EQ(r.code, kExitBadInput);
   EXPECT_THAT(r.err, HasSubstr("unknown model 'cubic'"));
-  r = RunArgs({"fit", stemcut::testing::SourcePath("data/paper/table1_lateral_speed.csv")});
+  r = RunCli({"fit", stemcut::testing::SourcePath("data/paper/table1_lateral_speed.csv")});
   EXPECT_EQ(r.code, kExitBadInput);
   EXPECT_THAT(r.err, HasSubstr("no pierce trials to fit"));
 }
@@ -249,32 +240,33 @@ namespace {
 TEST(CliTune, TuneExportAndCheckThePaperSet) {
   const auto dir = stemcut::testing::ScratchDir("cli_tune");
   const std::string tuned = (dir / "tuned.json").string();
-  Result r = RunArgs({"tune", "--fit", stemcut::testing::SourcePath("fits/paper/joint.json"),
-                      "--optics", stemcut::testing::SourcePath("data/config/optics.yaml"),
-                      "--harvester", stemcut::testing::SourcePath("data/config/harvester.yaml"),
-                      "--cut", stemcut::testing::SourcePath("data/paper/table1_lateral_speed.csv"),
-                      stemcut::testing::SourcePath("data/paper/harvest_demo.csv"), "--format",
-                      "json", "-o", tuned});
+  CliResult r =
+      RunCli({"tune", "--fit", stemcut::testing::SourcePath("fits/paper/joint.json"), "--optics",
+              stemcut::testing::SourcePath("data/config/optics.yaml"), "--harvester",
+              stemcut::testing::SourcePath("data/config/harvester.yaml"), "--cut",
+              stemcut::testing::SourcePath("data/paper/table1_lateral_speed.csv"),
+              stemcut::testing::SourcePath("data/paper/harvest_demo.csv"), "--format", "json", "-o",
+              tuned});
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_THAT(r.err, HasSubstr("placeholders"));
-  r = RunArgs({"export", tuned, "--out-dir", dir.string()});
+  r = RunCli({"export", tuned, "--out-dir", dir.string()});
   ASSERT_EQ(r.code, 0) << r.err;
   for (const char* name : {"params.bin", "params.json", "params.h"}) {
-    r = RunArgs({"params", "check", (dir / name).string()});
+    r = RunCli({"params", "check", (dir / name).string()});
     EXPECT_EQ(r.code, 0) << name << ": " << r.err;
     EXPECT_THAT(r.out, HasSubstr(": ok ("));
   }
-  r = RunArgs({"params", "show", (dir / "params.bin").string()});
+  r = RunCli({"params", "show", (dir / "params.bin").string()});
   EXPECT_THAT(r.out, HasSubstr("| laser_on_time_limit_s |"));
   // A corrupted blob: exit 2, the reason on stderr.
   std::string blob = stemcut::testing::ReadText(dir / "params.bin");
   blob[20] = static_cast<char>(blob[20] ^ 0x01);
   stemcut::testing::WriteText(dir / "bad.bin", blob);
-  r = RunArgs({"params", "check", (dir / "bad.bin").string()});
+  r = RunCli({"params", "check", (dir / "bad.bin").string()});
   EXPECT_EQ(r.code, kExitBadInput);
   EXPECT_THAT(r.err, HasSubstr("bad.bin: CRC-32 mismatch (corrupted)"));
   stemcut::testing::WriteText(dir / "short.bin", blob.substr(0, 30));
-  r = RunArgs({"params", "check", (dir / "short.bin").string()});
+  r = RunCli({"params", "check", (dir / "short.bin").string()});
   EXPECT_EQ(r.code, kExitBadInput);
   EXPECT_THAT(r.err, HasSubstr("too short"));
 }
@@ -286,17 +278,17 @@ namespace stemcut::cli {
 namespace {
 
 TEST(CliFit, SessionAndExperimentFiltersSelectThePoints) {
-  const Result r =
-      RunArgs({"fit", stemcut::testing::SourcePath("data/paper/table2_spot_coarse.csv"),
-               stemcut::testing::SourcePath("data/paper/table3_spot_fine.csv"), "--session",
-               "paper_fine", "--model", "rational", "--no-profile", "--format", "json"});
+  const CliResult r =
+      RunCli({"fit", stemcut::testing::SourcePath("data/paper/table2_spot_coarse.csv"),
+              stemcut::testing::SourcePath("data/paper/table3_spot_fine.csv"), "--session",
+              "paper_fine", "--model", "rational", "--no-profile", "--format", "json"});
   ASSERT_EQ(r.code, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);
   EXPECT_EQ(j["data"]["n_points"], 6);
   EXPECT_EQ(j["data"]["sessions"], nlohmann::json::array({"paper_fine"}));
-  const Result none =
-      RunArgs({"fit", stemcut::testing::SourcePath("data/paper/table2_spot_coarse.csv"),
-               "--experiment", "spot_fine"});
+  const CliResult none =
+      RunCli({"fit", stemcut::testing::SourcePath("data/paper/table2_spot_coarse.csv"),
+              "--experiment", "spot_fine"});
   EXPECT_EQ(none.code, kExitBadInput);
   EXPECT_THAT(none.err, HasSubstr("no pierce trials to fit"));
 }
@@ -322,27 +314,27 @@ TEST(CliFit, FlatDataGiveNoOptimumAndTuneRefusesThem) {
   }
   const std::string csv = stemcut::testing::WriteText(dir / "flat.csv", table);
   const std::string fit = (dir / "flat.json").string();
-  Result r = RunArgs({"fit", csv, "--format", "json", "-o", fit});
+  CliResult r = RunCli({"fit", csv, "--format", "json", "-o", fit});
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_THAT(r.err, HasSubstr("stemcut fit: no "));
   const auto j = nlohmann::json::parse(stemcut::testing::ReadText(fit));
   EXPECT_TRUE(j["best"].is_null());
   EXPECT_THAT(j["reason"].get<std::string>(), StartsWith("no "));
-  r = RunArgs({"fit", csv});
+  r = RunCli({"fit", csv});
   EXPECT_THAT(r.out, HasSubstr("No optimum: no "));
-  r = RunArgs({"tune", "--fit", fit, "--optics",
-               stemcut::testing::SourcePath("data/config/optics.yaml"), "--harvester",
-               stemcut::testing::SourcePath("data/config/harvester.yaml"), "--cut",
-               stemcut::testing::SourcePath("data/paper/table1_lateral_speed.csv"), "-o",
-               (dir / "tuned.json").string()});
+  r = RunCli({"tune", "--fit", fit, "--optics",
+              stemcut::testing::SourcePath("data/config/optics.yaml"), "--harvester",
+              stemcut::testing::SourcePath("data/config/harvester.yaml"), "--cut",
+              stemcut::testing::SourcePath("data/paper/table1_lateral_speed.csv"), "-o",
+              (dir / "tuned.json").string()});
   EXPECT_EQ(r.code, kExitBadInput);
   EXPECT_THAT(r.err,
               HasSubstr("flat.json (best): the fit gives no optimum to place the lens from: no "));
   EXPECT_FALSE(std::filesystem::exists(dir / "tuned.json"));
-  r = RunArgs({"tune", "--fit", fit, "--model", "constant", "--optics",
-               stemcut::testing::SourcePath("data/config/optics.yaml"), "--harvester",
-               stemcut::testing::SourcePath("data/config/harvester.yaml"), "--cut",
-               stemcut::testing::SourcePath("data/paper/table1_lateral_speed.csv")});
+  r = RunCli({"tune", "--fit", fit, "--model", "constant", "--optics",
+              stemcut::testing::SourcePath("data/config/optics.yaml"), "--harvester",
+              stemcut::testing::SourcePath("data/config/harvester.yaml"), "--cut",
+              stemcut::testing::SourcePath("data/paper/table1_lateral_speed.csv")});
   EXPECT_EQ(r.code, kExitBadInput);
   EXPECT_THAT(r.err, HasSubstr("model 'constant' has no optimum"));
 }

@@ -8,6 +8,7 @@
 
 #include <sstream>
 
+#include "run_cli.h"
 #include "stemcut/cli/cli.h"
 #include "stemcut/params/schema.h"
 #include "test_util.h"
@@ -15,29 +16,20 @@
 namespace stemcut::cli {
 namespace {
 
-struct Result {
-  int code;
-  std::string out, err;
-};
-
-Result RunCli(std::vector<std::string> args) {
-  std::ostringstream out, err;
-  Context ctx{out, err};
-  const int code = cli::Run(std::move(args), ctx);
-  return {code, out.str(), err.str()};
-}
+using stemcut::testing::CliResult;
+using stemcut::testing::RunCli;
 
 const std::string kParams = stemcut::testing::SourcePath("fits/paper/params.bin");
 
 TEST(DeviceCommands, AMissingPortIsBadInputNamingIt) {
-  const Result r = RunCli({"status", "--port", "/dev/no-such-port"});
+  const CliResult r = RunCli({"status", "--port", "/dev/no-such-port"});
   EXPECT_EQ(r.code, kExitBadInput);
   EXPECT_NE(r.err.find("/dev/no-such-port: cannot open the serial port"), std::string::npos)
       << r.err;
 }
 
 TEST(DeviceCommands, AFileThatIsNotATerminalIsRefused) {
-  const Result r = RunCli({"push", kParams, "--port", "/dev/null", "--allow-unconfirmed"});
+  const CliResult r = RunCli({"push", kParams, "--port", "/dev/null", "--allow-unconfirmed"});
   EXPECT_EQ(r.code, kExitBadInput);
   EXPECT_NE(r.err.find("/dev/null: not a serial port"), std::string::npos) << r.err;
 }
@@ -49,7 +41,7 @@ TEST(DeviceCommands, AControllerThatDoesNotAnswerTimesOut) {
   ASSERT_EQ(grantpt(master), 0);
   ASSERT_EQ(unlockpt(master), 0);
   const std::string slave = ptsname(master);
-  const Result r = RunCli({"status", "--port", slave, "--timeout-ms", "50", "--attempts", "2"});
+  const CliResult r = RunCli({"status", "--port", slave, "--timeout-ms", "50", "--attempts", "2"});
   close(master);
   EXPECT_EQ(r.code, kExitDevice);
   EXPECT_NE(r.err.find("no reply to command 0x08 after 2 attempts of 50 ms"), std::string::npos)
@@ -65,7 +57,7 @@ TEST(DeviceCommands, AnUnconfirmedSetIsRefusedUnlessAllowed) {
   ASSERT_NE(confirmed, nullptr);
   ASSERT_EQ(blob.at(params::kHeaderSize + params::PayloadSize() - params::kProvenanceSize - 1),
             '\0');
-  Result r = RunCli({"push", kParams, "--port", "/dev/no-such-port"});
+  CliResult r = RunCli({"push", kParams, "--port", "/dev/no-such-port"});
   EXPECT_EQ(r.code, kExitBadInput);
   EXPECT_NE(r.err.find("params.bin: values_confirmed is 0"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("--allow-unconfirmed"), std::string::npos) << r.err;
@@ -89,13 +81,13 @@ TEST(DeviceCommands, ACorruptedFileIsRefusedBeforeAnythingIsSent) {
   std::string blob = stemcut::testing::ReadText(kParams);
   blob[20] ^= 0x55;
   const std::string path = stemcut::testing::WriteText(dir / "bad.bin", blob);
-  const Result r = RunCli({"push", path, "--port", "/dev/no-such-port"});
+  const CliResult r = RunCli({"push", path, "--port", "/dev/no-such-port"});
   EXPECT_EQ(r.code, kExitBadInput);
   EXPECT_NE(r.err.find("bad.bin: CRC-32 mismatch"), std::string::npos) << r.err;
 }
 
 TEST(DeviceCommands, OutOfRangeLinkOptionsAreBadInput) {
-  const Result r = RunCli({"status", "--port", "/dev/null", "--timeout-ms", "0"});
+  const CliResult r = RunCli({"status", "--port", "/dev/null", "--timeout-ms", "0"});
   EXPECT_EQ(r.code, kExitBadInput);
   EXPECT_NE(r.err.find("status: error: --timeout-ms: expected 1 to 60000 ms"), std::string::npos)
       << r.err;
@@ -120,7 +112,7 @@ TEST(DeviceCommands, BadTargetsFilesAreRefusedBeforeAnythingIsSent) {
     const std::string path =
         stemcut::testing::WriteText(dir / ("t" + std::to_string(i++) + ".csv"), c.text);
     for (const char* command : {"targets", "harvest"}) {
-      const Result r = RunCli({command, path, "--port", "/dev/no-such-port"});
+      const CliResult r = RunCli({command, path, "--port", "/dev/no-such-port"});
       EXPECT_EQ(r.code, kExitBadInput) << c.text;
       EXPECT_NE(r.err.find(path + c.expected), std::string::npos) << r.err;
     }
@@ -128,19 +120,19 @@ TEST(DeviceCommands, BadTargetsFilesAreRefusedBeforeAnythingIsSent) {
   // An empty list is a list (it clears the controller's), but nothing to harvest.
   const std::string empty =
       stemcut::testing::WriteText(dir / "empty.csv", "x_mm,y_mm,z_bottom_mm,z_top_mm\n");
-  const Result none = RunCli({"harvest", empty, "--port", "/dev/no-such-port"});
+  const CliResult none = RunCli({"harvest", empty, "--port", "/dev/no-such-port"});
   EXPECT_EQ(none.code, kExitBadInput);
   EXPECT_NE(none.err.find(empty + ": no targets to harvest"), std::string::npos) << none.err;
   std::string many = "x_mm,y_mm,z_bottom_mm,z_top_mm\n";
   for (int k = 0; k < 33; ++k) many += std::to_string(10 + k) + ",150,150,190\n";
   const std::string path = stemcut::testing::WriteText(dir / "many.csv", many);
-  const Result r = RunCli({"targets", path, "--port", "/dev/no-such-port"});
+  const CliResult r = RunCli({"targets", path, "--port", "/dev/no-such-port"});
   EXPECT_EQ(r.code, kExitBadInput);
   EXPECT_NE(r.err.find("33 targets: the controller takes at most 32"), std::string::npos) << r.err;
 }
 
 TEST(DeviceCommands, ControlTakesOnlyTheFourCommands) {
-  const Result r = RunCli({"control", "launch", "--port", "/dev/null"});
+  const CliResult r = RunCli({"control", "launch", "--port", "/dev/null"});
   EXPECT_EQ(r.code, kExitBadInput);
   EXPECT_NE(r.err.find("launch"), std::string::npos) << r.err;
 }

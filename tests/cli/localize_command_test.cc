@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "run_cli.h"
 #include "stemcut/cli/cli.h"
 #include "stemcut/cli/commands.h"
 #include "stemcut/localize/targets.h"
@@ -22,25 +23,16 @@ using stemcut::testing::ScratchDir;
 using stemcut::testing::SourcePath;
 using stemcut::testing::WriteText;
 
-struct Outcome {
-  int code;
-  std::string out, err;
-};
-
-Outcome Stemcut(std::vector<std::string> args) {
-  std::ostringstream out, err;
-  Context ctx{out, err};
-  const int code = cli::Run(std::move(args), ctx);
-  return {code, out.str(), err.str()};
-}
+using stemcut::testing::CliResult;
+using stemcut::testing::RunCli;
 
 TEST(LocalizeCli, BoundedSuiteMeetsTheAccuracyTargetsUnderEveryLight) {
   // 9 seeded scenes (3 per lighting preset) at 640 × 360: half the D415's
   // resolution, so twice its depth noise; a seed the thresholds were not
   // chosen on.
   const auto dir = ScratchDir("localize_cli_suite");
-  const Outcome synth = Stemcut({"synth", "scene", "--suite", dir.string(), "--scenes", "9",
-                                 "--seed", "3", "--size", "640x360"});
+  const CliResult synth = RunCli({"synth", "scene", "--suite", dir.string(), "--scenes", "9",
+                                  "--seed", "3", "--size", "640x360"});
   ASSERT_EQ(synth.code, kExitOk) << synth.err;
   LocalizeAccuracyCommandOptions o;
   o.scenes = {dir.string()};
@@ -68,31 +60,31 @@ TEST(LocalizeCli, BoundedSuiteMeetsTheAccuracyTargetsUnderEveryLight) {
 TEST(LocalizeCli, RenderedCloudsToTargetsToASimulatedHarvest) {
   const auto dir = ScratchDir("localize_cli_chain");
   const std::string scene_dir = (dir / "demo").string();
-  ASSERT_EQ(Stemcut({"synth", "scene", scene_dir, "--from-sim", SourcePath("data/sim/scene.yaml"),
-                     "--size", "640x360", "--camera-format", "ply", "--lighting", "low_indoor"})
+  ASSERT_EQ(RunCli({"synth", "scene", scene_dir, "--from-sim", SourcePath("data/sim/scene.yaml"),
+                    "--size", "640x360", "--camera-format", "ply", "--lighting", "low_indoor"})
                 .code,
             kExitOk);
   const std::string targets = (dir / "out" / "targets.csv").string(),
                     scene = (dir / "out" / "scene.yaml").string();
-  const Outcome loc = Stemcut({"localize", scene_dir + "/cam1.ply", scene_dir + "/cam2.ply",
-                               "--rig", scene_dir + "/rig.yaml", "--targets-out", targets,
-                               "--scene-out", scene, "--scene-template",
-                               SourcePath("data/sim/scene.yaml"), "--format", "json", "-j", "2"});
+  const CliResult loc = RunCli({"localize", scene_dir + "/cam1.ply", scene_dir + "/cam2.ply",
+                                "--rig", scene_dir + "/rig.yaml", "--targets-out", targets,
+                                "--scene-out", scene, "--scene-template",
+                                SourcePath("data/sim/scene.yaml"), "--format", "json", "-j", "2"});
   ASSERT_EQ(loc.code, kExitOk) << loc.err;
   EXPECT_EQ(loc.err, "");  // no warnings
   const nlohmann::json j = nlohmann::json::parse(loc.out);
   EXPECT_EQ(j["clusters"].size(), 11u);
   EXPECT_EQ(j["approach_below_mm"], 30.0);  // the template scene's tuned set
   EXPECT_EQ(localize::ReadTargetsCsv(targets).size(), 11u);
-  const Outcome sim = Stemcut({"sim", scene});
+  const CliResult sim = RunCli({"sim", scene});
   EXPECT_EQ(sim.code, kExitOk) << sim.err;
   EXPECT_NE(sim.out.find("11/11 harvested"), std::string::npos) << sim.out;
   // The text and CSV forms.
-  const Outcome text = Stemcut({"localize", scene_dir + "/cam1.ply", scene_dir + "/cam2.ply",
-                                "--rig", scene_dir + "/rig.yaml"});
+  const CliResult text = RunCli({"localize", scene_dir + "/cam1.ply", scene_dir + "/cam2.ply",
+                                 "--rig", scene_dir + "/rig.yaml"});
   EXPECT_NE(text.out.find("11 fruit from"), std::string::npos) << text.out;
-  const Outcome csv = Stemcut({"localize", scene_dir + "/cam1.ply", scene_dir + "/cam2.ply",
-                               "--rig", scene_dir + "/rig.yaml", "--format", "csv"});
+  const CliResult csv = RunCli({"localize", scene_dir + "/cam1.ply", scene_dir + "/cam2.ply",
+                                "--rig", scene_dir + "/rig.yaml", "--format", "csv"});
   EXPECT_EQ(csv.out.substr(0, csv.out.find('\n')),
             "cluster,x_mm,y_mm,z_bottom_mm,z_top_mm,points,cam1_points,cam2_points,box_x_m,box_y_m,"
             "box_z_m,in_travel,"
@@ -103,7 +95,7 @@ TEST(LocalizeCli, BadInputIsOneLineExitTwoAndNothingWritten) {
   const auto dir = ScratchDir("localize_cli_bad");
   const std::string scene_dir = (dir / "s").string();
   ASSERT_EQ(
-      Stemcut({"synth", "scene", scene_dir, "--ripe", "2", "--unripe", "0", "--size", "320x180"})
+      RunCli({"synth", "scene", scene_dir, "--ripe", "2", "--unripe", "0", "--size", "320x180"})
           .code,
       kExitOk);
   const std::string cam1 = scene_dir + "/cam1.yaml", cam2 = scene_dir + "/cam2.yaml",
@@ -139,7 +131,7 @@ TEST(LocalizeCli, BadInputIsOneLineExitTwoAndNothingWritten) {
        "stemcut localize: error: " + no_template + ": no such file\n"},
   };
   for (const auto& c : cases) {
-    const Outcome o = Stemcut(c.args);
+    const CliResult o = RunCli(c.args);
     EXPECT_EQ(o.code, kExitBadInput) << c.expected;
     EXPECT_EQ(o.err, c.expected);
     EXPECT_EQ(o.out, "");
@@ -147,21 +139,21 @@ TEST(LocalizeCli, BadInputIsOneLineExitTwoAndNothingWritten) {
   }
   EXPECT_FALSE(fs::exists(dir / "scene.yaml"));
   // Usage errors.
-  const Outcome no_rig = Stemcut({"localize", cam1, cam2});
+  const CliResult no_rig = RunCli({"localize", cam1, cam2});
   EXPECT_EQ(no_rig.code, kExitBadInput);
   EXPECT_NE(no_rig.err.find("--rig is required"), std::string::npos) << no_rig.err;
-  EXPECT_EQ(Stemcut({"synth", "scene", (dir / "x").string(), "--lighting", "moonlight"}).code,
+  EXPECT_EQ(RunCli({"synth", "scene", (dir / "x").string(), "--lighting", "moonlight"}).code,
             kExitBadInput);
-  const Outcome both =
-      Stemcut({"synth", "scene", (dir / "y").string(), "--suite", (dir / "z").string()});
+  const CliResult both =
+      RunCli({"synth", "scene", (dir / "y").string(), "--suite", (dir / "z").string()});
   EXPECT_EQ(both.code, kExitBadInput);
   EXPECT_EQ(both.err,
             "stemcut synth scene: error: give either an output directory or --suite DIR\n");
   fs::create_directories(dir / "empty");
-  EXPECT_EQ(Stemcut({"localize-accuracy", (dir / "empty").string()}).err,
+  EXPECT_EQ(RunCli({"localize-accuracy", (dir / "empty").string()}).err,
             "stemcut localize-accuracy: error: " + (dir / "empty").string() +
                 ": no truth.json here or in its subdirectories\n");
-  EXPECT_NE(Stemcut({"help"}).out.find("localize-accuracy  accuracy of `stemcut localize`"),
+  EXPECT_NE(RunCli({"help"}).out.find("localize-accuracy  accuracy of `stemcut localize`"),
             std::string::npos);
 }
 

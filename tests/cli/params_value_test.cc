@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <sstream>
 
+#include "run_cli.h"
 #include "stemcut/cli/cli.h"
 #include "stemcut/paramio/param_files.h"
 #include "stemcut/params/crc32.h"
@@ -19,17 +20,8 @@ namespace {
 
 using ::testing::HasSubstr;
 
-struct Result {
-  int code;
-  std::string out, err;
-};
-
-Result RunArgs(std::vector<std::string> args) {
-  std::ostringstream out, err;
-  Context ctx{out, err};
-  const int code = Run(std::move(args), ctx);
-  return {code, out.str(), err.str()};
-}
+using stemcut::testing::CliResult;
+using stemcut::testing::RunCli;
 
 std::string Replace(std::string text, const std::string& from, const std::string& to) {
   const size_t at = text.find(from);
@@ -54,7 +46,7 @@ TEST_P(WrappedValue, IsRefusedWithExitTwoNamingTheField) {
   const Case& c = GetParam();
   const auto dir = stemcut::testing::ScratchDir(std::string("params_value_") + c.name);
   const std::string path = stemcut::testing::WriteText(dir / c.file_name, c.file_text);
-  const Result r = RunArgs({"params", "check", path});
+  const CliResult r = RunCli({"params", "check", path});
   EXPECT_EQ(r.code, kExitBadInput) << r.out;
   EXPECT_THAT(r.err, HasSubstr(path));
   EXPECT_THAT(r.err, HasSubstr(c.expected));
@@ -107,11 +99,11 @@ TEST(WrappedValue, HarvesterYamlIsRefusedWithTheLine) {
       dir / "harvester.yaml", Replace(shipped, "beam_debounce_ms: 5 ", "beam_debounce_ms: 65541 "));
   const std::string out = (dir / "tuned.json").string();
   stemcut::testing::WriteText(out, "previous\n");
-  const Result r =
-      RunArgs({"tune", "--fit", stemcut::testing::SourcePath("fits/paper/joint.json"), "--optics",
-               stemcut::testing::SourcePath("data/config/optics.yaml"), "--harvester", yaml,
-               "--cut", stemcut::testing::SourcePath("data/paper/table1_lateral_speed.csv"),
-               "--format", "json", "-o", out});
+  const CliResult r =
+      RunCli({"tune", "--fit", stemcut::testing::SourcePath("fits/paper/joint.json"), "--optics",
+              stemcut::testing::SourcePath("data/config/optics.yaml"), "--harvester", yaml, "--cut",
+              stemcut::testing::SourcePath("data/paper/table1_lateral_speed.csv"), "--format",
+              "json", "-o", out});
   EXPECT_EQ(r.code, kExitBadInput);
   EXPECT_THAT(r.err, HasSubstr(yaml + ":11"));
   EXPECT_THAT(
@@ -126,7 +118,7 @@ TEST(WrappedValue, TheExpectedCutTimeRuleIsReportedAsARule) {
   const std::string path = stemcut::testing::WriteText(
       dir / "p.json",
       Replace(kDefaultsJson, "\"expected_cut_time_s\": 2.88", "\"expected_cut_time_s\": 12"));
-  const Result r = RunArgs({"params", "check", path});
+  const CliResult r = RunCli({"params", "check", path});
   EXPECT_EQ(r.code, kExitBadInput);
   EXPECT_THAT(
       r.err,

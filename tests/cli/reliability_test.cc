@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "run_cli.h"
 #include "stemcut/cli/cli.h"
 #include "test_util.h"
 
@@ -18,17 +19,8 @@ namespace {
 namespace fs = std::filesystem;
 using ::testing::HasSubstr;
 
-struct Outcome {
-  int code;
-  std::string out, err;
-};
-
-Outcome Stemcut(std::vector<std::string> args) {
-  std::ostringstream out, err;
-  Context ctx{out, err};
-  const int code = Run(std::move(args), ctx);
-  return {code, out.str(), err.str()};
-}
+using stemcut::testing::CliResult;
+using stemcut::testing::RunCli;
 
 struct Case {
   const char* name;
@@ -70,7 +62,7 @@ TEST_P(Reliability, OneLineExitTwoNothingWritten) {
       args.push_back(a);
     }
   }
-  const Outcome o = Stemcut(args);
+  const CliResult o = RunCli(args);
   EXPECT_EQ(o.code, kExitBadInput) << o.err;
   EXPECT_THAT(o.err, HasSubstr(c.expected));
   EXPECT_THAT(o.err, HasSubstr(dir.string())) << "the message names the file";
@@ -175,14 +167,14 @@ TEST(Reliability, AHeaderProvenanceByteMustBeAByte) {
     std::string text = header;
     text.replace(first, 4, bad);
     const std::string path = stemcut::testing::WriteText(dir / "p.h", text);
-    const Outcome o = Stemcut({"params", "check", path});
+    const CliResult o = RunCli({"params", "check", path});
     EXPECT_EQ(o.code, kExitBadInput) << bad;
     EXPECT_THAT(o.err,
                 HasSubstr(path + " (provenance): kProvenance byte 0: expected 0x00 to 0xff, got '" +
                           std::string(bad)))
         << o.err;
   }
-  EXPECT_EQ(Stemcut({"params", "check", stemcut::testing::SourcePath("fits/paper/params.h")}).code,
+  EXPECT_EQ(RunCli({"params", "check", stemcut::testing::SourcePath("fits/paper/params.h")}).code,
             0);
 }
 
@@ -196,7 +188,7 @@ TEST(Reliability, ATruncatedMatroskaFileIsRefused) {
   for (const double fraction : {0.5, 0.98}) {
     const size_t keep = static_cast<size_t>(bytes.size() * fraction);
     const std::string cut = stemcut::testing::WriteText(dir / "cut.mkv", bytes.substr(0, keep));
-    const Outcome o = Stemcut({"time", cut, "--no-cache", "--format", "json"});
+    const CliResult o = RunCli({"time", cut, "--no-cache", "--format", "json"});
     EXPECT_EQ(o.code, kExitBadInput);
     EXPECT_THAT(o.err, HasSubstr(cut + ": the file has " + std::to_string(keep) +
                                  " bytes but its header declares " + std::to_string(bytes.size()) +
@@ -214,7 +206,7 @@ TEST(Reliability, ATruncatedMatroskaFileIsRefused) {
   half[segment + 4] = static_cast<char>(0xFF >> (length - 1));
   for (size_t i = 1; i < length; ++i) half[segment + 4 + i] = static_cast<char>(0xFF);
   const std::string open = stemcut::testing::WriteText(dir / "open.mkv", half);
-  const Outcome o = Stemcut({"time", open, "--no-cache", "--format", "json"});
+  const CliResult o = RunCli({"time", open, "--no-cache", "--format", "json"});
   EXPECT_EQ(o.code, kExitBadInput);
   EXPECT_THAT(
       o.err,
@@ -230,14 +222,14 @@ TEST(Reliability, ATruncatedMatroskaFileIsRefused) {
 TEST(Reliability, ATruncatedAviFileIsRefused) {
   const fs::path dir = stemcut::testing::ScratchDir("reliability_truncated_avi");
   const std::string whole = (dir / "whole.avi").string();
-  ASSERT_EQ(Stemcut({"synth", "video", whole, "--codec", "mjpeg", "--duration", "1.5"}).code, 0);
-  const Outcome good = Stemcut({"time", whole, "--no-cache", "--format", "json"});
+  ASSERT_EQ(RunCli({"synth", "video", whole, "--codec", "mjpeg", "--duration", "1.5"}).code, 0);
+  const CliResult good = RunCli({"time", whole, "--no-cache", "--format", "json"});
   ASSERT_EQ(good.code, 0) << good.err;
   const std::string bytes = stemcut::testing::ReadText(whole);
   for (const double fraction : {0.5, 0.97}) {
     const size_t keep = static_cast<size_t>(bytes.size() * fraction);
     const std::string cut = stemcut::testing::WriteText(dir / "cut.avi", bytes.substr(0, keep));
-    const Outcome o = Stemcut({"time", cut, "--no-cache", "--format", "json"});
+    const CliResult o = RunCli({"time", cut, "--no-cache", "--format", "json"});
     EXPECT_EQ(o.code, kExitBadInput) << fraction;
     EXPECT_THAT(o.err, HasSubstr(cut + ": the file has " + std::to_string(keep) +
                                  " bytes but its header declares " + std::to_string(bytes.size()) +
@@ -254,11 +246,11 @@ TEST(Reliability, Latin1TextBecomesTheSameUtf8InEveryFormat) {
       dir / "t.csv",
       "trial_id,session,experiment,spot_diameter_mm,stem_diameter_mm,pierce_time_s\n"
       "t1,caf\xe9,spot_fine,0.5,2.2,1.0\nt2,caf\xe9,spot_fine,0.5,2.2,1.1\n");
-  const Outcome json = Stemcut({"tabulate", table, "--format", "json"});
+  const CliResult json = RunCli({"tabulate", table, "--format", "json"});
   ASSERT_EQ(json.code, 0) << json.err;
   EXPECT_THAT(json.out, HasSubstr("caf\xc3\xa9"));
   EXPECT_TRUE(nlohmann::json::accept(json.out));
-  const Outcome csv = Stemcut({"tabulate", table, "--format", "csv"});
+  const CliResult csv = RunCli({"tabulate", table, "--format", "csv"});
   ASSERT_EQ(csv.code, 0) << csv.err;
   EXPECT_THAT(csv.out, HasSubstr("caf\xc3\xa9"));
 }

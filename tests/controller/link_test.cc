@@ -229,7 +229,7 @@ TEST(Link, ARefusedBlobSaysWhichCheckFailed) {
   const Message r = HandleMessage(w, controller, flash, &context);
   ASSERT_EQ(r.length, 4u);
   EXPECT_EQ(r.body[0], static_cast<uint8_t>(Reply::kParamsRejected));
-  EXPECT_EQ(r.body[1], static_cast<uint8_t>(params::Status::kInconsistent));
+  EXPECT_EQ(r.body[1], static_cast<uint8_t>(params::BlobStatus::kInconsistent));
   EXPECT_EQ(r.body[2], params::FieldIndex(field));
   EXPECT_EQ(r.body[3], static_cast<uint8_t>(params::Rule::kExpectedCutWithinOnTimeLimit));
   EXPECT_EQ(flash.bytes(), before);

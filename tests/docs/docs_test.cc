@@ -172,7 +172,7 @@ TEST(LinkProtocolPage, TheBlobFieldsRulesAndStatusesMatchTheSchema) {
   }
   ExpectRuleRows(Table(kLink, "Rules between fields:"));
   for (const auto& row : Table(kLink, "Blob statuses")) {
-    EXPECT_EQ(row.at(1), params::ToString(static_cast<params::Status>(std::stoi(row.at(0)))));
+    EXPECT_EQ(row.at(1), params::ToString(static_cast<params::BlobStatus>(std::stoi(row.at(0)))));
   }
   EXPECT_NE(kLink.find("payload length n = " + std::to_string(params::PayloadSize())),
             std::string::npos);

@@ -94,13 +94,14 @@ TEST(Schema, EveryTruncationAndExtensionIsRejected) {
     ParamSet out;
     const Result r = Decode(good.data(), n, &out);
     EXPECT_FALSE(r.ok()) << n;
-    EXPECT_TRUE(r.status == Status::kTooShort || (n >= kHeaderSize && r.status != Status::kOk))
+    EXPECT_TRUE(r.status == BlobStatus::kTooShort ||
+                (n >= kHeaderSize && r.status != BlobStatus::kOk))
         << n;
   }
   std::vector<uint8_t> longer = good;
   longer.push_back(0);
   ParamSet out;
-  EXPECT_EQ(Decode(longer.data(), longer.size(), &out).status, Status::kTooLong);
+  EXPECT_EQ(Decode(longer.data(), longer.size(), &out).status, BlobStatus::kTooLong);
 }
 
 TEST(Schema, OutOfRangeFieldsAreNamed) {
@@ -119,10 +120,10 @@ TEST(Schema, OutOfRangeFieldsAreNamed) {
   }
   ParamSet nan_set = Varied();
   SetFieldUnchecked(&nan_set, *FindField("lens_distance_mm"), __builtin_nan(""));
-  EXPECT_EQ(Validate(nan_set).status, Status::kNotFinite);
+  EXPECT_EQ(Validate(nan_set).status, BlobStatus::kNotFinite);
   ParamSet swapped = Varied();
   SetFieldUnchecked(&swapped, *FindField("trapper_open_deg"), 130);
-  EXPECT_EQ(Validate(swapped).status, Status::kInconsistent);
+  EXPECT_EQ(Validate(swapped).status, BlobStatus::kInconsistent);
   EXPECT_EQ(Validate(swapped).rule, static_cast<uint8_t>(Rule::kTrapperOpensBelowClosed));
 }
 
@@ -138,7 +139,7 @@ TEST(Schema, ValidCrcButOutOfRangeValueIsRejectedNamingTheField) {
   for (int i = 0; i < 4; ++i) blob[blob.size() - 4 + i] = static_cast<uint8_t>(crc >> (8 * i));
   ParamSet out;
   const Result r = Decode(blob.data(), blob.size(), &out);
-  EXPECT_EQ(r.status, Status::kFieldOutOfRange);
+  EXPECT_EQ(r.status, BlobStatus::kFieldOutOfRange);
   ASSERT_NE(r.field, nullptr);
   EXPECT_STREQ(r.field->name, "laser_on_time_limit_s");
 }
@@ -149,14 +150,14 @@ TEST(Schema, ValuesAreCheckedBeforeTheyAreConverted) {
   const FieldSpec& focus = *FindField("focus_side");
   const FieldSpec& debounce = *FindField("beam_debounce_ms");
   const FieldSpec& spot = *FindField("spot_diameter_mm");
-  EXPECT_EQ(CheckFieldValue(focus, 257).status, Status::kFieldOutOfRange);
-  EXPECT_EQ(CheckFieldValue(focus, -255).status, Status::kFieldOutOfRange);
-  EXPECT_EQ(CheckFieldValue(debounce, 65541).status, Status::kFieldOutOfRange);
-  EXPECT_EQ(CheckFieldValue(debounce, 5.5).status, Status::kNotIntegral);
-  EXPECT_EQ(CheckFieldValue(debounce, __builtin_inf()).status, Status::kNotFinite);
+  EXPECT_EQ(CheckFieldValue(focus, 257).status, BlobStatus::kFieldOutOfRange);
+  EXPECT_EQ(CheckFieldValue(focus, -255).status, BlobStatus::kFieldOutOfRange);
+  EXPECT_EQ(CheckFieldValue(debounce, 65541).status, BlobStatus::kFieldOutOfRange);
+  EXPECT_EQ(CheckFieldValue(debounce, 5.5).status, BlobStatus::kNotIntegral);
+  EXPECT_EQ(CheckFieldValue(debounce, __builtin_inf()).status, BlobStatus::kNotFinite);
   EXPECT_EQ(CheckFieldValue(spot, 1e39).status,
-            Status::kFieldOutOfRange);  // beyond float: not infinity
-  EXPECT_EQ(CheckFieldValue(spot, __builtin_nan("")).status, Status::kNotFinite);
+            BlobStatus::kFieldOutOfRange);  // beyond float: not infinity
+  EXPECT_EQ(CheckFieldValue(spot, __builtin_nan("")).status, BlobStatus::kNotFinite);
   EXPECT_TRUE(CheckFieldValue(focus, 1).ok());
   EXPECT_TRUE(CheckFieldValue(debounce, 10).ok());
   EXPECT_TRUE(CheckFieldValue(*FindField("expected_cut_time_s"), 0.1)
@@ -173,7 +174,7 @@ TEST(Schema, TheExpectedCutTimeRuleIsNamedNotCalledARange) {
   ParamSet set = Defaults();
   set.expected_cut_time_s = 12.0f;  // inside its own range, past the 10 s on-time limit
   const Result r = Validate(set);
-  EXPECT_EQ(r.status, Status::kInconsistent);
+  EXPECT_EQ(r.status, BlobStatus::kInconsistent);
   EXPECT_EQ(r.rule, static_cast<uint8_t>(Rule::kExpectedCutWithinOnTimeLimit));
   EXPECT_STREQ(ToString(Rule::kExpectedCutWithinOnTimeLimit),
                "expected_cut_time_s must not exceed laser_on_time_limit_s");

@@ -12,9 +12,9 @@ namespace stemcut::cli {
 namespace {
 
 // Front rows carry their main; runner rows a null one (RunWith hands them on).
-#define STEMCUT_FRONT_ROW(name, fn, summary, example) Command{name, summary, example, &fn},
-#define STEMCUT_RUNNER_ROW(name, fn, summary, example) Command{name, summary, example, nullptr},
-constexpr Command kCommands[] = {STEMCUT_COMMANDS(STEMCUT_FRONT_ROW, STEMCUT_RUNNER_ROW)};
+#define STEMCUT_FRONT_ROW(name, fn, summary, example) Subcommand{name, summary, example, &fn},
+#define STEMCUT_RUNNER_ROW(name, fn, summary, example) Subcommand{name, summary, example, nullptr},
+constexpr Subcommand kCommands[] = {STEMCUT_COMMANDS(STEMCUT_FRONT_ROW, STEMCUT_RUNNER_ROW)};
 #undef STEMCUT_FRONT_ROW
 #undef STEMCUT_RUNNER_ROW
 
@@ -30,8 +30,8 @@ void PrintUsage(std::ostream& out) {
          "       stemcut <command> --help\n\n"
          "Laser stem-cutting trials in, harvester settings out.\n\ncommands:\n";
   size_t width = 0;
-  for (const Command& c : kCommands) width = std::max(width, c.name.size() + 2);
-  for (const Command& c : kCommands) {
+  for (const Subcommand& c : kCommands) width = std::max(width, c.name.size() + 2);
+  for (const Subcommand& c : kCommands) {
     out << "  " << c.name << std::string(width - c.name.size(), ' ') << c.summary << "\n";
   }
   out << "\nExit codes: 0 success, 2 bad input or usage, 3 the controller refused or did not "
@@ -40,8 +40,8 @@ void PrintUsage(std::ostream& out) {
          "Results go to stdout (--format csv|json|md), messages to stderr.\n";
 }
 
-const Command* Find(std::string_view name) {
-  for (const Command& c : kCommands) {
+const Subcommand* Find(std::string_view name) {
+  for (const Subcommand& c : kCommands) {
     if (c.name == name) return &c;
   }
   return nullptr;
@@ -60,7 +60,7 @@ int HelpMain(std::vector<std::string> args, Context& ctx) {
                "options (the same as 'stemcut COMMAND --help').\n";
     return kExitOk;
   }
-  const Command* c = Find(args[0]);
+  const Subcommand* c = Find(args[0]);
   if (!c || c->main == &HelpMain) {
     if (!c) {
       ctx.err << "stemcut help: '" << args[0] << "' is not a stemcut command";
@@ -99,14 +99,14 @@ size_t EditDistance(std::string_view a, std::string_view b) {
 
 }  // namespace
 
-std::span<const Command> Commands() {
+std::span<const Subcommand> Commands() {
   return kCommands;
 }
 
 std::string SuggestCommand(std::string_view name) {
   std::string best;
   size_t best_distance = 3;  // at most two edits away, or a prefix
-  for (const Command& c : kCommands) {
+  for (const Subcommand& c : kCommands) {
     if (name.size() >= 2 && c.name.substr(0, name.size()) == name) return std::string(c.name);
     const size_t d = EditDistance(name, c.name);
     if (d < best_distance) {
@@ -126,7 +126,7 @@ int RunWith(std::vector<std::string> args, Context& ctx, CommandRunner runner) {
   const std::string name = args.front();
   if (name == "--version" || name == "-V") return VersionMain({}, ctx);
   if (name == "--help" || name == "-h") return HelpMain({}, ctx);
-  const Command* c = Find(name);
+  const Subcommand* c = Find(name);
   if (!c) {
     ctx.err << "stemcut: '" << name << "' is not a stemcut command";
     const std::string hint = SuggestCommand(name);

@@ -27,7 +27,7 @@ int ParseArgs(CLI::App& app, std::vector<std::string> args, Context& ctx) {
     ctx.out << help;
     // The command table's example, under a command's own help (not under a
     // subcommand's, which CLI11 names after the subcommand).
-    for (const Command& c : Commands()) {
+    for (const Subcommand& c : Commands()) {
       if (c.name == app.get_name() && app.get_subcommands().empty()) {
         ctx.out << "\nExample:\n  " << c.example << "\n";
       }

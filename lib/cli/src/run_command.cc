@@ -11,7 +11,7 @@
 
 namespace stemcut::cli {
 
-int RunRun(const RunCommandOptions& options, Context& ctx) {
+int RunManifest(const RunCommandOptions& options, Context& ctx) {
   return Guarded("run", ctx, [&] {
     const study::Manifest manifest = study::ReadManifest(options.manifest);
     study::RunOptions run = options.run;
@@ -68,7 +68,7 @@ int RunMain(std::vector<std::string> args, Context& ctx) {
   if (int rc = ParseArgs(app, std::move(args), ctx); rc >= 0) return rc;
   if (no_cache) options.run.cache_dir.clear();
   if (manifest->count() == 0) options.manifest = ShippedFile(options.manifest);
-  return RunRun(options, ctx);
+  return RunManifest(options, ctx);
 }
 
 }  // namespace stemcut::cli

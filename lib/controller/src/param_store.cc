@@ -31,7 +31,8 @@ Slot ReadSlot(Flash& flash, size_t offset) {
   if (!flash.Read(offset + kStoreHeaderSize, record + kStoreHeaderSize, length + 4)) return slot;
   const uint32_t crc = params::Crc32(record, kStoreHeaderSize + length);
   if (crc != GetU32(record + kStoreHeaderSize + length)) return slot;
-  if (params::Decode(record + kStoreHeaderSize, length, &slot.set).status != params::Status::kOk)
+  if (params::Decode(record + kStoreHeaderSize, length, &slot.set).status !=
+      params::BlobStatus::kOk)
     return slot;
   slot.sequence = GetU32(record + 8);
   slot.valid = true;
@@ -69,7 +70,7 @@ bool SaveParams(Flash& flash, const params::ParamSet& set) {
   uint8_t record[kStoreRecordMax];
   size_t length = 0;
   if (params::Encode(set, record + kStoreHeaderSize, params::kMaxBlobSize, &length).status !=
-      params::Status::kOk) {
+      params::BlobStatus::kOk) {
     return false;
   }
   const Slot a = ReadSlot(flash, 0), b = ReadSlot(flash, sector);

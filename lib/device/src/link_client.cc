@@ -84,7 +84,7 @@ std::string DescribeRefusal(const Reply& reply) {
   std::string text = "reply " + std::to_string(static_cast<int>(reply.code)) + " (" +
                      controller::ToString(reply.code) + ")";
   if (reply.code == controller::Reply::kParamsRejected && reply.body.size() >= 3) {
-    const auto status = static_cast<params::Status>(reply.body[0]);
+    const auto status = static_cast<params::BlobStatus>(reply.body[0]);
     text += std::string(": ") + params::ToString(status);
     if (reply.body[1] < params::FieldCount())
       text += std::string(", field ") + params::Fields()[reply.body[1]].name;

@@ -74,7 +74,7 @@ std::string ConstantName(const char* field_name) {
 }
 
 std::string DescribeProblem(const params::Result& result, const params::ParamSet* set) {
-  if (result.status == params::Status::kInconsistent && result.rule != params::kNoIndex) {
+  if (result.status == params::BlobStatus::kInconsistent && result.rule != params::kNoIndex) {
     return fmt::format(
         "the rule \"{}\" is broken{}", params::ToString(static_cast<params::Rule>(result.rule)),
         set ? fmt::format(" (trapper_open_deg {}, trapper_closed_deg {}, expected_cut_time_s {}, "
@@ -84,12 +84,12 @@ std::string DescribeProblem(const params::Result& result, const params::ParamSet
             : std::string());
   }
   if (result.field && set &&
-      (result.status == params::Status::kFieldOutOfRange ||
-       result.status == params::Status::kNotFinite)) {
-    return fmt::format("field {} = {} is {} (expected {})", result.field->name,
-                       FieldText(*set, *result.field),
-                       result.status == params::Status::kNotFinite ? "not finite" : "out of range",
-                       Range(*result.field));
+      (result.status == params::BlobStatus::kFieldOutOfRange ||
+       result.status == params::BlobStatus::kNotFinite)) {
+    return fmt::format(
+        "field {} = {} is {} (expected {})", result.field->name, FieldText(*set, *result.field),
+        result.status == params::BlobStatus::kNotFinite ? "not finite" : "out of range",
+        Range(*result.field));
   }
   if (result.field) {
     return fmt::format(
@@ -102,9 +102,9 @@ std::string DescribeProblem(const params::Result& result, const params::ParamSet
 std::string DescribeValueProblem(const params::FieldSpec& field, double value) {
   const params::Result r = params::CheckFieldValue(field, value);
   if (r.ok()) return {};
-  const char* what = r.status == params::Status::kNotFinite     ? "not a finite number"
-                     : r.status == params::Status::kNotIntegral ? "not a whole number"
-                                                                : "out of range";
+  const char* what = r.status == params::BlobStatus::kNotFinite     ? "not a finite number"
+                     : r.status == params::BlobStatus::kNotIntegral ? "not a whole number"
+                                                                    : "out of range";
   return fmt::format("{} = {} is {} (expected {}{})", field.name, value, what,
                      field.type == FieldType::kF32 ? "" : "a whole number in ", Range(field));
 }
@@ -185,7 +185,8 @@ ParamSet ParamsFromBlob(const std::vector<uint8_t>& blob, const std::string& pat
   if (!r.ok()) {
     // Out-of-range values are reported with the offending value: decode the
     // fields without validation to show it.
-    if (r.status == params::Status::kFieldOutOfRange || r.status == params::Status::kNotFinite) {
+    if (r.status == params::BlobStatus::kFieldOutOfRange ||
+        r.status == params::BlobStatus::kNotFinite) {
       ParamSet raw = params::Defaults();
       const uint8_t* p = blob.data() + params::kHeaderSize;
       for (size_t i = 0; i < params::FieldCount(); ++i) {

@@ -137,20 +137,21 @@ void SetFieldUnchecked(ParamSet* set, const FieldSpec& field, double value) {
 }
 
 Result CheckFieldValue(const FieldSpec& field, double value) {
-  if (!std::isfinite(value)) return {Status::kNotFinite, &field};
+  if (!std::isfinite(value)) return {BlobStatus::kNotFinite, &field};
   if (field.type == FieldType::kF32) {
     // In float precision, so a limit written as a double literal (0.1)
     // admits its own float value; a double beyond float's range fails here
     // rather than becoming infinity.
     if (value < static_cast<double>(field.min_f32) || value > static_cast<double>(field.max_f32)) {
-      if (std::fabs(value) > 3.4e38) return {Status::kFieldOutOfRange, &field};  // beyond float
+      if (std::fabs(value) > 3.4e38) return {BlobStatus::kFieldOutOfRange, &field};  // beyond float
       const float f = static_cast<float>(value);
-      if (!(f >= field.min_f32 && f <= field.max_f32)) return {Status::kFieldOutOfRange, &field};
+      if (!(f >= field.min_f32 && f <= field.max_f32))
+        return {BlobStatus::kFieldOutOfRange, &field};
     }
     return {};
   }
-  if (value != std::floor(value)) return {Status::kNotIntegral, &field};
-  if (value < field.min || value > field.max) return {Status::kFieldOutOfRange, &field};
+  if (value != std::floor(value)) return {BlobStatus::kNotIntegral, &field};
+  if (value < field.min || value > field.max) return {BlobStatus::kFieldOutOfRange, &field};
   return {};
 }
 
@@ -172,31 +173,31 @@ ParamSet Defaults() {
   return set;
 }
 
-const char* ToString(Status status) {
+const char* ToString(BlobStatus status) {
   switch (status) {
-    case Status::kOk:
+    case BlobStatus::kOk:
       return "ok";
-    case Status::kTooShort:
+    case BlobStatus::kTooShort:
       return "blob too short";
-    case Status::kTooLong:
+    case BlobStatus::kTooLong:
       return "blob longer than its header says";
-    case Status::kBadMagic:
+    case BlobStatus::kBadMagic:
       return "wrong magic (not a stemcut parameter blob)";
-    case Status::kBadVersion:
+    case BlobStatus::kBadVersion:
       return "unsupported schema version";
-    case Status::kBadLength:
+    case BlobStatus::kBadLength:
       return "payload length does not match the schema";
-    case Status::kBadCrc:
+    case BlobStatus::kBadCrc:
       return "CRC-32 mismatch (corrupted)";
-    case Status::kFieldOutOfRange:
+    case BlobStatus::kFieldOutOfRange:
       return "field out of range";
-    case Status::kNotFinite:
+    case BlobStatus::kNotFinite:
       return "field is not a finite number";
-    case Status::kInconsistent:
+    case BlobStatus::kInconsistent:
       return "fields contradict each other";
-    case Status::kBufferTooSmall:
+    case BlobStatus::kBufferTooSmall:
       return "output buffer too small";
-    case Status::kNotIntegral:
+    case BlobStatus::kNotIntegral:
       return "field must be a whole number";
   }
   return "unknown";
@@ -216,24 +217,24 @@ Result CheckStored(const ParamSet& set, const FieldSpec& f) {
   switch (f.type) {
     case FieldType::kU8:
       if (static_cast<float>(*base) < f.min_f32 || static_cast<float>(*base) > f.max_f32)
-        return {Status::kFieldOutOfRange, &f};
+        return {BlobStatus::kFieldOutOfRange, &f};
       return {};
     case FieldType::kU16: {
       uint16_t v;
       std::memcpy(&v, base, sizeof v);
       if (static_cast<float>(v) < f.min_f32 || static_cast<float>(v) > f.max_f32)
-        return {Status::kFieldOutOfRange, &f};
+        return {BlobStatus::kFieldOutOfRange, &f};
       return {};
     }
     case FieldType::kF32: {
       float v;
       std::memcpy(&v, base, sizeof v);
-      if (!std::isfinite(v)) return {Status::kNotFinite, &f};
-      if (!(v >= f.min_f32 && v <= f.max_f32)) return {Status::kFieldOutOfRange, &f};
+      if (!std::isfinite(v)) return {BlobStatus::kNotFinite, &f};
+      if (!(v >= f.min_f32 && v <= f.max_f32)) return {BlobStatus::kFieldOutOfRange, &f};
       return {};
     }
   }
-  return {Status::kFieldOutOfRange, &f};
+  return {BlobStatus::kFieldOutOfRange, &f};
 }
 
 bool RuleHolds(Rule rule, const ParamSet& set) {
@@ -260,7 +261,8 @@ Result Validate(const ParamSet& set) {
     if (!r.ok()) return r;
   }
 #define STEMCUT_PARAM_RULE_CHECK(number, name, text) \
-  if (!RuleHolds(Rule::name, set)) return {Status::kInconsistent, RuleField(Rule::name), number};
+  if (!RuleHolds(Rule::name, set))                   \
+    return {BlobStatus::kInconsistent, RuleField(Rule::name), number};
   STEMCUT_PARAM_RULES(STEMCUT_PARAM_RULE_CHECK)
 #undef STEMCUT_PARAM_RULE_CHECK
   return {};
@@ -271,7 +273,7 @@ Result Encode(const ParamSet& set, uint8_t* out, size_t capacity, size_t* writte
   if (!valid.ok()) return valid;
   const size_t payload = PayloadSize();
   const size_t total = kHeaderSize + payload + kCrcSize;
-  if (capacity < total) return {Status::kBufferTooSmall, nullptr};
+  if (capacity < total) return {BlobStatus::kBufferTooSmall, nullptr};
   PutU32(out, kMagic);
   PutU16(out + 4, kSchemaVersion);
   PutU16(out + 6, static_cast<uint16_t>(payload));
@@ -305,16 +307,16 @@ Result Encode(const ParamSet& set, uint8_t* out, size_t capacity, size_t* writte
 }
 
 Result Decode(const uint8_t* data, size_t size, ParamSet* out) {
-  if (size < kHeaderSize) return {Status::kTooShort, nullptr};
-  if (GetU32(data) != kMagic) return {Status::kBadMagic, nullptr};
-  if (GetU16(data + 4) != kSchemaVersion) return {Status::kBadVersion, nullptr};
+  if (size < kHeaderSize) return {BlobStatus::kTooShort, nullptr};
+  if (GetU32(data) != kMagic) return {BlobStatus::kBadMagic, nullptr};
+  if (GetU16(data + 4) != kSchemaVersion) return {BlobStatus::kBadVersion, nullptr};
   const size_t payload = GetU16(data + 6);
-  if (payload != PayloadSize()) return {Status::kBadLength, nullptr};
+  if (payload != PayloadSize()) return {BlobStatus::kBadLength, nullptr};
   const size_t total = kHeaderSize + payload + kCrcSize;
-  if (size < total) return {Status::kTooShort, nullptr};
-  if (size > total) return {Status::kTooLong, nullptr};
+  if (size < total) return {BlobStatus::kTooShort, nullptr};
+  if (size > total) return {BlobStatus::kTooLong, nullptr};
   if (GetU32(data + kHeaderSize + payload) != Crc32(data, kHeaderSize + payload)) {
-    return {Status::kBadCrc, nullptr};
+    return {BlobStatus::kBadCrc, nullptr};
   }
   ParamSet set;
   std::memset(&set, 0, sizeof set);

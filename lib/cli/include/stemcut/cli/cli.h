@@ -24,7 +24,7 @@ struct Context {
   bool err_is_terminal = false;  // progress bars only on a terminal
 };
 
-struct Command {
+struct Subcommand {
   std::string_view name;
   std::string_view summary;
   std::string_view example;  // one command line; the last lines of its --help
@@ -34,7 +34,7 @@ struct Command {
 };
 
 // The command table, in the order `stemcut help` lists it.
-std::span<const Command> Commands();
+std::span<const Subcommand> Commands();
 
 // Runs `stemcut ARGS...` (args exclude the program name), every command in
 // this process. Never throws. In the stemcut_cli library.

@@ -130,7 +130,7 @@ struct RunCommandOptions {
   std::string manifest = "data/studies/paper/study.yaml";  // the shipped default study
   study::RunOptions run;                                   // cache, jobs, output overrides
 };
-int RunRun(const RunCommandOptions& options, Context& ctx);
+int RunManifest(const RunCommandOptions& options, Context& ctx);
 
 struct SimCommandOptions {
   std::string scene = "data/sim/scene.yaml";  // the harvest scene

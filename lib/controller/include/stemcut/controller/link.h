@@ -14,7 +14,7 @@
 //   kPing          -                        reply: protocol version (1), kMaxTargets (1), kMaxBody (1)
 //   kReadParams    -                        reply: the params blob in use
 //   kWriteParams   a params blob            reply: - (checked, stored in flash, in use); refused with
-//                                             kParamsRejected + params::Status (1), field index (1),
+//                                             kParamsRejected + params::BlobStatus (1), field index (1),
 //                                             rule (1) (0xFF: none), or kBusy / kTargetOutOfTravel /
 //                                             kStoreFailed. Every check runs before the store: a refusal
 //                                             other than kStoreFailed leaves the flash untouched.

@@ -90,7 +90,7 @@ ParamSet Defaults();
 
 // Why a blob or a set was refused. The numbers go over the serial link
 // (a refused parameter write carries them), so they never change meaning.
-enum class Status : uint8_t {
+enum class BlobStatus : uint8_t {
   kOk = 0,
   kTooShort = 1,  // fewer bytes than a header, or than the header's length implies
   kTooLong = 2,   // more bytes than the header's length implies
@@ -104,7 +104,7 @@ enum class Status : uint8_t {
   kBufferTooSmall = 10,
   kNotIntegral = 11,  // an integer field was given a fractional value; `field` names it
 };
-const char* ToString(Status status);
+const char* ToString(BlobStatus status);
 
 // Rules between fields, each with a number (sent over the link with a
 // refusal) and the text that states it.
@@ -121,10 +121,10 @@ const char* ToString(Rule rule);
 inline constexpr uint8_t kNoIndex = 0xFF;  // "no field" / "no rule" on the wire
 
 struct Result {
-  Status status = Status::kOk;
+  BlobStatus status = BlobStatus::kOk;
   const FieldSpec* field = nullptr;  // the offending field, when there is one
   uint8_t rule = kNoIndex;           // the broken Rule, for kInconsistent
-  bool ok() const { return status == Status::kOk; }
+  bool ok() const { return status == BlobStatus::kOk; }
 };
 
 // Index of `field` in Fields(), or kNoIndex for nullptr.
