@@ -4,7 +4,9 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <nlohmann/json.hpp>
 
+#include "run_json_keys.h"
 #include "stemcut/core/atomic_file.h"
 #include "stemcut/localize/cloud_io.h"
 #include "stemcut/localize/targets.h"
@@ -72,7 +74,13 @@ TEST(LocalizeStage, RunWritesTargetsASimSceneAndTheReportSection) {
   EXPECT_NE(html.find("alt=\"palette references"), std::string::npos);
   EXPECT_NE(md.find("](figures/localize_colour.png)"), std::string::npos);
   EXPECT_TRUE(fs::file_size(dir / "out/reports/figures/localize_colour.png") > 1000);
-  EXPECT_NE(ReadText(dir / "out/fits/run.json").find("\"localize\""), std::string::npos);
+  const nlohmann::json run = nlohmann::json::parse(ReadText(dir / "out/fits/run.json"));
+  for (const ManifestKey& k : kManifestKeys) {
+    if (k.section != "localize") continue;
+    const std::string at = stemcut::testing::RunJsonPointer(k);
+    EXPECT_TRUE(stemcut::testing::RunJsonHolds(run, at))
+        << "localize." << k.key << " is not in run.json at " << at;
+  }
   // Reproducible: a second run gives the same bytes.
   const std::string svg = ReadText(dir / "out/reports/figures/localize_views.svg");
   const std::string png = ReadText(dir / "out/reports/figures/localize_colour.png");

@@ -4,9 +4,11 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <nlohmann/json.hpp>
 #include <set>
 #include <thread>
 
+#include "run_json_keys.h"
 #include "stemcut/study/run.h"
 #include "test_util.h"
 
@@ -107,6 +109,35 @@ TEST(Reproducibility, TwoStudiesOnTwoThreadsGiveWhatTwoProcessesGave) {
     ASSERT_EQ(errors[i], "") << studies[i];
     ExpectCommittedFiles(root, studies[i]);
   }
+}
+
+// Every key of the manifest's table is in the effective configuration a run
+// writes beside its outputs (the localize keys: LocalizeStage's test). The
+// paper study, given a sequence frame rate, and the synthetic one, given a
+// trial and a video to leave out, hold every other key between them.
+TEST(RunJson, EveryManifestKeyIsRecorded) {
+  const fs::path root = ScratchDir("run_json_keys");
+  fs::copy(SourcePath("data"), root / "data", fs::copy_options::recursive);
+  const fs::path paper = root / "data/studies/paper/study.yaml";
+  WriteText(paper, ReadText(paper) + "videos:\n  frame_rate: 1000\n");
+  const fs::path synthetic = root / "data/studies/synthetic/study.yaml";
+  WriteText(synthetic, ReadText(synthetic) +
+                           "checks:\n  exclude:\n    - {trial: p0001, reason: a test}\n"
+                           "    - {video: ../../videos/trial03_cut_120fps.mp4, reason: a test}\n");
+  for (const fs::path& manifest : {paper, synthetic})
+    RunStudy(ReadManifest(manifest.string()), RunOptions{});
+  const nlohmann::json records[] = {
+      nlohmann::json::parse(ReadText(root / "fits/paper/run.json")),
+      nlohmann::json::parse(ReadText(root / "fits/synthetic/run.json"))};
+  for (const ManifestKey& k : kManifestKeys) {
+    if (k.section == "localize" || k.key == "localize") continue;
+    const std::string at = stemcut::testing::RunJsonPointer(k);
+    EXPECT_TRUE(stemcut::testing::RunJsonHolds(records[0], at) ||
+                stemcut::testing::RunJsonHolds(records[1], at))
+        << k.section << "." << k.key << " is not in run.json at " << at;
+  }
+  EXPECT_EQ(records[0]["timing_settings"]["sequence_fps"], 1000.0);
+  EXPECT_EQ(records[0]["lateral"]["tables"][0], "../../paper/table1_lateral_speed.csv");
 }
 
 TEST(RunStudy, VideoTimesFillTheRowsThatNameAVideo) {

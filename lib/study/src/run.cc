@@ -570,6 +570,9 @@ StudyResult RunStudyIn(const Manifest& manifest, const RunOptions& options) {
   nlohmann::ordered_json in = nlohmann::ordered_json::array();
   for (const auto& [path, digest] : r.inputs) in.push_back({{"path", path}, {"sha256", digest}});
   run_json["inputs"] = in;
+  run_json["title"] = m.title;
+  run_json["tables"] = m.tables;
+  run_json["video_files"] = m.video_files;
   run_json["timing_settings"] = m.timing.ToJson();
   if (m.sequence_fps > 0.0) run_json["timing_settings"]["sequence_fps"] = m.sequence_fps;
   run_json["strict"] = options.strict || m.strict;
@@ -623,6 +626,8 @@ StudyResult RunStudyIn(const Manifest& manifest, const RunOptions& options) {
                     {"seed", f.spec.options.seed}});
   }
   run_json["fits"] = fits;
+  if (!m.lateral_tables.empty())
+    run_json["lateral"] = {{"tables", m.lateral_tables}, {"alpha", m.lateral_alpha}};
   if (m.tune) {
     run_json["tune"] = {{"fit", m.tune->fit},
                         {"optics", m.tune->optics},
@@ -640,6 +645,7 @@ StudyResult RunStudyIn(const Manifest& manifest, const RunOptions& options) {
         {"settings",
          nlohmann::ordered_json::parse(localize::LocalizeJson(r.localize->result))["config"]}};
   }
+  run_json["outputs"] = {{"fits", m.fits_dir}, {"reports", m.reports_dir}};
   WriteFileAtomic(io(run_path), DumpJson(run_json) + "\n");
   r.written.push_back(run_path);
   const std::string reports_io = io(m.reports_dir);
