@@ -136,6 +136,11 @@ TEST(RunJson, EveryManifestKeyIsRecorded) {
                 stemcut::testing::RunJsonHolds(records[1], at))
         << k.section << "." << k.key << " is not in run.json at " << at;
   }
+  // ... and every row of the timing settings' table, with its value.
+  for (const video::TimingSettingInfo& s : video::kTimingSettings) {
+    EXPECT_EQ(records[1]["timing_settings"].value(std::string(s.key), -1.0), s.default_value)
+        << s.key;
+  }
   EXPECT_EQ(records[0]["timing_settings"]["sequence_fps"], 1000.0);
   EXPECT_EQ(records[0]["lateral"]["tables"][0], "../../paper/table1_lateral_speed.csv");
 }
