@@ -115,6 +115,47 @@ TEST(Solver, RobustLossResistsAnOutlier) {
   EXPECT_GT(std::abs(cauchy.residuals[5]), 25.0);
 }
 
+// A setting the solver cannot honour is reported with its Given and Used
+// values, and what ran is what the report says (the solver's own message).
+TEST(Solver, ASettingItCannotUseIsReportedAsGivenAndUsed) {
+  const Problem decay =
+      ExpProblem({0, 1, 2, 3, 4, 5}, {5, 3.0327, 1.8394, 1.1157, 0.6767, 0.4104}, true);
+  SolverOptions tiny;
+  tiny.small_solver = true;
+  tiny.compute_covariance = false;
+  const FitResult served = Fit(decay, {1.0, 1.0}, tiny);
+  ASSERT_TRUE(served.usable) << served.problem;
+  EXPECT_THAT(served.message, ::testing::StartsWith("TinySolver"));
+  EXPECT_TRUE(served.changed_settings.empty());
+  EXPECT_THAT(served.FullReport(), ::testing::Not(HasSubstr("Settings changed")));
+
+  SolverOptions robust_tiny = tiny;
+  robust_tiny.loss = LossType::kHuber;
+  const FitResult fallen_back = Fit(decay, {1.0, 1.0}, robust_tiny);
+  ASSERT_TRUE(fallen_back.usable) << fallen_back.problem;
+  EXPECT_THAT(fallen_back.message, ::testing::Not(::testing::StartsWith("TinySolver")));
+  ASSERT_EQ(fallen_back.changed_settings.size(), 1u);
+  EXPECT_EQ(fallen_back.changed_settings[0].setting, "small_solver");
+  EXPECT_EQ(fallen_back.changed_settings[0].given, "true");
+  EXPECT_THAT(fallen_back.changed_settings[0].why, HasSubstr("robust loss"));
+  EXPECT_THAT(fallen_back.FullReport(), HasSubstr("[[Settings changed]]\n    setting       Given"));
+
+  SolverOptions with_covariance = tiny;
+  with_covariance.compute_covariance = true;
+  const FitResult covariance = Fit(decay, {1.0, 1.0}, with_covariance);
+  ASSERT_EQ(covariance.changed_settings.size(), 1u);
+  EXPECT_THAT(covariance.changed_settings[0].why, HasSubstr("no covariance"));
+  EXPECT_FALSE(covariance.covariance.empty());
+
+  SolverOptions huber;
+  huber.loss = LossType::kHuber;
+  const FitResult sandwich = Fit(decay, {1.0, 1.0}, huber);
+  ASSERT_EQ(sandwich.changed_settings.size(), 1u);
+  EXPECT_EQ(sandwich.changed_settings[0].setting, "sandwich_covariance");
+  EXPECT_EQ(sandwich.changed_settings[0].used, "true");
+  EXPECT_TRUE(sandwich.sandwich);
+}
+
 TEST(Solver, UnusableResultsSayWhy) {
   // All points at one x: a and b of a·exp(−b x) are not separately determined.
   const FitResult singular = Fit(ExpProblem({1, 1, 1, 1}, {2, 2.1, 1.9, 2}, false), {1.0, 0.5});

@@ -160,6 +160,38 @@ TEST(CpFit, RobustLossListsTheOutlyingTrial) {
   EXPECT_NEAR(m.d_star.value, 0.85, 0.03);
 }
 
+// Options the fit could not use as given are listed with their Given and
+// Used values in the text and the JSON, and each is a warning; a fit that
+// used its options as given lists none.
+TEST(CpFit, ChangedSettingsAreGivenUsedAndWarned) {
+  const CpData data = CollectCpData(Synthetic(3, 0.02));
+  CpFitOptions asked = Options("lognormal");
+  asked.bootstrap = 0;
+  const CpFitResult plain = FitCp(data, asked);
+  EXPECT_TRUE(plain.changed_settings.empty());
+  EXPECT_THAT(FitText(plain), ::testing::Not(HasSubstr("Settings changed")));
+  EXPECT_EQ(FitJson(plain, asked, {})["settings_changed"], nlohmann::json::array());
+
+  asked.joint = true;  // one session: one curve
+  asked.loss = fit::LossType::kHuber;
+  const CpFitResult changed = FitCp(data, asked);
+  ASSERT_EQ(changed.changed_settings.size(), 2u);
+  EXPECT_EQ(changed.changed_settings[0].setting, "joint");
+  EXPECT_EQ(changed.changed_settings[1].setting, "sandwich");
+  EXPECT_FALSE(changed.models[0].joint);
+  EXPECT_TRUE(changed.models[0].fit.sandwich);
+  const nlohmann::json j = FitJson(changed, asked, {});
+  EXPECT_EQ(j["settings_changed"][1],
+            (nlohmann::json{{"setting", "sandwich"},
+                            {"given", "false"},
+                            {"used", "true"},
+                            {"why", "a robust loss's covariance is the M-estimator sandwich"}}));
+  EXPECT_THAT(FitText(changed),
+              HasSubstr("Settings changed:\n    setting   Given  Used   why\n"
+                        "    joint     true   false  the data hold one session\n"));
+  EXPECT_THAT(changed.warnings, ::testing::Contains(HasSubstr("sandwich: given false, used true")));
+}
+
 TEST(CpFit, BadDataGiveUnusableFitsWithReasons) {
   std::string text = "trial_id,experiment,spot_diameter_mm,stem_diameter_mm,pierce_time_s\n";
   for (int i = 0; i < 6; ++i)

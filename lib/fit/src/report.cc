@@ -1,5 +1,6 @@
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "stemcut/fit/solver.h"
@@ -16,6 +17,23 @@ std::string FitResult::BriefReport() const {
     if (e.fixed) out += " (fixed)";
   }
   if (!usable) out += "; NOT USABLE: " + problem;
+  return out;
+}
+
+std::string GivenUsedReport(const std::vector<SettingChange>& changes, std::string_view title) {
+  if (changes.empty()) return "";
+  size_t setting = 7, given = 5, used = 4;
+  for (const SettingChange& c : changes) {
+    setting = std::max(setting, c.setting.size());
+    given = std::max(given, c.given.size());
+    used = std::max(used, c.used.size());
+  }
+  std::string out = fmt::format("{}\n    {:<{}}  {:<{}}  {:<{}}  why\n", title, "setting", setting,
+                                "Given", given, "Used", used);
+  for (const SettingChange& c : changes) {
+    out += fmt::format("    {:<{}}  {:<{}}  {:<{}}  {}\n", c.setting, setting, c.given, given,
+                       c.used, used, c.why);
+  }
   return out;
 }
 
@@ -45,6 +63,7 @@ std::string FitResult::FullReport() const {
   out += fmt::format("    AICc               = {:.6g}\n", aicc);
   out += fmt::format("    Bayesian info crit = {:.6g}\n", bic);
   out += fmt::format("    standard errors    = {}\n", StderrBasis());
+  out += GivenUsedReport(changed_settings, "[[Settings changed]]");
   out += "[[Variables]]\n";
   for (const auto& e : params) {
     out += fmt::format("    {}: {:.8g}", e.name, e.value);

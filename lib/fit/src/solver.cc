@@ -154,6 +154,21 @@ FitResult Fit(const Problem& problem, const std::vector<double>& start,
   r.dof = r.n - r.p;
   r.sigma_known = problem.observations.sigma_known;
   r.robust = options.loss != LossType::kNone;
+  // TinySolver where it can serve; otherwise ceres::Solve, and the report says why.
+  const char* no_small_solver = options.loss != LossType::kNone ? "TinySolver has no robust loss"
+                                : !options.fixed_params.empty()
+                                    ? "TinySolver cannot hold parameters fixed"
+                                : options.compute_covariance ? "TinySolver gives no covariance"
+                                : !problem.solve_small       ? "the problem has no TinySolver form"
+                                                             : nullptr;
+  const bool small_solver = options.small_solver && no_small_solver == nullptr;
+  if (options.small_solver && !small_solver) {
+    r.changed_settings.push_back({"small_solver", "true", "false (ceres::Solve)", no_small_solver});
+  }
+  if (r.robust && !options.sandwich_covariance && options.compute_covariance) {
+    r.changed_settings.push_back({"sandwich_covariance", "false", "true",
+                                  "a robust loss's covariance is the M-estimator sandwich"});
+  }
   for (int j = 0; j < np; ++j) {
     ParameterEstimate e;
     e.name = problem.params[j].name;
@@ -190,8 +205,7 @@ FitResult Fit(const Problem& problem, const std::vector<double>& start,
     q[j] = ToInternal(problem.params[j], start[j]);
   }
 
-  if (options.small_solver && options.loss == LossType::kNone && options.fixed_params.empty() &&
-      !options.compute_covariance && problem.solve_small) {
+  if (small_solver) {
     const SmallSolveOutcome outcome =
         problem.solve_small(&q, {options.max_iterations, options.function_tolerance,
                                  options.parameter_tolerance, options.gradient_tolerance});

@@ -832,6 +832,7 @@ CpFitResult FitCp(const CpData& data, const CpFitOptions& options) {
   result.flags = CheckCpData(data);
   const bool joint = options.joint && data.sessions.size() > 1;
   if (options.joint && !joint) {
+    result.changed_settings.push_back({"joint", "true", "false", "the data hold one session"});
     result.warnings.push_back("--joint with a single session: fitting one curve");
   }
   if (!options.joint && data.sessions.size() > 1) {
@@ -845,6 +846,19 @@ CpFitResult FitCp(const CpData& data, const CpFitOptions& options) {
   FitAll(ctx, &result.models);
   if (result.models.empty()) throw InputError("unknown model '" + options.model + "'");
   FitReferences(ctx, &result.models);
+  // The solver's changes, once each (every model's fit runs with the same
+  // options), under the name the fit's options give the setting.
+  for (const ModelFit& m : result.models) {
+    for (fit::SettingChange c : m.fit.changed_settings) {
+      if (c.setting == "sandwich_covariance") c.setting = "sandwich";
+      const auto same = [&](const fit::SettingChange& d) { return d.setting == c.setting; };
+      if (std::any_of(result.changed_settings.begin(), result.changed_settings.end(), same))
+        continue;
+      result.changed_settings.push_back(c);
+      result.warnings.push_back(
+          fmt::format("{}: given {}, used {} ({})", c.setting, c.given, c.used, c.why));
+    }
+  }
 
   RankAndChoose(&result);
   Quote(&result);

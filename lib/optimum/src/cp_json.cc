@@ -107,6 +107,12 @@ json FitJson(const CpFitResult& result, const CpFitOptions& options,
     j["quoted"] = nullptr;
   }
   j["warnings"] = result.warnings;
+  json changed = json::array();
+  for (const fit::SettingChange& c : result.changed_settings) {
+    changed.push_back(
+        {{"setting", c.setting}, {"given", c.given}, {"used", c.used}, {"why", c.why}});
+  }
+  j["settings_changed"] = changed;
   j["flags"] = FlagsJson(result.flags);
   json models = json::array();
   for (const ModelFit& m : result.models) {
@@ -262,6 +268,7 @@ std::string FitText(const CpFitResult& result) {
     }
     out += "\n" + best->fit.FullReport();
   }
+  out += fit::GivenUsedReport(result.changed_settings, "Settings changed:");
   for (const auto& w : result.warnings) out += "warning: " + w + "\n";
   return out;
 }

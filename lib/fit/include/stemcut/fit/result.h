@@ -61,6 +61,19 @@ struct SolverOptions {
   bool Validate(std::string* error) const;
 };
 
+// A setting a fit was given and did not use as given, with the value it
+// used instead and why: the Given and Used columns of Ceres'
+// Summary::FullReport, kept only for the settings that differ.
+struct SettingChange {
+  std::string setting;  // the option's name, e.g. "small_solver"
+  std::string given;
+  std::string used;
+  std::string why;  // one phrase
+};
+// The changes as a table (setting, Given, Used, why) under `title`, or ""
+// when there are none.
+std::string GivenUsedReport(const std::vector<SettingChange>& changes, std::string_view title);
+
 struct ParameterEstimate {
   std::string name;
   double value = 0.0;
@@ -97,6 +110,9 @@ struct FitResult {
   bool sigma_known = false;  // stderr from the covariance as is (true) or scaled by chi2/dof
   bool robust = false;       // fitted with a robust loss
   bool sandwich = false;     // covariance from the sandwich A⁻¹ B A⁻¹ (robust losses always)
+  // The SolverOptions this fit did not use as given (small_solver where
+  // TinySolver cannot serve, sandwich_covariance under a robust loss).
+  std::vector<SettingChange> changed_settings;
   // How the standard errors were scaled, one phrase for reports.
   std::string StderrBasis() const;
   std::vector<ParameterEstimate> params;
@@ -115,7 +131,8 @@ struct FitResult {
   // One line: termination, n, p, chi2, AICc, parameter values ± stderr.
   std::string BriefReport() const;
   // A report like lmfit's fit_report: statistics, each parameter as value ±
-  // stderr (percent) with its initial value, correlations above 0.1.
+  // stderr (percent) with its initial value, correlations above 0.1, and
+  // the changed settings with their Given and Used values.
   std::string FullReport() const;
 };
 

@@ -174,6 +174,9 @@ struct CpFitResult {
   std::string no_optimum_reason;
   std::string rule;  // how `best` was chosen
   std::vector<std::string> warnings;
+  // The options the fit was given and did not use as given (joint with one
+  // session; the solver's own, from every model's fit), each also a warning.
+  std::vector<fit::SettingChange> changed_settings;
   std::vector<DataFlag> flags;  // CheckCpData of the data (the fit keeps every point)
   QuotedOptimum quoted;         // the D* and interval to quote (empty when best is "")
 
