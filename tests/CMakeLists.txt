@@ -22,7 +22,7 @@ function(stemcut_add_test)
 endfunction()
 
 stemcut_add_test(NAME core_test SOURCES core/number_test.cc core/csv_test.cc
-                 core/atomic_file_test.cc core/output_table_test.cc DEPS stemcut::core)
+                 core/atomic_file_test.cc core/output_table_test.cc core/random_test.cc DEPS stemcut::core)
 stemcut_add_test(NAME stats_test SOURCES stats/stats_test.cc DEPS stemcut::stats)
 stemcut_add_test(NAME models_test SOURCES models/models_test.cc DEPS stemcut::models)
 stemcut_add_test(NAME trials_test SOURCES trials/table_reader_test.cc DEPS stemcut::trials)

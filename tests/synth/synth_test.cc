@@ -5,7 +5,6 @@
 #include <set>
 
 #include "stemcut/analysis/tabulate.h"
-#include "stemcut/core/random.h"
 #include "stemcut/synth/study.h"
 #include "stemcut/trials/table_reader.h"
 
@@ -15,29 +14,6 @@ namespace {
 using ::testing::HasSubstr;
 
 const char kTruth[] = "lognormal:c_star_mm2_s=1.6,d_star_mm=0.85,s=0.7";
-
-TEST(Random, IsTheStandardEngineWithOurOwnTransforms) {
-  // mt19937_64's 10000th output from the default seed is fixed by the standard.
-  std::mt19937_64 reference;
-  reference.discard(9999);
-  EXPECT_EQ(reference(), 9981545732273789042ULL);
-  Random a(5), b(5);
-  double sum = 0, sum2 = 0;
-  for (int i = 0; i < 20000; ++i) {
-    const double z = a.Normal();
-    EXPECT_EQ(z, b.Normal());
-    sum += z;
-    sum2 += z * z;
-  }
-  EXPECT_NEAR(sum / 20000, 0.0, 0.03);
-  EXPECT_NEAR(sum2 / 20000, 1.0, 0.05);
-  for (int i = 0; i < 1000; ++i) {
-    const double u = a.Uniform();
-    EXPECT_GE(u, 0.0);
-    EXPECT_LT(u, 1.0);
-    EXPECT_LT(a.Below(7), 7u);
-  }
-}
 
 TEST(SynthStudy, SameSeedSameBytesOtherSeedOtherData) {
   StudyOptions o;
