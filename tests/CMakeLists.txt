@@ -32,6 +32,9 @@ stemcut_add_test(NAME synth_test SOURCES synth/synth_test.cc DEPS stemcut::synth
 stemcut_add_test(NAME cli_test SOURCES cli/cli_test.cc cli/bad_input_test.cc cli/time_command_test.cc cli/device_command_test.cc cli/params_value_test.cc
                  cli/localize_command_test.cc cli/reliability_test.cc
                  DEPS stemcut::cli)
+# lib/device over a pseudo-terminal, the controller's machine at the far end.
+stemcut_add_test(NAME device_test SOURCES device/link_client_pty_test.cc
+                 DEPS stemcut::device stemcut::plant stemcut::paramio)
 
 # The real executable, end to end.
 add_test(NAME stemcut.version COMMAND stemcut --version)
