@@ -83,7 +83,7 @@ add_test(NAME stemcut.man_and_completion
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/cli/man_and_completion_test.py $<TARGET_FILE:stemcut>
                  ${PROJECT_BINARY_DIR}/share)
 
-stemcut_add_test(NAME fit_test SOURCES fit/nist.cc fit/nist_test.cc fit/solver_test.cc
+stemcut_add_test(NAME fit_test SOURCES fit/nist.cc fit/nist_test.cc fit/solver_test.cc fit/profile_test.cc
                  DEPS stemcut::fit fmt::fmt)
 stemcut_add_test(NAME optimum_statistics_test SOURCES optimum/coverage_test.cc optimum/statistics_test.cc
                  optimum/quoted_coverage_test.cc optimum/plan_test.cc

@@ -23,8 +23,7 @@ using stats::Mad;
 using stats::Quantile;
 namespace {
 
-constexpr double kChi2OneDof95 = 3.841458820694124;  // χ²(0.95; 1)
-constexpr double kNormal975 = 1.959963984540054;     // z(0.975)
+constexpr double kNormal975 = 1.959963984540054;  // z(0.975)
 // The quoted D* interval takes in the own interval of every peaked model
 // with at least this share of the Akaike weight (QuotedOptimum).
 constexpr double kQuotedMinWeight = 0.05;
@@ -212,80 +211,6 @@ Estimate MakeEstimate(const fit::FitResult& r, int j, bool sigma_known) {
   return e;
 }
 
-// Profile-likelihood interval of parameter j: walk outwards in ln θ until the
-// profiled objective crosses the threshold, then bisect the crossing.
-Interval ProfileInterval(const fit::Problem& problem, const fit::FitResult& best, int j,
-                         const fit::SolverOptions& base, bool sigma_known) {
-  Interval out;
-  const double s_min = 2.0 * best.loss_cost;
-  const double t = stats::StudentTQuantile(0.975, best.dof);
-  const double threshold = sigma_known ? s_min + kChi2OneDof95 : s_min * (1.0 + t * t / best.dof);
-  fit::SolverOptions options = base;
-  options.fixed_params = {j};
-  options.compute_covariance = false;
-  const double theta_hat = best.params[j].value;
-  const double log_hat = std::log(theta_hat);
-  const double se_log = best.params[j].standard_error.value_or(0.1 * theta_hat) / theta_hat;
-  constexpr double kMaxLogSpan = 6.907755278982137;  // a factor of 1000 either way
-
-  auto objective = [&](double log_theta, std::vector<double>* warm) -> std::optional<double> {
-    std::vector<double> start = *warm;
-    start[j] = std::exp(log_theta);
-    const fit::FitResult r = fit::Fit(problem, start, options);
-    if (!r.usable) return std::nullopt;
-    *warm = Values(r);
-    return 2.0 * r.loss_cost;
-  };
-
-  for (int dir : {-1, +1}) {
-    std::vector<double> warm = Values(best);
-    double inside = log_hat;
-    double step = std::clamp(se_log, 0.01, 0.5);
-    std::optional<double> outside;
-    std::string note;
-    for (int m = 0; m < 60; ++m) {
-      const double candidate = inside + dir * step;
-      if (std::abs(candidate - log_hat) > kMaxLogSpan) {
-        note = dir < 0 ? "unbounded below (within a factor of 1000)"
-                       : "unbounded above (within a factor of 1000)";
-        break;
-      }
-      std::vector<double> trial = warm;
-      const auto value = objective(candidate, &trial);
-      if (!value) {
-        note = "a profile fit failed";
-        break;
-      }
-      if (*value > threshold) {
-        outside = candidate;
-        break;
-      }
-      inside = candidate;
-      warm = trial;
-      step *= 1.6;
-    }
-    if (!outside) {
-      out.note += (out.note.empty() ? "" : "; ") + note;
-      continue;
-    }
-    double lo = inside, hi = *outside;
-    for (int b = 0; b < 50 && std::abs(hi - lo) > 1e-10; ++b) {
-      const double mid = 0.5 * (lo + hi);
-      std::vector<double> trial = warm;
-      const auto value = objective(mid, &trial);
-      if (value && *value <= threshold) {
-        lo = mid;
-        warm = trial;
-      } else {
-        hi = mid;
-      }
-    }
-    const double bound = std::exp(0.5 * (lo + hi));
-    (dir < 0 ? out.lo : out.hi) = bound;
-  }
-  return out;
-}
-
 struct Context {
   const CpData& data;
   const CpFitOptions& options;
@@ -375,8 +300,8 @@ ModelFit FitModel(const Context& ctx) {
   m.d_star = MakeEstimate(m.fit, d_index, data.sigma_known);
   m.c_star = MakeEstimate(m.fit, 0, data.sigma_known);
   if (ctx.options.profile) {
-    m.d_star.ci95_profile = ProfileInterval(problem, m.fit, d_index, used, data.sigma_known);
-    m.c_star.ci95_profile = ProfileInterval(problem, m.fit, 0, used, data.sigma_known);
+    m.d_star.ci95_profile = fit::ProfileInterval(problem, m.fit, d_index, used, data.sigma_known);
+    m.c_star.ci95_profile = fit::ProfileInterval(problem, m.fit, 0, used, data.sigma_known);
   }
   if (ctx.joint) {
     const double c0 = m.fit.params[0].value;
@@ -385,7 +310,7 @@ ModelFit FitModel(const Context& ctx) {
       level.session = data.sessions[s];
       level.c_star = s == 0 ? m.c_star : MakeEstimate(m.fit, s, data.sigma_known);
       if (s > 0 && ctx.options.profile) {
-        level.c_star.ci95_profile = ProfileInterval(problem, m.fit, s, used, data.sigma_known);
+        level.c_star.ci95_profile = fit::ProfileInterval(problem, m.fit, s, used, data.sigma_known);
       }
       const double cs = m.fit.params[s].value;
       level.factor = cs / c0;

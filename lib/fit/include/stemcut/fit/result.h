@@ -74,6 +74,13 @@ struct SettingChange {
 // when there are none.
 std::string GivenUsedReport(const std::vector<SettingChange>& changes, std::string_view title);
 
+// A 95% interval whose bounds may be missing, each with the reason.
+struct Interval {
+  std::optional<double> lo;
+  std::optional<double> hi;
+  std::string note;  // why a bound is missing ("unbounded above", "too few bootstrap fits")
+};
+
 struct ParameterEstimate {
   std::string name;
   double value = 0.0;

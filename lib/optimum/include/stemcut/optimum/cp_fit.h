@@ -68,11 +68,7 @@ struct CpFitOptions {
   bool Validate(std::string* error) const;
 };
 
-struct Interval {
-  std::optional<double> lo;
-  std::optional<double> hi;
-  std::string note;  // why a bound is missing ("unbounded above", "too few bootstrap fits")
-};
+using fit::Interval;  // a 95% interval whose bounds may be missing, with the reason
 
 struct Estimate {
   std::string name;  // parameter name, e.g. "d_star_mm" or "c_star_mm2_s[paper_fine]"
