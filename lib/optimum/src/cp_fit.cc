@@ -218,6 +218,194 @@ struct Context {
   int num_levels;
 };
 
+// One model fitted to the data, in the order its parts run: the problem and
+// whether the data can support it (FitModel), the least-squares fit from
+// every start and the robust refit (SolveWithLoss), D* and C* with their
+// covariance and profile intervals and each session's level (Estimate…),
+// the points a robust loss down-weights (FindOutliers), and the bootstrap
+// (Bootstrap). Reference models stop after the fit.
+
+// The least-squares fit from every start, then, with a robust loss, the refit
+// from it at the loss's scale (given, or from the residuals' MAD). Returns
+// the options the final fit used, for the profile and bootstrap refits.
+template <typename Model>
+fit::SolverOptions SolveWithLoss(const Context& ctx, const fit::Problem& problem, ModelFit* m) {
+  constexpr int k = static_cast<int>(Model::kParams.size());
+  constexpr bool kPeaked = models::HasOptimum<Model>();
+  const CpData& data = ctx.data;
+  fit::SolverOptions ls;
+  ls.sandwich_covariance = ctx.options.sandwich;
+  ls.also_sandwich = true;  // for the quoted interval (QuotedOptimum)
+  m->fit = fit::MultiStartFit(problem,
+                              kPeaked ? Starts(data.points, ctx.num_levels, ctx.joint, k)
+                                      : ReferenceStarts(data.points, ctx.num_levels, ctx.joint, k),
+                              ls);
+  fit::SolverOptions used = ls;
+  if (ctx.options.loss != fit::LossType::kNone && m->fit.usable) {
+    double scale = ctx.options.loss_scale;
+    if (scale <= 0.0) {
+      const double sigma = 1.4826 * Mad(m->fit.residuals);
+      const double tuning = ctx.options.loss == fit::LossType::kHuber ? 1.345 : 2.385;
+      scale = std::max(tuning * sigma, 1e-9);
+    }
+    used.loss = ctx.options.loss;
+    used.loss_scale = scale;
+    m->loss_scale = scale;
+    const int starts = m->fit.num_starts;
+    m->fit = fit::Fit(problem, Values(m->fit), used);
+    m->fit.num_starts = starts;
+  }
+  return used;
+}
+
+// D* and C* (and, in a joint fit, each session's level and its factor on
+// the first session's) with covariance and profile intervals.
+void EstimateOptimum(const Context& ctx, const fit::Problem& problem,
+                     const fit::SolverOptions& used, ModelFit* m) {
+  const CpData& data = ctx.data;
+  const int d_index = ctx.num_levels;
+  m->d_star = MakeEstimate(m->fit, d_index, data.sigma_known);
+  m->c_star = MakeEstimate(m->fit, 0, data.sigma_known);
+  if (ctx.options.profile) {
+    m->d_star.ci95_profile = fit::ProfileInterval(problem, m->fit, d_index, used, data.sigma_known);
+    m->c_star.ci95_profile = fit::ProfileInterval(problem, m->fit, 0, used, data.sigma_known);
+  }
+  if (!ctx.joint) return;
+  const double c0 = m->fit.params[0].value;
+  for (int s = 0; s < ctx.num_levels; ++s) {
+    SessionLevel level;
+    level.session = data.sessions[s];
+    level.c_star = s == 0 ? m->c_star : MakeEstimate(m->fit, s, data.sigma_known);
+    if (s > 0 && ctx.options.profile) {
+      level.c_star.ci95_profile = fit::ProfileInterval(problem, m->fit, s, used, data.sigma_known);
+    }
+    const double cs = m->fit.params[s].value;
+    level.factor = cs / c0;
+    if (!m->fit.covariance.empty()) {
+      const double var =
+          level.factor * level.factor *
+          (m->fit.Covariance(s, s) / (cs * cs) + m->fit.Covariance(0, 0) / (c0 * c0) -
+           2.0 * m->fit.Covariance(s, 0) / (cs * c0));
+      level.factor_se = std::sqrt(std::max(var, 0.0));
+    }
+    m->sessions.push_back(std::move(level));
+  }
+}
+
+// The points the robust loss down-weights by more than half.
+void FindOutliers(const CpData& data, const fit::SolverOptions& used, ModelFit* m) {
+  if (used.loss == fit::LossType::kNone) return;
+  for (size_t i = 0; i < data.points.size(); ++i) {
+    const double r = m->fit.residuals[i];
+    const double weight = fit::LossWeight(used.loss, used.loss_scale, r);
+    if (weight < 0.5) {
+      m->outliers.push_back({data.points[i].label, data.points[i].spot_diameter_mm,
+                             data.points[i].pierce_constant_mm2_s, r, weight});
+    }
+  }
+}
+
+// The bootstrap: resampled data (cases, rows within a session, or means
+// redrawn from their sd), each refitted from the fit's values, and the
+// percentile intervals of D*, C* and each session's level.
+template <typename Model>
+void Bootstrap(const Context& ctx, const std::vector<std::string>& level_names,
+               const fit::SolverOptions& used, ModelFit* m_out) {
+  constexpr int k = static_cast<int>(Model::kParams.size());
+  const CpData& data = ctx.data;
+  ModelFit& m = *m_out;
+  const int p = static_cast<int>(m.fit.params.size());
+  const int d_index = ctx.num_levels;
+  BootstrapSummary& b = m.bootstrap;
+  b.requested = ctx.options.bootstrap;
+  b.seed = ctx.options.seed;
+  b.method = data.kind == DataKind::kTrials
+                 ? BootstrapMethod::kCases
+                 : (data.sigma_known ? BootstrapMethod::kParametric : BootstrapMethod::kRows);
+  Random random(ctx.options.seed);
+  std::map<int, std::vector<int>> by_setting, by_session;
+  for (size_t i = 0; i < data.points.size(); ++i) {
+    by_setting[data.points[i].setting].push_back(static_cast<int>(i));
+    by_session[data.points[i].session].push_back(static_cast<int>(i));
+  }
+  // Refits need the optimum to far better than the interval's resolution,
+  // not to machine precision: relative tolerances of 1e-10, Cholesky steps
+  // on these well-posed problems, and Ceres' TinySolver where no robust loss
+  // is involved (it skips ceres::Solve's per-problem set-up).
+  fit::SolverOptions refit = used;
+  refit.compute_covariance = false;
+  refit.function_tolerance = 1e-10;
+  refit.parameter_tolerance = 1e-10;
+  refit.gradient_tolerance = 1e-12;
+  refit.normal_equations = true;
+  refit.small_solver = true;  // used when the fit has no robust loss
+  const std::vector<double> start = Values(m.fit);
+  std::vector<CpPoint> sample;
+  for (int rep = 0; rep < b.requested; ++rep) {
+    sample.clear();
+    switch (b.method) {
+      case BootstrapMethod::kCases:
+        for (const auto& [setting, members] : by_setting) {
+          for (size_t t = 0; t < members.size(); ++t) {
+            sample.push_back(data.points[members[random.Below(members.size())]]);
+          }
+        }
+        break;
+      case BootstrapMethod::kRows:
+        for (const auto& [session, members] : by_session) {
+          for (size_t t = 0; t < members.size(); ++t) {
+            sample.push_back(data.points[members[random.Below(members.size())]]);
+          }
+        }
+        break;
+      case BootstrapMethod::kParametric:
+        for (const CpPoint& pt : data.points) {
+          CpPoint q = pt;
+          q.pierce_constant_mm2_s =
+              std::max(1e-9, pt.pierce_constant_mm2_s + *pt.sigma * random.Normal());
+          sample.push_back(q);
+        }
+        break;
+      case BootstrapMethod::kNone:
+        break;
+    }
+    std::set<double> diameters;
+    std::set<int> sessions;
+    for (const auto& pt : sample)
+      diameters.insert(pt.spot_diameter_mm), sessions.insert(pt.session);
+    if (static_cast<int>(diameters.size()) < k || static_cast<int>(sample.size()) <= p ||
+        (ctx.joint && static_cast<int>(sessions.size()) < ctx.num_levels)) {
+      ++b.failed;
+      continue;
+    }
+    const fit::Problem resampled =
+        BuildProblem<Model>(sample, data.WeightsOf(sample), data.sigma_known, ctx.num_levels,
+                            ctx.joint, level_names, ctx.options.noise);
+    const fit::FitResult r = fit::Fit(resampled, start, refit);
+    if (!r.usable) {
+      ++b.failed;
+      continue;
+    }
+    m.bootstrap_params.push_back(Values(r));
+  }
+  auto percentile = [&](int j, Interval* interval) {
+    if (static_cast<int>(m.bootstrap_params.size()) < kMinBootstrapFits) {
+      interval->note = fmt::format("only {} successful bootstrap fits (need {})",
+                                   m.bootstrap_params.size(), kMinBootstrapFits);
+      return;
+    }
+    std::vector<double> v;
+    for (const auto& params : m.bootstrap_params) v.push_back(params[j]);
+    interval->lo = Quantile(v, 0.025);
+    interval->hi = Quantile(v, 0.975);
+  };
+  percentile(d_index, &m.d_star.ci95_bootstrap);
+  percentile(0, &m.c_star.ci95_bootstrap);
+  for (size_t s = 0; s < m.sessions.size(); ++s) {
+    percentile(static_cast<int>(s), &m.sessions[s].c_star.ci95_bootstrap);
+  }
+}
+
 template <typename Model>
 ModelFit FitModel(const Context& ctx) {
   const models::ModelInfo* info = InfoOf<Model>();
@@ -231,6 +419,8 @@ ModelFit FitModel(const Context& ctx) {
   m.info = info;
   m.num_levels = ctx.num_levels;
   const CpData& data = ctx.data;
+  m.d_star.name = kPeaked ? "d_star_mm" : "";
+  m.c_star.name = level_names.front();
 
   const std::vector<double> weights = data.WeightsOf(data.points);
   const fit::Problem problem =
@@ -242,8 +432,6 @@ ModelFit FitModel(const Context& ctx) {
     m.fit.problem = std::move(why);
     m.fit.n = static_cast<int>(data.points.size());
     m.fit.p = p;
-    m.d_star.name = kPeaked ? "d_star_mm" : "";
-    m.c_star.name = level_names.front();
     return m;
   };
   if (distinct < k) {
@@ -261,173 +449,17 @@ ModelFit FitModel(const Context& ctx) {
   // rather than from the data.
   m.saturated = kPeaked && distinct <= k;
 
-  fit::SolverOptions ls;
-  ls.sandwich_covariance = ctx.options.sandwich;
-  ls.also_sandwich = true;  // for the quoted interval (QuotedOptimum)
-  m.fit = fit::MultiStartFit(problem,
-                             kPeaked ? Starts(data.points, ctx.num_levels, ctx.joint, k)
-                                     : ReferenceStarts(data.points, ctx.num_levels, ctx.joint, k),
-                             ls);
-  fit::SolverOptions used = ls;
-  if (ctx.options.loss != fit::LossType::kNone && m.fit.usable) {
-    double scale = ctx.options.loss_scale;
-    if (scale <= 0.0) {
-      const double sigma = 1.4826 * Mad(m.fit.residuals);
-      const double tuning = ctx.options.loss == fit::LossType::kHuber ? 1.345 : 2.385;
-      scale = std::max(tuning * sigma, 1e-9);
-    }
-    used.loss = ctx.options.loss;
-    used.loss_scale = scale;
-    m.loss_scale = scale;
-    const int starts = m.fit.num_starts;
-    m.fit = fit::Fit(problem, Values(m.fit), used);
-    m.fit.num_starts = starts;
-  }
-  if (!m.fit.usable) {
-    m.d_star.name = kPeaked ? "d_star_mm" : "";
-    m.c_star.name = level_names.front();
-    return m;
-  }
+  const fit::SolverOptions used = SolveWithLoss<Model>(ctx, problem, &m);
+  if (!m.fit.usable) return m;
   if constexpr (!kPeaked) {
     // A reference model: its fit and its place in the ranking are all that
     // is asked of it.
-    m.c_star.name = level_names.front();
     m.c_star.value = m.fit.params[0].value;
     return m;
   }
-
-  const int d_index = ctx.num_levels;
-  m.d_star = MakeEstimate(m.fit, d_index, data.sigma_known);
-  m.c_star = MakeEstimate(m.fit, 0, data.sigma_known);
-  if (ctx.options.profile) {
-    m.d_star.ci95_profile = fit::ProfileInterval(problem, m.fit, d_index, used, data.sigma_known);
-    m.c_star.ci95_profile = fit::ProfileInterval(problem, m.fit, 0, used, data.sigma_known);
-  }
-  if (ctx.joint) {
-    const double c0 = m.fit.params[0].value;
-    for (int s = 0; s < ctx.num_levels; ++s) {
-      SessionLevel level;
-      level.session = data.sessions[s];
-      level.c_star = s == 0 ? m.c_star : MakeEstimate(m.fit, s, data.sigma_known);
-      if (s > 0 && ctx.options.profile) {
-        level.c_star.ci95_profile = fit::ProfileInterval(problem, m.fit, s, used, data.sigma_known);
-      }
-      const double cs = m.fit.params[s].value;
-      level.factor = cs / c0;
-      if (!m.fit.covariance.empty()) {
-        const double var =
-            level.factor * level.factor *
-            (m.fit.Covariance(s, s) / (cs * cs) + m.fit.Covariance(0, 0) / (c0 * c0) -
-             2.0 * m.fit.Covariance(s, 0) / (cs * c0));
-        level.factor_se = std::sqrt(std::max(var, 0.0));
-      }
-      m.sessions.push_back(std::move(level));
-    }
-  }
-
-  // Points the robust loss down-weights by more than half.
-  if (used.loss != fit::LossType::kNone) {
-    for (size_t i = 0; i < data.points.size(); ++i) {
-      const double r = m.fit.residuals[i];
-      const double weight = fit::LossWeight(used.loss, used.loss_scale, r);
-      if (weight < 0.5) {
-        m.outliers.push_back({data.points[i].label, data.points[i].spot_diameter_mm,
-                              data.points[i].pierce_constant_mm2_s, r, weight});
-      }
-    }
-  }
-
-  // Bootstrap.
-  if (ctx.options.bootstrap > 0) {
-    BootstrapSummary& b = m.bootstrap;
-    b.requested = ctx.options.bootstrap;
-    b.seed = ctx.options.seed;
-    b.method = data.kind == DataKind::kTrials
-                   ? BootstrapMethod::kCases
-                   : (data.sigma_known ? BootstrapMethod::kParametric : BootstrapMethod::kRows);
-    Random random(ctx.options.seed);
-    std::map<int, std::vector<int>> by_setting, by_session;
-    for (size_t i = 0; i < data.points.size(); ++i) {
-      by_setting[data.points[i].setting].push_back(static_cast<int>(i));
-      by_session[data.points[i].session].push_back(static_cast<int>(i));
-    }
-    // Refits need the optimum to far better than the interval's resolution,
-    // not to machine precision: relative tolerances of 1e-10, Cholesky steps
-    // on these well-posed problems, and Ceres' TinySolver where no robust loss
-    // is involved (it skips ceres::Solve's per-problem set-up).
-    fit::SolverOptions refit = used;
-    refit.compute_covariance = false;
-    refit.function_tolerance = 1e-10;
-    refit.parameter_tolerance = 1e-10;
-    refit.gradient_tolerance = 1e-12;
-    refit.normal_equations = true;
-    refit.small_solver = true;  // used when the fit has no robust loss
-    const std::vector<double> start = Values(m.fit);
-    std::vector<CpPoint> sample;
-    for (int rep = 0; rep < b.requested; ++rep) {
-      sample.clear();
-      switch (b.method) {
-        case BootstrapMethod::kCases:
-          for (const auto& [setting, members] : by_setting) {
-            for (size_t t = 0; t < members.size(); ++t) {
-              sample.push_back(data.points[members[random.Below(members.size())]]);
-            }
-          }
-          break;
-        case BootstrapMethod::kRows:
-          for (const auto& [session, members] : by_session) {
-            for (size_t t = 0; t < members.size(); ++t) {
-              sample.push_back(data.points[members[random.Below(members.size())]]);
-            }
-          }
-          break;
-        case BootstrapMethod::kParametric:
-          for (const CpPoint& pt : data.points) {
-            CpPoint q = pt;
-            q.pierce_constant_mm2_s =
-                std::max(1e-9, pt.pierce_constant_mm2_s + *pt.sigma * random.Normal());
-            sample.push_back(q);
-          }
-          break;
-        case BootstrapMethod::kNone:
-          break;
-      }
-      std::set<double> diameters;
-      std::set<int> sessions;
-      for (const auto& pt : sample)
-        diameters.insert(pt.spot_diameter_mm), sessions.insert(pt.session);
-      if (static_cast<int>(diameters.size()) < k || static_cast<int>(sample.size()) <= p ||
-          (ctx.joint && static_cast<int>(sessions.size()) < ctx.num_levels)) {
-        ++b.failed;
-        continue;
-      }
-      const fit::Problem resampled =
-          BuildProblem<Model>(sample, data.WeightsOf(sample), data.sigma_known, ctx.num_levels,
-                              ctx.joint, level_names, ctx.options.noise);
-      const fit::FitResult r = fit::Fit(resampled, start, refit);
-      if (!r.usable) {
-        ++b.failed;
-        continue;
-      }
-      m.bootstrap_params.push_back(Values(r));
-    }
-    auto percentile = [&](int j, Interval* interval) {
-      if (static_cast<int>(m.bootstrap_params.size()) < kMinBootstrapFits) {
-        interval->note = fmt::format("only {} successful bootstrap fits (need {})",
-                                     m.bootstrap_params.size(), kMinBootstrapFits);
-        return;
-      }
-      std::vector<double> v;
-      for (const auto& params : m.bootstrap_params) v.push_back(params[j]);
-      interval->lo = Quantile(v, 0.025);
-      interval->hi = Quantile(v, 0.975);
-    };
-    percentile(d_index, &m.d_star.ci95_bootstrap);
-    percentile(0, &m.c_star.ci95_bootstrap);
-    for (size_t s = 0; s < m.sessions.size(); ++s) {
-      percentile(static_cast<int>(s), &m.sessions[s].c_star.ci95_bootstrap);
-    }
-  }
+  EstimateOptimum(ctx, problem, used, &m);
+  FindOutliers(data, used, &m);
+  if (ctx.options.bootstrap > 0) Bootstrap<Model>(ctx, level_names, used, &m);
   return m;
 }
 
@@ -450,11 +482,6 @@ void FitAll(const Context& ctx, std::vector<ModelFit>* out) {
   }
 }
 
-// Ranks the usable fits, peaked and reference alike, by AICc, and chooses the
-// best: the top-ranked model, provided it has an optimum, its D* lies within
-// the tested spot diameters and the design has more spot diameters than the
-// model has parameters. Otherwise `best` stays empty and no_optimum_reason
-// says why.
 // The tested spot diameters' range, mm.
 std::pair<double, double> TestedRange(const CpData& data) {
   double lo = kInfinity, hi = 0.0;
@@ -463,6 +490,11 @@ std::pair<double, double> TestedRange(const CpData& data) {
   return {lo, hi};
 }
 
+// Ranks the usable fits, peaked and reference alike, by AICc, and chooses the
+// best: the top-ranked model, provided it has an optimum, its D* lies within
+// the tested spot diameters and the design has more spot diameters than the
+// model has parameters. Otherwise `best` stays empty and no_optimum_reason
+// says why.
 void RankAndChoose(CpFitResult* result) {
   const CpData& data = result->data;
   std::vector<ModelFit*> usable;
