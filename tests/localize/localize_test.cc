@@ -4,6 +4,7 @@
 // error or warning, the targets file, and the chain to a simulated harvest.
 #include "stemcut/localize/localize.h"
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -12,6 +13,7 @@
 
 #include "stemcut/core/atomic_file.h"
 #include "stemcut/core/random.h"
+#include "stemcut/localize/accuracy.h"
 #include "stemcut/localize/sim_scene.h"
 #include "stemcut/localize/targets.h"
 #include "stemcut/paramio/param_files.h"
@@ -479,6 +481,22 @@ TEST(Localize, TargetsCsvRoundTripsEveryFloatAndRefusesBadFiles) {
   const std::string p = WriteText(dir / "many.csv", many);
   EXPECT_EQ(InputErrorMessage([&] { ReadTargetsCsv(p); }),
             p + ":34: 33 targets: the controller takes at most 32");
+}
+
+// A scene truth file is read as strictly as every JSON input: a syntax
+// error names its line, a key given twice is refused, a wrong structure says
+// what was expected; each an InputError naming the file.
+TEST(Localize, BadSceneTruthFilesAreRefusedNamingTheFile) {
+  const fs::path dir = ScratchDir("localize_truth_bad");
+  const std::string syntax = WriteText(dir / "syntax.json", "{\n  \"schema\": \n}\n");
+  EXPECT_THAT(InputErrorMessage([&] { ReadTruth(syntax); }), ::testing::StartsWith(syntax + ":3:"));
+  const std::string twice = WriteText(
+      dir / "twice.json", "{\"schema\": \"stemcut.scene_truth/1\", \"seed\": 1, \"seed\": 2}\n");
+  EXPECT_THAT(InputErrorMessage([&] { ReadTruth(twice); }), ::testing::HasSubstr("seed"));
+  const std::string shape =
+      WriteText(dir / "shape.json", "{\"schema\": \"stemcut.scene_truth/1\", \"lighting\": 3}\n");
+  EXPECT_THAT(InputErrorMessage([&] { ReadTruth(shape); }),
+              ::testing::StartsWith(shape + ": expected a scene truth file"));
 }
 
 TEST(Localize, JsonAndTableCarryTheTargetsAndWaypoints) {

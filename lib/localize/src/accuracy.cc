@@ -6,6 +6,7 @@
 
 #include "stemcut/core/atomic_file.h"
 #include "stemcut/core/error.h"
+#include "stemcut/core/json_input.h"
 
 namespace stemcut::localize {
 
@@ -27,8 +28,8 @@ std::string TruthJson(const SceneTruth& truth) {
 
 SceneTruth ReadTruth(const std::string& path) {
   SceneTruth t;
+  const nlohmann::json j = ReadJsonFile(path);  // syntax errors name the line and column
   try {
-    const nlohmann::json j = nlohmann::json::parse(ReadFile(path));
     if (j.at("schema").get<std::string>() != "stemcut.scene_truth/1") {
       throw InputError(InFile(path), "expected schema stemcut.scene_truth/1");
     }
