@@ -13,10 +13,10 @@ params: paper_demo_params.json
 tuned_params: ../../fits/paper/params.json
 
 gantry:
-  # Belt-driven axes on closed-loop steppers (assumed): 250 mm/s and
-  # 1500 mm/s² on x and y, z slower as it carries the tool against gravity.
-  max_speed_mm_s: [250, 250, 200]
-  max_accel_mm_s2: [1500, 1500, 1200]
+  # The axes' speed and acceleration limits are the controller's own
+  # (lib/controller/include/stemcut/controller/config.h: belt-driven axes on
+  # closed-loop steppers, z slower as it carries the tool against gravity);
+  # max_speed_mm_s and max_accel_mm_s2 here would model other axes.
   start_mm: [0, 100, 100]
   in_position_tolerance_mm: 0.05
 

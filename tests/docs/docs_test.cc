@@ -299,7 +299,8 @@ void RemoveKey(YAML::Node file, const std::string& key) {
 template <typename Reader>
 void ExpectConfigPage(const std::string& page, const std::string& heading,
                       const std::string& shipped, Reader read,
-                      const std::vector<std::string>& paths = {}) {
+                      const std::vector<std::string>& paths = {},
+                      const std::map<std::string, std::string>& absent = {}) {
   const auto rows = Table(Read(page), heading);
   ASSERT_GE(rows.size(), 5u) << heading;
   const std::string shipped_path = std::string(STEMCUT_SOURCE_DIR) + "/" + shipped;
@@ -317,6 +318,18 @@ void ExpectConfigPage(const std::string& page, const std::string& heading,
   std::set<std::string> in_file, on_page;
   KeyPaths(file, "", &in_file);
   for (const auto& row : rows) on_page.insert(row.at(0));
+  // The optional keys the shipped file leaves out: the file with them added
+  // (each with a value in YAML) is the file the rest of the test checks.
+  for (const auto& [key, value] : absent) {
+    EXPECT_EQ(in_file.count(key), 0u) << key << " is in " << shipped;
+    YAML::Node node = file;
+    size_t start = 0;
+    for (size_t dot; (dot = key.find('.', start)) != std::string::npos; start = dot + 1) {
+      node.reset(node[key.substr(start, dot - start)]);
+    }
+    node[key.substr(start)] = YAML::Load(value);
+    in_file.insert(key);
+  }
   EXPECT_EQ(on_page, in_file) << heading;
   // A folder of its own per page: the pages' tests run in parallel.
   std::string folder = "configs_page_" + shipped;
@@ -361,7 +374,9 @@ TEST(ConfigsPage, HarvesterKeysAreTheReadersKeys) {
 TEST(ScenePage, EveryKeyOfTheSceneReader) {
   ExpectConfigPage("docs/scene.md", "## Keys", "data/sim/scene.yaml",
                    [](const std::string& p) { sim::LoadScene(p); },
-                   {"params", "tuned_params", "cut_time.curve"});
+                   {"params", "tuned_params", "cut_time.curve"},
+                   {{"gantry.max_speed_mm_s", "[200, 200, 150]"},
+                    {"gantry.max_accel_mm_s2", "[1000, 1000, 800]"}});
 }
 
 // data/README.md: the column and experiment tables, as the vocabulary has them.

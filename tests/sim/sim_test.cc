@@ -7,6 +7,7 @@
 #include <cmath>
 #include <nlohmann/json.hpp>
 
+#include "stemcut/controller/config.h"
 #include "stemcut/core/error.h"
 #include "stemcut/paramio/param_files.h"
 #include "stemcut/sim/simulate.h"
@@ -162,6 +163,37 @@ void ExpectInputError(F&& f, const std::string& where, const std::string& what) 
   const std::string message = testing::InputErrorMessage(f);
   EXPECT_NE(message.find(where), std::string::npos) << message;
   EXPECT_NE(message.find(what), std::string::npos) << message;
+}
+
+// The plant's axes move as the controller profiles them unless the scene
+// gives other limits; slower axes make the cycles longer (the gantry moves
+// between the fruit) and leave the cuts as they were (the same draws).
+TEST(SceneInput, AxisLimitsDefaultToTheControllersAndAScenesOwnAreUsed) {
+  const std::string dir = testing::ScratchDir("scene_axes").string();
+  const std::string rest =
+      "cut_time:\n  reference_s: 2.88\n  reference_spot_diameter_mm: 0.9\n  "
+      "reference_stem_diameter_mm: 2.24\n"
+      "fruit:\n  - {x_mm: 40, y_mm: 150, z_bottom_mm: 180, z_top_mm: 218, stem_diameter_mm: 2.2}\n";
+  WriteScene(dir + "/default.yaml", "params: p.json\n" + rest);
+  WriteScene(dir + "/own.yaml",
+             "params: p.json\ngantry:\n  max_speed_mm_s: [100, 90, 80]\n"
+             "  max_accel_mm_s2: [700, 600, 500]\n" +
+                 rest);
+  const Scene defaults = LoadScene(dir + "/default.yaml"), own = LoadScene(dir + "/own.yaml");
+  const float speed[3] = {100, 90, 80}, accel[3] = {700, 600, 500};
+  for (int a = 0; a < 3; ++a) {
+    EXPECT_EQ(defaults.plant.axes[a].max_speed_mm_s, controller::config::kGantryMaxSpeedMmS[a]);
+    EXPECT_EQ(defaults.plant.axes[a].max_accel_mm_s2, controller::config::kGantryMaxAccelMmS2[a]);
+    EXPECT_EQ(own.plant.axes[a].max_speed_mm_s, speed[a]);
+    EXPECT_EQ(own.plant.axes[a].max_accel_mm_s2, accel[a]);
+  }
+  Scene shipped = LoadScene(kScene), slow = shipped;
+  for (auto& axis : slow.plant.axes) axis = {axis.max_speed_mm_s / 2, axis.max_accel_mm_s2 / 2};
+  const SimResult fast_run = Simulate(shipped, Baseline(shipped));
+  const SimResult slow_run = Simulate(slow, Baseline(slow));
+  EXPECT_EQ(slow_run.harvest.harvested, fast_run.harvest.harvested);
+  EXPECT_GT(slow_run.mean_cycle_s, fast_run.mean_cycle_s + 0.1);
+  EXPECT_EQ(slow_run.drawn_cut_s, fast_run.drawn_cut_s);
 }
 
 TEST(SceneInput, ErrorsNameTheFileLineAndKey) {

@@ -14,7 +14,8 @@ namespace fs = std::filesystem;
 
 bool SimSceneOptions::Validate(std::string* error) const {
   if (template_scene.empty()) {
-    *error = "a template scene is needed (its gantry, plant and cut-time sections)";
+    *error =
+        "a template scene is needed (its parameter files, gantry, plant and cut-time sections)";
     return false;
   }
   if (!(stem_diameter_mm > 0.0 && stem_diameter_mm <= 10.0)) {
@@ -51,7 +52,7 @@ std::string SimSceneYaml(const std::vector<controller::Target>& targets,
                 {"seed", "params", "tuned_params", "gantry", "plant", "cut_time", "fruit"});
   const fs::path out_dir =
       fs::path(out_path).parent_path().empty() ? fs::path(".") : fs::path(out_path).parent_path();
-  for (const char* key : {"params", "gantry", "cut_time"}) {
+  for (const char* key : {"params", "cut_time"}) {
     if (!root[key])
       throw InputError(InFile(tpl), std::string("the template scene has no '") + key + "'");
   }
@@ -70,8 +71,10 @@ std::string SimSceneYaml(const std::vector<controller::Target>& targets,
     out << YAML::Key << "tuned_params" << YAML::Value
         << Rebase(tpl, root["tuned_params"], "tuned_params", out_dir);
   }
-  out << YAML::Key << "gantry" << YAML::Value;
-  Emit(out, root["gantry"]);
+  if (root["gantry"]) {
+    out << YAML::Key << "gantry" << YAML::Value;
+    Emit(out, root["gantry"]);
+  }
   if (root["plant"]) {
     out << YAML::Key << "plant" << YAML::Value;
     Emit(out, root["plant"]);

@@ -5,6 +5,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
+#include "stemcut/controller/config.h"
 #include "stemcut/core/atomic_file.h"
 #include "stemcut/core/error.h"
 #include "stemcut/core/json_input.h"
@@ -114,20 +115,22 @@ Scene ReadScene(const std::string& path) {
         Resolve(dir, YamlAs<std::string>(path, root["tuned_params"], "tuned_params", "a path"));
   }
 
-  const YAML::Node gantry = root["gantry"];
-  if (!gantry || !gantry.IsMap())
-    throw InputError(InFile(path), "missing 'gantry' (axis speed and acceleration limits)");
+  // The plant's axes are the machine's as the controller profiles them
+  // (controller/config.h) unless the scene models other ones.
+  float speed[3], accel[3];
+  for (int a = 0; a < 3; ++a) {
+    speed[a] = controller::config::kGantryMaxSpeedMmS[a];
+    accel[a] = controller::config::kGantryMaxAccelMmS2[a];
+  }
+  const YAML::Node gantry = root["gantry"] ? root["gantry"] : YAML::Node(YAML::NodeType::Map);
+  if (!gantry.IsMap())
+    throw InputError(YamlWhere(path, gantry, "gantry"), "expected a map for 'gantry'");
   CheckYamlKeys(path, gantry, "gantry.",
                 {"max_speed_mm_s", "max_accel_mm_s2", "start_mm", "in_position_tolerance_mm"});
-  for (const char* key : {"max_speed_mm_s", "max_accel_mm_s2"}) {
-    if (!gantry[key]) {
-      throw InputError(YamlWhere(path, gantry, "gantry"),
-                       std::string("missing 'gantry.") + key + "' (a list of 3 numbers [x, y, z])");
-    }
-  }
-  float speed[3], accel[3];
-  Triple(path, gantry["max_speed_mm_s"], "gantry.max_speed_mm_s", true, speed);
-  Triple(path, gantry["max_accel_mm_s2"], "gantry.max_accel_mm_s2", true, accel);
+  if (gantry["max_speed_mm_s"])
+    Triple(path, gantry["max_speed_mm_s"], "gantry.max_speed_mm_s", true, speed);
+  if (gantry["max_accel_mm_s2"])
+    Triple(path, gantry["max_accel_mm_s2"], "gantry.max_accel_mm_s2", true, accel);
   for (int a = 0; a < 3; ++a) scene.plant.axes[a] = {speed[a], accel[a]};
   if (gantry["start_mm"])
     Triple(path, gantry["start_mm"], "gantry.start_mm", false, scene.plant.start_mm);

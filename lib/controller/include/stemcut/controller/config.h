@@ -45,7 +45,7 @@ inline constexpr float kLensStepsPerMm = 80.0f;
 inline constexpr float kGantryTravelMm[3] = {480.0f, 300.0f, 300.0f};
 // Gantry axis limits the board build profiles its moves with (belt-driven
 // axes on closed-loop steppers; z slower, it lifts the tool), mm/s and mm/s².
-// The shipped simulator scene assumes the same values.
+// The simulator's plant moves with the same limits unless its scene gives others.
 inline constexpr float kGantryMaxSpeedMmS[3] = {250.0f, 250.0f, 200.0f};
 inline constexpr float kGantryMaxAccelMmS2[3] = {1500.0f, 1500.0f, 1200.0f};
 // Gantry drives: 1600 steps/rev on a 20-tooth GT2 pulley (40 mm/rev); at
