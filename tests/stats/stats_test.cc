@@ -76,6 +76,26 @@ TEST(Regression, RefusesTooFewPointsOrConstantX) {
   EXPECT_EQ(f.reason, "all x values are equal");
 }
 
+// The line alone (no inference) from two points on; the release-time fit
+// of a falling fruit uses its crossing of zero.
+TEST(Regression, TheLineThroughTwoOrMorePoints) {
+  const auto two = LeastSquaresLine(std::vector<double>{1, 3}, std::vector<double>{-1, 3});
+  ASSERT_TRUE(two);
+  EXPECT_DOUBLE_EQ(two->slope, 2.0);
+  EXPECT_DOUBLE_EQ(two->intercept(), -3.0);
+  EXPECT_DOUBLE_EQ(two->XAtZero(), 1.5);
+  const auto five =
+      LeastSquaresLine(std::vector<double>{1, 2, 3, 4, 5}, std::vector<double>{2, 4, 5, 4, 5});
+  ASSERT_TRUE(five);
+  EXPECT_NEAR(five->slope, 0.6, 1e-12);  // as by hand above
+  EXPECT_NEAR(five->intercept(), 2.2, 1e-12);
+  EXPECT_NEAR(five->ssx, 10.0, 1e-12);
+  EXPECT_FALSE(LeastSquaresLine(std::vector<double>{1}, std::vector<double>{1}));
+  EXPECT_FALSE(LeastSquaresLine(std::vector<double>{2, 2}, std::vector<double>{1, 3}));
+  EXPECT_FALSE(LeastSquaresLine(std::vector<double>{1, 2}, std::vector<double>{1, NAN}));
+  EXPECT_FALSE(LeastSquaresLine(std::vector<double>{1, 2}, std::vector<double>{1}));
+}
+
 TEST(Anova, OneWayByHand) {
   const std::vector<double> a = {1, 2, 3}, b = {4, 5, 6};
   const std::vector<GroupMoments> g = {MomentsOf(a), MomentsOf(b)};

@@ -9,6 +9,24 @@
 
 namespace stemcut::stats {
 
+std::optional<Line> LeastSquaresLine(std::span<const double> x, std::span<const double> y) {
+  if (x.size() != y.size() || x.size() < 2) return std::nullopt;
+  for (size_t i = 0; i < x.size(); ++i) {
+    if (!std::isfinite(x[i]) || !std::isfinite(y[i])) return std::nullopt;
+  }
+  Line line;
+  line.mean_x = Mean(x);
+  line.mean_y = Mean(y);
+  double sxy = 0.0;
+  for (size_t i = 0; i < x.size(); ++i) {
+    line.ssx += (x[i] - line.mean_x) * (x[i] - line.mean_x);
+    sxy += (x[i] - line.mean_x) * (y[i] - line.mean_y);
+  }
+  if (!(line.ssx > 0.0)) return std::nullopt;
+  line.slope = sxy / line.ssx;
+  return line;
+}
+
 LinearFit FitLine(std::span<const double> x, std::span<const double> y) {
   LinearFit fit;
   fit.n = static_cast<int>(x.size());
@@ -27,20 +45,16 @@ LinearFit FitLine(std::span<const double> x, std::span<const double> y) {
       return fit;
     }
   }
-  const double mx = Mean(x);
-  const double my = Mean(y);
-  double sxx = 0.0, sxy = 0.0, syy = 0.0;
-  for (size_t i = 0; i < x.size(); ++i) {
-    sxx += (x[i] - mx) * (x[i] - mx);
-    sxy += (x[i] - mx) * (y[i] - my);
-    syy += (y[i] - my) * (y[i] - my);
-  }
-  if (!(sxx > 0.0)) {
+  const std::optional<Line> line = LeastSquaresLine(x, y);
+  if (!line) {
     fit.reason = "all x values are equal";
     return fit;
   }
-  fit.slope = sxy / sxx;
-  fit.intercept = my - fit.slope * mx;
+  const double sxx = line->ssx;
+  double syy = 0.0;
+  for (double v : y) syy += (v - line->mean_y) * (v - line->mean_y);
+  fit.slope = line->slope;
+  fit.intercept = line->intercept();
   double rss = 0.0;
   for (size_t i = 0; i < x.size(); ++i) {
     const double r = y[i] - (fit.intercept + fit.slope * x[i]);

@@ -8,6 +8,7 @@
 #include "detector.h"
 #include "stemcut/core/error.h"
 #include "stemcut/core/number.h"
+#include "stemcut/stats/regression.h"
 
 namespace stemcut::video::detail {
 
@@ -237,22 +238,12 @@ void Detector::DetectDetach(VideoTiming* out) {
     roots.push_back(std::sqrt(drop[t]));
   }
   bool fitted = false;
-  if (ts.size() >= 2) {
-    double mt = 0, mr = 0;
-    for (size_t i = 0; i < ts.size(); ++i) {
-      mt += ts[i];
-      mr += roots[i];
-    }
-    mt /= ts.size();
-    mr /= ts.size();
-    double sxy = 0, sxx = 0;
-    for (size_t i = 0; i < ts.size(); ++i) {
-      sxy += (ts[i] - mt) * (roots[i] - mr);
-      sxx += (ts[i] - mt) * (ts[i] - mt);
-    }
-    if (sxx > 0 && sxy > 0) {
-      const double slope = sxy / sxx;  // sqrt(px) per s
-      const double t0 = mt - mr / slope;
+  // sqrt(drop) against time is a line through the release (a fall from rest
+  // drops ½ g (t − t0)²): its crossing of zero is the release time.
+  if (const auto line = stats::LeastSquaresLine(ts, roots)) {
+    if (line->slope > 0) {
+      const double slope = line->slope;  // sqrt(px) per s
+      const double t0 = line->XAtZero();
       // The fruit was still within half the threshold of rest at t_rest, so
       // it cannot have let go more than sqrt(threshold / 2) / slope before.
       int64_t at_rest = first - 1;

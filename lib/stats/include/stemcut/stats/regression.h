@@ -1,10 +1,25 @@
 // Ordinary least-squares line y = intercept + slope · x with inference on the slope.
 #pragma once
 
+#include <optional>
 #include <span>
 #include <string>
 
 namespace stemcut::stats {
+
+// The least-squares line through the points: the means, the spread of x
+// and the slope.
+struct Line {
+  double mean_x = 0.0, mean_y = 0.0;
+  double ssx = 0.0;  // Σ (x − mean_x)², > 0
+  double slope = 0.0;
+  double intercept() const { return mean_y - slope * mean_x; }
+  // Where the line crosses y = 0 (needs a slope other than 0).
+  double XAtZero() const { return mean_x - mean_y / slope; }
+};
+// The line, for two or more finite points of the same count with x not all
+// equal; nullopt otherwise. FitLine adds the inference on the slope.
+std::optional<Line> LeastSquaresLine(std::span<const double> x, std::span<const double> y);
 
 struct LinearFit {
   bool valid = false;
