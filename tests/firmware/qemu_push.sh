@@ -9,18 +9,10 @@ qemu=$1 elf=$2 stemcut=$3 src=$4 work=$5
 rm -rf "$work" && mkdir -p "$work"
 fail() { echo "FAIL: $*" >&2; echo "--- firmware log (UART1)" >&2; cat "$work/uart1.txt" >&2 || true; exit 1; }
 
-timeout 120 "$qemu" -M lm3s6965evb -display none -monitor none \
-  -semihosting-config enable=on,target=native -serial pty -serial "file:$work/uart1.txt" \
-  -kernel "$elf" > "$work/qemu.out" 2>&1 &
-qemu_pid=$!
+source "$(dirname "$0")/qemu_pty.sh"
+start_qemu 120 "$qemu" "$elf" "$work/qemu.out" -serial "file:$work/uart1.txt" \
+  -semihosting-config enable=on,target=native
 trap 'kill $qemu_pid 2>/dev/null || true; wait $qemu_pid 2>/dev/null || true' EXIT
-pty=""
-for _ in $(seq 100); do
-  pty=$(grep -o '/dev/pts/[0-9]*' "$work/qemu.out" | head -n1 || true)
-  [ -n "$pty" ] && break
-  sleep 0.1
-done
-[ -n "$pty" ] || fail "QEMU did not report its serial pty: $(cat "$work/qemu.out")"
 
 expect() {  # expect RC PATTERN -- stemcut args...
   local want_rc=$1 pattern=$2; shift 3

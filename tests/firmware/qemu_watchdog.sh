@@ -14,17 +14,10 @@ qemu=$1 board=$2 nofeed=$3 stemcut=$4 work=$5
 rm -rf "$work" && mkdir -p "$work"
 fail() { echo "FAIL: $*" >&2; exit 1; }
 
+source "$(dirname "$0")/qemu_pty.sh"
 run_board() {  # run_board ELF NAME: starts QEMU in the background, sets qemu_pid and pty
-  timeout 60 "$qemu" -M lm3s6965evb -display none -monitor none -no-reboot -icount shift=0,sleep=off \
-    -serial pty -serial null -d guest_errors -D "$work/$2.log" -kernel "$1" > "$work/$2.out" 2>&1 &
-  qemu_pid=$!
-  pty=""
-  for _ in $(seq 100); do
-    pty=$(grep -o '/dev/pts/[0-9]*' "$work/$2.out" | head -n1 || true)
-    [ -n "$pty" ] && break
-    sleep 0.05
-  done
-  [ -n "$pty" ] || fail "QEMU did not report its serial pty: $(cat "$work/$2.out")"
+  start_qemu 60 "$qemu" "$1" "$work/$2.out" -serial null -no-reboot -icount shift=0,sleep=off \
+    -d guest_errors -D "$work/$2.log"
 }
 uptime_of() {  # uptime_of FILE: the "up N s" of a status line, in ms
   grep -o 'up [0-9.]* s' "$1" | head -n1 | awk '{ printf "%d", $2 * 1000 }'
