@@ -43,6 +43,16 @@ void AddPortOptions(CLI::App& app, DeviceOptions* o) {
       ->default_val(3);
 }
 
+// The targets file of `targets` and `harvest`, and the port.
+void AddTargetsFileAndPortOptions(CLI::App& app, std::string* file, DeviceOptions* o) {
+  app.add_option("FILE", *file,
+                 "Targets CSV (header x_mm,y_mm,z_bottom_mm,z_top_mm, gantry frame) or a harvest "
+                 "scene YAML")
+      ->required()
+      ->check(InputFile());
+  AddPortOptions(app, o);
+}
+
 void ValidateDevice(const DeviceOptions& o) {
   std::string error;
   if (!o.link.Validate(&error)) throw InputError("--" + error);
@@ -357,12 +367,7 @@ int TargetsMain(std::vector<std::string> args, Context& ctx) {
       "the gantry's "
       "travel with the parameters the controller runs on, sent in chunks, and confirmed.",
       "targets");
-  app.add_option("FILE", options.file,
-                 "Targets CSV (header x_mm,y_mm,z_bottom_mm,z_top_mm, gantry frame) or a harvest "
-                 "scene YAML")
-      ->required()
-      ->check(InputFile());
-  AddPortOptions(app, &options.device);
+  AddTargetsFileAndPortOptions(app, &options.file, &options.device);
   if (int rc = ParseArgs(app, std::move(args), ctx); rc >= 0) return rc;
   return RunTargets(options, ctx);
 }
@@ -388,12 +393,7 @@ int HarvestMain(std::vector<std::string> args, Context& ctx) {
       "start, and follow "
       "it until every fruit is harvested (exit 0) or it stops in an alarm (exit 3).",
       "harvest");
-  app.add_option("FILE", options.file,
-                 "Targets CSV (header x_mm,y_mm,z_bottom_mm,z_top_mm, gantry frame) or a harvest "
-                 "scene YAML")
-      ->required()
-      ->check(InputFile());
-  AddPortOptions(app, &options.device);
+  AddTargetsFileAndPortOptions(app, &options.file, &options.device);
   app.add_option("--timeout-s", options.timeout_s, "Give up after this long, s")
       ->default_val(900.0);
   app.add_option("--poll-ms", options.poll_ms, "Status poll interval, ms")->default_val(100);
