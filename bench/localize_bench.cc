@@ -232,8 +232,7 @@ int main(int argc, char** argv) {
   }
   std::printf(
       "| cloud | points | clusters | grid -j 1 (ms) | grid -j 2 (ms) | nanoflann k-d tree + "
-      "union-find (ms) | "
-      "PCL EuclideanClusterExtraction (ms) | PCL / grid -j 1 | partitions "
+      "union-find (ms) | PCL EuclideanClusterExtraction (ms) | PCL / grid -j 1 | partitions "
       "|\n|---|---|---|---|---|---|---|---|---|\n");
   const CaseResult a =
       ClusterCase("merged red points (the fruit)", red, config.cluster_tolerance_m,

@@ -54,8 +54,8 @@ TEST(Tabulate, GroupsTrialsAndSummarisesEachQuantity) {
 
 TEST(Tabulate, RecomputesPublishedRowsWithinTheirRounding) {
   const TrialSet set = FromText(
-      "session,experiment,spot_diameter_mm,n,stem_diameter_mm,pierce_time_s,"
-      "pierce_velocity_mm_s,pierce_constant_mm2_s\n"
+      "session,experiment,spot_diameter_mm,n,stem_diameter_mm,pierce_time_s,pierce_velocity_mm_s,"
+      "pierce_constant_mm2_s\n"
       "p,spot_coarse,3.79,10,2.3,32.0,0.07,0.26\n"
       "p,spot_coarse,0.71,10,2.3,0.96,2.42,1.72\n");
   const TabulateResult r = Tabulate(set);

@@ -76,17 +76,17 @@ INSTANTIATE_TEST_SUITE_P(
             "non_numeric", kNonNumeric.c_str(),
             ":3:5 (pierce_time_s): expected a positive number (pierce time, s), got '2mm'"},
         BadInputCase{"nan", kNan.c_str(),
-                     ":2:3 (spot_diameter_mm): expected a positive number (spot diameter, mm), "
-                     "got 'nan' (NaN/Inf not allowed)"},
+                     ":2:3 (spot_diameter_mm): expected a positive number (spot diameter, mm), got "
+                     "'nan' (NaN/Inf not allowed)"},
         BadInputCase{"inf", kInf.c_str(),
-                     ":2:5 (pierce_time_s): expected a positive number (pierce time, s), got "
-                     "'Inf' (NaN/Inf not allowed)"},
-        BadInputCase{"zero_diameter", kZeroDiameter.c_str(),
-                     ":2:4 (stem_diameter_mm): expected a positive number (stem diameter, mm), "
-                     "got '0'"},
-        BadInputCase{"negative_time", kNegativeTime.c_str(),
-                     ":2:5 (pierce_time_s): expected a positive number (pierce time, s), got "
-                     "'-0.3'"},
+                     ":2:5 (pierce_time_s): expected a positive number (pierce time, s), got 'Inf' "
+                     "(NaN/Inf not allowed)"},
+        BadInputCase{
+            "zero_diameter", kZeroDiameter.c_str(),
+            ":2:4 (stem_diameter_mm): expected a positive number (stem diameter, mm), got '0'"},
+        BadInputCase{
+            "negative_time", kNegativeTime.c_str(),
+            ":2:5 (pierce_time_s): expected a positive number (pierce time, s), got '-0.3'"},
         BadInputCase{"empty_file", "", ": empty table: expected a header line and data rows"},
         BadInputCase{"header_only", kHeader, ":1: table has a header but no data rows"},
         BadInputCase{"wrong_delimiter", kSemicolon.c_str(),

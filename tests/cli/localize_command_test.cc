@@ -87,8 +87,7 @@ TEST(LocalizeCli, RenderedCloudsToTargetsToASimulatedHarvest) {
                                 "--rig", scene_dir + "/rig.yaml", "--format", "csv"});
   EXPECT_EQ(csv.out.substr(0, csv.out.find('\n')),
             "cluster,x_mm,y_mm,z_bottom_mm,z_top_mm,points,cam1_points,cam2_points,box_x_m,box_y_m,"
-            "box_z_m,in_travel,"
-            "target_row");
+            "box_z_m,in_travel,target_row");
 }
 
 TEST(LocalizeCli, BadInputIsOneLineExitTwoAndNothingWritten) {
@@ -121,8 +120,7 @@ TEST(LocalizeCli, BadInputIsOneLineExitTwoAndNothingWritten) {
       {{"localize", cam1, cam2, "--rig", skewed, "--targets-out", targets},
        "stemcut localize: error: " + skewed +
            ":6 (cameras[0].base_from_camera.rotation): the rotation is not orthonormal: max |RᵀR − "
-           "I| = 0.44 (tolerance "
-           "0.0001); a transform with scale or shear is not rigid\n"},
+           "I| = 0.44 (tolerance 0.0001); a transform with scale or shear is not rigid\n"},
       {{"localize", cam1, "--rig", rig, "--targets-out", targets},
        "stemcut localize: error: " + rig + ": the rig has 2 cameras, but 1 were given\n"},
       {{"localize", cam1, cam2, "--rig", rig, "--targets-out", targets, "--scene-out",

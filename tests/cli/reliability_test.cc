@@ -208,11 +208,8 @@ TEST(Reliability, ATruncatedMatroskaFileIsRefused) {
   const std::string open = stemcut::testing::WriteText(dir / "open.mkv", half);
   const CliResult o = RunCli({"time", open, "--no-cache", "--format", "json"});
   EXPECT_EQ(o.code, kExitBadInput);
-  EXPECT_THAT(
-      o.err,
-      HasSubstr(open +
-                ": the video stream ends at 1.000 s (30 frames) but the file declares 2.000 s: "
-                "truncated, or still being written"))
+  EXPECT_THAT(o.err, HasSubstr(open + ": the video stream ends at 1.000 s (30 frames) but the file "
+                                      "declares 2.000 s: truncated, or still being written"))
       << o.err;
 }
 

@@ -426,8 +426,8 @@ void RunWalk(uint64_t seed, const Options& options, uint64_t steps) {
   ::testing::Test::RecordProperty("reboots", static_cast<int>(w.reboots));
   std::printf(
       "walk %llu: %llu laser-on ticks, %llu bursts, %llu stops acked mid-cut, %llu writes acked, "
-      "%llu refused "
-      "(%llu for the travel), %llu target lists, %llu glitches, %llu e-stops, %llu reboots\n",
+      "%llu refused (%llu for the travel), %llu target lists, %llu glitches, %llu e-stops, %llu "
+      "reboots\n",
       static_cast<unsigned long long>(seed), static_cast<unsigned long long>(w.laser_ticks),
       static_cast<unsigned long long>(w.bursts),
       static_cast<unsigned long long>(w.stops_acked_mid_cut),

@@ -363,8 +363,7 @@ TEST(LocalizeIo, BadRgbdFilesNameTheFileAndWhatWasExpected) {
       {"color: cam_color.png\ndepth: cam_depth.png\n" + base + "coeffs: [0.1, 0, 0, 0, 0]\n",
        (dir / "b2.yaml").string(),
        ":10 (coeffs): non-zero distortion coefficients: distortion is not modelled (expected an "
-       "undistorted, aligned stream "
-       "with coeffs all 0)"},
+       "undistorted, aligned stream with coeffs all 0)"},
       {"color: cam_color.png\ndepth: cam_depth.png\nwidth: 8\nheight: 6\nfx: -5\nfy: 5\nppx: "
        "3\nppy: 2\n"
        "depth_scale_m: 0.001\n",

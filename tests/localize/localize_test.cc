@@ -230,9 +230,8 @@ TEST(Localize, BadInputIsAClearErrorOrWarning) {
   Block(&pts, -0.2, -0.01, 0.6, 10, 8, 3, 200, 40, 40);
   EXPECT_EQ(InputErrorMessage([&] { Localize({Cloud(pts, "nopal.ply")}, rig, config, {}); }),
             "nopal.ply: 0 points in the palette window x (-0.09, -0.07), y (0.1, 0.11), z (0.3, "
-            "0.35) m of the base "
-            "frame, expected at least 20: is the lever's calibration palette in view, and is the "
-            "rig (cam1) right?");
+            "0.35) m of the base frame, expected at least 20: is the lever's calibration palette "
+            "in view, and is the rig (cam1) right?");
   // A palette of the wrong colour: a warning, and no fruit near that colour.
   std::vector<ColorPoint> green;
   Palette(&green, 40, 190, 40);
@@ -468,8 +467,7 @@ TEST(Localize, TargetsCsvRoundTripsEveryFloatAndRefusesBadFiles) {
        ":2:4 (z_top_mm): expected z_top_mm at or above z_bottom_mm"},
       {"x_mm,y_mm,z_bottom_mm,z_top_mm\n100,150,20,210\n",
        ":2: target (100, 150, 20..210) mm leaves the gantry's travel (x 0–480, y 25–300, z 0–300 "
-       "mm with the approach 30 mm "
-       "below and 20 mm above)"},
+       "mm with the approach 30 mm below and 20 mm above)"},
   };
   int k = 0;
   for (const auto& c : cases) {

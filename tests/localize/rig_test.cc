@@ -71,18 +71,15 @@ TEST(LocalizeRig, TransformsThatAreNotRigidAreRefusedWithTheirLine) {
       {"scaled",
        "      rotation: [[1.01, 0, 0], [0, 1, 0], [0, 0, 1]]\n      translation_m: [0, 0, 0]\n",
        ":4 (cameras[0].base_from_camera.rotation): the rotation is not orthonormal: max |RᵀR − I| "
-       "= 0.0201 (tolerance "
-       "0.0001); a transform with scale or shear is not rigid"},
+       "= 0.0201 (tolerance 0.0001); a transform with scale or shear is not rigid"},
       {"sheared",
        "      rotation: [[1, 0.05, 0], [0, 1, 0], [0, 0, 1]]\n      translation_m: [0, 0, 0]\n",
        ":4 (cameras[0].base_from_camera.rotation): the rotation is not orthonormal: max |RᵀR − I| "
-       "= 0.05 (tolerance "
-       "0.0001); a transform with scale or shear is not rigid"},
+       "= 0.05 (tolerance 0.0001); a transform with scale or shear is not rigid"},
       {"reflected",
        "      rotation: [[-1, 0, 0], [0, 1, 0], [0, 0, 1]]\n      translation_m: [0, 0, 0]\n",
        ":4 (cameras[0].base_from_camera.rotation): the rotation has determinant -1, expected +1 (a "
-       "reflection is not a "
-       "rigid motion)"},
+       "reflection is not a rigid motion)"},
       {"projective", "      matrix: [[1, 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0.1, 1]]\n",
        ":4 (cameras[0].base_from_camera.matrix): expected the bottom row 0 0 0 1 (a rigid "
        "transform)"},
@@ -100,19 +97,19 @@ TEST(LocalizeRig, TransformsThatAreNotRigidAreRefusedWithTheirLine) {
                   "cameras:\n  - name: cam1\n    base_from_camera:\n" + c.camera + kGantry);
     EXPECT_EQ(InputErrorMessage([&] { ReadRig(path); }), path + c.expected) << c.name;
   }
-  const std::string scale = WriteText(
-      dir / "scale.yaml", std::string("cameras:\n  - base_from_camera:\n      rotation: "
-                                      "[[1, 0, 0], [0, 1, 0], [0, 0, 1]]\n      translation_m: "
-                                      "[0, 0, 0]\n") +
-                              kGantry + "  scale: 1\n");
+  const std::string scale =
+      WriteText(dir / "scale.yaml",
+                std::string("cameras:\n  - base_from_camera:\n      rotation: [[1, 0, 0], [0, 1, "
+                            "0], [0, 0, 1]]\n      translation_m: [0, 0, 0]\n") +
+                    kGantry + "  scale: 1\n");
   EXPECT_EQ(InputErrorMessage([&] { ReadRig(scale); }),
             scale +
                 ":8 (gantry_from_base.scale): expected scale 1000 (base metres to gantry "
                 "millimetres), got 1");
   // Within the tolerance: five decimals of a 30° rotation are rigid enough.
   const std::string five = WriteText(
-      dir / "five.yaml", std::string("cameras:\n  - base_from_camera:\n      rotation: "
-                                     "[[0.86603, -0.5, 0], [0.5, 0.86603, 0], [0, 0, 1]]\n"
+      dir / "five.yaml", std::string("cameras:\n  - base_from_camera:\n      rotation: [[0.86603, "
+                                     "-0.5, 0], [0.5, 0.86603, 0], [0, 0, 1]]\n"
                                      "      translation_m: [0, 0, 0]\n") +
                              kGantry);
   EXPECT_NO_THROW(ReadRig(five));
@@ -123,8 +120,7 @@ TEST(LocalizeRig, TransformsThatAreNotRigidAreRefusedWithTheirLine) {
   EXPECT_EQ(InputErrorMessage([&] { ReadRig(missing); }),
             missing +
                 " (cameras[0].base_from_camera): expected 'cameras[0].base_from_camera' with "
-                "rotation and "
-                "translation_m, or matrix");
+                "rotation and translation_m, or matrix");
 }
 
 TEST(LocalizeRig, TheShippedRigIsTheSyntheticScenesRigAndRoundTrips) {

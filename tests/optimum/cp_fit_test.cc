@@ -231,8 +231,8 @@ TEST(CpFit, BadDataGiveUnusableFitsWithReasons) {
 
 TEST(CpFit, SummaryRowsWithSdUseAParametricBootstrap) {
   const std::string text =
-      "session,experiment,spot_diameter_mm,n,stem_diameter_mm,pierce_constant_mm2_s,"
-      "pierce_constant_mm2_s_sd\n"
+      "session,experiment,spot_diameter_mm,n,stem_diameter_mm,pierce_constant_mm2_s,pierce_"
+      "constant_mm2_s_sd\n"
       "s,spot_fine,0.3,10,2.2,0.70,0.10\ns,spot_fine,0.5,10,2.2,1.20,0.12\n"
       "s,spot_fine,0.7,10,2.2,1.52,0.15\ns,spot_fine,0.9,10,2.2,1.58,0.15\n"
       "s,spot_fine,1.2,10,2.2,1.40,0.14\ns,spot_fine,1.6,10,2.2,1.05,0.10\n"

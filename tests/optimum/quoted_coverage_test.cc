@@ -74,8 +74,7 @@ void Print(const Regime& g, NoiseModel noise, const Tally& t) {
   const double half = z * std::sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / (1 + z * z / n);
   std::printf(
       "quoted D* interval, %s (true D* %.2f mm, %zu spots x %d, %.0f%% noise), %s fit: %d studies, "
-      "%d "
-      "quoted, covers %d = %.1f%% (95%% CI %.1f-%.1f%%)\n",
+      "%d quoted, covers %d = %.1f%% (95%% CI %.1f-%.1f%%)\n",
       g.name, g.d_star_mm, g.spots.size(), g.per_spot, 100 * g.noise, ToString(noise), t.studies,
       t.quoted, t.covered, 100 * p, 100 * (centre - half), 100 * (centre + half));
 }

@@ -30,10 +30,9 @@ constexpr char kChromium[] = "/usr/bin/chromium";
 std::string ChromiumCommand(const fs::path& profile) {
   return std::string(kChromium) +
          " --headless --no-sandbox --disable-gpu --disable-background-networking "
-         "--disable-extensions"
-         " --disable-sync --disable-default-apps --no-first-run --no-default-browser-check "
-         "--hide-scrollbars"
-         " --disable-component-update --mute-audio --user-data-dir=" +
+         "--disable-extensions --disable-sync --disable-default-apps --no-first-run "
+         "--no-default-browser-check --hide-scrollbars --disable-component-update --mute-audio "
+         "--user-data-dir=" +
          profile.string() + " --enable-logging=stderr --v=0";
 }
 
@@ -123,8 +122,8 @@ void ExpectInlineFiguresDrawLikeTheirFiles(const fs::path& page, const fs::path&
   };
   std::vector<Placed> placed;
   std::string test_page =
-      "<!DOCTYPE html><html><head><meta charset=\"utf-8\"><style>body{margin:0}"
-      "div{position:absolute;left:0}</style></head><body>";
+      "<!DOCTYPE html><html><head><meta "
+      "charset=\"utf-8\"><style>body{margin:0}div{position:absolute;left:0}</style></head><body>";
   int top = 0, width = 0;
   const std::string opener = "<figure id=\"fig-";
   for (size_t at = html.find(opener); at != std::string::npos; at = html.find(opener, at + 1)) {

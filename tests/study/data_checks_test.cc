@@ -66,8 +66,7 @@ fs::path MakeStudy(const std::string& name) {
 std::string Manifest(const fs::path& dir, const std::string& checks) {
   return WriteText(dir / "study.yaml",
                    "study: checks\ntables: [trials.csv]\nfits:\n  - {name: cp, tables: "
-                   "[trials.csv], model: auto, "
-                   "bootstrap: 0}\n" +
+                   "[trials.csv], model: auto, bootstrap: 0}\n" +
                        checks + "outputs: {fits: out/fits, reports: out/reports}\n");
 }
 
@@ -111,9 +110,8 @@ TEST(DataChecks, StrictStopsAndLeavesNoOutputs) {
   const fs::path dir = MakeStudy("checks_strict");
   const std::string message = InputErrorMessage(
       [&] { RunStudy(ReadManifest(Manifest(dir, "checks: {strict: true}\n")), {}); });
-  EXPECT_THAT(message,
-              HasSubstr("strict: 1 data flag after timing the videos, the first: weak_event: video "
-                        "videos/t5.mp4"));
+  EXPECT_THAT(message, HasSubstr("strict: 1 data flag after timing the videos, the first: "
+                                 "weak_event: video videos/t5.mp4"));
   EXPECT_FALSE(fs::exists(dir / "out/fits"));
   // --strict (RunOptions) does the same for a manifest without the key.
   RunOptions options;
@@ -125,10 +123,9 @@ TEST(DataChecks, StrictStopsAndLeavesNoOutputs) {
 TEST(DataChecks, AnExcludedVideoTakesItsTrialOutAndIsShownWithItsReason) {
   const fs::path dir = MakeStudy("checks_excluded");
   const StudyResult r = RunStudy(
-      ReadManifest(Manifest(
-          dir,
-          "checks:\n  strict: true\n  exclude:\n    - {video: videos/t5.mp4, reason: \"camera "
-          "knocked during the trial\"}\n")),
+      ReadManifest(Manifest(dir,
+                            "checks:\n  strict: true\n  exclude:\n    - {video: videos/t5.mp4, "
+                            "reason: \"camera knocked during the trial\"}\n")),
       {});
   EXPECT_TRUE(r.flags.empty()) << r.flags.front().Text();
   ASSERT_EQ(r.fits.size(), 1u);

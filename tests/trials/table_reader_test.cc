@@ -83,9 +83,9 @@ TEST(TrialTable, BadInputNamesFileLineAndColumn) {
   EXPECT_EQ(ErrorOf(h + "a,spot_medium,0.5,2.2,1.1\n"),
             "t.csv:2:2 (experiment): unknown experiment 'spot_medium'; expected one of "
             "lateral_speed, spot_coarse, spot_fine, harvest");
-  EXPECT_EQ(ErrorOf(h + "a,spot_fine,0.5,thick,1.1\n"),
-            "t.csv:2:4 (stem_diameter_mm): expected a positive number (stem diameter, mm), got "
-            "'thick'");
+  EXPECT_EQ(
+      ErrorOf(h + "a,spot_fine,0.5,thick,1.1\n"),
+      "t.csv:2:4 (stem_diameter_mm): expected a positive number (stem diameter, mm), got 'thick'");
   EXPECT_EQ(ErrorOf(h + "a,spot_fine,0.5,2.2,NaN\n"),
             "t.csv:2:5 (pierce_time_s): expected a positive number (pierce time, s), got 'NaN' "
             "(NaN/Inf not allowed)");
@@ -107,8 +107,8 @@ TEST(TrialTable, BadInputNamesFileLineAndColumn) {
             "t.csv:1: missing column 'pierce_time_s' (spot_fine trials measure it)");
   EXPECT_EQ(ErrorOf("trial_id,experiment,spot_diameter_mm,stem_diameter_mm,cut_time_s\n"
                     "a,lateral_speed,0.5,2.2,3\n"),
-            "t.csv:1: missing column 'lateral_speed_mm_s' (lateral_speed trials need the "
-            "laser's lateral speed)");
+            "t.csv:1: missing column 'lateral_speed_mm_s' (lateral_speed trials need the laser's "
+            "lateral speed)");
 }
 
 TEST(SummaryTable, BadInput) {
@@ -118,11 +118,11 @@ TEST(SummaryTable, BadInput) {
   EXPECT_EQ(ErrorOf(h + "spot_fine,0.5,0,2.2,1.1\n"),
             "t.csv:2:3 (n): expected a whole number of trials >= 1, got '0'");
   EXPECT_EQ(ErrorOf(h + "spot_fine,0.5,10,2.2,1.1\nspot_fine,0.5,10,2.3,1.2\n"),
-            "t.csv:3: duplicate setting (same session, experiment, spot diameter and lateral "
-            "speed as t.csv:2)");
-  EXPECT_EQ(ErrorOf("experiment,spot_diameter_mm,n,stem_diameter_mm\nspot_fine,0.5,10,2.2\n"),
-            "t.csv:1: missing column 'pierce_time_s' (a summary table needs a time or velocity "
-            "column)");
+            "t.csv:3: duplicate setting (same session, experiment, spot diameter and lateral speed "
+            "as t.csv:2)");
+  EXPECT_EQ(
+      ErrorOf("experiment,spot_diameter_mm,n,stem_diameter_mm\nspot_fine,0.5,10,2.2\n"),
+      "t.csv:1: missing column 'pierce_time_s' (a summary table needs a time or velocity column)");
 }
 
 TEST(TrialTables, DuplicateIdsAcrossFilesAreCaught) {

@@ -362,8 +362,7 @@ TEST_F(SuiteTest, AChangeInTheDetectorsOutputComesWithANewAlgorithmVersion) {
   EXPECT_EQ(latest.version, kTimingAlgorithmVersion) << "add a row for the new version";
   EXPECT_EQ(latest.digest, digest) << fmt::format(
       "the detector's output on the standard suite changed (digest 0x{:x}): bump "
-      "kTimingAlgorithmVersion "
-      "and add {{{}, 0x{:x}ull}} to kRecordedOutputs",
+      "kTimingAlgorithmVersion and add {{{}, 0x{:x}ull}} to kRecordedOutputs",
       digest, kTimingAlgorithmVersion + 1, digest);
   for (size_t i = 1; i < std::size(kRecordedOutputs); ++i) {
     EXPECT_GT(kRecordedOutputs[i].version, kRecordedOutputs[i - 1].version);
@@ -389,8 +388,7 @@ TEST(TimingConfig, ReadsRoisSettingsAndVideosRelativeToTheFile) {
   EXPECT_EQ(InputErrorMessage([&] { ReadTimingConfig(bad); }),
             bad +
                 ":2 (timing.roi.spot): expected [x, y, w, h] with x, y ≥ 0, w, h > 0 and x + w, y "
-                "+ h ≤ 100000 px "
-                "for 'timing.roi.spot'");
+                "+ h ≤ 100000 px for 'timing.roi.spot'");
   // A region at INT_MAX would overflow x + w: refused as the command line's --roi is.
   const std::string huge =
       WriteText(dir / "huge.yaml", "timing:\n  roi: {spot: [2147483647, 0, 2147483647, 5]}\n");

@@ -216,8 +216,8 @@ std::string TabulateMarkdown(const TabulateResult& result, bool per_trial) {
     out += "Published values that disagree with their recomputation from the published means:\n\n";
     for (const std::string& flag : result.flags) out += "- " + flag + "\n";
     out +=
-        "\nA mean of per-trial products (how C_p and v_p are usually averaged) need not equal "
-        "the product of the means, so a disagreement flags the table, not the data.\n";
+        "\nA mean of per-trial products (how C_p and v_p are usually averaged) need not equal the "
+        "product of the means, so a disagreement flags the table, not the data.\n";
   }
   if (per_trial && !result.per_trial.empty()) {
     if (!result.flags.empty()) out += '\n';

@@ -33,10 +33,10 @@ void Recompute(const SummaryRow& s, TabulateRow* row, std::vector<std::string>* 
       const double hi = published->value + published->half_unit;
       r.agrees = !(hi < r.lo || lo > r.hi);
       if (!*r.agrees) {
-        flags->push_back(fmt::format(
-            "{}: published {} = {} is outside [{:.4g}, {:.4g}], the range of {:.4g} recomputed "
-            "from the published means and their rounding",
-            s.where.ToString(), ColumnName(q), published->value, r.lo, r.hi, r.value));
+        flags->push_back(
+            fmt::format("{}: published {} = {} is outside [{:.4g}, {:.4g}], the range of {:.4g} "
+                        "recomputed from the published means and their rounding",
+                        s.where.ToString(), ColumnName(q), published->value, r.lo, r.hi, r.value));
       }
     }
     row->recomputed[Index(q)] = r;

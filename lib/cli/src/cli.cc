@@ -56,8 +56,7 @@ int HelpMain(std::vector<std::string> args, Context& ctx) {
   }
   if (args[0] == "--help" || args[0] == "-h") {
     ctx.out << "usage: stemcut help [COMMAND]\n\nWith no command, lists the commands; with one, "
-               "shows its "
-               "options (the same as 'stemcut COMMAND --help').\n";
+               "shows its options (the same as 'stemcut COMMAND --help').\n";
     return kExitOk;
   }
   const Subcommand* c = Find(args[0]);

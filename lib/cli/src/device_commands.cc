@@ -27,8 +27,7 @@ namespace {
 std::string Brief(const params::ParamSet& p) {
   return fmt::format(
       "spot {:.4g} mm at lens distance {:.5g} mm, sweep {:.4g} mm/s over {:.3g} mm, on-time limit "
-      "{:.3g} s, "
-      "provenance {}",
+      "{:.3g} s, provenance {}",
       p.spot_diameter_mm, p.lens_distance_mm, p.lateral_speed_mm_s, p.lateral_stroke_mm,
       p.laser_on_time_limit_s, ToHex(p.provenance, sizeof p.provenance));
 }
@@ -78,9 +77,8 @@ int RunPush(const PushCommandOptions& options, Context& ctx) {
         throw InputError(
             InFile(options.file),
             "values_confirmed is 0: this set was tuned from placeholder inputs (e.g. the laser's "
-            "M^2 "
-            "and beam diameter), so its spot diameter and lens distance are guesses; confirm the "
-            "optics and tune again, or send it anyway with --allow-unconfirmed");
+            "M^2 and beam diameter), so its spot diameter and lens distance are guesses; confirm "
+            "the optics and tune again, or send it anyway with --allow-unconfirmed");
       }
       blob = paramio::ParamsToBlob(set);
     }
@@ -155,8 +153,8 @@ std::vector<controller::Target> ReadTargets(const std::string& path,
     if (!controller::TargetInTravel(f.target, in_use)) {
       throw InputError(
           InFile(path),
-          fmt::format("fruit {} (x {}, y {}, z {}..{} mm) would leave the gantry's travel with "
-                      "the controller's approach offsets ({} mm below, {} mm above)",
+          fmt::format("fruit {} (x {}, y {}, z {}..{} mm) would leave the gantry's travel with the "
+                      "controller's approach offsets ({} mm below, {} mm above)",
                       targets.size() + 1, f.target.x_mm, f.target.y_mm, f.target.z_bottom_mm,
                       f.target.z_top_mm, in_use.approach_below_mm, in_use.approach_above_mm));
     }
@@ -343,8 +341,7 @@ int PushMain(std::vector<std::string> args, Context& ctx) {
   PushCommandOptions options;
   CLI::App app(
       "Send a parameter set to the controller over its serial link: it is validated here, stored "
-      "in the "
-      "controller's power-loss-safe flash, put in use, and read back to confirm.",
+      "in the controller's power-loss-safe flash, put in use, and read back to confirm.",
       "push");
   app.add_option("FILE", options.file, "params.bin, params.json or params.h")
       ->required()
@@ -364,8 +361,8 @@ int TargetsMain(std::vector<std::string> args, Context& ctx) {
   TargetsCommandOptions options;
   CLI::App app(
       "Send a list of harvest targets to the controller over its serial link: checked here against "
-      "the gantry's "
-      "travel with the parameters the controller runs on, sent in chunks, and confirmed.",
+      "the gantry's travel with the parameters the controller runs on, sent in chunks, and "
+      "confirmed.",
       "targets");
   AddTargetsFileAndPortOptions(app, &options.file, &options.device);
   if (int rc = ParseArgs(app, std::move(args), ctx); rc >= 0) return rc;
@@ -390,8 +387,8 @@ int HarvestMain(std::vector<std::string> args, Context& ctx) {
   HarvestCommandOptions options;
   CLI::App app(
       "Harvest a list of targets: load them, bring the controller to idle (reset an alarm, home), "
-      "start, and follow "
-      "it until every fruit is harvested (exit 0) or it stops in an alarm (exit 3).",
+      "start, and follow it until every fruit is harvested (exit 0) or it stops in an alarm (exit "
+      "3).",
       "harvest");
   AddTargetsFileAndPortOptions(app, &options.file, &options.device);
   app.add_option("--timeout-s", options.timeout_s, "Give up after this long, s")

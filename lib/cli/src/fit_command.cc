@@ -54,8 +54,8 @@ int RunFit(const FitCommandOptions& options, Context& ctx) {
             : optimum::FitText(result);
     Emit(content, options.output, ctx);
     if (!result.TopRanked()) {
-      ctx.err << "stemcut fit: no model gave a usable fit (see the report for each model's "
-                 "reason)\n";
+      ctx.err
+          << "stemcut fit: no model gave a usable fit (see the report for each model's reason)\n";
       return kExitBadInput;
     }
     if (result.best.empty()) ctx.err << "stemcut fit: " << result.no_optimum_reason << "\n";
@@ -86,10 +86,9 @@ class FitOptionBinding {
                  "Standard errors from the sandwich (heteroscedasticity-robust) covariance");
     app.add_option("--loss", loss_, "Loss: none, huber or cauchy")
         ->check(CLI::IsMember({"none", "huber", "cauchy"}));
-    app.add_option(
-        "--loss-scale", fit->loss_scale,
-        "Robust loss scale in residual units (C_p, or ln C_p with --noise multiplicative; 0 = "
-        "automatic from the residual spread)");
+    app.add_option("--loss-scale", fit->loss_scale,
+                   "Robust loss scale in residual units (C_p, or ln C_p with --noise "
+                   "multiplicative; 0 = automatic from the residual spread)");
     app.add_flag("--joint", fit->joint,
                  "Share D* and the shape across sessions, one C_p level per session");
     app.add_option("--bootstrap", fit->bootstrap, "Bootstrap resamples (0 = none)");
@@ -192,8 +191,7 @@ int RunPlan(const PlanCommandOptions& options, Context& ctx) {
     } else {
       content = fmt::format(
           "Next {} trials (session {}), each design simulated {} times from the {} fit (D* = "
-          "{:.4g} mm, trial "
-          "scatter {:.3g} in ln C_p) and refitted; quoted D* interval now {}:\n\n",
+          "{:.4g} mm, trial scatter {:.3g} in ln C_p) and refitted; quoted D* interval now {}:\n\n",
           plan.trials, plan.session, plan.simulations, plan.model, plan.d_star_mm,
           plan.relative_scatter,
           plan.current_width_mm ? fmt::format("{:.4g} mm wide", *plan.current_width_mm)
@@ -221,8 +219,7 @@ int PlanMain(std::vector<std::string> args, Context& ctx) {
   PlanCommandOptions options;
   CLI::App app(
       "Where to test next: the spot diameters and trial counts that narrow the quoted D* interval "
-      "most, "
-      "found by simulating the next trials from the current fit and refitting.",
+      "most, found by simulating the next trials from the current fit and refitting.",
       "plan");
   app.add_option("FILE", options.files,
                  "Per-trial (preferred) or summary tables, as for `stemcut fit`")
@@ -231,8 +228,7 @@ int PlanMain(std::vector<std::string> args, Context& ctx) {
   FitOptionBinding binding(app, &options.fit, &options.data);
   app.add_option("--spots", options.plan.candidate_spots_mm,
                  "Spot diameters the optics can make, mm, comma separated (default: the tested "
-                 "ones and the "
-                 "midpoints between them)")
+                 "ones and the midpoints between them)")
       ->delimiter(',');
   app.add_option("--trials", options.plan.trials, "New trials to place")->default_val(10);
   app.add_option("--simulations", options.plan.simulations, "Simulated studies per design")

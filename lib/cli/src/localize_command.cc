@@ -70,15 +70,13 @@ std::string TextReport(const localize::LocalizeResult& r, const std::string& par
   for (const auto& c : r.cameras) {
     out += fmt::format(
         "{} ({}): {} {}, {} with a measurement; palette {} points, reference RGB ({:.1f}, {:.1f}, "
-        "{:.1f}); "
-        "{} red points\n",
+        "{:.1f}); {} red points\n",
         c.name, c.source, c.points, c.organised_pass ? "pixels" : "points", c.valid,
         c.palette_points, c.palette_rgb[0], c.palette_rgb[1], c.palette_rgb[2], c.red_points);
   }
   out += fmt::format(
       "{} fruit from {} red points ({} groups below {} points, {} above {} dropped); {} targets "
-      "for the "
-      "controller (parameters {}: approach {} mm below, {} mm above)\n\n",
+      "for the controller (parameters {}: approach {} mm below, {} mm above)\n\n",
       r.clusters.size(), r.red_points, r.dropped_small, r.config.cluster_min_points,
       r.dropped_large, r.config.cluster_max_points, r.targets.size(), params_label,
       r.params.approach_below_mm, r.params.approach_above_mm);
@@ -128,10 +126,8 @@ int LocalizeMain(std::vector<std::string> args, Context& ctx) {
   LocalizeCommandOptions options;
   CLI::App app(
       "Find the fruit in two RGB-D cameras' data (the paper's Algorithms 1-2): each camera to the "
-      "base frame, the "
-      "workspace and palette windows, the palette's colour as the reference, the red points, "
-      "Euclidean clusters, "
-      "and the targets for the controller (gantry frame, mm).",
+      "base frame, the workspace and palette windows, the palette's colour as the reference, the "
+      "red points, Euclidean clusters, and the targets for the controller (gantry frame, mm).",
       "localize");
   app.add_option("CAM", options.cameras,
                  "Camera files in the rig's order: .ply, .pcd, or an RGB-D .yaml")
@@ -144,20 +140,19 @@ int LocalizeMain(std::vector<std::string> args, Context& ctx) {
   app.add_option("--config", options.config,
                  "Localization settings YAML (windows, thresholds, clustering)")
       ->check(CLI::ExistingFile);
-  app.add_option(
-         "--params", options.params,
-         "Parameter set for the approach offsets and the travel check (default: the template "
-         "scene's "
-         "tuned_params, else its params; the schema's defaults when there is no template scene)")
+  app.add_option("--params", options.params,
+                 "Parameter set for the approach offsets and the travel check (default: the "
+                 "template scene's tuned_params, else its params; the schema's defaults when there "
+                 "is no template scene)")
       ->check(CLI::ExistingFile);
   app.add_option("--targets-out", options.targets_out,
                  "Write the controller's targets CSV here (atomically)");
   app.add_option("--scene-out", options.scene_out,
                  "Write a harvest scene for `stemcut sim` here (atomically)");
-  CLI::Option* scene_template = app.add_option(
-      "--scene-template", options.scene.template_scene,
-      "Scene the harvest scene takes its machine sections and parameter files from (default: the "
-      "shipped data/sim/scene.yaml)");
+  CLI::Option* scene_template =
+      app.add_option("--scene-template", options.scene.template_scene,
+                     "Scene the harvest scene takes its machine sections and parameter files from "
+                     "(default: the shipped data/sim/scene.yaml)");
   app.add_option("--stem-diameter", options.scene.stem_diameter_mm,
                  "Stem diameter of every fruit in the scene, mm")
       ->default_val(options.scene.stem_diameter_mm);
@@ -297,8 +292,8 @@ int LocalizeAccuracyMain(std::vector<std::string> args, Context& ctx) {
   LocalizeAccuracyCommandOptions options;
   CLI::App app(
       "Accuracy of `stemcut localize` on synthetic scenes with known truth (`stemcut synth "
-      "scene`): recall and "
-      "precision of ripe fruit and the centre error, per lighting preset and overall.",
+      "scene`): recall and precision of ripe fruit and the centre error, per lighting preset and "
+      "overall.",
       "localize-accuracy");
   app.add_option("SCENE_DIR", options.scenes,
                  "Scene directories, or suite directories holding them")
@@ -418,10 +413,8 @@ int SynthSceneMain(std::vector<std::string> args, Context& ctx) {
   std::string lighting = synth::Preset(s.lighting).name, size;
   CLI::App app(
       "Render a two-camera RGB-D scene of strawberries with a known truth (D415-like colour and "
-      "depth, the "
-      "calibration palette on the lever, a lighting preset): per camera <name>.yaml + colour and "
-      "depth PNGs (or a "
-      "PLY/PCD cloud), rig.yaml and truth.json.",
+      "depth, the calibration palette on the lever, a lighting preset): per camera <name>.yaml + "
+      "colour and depth PNGs (or a PLY/PCD cloud), rig.yaml and truth.json.",
       "synth scene");
   app.add_option("OUT_DIR", options.out_dir, "Directory of the scene");
   app.add_option("--suite", options.suite_dir,

@@ -14,10 +14,9 @@ int RunParams(const ParamsCommandOptions& options, Context& ctx) {
     if (options.action == "check") {
       ctx.out << options.file << ": ok (" << paramio::ToString(form) << ", schema version "
               << params::kSchemaVersion << ")"
-              << (set.values_confirmed
-                      ? ""
-                      : "; values_confirmed is 0: tuned from placeholder inputs, so stemcut "
-                        "push refuses it without --allow-unconfirmed")
+              << (set.values_confirmed ? ""
+                                       : "; values_confirmed is 0: tuned from placeholder inputs, "
+                                         "so stemcut push refuses it without --allow-unconfirmed")
               << "\n";
       return kExitOk;
     }

@@ -49,8 +49,7 @@ int RunMain(std::vector<std::string> args, Context& ctx) {
   options.run.cache_dir = DefaultCacheDir();
   CLI::App app(
       "Run a study from its manifest: time the videos, join the times to the tables, tabulate, "
-      "analyse "
-      "lateral speed, fit, tune, export and write the report.",
+      "analyse lateral speed, fit, tune, export and write the report.",
       "run");
   CLI::Option* manifest = app.add_option("manifest", options.manifest,
                                          "Study manifest (YAML); default: the shipped paper study");

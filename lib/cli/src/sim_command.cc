@@ -56,8 +56,7 @@ std::string Limits(const sim::Scene& scene) {
   const plant::Config& p = scene.plant;
   return fmt::format(
       "axis limits (assumed): speed x {:.0f}, y {:.0f}, z {:.0f} mm/s; acceleration x {:.0f}, y "
-      "{:.0f}, z {:.0f} "
-      "mm/s²; trapper servo {:.0f} °/s; fall to the beams {:.0f} mm",
+      "{:.0f}, z {:.0f} mm/s²; trapper servo {:.0f} °/s; fall to the beams {:.0f} mm",
       p.axes[0].max_speed_mm_s, p.axes[1].max_speed_mm_s, p.axes[2].max_speed_mm_s,
       p.axes[0].max_accel_mm_s2, p.axes[1].max_accel_mm_s2, p.axes[2].max_accel_mm_s2,
       p.servo_speed_deg_s, p.fall_height_mm);
@@ -169,17 +168,15 @@ int SimMain(std::vector<std::string> args, Context& ctx) {
   SimCommandOptions options;
   CLI::App app(
       "Simulate a harvest: the controller (the firmware's own logic) drives a plant model of the "
-      "gantry, lens "
-      "stage, trapper, stems and beams over a scene's fruit. Prints each fruit's cycle, cut and "
-      "laser on-time.",
+      "gantry, lens stage, trapper, stems and beams over a scene's fruit. Prints each fruit's "
+      "cycle, cut and laser on-time.",
       "sim");
   CLI::Option* scene = app.add_option("SCENE", options.scene,
                                       "Scene YAML (default: the shipped data/sim/scene.yaml)")
                            ->check(InputFile());
   app.add_option("--params", options.params,
                  "Parameter file to run (default: the scene's 'params'); with --compare, the set "
-                 "compared with the "
-                 "scene's params (default: its 'tuned_params')")
+                 "compared with the scene's params (default: its 'tuned_params')")
       ->check(InputFile());
   app.add_flag(
       "--overlap", options.overlap,
@@ -189,22 +186,21 @@ int SimMain(std::vector<std::string> args, Context& ctx) {
       ->default_val(1);
   app.add_option("--fault-after", options.fault_after_s, "estop_mid_cut: seconds into the cut")
       ->default_val(0.5);
-  app.add_option("--targets", options.targets,
-                 "Targets CSV to send the controller instead of the fruit's own positions (e.g. "
-                 "`stemcut localize "
-                 "--targets-out`); the plant still cuts each stem where the scene's fruit hangs")
+  app.add_option(
+         "--targets", options.targets,
+         "Targets CSV to send the controller instead of the fruit's own positions (e.g. `stemcut "
+         "localize --targets-out`); the plant still cuts each stem where the scene's fruit hangs")
       ->check(InputFile());
   app.add_flag("--compare", options.compare,
                "Run the scene's params and tuned_params (or --params), each with and without the "
-               "overlaps, side by "
-               "side");
+               "overlaps, side by side");
   app.add_flag(
       "--report-lines", options.report_lines,
       "Print the run as the firmware reports it over its UART (one line per fruit and a summary)");
-  app.add_option("--emit-header", options.emit_header,
-                 "Write the run (fruit, cut times, plant constants, parameter blob, overlaps) as "
-                 "the C++ header "
-                 "the firmware's emulation build compiles in, instead of simulating");
+  app.add_option(
+      "--emit-header", options.emit_header,
+      "Write the run (fruit, cut times, plant constants, parameter blob, overlaps) as the C++ "
+      "header the firmware's emulation build compiles in, instead of simulating");
   AddFormatOption(
       app, &options.format,
       {OutputFormat::kText, OutputFormat::kMd, OutputFormat::kCsv, OutputFormat::kJson});

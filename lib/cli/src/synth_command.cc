@@ -68,9 +68,9 @@ int SynthMain(std::vector<std::string> args, Context& ctx) {
       "study",
       "Per-trial study from a ground-truth C_p(D) curve (10 trials per setting by default)");
   study
-      ->add_option("--curve", options.curve,
-                   "Ground truth MODEL:param=value,... e.g. "
-                   "lognormal:c_star_mm2_s=1.6,d_star_mm=0.85,s=0.7")
+      ->add_option(
+          "--curve", options.curve,
+          "Ground truth MODEL:param=value,... e.g. lognormal:c_star_mm2_s=1.6,d_star_mm=0.85,s=0.7")
       ->required();
   study->add_option("--experiment", experiment, "Experiment of the trials")
       ->check(CLI::IsMember({"lateral_speed", "spot_coarse", "spot_fine", "harvest"}));

@@ -84,11 +84,10 @@ int TabulateMain(std::vector<std::string> args, Context& ctx) {
       ->check(InputFile());
   AddFormatOption(app, &options.format,
                   {OutputFormat::kCsv, OutputFormat::kJson, OutputFormat::kMd});
-  app.add_flag(
-      "--per-trial", options.per_trial,
-      "Add every trial with its derived quantities to the summary: json under \"trials\", md as a "
-      "Trials table, csv as rows after the settings' with a first column level (setting or trial; "
-      "read back, a level table gives its trials)");
+  app.add_flag("--per-trial", options.per_trial,
+               "Add every trial with its derived quantities to the summary: json under \"trials\", "
+               "md as a Trials table, csv as rows after the settings' with a first column level "
+               "(setting or trial; read back, a level table gives its trials)");
   app.add_option("-o,--output", options.output,
                  "Write to this file (atomically) instead of stdout");
   if (int rc = ParseArgs(app, std::move(args), ctx); rc >= 0) return rc;

@@ -187,8 +187,7 @@ int RunTimeAccuracy(const TimeAccuracyCommandOptions& options, Context& ctx,
     Emit(text, options.output, ctx);
     ctx.err << fmt::format(
         "stemcut time-accuracy: {} video{}; {}\n", report.videos, report.videos == 1 ? "" : "s",
-        report.Passes() ? "meets the targets (≥ 95% within 1 unit, none beyond 2, "
-                          "no false events)"
+        report.Passes() ? "meets the targets (≥ 95% within 1 unit, none beyond 2, no false events)"
                         : "MISSES the targets");
     return options.strict && !report.Passes() ? kExitInternal : kExitOk;
   });
@@ -200,10 +199,9 @@ int TimeMain(std::vector<std::string> args, Context& ctx) {
   bool no_cache = false;
   options.batch.cache_dir = DefaultCacheDir();
   CLI::App app("Time laser_on, pierce, detach and laser_off in trial videos.", "time");
-  app.add_option(
-      "videos", options.videos,
-      "Video files, or image sequences: a directory of numbered frames or a pattern such as "
-      "run3/img_%05d.tif (see docs/timing.md)");
+  app.add_option("videos", options.videos,
+                 "Video files, or image sequences: a directory of numbered frames or a pattern "
+                 "such as run3/img_%05d.tif (see docs/timing.md)");
   app.add_option("--roi", options.rois,
                  "Region in pixels of the decoded frame: spot=x,y,w,h, exit=x,y,w,h, fruit=x,y,w,h "
                  "(repeat the option for each region; a given region wins over the automatic one)")
@@ -221,15 +219,13 @@ int TimeMain(std::vector<std::string> args, Context& ctx) {
          "Capture rate of image sequences, frames/s (a timestamps.csv beside the frames wins)")
       ->check(CLI::Range(1e-6, 1e7));
   AddFormatOption(app, &options.format, {OutputFormat::kJson, OutputFormat::kCsv});
-  app.add_option(
-      "--review", options.batch.review_dir,
-      "Write the review page (index.html: step through the frames, set events by hand, export a "
-      "corrections CSV) and per video a signals plot (SVG, PNG) and a contact sheet into this "
-      "directory");
+  app.add_option("--review", options.batch.review_dir,
+                 "Write the review page (index.html: step through the frames, set events by hand, "
+                 "export a corrections CSV) and per video a signals plot (SVG, PNG) and a contact "
+                 "sheet into this directory");
   app.add_flag("--split-trials", options.batch.split_trials,
                "Each video is a recording of several laser cycles: time each cycle as a trial of "
-               "its own, in "
-               "bounded memory (the trial_* settings, docs/timing.md)");
+               "its own, in bounded memory (the trial_* settings, docs/timing.md)");
   app.add_option("-j,--jobs", options.batch.jobs, "Videos timed at once (threads)");
   app.add_option("--cache", options.batch.cache_dir,
                  "Result cache directory (default ~/.cache/stemcut/time)");
@@ -267,10 +263,8 @@ int TimeAccuracyMain(std::vector<std::string> args, Context& ctx) {
   TimeAccuracyCommandOptions options;
   CLI::App app(
       "Accuracy of `stemcut time` on synthetic videos against their truth files "
-      "(<video>.truth.json): "
-      "per event, the share within one unit (a frame interval; for detach at least 10 ms) and the "
-      "worst "
-      "error.",
+      "(<video>.truth.json): per event, the share within one unit (a frame interval; for detach at "
+      "least 10 ms) and the worst error.",
       "time-accuracy");
   app.add_option("input", options.input, "stemcut time --format json output")->required();
   AddFormatOption(app, &options.format,

@@ -73,8 +73,8 @@ int RunExport(const ExportCommandOptions& options, Context& ctx) {
 int ExportMain(std::vector<std::string> args, Context& ctx) {
   ExportCommandOptions options;
   CLI::App app(
-      "Write a tuned parameter set in the three forms the controller reads: params.bin "
-      "(blob with CRC-32), params.json and params.h (constexpr defaults).",
+      "Write a tuned parameter set in the three forms the controller reads: params.bin (blob with "
+      "CRC-32), params.json and params.h (constexpr defaults).",
       "export");
   app.add_option("TUNED", options.tuned, "Output of stemcut tune --format json")
       ->required()

@@ -287,8 +287,8 @@ PointCloud ReadPly(const std::string& path) {
       if (!ok) {
         throw InputError(
             AtLine(path, n),
-            "expected 'property <type> <name>' or 'property list <count type> <type> "
-            "<name>' with PLY types (char, uchar, short, ushort, int, uint, float, double)");
+            "expected 'property <type> <name>' or 'property list <count type> <type> <name>' with "
+            "PLY types (char, uchar, short, ushort, int, uint, float, double)");
       }
       elements.back().properties.push_back(prop);
     } else {
@@ -890,8 +890,7 @@ RgbdFrame ReadRgbd(const std::string& camera_yaml) {
       if (c != 0.0) {
         throw InputError(YamlWhere(path, root["coeffs"], "coeffs"),
                          "non-zero distortion coefficients: distortion is not modelled (expected "
-                         "an undistorted, "
-                         "aligned stream with coeffs all 0)");
+                         "an undistorted, aligned stream with coeffs all 0)");
       }
     }
   }

@@ -334,11 +334,10 @@ std::array<double, 3> PaletteReference(const CameraSummary& s, const uint64_t su
   if (s.palette_points < config.palette_min_points) {
     throw InputError(
         InFile(s.source),
-        fmt::format(
-            "{} point{} in the palette window {} of the base frame, expected at least {}: is the "
-            "lever's calibration palette in view, and is the rig ({}) right?",
-            s.palette_points, s.palette_points == 1 ? "" : "s", palette.ToString(),
-            config.palette_min_points, s.name));
+        fmt::format("{} point{} in the palette window {} of the base frame, expected at least {}: "
+                    "is the lever's calibration palette in view, and is the rig ({}) right?",
+                    s.palette_points, s.palette_points == 1 ? "" : "s", palette.ToString(),
+                    config.palette_min_points, s.name));
   }
   const double n = static_cast<double>(s.palette_points);
   return {static_cast<double>(sum[0]) / n, static_cast<double>(sum[1]) / n,
@@ -560,11 +559,10 @@ LocalizeResult Localize(const std::vector<CameraData>& cameras, const Rig& rig,
                       s.source, s.nan_points));
     }
     if (!LooksRed(s.palette_rgb)) {
-      result.warnings.push_back(
-          fmt::format("{} ({}): the palette's mean colour (R, G, B) = ({:.0f}, {:.0f}, {:.0f}) is "
-                      "not red: is the calibration "
-                      "palette in place? Points near that colour are taken as fruit",
-                      s.name, s.source, s.palette_rgb[0], s.palette_rgb[1], s.palette_rgb[2]));
+      result.warnings.push_back(fmt::format(
+          "{} ({}): the palette's mean colour (R, G, B) = ({:.0f}, {:.0f}, {:.0f}) is not red: is "
+          "the calibration palette in place? Points near that colour are taken as fruit",
+          s.name, s.source, s.palette_rgb[0], s.palette_rgb[1], s.palette_rgb[2]));
     }
     if (o.red.empty()) {
       result.warnings.push_back(

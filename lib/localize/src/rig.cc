@@ -35,8 +35,7 @@ bool IsRotation(const Eigen::Matrix3d& rotation, std::string* error) {
   if (orthogonality > kRigidTolerance) {
     *error = fmt::format(
         "the rotation is not orthonormal: max |RᵀR − I| = {:.3g} (tolerance {:g}); a transform "
-        "with "
-        "scale or shear is not rigid",
+        "with scale or shear is not rigid",
         orthogonality, kRigidTolerance);
     return false;
   }

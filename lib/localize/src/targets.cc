@@ -75,13 +75,13 @@ std::vector<controller::Target> ReadTargetsCsv(const std::string& path,
     if (params != nullptr && !controller::TargetInTravel(t, *params)) {
       throw InputError(
           SourceLocation{path, row.line, 0, ""},
-          fmt::format(
-              "target ({}, {}, {}..{}) mm leaves the gantry's travel (x 0–{}, y {}–{}, z 0–{} mm "
-              "with the approach {} mm below and {} mm above)",
-              t.x_mm, t.y_mm, t.z_bottom_mm, t.z_top_mm, controller::config::kGantryTravelMm[0],
-              controller::config::kRetractMm, controller::config::kGantryTravelMm[1],
-              controller::config::kGantryTravelMm[2], params->approach_below_mm,
-              params->approach_above_mm));
+          fmt::format("target ({}, {}, {}..{}) mm leaves the gantry's travel (x 0–{}, y {}–{}, z "
+                      "0–{} mm with the approach {} mm below and {} mm above)",
+                      t.x_mm, t.y_mm, t.z_bottom_mm, t.z_top_mm,
+                      controller::config::kGantryTravelMm[0], controller::config::kRetractMm,
+                      controller::config::kGantryTravelMm[1],
+                      controller::config::kGantryTravelMm[2], params->approach_below_mm,
+                      params->approach_above_mm));
     }
     targets.push_back(t);
   }

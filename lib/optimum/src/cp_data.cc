@@ -100,8 +100,8 @@ CpData CollectCpData(const TrialSet& set, const CpDataOptions& options) {
   }
   if (trials > 0 && summaries > 0) {
     throw InputError(
-        "the tables hold both per-trial rows and summary rows of pierce experiments; fit one "
-        "kind at a time (per-trial data are preferred)");
+        "the tables hold both per-trial rows and summary rows of pierce experiments; fit one kind "
+        "at a time (per-trial data are preferred)");
   }
   if (trials == 0 && summaries == 0) {
     throw InputError(
@@ -306,8 +306,8 @@ std::vector<DataFlag> CheckCpData(const CpData& data) {
       const CpPoint& p = data.points[*worst];
       flags.push_back(
           {DataCheck::kTrialOutlier, p.label,
-           fmt::format("C_p {:.4g} mm^2/s at spot {:g} mm ({}) is {:.3g} times the median of "
-                       "the other trials of its setting ({:.4g}), {:+.2g} robust sd",
+           fmt::format("C_p {:.4g} mm^2/s at spot {:g} mm ({}) is {:.3g} times the median of the "
+                       "other trials of its setting ({:.4g}), {:+.2g} robust sd",
                        p.pierce_constant_mm2_s, p.spot_diameter_mm, data.sessions[p.session],
                        p.pierce_constant_mm2_s / std::exp(worst_ref), std::exp(worst_ref),
                        worst_z)});

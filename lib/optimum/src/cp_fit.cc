@@ -440,8 +440,8 @@ ModelFit FitModel(const Context& ctx) {
   }
   if (static_cast<int>(data.points.size()) <= p + 1) {
     return unusable(
-        fmt::format("too few points: {} for {} parameters (AICc and any uncertainty need at "
-                    "least p + 2 = {} points)",
+        fmt::format("too few points: {} for {} parameters (AICc and any uncertainty need at least "
+                    "p + 2 = {} points)",
                     data.points.size(), p, p + 2));
   }
   // Spot diameters no more than the curve's parameters: the curve can pass
@@ -514,19 +514,19 @@ void RankAndChoose(CpFitResult* result) {
   }
   result->rule =
       "models ranked by AICc (AIC with the small-sample correction 2p(p+1)/(n-p-1), p = fitted "
-      "parameters), with the reference models without an optimum (constant, power law) among "
-      "them; best = the top-ranked model when it has a peak, beats every model without one by "
-      "more than 2 AICc, its D* lies within the tested spot diameters and there are more spot "
-      "diameters than it has parameters; BIC shown for reference";
+      "parameters), with the reference models without an optimum (constant, power law) among them; "
+      "best = the top-ranked model when it has a peak, beats every model without one by more than "
+      "2 AICc, its D* lies within the tested spot diameters and there are more spot diameters than "
+      "it has parameters; BIC shown for reference";
 
   const auto [xmin, xmax] = TestedRange(data);
   auto inside = [&](const ModelFit& m) { return m.d_star.value >= xmin && m.d_star.value <= xmax; };
   for (const auto& m : result->models) {
     if (!m.fit.usable || !m.info->has_optimum || inside(m)) continue;
-    result->warnings.push_back(fmt::format(
-        "{}: the optimum d_star_mm = {:.3g} lies outside the tested spot diameters [{:g}, {:g}] "
-        "(extrapolated)",
-        m.name, m.d_star.value, xmin, xmax));
+    result->warnings.push_back(
+        fmt::format("{}: the optimum d_star_mm = {:.3g} lies outside the tested spot diameters "
+                    "[{:g}, {:g}] (extrapolated)",
+                    m.name, m.d_star.value, xmin, xmax));
   }
 
   if (usable.empty()) {
@@ -568,17 +568,17 @@ void RankAndChoose(CpFitResult* result) {
   }
   if (top.saturated) {
     result->no_optimum_reason = fmt::format(
-        "design cannot tell the shapes apart: {} spot diameters for the {}-parameter {} model, "
-        "so the curve passes through the setting means and D* follows from the assumed shape; "
-        "test more spot diameters",
+        "design cannot tell the shapes apart: {} spot diameters for the {}-parameter {} model, so "
+        "the curve passes through the setting means and D* follows from the assumed shape; test "
+        "more spot diameters",
         data.num_distinct_diameters(), top.info->num_params(), top.name);
     return;
   }
   for (const ModelFit* m : usable) {
     if (m->info->has_optimum || *m->delta_aicc > kClearSupportAicc) continue;
     result->no_optimum_reason = fmt::format(
-        "no clear optimum: the {} model, without a peak, is within {:.2g} AICc of {} (a peak "
-        "needs more than {:g} AICc of support over every curve without one)",
+        "no clear optimum: the {} model, without a peak, is within {:.2g} AICc of {} (a peak needs "
+        "more than {:g} AICc of support over every curve without one)",
         m->name, *m->delta_aicc, top.name, kClearSupportAicc);
     return;
   }
@@ -673,25 +673,23 @@ void Quote(CpFitResult* result) {
   }
   if (widened)
     q.method += fmt::format(", widened to take in {}'s profile-likelihood interval", best.name);
-  q.why = members.size() > 1
-              ? fmt::format(
-                    "it allows for not knowing which curve is right (the models with {:.0f}% of "
-                    "the weight "
-                    "or more put D* from {:.3g} to {:.3g} mm){}; the best model's own interval "
-                    "does not",
-                    100.0 * kQuotedRangeMinWeight, lowest, highest,
-                    sandwich_wider
-                        ? " and for scatter that grows with C_p (the sandwich error is wider)"
-                        : "")
-              : fmt::format(
-                    "{}{}",
-                    peaked_fitted == 1 ? "it is the one peaked model fitted"
-                                       : "the other peaked models are unusable, saturated or place "
-                                         "D* outside the tested range",
-                    sandwich_wider
-                        ? "; the sandwich error is wider than the model-based one (the scatter "
-                          "varies with C_p), so the interval uses it"
-                        : "");
+  q.why =
+      members.size() > 1
+          ? fmt::format(
+                "it allows for not knowing which curve is right (the models with {:.0f}% of the "
+                "weight or more put D* from {:.3g} to {:.3g} mm){}; the best model's own interval "
+                "does not",
+                100.0 * kQuotedRangeMinWeight, lowest, highest,
+                sandwich_wider
+                    ? " and for scatter that grows with C_p (the sandwich error is wider)"
+                    : "")
+          : fmt::format("{}{}",
+                        peaked_fitted == 1 ? "it is the one peaked model fitted"
+                                           : "the other peaked models are unusable, saturated or "
+                                             "place D* outside the tested range",
+                        sandwich_wider ? "; the sandwich error is wider than the model-based one "
+                                         "(the scatter varies with C_p), so the interval uses it"
+                                       : "");
 }
 
 }  // namespace

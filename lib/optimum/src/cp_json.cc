@@ -231,8 +231,7 @@ std::string FitText(const CpFitResult& result) {
         m.info->has_optimum ? fmt::format("{:.4g}{}", m.d_star.value, m.saturated ? " (sat.)" : "")
                             : std::string("no peak");
     out += fmt::format(
-        "{:>4}  {:<10} {:>3} {:>3} {:>11.5g} {:>9.4g} {:>7.3g} {:>7.3f} {:>9.4g}  {:<12} "
-        "{:.4g}\n",
+        "{:>4}  {:<10} {:>3} {:>3} {:>11.5g} {:>9.4g} {:>7.3g} {:>7.3f} {:>9.4g}  {:<12} {:.4g}\n",
         m.rank, m.name, f.n, f.p, f.chi2, f.aicc, m.delta_aicc.value_or(0.0),
         m.akaike_weight.value_or(0.0), f.bic, d_star, m.c_star.value);
   }

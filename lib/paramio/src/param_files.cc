@@ -75,13 +75,13 @@ std::string ConstantName(const char* field_name) {
 
 std::string DescribeProblem(const params::Result& result, const params::ParamSet* set) {
   if (result.status == params::BlobStatus::kInconsistent && result.rule != params::kNoIndex) {
-    return fmt::format(
-        "the rule \"{}\" is broken{}", params::ToString(static_cast<params::Rule>(result.rule)),
-        set ? fmt::format(" (trapper_open_deg {}, trapper_closed_deg {}, expected_cut_time_s {}, "
-                          "laser_on_time_limit_s {})",
-                          set->trapper_open_deg, set->trapper_closed_deg, set->expected_cut_time_s,
-                          set->laser_on_time_limit_s)
-            : std::string());
+    return fmt::format("the rule \"{}\" is broken{}",
+                       params::ToString(static_cast<params::Rule>(result.rule)),
+                       set ? fmt::format(" (trapper_open_deg {}, trapper_closed_deg {}, "
+                                         "expected_cut_time_s {}, laser_on_time_limit_s {})",
+                                         set->trapper_open_deg, set->trapper_closed_deg,
+                                         set->expected_cut_time_s, set->laser_on_time_limit_s)
+                           : std::string());
   }
   if (result.field && set &&
       (result.status == params::BlobStatus::kFieldOutOfRange ||
@@ -320,10 +320,9 @@ ParamSet ReadParamFile(const std::string& path, ParamForm* form) {
     if (form) *form = ParamForm::kHeader;
     return ParamsFromHeader(bytes, path);
   }
-  throw InputError(
-      {path, 0, 0, ""},
-      "not a parameter file: expected a params.bin blob (magic SCP1), params.json or a "
-      "generated params.h");
+  throw InputError({path, 0, 0, ""},
+                   "not a parameter file: expected a params.bin blob (magic SCP1), params.json or "
+                   "a generated params.h");
 }
 
 OutputTable ParamsTable(const params::ParamSet& set) {

@@ -135,8 +135,8 @@ SimResult Simulate(const Scene& scene, const SimOptions& options) {
       const float* travel = controller::config::kGantryTravelMm;
       throw InputError(
           InFile(own_targets ? scene.path : options.targets_label),
-          fmt::format("{}[{}]: its cycle would leave the gantry's travel (x 0–{} mm, y {}–{} mm, "
-                      "z 0–{} mm, with the approach {} mm below and {} mm above)",
+          fmt::format("{}[{}]: its cycle would leave the gantry's travel (x 0–{} mm, y {}–{} mm, z "
+                      "0–{} mm, with the approach {} mm below and {} mm above)",
                       own_targets ? "fruit" : "target", i, travel[0],
                       controller::config::kRetractMm, travel[1], travel[2],
                       options.params.approach_below_mm, options.params.approach_above_mm));

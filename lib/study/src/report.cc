@@ -387,17 +387,16 @@ void TuneSection(Report& report, const tune::TuneResult& t) {
   of.x_label = "lens-to-stem distance L (mm)";
   of.panels = {optics};
   of.height_px = 420;
-  report.Figure(
-      "optics",
-      "Spot diameter against lens distance with the band the focal tolerance and the groove span; "
-      "the nominal and robust placements.",
-      of);
+  report.Figure("optics",
+                "Spot diameter against lens distance with the band the focal tolerance and the "
+                "groove span; the nominal and robust placements.",
+                of);
   // Cut-time model.
   const tune::CutTimeModel& c = t.cut;
   if (c.usable) {
     report.Paragraph(fmt::format(
-        "Cut-time model t_c = k · (π φ_s² / 4) / C_p(D): k = {}, {} points ({} trials), "
-        "R² of ln t_c = {}, per-trial sd of ln t = {}. Laser on-time limit {} s{}.",
+        "Cut-time model t_c = k · (π φ_s² / 4) / C_p(D): k = {}, {} points ({} trials), R² of ln "
+        "t_c = {}, per-trial sd of ln t = {}. Laser on-time limit {} s{}.",
         Num(c.k), c.points, c.trials, Num(c.r2_log, 3), Num(c.log_sd, 3),
         Num(t.params.laser_on_time_limit_s, 4),
         t.on_time_clamped ? " (clamped to the controller's hard limit)" : ""));
@@ -437,22 +436,22 @@ void LocalizeSection(Report& report, const LocalizeRun& run) {
   const localize::LocalizeResult& r = run.result;
   const LocalizeFigures f = MakeLocalizeFigures(r);
   report.Heading("Fruit localization");
-  report.Paragraph(fmt::format(
-      "Cameras: {}; rig {}; settings {}. {} fruit from {} red points; {} targets for the "
-      "controller (approach {} mm below, {} mm above, from {}). Outputs: {}.",
-      fmt::join(run.spec.cameras, ", "), run.spec.rig,
-      run.spec.config.empty() ? "the defaults" : run.spec.config, r.clusters.size(), r.red_points,
-      r.targets.size(), Num(r.params.approach_below_mm), Num(r.params.approach_above_mm),
-      run.params_label, fmt::join(run.outputs, ", ")));
+  report.Paragraph(
+      fmt::format("Cameras: {}; rig {}; settings {}. {} fruit from {} red points; {} targets for "
+                  "the controller (approach {} mm below, {} mm above, from {}). Outputs: {}.",
+                  fmt::join(run.spec.cameras, ", "), run.spec.rig,
+                  run.spec.config.empty() ? "the defaults" : run.spec.config, r.clusters.size(),
+                  r.red_points, r.targets.size(), Num(r.params.approach_below_mm),
+                  Num(r.params.approach_above_mm), run.params_label, fmt::join(run.outputs, ", ")));
   report.Table(f.cameras, 5);
   report.Image(
       "palette references: per camera its mean colour (left) and its palette points (right)",
       f.palette_png, "figures/localize_palette.png");
-  report.Figure("localize_views",
-                "Top and front views: the workspace crop (grey, thinned), the red points "
-                "(vermilion, thinned), each cluster's bounding box (black) and its fruit centre "
-                "(blue).",
-                f.views);
+  report.Figure(
+      "localize_views",
+      "Top and front views: the workspace crop (grey, thinned), the red points (vermilion, "
+      "thinned), each cluster's bounding box (black) and its fruit centre (blue).",
+      f.views);
   report.Image(
       "front view of the workspace crop in its own colours, cluster boxes and fruit centres",
       f.colour_png, "figures/localize_colour.png");
@@ -544,8 +543,8 @@ void VideoSection(Report& report, const std::vector<video::VideoOutcome>& videos
       }
       report.Figure("signals_" + stem,
                     "The per-frame signals of " + o.path +
-                        " the events were detected in, with each signal's "
-                        "baseline and threshold and the events as vertical lines.",
+                        " the events were detected in, with each signal's baseline and threshold "
+                        "and the events as vertical lines.",
                     signals);
     }
   }
@@ -648,10 +647,10 @@ void ChecksSection(Report& report, const StudyResult& r) {
     flags.columns = {"check", "item", "detail"};
     for (const DataFlag& f : r.flags)
       flags.AddRow({f.key(), std::string(InfoOf(f.check).item) + " " + f.item, f.detail});
-    report.Paragraph(fmt::format(
-        "{} data flag{}; flagged items stay in the data unless excluded in the manifest "
-        "(checks.exclude, with a reason).",
-        r.flags.size(), r.flags.size() == 1 ? "" : "s"));
+    report.Paragraph(
+        fmt::format("{} data flag{}; flagged items stay in the data unless excluded in the "
+                    "manifest (checks.exclude, with a reason).",
+                    r.flags.size(), r.flags.size() == 1 ? "" : "s"));
     report.Table(flags);
   }
   if (!m.exclusions.empty()) {
@@ -688,10 +687,9 @@ std::vector<std::string> WriteReport(const StudyResult& r, const std::string& di
   report.Table(inputs);
   report.Paragraph(
       "Paths are relative to the manifest. The build's git commit is not recorded here: a "
-      "committed report "
-      "cannot name the commit that contains it, so the tool version and the digests above identify "
-      "the "
-      "run; `stemcut --version` prints the commit of a build. Effective settings: " +
+      "committed report cannot name the commit that contains it, so the tool version and the "
+      "digests above identify the run; `stemcut --version` prints the commit of a build. Effective "
+      "settings: " +
       fs::path(m.fits_dir).generic_string() +
       "/run.json. Bootstrap seeds are listed with each fit.");
 
@@ -700,8 +698,7 @@ std::vector<std::string> WriteReport(const StudyResult& r, const std::string& di
       "Per setting: the number of trials n and the mean of each quantity with its 95% confidence "
       "interval (Student t) in brackets: stem diameter φ_s, pierce time t_p, cut time t_c, pierce "
       "velocity v_p = φ_s / t_p, stem pierce constant C_p = v_p · φ_ls, cut velocity v_c = φ_s / "
-      "t_c. "
-      "Each full table (sd, interval bounds, published values recomputed) is linked as CSV.");
+      "t_c. Each full table (sd, interval bounds, published values recomputed) is linked as CSV.");
   const OutputTable all = TabulateTable(r.tabulate);
   const std::pair<Experiment, const char*> layouts[] = {
       {Experiment::kLateralSpeed, "Cut trials across the lateral laser speed"},

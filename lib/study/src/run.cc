@@ -488,8 +488,8 @@ StudyResult RunStudyIn(const Manifest& manifest, const RunOptions& options) {
     r.tune = tune::Tune(t);
     if (!r.flags.empty()) {
       r.warnings.push_back(fmt::format(
-          "tune: the parameter set is tuned from data with {} data flag{} (listed first in "
-          "the report); resolve or exclude the flagged items before pushing it",
+          "tune: the parameter set is tuned from data with {} data flag{} (listed first in the "
+          "report); resolve or exclude the flagged items before pushing it",
           r.flags.size(), r.flags.size() == 1 ? "" : "s"));
     }
     WriteFileAtomic(io(tuned), DumpJson(tune::TuneJson(*r.tune)) + "\n");

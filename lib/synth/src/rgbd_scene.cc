@@ -42,8 +42,8 @@ bool RgbdSceneOptions::Validate(std::string* error) const {
       !(min_depth_m >= 0.0 && min_depth_m < max_depth_m) || !(dropout >= 0.0 && dropout < 1.0) ||
       leaves < 0) {
     *error =
-        "camera model: expected fx > 0, depth scale in (0, 0.01] m, baseline > 0, subpixel ≥ 0, "
-        "0 ≤ min depth < max depth, dropout in [0, 1) and leaves ≥ 0";
+        "camera model: expected fx > 0, depth scale in (0, 0.01] m, baseline > 0, subpixel ≥ 0, 0 "
+        "≤ min depth < max depth, dropout in [0, 1) and leaves ≥ 0";
     return false;
   }
   for (const SynthFruit& f : fruit) {

@@ -229,10 +229,10 @@ void AppendSummaries(const CsvTable& table, TrialSet* set) {
     const Key key{s.session, static_cast<int>(s.experiment), s.spot_diameter_mm,
                   s.lateral_speed_mm_s.value_or(-1.0)};
     if (auto [it, inserted] = settings.emplace(key, s.where); !inserted) {
-      throw InputError(s.where,
-                       "duplicate setting (same session, experiment, spot diameter and "
-                       "lateral speed as " +
-                           it->second.ToString() + ")");
+      throw InputError(
+          s.where,
+          "duplicate setting (same session, experiment, spot diameter and lateral speed as " +
+              it->second.ToString() + ")");
     }
     s.notes = r.TextOr(c_notes, "");
     set->summaries.push_back(std::move(s));

@@ -109,8 +109,8 @@ PlacementResult PlaceLens(const OpticsConfig& config, const CpCurve& curve, doub
   if (!config.Validate(&error) || !options.Validate(&error)) throw InputError(error);
   if (options.objective == PlacementObjective::kExpectedWorstCase && bootstrap.empty()) {
     throw InputError(
-        "the expected_worst_case objective needs the fit's bootstrap curves (fit with "
-        "--bootstrap N)");
+        "the expected_worst_case objective needs the fit's bootstrap curves (fit with --bootstrap "
+        "N)");
   }
   PlacementResult result;
   const double lo = config.placement.lens_distance_min_mm;

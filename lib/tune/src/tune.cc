@@ -173,11 +173,11 @@ TuneResult Tune(const TuneOptions& options) {
   if (!r.cut.usable) throw InputError("cut-time model: " + r.cut.problem);
 
   if (r.cut.r2_log < 0.0) {
-    r.warnings.push_back(fmt::format(
-        "cut-time model: it fits worse than a constant (R^2 of ln t_c = {:.2f}, rms relative error "
-        "{:.0f}%): cut times do not follow (pi phi_s^2/4) / C_p(D) across these spot diameters, so "
-        "its prediction interval is wide",
-        r.cut.r2_log, 100.0 * r.cut.rms_relative_error));
+    r.warnings.push_back(
+        fmt::format("cut-time model: it fits worse than a constant (R^2 of ln t_c = {:.2f}, rms "
+                    "relative error {:.0f}%): cut times do not follow (pi phi_s^2/4) / C_p(D) "
+                    "across these spot diameters, so its prediction interval is wide",
+                    r.cut.r2_log, 100.0 * r.cut.rms_relative_error));
   }
   const Placement& robust = r.placement.robust;
   r.on_time_upper95_s =
@@ -319,8 +319,7 @@ std::string TuneText(const TuneResult& r) {
   out += "\n" + r.placement.algorithm + "\n\n";
   out += fmt::format(
       "Cut-time model: k = {:.4g}, per-trial log sd {:.3g}, {} points ({} trials), R^2 (log) "
-      "{:.3f}, "
-      "rms relative error {:.0f}%\n",
+      "{:.3f}, rms relative error {:.0f}%\n",
       r.cut.k, r.cut.log_sd, r.cut.points, r.cut.trials, r.cut.r2_log,
       100 * r.cut.rms_relative_error);
   for (const auto& f : r.cut.residuals) {

@@ -53,8 +53,7 @@ bool BatchOptions::Validate(std::string* error) const {
   if (split_trials && !corrections.empty()) {
     *error =
         "corrections cannot be applied to recordings split into trials (a correction names a "
-        "video, not one "
-        "of its trials)";
+        "video, not one of its trials)";
     return false;
   }
   if (split_trials && !review_dir.empty()) {

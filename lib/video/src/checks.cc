@@ -72,10 +72,10 @@ std::vector<DataFlag> CheckTimings(const std::vector<const VideoTiming*>& timing
         !t->at(EventKind::kPierce).correction) {
       flags.push_back(
           {DataCheck::kExitLitAtLaserOn, t->path,
-           fmt::format("the exit region{} rose by {:.2g} of the pierce's step within 50 ms of "
-                       "laser_on",
-                       t->roi_given[static_cast<int>(RoiKind::kExit)] ? " (given)" : " (automatic)",
-                       *t->exit_rise_at_laser_on)});
+           fmt::format(
+               "the exit region{} rose by {:.2g} of the pierce's step within 50 ms of laser_on",
+               t->roi_given[static_cast<int>(RoiKind::kExit)] ? " (given)" : " (automatic)",
+               *t->exit_rise_at_laser_on)});
     }
     // Durations in frames: a pierce two frames after laser_on is a time of
     // +-50%, whatever the frame rate.

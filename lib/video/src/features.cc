@@ -229,10 +229,11 @@ void CheckDeclaredBytes(const std::string& path) {
   if (ec) return;
   const uint64_t declared = DeclaredBytes(path, size);
   if (declared == 0 || size >= declared) return;
-  throw InputError(InFile(path),
-                   fmt::format("the file has {} bytes but its header declares {}: truncated, or "
-                               "still being written",
-                               size, declared));
+  throw InputError(
+      InFile(path),
+      fmt::format(
+          "the file has {} bytes but its header declares {}: truncated, or still being written",
+          size, declared));
 }
 
 }  // namespace
@@ -337,11 +338,10 @@ void CheckStreamComplete(const std::string& path, const VideoInfo& info, int64_t
   const double interval = frames > 1 ? last_pts_s / static_cast<double>(frames - 1) : 0.0;
   const double end_s = std::max(0.0, info.start_time_s) + last_pts_s + interval;
   if (info.declared_duration_s > 0.0 && frames > 1 && end_s < 0.9 * info.declared_duration_s) {
-    throw InputError(
-        InFile(path),
-        fmt::format("the video stream ends at {:.3f} s ({} frames) but the file declares "
-                    "{:.3f} s: truncated, or still being written",
-                    end_s, frames, info.declared_duration_s));
+    throw InputError(InFile(path),
+                     fmt::format("the video stream ends at {:.3f} s ({} frames) but the file "
+                                 "declares {:.3f} s: truncated, or still being written",
+                                 end_s, frames, info.declared_duration_s));
   }
 }
 

@@ -125,10 +125,9 @@ VideoReader::VideoReader(const std::string& path, const ReaderOptions& options)
     } else if (options.sequence_fps > 0.0) {
       m.info.time_source = "frame rate";
     } else {
-      throw InputError(
-          where,
-          "an image sequence holds no times: give its capture rate (--frame-rate FPS) or "
-          "put a timestamps.csv, one time in seconds per frame, beside the frames");
+      throw InputError(where,
+                       "an image sequence holds no times: give its capture rate (--frame-rate FPS) "
+                       "or put a timestamps.csv, one time in seconds per frame, beside the frames");
     }
     AVDictionary* demuxer_options = nullptr;
     const double rate = m.frame_times_s.empty() ? options.sequence_fps : 1.0;

@@ -117,10 +117,9 @@ ImageSequence FindImageSequence(const std::string& path) {
   }
   if (ec) throw InputError(where, "cannot list the directory (" + ec.message() + ")");
   if (images == 0) {
-    throw InputError(
-        where, is_dir ? "is a directory with no images in it: not a video, nor an image sequence "
-                        "(numbered .png, .tif, .jpg or .bmp frames)"
-                      : "no frames match the pattern");
+    throw InputError(where, is_dir ? "is a directory with no images in it: not a video, nor an "
+                                     "image sequence (numbered .png, .tif, .jpg or .bmp frames)"
+                                   : "no frames match the pattern");
   }
   if (extensions.size() > 1) {
     throw InputError(where,
@@ -131,10 +130,9 @@ ImageSequence FindImageSequence(const std::string& path) {
     std::vector<std::string> names;
     for (const auto& [key, frames] : groups)
       names.push_back(fs::path(frames.front().second).filename().string());
-    throw InputError(
-        where, fmt::format("the images are named in {} different ways (e.g. {}); give the pattern "
-                           "of one sequence, such as dir/frame_%05d.png",
-                           groups.size(), fmt::join(names, ", ")));
+    throw InputError(where, fmt::format("the images are named in {} different ways (e.g. {}); give "
+                                        "the pattern of one sequence, such as dir/frame_%05d.png",
+                                        groups.size(), fmt::join(names, ", ")));
   }
   auto& [key, frames] = *groups.begin();
   std::sort(frames.begin(), frames.end());

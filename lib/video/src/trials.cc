@@ -153,9 +153,9 @@ std::vector<VideoTiming> TimeRecording(const std::string& path, const TimingOpti
   if (trials.empty()) {
     throw InputError(
         InFile(path),
-        fmt::format("no laser cycle found: no glow of {:g} luma levels over the scene at "
-                    "rest in {} frames",
-                    o.on_min_rise, stream.frames_read()));
+        fmt::format(
+            "no laser cycle found: no glow of {:g} luma levels over the scene at rest in {} frames",
+            o.on_min_rise, stream.frames_read()));
   }
   return trials;
 }
