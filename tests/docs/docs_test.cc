@@ -291,6 +291,18 @@ void RemoveKey(YAML::Node file, const std::string& key) {
   RemoveKey(file[head], rest);
 }
 
+// The map that holds the dotted key ("cut_time.curve": the cut_time map), and
+// the key's last part in *leaf.
+YAML::Node ParentOf(YAML::Node file, const std::string& key, std::string* leaf) {
+  YAML::Node node = file;
+  size_t start = 0;
+  for (size_t dot; (dot = key.find('.', start)) != std::string::npos; start = dot + 1) {
+    node.reset(node[key.substr(start, dot - start)]);
+  }
+  *leaf = key.substr(start);
+  return node;
+}
+
 // A page's key table against its file's reader, by what the reader does: the
 // page's keys are the shipped file's keys; a copy without a required key is
 // refused naming it (a list item's as "fruit[0].x_mm"); one without an
@@ -306,12 +318,8 @@ void ExpectConfigPage(const std::string& page, const std::string& heading,
   const std::string shipped_path = std::string(STEMCUT_SOURCE_DIR) + "/" + shipped;
   YAML::Node file = YAML::LoadFile(shipped_path);
   for (const std::string& key : paths) {
-    YAML::Node node = file;
-    size_t start = 0;
-    for (size_t dot; (dot = key.find('.', start)) != std::string::npos; start = dot + 1) {
-      node.reset(node[key.substr(start, dot - start)]);
-    }
-    const std::string leaf = key.substr(start);
+    std::string leaf;
+    YAML::Node node = ParentOf(file, key, &leaf);
     node[leaf] =
         (std::filesystem::path(shipped_path).parent_path() / node[leaf].as<std::string>()).string();
   }
@@ -322,12 +330,9 @@ void ExpectConfigPage(const std::string& page, const std::string& heading,
   // (each with a value in YAML) is the file the rest of the test checks.
   for (const auto& [key, value] : absent) {
     EXPECT_EQ(in_file.count(key), 0u) << key << " is in " << shipped;
-    YAML::Node node = file;
-    size_t start = 0;
-    for (size_t dot; (dot = key.find('.', start)) != std::string::npos; start = dot + 1) {
-      node.reset(node[key.substr(start, dot - start)]);
-    }
-    node[key.substr(start)] = YAML::Load(value);
+    std::string leaf;
+    YAML::Node node = ParentOf(file, key, &leaf);
+    node[leaf] = YAML::Load(value);
     in_file.insert(key);
   }
   EXPECT_EQ(on_page, in_file) << heading;
