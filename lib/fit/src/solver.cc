@@ -165,7 +165,9 @@ FitResult Fit(const Problem& problem, const std::vector<double>& start,
   if (options.small_solver && !small_solver) {
     r.changed_settings.push_back({"small_solver", "true", "false (ceres::Solve)", no_small_solver});
   }
-  if (r.robust && !options.sandwich_covariance && options.compute_covariance) {
+  // The sandwich covariance below, always for a robust loss (see there).
+  const bool use_sandwich = r.robust || options.sandwich_covariance;
+  if (use_sandwich && !options.sandwich_covariance && options.compute_covariance) {
     r.changed_settings.push_back({"sandwich_covariance", "false", "true",
                                   "a robust loss's covariance is the M-estimator sandwich"});
   }
@@ -312,7 +314,6 @@ FitResult Fit(const Problem& problem, const std::vector<double>& start,
   // for ψ'. Otherwise: Ceres' covariance of the least-squares problem, scaled
   // by χ²/dof when σ is unknown.
   std::vector<double> cov_model = cov_q, cov_sandwich;
-  const bool use_sandwich = r.robust || options.sandwich_covariance;
   if (use_sandwich || options.also_sandwich) {
     ceres::Problem::EvaluateOptions raw;
     raw.apply_loss_function = false;
