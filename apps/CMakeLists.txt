@@ -20,7 +20,6 @@ if(NOT STEMCUT_FIRMWARE STREQUAL "OFF")
       COMMAND ${CMAKE_COMMAND} -E make_directory ${scene_dir}
       COMMAND stemcut sim ${scene_yaml} --emit-header ${scene_dir}/stemcut_scene.h
       DEPENDS stemcut stemcut_commands ${scene_yaml} ${PROJECT_SOURCE_DIR}/data/sim/paper_demo_params.json
-              ${PROJECT_SOURCE_DIR}/fits/paper/tuned.json
       COMMENT "Firmware scene header from data/sim/scene.yaml")
     add_custom_target(firmware_scene DEPENDS ${scene_dir}/stemcut_scene.h)
     ExternalProject_Add(

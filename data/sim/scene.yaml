@@ -38,13 +38,19 @@ plant:
 cut_time:
   # Anchored at the demo: a mean cut of 2.88 s at the 0.9 mm spot; its stems
   # are not published, 2.24 mm is the mean stem of Tables I–III (as in
-  # data/paper/harvest_demo.csv). Other spots scale by C_p(0.9) / C_p(D) from
-  # the paper fit, other stems by (φ_s / 2.24)².
+  # data/paper/harvest_demo.csv). Other spots scale by C_p(0.9) / C_p(D),
+  # other stems by (φ_s / 2.24)².
   reference_s: 2.88
   reference_spot_diameter_mm: 0.9
   reference_stem_diameter_mm: 2.24
   log_sd: 0.15             # fruit-to-fruit spread of ln t at one setting (assumed)
-  curve: ../../fits/paper/tuned.json
+  # C_p(D): the paper fit's curve (the joint lognormal fit of the coarse
+  # sweep, `curve` in fits/paper/tuned.json), written out here so that the
+  # scene, and the firmware emulation compiled from it, depend on no output.
+  # tests/sim/sim_test.cc fails when the fit moves more than 0.1% away.
+  curve:
+    model: lognormal
+    params: [1.6267336665617675, 0.7569398820920338, 0.8149664237857526]
 
 # Bounding boxes in the gantry frame (groove centre), mm, and stem diameters.
 fruit:

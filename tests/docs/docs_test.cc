@@ -378,8 +378,7 @@ TEST(ConfigsPage, HarvesterKeysAreTheReadersKeys) {
 
 TEST(ScenePage, EveryKeyOfTheSceneReader) {
   ExpectConfigPage("docs/scene.md", "## Keys", "data/sim/scene.yaml",
-                   [](const std::string& p) { sim::LoadScene(p); },
-                   {"params", "tuned_params", "cut_time.curve"},
+                   [](const std::string& p) { sim::LoadScene(p); }, {"params", "tuned_params"},
                    {{"gantry.max_speed_mm_s", "[200, 200, 150]"},
                     {"gantry.max_accel_mm_s2", "[1000, 1000, 800]"}});
 }

@@ -563,6 +563,9 @@ TEST(Localize, TheShippedSceneFromRenderedCloudsToElevenHarvestedFruit) {
   ASSERT_EQ(emitted.fruit.size(), 11u);
   EXPECT_EQ(fs::weakly_canonical(emitted.params_path), fs::weakly_canonical(shipped.params_path));
   EXPECT_EQ(emitted.fruit[3].stem_diameter_mm, 2.24);
+  // The cut-time curve written in the template travels as written.
+  EXPECT_EQ(emitted.cut_time.model, shipped.cut_time.model);
+  EXPECT_EQ(emitted.cut_time.curve_params, shipped.cut_time.curve_params);
   EXPECT_EQ(emitted.fruit[3].target.x_mm, r.targets[3].x_mm);
   sim::SimOptions run;
   run.params = lo.params;

@@ -246,6 +246,70 @@ TEST(SceneInput, ErrorsNameTheFileLineAndKey) {
                    "trapper_capture_mm");
 }
 
+// A C_p curve written in the scene and the same curve read from a tune
+// result give the cut times the documented rule gives: t(D) = t_ref ·
+// C_p(D_ref) / C_p(D), with the lognormal c* · exp(−ln²(D/d*) / 2s²) written
+// out here by hand.
+TEST(SceneInput, ACurveInTheSceneOrInATuneResultScalesTheCutTime) {
+  const std::string dir = testing::ScratchDir("scene_curve").string();
+  const std::string head =
+      "params: p.json\n"
+      "cut_time:\n  reference_s: 2.88\n  reference_spot_diameter_mm: 0.9\n  "
+      "reference_stem_diameter_mm: 2.24\n";
+  const std::string fruit =
+      "fruit:\n  - {x_mm: 40, y_mm: 150, z_bottom_mm: 180, z_top_mm: 218, stem_diameter_mm: 2.2}\n";
+  WriteScene(dir + "/inline.yaml",
+             head + "  curve: {model: lognormal, params: [2.0, 0.8, 0.5]}\n" + fruit);
+  testing::WriteText(dir + "/tuned.json",
+                     R"({"curve": {"model": "lognormal", "params": [2.0, 0.8, 0.5]}})");
+  WriteScene(dir + "/file.yaml", head + "  curve: tuned.json\n" + fruit);
+  const Scene inline_scene = LoadScene(dir + "/inline.yaml");
+  const Scene file_scene = LoadScene(dir + "/file.yaml");
+  EXPECT_TRUE(inline_scene.cut_time.curve_path.empty());
+  const auto cp = [](double d) {
+    const double u = std::log(d / 0.8);
+    return 2.0 * std::exp(-u * u / (2 * 0.5 * 0.5));
+  };
+  for (double spot : {0.3, 0.6, 0.9, 1.4}) {
+    for (double stem : {1.8, 2.24, 2.6}) {
+      const double want = 2.88 * (stem / 2.24) * (stem / 2.24) * cp(0.9) / cp(spot);
+      EXPECT_NEAR(inline_scene.cut_time.MedianS(stem, spot), want, 1e-12 * want) << spot;
+      EXPECT_NEAR(file_scene.cut_time.MedianS(stem, spot), want, 1e-12 * want) << spot;
+    }
+  }
+
+  const auto bad = [&](const std::string& name, const std::string& curve, const std::string& line,
+                       const std::string& what) {
+    WriteScene(dir + "/" + name, head + curve + fruit);
+    ExpectInputError([&] { LoadScene(dir + "/" + name); }, name + line, what);
+  };
+  bad("unknown.yaml", "  curve: {model: cubic, params: [1, 2]}\n", ":6",
+      "unknown C_p model 'cubic' (expected one of lognormal");
+  bad("count.yaml", "  curve: {model: lognormal, params: [2.0, 0.8]}\n", ":6",
+      "curve.params has 2 values, model 'lognormal' takes 3");
+  bad("nan.yaml", "  curve: {model: lognormal, params: [2.0, .nan, 0.5]}\n", ":6",
+      "cut_time.curve.params[1]");
+  bad("missing.yaml", "  curve: {model: lognormal}\n", ":6", "missing 'cut_time.curve.params'");
+  bad("extra.yaml", "  curve: {model: lognormal, params: [2.0, 0.8, 0.5], d_star: 1}\n", ":6",
+      "d_star");
+  bad("nofile.yaml", "  curve: absent.json\n", ":6", "cannot read");
+}
+
+// The shipped scene writes the paper fit's curve out (so the firmware build
+// reads no output); this holds it to the fit that `stemcut run` ships, within
+// 0.1%: a refit that moves it further means the scene is to be updated.
+TEST(SceneInput, TheShippedScenesCurveIsThePaperFit) {
+  const Scene shipped = LoadScene(kScene);
+  const nlohmann::json tuned =
+      nlohmann::json::parse(testing::ReadText(testing::SourcePath("fits/paper/tuned.json")));
+  ASSERT_NE(shipped.cut_time.model, nullptr);
+  EXPECT_EQ(std::string(shipped.cut_time.model->name), tuned["curve"]["model"].get<std::string>());
+  const auto fit = tuned["curve"]["params"].get<std::vector<double>>();
+  ASSERT_EQ(shipped.cut_time.curve_params.size(), fit.size());
+  for (size_t i = 0; i < fit.size(); ++i)
+    EXPECT_NEAR(shipped.cut_time.curve_params[i], fit[i], 1e-3 * std::abs(fit[i])) << i;
+}
+
 // The targets the controller is sent are not the truth: the plant cuts a
 // stem where the scene's fruit hangs. The physical rule: the stem rises
 // straight from the fruit's top; the groove catches it within 12.5 mm across

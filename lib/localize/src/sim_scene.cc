@@ -80,7 +80,7 @@ std::string SimSceneYaml(const std::vector<controller::Target>& targets,
     Emit(out, root["plant"]);
   }
   YAML::Node cut = YAML::Clone(root["cut_time"]);
-  if (cut.IsMap() && cut["curve"])
+  if (cut.IsMap() && cut["curve"] && cut["curve"].IsScalar())  // a path, not {model, params}
     cut["curve"] = Rebase(tpl, root["cut_time"]["curve"], "cut_time.curve", out_dir);
   out << YAML::Key << "cut_time" << YAML::Value;
   Emit(out, cut);

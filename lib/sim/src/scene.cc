@@ -60,7 +60,27 @@ std::string Resolve(const fs::path& dir, const std::string& relative) {
   return (dir / relative).lexically_normal().string();
 }
 
-void LoadCurve(const std::string& scene_path, const YAML::Node& node, CutTimeSource* source) {
+// The model named in a curve, from the models' table.
+const models::ModelInfo* CurveModel(const std::string& name, const SourceLocation& where) {
+  const models::ModelInfo* model = models::FindModel(name);
+  if (model == nullptr) {
+    throw InputError(where, "unknown C_p model '" + name + "' (expected one of " +
+                                models::ModelNamesList() + ")");
+  }
+  return model;
+}
+
+void CheckParamCount(const CutTimeSource& source, const SourceLocation& where) {
+  if (static_cast<int>(source.curve_params.size()) != source.model->num_params()) {
+    throw InputError(where, "curve.params has " + std::to_string(source.curve_params.size()) +
+                                " values, model '" + std::string(source.model->name) + "' takes " +
+                                std::to_string(source.model->num_params()));
+  }
+}
+
+// cut_time.curve as a file: a `stemcut tune` result's curve.model and
+// curve.params.
+void LoadCurveFile(const std::string& scene_path, const YAML::Node& node, CutTimeSource* source) {
   std::error_code ec;
   if (!fs::is_regular_file(source->curve_path, ec)) {
     throw InputError(YamlWhere(scene_path, node, "cut_time.curve"),
@@ -68,22 +88,38 @@ void LoadCurve(const std::string& scene_path, const YAML::Node& node, CutTimeSou
   }
   const nlohmann::json j = ReadJsonFile(source->curve_path, kMaxTableBytes);
   try {
-    const std::string name = j.at("curve").at("model").get<std::string>();
-    source->model = models::FindModel(name);
-    if (source->model == nullptr)
-      throw InputError(InFile(source->curve_path), "unknown C_p model '" + name + "'");
+    source->model =
+        CurveModel(j.at("curve").at("model").get<std::string>(), InFile(source->curve_path));
     source->curve_params = j.at("curve").at("params").get<std::vector<double>>();
   } catch (const nlohmann::json::exception& e) {
     throw InputError(
         InFile(source->curve_path),
         std::string("expected a tune result with curve.model and curve.params (") + e.what() + ")");
   }
-  if (static_cast<int>(source->curve_params.size()) != source->model->num_params()) {
-    throw InputError(InFile(source->curve_path),
-                     "curve.params has " + std::to_string(source->curve_params.size()) +
-                         " values, model '" + std::string(source->model->name) + "' takes " +
-                         std::to_string(source->model->num_params()));
+  CheckParamCount(*source, InFile(source->curve_path));
+}
+
+// cut_time.curve written in the scene: {model: NAME, params: [...]}.
+void ReadInlineCurve(const std::string& path, const YAML::Node& curve, CutTimeSource* source) {
+  CheckYamlKeys(path, curve, "cut_time.curve.", {"model", "params"});
+  for (const char* key : {"model", "params"}) {
+    if (!curve[key])
+      throw InputError(YamlWhere(path, curve, "cut_time.curve"),
+                       std::string("missing 'cut_time.curve.") + key + "'");
   }
+  source->model =
+      CurveModel(YamlAs<std::string>(path, curve["model"], "cut_time.curve.model", "a model name"),
+                 YamlWhere(path, curve["model"], "cut_time.curve.model"));
+  const YAML::Node params = curve["params"];
+  if (!params.IsSequence()) {
+    throw InputError(YamlWhere(path, params, "cut_time.curve.params"),
+                     "expected a list of numbers for 'cut_time.curve.params'");
+  }
+  source->curve_params.clear();
+  for (size_t i = 0; i < params.size(); ++i)
+    source->curve_params.push_back(
+        Number(path, params[i], "cut_time.curve.params[" + std::to_string(i) + "]"));
+  CheckParamCount(*source, YamlWhere(path, params, "cut_time.curve.params"));
 }
 
 }  // namespace
@@ -195,10 +231,12 @@ Scene ReadScene(const std::string& path) {
     if (scene.cut_time.log_sd < 0.0)
       throw InputError(YamlWhere(path, c["log_sd"], "cut_time.log_sd"), "expected log_sd ≥ 0");
   }
-  if (c["curve"]) {
-    scene.cut_time.curve_path =
-        Resolve(dir, YamlAs<std::string>(path, c["curve"], "cut_time.curve", "a path"));
-    LoadCurve(path, c["curve"], &scene.cut_time);
+  if (c["curve"] && c["curve"].IsMap()) {
+    ReadInlineCurve(path, c["curve"], &scene.cut_time);
+  } else if (c["curve"]) {
+    scene.cut_time.curve_path = Resolve(
+        dir, YamlAs<std::string>(path, c["curve"], "cut_time.curve", "a path or {model, params}"));
+    LoadCurveFile(path, c["curve"], &scene.cut_time);
   }
 
   const YAML::Node fruit = root["fruit"];

@@ -42,8 +42,10 @@ struct CutTimeSource {
   double reference_spot_diameter_mm = 0.0;
   double reference_stem_diameter_mm = 0.0;
   double log_sd = 0.0;
-  std::string curve_path;                    // empty: C_p taken as flat in D
-  const models::ModelInfo* model = nullptr;  // from the curve file
+  // C_p(D): a `stemcut tune` result's curve (curve_path) or one written in
+  // the scene (curve_path empty); no model: C_p taken as flat in D.
+  std::string curve_path;
+  const models::ModelInfo* model = nullptr;
   std::vector<double> curve_params;
 
   // The median cut time of a stem of this diameter at this spot, before the spread.
