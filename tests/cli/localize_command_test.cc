@@ -18,13 +18,7 @@ namespace stemcut::cli {
 namespace {
 
 namespace fs = std::filesystem;
-using stemcut::testing::ReadText;
-using stemcut::testing::ScratchDir;
-using stemcut::testing::SourcePath;
-using stemcut::testing::WriteText;
-
-using stemcut::testing::CliResult;
-using stemcut::testing::RunCli;
+using namespace stemcut::testing;  // ScratchDir, ReadText, WriteText, ...
 
 TEST(LocalizeCli, BoundedSuiteMeetsTheAccuracyTargetsUnderEveryLight) {
   // 9 seeded scenes (3 per lighting preset) at 640 × 360: half the D415's

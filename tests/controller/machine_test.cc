@@ -8,23 +8,17 @@
 #include <functional>
 #include <vector>
 
-#include "stemcut/plant/plant.h"
+#include "plant_bench.h"
 #include "stemcut/plant/safety_monitor.h"
-#include "stemcut/plant/sim_hal.h"
 #include "wire.h"
 
 namespace stemcut::controller {
 namespace {
 
-struct Rig {
-  uint8_t storage[2048];
-  plant::RamFlash flash{storage, sizeof storage, 1024};
-  plant::Plant plant;
-  plant::SimHal hal{plant, flash};
+struct Rig : PlantBench {
   Machine machine{hal};
   Rig() {
-    plant::Fruit fruit{{100.0f, 150.0f, 150.0f, 190.0f}, 1.0f};
-    plant.Reset(plant::Config{}, &fruit, 1, plant::FaultSpec{});
+    PowerUp({{{100.0f, 150.0f, 150.0f, 190.0f}, 1.0f}});
     machine.Boot();
   }
   // Sends one frame, runs ticks until a whole reply frame is back.
@@ -222,11 +216,7 @@ TEST(Machine, ARefusedWriteLeavesTheFlashByteIdentical) {
 // The machine, the plant and the safety monitor, with the link driven
 // through the independent wire encoder and decoder: what the plant's pins
 // show, tick by tick, against what the link acknowledged.
-struct Cell {
-  uint8_t storage[2048];
-  plant::RamFlash flash{storage, sizeof storage, 1024};
-  plant::Plant plant;
-  plant::SimHal hal{plant, flash};
+struct Cell : PlantBench {
   Machine machine{hal};
   plant::SafetyMonitor monitor{params::Defaults()};
   wire::Receiver receiver;
@@ -240,10 +230,7 @@ struct Cell {
   bool partial = false;
 
   explicit Cell(size_t uart_bytes_per_tick = 0) {
-    std::vector<plant::Fruit> fruit = {{{100.0f, 150.0f, 150.0f, 190.0f}, 3.0f},
-                                       {{200.0f, 160.0f, 150.0f, 190.0f}, 3.0f}};
-    plant.Reset(plant::Config{}, fruit.data(), static_cast<uint32_t>(fruit.size()),
-                plant::FaultSpec{});
+    PowerUp({{{100.0f, 150.0f, 150.0f, 190.0f}, 3.0f}, {{200.0f, 160.0f, 150.0f, 190.0f}, 3.0f}});
     hal.set_uart_bytes_per_tick(uart_bytes_per_tick);
     machine.Boot();
     monitor.PowerUp(hal.NowMs());

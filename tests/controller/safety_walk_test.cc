@@ -20,12 +20,11 @@
 #include <random>
 #include <vector>
 
+#include "plant_bench.h"
 #include "stemcut/controller/link.h"
 #include "stemcut/controller/machine.h"
 #include "stemcut/params/schema.h"
-#include "stemcut/plant/plant.h"
 #include "stemcut/plant/safety_monitor.h"
-#include "stemcut/plant/sim_hal.h"
 #include "wire.h"
 
 namespace stemcut::controller {
@@ -74,13 +73,9 @@ struct Pending {
   std::vector<uint8_t> flash_before;  // for writes
 };
 
-struct Walk {
+struct Walk : PlantBench {
   std::mt19937_64 rng;
   std::uniform_real_distribution<double> u{0.0, 1.0};
-  uint8_t storage[2048];
-  plant::RamFlash flash{storage, sizeof storage, 1024};
-  plant::Plant plant;
-  plant::SimHal hal{plant, flash};
   Options options;
   std::unique_ptr<Machine> machine;
   plant::SafetyMonitor monitor{params::Defaults()};
@@ -105,8 +100,7 @@ struct Walk {
     fruit = {{{100.0f, 150.0f, 150.0f, 190.0f}, 1.2f},
              {{160.0f, 170.0f, 60.0f, 100.0f}, 0.8f},
              {{230.0f, 140.0f, 160.0f, 195.0f}, 1.5f}};
-    plant.Reset(plant::Config{}, fruit.data(), static_cast<uint32_t>(fruit.size()),
-                plant::FaultSpec{});
+    PowerUp(fruit);
     list = {fruit[0].target, fruit[1].target, fruit[2].target};
     Boot();
   }
@@ -389,8 +383,7 @@ struct Walk {
     hal.AdvanceTick();
     // Now and then the machine is power-cycled with new fruit on the table.
     if (u(rng) < 1e-5) {
-      plant.Reset(plant::Config{}, fruit.data(), static_cast<uint32_t>(fruit.size()),
-                  plant::FaultSpec{});
+      PowerUp(fruit);
       interlock_open = false;
       Boot();
       ++reboots;

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstring>
 #include <filesystem>
+#include <string>
 
 #include "stemcut/core/atomic_file.h"
 #include "stemcut/core/random.h"
@@ -39,11 +40,19 @@ PointCloud RandomCloud(uint64_t seed, uint32_t width, uint32_t height, double na
   return c;
 }
 
-bool SamePoint(const ColorPoint& a, const ColorPoint& b) {
+std::string Show(const ColorPoint& p) {
+  return "(" + std::to_string(p.x) + ", " + std::to_string(p.y) + ", " + std::to_string(p.z) +
+         ") rgb " + std::to_string(p.r) + " " + std::to_string(p.g) + " " + std::to_string(p.b);
+}
+
+// The same bits for x, y and z (both x NaN: no measurement), the same colour.
+::testing::AssertionResult SamePoint(const ColorPoint& a, const ColorPoint& b) {
   const bool both_nan = std::isnan(a.x) && std::isnan(b.x);
-  return (both_nan || (std::memcmp(&a.x, &b.x, 4) == 0 && std::memcmp(&a.y, &b.y, 4) == 0 &&
-                       std::memcmp(&a.z, &b.z, 4) == 0)) &&
-         a.r == b.r && a.g == b.g && a.b == b.b;
+  if ((both_nan || (std::memcmp(&a.x, &b.x, 4) == 0 && std::memcmp(&a.y, &b.y, 4) == 0 &&
+                    std::memcmp(&a.z, &b.z, 4) == 0)) &&
+      a.r == b.r && a.g == b.g && a.b == b.b)
+    return ::testing::AssertionSuccess();
+  return ::testing::AssertionFailure() << Show(a) << " is not " << Show(b);
 }
 
 std::vector<ColorPoint> Finite(const PointCloud& c) {
@@ -81,15 +90,8 @@ TEST(LocalizeIo, PlyAsRealSenseWritesItWithNormalsFacesAndCrLf) {
       "0.125 -0.5 0.75 0 0 1 200 30 40\r\n-1e-3 2.5 1 0 1 0 0 255 7\r\n3 0 1 1\r\n");
   const PointCloud c = ReadPly(path);
   ASSERT_EQ(c.points.size(), 2u);
-  EXPECT_EQ(c.points[0].x, 0.125f);
-  EXPECT_EQ(c.points[0].y, -0.5f);
-  EXPECT_EQ(c.points[0].z, 0.75f);
-  EXPECT_EQ(c.points[0].r, 200);
-  EXPECT_EQ(c.points[0].g, 30);
-  EXPECT_EQ(c.points[0].b, 40);
-  EXPECT_EQ(c.points[1].x, -0.001f);
-  EXPECT_EQ(c.points[1].g, 255);
-  EXPECT_EQ(c.points[1].b, 7);
+  EXPECT_TRUE(SamePoint(c.points[0], {0.125f, -0.5f, 0.75f, 200, 30, 40}));
+  EXPECT_TRUE(SamePoint(c.points[1], {-0.001f, 2.5f, 1.0f, 0, 255, 7}));
 }
 
 TEST(LocalizeIo, BinaryPlyWithDoublesAndAnElementBeforeTheVertices) {
@@ -111,11 +113,7 @@ TEST(LocalizeIo, BinaryPlyWithDoublesAndAnElementBeforeTheVertices) {
   WriteFileAtomic(path, bytes);
   const PointCloud c = ReadPly(path);
   ASSERT_EQ(c.points.size(), 1u);
-  EXPECT_EQ(c.points[0].x, 0.1f);
-  EXPECT_EQ(c.points[0].z, 0.3f);
-  EXPECT_EQ(c.points[0].r, 33);
-  EXPECT_EQ(c.points[0].g, 22);
-  EXPECT_EQ(c.points[0].b, 11);
+  EXPECT_TRUE(SamePoint(c.points[0], {0.1f, 0.2f, 0.3f, 33, 22, 11}));
 }
 
 struct BadFile {
@@ -225,10 +223,7 @@ TEST(LocalizeIo, PcdAsPclWritesItAsciiWithAFloatRgbAndBinaryCompressed) {
                     rgb + "\nnan nan nan " + rgb + "\n");
   const PointCloud a = ReadPcd(ascii);
   ASSERT_EQ(a.points.size(), 2u);
-  EXPECT_EQ(a.points[0].x, 0.5f);
-  EXPECT_EQ(a.points[0].r, 250);
-  EXPECT_EQ(a.points[0].g, 20);
-  EXPECT_EQ(a.points[0].b, 10);
+  EXPECT_TRUE(SamePoint(a.points[0], {0.5f, 0.25f, 1.0f, 250, 20, 10}));
   EXPECT_TRUE(std::isnan(a.points[1].z));
 
   // binary_compressed: the fields one after another (all x, all y, all z,
@@ -263,11 +258,8 @@ TEST(LocalizeIo, PcdAsPclWritesItAsciiWithAFloatRgbAndBinaryCompressed) {
     WriteFileAtomic(path, bytes);
     const PointCloud c = ReadPcd(path);
     ASSERT_EQ(c.points.size(), 2u);
-    EXPECT_EQ(c.points[1].x, 2.0f);
-    EXPECT_EQ(c.points[1].y, 0.0f);
-    EXPECT_EQ(c.points[1].z, 4.0f);
-    EXPECT_EQ(c.points[1].r, 250);
-    EXPECT_EQ(c.points[0].b, 10);
+    EXPECT_TRUE(SamePoint(c.points[0], {1.0f, 0.0f, 3.0f, 250, 20, 10}));
+    EXPECT_TRUE(SamePoint(c.points[1], {2.0f, 0.0f, 4.0f, 250, 20, 10}));
   }
   // A corrupt stream: a back reference before any output.
   std::string bytes = header;

@@ -25,10 +25,7 @@ namespace stemcut::localize {
 namespace {
 
 namespace fs = std::filesystem;
-using stemcut::testing::InputErrorMessage;
-using stemcut::testing::ScratchDir;
-using stemcut::testing::SourcePath;
-using stemcut::testing::WriteText;
+using namespace stemcut::testing;  // ScratchDir, ReadText, WriteText, ...
 
 // ---------------------------------------------------------------- clouds by hand
 

@@ -12,10 +12,7 @@
 namespace stemcut::localize {
 namespace {
 
-using stemcut::testing::InputErrorMessage;
-using stemcut::testing::ScratchDir;
-using stemcut::testing::SourcePath;
-using stemcut::testing::WriteText;
+using namespace stemcut::testing;  // ScratchDir, ReadText, WriteText, ...
 
 const char* kGantry =
     "gantry_from_base:\n  rotation: [[1, 0, 0], [0, 0, 1], [0, -1, 0]]\n  translation_mm: [231, "

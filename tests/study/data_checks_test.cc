@@ -19,10 +19,7 @@ namespace stemcut::study {
 namespace {
 
 namespace fs = std::filesystem;
-using stemcut::testing::InputErrorMessage;
-using stemcut::testing::ReadText;
-using stemcut::testing::ScratchDir;
-using stemcut::testing::WriteText;
+using namespace stemcut::testing;  // ScratchDir, ReadText, WriteText, ...
 using ::testing::HasSubstr;
 
 constexpr double kStemMm = 2.2;

@@ -19,11 +19,7 @@ namespace stemcut::study {
 namespace {
 
 namespace fs = std::filesystem;
-using stemcut::testing::InputErrorMessage;
-using stemcut::testing::ReadText;
-using stemcut::testing::ScratchDir;
-using stemcut::testing::SourcePath;
-using stemcut::testing::WriteText;
+using namespace stemcut::testing;  // ScratchDir, ReadText, WriteText, ...
 
 TEST(LocalizeStage, RunWritesTargetsASimSceneAndTheReportSection) {
   const fs::path dir = ScratchDir("localize_stage");

@@ -16,11 +16,7 @@ namespace stemcut::study {
 namespace {
 
 namespace fs = std::filesystem;
-using stemcut::testing::InputErrorMessage;
-using stemcut::testing::ReadText;
-using stemcut::testing::ScratchDir;
-using stemcut::testing::SourcePath;
-using stemcut::testing::WriteText;
+using namespace stemcut::testing;  // ScratchDir, ReadText, WriteText, ...
 
 std::set<std::string> FilesUnder(const fs::path& dir) {
   std::set<std::string> files;

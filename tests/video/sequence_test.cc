@@ -44,12 +44,11 @@ void ExpectWithinOneFrame(const VideoTiming& t, const VideoTruth& truth) {
 
 TEST(ImageSequence, A1000FpsPngSequenceIsTimedFromItsFrameRate) {
   const fs::path dir = ScratchDir("sequence_1000");
-  synth::TrialVideoOptions v;
-  v.fps = 1000.0;
-  v.duration_s = 0.6;
-  v.laser_on_s = 0.15;
-  v.pierce_time_s = 0.25;
-  v.max_on_time_s = 0.4;
+  const synth::TrialVideoOptions v{.fps = 1000.0,
+                                   .duration_s = 0.6,
+                                   .laser_on_s = 0.15,
+                                   .pierce_time_s = 0.25,
+                                   .max_on_time_s = 0.4};
   VideoTruth truth;
   const std::string frames = Render(dir, "run1", v, &truth);
   EXPECT_FALSE(fs::exists(frames + "/timestamps.csv"));  // constant rate: the rate alone
@@ -75,12 +74,12 @@ TEST(ImageSequence, A1000FpsPngSequenceIsTimedFromItsFrameRate) {
 
 TEST(ImageSequence, ATimestampsFileGivesEachFrameItsTimeAndWinsOverTheRate) {
   const fs::path dir = ScratchDir("sequence_vfr");
-  synth::TrialVideoOptions v;
-  v.fps = 240.0;
-  v.vfr = true;  // jittered intervals and dropped frames: only the file knows the times
-  v.duration_s = 1.0;
-  v.pierce_time_s.reset();
-  v.cut_time_s = 0.4;
+  // Jittered intervals and dropped frames: only the file knows the times.
+  const synth::TrialVideoOptions v{.fps = 240.0,
+                                   .duration_s = 1.0,
+                                   .vfr = true,
+                                   .pierce_time_s = std::nullopt,
+                                   .cut_time_s = 0.4};
   VideoTruth truth;
   const std::string frames = Render(dir, "cut", v, &truth);
   ASSERT_TRUE(fs::exists(frames + "/timestamps.csv"));
@@ -104,11 +103,8 @@ TEST(ImageSequence, ATimestampsFileGivesEachFrameItsTimeAndWinsOverTheRate) {
 
 TEST(ImageSequence, MalformedSequencesAreRefusedWithTheReason) {
   const fs::path dir = ScratchDir("sequence_bad");
-  synth::TrialVideoOptions v;
-  v.fps = 100.0;
-  v.duration_s = 0.3;
-  v.laser_on_s = 0.1;
-  v.pierce_time_s = 0.1;
+  const synth::TrialVideoOptions v{
+      .fps = 100.0, .duration_s = 0.3, .laser_on_s = 0.1, .pierce_time_s = 0.1};
   VideoTruth truth;
   const std::string frames = Render(dir, "ok", v, &truth);
   FeatureOptions features;

@@ -34,10 +34,10 @@ struct TrialVideoOptions {
   double fps = 30.0;        // nominal frame rate, frames/s
   double duration_s = 2.0;  // length of the video, s
   video::VideoCodec codec = video::VideoCodec::kH264;
-  bool vfr = false;                           // jittered intervals and dropped frames
-  double laser_on_s = 0.4;                    // when the laser fires, s
-  std::optional<double> pierce_time_s = 0.6;  // t_p after laser_on; none = no pierce
-  std::optional<double> cut_time_s;           // t_c after laser_on; none = pierce trial
+  bool vfr = false;                                 // jittered intervals and dropped frames
+  double laser_on_s = 0.4;                          // when the laser fires, s
+  std::optional<double> pierce_time_s = 0.6;        // t_p after laser_on; none = no pierce
+  std::optional<double> cut_time_s = std::nullopt;  // t_c after laser_on; none = pierce trial
   double laser_off_after_s = 0.25;  // laser_off after pierce / detach (or the on-time limit)
   double max_on_time_s = 1.2;       // laser_off after laser_on when nothing happens
   double px_per_mm = 0.0;           // scene scale; 0 = height / 125
