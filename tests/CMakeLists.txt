@@ -93,7 +93,7 @@ stemcut_add_test(NAME optimum_test SOURCES optimum/cp_fit_test.cc optimum/honest
 stemcut_add_test(NAME params_test SOURCES params/schema_test.cc DEPS stemcut::params)
 stemcut_add_test(NAME paramio_test SOURCES paramio/param_files_test.cc DEPS stemcut::paramio)
 stemcut_add_test(NAME tune_test SOURCES tune/tune_test.cc DEPS stemcut::tune)
-stemcut_add_test(NAME video_test SOURCES video/reader_test.cc video/timing_test.cc video/checks_test.cc video/sequence_test.cc
+stemcut_add_test(NAME video_test SOURCES video/reader_test.cc video/timing_test.cc video/checks_test.cc video/sequence_test.cc video/step_test.cc
                  DEPS stemcut::video stemcut::synth)
 # Damaged copies of clean videos in every container (truncated, bit flips,
 # empty, header only, absurd sizes and time bases, timestamps backwards)

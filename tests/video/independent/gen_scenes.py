@@ -147,7 +147,7 @@ CODECS = ["x264_ultrafast", "x264_medium", "mpeg4_avi", "vp9_webm", "mjpeg_avi",
           "mjpeg_mkv", "ffv1_mkv"]
 
 
-def draw_params(seed, idx, small):
+def draw_params(seed, idx, small, no_pierce=False):
     rng = np.random.default_rng([seed, idx, 7331])
     p = {}
     p["kind"] = "cut" if rng.random() < 0.6 else "pierce_only"
@@ -227,6 +227,10 @@ def draw_params(seed, idx, small):
     p["sag_px"] = float(rng.uniform(0.2, 0.8)) if (p["kind"] == "pierce_only" and rng.random() < 0.5) else 0.0
     p["crf"] = int(rng.integers(16, 27))
     p["qv"] = int(rng.integers(2, 7))
+    if no_pierce:
+        # The same scene, drawn with the same numbers, but the stem is never
+        # pierced: the laser fires and goes off, no light emerges, nothing falls.
+        p.update(kind="no_pierce", t_p=None, t_d=None, sag_px=0.0)
     return p
 
 
@@ -526,6 +530,8 @@ class Scene:
     def exitl(self, t):
         p = self.p
         t = np.asarray(t, np.float64)
+        if p["t_p"] is None:
+            return np.zeros_like(t)
         tau = p["exit_tau_frames"] / p["fps"]
         on = (t > p["t_p"]) & (t <= p["t_off"])
         grow = 1 - np.exp(-np.clip(t - p["t_p"], 0, None) / tau)
@@ -830,6 +836,9 @@ def main():
     ap.add_argument("--count", type=int, required=True)
     ap.add_argument("--small", action="store_true", help="low resolutions and short clips")
     ap.add_argument("--only", type=int, default=None, help="generate only this index (debugging)")
+    ap.add_argument("--no-pierce-every", type=int, default=0, metavar="N",
+                    help="every N-th video (indices N-1, 2N-1, ...) is a trial in which the stem is "
+                         "never pierced; 0 (the default) leaves every set as it was")
     a = ap.parse_args()
     os.makedirs(a.out, exist_ok=True)
     index = []
@@ -838,7 +847,8 @@ def main():
         if a.only is not None and idx != a.only:
             continue
         name = f"s{a.seed}_{idx:03d}"
-        p = draw_params(a.seed, idx, a.small)
+        no_pierce = a.no_pierce_every > 0 and (idx + 1) % a.no_pierce_every == 0
+        p = draw_params(a.seed, idx, a.small, no_pierce)
         scene, path, r_times, s_times, keep, E = make_video(p, a.out, name, a.seed, idx)
         truth = write_truth(p, scene, path, r_times, s_times, keep, E, a.seed, idx, a.out, name)
         index.append({"video": os.path.basename(path), "truth": f"{name}.truth.json"})

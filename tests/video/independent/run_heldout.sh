@@ -5,7 +5,9 @@
 #   run_heldout.sh BIN OUTDIR [seed] [count] [--small]
 #
 # seed defaults to 100 (held out: never tune the detector on seeds >= 100),
-# count to 40.  Extra score.py threshold options can be passed in SCORE_ARGS,
+# count to 40.  Extra gen_scenes.py options can be passed in GEN_ARGS (e.g.
+# GEN_ARGS="--no-pierce-every 5" for a set with trials that never pierce).
+# Extra score.py threshold options can be passed in SCORE_ARGS,
 # e.g. SCORE_ARGS="--min-within1 0.8 --max-false 0"; the exit status is then
 # non-zero when either scoring fails them.
 set -u
@@ -38,7 +40,8 @@ rm -rf "$vids" "$out/given"
 mkdir -p "$vids" "$out/given"
 
 t0=$(date +%s.%N)
-"$py" "$here/gen_scenes.py" --out "$vids" --seed "$seed" --count "$count" $small 2>"$out/gen.log" || {
+# shellcheck disable=SC2086
+"$py" "$here/gen_scenes.py" --out "$vids" --seed "$seed" --count "$count" $small ${GEN_ARGS:-} 2>"$out/gen.log" || {
   cat "$out/gen.log" >&2; echo "$0: generation failed" >&2; exit 2; }
 t1=$(date +%s.%N)
 

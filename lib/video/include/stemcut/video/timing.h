@@ -86,6 +86,10 @@ bool FromString(std::string_view name, RoiKind* kind);
     "codecs leak a faint trace of a sudden change into the frames before it)")                     \
   X(step_floor_sigmas, 4.0, 0.0, 100.0, "noise sigmas",                                            \
     "a step is moved back only over frames this many noise sigmas above baseline")                 \
+  X(step_base_frames, 8.0, 3.0, 1000.0, "frames",                                                  \
+    "a step is measured from the median of up to this many frames before it (the frame just "      \
+    "before left out), not from the baseline alone: light that rose after the baseline and held "  \
+    "is not part of the step")                                                                     \
   X(plateau_s, 0.1, 0.001, 10.0, "s",                                                              \
     "the glow's plateau is its median level over this long from laser_on (at least 3 frames)")     \
   X(off_fraction, 0.7, 0.05, 0.95, "of the plateau's rise",                                        \

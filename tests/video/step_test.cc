@@ -1,0 +1,105 @@
+// The event detector on a cell grid written by hand, where the truth is the
+// grid itself: which frame first shows each change.
+#include <gtest/gtest.h>
+
+#include <cstdint>
+#include <functional>
+
+#include "stemcut/video/features.h"
+#include "stemcut/video/timing.h"
+
+namespace stemcut::video {
+namespace {
+
+constexpr int kCols = 8, kRows = 4, kCellPx = 2;
+constexpr double kFps = 50.0;
+
+// A grid of `frames` frames at 50 fps, every cell at luma `level(frame,
+// cell)` (plus a ±1 dither so the noise is measurable), neutral colour.
+VideoFeatures Grid(int64_t frames, const std::function<int(int64_t, int)>& level) {
+  VideoFeatures f;
+  f.info.width = kCols * kCellPx;
+  f.info.height = kRows * kCellPx;
+  f.info.fps_nominal = kFps;
+  f.info.codec = "rawvideo";
+  f.cell_px = kCellPx;
+  f.cols = kCols;
+  f.rows = kRows;
+  f.frames = frames;
+  for (int64_t t = 0; t < frames; ++t) {
+    f.pts_s.push_back(static_cast<double>(t) / kFps);
+    f.pts_known.push_back(1);
+    for (int c = 0; c < kCols * kRows; ++c) {
+      f.luma.push_back(static_cast<uint8_t>(level(t, c) + ((t + c) % 2 == 0 ? 1 : -1)));
+      f.cb.push_back(128);
+      f.cr.push_back(128);
+    }
+  }
+  return f;
+}
+
+constexpr int Cell(int x, int y) {
+  return y * kCols + x;
+}
+Roi CellRoi(int x, int y) {
+  return Roi{x * kCellPx, y * kCellPx, kCellPx, kCellPx};
+}
+
+// The grid timed with the spot at cell (1, 1), the exit at (4, 1), the fruit
+// (no fall) at (6, 2).
+VideoTiming Time(const VideoFeatures& f) {
+  TimingOptions o;
+  o.spot = CellRoi(1, 1);
+  o.exit = CellRoi(4, 1);
+  o.fruit = CellRoi(6, 2);
+  return DetectEvents(f, o);
+}
+
+// The glow's spill into the exit region grows after the laser_on frame and
+// holds, well above the baseline, until the pierce adds a step on top of it.
+// The pierce is the frame that first shows that step, not the first frame of
+// the plateau: the step is measured from the level the region held before it.
+TEST(DetectorGrid, APierceOnTopOfTheGlowsSpillIsTheFrameOfTheStep) {
+  constexpr int64_t kOn = 19, kPierce = 36, kOff = 50;
+  const VideoFeatures f = Grid(60, [&](int64_t t, int c) {
+    const bool lit = t >= kOn && t < kOff;
+    if (c == Cell(1, 1)) return lit ? 220 : 20;
+    if (c == Cell(4, 1)) {
+      if (!lit) return 20;
+      if (t == kOn) return 20 + 33;  // exposed while the spill came up
+      if (t < kPierce) return 20 + 52 + static_cast<int>(t % 3);
+      if (t == kPierce) return 20 + 75;  // the light through the stem, part of a frame
+      return 20 + 130;
+    }
+    return 20;
+  });
+  const VideoTiming t = Time(f);
+  const auto& on = t.events[static_cast<int>(EventKind::kLaserOn)].event;
+  const auto& pierce = t.events[static_cast<int>(EventKind::kPierce)].event;
+  ASSERT_TRUE(on && pierce);
+  EXPECT_EQ(on->frame, kOn);
+  EXPECT_EQ(pierce->frame, kPierce);
+  ASSERT_TRUE(t.pierce_time_s);
+  EXPECT_NEAR(*t.pierce_time_s, (kPierce - kOn) / kFps, 1e-9);
+}
+
+// A step out of a flat baseline is still walked back over the one frame that
+// was exposed while the light came on (it shows more than 40% of the step).
+TEST(DetectorGrid, AFrameExposedWhileTheLightCameOnIsTheEventsFrame) {
+  constexpr int64_t kOn = 15, kPierce = 30;
+  const VideoFeatures f = Grid(50, [&](int64_t t, int c) {
+    if (c == Cell(1, 1)) return t >= kOn ? 220 : 20;
+    if (c == Cell(4, 1)) {
+      if (t < kPierce) return 20;
+      return t == kPierce ? 20 + 60 : 20 + 110;
+    }
+    return 20;
+  });
+  const VideoTiming t = Time(f);
+  const auto& pierce = t.events[static_cast<int>(EventKind::kPierce)].event;
+  ASSERT_TRUE(pierce);
+  EXPECT_EQ(pierce->frame, kPierce);
+}
+
+}  // namespace
+}  // namespace stemcut::video
