@@ -114,9 +114,16 @@ namespace {
 // Rows of a cell are first added column by column into 16-bit sums (a loop
 // compilers vectorise; 255 × cell_h fits for cell_h ≤ 257), then each cell's
 // columns are added: about one add per pixel, against OpenCV's INTER_AREA
-// resize which costs several times more on this shape.
-void CellMeans(const uint8_t* plane, int stride, int cell_w, int cell_h, int cols, int rows,
-               std::vector<uint16_t>* scratch, uint8_t* out) {
+// resize which costs several times more on this shape. Square cells of the
+// common sizes go through an instance with the size fixed at compile time,
+// where the per-cell sum unrolls and the division is a multiply or a shift
+// (the same integers, so the same means; the cells are a third of the cost
+// beyond decoding a 720p frame otherwise).
+template <int kFixed>
+void CellMeansOf(const uint8_t* plane, int stride, int cell_w_any, int cell_h_any, int cols,
+                 int rows, std::vector<uint16_t>* scratch, uint8_t* out) {
+  const int cell_w = kFixed > 0 ? kFixed : cell_w_any;
+  const int cell_h = kFixed > 0 ? kFixed : cell_h_any;
   const int width = cols * cell_w;
   scratch->assign(width, 0);
   uint16_t* acc = scratch->data();
@@ -129,10 +136,48 @@ void CellMeans(const uint8_t* plane, int stride, int cell_w, int cell_h, int col
     }
     for (int c = 0; c < cols; ++c) {
       uint32_t sum = 0;
-      for (int x = c * cell_w; x < (c + 1) * cell_w; ++x) sum += acc[x];
+      const uint16_t* cell = acc + c * cell_w;
+      for (int x = 0; x < cell_w; ++x) sum += cell[x];
       out[r * cols + c] = static_cast<uint8_t>((sum + area / 2) / area);
     }
   }
+}
+
+void CellMeans(const uint8_t* plane, int stride, int cell_w, int cell_h, int cols, int rows,
+               std::vector<uint16_t>* scratch, uint8_t* out) {
+  using Means = void (*)(const uint8_t*, int, int, int, int, int, std::vector<uint16_t>*, uint8_t*);
+  Means means = &CellMeansOf<0>;
+  if (cell_w == cell_h) {
+    switch (cell_w) {
+      case 1:
+        means = &CellMeansOf<1>;
+        break;
+      case 2:
+        means = &CellMeansOf<2>;
+        break;
+      case 3:
+        means = &CellMeansOf<3>;
+        break;
+      case 4:
+        means = &CellMeansOf<4>;
+        break;
+      case 6:
+        means = &CellMeansOf<6>;
+        break;
+      case 8:
+        means = &CellMeansOf<8>;
+        break;
+      case 12:
+        means = &CellMeansOf<12>;
+        break;
+      case 16:
+        means = &CellMeansOf<16>;
+        break;
+      default:
+        break;
+    }
+  }
+  means(plane, stride, cell_w, cell_h, cols, rows, scratch, out);
 }
 
 }  // namespace
