@@ -92,20 +92,28 @@ std::vector<VideoTiming> TimeRecording(const std::string& path, const TimingOpti
     previous_s = now_s;
     const uint8_t* y = window.Luma(i);
     if (rest.empty()) rest.assign(y, y + cells);
+    // Branch-free loops over the cells (they vectorise): this runs on
+    // every frame of the recording.
     size_t lit = 0;
-    bool spot_lit = false;
+    const float on_min_rise = float(o.on_min_rise);
     for (size_t c = 0; c < cells; ++c) {
-      lit_now[c] = float(y[c]) - rest[c] >= float(o.on_min_rise) ? 1 : 0;
+      lit_now[c] = float(y[c]) - rest[c] >= on_min_rise ? 1 : 0;
       lit += lit_now[c];
-      spot_lit = spot_lit || (active && lit_now[c] && spot[c]);
+    }
+    bool spot_lit = false;
+    if (active) {
+      uint8_t any = 0;
+      for (size_t c = 0; c < cells; ++c) any |= lit_now[c] & spot[c];
+      spot_lit = any != 0;
     }
     // Before a cycle: a small bright change anywhere; during one: the spot lit.
     const bool glow = active ? spot_lit : lit >= 1 && lit <= max_glow_cells;
     const float alpha = static_cast<float>(1.0 - std::exp(-dt / o.trial_rest_tau_s));
     const bool quiet = !active && !glow;
+    const float follow_below = quiet ? std::numeric_limits<float>::infinity() : 0.5f * on_min_rise;
     for (size_t c = 0; c < cells; ++c) {
       const float d = float(y[c]) - rest[c];
-      if (quiet || d < 0.5f * float(o.on_min_rise)) rest[c] += alpha * d;
+      rest[c] = d < follow_below ? rest[c] + alpha * d : rest[c];
     }
     if (!active) {
       glow_run = glow ? glow_run + 1 : 0;
