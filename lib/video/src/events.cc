@@ -26,28 +26,30 @@ Event Detector::MakeEvent(int64_t frame, double score) const {
 // The first frame at or after `from` (and before `to`) where `s` is at or above
 // `threshold` in it and the next frame (or the next frame is at/after `to`),
 // walked back (not past `floor`) while the frame before already shows a good
-// part of the step: above `noise_floor` and above walkback_fraction of the
-// step at the crossing. (A frame exposed while the light came on shows part of
-// the step; inter-frame codecs leak a fainter trace of a change into the
-// frames before it, and that trace is not the event.)
+// part of the step: step_floor_sigmas noise sigmas (`sd`) above `baseline`
+// and above step_walkback_fraction of the step at the crossing. (A frame
+// exposed while the light came on shows part of the step; inter-frame codecs
+// leak a fainter trace of a change into the frames before it, and that trace
+// is not the event.)
 //
 // The step is measured from the level the signal held just before it: the
-// median of up to `base_frames` frames before the crossing (the frame just
+// median of up to step_base_frames frames before the crossing (the frame just
 // before left out, it may show part of the step), when there are at least 3
 // from `from` on, and never below `baseline`. Measured from `baseline`
 // alone, a signal that had already risen after it (the glow's spill into the
 // exit region growing after the laser_on frame) would let the walk run back
 // over that whole plateau.
 int64_t FindStep(const std::vector<double>& s, int64_t from, int64_t to, double baseline,
-                 double threshold, double noise_floor, int64_t floor, double walkback_fraction,
-                 int64_t base_frames) {
+                 double threshold, double sd, int64_t floor, const TimingOptions& o) {
+  const double noise_floor = baseline + o.step_floor_sigmas * sd;
+  const auto base_frames = static_cast<int64_t>(o.step_base_frames);
   for (int64_t t = from; t < to; ++t) {
     if (!(s[t] >= threshold)) continue;
     if (t + 1 < to && !(s[t + 1] >= threshold)) continue;
     double before = baseline;
     const int64_t base_from = std::max(from, t - 1 - base_frames);
     if (t - 1 - base_from >= 3) before = std::max(baseline, Median(Slice(s, base_from, t - 1)));
-    const double low = std::max(noise_floor, before + walkback_fraction * (s[t] - before));
+    const double low = std::max(noise_floor, before + o.step_walkback_fraction * (s[t] - before));
     while (t - 1 > floor && s[t - 1] >= low) --t;
     return t;
   }
@@ -67,8 +69,7 @@ void Detector::DetectGlow(VideoTiming* out) {
   const double b = Median(base);
   const double sd = std::max({o_.min_noise_sigma, MadSigma(base), sigma_});
   const double rise = std::max(o_.on_min_rise, o_.threshold_sigmas * sd);
-  on_frame_ = FindStep(s, 1, n_, b, b + rise, b + o_.step_floor_sigmas * sd, 0,
-                       o_.step_walkback_fraction, static_cast<int64_t>(o_.step_base_frames));
+  on_frame_ = FindStep(s, 1, n_, b, b + rise, sd, 0, o_);
   out->signals.push_back(Signal{"spot rise", s, b, b + rise});
   if (on_frame_ < 0) {
     on.reason = fmt::format(
@@ -129,9 +130,7 @@ void Detector::DetectPierce(VideoTiming* out) {
       on_frame_partial_ ? std::min(on_frame_ + 1, std::max(on_frame_, spill_end - 1)) : on_frame_;
   const auto after_on = Slice(e, spill_begin, spill_end);
   if (!after_on.empty()) b = std::max(b, *std::min_element(after_on.begin(), after_on.end()));
-  const int64_t t =
-      FindStep(e, on_frame_ + 1, end, b, b + rise, b + o_.step_floor_sigmas * sd, on_frame_,
-               o_.step_walkback_fraction, static_cast<int64_t>(o_.step_base_frames));
+  const int64_t t = FindStep(e, on_frame_ + 1, end, b, b + rise, sd, on_frame_, o_);
   out->signals.push_back(Signal{"exit rise", e, b, b + rise});
   if (t < 0) {
     pierce.reason = fmt::format(

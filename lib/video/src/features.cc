@@ -7,6 +7,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <utility>
 
 #include "stemcut/core/error.h"
 #include "stemcut/core/number.h"
@@ -146,36 +147,13 @@ void CellMeansOf(const uint8_t* plane, int stride, int cell_w_any, int cell_h_an
 void CellMeans(const uint8_t* plane, int stride, int cell_w, int cell_h, int cols, int rows,
                std::vector<uint16_t>* scratch, uint8_t* out) {
   using Means = void (*)(const uint8_t*, int, int, int, int, int, std::vector<uint16_t>*, uint8_t*);
+  // The square sizes with an instance of their own; any other cell takes the general one.
+  static constexpr std::pair<int, Means> kSquare[] = {
+      {1, &CellMeansOf<1>}, {2, &CellMeansOf<2>}, {3, &CellMeansOf<3>},   {4, &CellMeansOf<4>},
+      {6, &CellMeansOf<6>}, {8, &CellMeansOf<8>}, {12, &CellMeansOf<12>}, {16, &CellMeansOf<16>}};
   Means means = &CellMeansOf<0>;
-  if (cell_w == cell_h) {
-    switch (cell_w) {
-      case 1:
-        means = &CellMeansOf<1>;
-        break;
-      case 2:
-        means = &CellMeansOf<2>;
-        break;
-      case 3:
-        means = &CellMeansOf<3>;
-        break;
-      case 4:
-        means = &CellMeansOf<4>;
-        break;
-      case 6:
-        means = &CellMeansOf<6>;
-        break;
-      case 8:
-        means = &CellMeansOf<8>;
-        break;
-      case 12:
-        means = &CellMeansOf<12>;
-        break;
-      case 16:
-        means = &CellMeansOf<16>;
-        break;
-      default:
-        break;
-    }
+  for (const auto& [size, fixed] : kSquare) {
+    if (cell_w == size && cell_h == size) means = fixed;
   }
   means(plane, stride, cell_w, cell_h, cols, rows, scratch, out);
 }
