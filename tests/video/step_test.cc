@@ -2,6 +2,7 @@
 // grid itself: which frame first shows each change.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdint>
 #include <functional>
 
@@ -55,6 +56,29 @@ VideoTiming Time(const VideoFeatures& f) {
   return DetectEvents(f, o);
 }
 
+// The laser_on and pierce frames found (-1: none).
+struct Found {
+  int64_t on = -1, pierce = -1;
+};
+Found OnAndPierce(const VideoFeatures& f) {
+  const VideoTiming t = Time(f);
+  const auto& on = t.events[static_cast<int>(EventKind::kLaserOn)].event;
+  const auto& pierce = t.events[static_cast<int>(EventKind::kPierce)].event;
+  return Found{on ? on->frame : -1, pierce ? pierce->frame : -1};
+}
+
+// A grid where the spot is at `spot_level` and the exit at exit_level(t) in
+// frames [on, off), both at 20 before and after, as is every other cell.
+VideoFeatures LitGrid(int64_t frames, int64_t on, int64_t off, int spot_level,
+                      const std::function<int(int64_t)>& exit_level) {
+  return Grid(frames, [&](int64_t t, int c) {
+    const bool lit = t >= on && t < off;
+    if (c == Cell(1, 1)) return lit ? spot_level : 20;
+    if (c == Cell(4, 1)) return lit ? exit_level(t) : 20;
+    return 20;
+  });
+}
+
 // The glow's spill into the exit region grows after the laser_on frame and
 // holds, well above the baseline, until the pierce adds a step on top of it.
 // The pierce is the frame that first shows that step, not the first frame of
@@ -68,7 +92,7 @@ TEST(DetectorGrid, APierceOnTopOfTheGlowsSpillIsTheFrameOfTheStep) {
       if (!lit) return 20;
       if (t == kOn) return 20 + 33;  // exposed while the spill came up
       if (t < kPierce) return 20 + 52 + static_cast<int>(t % 3);
-      if (t == kPierce) return 20 + 75;  // the light through the stem, part of a frame
+      if (t == kPierce) return 20 + 110;  // the light through the stem, part of a frame
       return 20 + 130;
     }
     return 20;
@@ -99,6 +123,40 @@ TEST(DetectorGrid, AFrameExposedWhileTheLightCameOnIsTheEventsFrame) {
   const auto& pierce = t.events[static_cast<int>(EventKind::kPierce)].event;
   ASSERT_TRUE(pierce);
   EXPECT_EQ(pierce->frame, kPierce);
+}
+
+// The glow saturates the spot from its first frame, so only the exit region
+// shows that the laser_on frame was exposed while the laser came on: half of
+// the spill there, all of it in the next frame. The spill's level is that of
+// the next frame, and the rest of the spill is not a pierce.
+TEST(DetectorGrid, AHalfExposedSpillUnderASaturatedGlowIsNotAPierce) {
+  constexpr int64_t kOn = 12, kPierce = 19, kOff = 34;
+  const Found found = OnAndPierce(LitGrid(45, kOn, kOff, 250, [&](int64_t t) {
+    if (t == kOn) return 20 + 30;
+    return t < kPierce ? 20 + 70 : 20 + 125;
+  }));
+  EXPECT_EQ(found.on, kOn);
+  EXPECT_EQ(found.pierce, kPierce);
+}
+
+// A faint exit (20 levels over the glow's spill, under exit_min_rise) that
+// comes within one frame is a pierce; the same 20 levels reached by a slow
+// climb, or a spill that flickers by 10 levels from frame to frame, are not.
+TEST(DetectorGrid, AFaintButSuddenExitIsAPierceAndASlowClimbOrAFlickerIsNot) {
+  constexpr int64_t kOn = 15, kPierce = 32, kOff = 55;
+  const auto pierce_of = [&](const std::function<int(int64_t)>& exit_level) {
+    return OnAndPierce(LitGrid(64, kOn, kOff, 220, exit_level)).pierce;
+  };
+  EXPECT_EQ(pierce_of([&](int64_t t) { return t < kPierce ? 40 : 60; }), kPierce);
+  // Partly exposed: the frame that first shows the light is still the event.
+  EXPECT_EQ(pierce_of([&](int64_t t) { return t < kPierce ? 40 : (t == kPierce ? 50 : 60); }),
+            kPierce);
+  // 20 levels over 10 frames, then held.
+  EXPECT_EQ(pierce_of([&](int64_t t) {
+              return 40 + static_cast<int>(std::clamp<int64_t>(2 * (t - kPierce), 0, 20));
+            }),
+            -1);
+  EXPECT_EQ(pierce_of([&](int64_t t) { return 40 + static_cast<int>((t * 7) % 3) * 5; }), -1);
 }
 
 }  // namespace

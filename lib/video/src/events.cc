@@ -56,6 +56,32 @@ int64_t FindStep(const std::vector<double>& s, int64_t from, int64_t to, double 
   return -1;
 }
 
+// A sudden step too small for the level threshold: the first frame t from
+// `from` on (before `to`) where s[t] and s[t + 1] stand `min_step` (and
+// threshold_sigmas noise sigmas of the level before it) above that level,
+// the median of up to step_base_frames frames before t, and s[t + 1] stands as
+// much above s[t - 2]: a rise within three frames, not a slow climb that the
+// median lags behind. Walked back like FindStep.
+int64_t FindSuddenStep(const std::vector<double>& s, int64_t from, int64_t to, double min_step,
+                       double sd, int64_t floor, const TimingOptions& o) {
+  const auto base_frames = static_cast<int64_t>(o.step_base_frames);
+  for (int64_t t = from + 3; t + 1 < to; ++t) {
+    const int64_t base_from = std::max(from, t - 1 - base_frames);
+    const auto window = Slice(s, base_from, t - 1);
+    if (window.size() < 3) continue;
+    const double before = Median(window);
+    const double step = std::max(min_step, o.threshold_sigmas * std::max(sd, MadSigma(window)));
+    if (!(s[t] - before >= step && s[t + 1] - before >= step && s[t + 1] - s[t - 2] >= step)) {
+      continue;
+    }
+    const double low = std::max(before + o.step_floor_sigmas * sd,
+                                before + o.step_walkback_fraction * (s[t] - before));
+    while (t - 1 > floor && s[t - 1] >= low) --t;
+    return t;
+  }
+  return -1;
+}
+
 void Detector::DetectGlow(VideoTiming* out) {
   EventResult& on = out->events[static_cast<int>(EventKind::kLaserOn)];
   EventResult& off = out->events[static_cast<int>(EventKind::kLaserOff)];
@@ -121,23 +147,50 @@ void Detector::DetectPierce(VideoTiming* out) {
   const int64_t end = off_frame_ >= 0 ? off_frame_ : n_;
   // Light that reached the exit region with the glow itself is not a pierce:
   // its lowest level over the spill window is the pierce's base. A laser_on
-  // frame exposed while the laser came on (it shows less than off_fraction of
-  // the glow) is left out when the window has more: it shows only part of the
-  // spill, and would let the rest of it pass for a pierce.
+  // frame exposed while the laser came on is left out when the window has
+  // more: it shows only part of the spill, and would let the rest of it pass
+  // for a pierce. It shows less than off_fraction of the glow, or, when the
+  // glow saturates the spot from the first frame, less than off_fraction of
+  // the spill the exit region shows in the next frame. Only when nothing
+  // rises above the full spill is the laser_on frame's level taken as the
+  // base after all: a pierce in the frame after laser_on (which the data
+  // checks flag as too soon to resolve).
   const double b0 = b;
   const int64_t spill_end = std::min(end, on_frame_ + Frames(o_.glow_spill_s, 2));
-  const int64_t spill_begin =
-      on_frame_partial_ ? std::min(on_frame_ + 1, std::max(on_frame_, spill_end - 1)) : on_frame_;
-  const auto after_on = Slice(e, spill_begin, spill_end);
-  if (!after_on.empty()) b = std::max(b, *std::min_element(after_on.begin(), after_on.end()));
-  const int64_t t = FindStep(e, on_frame_ + 1, end, b, b + rise, sd, on_frame_, o_);
+  const bool spill_partial =
+      on_frame_ + 1 < n_ && e[on_frame_] - b0 < o_.off_fraction * (e[on_frame_ + 1] - b0);
+  const int64_t spill_begin = on_frame_partial_ || spill_partial
+                                  ? std::min(on_frame_ + 1, std::max(on_frame_, spill_end - 1))
+                                  : on_frame_;
+  const auto spill_level = [&](int64_t from) {
+    const auto after_on = Slice(e, from, spill_end);
+    return after_on.empty() ? b0
+                            : std::max(b0, *std::min_element(after_on.begin(), after_on.end()));
+  };
+  b = spill_level(spill_begin);
+  int64_t t = FindStep(e, on_frame_ + 1, end, b, b + rise, sd, on_frame_, o_);
+  bool faint = false;
+  if (t < 0 && o_.exit_min_step < rise) {
+    t = FindSuddenStep(e, spill_begin, end, o_.exit_min_step, sd, on_frame_, o_);
+    faint = t >= 0;
+  }
+  if (t < 0 && spill_partial && !on_frame_partial_ && spill_begin > on_frame_) {
+    b = spill_level(on_frame_);
+    t = FindStep(e, on_frame_ + 1, end, b, b + rise, sd, on_frame_, o_);
+  }
   out->signals.push_back(Signal{"exit rise", e, b, b + rise});
   if (t < 0) {
     pierce.reason = fmt::format(
         "no light emerged in the exit region between laser_on and {} (needs a rise of {:.0f} luma "
-        "levels)",
-        off_frame_ >= 0 ? "laser_off" : "the end", rise);
+        "levels, or a sudden one of {:.0f})",
+        off_frame_ >= 0 ? "laser_off" : "the end", rise, std::min(rise, o_.exit_min_step));
     return;
+  }
+  if (faint) {
+    out->warnings.push_back(fmt::format(
+        "faint pierce: the exit light rose suddenly but stayed under the {:.0f} levels of "
+        "exit_min_rise; check it on the review page",
+        rise));
   }
   const double level = Median(Slice(e, t, std::min(end, t + Frames(o_.glow_spill_s, 2))));
   pierce.event = MakeEvent(t, (level - b) / sd);

@@ -69,6 +69,10 @@ bool FromString(std::string_view name, RoiKind* kind);
     "smallest rise of gain-corrected luma over baseline that counts as glow")                      \
   X(exit_min_rise, 30.0, 1.0, 254.0, "luma levels",                                                \
     "smallest rise that counts as light emerging behind the stem")                                 \
+  X(exit_min_step, 12.0, 1.0, 254.0, "luma levels",                                                \
+    "a smaller rise than exit_min_rise still counts as light emerging when it is sudden: this "    \
+    "much within 3 frames over the level just before it, held, and threshold_sigmas of that "      \
+    "level's own noise (the glow's flicker in its spill)")                                         \
   X(threshold_sigmas, 8.0, 1.0, 100.0, "noise sigmas",                                             \
     "every rise threshold is at least this many noise sigmas above baseline")                      \
   X(min_noise_sigma, 0.5, 0.01, 50.0, "luma levels",                                               \
