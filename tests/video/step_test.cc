@@ -159,5 +159,36 @@ TEST(DetectorGrid, AFaintButSuddenExitIsAPierceAndASlowClimbOrAFlickerIsNot) {
   EXPECT_EQ(pierce_of([&](int64_t t) { return 40 + static_cast<int>((t * 7) % 3) * 5; }), -1);
 }
 
+// Automatic regions, an exit inside the glow's halo: the glow's core at cell
+// (3, 1), its halo lighting the cells on both sides of it with the glow (so
+// their onset cannot tell the exit from the glow), and light through the
+// stem stepping up in the cell on one side only. That cell is the exit; the
+// same step on both sides (the glow blooming) is not a pierce.
+TEST(DetectorGrid, AnExitInTheGlowsHaloIsFoundByItsOneSidedStep) {
+  constexpr int64_t kOn = 15, kPierce = 30, kOff = 45;
+  const auto time = [&](bool both_sides) {
+    return DetectEvents(Grid(56,
+                             [&](int64_t t, int c) {
+                               const bool lit = t >= kOn && t < kOff;
+                               if (!lit) return 20;
+                               if (c == Cell(3, 1)) return 220;
+                               const bool step = t >= kPierce;
+                               if (c == Cell(4, 1)) return 20 + 35 + (step ? 60 : 0);
+                               if (c == Cell(2, 1)) return 20 + 35 + (step && both_sides ? 60 : 0);
+                               return 20;
+                             }),
+                        TimingOptions{});
+  };
+  const VideoTiming one_side = time(false);
+  const auto& pierce = one_side.events[static_cast<int>(EventKind::kPierce)].event;
+  ASSERT_TRUE(pierce) << one_side.events[static_cast<int>(EventKind::kPierce)].reason;
+  EXPECT_EQ(pierce->frame, kPierce);
+  const auto& exit = one_side.rois[static_cast<int>(RoiKind::kExit)];
+  ASSERT_TRUE(exit);
+  EXPECT_EQ(exit->ToString(), CellRoi(4, 1).ToString());
+  const VideoTiming bloom = time(true);
+  EXPECT_FALSE(bloom.events[static_cast<int>(EventKind::kPierce)].event);
+}
+
 }  // namespace
 }  // namespace stemcut::video

@@ -347,8 +347,9 @@ constexpr RecordedOutput kRecordedOutputs[] = {
     // 6: the laser_on frame is left out of the pierce's spill level also when
     // the exit region shows less than off_fraction of the next frame's spill
     // (a glow that saturates the spot hides a partly exposed laser_on frame);
-    // a rise under exit_min_rise counts when it is sudden (exit_min_step).
-    // On the suite only pierce scores move.
+    // a rise under exit_min_rise counts when it is sudden (exit_min_step); an
+    // exit in the glow's halo is found by its one-sided step. On the suite
+    // only pierce scores move.
     {6, 0x4f5edf8e2a66b6daull},
 };
 

@@ -25,6 +25,13 @@ using stats::Median;
 // The finite values of v[from, to), bounds clamped.
 std::vector<double> Slice(const std::vector<double>& v, int64_t from, int64_t to);
 
+// The first frame from `from` on where `s` steps up by at least min_step (and
+// threshold_sigmas sigmas of the level before it) within three frames and
+// holds in the next, walked back over frames that show part of it (not past
+// `floor`); -1 when none (events.cc).
+int64_t FindSuddenStep(const std::vector<double>& s, int64_t from, int64_t to, double min_step,
+                       double sd, int64_t floor, const TimingOptions& o);
+
 struct CellRect {
   int c0 = 0, r0 = 0, c1 = 0, r1 = 0;  // half-open [c0, c1) × [r0, r1)
   bool empty() const { return c1 <= c0 || r1 <= r0; }

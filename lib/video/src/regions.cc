@@ -100,13 +100,15 @@ void Detector::FindRois(VideoTiming* out) {
       // one, are left out, and the candidates must lie level with the glow's
       // cells, on the beam line, not above them where smoke rises.
       std::vector<uint8_t> near_glow(cells, 0);
-      int core_r0 = f_.rows, core_r1 = 0;
+      int core_r0 = f_.rows, core_r1 = 0, core_c0 = f_.cols, core_c1 = 0;
       for (int y = s.r0; y < s.r1; ++y) {
         for (int x = s.c0; x < s.c1; ++x) {
           const int c = y * f_.cols + x;
           if (onset_[c] < 0 || spot_onset < 0 || onset_[c] > spot_onset + same) continue;
           core_r0 = std::min(core_r0, y);
           core_r1 = std::max(core_r1, y + 1);
+          core_c0 = std::min(core_c0, x);
+          core_c1 = std::max(core_c1, x + 1);
           for (int dy = -1; dy <= 1; ++dy) {
             for (int dx = -1; dx <= 1; ++dx) {
               if (y + dy >= 0 && y + dy < f_.rows && x + dx >= 0 && x + dx < f_.cols) {
@@ -117,8 +119,52 @@ void Detector::FindRois(VideoTiming* out) {
         }
       }
       if (core_r0 < core_r1) search(near_glow, core_r0, core_r1);
+      if (seed < 0 && core_r0 < core_r1) {
+        // An exit inside the glow's own halo lights with the glow, so its
+        // onset cannot tell it apart. Light through the stem still comes
+        // later, suddenly, and on one side of the glow only: a cell level with
+        // the glow's core, within the spot's box or a box's width beside it,
+        // whose level steps up by exit_min_rise within three frames after the
+        // glow's spill has settled, while the cell mirrored across the core's
+        // centre does not rise by exit_mirror_fraction as much (a glow that grows or blooms
+        // brightens both sides). The earliest such step wins; its cells alone
+        // are the region (grown, it would take in the glow).
+        const int64_t from = spot_onset + Frames(o_.glow_spill_s, 2);
+        const int w = std::max(2, s.c1 - s.c0);
+        std::vector<double> sc(n_), sm(n_);
+        int64_t best_t = -1;
+        std::fill(member.begin(), member.end(), 0);
+        for (int y = core_r0; y < core_r1; ++y) {
+          for (int x = std::max(0, s.c0 - w); x < std::min(f_.cols, s.c1 + w); ++x) {
+            const int c = y * f_.cols + x, xm = core_c0 + core_c1 - 1 - x;
+            if (xm == x || peak_[c] < exit_threshold) continue;
+            for (int64_t t = 0; t < n_; ++t) sc[t] = Rise(t, c);
+            const int64_t at = FindSuddenStep(sc, from, n_, exit_threshold, sigma_, from, o_);
+            if (at < 0) continue;
+            const auto before =
+                Slice(sc, std::max(from, at - 1 - int64_t(o_.step_base_frames)), at - 1);
+            const double step = sc[std::min(n_ - 1, at + 1)] - Median(before);
+            if (xm >= 0 && xm < f_.cols) {
+              for (int64_t t = 0; t < n_; ++t) sm[t] = Rise(t, y * f_.cols + xm);
+              const auto mirror_before =
+                  Slice(sm, std::max(from, at - 1 - int64_t(o_.step_base_frames)), at - 1);
+              const double mirror_step = sm[std::min(n_ - 1, at + 1)] - Median(mirror_before);
+              if (mirror_step >= o_.exit_mirror_fraction * step) continue;
+            }
+            member[c] = 1;
+            if (best_t < 0 || at < best_t || (at == best_t && peak_[c] > peak_[seed])) {
+              best_t = at;
+              seed = c;
+            }
+          }
+        }
+        if (seed >= 0) {
+          int count = 0;
+          exit_ = GrowComponent(f_, member, seed, &count);
+        }
+      }
     }
-    if (seed >= 0) {
+    if (seed >= 0 && !exit_) {
       int count = 0;
       const CellRect e = GrowComponent(f_, member, seed, &count);
       exit_ = CellRect{std::max(0, e.c0 - 1), std::max(0, e.r0 - 1), std::min(f_.cols, e.c1 + 1),

@@ -73,6 +73,10 @@ bool FromString(std::string_view name, RoiKind* kind);
     "a smaller rise than exit_min_rise still counts as light emerging when it is sudden: this "    \
     "much within 3 frames over the level just before it, held, and threshold_sigmas of that "      \
     "level's own noise (the glow's flicker in its spill)")                                         \
+  X(exit_mirror_fraction, 0.5, 0.0, 1.0, "of the step",                                            \
+    "an automatic exit in the glow's halo: the cell mirrored across the glow's core must rise by " \
+    "less than this fraction of the candidate's step at the same frames (a blooming glow "         \
+    "brightens both sides, light through the stem one)")                                           \
   X(threshold_sigmas, 8.0, 1.0, 100.0, "noise sigmas",                                             \
     "every rise threshold is at least this many noise sigmas above baseline")                      \
   X(min_noise_sigma, 0.5, 0.01, 50.0, "luma levels",                                               \
