@@ -148,6 +148,16 @@ TEST(DetectorGrid, AFaintButSuddenExitIsAPierceAndASlowClimbOrAFlickerIsNot) {
     return OnAndPierce(LitGrid(64, kOn, kOff, 220, exit_level)).pierce;
   };
   EXPECT_EQ(pierce_of([&](int64_t t) { return t < kPierce ? 40 : 60; }), kPierce);
+  // Such a pierce comes with a warning that says so; a full one does not.
+  const auto warned = [&](int exit_step) {
+    const auto w = Time(LitGrid(64, kOn, kOff, 220, [&](int64_t t) {
+                     return t < kPierce ? 40 : 40 + exit_step;
+                   })).warnings;
+    return std::any_of(w.begin(), w.end(),
+                       [](const std::string& s) { return s.find("faint pierce") == 0; });
+  };
+  EXPECT_TRUE(warned(20));
+  EXPECT_FALSE(warned(60));
   // Partly exposed: the frame that first shows the light is still the event.
   EXPECT_EQ(pierce_of([&](int64_t t) { return t < kPierce ? 40 : (t == kPierce ? 50 : 60); }),
             kPierce);
