@@ -12,12 +12,14 @@
 namespace stemcut::video {
 namespace {
 
-constexpr int kCols = 8, kRows = 4, kCellPx = 2;
+constexpr int kCols = 8, kRows = 6, kCellPx = 2;
 constexpr double kFps = 50.0;
 
 // A grid of `frames` frames at 50 fps, every cell at luma `level(frame,
-// cell)` (plus a ±1 dither so the noise is measurable), neutral colour.
-VideoFeatures Grid(int64_t frames, const std::function<int(int64_t, int)>& level) {
+// cell)` (plus a ±1 dither so the noise is measurable), neutral colour or
+// red where red(frame, cell).
+VideoFeatures Grid(int64_t frames, const std::function<int(int64_t, int)>& level,
+                   const std::function<bool(int64_t, int)>& red = nullptr) {
   VideoFeatures f;
   f.info.width = kCols * kCellPx;
   f.info.height = kRows * kCellPx;
@@ -32,8 +34,9 @@ VideoFeatures Grid(int64_t frames, const std::function<int(int64_t, int)>& level
     f.pts_known.push_back(1);
     for (int c = 0; c < kCols * kRows; ++c) {
       f.luma.push_back(static_cast<uint8_t>(level(t, c) + ((t + c) % 2 == 0 ? 1 : -1)));
-      f.cb.push_back(128);
-      f.cr.push_back(128);
+      const bool is_red = red && red(t, c);
+      f.cb.push_back(is_red ? 100 : 128);
+      f.cr.push_back(is_red ? 200 : 128);
     }
   }
   return f;
@@ -198,6 +201,37 @@ TEST(DetectorGrid, AnExitInTheGlowsHaloIsFoundByItsOneSidedStep) {
   EXPECT_EQ(exit->ToString(), CellRoi(4, 1).ToString());
   const VideoTiming bloom = time(true);
   EXPECT_FALSE(bloom.events[static_cast<int>(EventKind::kPierce)].event);
+}
+
+// Automatic regions: the exit lies next to the glow (found level with it),
+// and the fruit below, off to the side, falls after the pierce and uncovers a
+// brighter background. The uncovered cells rise later than the glow, as exit
+// light does, but lie on the fruit: the exit is still the cell beside the
+// glow, and the pierce its step.
+TEST(DetectorGrid, AFruitThatFallsIsNotTakenForTheExit) {
+  constexpr int64_t kOn = 15, kPierce = 30, kFall = 36, kOff = 45;
+  const auto on_fruit = [](int c) {
+    const int x = c % kCols, y = c / kCols;
+    return x >= 4 && x <= 5 && y >= 3 && y <= 4;
+  };
+  const VideoFeatures f = Grid(
+      56,
+      [&](int64_t t, int c) {
+        if (on_fruit(c)) return t >= kFall ? 80 : 20;
+        if (t < kOn || t >= kOff) return 20;
+        if (c == Cell(1, 1)) return 220;
+        if (c == Cell(3, 1)) return t >= kPierce ? 120 : 20;
+        return 20;
+      },
+      [&](int64_t t, int c) { return on_fruit(c) && t < kFall; });
+  const VideoTiming timing = DetectEvents(f, TimingOptions{});
+  const auto& exit = timing.rois[static_cast<int>(RoiKind::kExit)];
+  ASSERT_TRUE(exit);
+  // The cell (3, 1) and one cell around it.
+  EXPECT_EQ(exit->ToString(), (Roi{2 * kCellPx, 0, 3 * kCellPx, 3 * kCellPx}).ToString());
+  const auto& pierce = timing.events[static_cast<int>(EventKind::kPierce)].event;
+  ASSERT_TRUE(pierce);
+  EXPECT_EQ(pierce->frame, kPierce);
 }
 
 }  // namespace

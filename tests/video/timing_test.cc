@@ -348,8 +348,8 @@ constexpr RecordedOutput kRecordedOutputs[] = {
     // the exit region shows less than off_fraction of the next frame's spill
     // (a glow that saturates the spot hides a partly exposed laser_on frame);
     // a rise under exit_min_rise counts when it is sudden (exit_min_step); an
-    // exit in the glow's halo is found by its one-sided step. On the suite
-    // only pierce scores move.
+    // exit in the glow's halo is found by its one-sided step; the exit is
+    // never on the fruit. On the suite only pierce scores move.
     {6, 0x4f5edf8e2a66b6daull},
 };
 

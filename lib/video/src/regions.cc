@@ -49,6 +49,41 @@ void Detector::FindRois(VideoTiming* out) {
       spot_ = padded;
     }
   }
+  if (o_.fruit) {
+    fruit_ = ToCells(*o_.fruit, f_);
+  } else {
+    std::vector<uint8_t> member(cells, 0);
+    std::vector<double> values(k_);
+    const int first_row = spot_ ? spot_->r1 : 0;
+    for (int c = first_row * f_.cols; c < cells; ++c) {
+      for (int64_t t = 0; t < k_; ++t) values[t] = Redness(t, static_cast<int>(c));
+      member[c] = Median(values) >= o_.red_min;
+    }
+    int best_count = 0;
+    std::vector<uint8_t> done(cells, 0);
+    for (int c = 0; c < cells; ++c) {
+      if (!member[c] || done[c]) continue;
+      int count = 0;
+      const CellRect box = GrowComponent(f_, member, c, &count);
+      for (int y = box.r0; y < box.r1; ++y) {
+        for (int x = box.c0; x < box.c1; ++x) done[y * f_.cols + x] = 1;
+      }
+      if (count > best_count && count >= 4) {
+        best_count = count;
+        fruit_ = box;
+      }
+    }
+  }
+  // The fruit (found from the baseline frames alone) and a cell around it are
+  // never the exit: a fruit that sways or falls uncovers a brighter
+  // background after laser_on, later than the glow, like exit light.
+  std::vector<uint8_t> fruit_zone(cells, 0);
+  if (fruit_) {
+    for (int y = std::max(0, fruit_->r0 - 1); y < std::min(f_.rows, fruit_->r1 + 1); ++y) {
+      for (int x = std::max(0, fruit_->c0 - 1); x < std::min(f_.cols, fruit_->c1 + 1); ++x)
+        fruit_zone[y * f_.cols + x] = 1;
+    }
+  }
   if (o_.exit) {
     exit_ = ToCells(*o_.exit, f_);
   } else if (spot_) {
@@ -75,7 +110,7 @@ void Detector::FindRois(VideoTiming* out) {
       for (int y = std::max(0, row0); y < std::min(f_.rows, row1); ++y) {
         for (int x = 0; x < f_.cols; ++x) {
           const int c = y * f_.cols + x;
-          if (excluded[c]) continue;
+          if (excluded[c] || fruit_zone[c]) continue;
           if (onset_[c] < 0 || peak_[c] < exit_threshold) continue;
           if (spot_onset >= 0 && onset_[c] <= spot_onset + same) continue;  // lit with the glow
           member[c] = 1;
@@ -137,7 +172,7 @@ void Detector::FindRois(VideoTiming* out) {
         for (int y = core_r0; y < core_r1; ++y) {
           for (int x = std::max(0, s.c0 - w); x < std::min(f_.cols, s.c1 + w); ++x) {
             const int c = y * f_.cols + x, xm = core_c0 + core_c1 - 1 - x;
-            if (xm == x || peak_[c] < exit_threshold) continue;
+            if (xm == x || fruit_zone[c] || peak_[c] < exit_threshold) continue;
             for (int64_t t = 0; t < n_; ++t) sc[t] = Rise(t, c);
             const int64_t at = FindSuddenStep(sc, from, n_, exit_threshold, sigma_, from, o_);
             if (at < 0) continue;
@@ -169,31 +204,6 @@ void Detector::FindRois(VideoTiming* out) {
       const CellRect e = GrowComponent(f_, member, seed, &count);
       exit_ = CellRect{std::max(0, e.c0 - 1), std::max(0, e.r0 - 1), std::min(f_.cols, e.c1 + 1),
                        std::min(f_.rows, e.r1 + 1)};
-    }
-  }
-  if (o_.fruit) {
-    fruit_ = ToCells(*o_.fruit, f_);
-  } else {
-    std::vector<uint8_t> member(cells, 0);
-    std::vector<double> values(k_);
-    const int first_row = spot_ ? spot_->r1 : 0;
-    for (int c = first_row * f_.cols; c < cells; ++c) {
-      for (int64_t t = 0; t < k_; ++t) values[t] = Redness(t, static_cast<int>(c));
-      member[c] = Median(values) >= o_.red_min;
-    }
-    int best_count = 0;
-    std::vector<uint8_t> done(cells, 0);
-    for (int c = 0; c < cells; ++c) {
-      if (!member[c] || done[c]) continue;
-      int count = 0;
-      const CellRect box = GrowComponent(f_, member, c, &count);
-      for (int y = box.r0; y < box.r1; ++y) {
-        for (int x = box.c0; x < box.c1; ++x) done[y * f_.cols + x] = 1;
-      }
-      if (count > best_count && count >= 4) {
-        best_count = count;
-        fruit_ = box;
-      }
     }
   }
   const std::optional<CellRect>* found[3] = {&spot_, &exit_, &fruit_};
