@@ -132,6 +132,11 @@ add_test(NAME video.review_page_browser
                  ${PROJECT_SOURCE_DIR}/data/videos ${CMAKE_CURRENT_BINARY_DIR}/review_page_browser)
 set_tests_properties(video.review_page_browser PROPERTIES TIMEOUT 120
                      PASS_REGULAR_EXPRESSION "PASS: review page round trip")
+add_test(NAME video.review_page_browser_split
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/video/review_page_browser.py $<TARGET_FILE:stemcut>
+                 ${PROJECT_SOURCE_DIR}/data/videos ${CMAKE_CURRENT_BINARY_DIR}/review_page_browser_split --split)
+set_tests_properties(video.review_page_browser_split PROPERTIES TIMEOUT 120
+                     PASS_REGULAR_EXPRESSION "PASS: review page round trip of a split recording")
 stemcut_add_test(NAME plot_test SOURCES plot/figure_test.cc DEPS stemcut::plot stemcut::core)
 stemcut_add_test(NAME browser_test SOURCES study/browser_test.cc DEPS stemcut::core PNG::PNG)
 # Each shipped report's first screen at 1280x800 in Chromium: the Summary

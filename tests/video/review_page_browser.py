@@ -11,7 +11,12 @@ against what the page showed, then fed back to `stemcut time --corrections`,
 whose JSON must carry the set events (and the detected times beside them).
 Also: exporting before initials are typed downloads nothing and says why.
 
-usage: review_page_browser.py STEMCUT VIDEO_DIR WORK_DIR
+With --split, the same round trip on one recording of two laser cycles
+(rendered with `stemcut synth video`, joined with ffmpeg) timed with
+--split-trials: the page lists its trials as recording.mp4#1 and #2, and the
+exported CSV, read back with --split-trials, corrects those trials.
+
+usage: review_page_browser.py STEMCUT VIDEO_DIR WORK_DIR [--split]
 """
 import csv
 import json
@@ -135,20 +140,46 @@ class DevTools:
             self.key(ch, "Key" + ch.upper(), ord(ch.upper()), text=ch)
 
 
+def name_of(v):
+    """The name a result goes by on the page and in the CSV."""
+    return v["path"] + ("#%d" % v["trial"]["index"] if "trial" in v else "")
+
+
+def split_recording(run, work):
+    """recording.mp4: two 5 s laser cycles, a pierce and a cut."""
+    for k, extra in enumerate((["--pierce-time", "0.45"], ["--pierce-time", "0.5", "--cut-time", "0.9"])):
+        r = run("synth", "video", "clip%d.mp4" % k, "--duration", "5", "--fps", "30", "--seed", str(21 + k),
+                "--laser-on", "1.2", *extra)
+        if r.returncode != 0:
+            fail("synth: " + r.stderr)
+    open(os.path.join(work, "list.txt"), "w").write("file 'clip0.mp4'\nfile 'clip1.mp4'\n")
+    r = subprocess.run(["ffmpeg", "-nostdin", "-loglevel", "error", "-f", "concat", "-safe", "0", "-i", "list.txt",
+                        "-c", "copy", "recording.mp4"], cwd=work, capture_output=True, text=True)
+    if r.returncode != 0:
+        fail("ffmpeg concat: " + r.stderr)
+
+
 def main():
-    if len(sys.argv) != 4:
-        fail("usage: review_page_browser.py STEMCUT VIDEO_DIR WORK_DIR")
-    stemcut, video_dir, work = (os.path.abspath(a) for a in sys.argv[1:])
+    split = sys.argv[4:] == ["--split"]
+    if len(sys.argv) != 4 and not split:
+        fail("usage: review_page_browser.py STEMCUT VIDEO_DIR WORK_DIR [--split]")
+    stemcut, video_dir, work = (os.path.abspath(a) for a in sys.argv[1:4])
     shutil.rmtree(work, ignore_errors=True)
     os.makedirs(work)
-    videos = ["trial01_pierce_30fps.mp4", "trial03_cut_120fps.mp4"]
-    for v in videos:
-        shutil.copy(os.path.join(video_dir, v), work)
     run = lambda *args: subprocess.run([stemcut, *args], cwd=work, capture_output=True, text=True)
-    timed = run("time", *videos, "--no-cache", "--review", "review", "-o", "detected.json")
+    if split:
+        split_recording(run, work)
+        inputs, mode = ["recording.mp4"], ["--split-trials"]
+        videos = ["recording.mp4#1", "recording.mp4#2"]
+    else:
+        videos = ["trial01_pierce_30fps.mp4", "trial03_cut_120fps.mp4"]
+        inputs, mode = videos, []
+        for v in videos:
+            shutil.copy(os.path.join(video_dir, v), work)
+    timed = run("time", *inputs, *mode, "--no-cache", "--review", "review", "-o", "detected.json")
     if timed.returncode != 0:
         fail("stemcut time --review: %s" % timed.stderr)
-    detected = {v["path"]: v for v in json.load(open(os.path.join(work, "detected.json")))["videos"]}
+    detected = {name_of(v): v for v in json.load(open(os.path.join(work, "detected.json")))["videos"]}
     page = os.path.join(work, "review", "index.html")
     downloads = os.path.join(work, "downloads")
     os.makedirs(downloads)
@@ -227,10 +258,10 @@ def main():
             fail("row without who/why: %r" % r)
 
     # The exported file is what stemcut time takes.
-    corrected = run("time", *videos, "--no-cache", "--corrections", exported, "-o", "corrected.json")
+    corrected = run("time", *inputs, *mode, "--no-cache", "--corrections", exported, "-o", "corrected.json")
     if corrected.returncode != 0:
         fail("stemcut time --corrections on the exported CSV: %s" % corrected.stderr)
-    out = {v["path"]: v for v in json.load(open(os.path.join(work, "corrected.json")))["videos"]}
+    out = {name_of(v): v for v in json.load(open(os.path.join(work, "corrected.json")))["videos"]}
     p = out[videos[0]]
     if p["events"]["pierce"]["time_s"] != shown_time:
         fail("corrected pierce %r, expected %r" % (p["events"]["pierce"]["time_s"], shown_time))
@@ -243,8 +274,9 @@ def main():
         fail("the cut video's detach is still %r" % c["events"]["detach"])
     if c["corrections"]["detach"]["who"] != "qa":
         fail("correction of detach: %r" % c["corrections"])
-    print("PASS: review page round trip: pierce set at frame %d (%.6f s) and a detach marked none, exported, "
-          "read back by stemcut time --corrections" % (shown_frame, shown_time))
+    print("PASS: review page round trip%s: pierce set at frame %d (%.6f s) and a detach marked none, exported, "
+          "read back by stemcut time --corrections" % (" of a split recording" if split else "", shown_frame,
+                                                       shown_time))
 
 
 if __name__ == "__main__":

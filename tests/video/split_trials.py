@@ -10,7 +10,10 @@ frame interval of the truth shifted by the clip's start in the recording (the
 detach's release time within max(frame, 10 ms)), with the recording's frame
 numbers, and nothing found where the truth has no event. Then the same
 recording through the cache, and through --shard/time-merge, gives the same
-document; corrections with --split-trials are refused with exit 2.
+document. The review page lists each trial as recording.mp4#k with the
+recording's frames of that trial; a corrections CSV naming trials by those
+names corrects those trials alone, and a correction naming no trial, a trial
+the recording lacks or a time outside its trial is an exit 2.
 
 usage: split_trials.py STEMCUT WORK_DIR
 """
@@ -111,11 +114,71 @@ def main():
         fail("the merged shards differ from one run (%d and %d results)" %
              (len(merged["videos"]), len(whole["videos"])))
 
-    # Corrections name a video, not a trial of it: refused.
-    open(os.path.join(work, "c.csv"), "w").write("video,event,time_s,who,why\nrecording.mp4,pierce,1.5,qa,test\n")
-    r = run("time", "recording.mp4", "--split-trials", "--corrections", "c.csv", "--no-cache")
-    if r.returncode != 2 or "split into trials" not in r.stderr:
-        fail("corrections with --split-trials: exit %d, %s" % (r.returncode, r.stderr))
+    # The review page: one entry per trial, named recording.mp4#k, showing
+    # the recording's frames of that trial with their times.
+    r = run("time", "recording.mp4", "--split-trials", "--no-cache", "--review", "review", "-o", "reviewed.json")
+    if r.returncode != 0:
+        fail("--review with --split-trials: " + r.stderr)
+    html = open(os.path.join(work, "review", "index.html")).read()
+    start = html.index('id="review-data"')
+    start = html.index(">", start) + 1
+    page = json.loads(html[start:html.index("</script>", start)])
+    if [v["path"] for v in page["videos"]] != ["recording.mp4#%d" % (k + 1) for k in range(len(CLIPS))]:
+        fail("review page entries %r" % [v["path"] for v in page["videos"]])
+    for k, (entry, trial) in enumerate(zip(page["videos"], trials)):
+        span = trial["trial"]
+        indices = [f["index"] for f in entry["frames"]]
+        if not indices or min(indices) < span["first_frame"] or max(indices) >= span["first_frame"] + span["frames"]:
+            fail("trial %d: review frames %s outside the trial's %r" % (k + 1, indices[:3], span))
+        on = trial["events"]["laser_on"]
+        shown = [f for f in entry["frames"] if f["index"] == on["frame"]]
+        if len(shown) != 1 or abs(shown[0]["time_s"] - on["time_s"]) > 1e-9:
+            fail("trial %d: the laser_on frame %d is not on the page with its time" % (k + 1, on["frame"]))
+        for ext in (".signals.svg", ".signals.png", ".sheet.png"):
+            if not os.path.exists(os.path.join(work, "review", "recording.trial%d%s" % (k + 1, ext))):
+                fail("no review file recording.trial%d%s" % (k + 1, ext))
+
+    # Corrections by the page's names: trial 3 (never pierced) gets a pierce by
+    # hand, trial 2's detach is removed; the other trials are as timed.
+    pierce3 = trials[2]["events"]["laser_on"]["time_s"] + 0.5
+    rows = ["video,event,time_s,who,why", "%s,pierce,%.4f,qa,light at frame" % (page["videos"][2]["path"], pierce3),
+            "%s,detach,none,qa,fruit held by a leaf" % page["videos"][1]["path"]]
+    open(os.path.join(work, "c.csv"), "w").write("\n".join(rows) + "\n")
+    r = run("time", "recording.mp4", "--split-trials", "--corrections", "c.csv", "--no-cache", "-o", "corrected.json")
+    if r.returncode != 0:
+        fail("corrections with --split-trials: " + r.stderr)
+    corrected = json.load(open(os.path.join(work, "corrected.json")))["videos"]
+    p3 = corrected[2]["events"]["pierce"]
+    if p3 is None or abs(p3["time_s"] - pierce3) > 1e-9 or "pierce" not in corrected[2]["corrections"]:
+        fail("trial 3's pierce set by hand: %r, corrections %r" % (p3, corrected[2]["corrections"]))
+    if abs(corrected[2]["pierce_time_s"] - 0.5) > 1e-6:
+        fail("trial 3's pierce time %r, expected 0.5 s" % corrected[2]["pierce_time_s"])
+    if abs(p3["frame"] - p3["time_s"] / interval) > 1.0:
+        fail("trial 3's corrected pierce frame %d is not the recording's frame at %.4f s" % (p3["frame"], p3["time_s"]))
+    if corrected[1]["events"]["detach"] is not None or "detach" not in corrected[1]["corrections"]:
+        fail("trial 2's detach not removed: %r" % corrected[1]["events"]["detach"])
+    for k in (0, 3, 4):
+        if corrected[k]["events"] != trials[k]["events"] or corrected[k]["corrections"]:
+            fail("trial %d changed by corrections for other trials" % (k + 1))
+
+    # A correction must name a trial the recording has (else nothing is
+    # written), at a time inside it (else the recording is reported as failed,
+    # as a video is whose correction lies after its end).
+    bad = {
+        "recording.mp4,pierce,1.5,qa,test": ("trial of a recording", False),
+        "recording.mp4#9,pierce,1.5,qa,test": ("no trial 9 in recording.mp4", False),
+        "recording.mp4#2,pierce,0.5,qa,test": ("before the start of recording.mp4#2", True),
+    }
+    for row, (expected, reported) in bad.items():
+        open(os.path.join(work, "bad.csv"), "w").write("video,event,time_s,who,why\n" + row + "\n")
+        out = os.path.join(work, "bad.json")
+        if os.path.exists(out):
+            os.remove(out)
+        r = run("time", "recording.mp4", "--split-trials", "--corrections", "bad.csv", "--no-cache", "-o", "bad.json")
+        if r.returncode != 2 or expected not in r.stderr:
+            fail("correction %r: exit %d, %s" % (row, r.returncode, r.stderr.strip()))
+        if reported != os.path.exists(out) or (reported and expected not in json.load(open(out))["videos"][0]["error"]):
+            fail("correction %r: the document %s" % (row, "is missing or lacks the error" if reported else "was written"))
     print("PASS: %d trials split from one recording, each within one frame of the truth" % len(CLIPS))
 
 

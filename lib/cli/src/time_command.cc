@@ -45,12 +45,15 @@ void WriteReviewPage(const std::vector<video::VideoOutcome>& outcomes, const std
   for (const video::VideoTiming* t : timed) {
     video::ReviewVideo v{t, "", {}};
     for (const DataFlag& f : flags) {
-      if (f.item == t->path) v.flags.push_back(f.key() + ": " + f.detail);
+      if (f.item == video::TimingName(*t)) v.flags.push_back(f.key() + ": " + f.detail);
     }
     videos.push_back(std::move(v));
   }
-  const std::string title =
-      fmt::format("Timing review: {} {}", videos.size(), videos.size() == 1 ? "video" : "videos");
+  const bool trials =
+      std::any_of(timed.begin(), timed.end(), [](const auto* t) { return t->trial; });
+  const std::string title = fmt::format("Timing review: {} {}", videos.size(),
+                                        trials ? (videos.size() == 1 ? "trial" : "trials")
+                                               : (videos.size() == 1 ? "video" : "videos"));
   WriteFileAtomic(std::filesystem::path(dir) / "index.html", video::ReviewPageHtml(videos, title));
 }
 
@@ -84,14 +87,30 @@ int RunTime(const TimeCommandOptions& options, Context& ctx) {
     if (!options.corrections.empty()) {
       batch.corrections = video::ReadCorrections(options.corrections);
       for (video::EventCorrection& c : batch.corrections) {
+        // Split into trials, a correction names trial k of a recording as
+        // recording#k (the trial's index in the output).
+        std::string file = c.video, trial;
+        if (batch.split_trials) {
+          const size_t hash = file.rfind('#');
+          const bool numbered = hash != std::string::npos && hash + 1 < file.size() &&
+                                file.find_first_not_of("0123456789", hash + 1) == std::string::npos;
+          if (!numbered) {
+            throw InputError(c.where,
+                             "correction: expected a trial of a recording, as "
+                             "recording.mp4#2 (its trial index), got '" +
+                                 c.video + "'");
+          }
+          trial = file.substr(hash);
+          file.resize(hash);
+        }
         const auto same = [&](const std::string& v) {
           return std::filesystem::path(v).lexically_normal() ==
-                 std::filesystem::path(c.video).lexically_normal();
+                 std::filesystem::path(file).lexically_normal();
         };
         const auto it = std::find_if(videos.begin(), videos.end(), same);
         if (it == videos.end())
-          throw InputError(c.where, "correction: no video '" + c.video + "' among those given");
-        c.video = *it;
+          throw InputError(c.where, "correction: no video '" + file + "' among those given");
+        c.video = *it + trial;
       }
     }
     std::string error;
@@ -103,6 +122,23 @@ int RunTime(const TimeCommandOptions& options, Context& ctx) {
       };
     }
     const auto outcomes = video::TimeVideos(videos, batch, progress);
+    if (batch.split_trials) {
+      // A correction for a trial the recording does not have is an error, not
+      // a correction silently left out.
+      for (const video::EventCorrection& c : batch.corrections) {
+        const bool found = std::any_of(outcomes.begin(), outcomes.end(), [&](const auto& o) {
+          return o.timing && video::TimingName(*o.timing) == c.video;
+        });
+        const bool recording_failed = std::any_of(
+            outcomes.begin(), outcomes.end(),
+            [&](const auto& o) { return !o.timing && c.video.rfind(o.path + "#", 0) == 0; });
+        if (!found && !recording_failed) {
+          throw InputError(c.where, "correction: no trial " +
+                                        c.video.substr(c.video.rfind('#') + 1) + " in " +
+                                        c.video.substr(0, c.video.rfind('#')));
+        }
+      }
+    }
     const nlohmann::json document = video::BatchJson(outcomes, batch);
     Emit(Render(document, outcomes, options.format), options.output, ctx);
     if (!batch.review_dir.empty()) {
@@ -212,8 +248,8 @@ int TimeMain(std::vector<std::string> args, Context& ctx) {
       "--capture-fps", options.capture_fps,
       "Frame rate the scene was filmed at, for slow-motion files stored at a lower rate");
   app.add_option("--corrections", options.corrections,
-                 "CSV of events set by hand: video,event,time_s,who,why (time_s may be none); see "
-                 "docs/timing.md");
+                 "CSV of events set by hand: video,event,time_s,who,why (time_s may be none; with "
+                 "--split-trials the video is a trial, recording.mp4#2); see docs/timing.md");
   app.add_option(
          "--frame-rate", options.batch.features.sequence_fps,
          "Capture rate of image sequences, frames/s (a timestamps.csv beside the frames wins)")

@@ -50,18 +50,6 @@ bool BatchOptions::Validate(std::string* error) const {
     *error = "jobs must be in [1, 256]";
     return false;
   }
-  if (split_trials && !corrections.empty()) {
-    *error =
-        "corrections cannot be applied to recordings split into trials (a correction names a "
-        "video, not one of its trials)";
-    return false;
-  }
-  if (split_trials && !review_dir.empty()) {
-    *error =
-        "the review page does not take recordings split into trials yet; time them without "
-        "--review";
-    return false;
-  }
   return true;
 }
 
@@ -146,7 +134,7 @@ std::vector<VideoOutcome> TimeOne(const std::string& path, int64_t index, const 
   out.path = path;
   out.input_index = index;
   const auto outcome = [&](VideoTiming timing, bool from_cache) {
-    ApplyCorrections(o.corrections, path, &timing);
+    ApplyCorrections(o.corrections, TimingName(timing), &timing);
     VideoOutcome v = out;
     v.timing = std::move(timing);
     v.from_cache = from_cache;
@@ -182,7 +170,9 @@ std::vector<VideoOutcome> TimeOne(const std::string& path, int64_t index, const 
       timings = TimeRecording(path, timing_options, o.features);
     else
       timings.push_back(TimeVideo(path, timing_options, o.features));
-    if (!o.review_dir.empty()) WriteReview(timings.front(), o.review_dir);
+    if (!o.review_dir.empty()) {
+      for (const VideoTiming& t : timings) WriteReview(t, o.review_dir);
+    }
     if (!cache_file.empty()) {
       // The cache only saves time: a cache that cannot be written (read-only,
       // another user's) is a warning, and the video is timed all the same.

@@ -46,14 +46,14 @@ std::vector<DataFlag> CheckTimings(const std::vector<const VideoTiming*>& timing
                                  e->score / *median, *median);
     }
     if (!weak_events.empty()) {
-      flags.push_back({DataCheck::kWeakEvent, t->path,
+      flags.push_back({DataCheck::kWeakEvent, TimingName(*t),
                        weak_events + fmt::format(" (over {} videos)", timings.size())});
     }
     const auto on = TimeOf(*t, EventKind::kLaserOn);
     const auto pierce = TimeOf(*t, EventKind::kPierce);
     const auto detach = TimeOf(*t, EventKind::kDetach);
     auto order = [&](const char* what) {
-      flags.push_back({DataCheck::kEventOrder, t->path, what});
+      flags.push_back({DataCheck::kEventOrder, TimingName(*t), what});
     };
     if (on && pierce && *pierce <= *on) {
       order(fmt::format("pierce at {:.4g} s is not after laser_on at {:.4g} s", *pierce, *on)
@@ -71,7 +71,7 @@ std::vector<DataFlag> CheckTimings(const std::vector<const VideoTiming*>& timing
     if (t->exit_rise_at_laser_on && *t->exit_rise_at_laser_on >= lit &&
         !t->at(EventKind::kPierce).correction) {
       flags.push_back(
-          {DataCheck::kExitLitAtLaserOn, t->path,
+          {DataCheck::kExitLitAtLaserOn, TimingName(*t),
            fmt::format(
                "the exit region{} rose by {:.2g} of the pierce's step within 50 ms of laser_on",
                t->roi_given[static_cast<int>(RoiKind::kExit)] ? " (given)" : " (automatic)",
@@ -91,7 +91,8 @@ std::vector<DataFlag> CheckTimings(const std::vector<const VideoTiming*>& timing
           fmt::format("{}{} {} frame{} after laser_on ({:.4g} s)", short_events.empty() ? "" : "; ",
                       ToString(k), frames, frames == 1 ? "" : "s", e->time_s - on_event->time_s);
     }
-    if (!short_events.empty()) flags.push_back({DataCheck::kShortDuration, t->path, short_events});
+    if (!short_events.empty())
+      flags.push_back({DataCheck::kShortDuration, TimingName(*t), short_events});
   }
   return flags;
 }

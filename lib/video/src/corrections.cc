@@ -68,18 +68,29 @@ void ApplyCorrections(const std::vector<EventCorrection>& corrections, const std
     } else {
       const double interval =
           timing->median_frame_interval_s > 0.0 ? timing->median_frame_interval_s : 0.0;
-      const double end_s = interval * static_cast<double>(timing->frames);
+      // A trial of a split recording spans [start_s, end_s] of the
+      // recording's clock; a video starts at 0.
+      const double start_s = timing->trial ? timing->trial->start_s : 0.0;
+      const double end_s = timing->trial ? timing->trial->end_s + interval
+                                         : interval * static_cast<double>(timing->frames);
       if (*c.time_s > end_s) {
         throw InputError(c.where, fmt::format("{} set to {:g} s, after the end of {} ({:.4g} s)",
                                               ToString(c.event), *c.time_s, name, end_s));
       }
+      if (*c.time_s < start_s) {
+        throw InputError(c.where, fmt::format("{} set to {:g} s, before the start of {} ({:.4g} s)",
+                                              ToString(c.event), *c.time_s, name, start_s));
+      }
       Event e;
       // The frame that shows it: the first at or after the time, on the
       // median interval (frame times are not kept with a timing).
-      e.frame = interval > 0.0 ? std::min<int64_t>(
-                                     timing->frames - 1,
-                                     static_cast<int64_t>(std::ceil(*c.time_s / interval - 1e-9)))
-                               : 0;
+      const int64_t first = FirstFrame(*timing);
+      e.frame = first +
+                (interval > 0.0
+                     ? std::min<int64_t>(
+                           timing->frames - 1,
+                           static_cast<int64_t>(std::ceil((*c.time_s - start_s) / interval - 1e-9)))
+                     : 0);
       e.time_s = e.time_lo_s = e.time_hi_s = *c.time_s;
       e.score = 0.0;
       r.event = e;

@@ -106,7 +106,8 @@ std::string ContactSheetPng(const VideoTiming& timing, int thumbnail_width_px,
     if (!e) continue;
     rows.emplace_back(k, e->frame);
     for (int64_t d = -2; d <= 2; ++d) {
-      if (e->frame + d >= 0 && e->frame + d < timing.frames) wanted[e->frame + d];
+      const int64_t index = e->frame + d;
+      if (index >= FirstFrame(timing) && index < FirstFrame(timing) + timing.frames) wanted[index];
     }
   }
   const int tw = thumbnail_width_px;
@@ -163,7 +164,9 @@ std::string ContactSheetPng(const VideoTiming& timing, int thumbnail_width_px,
 }
 
 ReviewFiles WriteReview(const VideoTiming& timing, const std::string& dir) {
-  const std::string stem = std::filesystem::path(timing.path).stem().string();
+  const std::string stem =
+      std::filesystem::path(timing.path).stem().string() +
+      (timing.trial ? ".trial" + std::to_string(timing.trial->index) : std::string());
   const std::filesystem::path base = std::filesystem::path(dir) / stem;
   ReviewFiles files{base.string() + ".signals.svg", base.string() + ".signals.png",
                     base.string() + ".sheet.png"};

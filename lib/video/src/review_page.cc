@@ -24,9 +24,10 @@ namespace {
 std::set<int64_t> WantedFrames(const VideoTiming& t, const ReviewPageOptions& o) {
   std::set<int64_t> wanted;
   if (t.frames <= 0) return wanted;
+  const int64_t first = FirstFrame(t);  // a trial's frames are its recording's
   const auto add_window = [&](int64_t centre) {
     for (int64_t d = -o.event_window_frames; d <= o.event_window_frames; ++d) {
-      if (centre + d >= 0 && centre + d < t.frames) wanted.insert(centre + d);
+      if (centre + d >= first && centre + d < first + t.frames) wanted.insert(centre + d);
     }
   };
   for (EventKind k : kEventKinds) {
@@ -34,9 +35,9 @@ std::set<int64_t> WantedFrames(const VideoTiming& t, const ReviewPageOptions& o)
   }
   const int64_t n = std::min<int64_t>(o.overview_frames, t.frames);
   for (int64_t i = 0; i < n; ++i) {
-    wanted.insert(n == 1 ? 0
-                         : static_cast<int64_t>(
-                               std::llround(double(i) * double(t.frames - 1) / double(n - 1))));
+    wanted.insert(first + (n == 1 ? 0
+                                  : static_cast<int64_t>(std::llround(
+                                        double(i) * double(t.frames - 1) / double(n - 1)))));
   }
   return wanted;
 }
@@ -44,7 +45,7 @@ std::set<int64_t> WantedFrames(const VideoTiming& t, const ReviewPageOptions& o)
 nlohmann::ordered_json VideoJson(const ReviewVideo& v, const ReviewPageOptions& o) {
   const VideoTiming& t = *v.timing;
   nlohmann::ordered_json j;
-  j["path"] = t.path;
+  j["path"] = TimingName(t);
   j["width"] = t.info.width;
   j["height"] = t.info.height;
   j["frames_total"] = t.frames;
@@ -96,8 +97,9 @@ nlohmann::ordered_json VideoJson(const ReviewVideo& v, const ReviewPageOptions& 
         small = bgr;
       else
         cv::resize(bgr, small, cv::Size(width, height), 0, 0, cv::INTER_AREA);
-      const double time_s =
-          have_times ? t.frame_times_s[static_cast<size_t>(f.index)] : f.pts_s * t.time_scale;
+      const double time_s = have_times
+                                ? t.frame_times_s[static_cast<size_t>(f.index - FirstFrame(t))]
+                                : f.pts_s * t.time_scale;
       frames.push_back({{"index", f.index},
                         {"time_s", time_s},
                         {"src", "data:image/jpeg;base64," +

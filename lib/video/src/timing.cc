@@ -3,10 +3,16 @@
 // JSON in timing_json.cc.
 #include "stemcut/video/timing.h"
 
+#include <string>
+
 #include "detector.h"
 #include "stemcut/core/error.h"
 
 namespace stemcut::video {
+
+std::string TimingName(const VideoTiming& timing) {
+  return timing.trial ? timing.path + "#" + std::to_string(timing.trial->index) : timing.path;
+}
 
 void UpdateDurations(VideoTiming* timing) {
   const auto& on = timing->at(EventKind::kLaserOn).event;

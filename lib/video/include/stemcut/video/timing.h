@@ -255,6 +255,16 @@ struct VideoTiming {
   const EventResult& at(EventKind k) const { return events[static_cast<int>(k)]; }
 };
 
+// The name a timing goes by in corrections, data-check flags and the review
+// page: its path, and for trial k of a recording split into trials,
+// "path#k".
+std::string TimingName(const VideoTiming& timing);
+// The recording's index of the timing's first frame: 0 for a video, the
+// trial's first frame for a trial of a split recording.
+inline int64_t FirstFrame(const VideoTiming& timing) {
+  return timing.trial ? timing.trial->first_frame : 0;
+}
+
 // pierce_time_s (pierce - laser_on) and cut_time_s (detach, refined where it
 // is, - laser_on) from the events, none where an event is missing.
 void UpdateDurations(VideoTiming* timing);
