@@ -89,20 +89,15 @@ int RunTime(const TimeCommandOptions& options, Context& ctx) {
       for (video::EventCorrection& c : batch.corrections) {
         // Split into trials, a correction names trial k of a recording as
         // recording#k (the trial's index in the output).
-        std::string file = c.video, trial;
-        if (batch.split_trials) {
-          const size_t hash = file.rfind('#');
-          const bool numbered = hash != std::string::npos && hash + 1 < file.size() &&
-                                file.find_first_not_of("0123456789", hash + 1) == std::string::npos;
-          if (!numbered) {
-            throw InputError(c.where,
-                             "correction: expected a trial of a recording, as "
-                             "recording.mp4#2 (its trial index), got '" +
-                                 c.video + "'");
-          }
-          trial = file.substr(hash);
-          file.resize(hash);
+        std::string file = c.video;
+        int index = 0;
+        if (batch.split_trials && !video::ParseTrialName(c.video, &file, &index)) {
+          throw InputError(c.where,
+                           "correction: expected a trial of a recording, as "
+                           "recording.mp4#2 (its trial index), got '" +
+                               c.video + "'");
         }
+        const std::string trial = c.video.substr(file.size());
         const auto same = [&](const std::string& v) {
           return std::filesystem::path(v).lexically_normal() ==
                  std::filesystem::path(file).lexically_normal();
@@ -126,16 +121,17 @@ int RunTime(const TimeCommandOptions& options, Context& ctx) {
       // A correction for a trial the recording does not have is an error, not
       // a correction silently left out.
       for (const video::EventCorrection& c : batch.corrections) {
+        std::string file;
+        int index = 0;
+        video::ParseTrialName(c.video, &file, &index);  // checked when read
         const bool found = std::any_of(outcomes.begin(), outcomes.end(), [&](const auto& o) {
           return o.timing && video::TimingName(*o.timing) == c.video;
         });
-        const bool recording_failed = std::any_of(
-            outcomes.begin(), outcomes.end(),
-            [&](const auto& o) { return !o.timing && c.video.rfind(o.path + "#", 0) == 0; });
+        const bool recording_failed =
+            std::any_of(outcomes.begin(), outcomes.end(),
+                        [&](const auto& o) { return !o.timing && o.path == file; });
         if (!found && !recording_failed) {
-          throw InputError(c.where, "correction: no trial " +
-                                        c.video.substr(c.video.rfind('#') + 1) + " in " +
-                                        c.video.substr(0, c.video.rfind('#')));
+          throw InputError(c.where, fmt::format("correction: no trial {} in {}", index, file));
         }
       }
     }

@@ -25,6 +25,11 @@ using stats::Median;
 // The finite values of v[from, to), bounds clamped.
 std::vector<double> Slice(const std::vector<double>& v, int64_t from, int64_t to);
 
+// The frames whose median is the level a step at frame t rises from: up to
+// step_base_frames frames before t (the frame just before left out, it may
+// show part of the step), none before `from` (events.cc).
+std::vector<double> FramesBefore(const std::vector<double>& s, int64_t from, int64_t t,
+                                 const TimingOptions& o);
 // The first frame from `from` on where `s` steps up by at least min_step (and
 // threshold_sigmas sigmas of the level before it) within three frames and
 // holds in the next, walked back over frames that show part of it (not past

@@ -23,6 +23,26 @@ Event Detector::MakeEvent(int64_t frame, double score) const {
   return e;
 }
 
+std::vector<double> FramesBefore(const std::vector<double>& s, int64_t from, int64_t t,
+                                 const TimingOptions& o) {
+  const auto base_frames = static_cast<int64_t>(o.step_base_frames);
+  return Slice(s, std::max(from, t - 1 - base_frames), t - 1);
+}
+
+namespace {
+
+// A step found at frame t, rising from `before`, moved back (not past
+// `floor`) over the frames before it that stand above `noise_floor` and show
+// step_walkback_fraction of the step.
+int64_t WalkBack(const std::vector<double>& s, int64_t t, double before, double noise_floor,
+                 int64_t floor, const TimingOptions& o) {
+  const double low = std::max(noise_floor, before + o.step_walkback_fraction * (s[t] - before));
+  while (t - 1 > floor && s[t - 1] >= low) --t;
+  return t;
+}
+
+}  // namespace
+
 // The first frame at or after `from` (and before `to`) where `s` is at or above
 // `threshold` in it and the next frame (or the next frame is at/after `to`),
 // walked back (not past `floor`) while the frame before already shows a good
@@ -41,17 +61,12 @@ Event Detector::MakeEvent(int64_t frame, double score) const {
 // over that whole plateau.
 int64_t FindStep(const std::vector<double>& s, int64_t from, int64_t to, double baseline,
                  double threshold, double sd, int64_t floor, const TimingOptions& o) {
-  const double noise_floor = baseline + o.step_floor_sigmas * sd;
-  const auto base_frames = static_cast<int64_t>(o.step_base_frames);
   for (int64_t t = from; t < to; ++t) {
     if (!(s[t] >= threshold)) continue;
     if (t + 1 < to && !(s[t + 1] >= threshold)) continue;
-    double before = baseline;
-    const int64_t base_from = std::max(from, t - 1 - base_frames);
-    if (t - 1 - base_from >= 3) before = std::max(baseline, Median(Slice(s, base_from, t - 1)));
-    const double low = std::max(noise_floor, before + o.step_walkback_fraction * (s[t] - before));
-    while (t - 1 > floor && s[t - 1] >= low) --t;
-    return t;
+    const auto window = FramesBefore(s, from, t, o);
+    const double before = window.size() >= 3 ? std::max(baseline, Median(window)) : baseline;
+    return WalkBack(s, t, before, baseline + o.step_floor_sigmas * sd, floor, o);
   }
   return -1;
 }
@@ -64,20 +79,15 @@ int64_t FindStep(const std::vector<double>& s, int64_t from, int64_t to, double 
 // median lags behind. Walked back like FindStep.
 int64_t FindSuddenStep(const std::vector<double>& s, int64_t from, int64_t to, double min_step,
                        double sd, int64_t floor, const TimingOptions& o) {
-  const auto base_frames = static_cast<int64_t>(o.step_base_frames);
   for (int64_t t = from + 3; t + 1 < to; ++t) {
-    const int64_t base_from = std::max(from, t - 1 - base_frames);
-    const auto window = Slice(s, base_from, t - 1);
+    const auto window = FramesBefore(s, from, t, o);
     if (window.size() < 3) continue;
     const double before = Median(window);
     const double step = std::max(min_step, o.threshold_sigmas * std::max(sd, MadSigma(window)));
     if (!(s[t] - before >= step && s[t + 1] - before >= step && s[t + 1] - s[t - 2] >= step)) {
       continue;
     }
-    const double low = std::max(before + o.step_floor_sigmas * sd,
-                                before + o.step_walkback_fraction * (s[t] - before));
-    while (t - 1 > floor && s[t - 1] >= low) --t;
-    return t;
+    return WalkBack(s, t, before, before + o.step_floor_sigmas * sd, floor, o);
   }
   return -1;
 }

@@ -74,19 +74,19 @@ void Detector::FindRois(VideoTiming* out) {
       }
     }
   }
-  // The fruit (found from the baseline frames alone) and a cell around it are
-  // never the exit: a fruit that sways or falls uncovers a brighter
-  // background after laser_on, later than the glow, like exit light.
-  std::vector<uint8_t> fruit_zone(cells, 0);
-  if (fruit_) {
-    for (int y = std::max(0, fruit_->r0 - 1); y < std::min(f_.rows, fruit_->r1 + 1); ++y) {
-      for (int x = std::max(0, fruit_->c0 - 1); x < std::min(f_.cols, fruit_->c1 + 1); ++x)
-        fruit_zone[y * f_.cols + x] = 1;
-    }
-  }
   if (o_.exit) {
     exit_ = ToCells(*o_.exit, f_);
   } else if (spot_) {
+    // The fruit (found from the baseline frames alone) and a cell around it are
+    // never the exit: a fruit that sways or falls uncovers a brighter
+    // background after laser_on, later than the glow, like exit light.
+    std::vector<uint8_t> fruit_zone(cells, 0);
+    if (fruit_) {
+      for (int y = std::max(0, fruit_->r0 - 1); y < std::min(f_.rows, fruit_->r1 + 1); ++y) {
+        for (int x = std::max(0, fruit_->c0 - 1); x < std::min(f_.cols, fruit_->c1 + 1); ++x)
+          fruit_zone[y * f_.cols + x] = 1;
+      }
+    }
     const CellRect s = *spot_;
     const int h = std::max(2, s.r1 - s.r0);
     const int64_t spot_onset = [&] {
@@ -176,14 +176,12 @@ void Detector::FindRois(VideoTiming* out) {
             for (int64_t t = 0; t < n_; ++t) sc[t] = Rise(t, c);
             const int64_t at = FindSuddenStep(sc, from, n_, exit_threshold, sigma_, from, o_);
             if (at < 0) continue;
-            const auto before =
-                Slice(sc, std::max(from, at - 1 - int64_t(o_.step_base_frames)), at - 1);
-            const double step = sc[std::min(n_ - 1, at + 1)] - Median(before);
+            const double step =
+                sc[std::min(n_ - 1, at + 1)] - Median(FramesBefore(sc, from, at, o_));
             if (xm >= 0 && xm < f_.cols) {
               for (int64_t t = 0; t < n_; ++t) sm[t] = Rise(t, y * f_.cols + xm);
-              const auto mirror_before =
-                  Slice(sm, std::max(from, at - 1 - int64_t(o_.step_base_frames)), at - 1);
-              const double mirror_step = sm[std::min(n_ - 1, at + 1)] - Median(mirror_before);
+              const double mirror_step =
+                  sm[std::min(n_ - 1, at + 1)] - Median(FramesBefore(sm, from, at, o_));
               if (mirror_step >= o_.exit_mirror_fraction * step) continue;
             }
             member[c] = 1;

@@ -3,6 +3,7 @@
 // JSON in timing_json.cc.
 #include "stemcut/video/timing.h"
 
+#include <charconv>
 #include <string>
 
 #include "detector.h"
@@ -12,6 +13,17 @@ namespace stemcut::video {
 
 std::string TimingName(const VideoTiming& timing) {
   return timing.trial ? timing.path + "#" + std::to_string(timing.trial->index) : timing.path;
+}
+
+bool ParseTrialName(const std::string& name, std::string* path, int* index) {
+  const size_t hash = name.rfind('#');
+  if (hash == std::string::npos || hash + 1 == name.size()) return false;
+  const char* first = name.data() + hash + 1;
+  const char* last = name.data() + name.size();
+  const auto [end, ec] = std::from_chars(first, last, *index);
+  if (ec != std::errc() || end != last || *first == '-' || *first == '+') return false;
+  *path = name.substr(0, hash);
+  return true;
 }
 
 void UpdateDurations(VideoTiming* timing) {

@@ -259,6 +259,9 @@ struct VideoTiming {
 // page: its path, and for trial k of a recording split into trials,
 // "path#k".
 std::string TimingName(const VideoTiming& timing);
+// A trial's name read back: "path#k" into path and k. False when `name` does
+// not end in '#' and a trial index.
+bool ParseTrialName(const std::string& name, std::string* path, int* index);
 // The recording's index of the timing's first frame: 0 for a video, the
 // trial's first frame for a trial of a split recording.
 inline int64_t FirstFrame(const VideoTiming& timing) {
