@@ -2,7 +2,11 @@
 # Benchmark: a 10-minute 1280x720 30 fps recording with 10 laser cycles,
 # split into trials (`stemcut time --split-trials`), against a 1-minute clip
 # with one: peak RSS (GNU time) and speed, each beside FFmpeg decoding the
-# same file to nowhere on one thread. Medians of RUNS runs, side by side.
+# same file to nowhere on one thread. Each is split windowed (the default for
+# a stream with B-frames: a skim, then every frame around each cycle) and
+# whole (`--decode whole`), and the two documents compared. The 10-minute
+# recording is also re-encoded with libx264's defaults (preset medium,
+# keyframes every 250 frames). Medians of RUNS runs, side by side.
 #
 #   bash bench/long_recording.sh [RUNS]      (default 3)
 #
@@ -31,24 +35,32 @@ measure() {  # prints "seconds max_rss_kb" of a command
 }
 frames() { ffprobe -v error -count_packets -select_streams v:0 -show_entries stream=nb_read_packets -of csv=p=0 "$1"; }
 
+(cd "$work" && ffmpeg -nostdin -hide_banner -loglevel error -i long.mp4 -c:v libx264 long_x264.mp4)
+
 echo "clip frames: 1 min $(frames "$work/p.mp4"), 10 min $(frames "$work/long.mp4")"
-for clip in p long; do
-  ff=() st=() rss=() whole=() whole_rss=()
+for clip in p long long_x264; do
+  ff=() st=() rss=() wh=() wh_rss=() whole=() whole_rss=()
   for _ in $(seq "$runs"); do
     read -r s _ < <(measure ffmpeg -nostdin -threads 1 -i "$work/$clip.mp4" -f null -)
     ff+=("$s")
-    read -r s m < <(measure "$stemcut" time "$work/$clip.mp4" --split-trials --no-cache)
+    read -r s m < <(measure "$stemcut" time "$work/$clip.mp4" --split-trials --no-cache -o "$work/$clip.windowed.json")
     st+=("$s"); rss+=("$m")
+    read -r s m < <(measure "$stemcut" time "$work/$clip.mp4" --split-trials --no-cache --decode whole -o "$work/$clip.whole.json")
+    wh+=("$s"); wh_rss+=("$m")
     if [ "$clip" = p ]; then
       read -r s m < <(measure "$stemcut" time "$work/$clip.mp4" --no-cache)
       whole+=("$s"); whole_rss+=("$m")
     fi
   done
   n=$(frames "$work/$clip.mp4")
-  f=$(printf '%s\n' "${ff[@]}" | median); s=$(printf '%s\n' "${st[@]}" | median); r=$(printf '%s\n' "${rss[@]}" | median)
-  echo "$clip: ffmpeg null decode ${f} s ($(echo "$n / $f" | bc -l | xargs printf '%.0f') fps); split ${s} s" \
-       "($(echo "$n / $s" | bc -l | xargs printf '%.0f') fps, $(echo "$f / $s" | bc -l | xargs printf '%.2f')x)," \
-       "peak RSS ${r} kB"
+  f=$(printf '%s\n' "${ff[@]}" | median)
+  s=$(printf '%s\n' "${st[@]}" | median); r=$(printf '%s\n' "${rss[@]}" | median)
+  w=$(printf '%s\n' "${wh[@]}" | median); wr=$(printf '%s\n' "${wh_rss[@]}" | median)
+  same=$(cmp -s "$work/$clip.windowed.json" "$work/$clip.whole.json" && echo same || echo DIFFERENT)
+  echo "$clip: $n frames; ffmpeg null decode ${f} s ($(echo "$n / $f" | bc -l | xargs printf '%.0f') fps)"
+  echo "  split, default: ${s} s ($(echo "$f / $s" | bc -l | xargs printf '%.2f')x the null decode), peak RSS ${r} kB"
+  echo "  split, --decode whole: ${w} s ($(echo "$f / $w" | bc -l | xargs printf '%.2f')x), peak RSS ${wr} kB"
+  echo "  documents: ${same}; $("$stemcut" time "$work/$clip.mp4" --split-trials --no-cache -o /dev/null 2>&1 | head -1)"
   if [ "$clip" = p ]; then
     echo "p: whole-video timing $(printf '%s\n' "${whole[@]}" | median) s, peak RSS $(printf '%s\n' "${whole_rss[@]}" | median) kB"
   fi

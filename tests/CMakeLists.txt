@@ -125,6 +125,13 @@ add_test(NAME video.split_trials
                  ${CMAKE_CURRENT_BINARY_DIR}/split_trials)
 set_tests_properties(video.split_trials PROPERTIES TIMEOUT 120
                      PASS_REGULAR_EXPRESSION "PASS: 5 trials split from one recording")
+# Windowed decoding of a recording (a skim, then every frame around each
+# cycle) writes the document of a whole decode, in MP4, Matroska and MPEG-TS.
+add_test(NAME video.windowed_recording
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/video/windowed_recording.py $<TARGET_FILE:stemcut>
+                 ${CMAKE_CURRENT_BINARY_DIR}/windowed_recording)
+set_tests_properties(video.windowed_recording PROPERTIES TIMEOUT 120
+                     PASS_REGULAR_EXPRESSION "PASS: windowed decoding gives the trials of a whole decode")
 # The review page's correction round trip, driven in headless Chromium with
 # real key presses and clicks; the exported CSV is read back by stemcut time.
 add_test(NAME video.review_page_browser

@@ -158,7 +158,16 @@ int RunTime(const TimeCommandOptions& options, Context& ctx) {
     if (batch.split_trials) {
       std::set<int64_t> recordings;
       for (const auto& o : outcomes) {
-        if (o.timing) recordings.insert(o.input_index);
+        if (!o.timing || !recordings.insert(o.input_index).second || !o.decoding) continue;
+        const video::RecordingReport& d = *o.decoding;
+        if (d.windowed) {
+          ctx.err << fmt::format(
+              "stemcut time: {}: windowed: {} of {} frames decoded in full, after a skim of {}\n",
+              o.path, d.frames_decoded_in_full, d.frames, d.frames_skimmed);
+        } else {
+          ctx.err << fmt::format("stemcut time: {}: every frame decoded{}\n", o.path,
+                                 d.fallback.empty() ? "" : " (" + d.fallback + ")");
+        }
       }
       ctx.err << fmt::format("stemcut time: {} {} split into {} {} ({} from cache), {} failed\n",
                              recordings.size(), recordings.size() == 1 ? "recording" : "recordings",
@@ -258,6 +267,16 @@ int TimeMain(std::vector<std::string> args, Context& ctx) {
   app.add_flag("--split-trials", options.batch.split_trials,
                "Each video is a recording of several laser cycles: time each cycle as a trial of "
                "its own, in bounded memory (the trial_* settings, docs/timing.md)");
+  std::vector<std::string> decodes;
+  for (video::RecordingDecode d : video::kRecordingDecodes)
+    decodes.push_back(RecordingDecodeName(d));
+  std::string decode = RecordingDecodeName(options.batch.recording_decode);
+  app.add_option("--decode", decode,
+                 "With --split-trials: windowed (a cheap skim without B-frames, then every frame "
+                 "only around each laser cycle), whole (every frame), or auto: windowed when the "
+                 "stream has B-frames. The trials are the same either way")
+      ->check(CLI::IsMember(decodes))
+      ->capture_default_str();
   app.add_option("-j,--jobs", options.batch.jobs, "Videos timed at once (threads)");
   app.add_option("--cache", options.batch.cache_dir,
                  "Result cache directory (default ~/.cache/stemcut/time)");
@@ -267,6 +286,9 @@ int TimeMain(std::vector<std::string> args, Context& ctx) {
                  "Write to this file (atomically) instead of stdout");
   if (int rc = ParseArgs(app, std::move(args), ctx); rc >= 0) return rc;
   if (no_cache) options.batch.cache_dir.clear();
+  for (video::RecordingDecode d : video::kRecordingDecodes) {
+    if (decode == RecordingDecodeName(d)) options.batch.recording_decode = d;
+  }
   if (!shard.empty()) {
     video::Shard s;
     std::string error;

@@ -166,8 +166,9 @@ std::vector<VideoOutcome> TimeOne(const std::string& path, int64_t index, const 
       }
     }
     std::vector<VideoTiming> timings;
+    RecordingReport decoding;
     if (o.split_trials)
-      timings = TimeRecording(path, timing_options, o.features);
+      timings = TimeRecording(path, timing_options, o.features, o.recording_decode, &decoding);
     else
       timings.push_back(TimeVideo(path, timing_options, o.features));
     if (!o.review_dir.empty()) {
@@ -190,7 +191,10 @@ std::vector<VideoOutcome> TimeOne(const std::string& path, int64_t index, const 
       }
     }
     std::vector<VideoOutcome> outcomes;
-    for (VideoTiming& t : timings) outcomes.push_back(outcome(std::move(t), false));
+    for (VideoTiming& t : timings) {
+      outcomes.push_back(outcome(std::move(t), false));
+      if (o.split_trials) outcomes.back().decoding = decoding;
+    }
     return outcomes;
   } catch (const InputError& e) {
     out.error = e.what();

@@ -267,14 +267,19 @@ struct FeatureStream::Impl {
   VideoFeatures layout;
   std::vector<uint16_t> scratch;
   int64_t frames = 0;
-  Impl(const std::string& p, const FeatureOptions& o)
-      : path(p), reader(p, ReaderOptions{o.decoder_threads, o.sequence_fps}) {}
+  int64_t last_index = -1;
+  bool last_keyframe = false;
+  bool skim = false;
+  Impl(const std::string& p, const FeatureOptions& o, bool skim_first)
+      : path(p),
+        reader(p, ReaderOptions{o.decoder_threads, o.sequence_fps, skim_first}),
+        skim(skim_first) {}
 };
 
-FeatureStream::FeatureStream(const std::string& path, const FeatureOptions& options) {
+FeatureStream::FeatureStream(const std::string& path, const FeatureOptions& options, bool skim) {
   std::string error;
   if (!options.Validate(&error)) throw InputError(error);
-  impl_ = std::make_unique<Impl>(path, options);
+  impl_ = std::make_unique<Impl>(path, options, skim);
   if (!IsImageSequencePath(path)) CheckDeclaredBytes(path);
   VideoFeatures& f = impl_->layout;
   f.info = impl_->reader.info();
@@ -303,6 +308,24 @@ int64_t FeatureStream::decode_errors() const {
   return impl_->reader.decode_errors();
 }
 
+int64_t FeatureStream::skimmed_packets() const {
+  return impl_->reader.skimmed_packets();
+}
+
+int64_t FeatureStream::last_index() const {
+  return impl_->last_index;
+}
+
+bool FeatureStream::last_keyframe() const {
+  return impl_->last_keyframe;
+}
+
+bool FeatureStream::SeekToKeyframe(double pts_s) {
+  if (!impl_->reader.SeekToKeyframe(pts_s)) return false;
+  impl_->skim = false;
+  return true;
+}
+
 bool FeatureStream::AppendNext(VideoFeatures* f) {
   FrameView frame;
   if (!impl_->reader.Next(&frame)) {
@@ -322,10 +345,14 @@ bool FeatureStream::AppendNext(VideoFeatures* f) {
             chroma_h = f->cell_px >> frame.chroma_shift_y;
   CellMeans(frame.y, frame.y_stride, f->cell_px, f->cell_px, f->cols, f->rows, &impl_->scratch,
             &f->luma[at]);
-  CellMeans(frame.u, frame.uv_stride, chroma_w, chroma_h, f->cols, f->rows, &impl_->scratch,
-            &f->cb[at]);
-  CellMeans(frame.v, frame.uv_stride, chroma_w, chroma_h, f->cols, f->rows, &impl_->scratch,
-            &f->cr[at]);
+  impl_->last_index = frame.index;
+  impl_->last_keyframe = frame.keyframe;
+  if (!impl_->skim) {
+    CellMeans(frame.u, frame.uv_stride, chroma_w, chroma_h, f->cols, f->rows, &impl_->scratch,
+              &f->cb[at]);
+    CellMeans(frame.v, frame.uv_stride, chroma_w, chroma_h, f->cols, f->rows, &impl_->scratch,
+              &f->cr[at]);
+  }
   f->pts_s.push_back(frame.pts_s);
   f->pts_known.push_back(frame.pts_known ? 1 : 0);
   ++f->frames;

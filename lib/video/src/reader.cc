@@ -10,6 +10,7 @@ extern "C" {
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <system_error>
@@ -63,6 +64,13 @@ struct VideoReader::Impl {
   std::vector<double> frame_times_s;  // an image sequence's timestamps file, relative
   std::string timestamps_file;
   int64_t sequence_frames = -1;
+  // A skim's record of every video packet's timestamp (ReaderOptions::skim),
+  // sorted into presentation order once the skim has ended.
+  bool skim = false;
+  bool packets_timed = true;         // no packet lacked a timestamp
+  bool skim_complete = false;        // the skim reached the end of the stream
+  bool numbered_by_packets = false;  // after SeekToKeyframe
+  std::vector<int64_t> packet_pts;
 
   ~Impl() {
     sws_freeContext(sws);
@@ -94,6 +102,12 @@ struct VideoReader::Impl {
         return;
       }
       const bool ours = packet->stream_index == stream_index;
+      if (ours && skim && !numbered_by_packets) {
+        if (packet->pts == AV_NOPTS_VALUE)
+          packets_timed = false;
+        else
+          packet_pts.push_back(packet->pts);
+      }
       const int sent = ours ? avcodec_send_packet(codec, packet) : 0;
       av_packet_unref(packet);
       if (sent < 0) ++errors;  // a damaged packet: skip it
@@ -160,6 +174,11 @@ VideoReader::VideoReader(const std::string& path, const ReaderOptions& options)
   if (!m.codec) throw std::bad_alloc();
   avcodec_parameters_to_context(m.codec, stream->codecpar);
   m.codec->thread_count = options.decoder_threads;
+  m.skim = options.skim && m.sequence_frames < 0;
+  if (m.skim) {
+    m.codec->skip_frame = AVDISCARD_BIDIR;
+    m.codec->skip_loop_filter = AVDISCARD_ALL;
+  }
   if (int rc = avcodec_open2(m.codec, decoder, nullptr); rc < 0) {
     throw InputError(where, "cannot open the video decoder (" + AvError(rc) + ")");
   }
@@ -196,6 +215,7 @@ VideoReader::VideoReader(const std::string& path, const ReaderOptions& options)
     }
   }
   m.info.codec = decoder->name;
+  m.info.has_b_frames = stream->codecpar->video_delay > 0 || m.codec->has_b_frames > 0;
   m.info.timestamp_tick_s = av_q2d(m.time_base);
   if (!m.frame_times_s.empty()) m.info.timestamp_tick_s = 1e-9;  // the file's resolution, at best
   const char* pix = av_get_pix_fmt_name(m.codec->pix_fmt);
@@ -218,6 +238,7 @@ bool VideoReader::Next(FrameView* out) {
   av_frame_unref(m.frame);
   if (!m.Receive()) {
     m.finished = true;
+    if (m.skim) m.skim_complete = true;
     if (!m.frame_times_s.empty() && m.next_index != static_cast<int64_t>(m.frame_times_s.size())) {
       throw InputError(InFile(m.timestamps_file),
                        fmt::format("{} times for {} frames: one time per frame",
@@ -243,7 +264,14 @@ bool VideoReader::Next(FrameView* out) {
     f = m.converted;
   }
   const AVPixFmtDescriptor* desc = av_pix_fmt_desc_get(static_cast<AVPixelFormat>(f->format));
-  out->index = m.next_index++;
+  const int64_t pts = m.frame->best_effort_timestamp;
+  if (m.numbered_by_packets) {
+    const auto at = std::lower_bound(m.packet_pts.begin(), m.packet_pts.end(), pts);
+    out->index = at != m.packet_pts.end() && *at == pts ? at - m.packet_pts.begin() : -1;
+  } else {
+    out->index = m.skim ? -1 : m.next_index++;
+  }
+  out->keyframe = m.frame->key_frame != 0;
   out->width = f->width;
   out->height = f->height;
   out->y = f->data[0];
@@ -253,7 +281,6 @@ bool VideoReader::Next(FrameView* out) {
   out->uv_stride = f->linesize[1];
   out->chroma_shift_x = desc->log2_chroma_w;
   out->chroma_shift_y = desc->log2_chroma_h;
-  const int64_t pts = m.frame->best_effort_timestamp;
   out->pts_known = pts != AV_NOPTS_VALUE && pts > m.last_pts;
   if (!m.frame_times_s.empty()) {
     if (out->index >= static_cast<int64_t>(m.frame_times_s.size())) {
@@ -269,6 +296,33 @@ bool VideoReader::Next(FrameView* out) {
   } else {
     out->pts_s = std::nan("");
   }
+  return true;
+}
+
+int64_t VideoReader::skimmed_packets() const {
+  return static_cast<int64_t>(impl_->packet_pts.size());
+}
+
+bool VideoReader::SeekToKeyframe(double pts_s) {
+  Impl& m = *impl_;
+  if (!m.skim_complete || !m.packets_timed || m.packet_pts.empty() || !std::isfinite(pts_s)) {
+    return false;
+  }
+  if (!m.numbered_by_packets) {
+    std::sort(m.packet_pts.begin(), m.packet_pts.end());
+    // Two packets of one time cannot be told apart by it.
+    if (std::adjacent_find(m.packet_pts.begin(), m.packet_pts.end()) != m.packet_pts.end())
+      return false;
+  }
+  const int64_t target = m.start_pts + std::llround(pts_s / av_q2d(m.time_base));
+  if (av_seek_frame(m.format, m.stream_index, target, AVSEEK_FLAG_BACKWARD) < 0) return false;
+  avcodec_flush_buffers(m.codec);
+  m.codec->skip_frame = AVDISCARD_DEFAULT;
+  m.codec->skip_loop_filter = AVDISCARD_DEFAULT;
+  m.numbered_by_packets = true;
+  m.flushing = false;
+  m.finished = false;
+  m.last_pts = INT64_MIN;
   return true;
 }
 

@@ -23,6 +23,7 @@
 #include "stemcut/core/output_table.h"
 #include "stemcut/video/corrections.h"
 #include "stemcut/video/timing.h"
+#include "stemcut/video/trials.h"
 
 namespace stemcut::video {
 
@@ -59,6 +60,9 @@ struct BatchOptions {
   // (trials.h). Not with corrections or a review directory, which name a
   // video and not a trial of it.
   bool split_trials = false;
+  // How a recording is decoded when split (trials.h): windowed, by default,
+  // when its stream has B-frames. The trials are the same either way.
+  RecordingDecode recording_decode = RecordingDecode::kAuto;
 
   bool Validate(std::string* error) const;
 };
@@ -70,6 +74,9 @@ struct VideoOutcome {
   std::string error;    // one-line message when the video could not be timed
   std::string warning;  // timed, but something went wrong beside (the cache could not be written)
   bool from_cache = false;
+  // How a recording split into trials was decoded (on each of its trials),
+  // when it was decoded here and not read from the cache.
+  std::optional<RecordingReport> decoding;
 };
 
 // Called after each video finishes: (done, total, path). From one thread at a time.

@@ -71,8 +71,9 @@ VideoFeatures ExtractFeatures(const std::string& path, const FeatureOptions& opt
 // to keep whole (trials.h): the caller keeps the frames it needs.
 class FeatureStream {
  public:
-  // Opens `path` (checks as ExtractFeatures). Throws InputError naming the file.
-  FeatureStream(const std::string& path, const FeatureOptions& options = {});
+  // Opens `path` (checks as ExtractFeatures). Throws InputError naming the
+  // file. A skim (ReaderOptions::skim) fills the luma only.
+  FeatureStream(const std::string& path, const FeatureOptions& options = {}, bool skim = false);
   ~FeatureStream();
   FeatureStream(const FeatureStream&) = delete;
   FeatureStream& operator=(const FeatureStream&) = delete;
@@ -83,6 +84,15 @@ class FeatureStream {
   bool AppendNext(VideoFeatures* features);
   int64_t frames_read() const;
   int64_t decode_errors() const;
+  // The frames of the stream by its packets, once a skim has read it all.
+  int64_t skimmed_packets() const;
+  // The presentation index of the frame appended last; -1 in a skim.
+  int64_t last_index() const;
+  // Whether the frame appended last is a keyframe.
+  bool last_keyframe() const;
+  // After a skim read to its end, the frames from the keyframe at or before
+  // `pts_s` in full (VideoReader::SeekToKeyframe); false when it cannot.
+  bool SeekToKeyframe(double pts_s);
 
  private:
   struct Impl;

@@ -37,13 +37,17 @@ struct VideoInfo {
   // Where the frame times come from: "container", or for an image sequence
   // "frame rate" (ReaderOptions::sequence_fps) or "timestamps file".
   std::string time_source = "container";
+  // The stream reorders frames (it has B-frames): a skim (ReaderOptions::skim)
+  // then leaves out the frames no other frame is predicted from.
+  bool has_b_frames = false;
 };
 
 // One decoded frame, valid until the next call to VideoReader::Next.
 struct FrameView {
-  int64_t index = 0;       // 0-based decode-order index of the frame in presentation order
-  double pts_s = 0.0;      // presentation time relative to the stream start, s
+  int64_t index = 0;   // 0-based index of the frame in presentation order; -1 when unknown (a skim)
+  double pts_s = 0.0;  // presentation time relative to the stream start, s
   bool pts_known = false;  // false: the container gave no usable timestamp
+  bool keyframe = false;   // decodable on its own (an intra frame)
   int width = 0;
   int height = 0;
   const uint8_t* y = nullptr;  // luma plane
@@ -60,6 +64,12 @@ struct ReaderOptions {
   // Capture rate of an image sequence (sequence.h), frames/s; 0 = none (then
   // the sequence needs a timestamps file). Unused for videos.
   double sequence_fps = 0.0;
+  // A cheap first look at a video (not an image sequence): B-frames are not
+  // decoded and the loop filter is skipped, so fewer frames come out, a little
+  // blurred, and their index is unknown (-1). The time of every packet is kept
+  // (8 bytes per frame), so that SeekToKeyframe can number the frames decoded
+  // after it. For finding where to look, never for timing.
+  bool skim = false;
 };
 
 class VideoReader {
@@ -80,6 +90,16 @@ class VideoReader {
 
   // Packets the decoder rejected so far (a truncated or damaged file).
   int64_t decode_errors() const;
+
+  // After a skim read to its end: decodes every frame, in full, from the last
+  // keyframe at or before `pts_s` (a frame time as FrameView::pts_s), and
+  // numbers the frames by the skim's packet times. False, with nothing
+  // changed, when the reader did not skim the whole stream, a packet had no
+  // timestamp, or the container cannot seek. A frame whose time the skim did
+  // not see keeps index -1.
+  bool SeekToKeyframe(double pts_s);
+  // The video packets a skim has read so far (one per frame).
+  int64_t skimmed_packets() const;
 
  private:
   struct Impl;
