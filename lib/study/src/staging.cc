@@ -73,16 +73,21 @@ void FinishInterruptedCommit(const std::string& journal) {
   fs::remove(journal, ec);
 }
 
-// Staging directories and temporary files of processes that are gone.
+// Staging directories and temporary files of processes that are gone: in
+// the outputs, and beside them the commit journal's (a run killed while
+// writing it).
 void RemoveLeftovers(const std::string& final_dir) {
   std::error_code ec;
   const fs::path dir = fs::path(final_dir);
   const fs::path parent = dir.parent_path().empty() ? fs::path(".") : dir.parent_path();
   const std::string prefix = dir.filename().string() + ".staging-";
+  const std::string journal_tmp = dir.filename().string() + ".swap.tmp.";
   for (const auto& entry : fs::directory_iterator(parent, ec)) {
     const std::string name = entry.path().filename().string();
     if (name.rfind(prefix, 0) == 0 && !ProcessAlive(PidAfter(name, ".staging-")))
       fs::remove_all(entry.path(), ec);
+    if (name.rfind(journal_tmp, 0) == 0 && !ProcessAlive(PidAfter(name, ".tmp.")))
+      fs::remove(entry.path(), ec);
   }
   if (!fs::is_directory(dir, ec)) return;
   for (const auto& entry : fs::recursive_directory_iterator(dir, ec)) {
