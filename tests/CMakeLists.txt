@@ -125,6 +125,13 @@ add_test(NAME video.split_trials
                  ${CMAKE_CURRENT_BINARY_DIR}/split_trials)
 set_tests_properties(video.split_trials PROPERTIES TIMEOUT 120
                      PASS_REGULAR_EXPRESSION "PASS: 5 trials split from one recording")
+# A study's tables name trials of a recording (recording.mp4#k): joined,
+# corrected, excluded and reported, and each mistake an exit 2.
+add_test(NAME study.recording_trials
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/study/recording_trials.py $<TARGET_FILE:stemcut>
+                 ${PROJECT_SOURCE_DIR}/data ${CMAKE_CURRENT_BINARY_DIR}/recording_trials)
+set_tests_properties(study.recording_trials PROPERTIES TIMEOUT 300
+                     PASS_REGULAR_EXPRESSION "PASS: a study's tables name the trials of a recording")
 # Windowed decoding of a recording (a skim, then every frame around each
 # cycle) writes the document of a whole decode, in MP4, Matroska and MPEG-TS.
 add_test(NAME video.windowed_recording

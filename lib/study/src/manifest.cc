@@ -1,11 +1,14 @@
 #include "stemcut/study/manifest.h"
 
+#include <fmt/format.h>
+
 #include <filesystem>
 #include <regex>
 #include <set>
 
 #include "stemcut/core/vocabulary.h"
 #include "stemcut/core/yaml_input.h"
+#include "stemcut/video/timing.h"
 #include "stemcut/video/timing_config.h"
 
 namespace stemcut::study {
@@ -37,6 +40,13 @@ class Reader {
     const fs::path on_disk = p.is_absolute() || m_.dir.empty() ? p : fs::path(m_.dir) / p;
     std::error_code ec;
     if (must_exist && !fs::exists(on_disk, ec)) {
+      std::string file;
+      int k = 0;
+      if (video::ParseTrialName(on_disk.string(), &file, &k) && fs::exists(file, ec)) {
+        throw InputError(YamlWhere(m_.path, node, key),
+                         fmt::format("'{}': '{}' is a trial of a recording; name its recording, {}",
+                                     key, value, value.substr(0, value.rfind('#'))));
+      }
       throw InputError(YamlWhere(m_.path, node, key), "'" + key + "': no such file: " + value);
     }
     return p.generic_string();  // relative to the manifest: the run works from its directory

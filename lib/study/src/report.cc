@@ -527,7 +527,7 @@ void VideoSection(Report& report, const std::vector<video::VideoOutcome>& videos
                                         (review.size() == 1 ? " video" : " videos")));
   for (const auto& o : videos) {
     if (!o.timing) continue;
-    const std::string stem = fs::path(o.path).stem().string();
+    const std::string stem = video::TimingFileStem(*o.timing);
     report.Heading(o.path, 3);
     const auto file = video_files.find(o.path);
     report.Image(

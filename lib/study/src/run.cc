@@ -60,9 +60,21 @@ std::vector<std::string> VideosInTablesImpl(
     for (const CsvRow& row : csv.rows) {
       const std::string& v = row.fields[*column];
       if (v.empty()) continue;
-      const std::string p = VideoPath(table, v);
+      std::string p = VideoPath(table, v);
       std::error_code ec;
-      if (!fs::exists(io(p), ec)) throw InputError(csv.Where(row, *column), "no such video: " + v);
+      if (!fs::exists(io(p), ec)) {
+        // Trial k of a recording split into trials (docs/timing.md):
+        // recording.mp4#k.
+        std::string file;
+        int k = 0;
+        if (!video::ParseTrialName(v, &file, &k) || k < 1)
+          throw InputError(csv.Where(row, *column), "no such video: " + v);
+        if (!fs::exists(io(VideoPath(table, file)), ec)) {
+          throw InputError(csv.Where(row, *column),
+                           fmt::format("no such recording: {} (for its trial {})", file, v));
+        }
+        p = VideoPath(table, file) + "#" + std::to_string(k);
+      }
       refs.push_back(p);
     }
   }
@@ -74,7 +86,9 @@ std::vector<std::string> VideosInTablesImpl(
 // a problem found later is reported at the user's file and line. Returns
 // whether anything was filled in.
 bool JoinTimes(const std::string& table, CsvTable* csv,
-               const std::map<std::string, const video::VideoTiming*>& timings) {
+               const std::map<std::string, const video::VideoTiming*>& timings,
+               const std::set<std::string>& excluded_videos,
+               const std::map<std::string, int>& recording_trials) {
   const auto video_col = csv->Find(col::kVideo);
   if (!video_col) return false;
   const int experiment_col =
@@ -96,7 +110,20 @@ bool JoinTimes(const std::string& table, CsvTable* csv,
     const bool pierce = MeasuresPierce(e);
     std::string& field = row.fields[pierce ? pierce_col : cut_col];
     if (!field.empty()) continue;  // a time typed in wins
-    const auto timed = timings.find(VideoPath(table, v));
+    const std::string name = VideoPath(table, v);
+    const auto timed = timings.find(name);
+    if (timed == timings.end() && !excluded_videos.count(name)) {
+      // Only a trial of a recording can be missing: the recording was split
+      // into fewer trials than the table names.
+      std::string file;
+      int k = 0;
+      video::ParseTrialName(name, &file, &k);
+      const auto found = recording_trials.find(file);
+      const int trials = found == recording_trials.end() ? 0 : found->second;
+      throw InputError(csv->Where(row, *video_col),
+                       fmt::format("no trial {} in the recording {}: it was split into {} trial{}",
+                                   k, file, trials, trials == 1 ? "" : "s"));
+    }
     if (timed == timings.end()) continue;  // an excluded video: its trials are left out
     const video::VideoTiming& t = *timed->second;
     const std::optional<double> time = pierce ? t.pierce_time_s : t.cut_time_s;
@@ -277,11 +304,37 @@ StudyResult RunStudyIn(const Manifest& manifest, const RunOptions& options) {
   for (const auto& path : VideosInTables(csvs, unstaged)) videos.push_back(path);
   std::sort(videos.begin(), videos.end());
   videos.erase(std::unique(videos.begin(), videos.end()), videos.end());
+  // A table's video may be trial k of a recording, recording.mp4#k (a name
+  // that is not a file): the recording is split into trials, and the trials
+  // the study names are kept. A recording is named by its trials only.
+  const auto trial_of = [&](const std::string& name, std::string* file) {
+    int k = 0;
+    std::error_code ec;
+    return video::ParseTrialName(name, file, &k) && !fs::exists(io(name), ec);
+  };
+  std::set<std::string> recordings;
+  for (const auto& v : videos) {
+    if (std::string file; trial_of(v, &file)) recordings.insert(file);
+  }
+  for (const auto& file : recordings) {
+    if (std::binary_search(videos.begin(), videos.end(), file)) {
+      throw InputError(InFile(m.path),
+                       fmt::format("{} is named both as a video and by its trials ({}#k): a "
+                                   "recording is split into trials, so name each trial",
+                                   file, file));
+    }
+  }
   // Exclusions: each must name something of the study, so a typo is not a
-  // silent no-op.
+  // silent no-op. Excluding a recording excludes each of its trials.
   std::set<std::string> excluded_videos, excluded_trials, matched_trials;
   for (const Exclusion& x : m.exclusions) {
     if (!x.video.empty()) {
+      if (recordings.count(x.video)) {
+        for (const auto& v : videos) {
+          if (std::string file; trial_of(v, &file) && file == x.video) excluded_videos.insert(v);
+        }
+        continue;
+      }
       if (!std::binary_search(videos.begin(), videos.end(), x.video)) {
         throw InputError(x.where, "checks.exclude: no video '" + x.video + "' in the study");
       }
@@ -291,6 +344,14 @@ StudyResult RunStudyIn(const Manifest& manifest, const RunOptions& options) {
     }
   }
   std::erase_if(videos, [&](const std::string& v) { return excluded_videos.count(v) > 0; });
+  // What is timed: the videos, and each recording once for all its trials.
+  std::vector<std::string> timed_files;
+  for (const auto& v : videos) {
+    std::string file;
+    timed_files.push_back(trial_of(v, &file) ? file : v);
+  }
+  std::sort(timed_files.begin(), timed_files.end());
+  timed_files.erase(std::unique(timed_files.begin(), timed_files.end()), timed_files.end());
   auto strict_stop = [&](const char* after) {
     if (!(options.strict || m.strict) || r.flags.empty()) return;
     throw InputError(
@@ -300,6 +361,7 @@ StudyResult RunStudyIn(const Manifest& manifest, const RunOptions& options) {
                     r.flags.size(), r.flags.size() == 1 ? "" : "s", after, r.flags.front().Text()));
   };
   std::map<std::string, const video::VideoTiming*> timings;
+  std::map<std::string, int> recording_trials;  // trials each recording was split into
   if (!videos.empty()) {
     video::BatchOptions batch;
     batch.timing = m.timing;
@@ -307,35 +369,69 @@ StudyResult RunStudyIn(const Manifest& manifest, const RunOptions& options) {
     batch.jobs = options.jobs;
     batch.cache_dir = cache_dir;
     // Regions of single videos and corrections by hand name videos of the
-    // study, as the manifest and the tables do.
-    auto study_video = [&](const std::string& name, const SourceLocation& where, const char* what) {
+    // study, as the manifest and the tables do: a correction names a trial
+    // of a recording, regions the whole recording.
+    auto study_video = [&](const std::string& name, const SourceLocation& where, const char* what,
+                           bool trial_or_video) {
       const std::string v = fs::path(name).lexically_normal().generic_string();
-      if (!std::binary_search(videos.begin(), videos.end(), v)) {
+      std::string file;
+      const bool trial = trial_of(v, &file);
+      const bool recording = !trial && recordings.count(v) > 0;
+      if (trial && !trial_or_video) {
+        throw InputError(
+            where, fmt::format("{}: '{}' is a trial; name its recording, {}", what, name, file));
+      }
+      if (recording && trial_or_video) {
+        throw InputError(where, fmt::format("{}: '{}' is split into trials; name the trial, {}#k",
+                                            what, name, name));
+      }
+      if (!std::binary_search(videos.begin(), videos.end(), v) &&
+          !(recording && std::binary_search(timed_files.begin(), timed_files.end(), v))) {
         throw InputError(
             where, fmt::format("{}: no video '{}' in the study (or it is excluded)", what, name));
       }
-      return io(v);
+      return trial ? io(file) + v.substr(file.size()) : io(v);
     };
     for (const auto& [video, rois] : m.video_regions) {
-      batch.regions[study_video(video, InFile(m.path), "videos.regions")] = rois;
+      batch.regions[study_video(video, InFile(m.path), "videos.regions", false)] = rois;
     }
     if (!m.corrections.empty()) {
       batch.corrections = video::ReadCorrections(io(m.corrections));
       for (auto& c : batch.corrections) {
         c.where.file = m.corrections;
-        c.video = study_video(c.video, c.where, "correction");
+        c.video = study_video(c.video, c.where, "correction", true);
       }
     }
     std::vector<std::string> video_io;
-    for (const auto& v : videos) video_io.push_back(io(v));
+    for (const auto& f : timed_files) {
+      video_io.push_back(io(f));
+      if (recordings.count(f)) batch.split_recordings.insert(video_io.back());
+    }
     r.videos = video::TimeVideos(video_io, batch);
-    for (size_t i = 0; i < r.videos.size(); ++i) {
-      video::VideoOutcome& o = r.videos[i];
+    for (video::VideoOutcome& o : r.videos) {
       if (!o.timing) throw InputError(o.error);
-      if (!o.warning.empty()) r.warnings.push_back(videos[i] + ": " + o.warning);
-      r.video_files[videos[i]] = o.path;
-      o.path = videos[i];  // named in the outputs as in the study
-      o.timing->path = videos[i];
+      const std::string& file = timed_files[static_cast<size_t>(o.input_index)];
+      o.timing->path = file;  // named in the outputs as in the study
+      o.path = video::TimingName(*o.timing);
+      r.video_files[o.path] = video_io[static_cast<size_t>(o.input_index)];
+    }
+    for (const video::VideoOutcome& o : r.videos) {
+      if (o.timing->trial) ++recording_trials[o.timing->path];
+    }
+    // A recording's trials that no table names are left out, and said so.
+    std::map<std::string, std::vector<int>> unnamed;
+    std::erase_if(r.videos, [&](const video::VideoOutcome& o) {
+      if (!o.timing->trial || std::binary_search(videos.begin(), videos.end(), o.path))
+        return false;
+      if (!excluded_videos.count(o.path)) unnamed[o.timing->path].push_back(o.timing->trial->index);
+      return true;
+    });
+    for (const auto& [file, trials] : unnamed) {
+      r.warnings.push_back(fmt::format("{}: trial{} {} named by no table, left out", file,
+                                       trials.size() == 1 ? "" : "s", fmt::join(trials, ", ")));
+    }
+    for (video::VideoOutcome& o : r.videos) {
+      if (!o.warning.empty()) r.warnings.push_back(o.path + ": " + o.warning);
       timings[o.path] = &*o.timing;
     }
     const std::string out = (fs::path(m.fits_dir) / "timing.json").generic_string();
@@ -353,7 +449,7 @@ StudyResult RunStudyIn(const Manifest& manifest, const RunOptions& options) {
   std::map<std::string, std::string> read_as;  // table → the name the outputs give the table read
   for (const auto& t : all_tables) {
     read_as[t] = t;
-    if (!JoinTimes(t, &csvs.at(t), timings)) continue;
+    if (!JoinTimes(t, &csvs.at(t), timings, excluded_videos, recording_trials)) continue;
     const std::string out =
         (fs::path(m.fits_dir) / "tables" / fs::path(t).filename()).generic_string();
     WriteFileAtomic(io(out), JoinedTableText(m.dir, t, out, csvs.at(t)));
@@ -397,7 +493,7 @@ StudyResult RunStudyIn(const Manifest& manifest, const RunOptions& options) {
     }
   };
   std::set<std::string> inputs(all_tables.begin(), all_tables.end());
-  inputs.insert(videos.begin(), videos.end());
+  inputs.insert(timed_files.begin(), timed_files.end());
   if (!m.corrections.empty()) inputs.insert(m.corrections);
   if (m.tune) {
     inputs.insert(m.tune->optics);
@@ -413,8 +509,9 @@ StudyResult RunStudyIn(const Manifest& manifest, const RunOptions& options) {
     }
   }
   for (const auto& path : inputs) {
-    const bool sequence = std::find(videos.begin(), videos.end(), path) != videos.end() &&
-                          video::IsImageSequencePath(io(path));
+    const bool sequence =
+        std::find(timed_files.begin(), timed_files.end(), path) != timed_files.end() &&
+        video::IsImageSequencePath(io(path));
     r.inputs.emplace_back(path,
                           sequence ? video::InputDigest(io(path)) : ToHex(Sha256File(io(path))));
   }

@@ -44,6 +44,10 @@ bool ParseShard(const std::string& text, Shard* shard, std::string* error) {
   return true;
 }
 
+bool BatchOptions::Splits(const std::string& path) const {
+  return split_trials || split_recordings.count(path) > 0;
+}
+
 bool BatchOptions::Validate(std::string* error) const {
   if (!timing.Validate(error) || !features.Validate(error)) return false;
   if (jobs < 1 || jobs > 256) {
@@ -55,12 +59,12 @@ bool BatchOptions::Validate(std::string* error) const {
 
 namespace {
 
-nlohmann::json SettingsJson(const BatchOptions& o, const TimingOptions& timing) {
+nlohmann::json SettingsJson(const BatchOptions& o, const TimingOptions& timing, bool split) {
   nlohmann::json j = timing.ToJson();
   j["cells_across"] = o.features.target_cells_across;
   j["sequence_fps"] = o.features.sequence_fps;
   j["algorithm_version"] = kTimingAlgorithmVersion;
-  j["split_trials"] = o.split_trials;
+  j["split_trials"] = split;
   return j;
 }
 
@@ -118,7 +122,7 @@ VideoTiming FromCacheEntry(const nlohmann::json& j) {
 
 std::string CacheKey(const std::string& path, const BatchOptions& o, const TimingOptions& timing) {
   const std::string video_digest = InputDigest(path);
-  return ToHex(Sha256(video_digest + "\n" + DumpJson(SettingsJson(o, timing), -1)));
+  return ToHex(Sha256(video_digest + "\n" + DumpJson(SettingsJson(o, timing, o.Splits(path)), -1)));
 }
 
 // The batch's settings with this video's own regions.
@@ -140,6 +144,7 @@ std::vector<VideoOutcome> TimeOne(const std::string& path, int64_t index, const 
     v.from_cache = from_cache;
     return v;
   };
+  const bool split = o.Splits(path);
   try {
     const TimingOptions timing_options = TimingFor(path, o);
     std::string cache_file;
@@ -153,8 +158,7 @@ std::vector<VideoOutcome> TimeOne(const std::string& path, int64_t index, const 
           // A split recording's entry holds its trials; a video's, its timing.
           const nlohmann::json cached = ParseJson(ReadFile(cache_file), cache_file);
           std::vector<VideoOutcome> outcomes;
-          for (const auto& j :
-               o.split_trials ? cached.at("trials") : nlohmann::json::array({cached})) {
+          for (const auto& j : split ? cached.at("trials") : nlohmann::json::array({cached})) {
             VideoTiming t = FromCacheEntry(j);
             t.path = path;
             outcomes.push_back(outcome(std::move(t), true));
@@ -167,7 +171,7 @@ std::vector<VideoOutcome> TimeOne(const std::string& path, int64_t index, const 
     }
     std::vector<VideoTiming> timings;
     RecordingReport decoding;
-    if (o.split_trials)
+    if (split)
       timings = TimeRecording(path, timing_options, o.features, o.recording_decode, &decoding);
     else
       timings.push_back(TimeVideo(path, timing_options, o.features));
@@ -178,7 +182,7 @@ std::vector<VideoOutcome> TimeOne(const std::string& path, int64_t index, const 
       // The cache only saves time: a cache that cannot be written (read-only,
       // another user's) is a warning, and the video is timed all the same.
       nlohmann::json entry;
-      if (o.split_trials) {
+      if (split) {
         entry["trials"] = nlohmann::json::array();
         for (const VideoTiming& t : timings) entry["trials"].push_back(CacheEntry(t));
       } else {
@@ -193,7 +197,7 @@ std::vector<VideoOutcome> TimeOne(const std::string& path, int64_t index, const 
     std::vector<VideoOutcome> outcomes;
     for (VideoTiming& t : timings) {
       outcomes.push_back(outcome(std::move(t), false));
-      if (o.split_trials) outcomes.back().decoding = decoding;
+      if (split) outcomes.back().decoding = decoding;
     }
     return outcomes;
   } catch (const InputError& e) {
@@ -256,7 +260,7 @@ nlohmann::json BatchJson(const std::vector<VideoOutcome>& outcomes, const BatchO
     videos.push_back(std::move(v));
   }
   return {{"schema", "stemcut.time/1"},
-          {"settings", SettingsJson(options, options.timing)},
+          {"settings", SettingsJson(options, options.timing, options.split_trials)},
           {"shard",
            options.shard ? nlohmann::json(options.shard->ToString()) : nlohmann::json(nullptr)},
           {"videos", videos}};

@@ -164,9 +164,7 @@ std::string ContactSheetPng(const VideoTiming& timing, int thumbnail_width_px,
 }
 
 ReviewFiles WriteReview(const VideoTiming& timing, const std::string& dir) {
-  const std::string stem =
-      std::filesystem::path(timing.path).stem().string() +
-      (timing.trial ? ".trial" + std::to_string(timing.trial->index) : std::string());
+  const std::string stem = TimingFileStem(timing);
   const std::filesystem::path base = std::filesystem::path(dir) / stem;
   ReviewFiles files{base.string() + ".signals.svg", base.string() + ".signals.png",
                     base.string() + ".sheet.png"};

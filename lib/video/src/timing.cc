@@ -4,6 +4,7 @@
 #include "stemcut/video/timing.h"
 
 #include <charconv>
+#include <filesystem>
 #include <string>
 
 #include "detector.h"
@@ -13,6 +14,11 @@ namespace stemcut::video {
 
 std::string TimingName(const VideoTiming& timing) {
   return timing.trial ? timing.path + "#" + std::to_string(timing.trial->index) : timing.path;
+}
+
+std::string TimingFileStem(const VideoTiming& timing) {
+  return std::filesystem::path(timing.path).stem().string() +
+         (timing.trial ? ".trial" + std::to_string(timing.trial->index) : std::string());
 }
 
 bool ParseTrialName(const std::string& name, std::string* path, int* index) {

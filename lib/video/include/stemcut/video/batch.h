@@ -17,6 +17,7 @@
 #include <map>
 #include <nlohmann/json.hpp>
 #include <optional>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -60,10 +61,15 @@ struct BatchOptions {
   // (trials.h). Not with corrections or a review directory, which name a
   // video and not a trial of it.
   bool split_trials = false;
+  // Inputs (as passed to TimeVideos) split into trials though split_trials is
+  // off: a study's recordings, whose trials its tables name recording.mp4#k.
+  std::set<std::string> split_recordings;
   // How a recording is decoded when split (trials.h): windowed, by default,
   // when its stream has B-frames. The trials are the same either way.
   RecordingDecode recording_decode = RecordingDecode::kAuto;
 
+  // Whether the input `path` is split into trials.
+  bool Splits(const std::string& path) const;
   bool Validate(std::string* error) const;
 };
 

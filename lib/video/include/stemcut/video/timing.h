@@ -259,6 +259,9 @@ struct VideoTiming {
 // page: its path, and for trial k of a recording split into trials,
 // "path#k".
 std::string TimingName(const VideoTiming& timing);
+// The file-name stem of a timing's plots: the video's stem, and for trial k
+// of a recording "stem.trialk".
+std::string TimingFileStem(const VideoTiming& timing);
 // A trial's name read back: "path#k" into path and k. False when `name` does
 // not end in '#' and a trial index.
 bool ParseTrialName(const std::string& name, std::string* path, int* index);
