@@ -17,6 +17,10 @@ stream seeks by searching its timestamps):
   truth shifted by the clip's start, and nothing be found where the truth has
   no pierce.
 
+A recording at a variable frame rate (60 fps, frames dropped) whose first
+laser cycle starts 0.7 s in, before a window's lead, must also be windowed
+and give the document of a whole decode.
+
 A Motion JPEG recording has no B-frames: `auto` decodes it whole and says
 why, and `--decode windowed` still gives the document of a whole decode.
 
@@ -44,13 +48,13 @@ def fail(message):
     sys.exit(1)
 
 
-def render(run, work, codec):
+def render(run, work, codec, clips=CLIPS, fps=FPS, extra_all=(), prefix=""):
     truths = []
     names = []
-    for k, (extra, seed) in enumerate(CLIPS):
-        name = "%s%d.%s" % (codec, k, "mp4" if codec == "h264" else "mkv")
-        r = run("synth", "video", name, "--codec", codec, "--duration", str(DURATION_S), "--fps", str(FPS),
-                "--seed", str(seed), *extra)
+    for k, (extra, seed) in enumerate(clips):
+        name = "%s%s%d.%s" % (prefix, codec, k, "mp4" if codec == "h264" else "mkv")
+        r = run("synth", "video", name, "--codec", codec, "--duration", str(DURATION_S), "--fps", str(fps),
+                "--seed", str(seed), *extra_all, *extra)
         if r.returncode != 0:
             fail("synth: " + r.stderr)
         truths.append(json.load(open(os.path.join(work, name.rsplit(".", 1)[0] + ".truth.json"))))
@@ -137,6 +141,13 @@ def main():
             notes.append("%s %d+%d of %d" % (recording, full, skimmed, frames))
         else:
             notes.append("%s %s" % (recording, "windowed" if m else "whole"))
+
+    names, _ = render(run, work, "h264", clips=[(["--laser-on", "0.7", "--pierce-time", "0.5"], 25)] + CLIPS[1:2],
+                      fps=60, extra_all=["--vfr"], prefix="vfr")
+    concat(work, names, "vfr.mp4")
+    _, err = time_both(run, work, "vfr.mp4", None)
+    if "windowed:" not in err:
+        fail("vfr.mp4: the default did not decode windowed:\n" + err)
 
     names, mjpeg_truths = render(run, work, "mjpeg")
     concat(work, names, "mjpeg.mkv")

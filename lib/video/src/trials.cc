@@ -313,8 +313,9 @@ std::optional<std::vector<VideoTiming>> TimeWindowed(const std::string& path,
         window = stream.layout();
         if (!stream.AppendNext(&window)) break;
         ++decoded;
+        // A window from before the stream's start begins at its first frame.
         seeked = stream.last_keyframe() && stream.last_index() >= 0 &&
-                 window.pts_s.back() * scale <= from_s;
+                 (window.pts_s.back() * scale <= from_s || stream.last_index() == 0);
         if (seeked) break;
       }
       if (!seeked) return fall_back("no seek landed on a keyframe before a window");
