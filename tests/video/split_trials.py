@@ -11,17 +11,21 @@ detach's release time within max(frame, 10 ms)), with the recording's frame
 numbers, and nothing found where the truth has no event. Then the same
 recording through the cache, and through --shard/time-merge, gives the same
 document. The review page lists each trial as recording.mp4#k with the
-recording's frames of that trial; a corrections CSV naming trials by those
+recording's frames of that trial (the picture of each laser_on frame is that
+frame as ffmpeg decodes it, not its neighbour); a corrections CSV naming trials by those
 names corrects those trials alone, and a correction naming no trial, a trial
 the recording lacks or a time outside its trial is an exit 2.
 
 usage: split_trials.py STEMCUT WORK_DIR
 """
+import base64
 import json
 import os
 import shutil
 import subprocess
 import sys
+
+import numpy
 
 CLIPS = [  # (extra synth options, seed)
     (["--laser-on", "1.1", "--pierce-time", "0.42"], 11),
@@ -32,6 +36,22 @@ CLIPS = [  # (extra synth options, seed)
 ]
 DURATION_S = 5.0
 FPS = 30.0
+
+
+def gray(path, frame=0, shape=None):
+    """Frame `frame` of an image or a video as ffmpeg decodes it, in gray levels (float), scaled to `shape`."""
+    if shape is None:
+        probe = subprocess.run(["ffprobe", "-v", "error", "-select_streams", "v:0", "-show_entries",
+                                "stream=width,height", "-of", "csv=p=0", path], capture_output=True, text=True)
+        width, height = (int(v) for v in probe.stdout.split(",")[:2])
+    else:
+        height, width = shape
+    r = subprocess.run(["ffmpeg", "-nostdin", "-hide_banner", "-loglevel", "error", "-i", path, "-vf",
+                        "select=eq(n\\,%d),scale=%d:%d" % (frame, width, height), "-frames:v", "1", "-f", "rawvideo",
+                        "-pix_fmt", "gray", "pipe:"], capture_output=True)
+    if r.returncode != 0 or len(r.stdout) != width * height:
+        fail("ffmpeg could not decode frame %d of %s: %s" % (frame, path, r.stderr.decode()))
+    return numpy.frombuffer(r.stdout, dtype=numpy.uint8).reshape(height, width).astype(float)
 
 
 def fail(message):
@@ -134,6 +154,15 @@ def main():
         shown = [f for f in entry["frames"] if f["index"] == on["frame"]]
         if len(shown) != 1 or abs(shown[0]["time_s"] - on["time_s"]) > 1e-9:
             fail("trial %d: the laser_on frame %d is not on the page with its time" % (k + 1, on["frame"]))
+        # The picture shown as the laser_on frame is that frame of the
+        # recording, as ffmpeg decodes it, and not the one before (a trial is
+        # reached by a seek, its frames numbered from its first).
+        jpeg = os.path.join(work, "laser_on%d.jpg" % (k + 1))
+        open(jpeg, "wb").write(base64.b64decode(shown[0]["src"].split(",", 1)[1]))
+        picture = gray(jpeg)
+        here, before = (gray(os.path.join(work, "recording.mp4"), n, picture.shape) for n in (on["frame"], on["frame"] - 1))
+        if not ((picture - here) ** 2).sum() < ((picture - before) ** 2).sum():
+            fail("trial %d: the page's laser_on picture is not frame %d of the recording" % (k + 1, on["frame"]))
         for ext in (".signals.svg", ".signals.png", ".sheet.png"):
             if not os.path.exists(os.path.join(work, "review", "recording.trial%d%s" % (k + 1, ext))):
                 fail("no review file recording.trial%d%s" % (k + 1, ext))

@@ -69,7 +69,8 @@ struct VideoReader::Impl {
   bool skim = false;
   bool packets_timed = true;         // no packet lacked a timestamp
   bool skim_complete = false;        // the skim reached the end of the stream
-  bool numbered_by_packets = false;  // after SeekToKeyframe
+  bool numbered_by_packets = false;  // after SeekToKeyframe, by a whole skim's record
+  bool unnumbered = false;           // after SeekToKeyframe, without that record
   std::vector<int64_t> packet_pts;
 
   ~Impl() {
@@ -269,7 +270,7 @@ bool VideoReader::Next(FrameView* out) {
     const auto at = std::lower_bound(m.packet_pts.begin(), m.packet_pts.end(), pts);
     out->index = at != m.packet_pts.end() && *at == pts ? at - m.packet_pts.begin() : -1;
   } else {
-    out->index = m.skim ? -1 : m.next_index++;
+    out->index = m.skim || m.unnumbered ? -1 : m.next_index++;
   }
   out->keyframe = m.frame->key_frame != 0;
   out->width = f->width;
@@ -305,21 +306,21 @@ int64_t VideoReader::skimmed_packets() const {
 
 bool VideoReader::SeekToKeyframe(double pts_s) {
   Impl& m = *impl_;
-  if (!m.skim_complete || !m.packets_timed || m.packet_pts.empty() || !std::isfinite(pts_s)) {
-    return false;
-  }
-  if (!m.numbered_by_packets) {
+  if (m.sequence_frames >= 0 || !std::isfinite(pts_s)) return false;
+  if (m.skim_complete && !m.numbered_by_packets && !m.unnumbered) {
     std::sort(m.packet_pts.begin(), m.packet_pts.end());
     // Two packets of one time cannot be told apart by it.
-    if (std::adjacent_find(m.packet_pts.begin(), m.packet_pts.end()) != m.packet_pts.end())
-      return false;
+    m.numbered_by_packets =
+        m.packets_timed && !m.packet_pts.empty() &&
+        std::adjacent_find(m.packet_pts.begin(), m.packet_pts.end()) == m.packet_pts.end();
   }
+  m.unnumbered = !m.numbered_by_packets;
   const int64_t target = m.start_pts + std::llround(pts_s / av_q2d(m.time_base));
   if (av_seek_frame(m.format, m.stream_index, target, AVSEEK_FLAG_BACKWARD) < 0) return false;
   avcodec_flush_buffers(m.codec);
   m.codec->skip_frame = AVDISCARD_DEFAULT;
   m.codec->skip_loop_filter = AVDISCARD_DEFAULT;
-  m.numbered_by_packets = true;
+  m.skim = false;
   m.flushing = false;
   m.finished = false;
   m.last_pts = INT64_MIN;

@@ -95,6 +95,36 @@ plot::Figure SignalsFigure(const VideoTiming& timing) {
   return figure;
 }
 
+void internal::ForEachFrameThrough(const VideoTiming& t, const std::string& file, int64_t last,
+                                   const std::function<void(const FrameView&)>& fn) {
+  // An image sequence timed from its rate was read at fps_nominal.
+  ReaderOptions reader_options;
+  if (t.info.time_source == "frame rate") reader_options.sequence_fps = t.info.fps_nominal;
+  const std::string path = file.empty() ? t.path : file;
+  FrameView f;
+  if (t.trial && t.trial->first_frame > 0 && t.time_scale > 0.0) {
+    VideoReader reader(path, reader_options);
+    // Frame times of a timing are the reader's times the capture scale.
+    constexpr double kSameTimeS = 1e-6;
+    const double start_s = t.trial->start_s;
+    if (reader.SeekToKeyframe(start_s / t.time_scale) && reader.Next(&f) && f.keyframe &&
+        f.pts_known && f.pts_s * t.time_scale <= start_s + kSameTimeS) {
+      do {
+        if (!f.pts_known || f.pts_s * t.time_scale < start_s - kSameTimeS) continue;
+        if (f.pts_s * t.time_scale > start_s + kSameTimeS) break;  // not found
+        for (int64_t index = t.trial->first_frame; index <= last; ++index) {
+          f.index = index;
+          fn(f);
+          if (!reader.Next(&f)) return;
+        }
+        return;
+      } while (reader.Next(&f));
+    }
+  }
+  VideoReader reader(path, reader_options);
+  while (reader.Next(&f) && f.index <= last) fn(f);
+}
+
 std::string ContactSheetPng(const VideoTiming& timing, int thumbnail_width_px,
                             const std::string& video_path) {
   // Which frames to show, and for which event row.
@@ -115,24 +145,18 @@ std::string ContactSheetPng(const VideoTiming& timing, int thumbnail_width_px,
                                                           std::max(1, timing.info.width))));
   const int label_h = 18, row_label_w = 90;
   if (!wanted.empty()) {
-    // An image sequence timed from its rate was read at fps_nominal.
-    ReaderOptions reader_options;
-    if (timing.info.time_source == "frame rate")
-      reader_options.sequence_fps = timing.info.fps_nominal;
-    VideoReader reader(video_path.empty() ? timing.path : video_path, reader_options);
-    FrameView f;
-    const int64_t last = wanted.rbegin()->first;
-    while (reader.Next(&f) && f.index <= last) {
-      auto it = wanted.find(f.index);
-      if (it == wanted.end()) continue;
-      cv::Mat bgr = internal::ToBgr(f);
-      for (RoiKind k : kRoiKinds) {
-        const auto& r = timing.rois[static_cast<int>(k)];
-        if (r) cv::rectangle(bgr, cv::Rect(r->x, r->y, r->width, r->height), RoiColor(k), 1);
-      }
-      cv::resize(bgr, it->second, cv::Size(tw, th), 0, 0, cv::INTER_AREA);
-      times[f.index] = f.pts_s * timing.time_scale;
-    }
+    internal::ForEachFrameThrough(
+        timing, video_path, wanted.rbegin()->first, [&](const FrameView& f) {
+          auto it = wanted.find(f.index);
+          if (it == wanted.end()) return;
+          cv::Mat bgr = internal::ToBgr(f);
+          for (RoiKind k : kRoiKinds) {
+            const auto& r = timing.rois[static_cast<int>(k)];
+            if (r) cv::rectangle(bgr, cv::Rect(r->x, r->y, r->width, r->height), RoiColor(k), 1);
+          }
+          cv::resize(bgr, it->second, cv::Size(tw, th), 0, 0, cv::INTER_AREA);
+          times[f.index] = f.pts_s * timing.time_scale;
+        });
   }
   const int n_rows = std::max<int>(1, static_cast<int>(rows.size()));
   cv::Mat sheet(n_rows * (th + label_h) + 4, row_label_w + 5 * (tw + 4), CV_8UC3,

@@ -81,17 +81,12 @@ nlohmann::ordered_json VideoJson(const ReviewVideo& v, const ReviewPageOptions& 
   const std::set<int64_t> wanted = WantedFrames(t, o);
   nlohmann::ordered_json frames = nlohmann::ordered_json::array();
   if (!wanted.empty()) {
-    ReaderOptions reader_options;
-    if (t.info.time_source == "frame rate") reader_options.sequence_fps = t.info.fps_nominal;
-    VideoReader reader(v.video_file.empty() ? t.path : v.video_file, reader_options);
     const int width = std::min(o.frame_width_px, std::max(1, t.info.width));
     const int height = std::max(1, static_cast<int>(std::lround(width * double(t.info.height) /
                                                                 std::max(1, t.info.width))));
     const bool have_times = t.frame_times_s.size() == static_cast<size_t>(t.frames);
-    FrameView f;
-    const int64_t last = *wanted.rbegin();
-    while (reader.Next(&f) && f.index <= last) {
-      if (!wanted.count(f.index)) continue;
+    internal::ForEachFrameThrough(t, v.video_file, *wanted.rbegin(), [&](const FrameView& f) {
+      if (!wanted.count(f.index)) return;
       cv::Mat bgr = internal::ToBgr(f), small;
       if (width == f.width)
         small = bgr;
@@ -105,7 +100,7 @@ nlohmann::ordered_json VideoJson(const ReviewVideo& v, const ReviewPageOptions& 
                         {"src", "data:image/jpeg;base64," +
                                     Base64(plot::EncodeJpegBgr(small.data, small.cols, small.rows,
                                                                small.step, o.jpeg_quality))}});
-    }
+    });
   }
   j["frames"] = frames;
   return j;

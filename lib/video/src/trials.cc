@@ -313,6 +313,8 @@ std::optional<std::vector<VideoTiming>> TimeWindowed(const std::string& path,
         window = stream.layout();
         if (!stream.AppendNext(&window)) break;
         ++decoded;
+        if (stream.last_index() < 0)
+          return fall_back("the frames after a seek cannot be numbered by their packets' times");
         // A window from before the stream's start begins at its first frame.
         seeked = stream.last_keyframe() && stream.last_index() >= 0 &&
                  (window.pts_s.back() * scale <= from_s || stream.last_index() == 0);

@@ -91,12 +91,14 @@ class VideoReader {
   // Packets the decoder rejected so far (a truncated or damaged file).
   int64_t decode_errors() const;
 
-  // After a skim read to its end: decodes every frame, in full, from the last
-  // keyframe at or before `pts_s` (a frame time as FrameView::pts_s), and
-  // numbers the frames by the skim's packet times. False, with nothing
-  // changed, when the reader did not skim the whole stream, a packet had no
-  // timestamp, or the container cannot seek. A frame whose time the skim did
-  // not see keeps index -1.
+  // Decodes every frame, in full, from the last keyframe at or before `pts_s`
+  // (a frame time as FrameView::pts_s; a container without an index of
+  // keyframes may land elsewhere: check FrameView::keyframe and pts_s). After
+  // a skim read to its end, the frames are numbered by its packet times (a
+  // frame whose time the skim did not see has index -1); otherwise, and when
+  // a packet had no timestamp or two had the same, their index is -1. False,
+  // with nothing changed, for an image sequence or a container that cannot
+  // seek.
   bool SeekToKeyframe(double pts_s);
   // The video packets a skim has read so far (one per frame).
   int64_t skimmed_packets() const;
