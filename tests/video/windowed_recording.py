@@ -23,6 +23,8 @@ and give the document of a whole decode.
 
 A Motion JPEG recording has no B-frames: `auto` decodes it whole and says
 why, and `--decode windowed` still gives the document of a whole decode.
+`--decode` without `--split-trials`, or with a value it does not know, is an
+exit 2 saying so.
 
 usage: windowed_recording.py STEMCUT WORK_DIR
 """
@@ -156,6 +158,12 @@ def main():
         fail("mjpeg.mkv: auto did not say it decoded every frame for want of B-frames:\n" + err)
     doc, _ = time_both(run, work, "mjpeg.mkv", "windowed")
     check_truth("mjpeg.mkv", doc, mjpeg_truths)
+    r = run("time", "mjpeg.mkv", "--decode", "whole", "--no-cache")
+    if r.returncode != 2 or "--decode requires --split-trials" not in r.stderr:
+        fail("--decode without --split-trials: exit %d, %r" % (r.returncode, r.stderr))
+    r = run("time", "mjpeg.mkv", "--split-trials", "--decode", "fast", "--no-cache")
+    if r.returncode != 2 or "--decode: fast not in {auto,windowed,whole}" not in r.stderr:
+        fail("--decode fast: exit %d, %r" % (r.returncode, r.stderr))
     print("PASS: windowed decoding gives the trials of a whole decode (%s)" % ", ".join(notes))
 
 

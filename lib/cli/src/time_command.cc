@@ -264,9 +264,10 @@ int TimeMain(std::vector<std::string> args, Context& ctx) {
                  "Write the review page (index.html: step through the frames, set events by hand, "
                  "export a corrections CSV) and per video a signals plot (SVG, PNG) and a contact "
                  "sheet into this directory");
-  app.add_flag("--split-trials", options.batch.split_trials,
-               "Each video is a recording of several laser cycles: time each cycle as a trial of "
-               "its own, in bounded memory (the trial_* settings, docs/timing.md)");
+  CLI::Option* split = app.add_flag(
+      "--split-trials", options.batch.split_trials,
+      "Each video is a recording of several laser cycles: time each cycle as a trial of "
+      "its own, in bounded memory (the trial_* settings, docs/timing.md)");
   std::vector<std::string> decodes;
   for (video::RecordingDecode d : video::kRecordingDecodes)
     decodes.push_back(RecordingDecodeName(d));
@@ -276,6 +277,7 @@ int TimeMain(std::vector<std::string> args, Context& ctx) {
                  "only around each laser cycle), whole (every frame), or auto: windowed when the "
                  "stream has B-frames. The trials are the same either way")
       ->check(CLI::IsMember(decodes))
+      ->needs(split)
       ->capture_default_str();
   app.add_option("-j,--jobs", options.batch.jobs, "Videos timed at once (threads)");
   app.add_option("--cache", options.batch.cache_dir,
