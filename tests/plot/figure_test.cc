@@ -7,6 +7,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <regex>
 #include <set>
@@ -40,6 +41,36 @@ Figure TwoPanels() {
   bottom.markers = {m};
   f.panels = {top, bottom};
   return f;
+}
+
+// The text an SVG draws: each <tspan>'s content, its character references
+// (&#xNN;, as PLplot writes every character) decoded, ASCII only.
+std::vector<std::string> SvgTexts(const std::string& svg) {
+  std::vector<std::string> texts;
+  const std::regex tspan("<tspan[^>]*>([^<]*)</tspan>"), reference("&#x([0-9a-fA-F]+);");
+  for (auto it = std::sregex_iterator(svg.begin(), svg.end(), tspan); it != std::sregex_iterator();
+       ++it) {
+    std::string text, encoded = (*it)[1];
+    for (auto r = std::sregex_iterator(encoded.begin(), encoded.end(), reference);
+         r != std::sregex_iterator(); ++r) {
+      text += static_cast<char>(std::stoi((*r)[1], nullptr, 16));
+    }
+    texts.push_back(text);
+  }
+  return texts;
+}
+
+TEST(Figure, TitlesAndLabelsWithAHashAreDrawnAsWritten) {
+  // PLplot reads '#' as an escape ("#g" Greek, "#u" superscript).
+  Figure f = TwoPanels();
+  f.title = "recording.mp4#2";
+  f.x_label = "frame #";
+  f.panels[0].title = "spot #gr";
+  f.panels[0].series[0].label = "trial #1";
+  const std::vector<std::string> texts = SvgTexts(RenderSvg(f));
+  for (const char* want : {"recording.mp4#2", "frame #", "spot #gr", "trial #1"}) {
+    EXPECT_NE(std::find(texts.begin(), texts.end(), want), texts.end()) << want;
+  }
 }
 
 TEST(Figure, StackedPanelsShareOneXAxis) {

@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <deque>
 #include <filesystem>
 #include <map>
 #include <memory>
@@ -21,6 +22,19 @@
 
 namespace stemcut::plot {
 namespace {
+
+// `text` for PLplot, which reads '#' as the start of an escape sequence
+// (#u superscript, #g Greek, ...): a '#' in a title or label is doubled, so
+// that "recording.mp4#2" is drawn as it is written.
+std::string PlText(const std::string& text) {
+  std::string out;
+  out.reserve(text.size());
+  for (char c : text) {
+    out += c;
+    if (c == '#') out += '#';
+  }
+  return out;
+}
 
 // PLplot keeps global state; one figure is drawn at a time.
 std::mutex& PlplotMutex() {
@@ -415,8 +429,8 @@ void DrawPanel(plstream& pls, SvgGroups& groups, const Figure& f, int index, dou
   groups.Close(pls);
   pls.box(last ? "bcnst" : "bcst", 0.0, 0, "bcnstv", 0.0,
           0);  // x numbers under the last panel only
-  pls.lab(last ? f.x_label.c_str() : "", p.y_label.c_str(), "");
-  if (!p.title.empty()) pls.mtex("t", 0.8, 0.0, 0.0, p.title.c_str());
+  pls.lab(last ? PlText(f.x_label).c_str() : "", PlText(p.y_label).c_str(), "");
+  if (!p.title.empty()) pls.mtex("t", 0.8, 0.0, 0.0, PlText(p.title).c_str());
   for (const ErrorBars& e : p.error_bars) {
     pls.col0(Index(e.color));
     pls.width(1.0);
@@ -492,9 +506,10 @@ void DrawPanel(plstream& pls, SvgGroups& groups, const Figure& f, int index, dou
       if (m.axis == Marker::Axis::kVertical) {
         const double row_height = 16.0 / (page_h * (vy1 - vy0));  // of the plot area
         pls.ptex(m.at + 0.006 * (x1 - x0), y1 - (0.05 + row_height * label_row[&m]) * (y1 - y0),
-                 1.0, 0.0, 0.0, m.label.c_str());
+                 1.0, 0.0, 0.0, PlText(m.label).c_str());
       } else {
-        pls.ptex(x1 - 0.005 * (x1 - x0), m.at + 0.02 * (y1 - y0), 1.0, 0.0, 1.0, m.label.c_str());
+        pls.ptex(x1 - 0.005 * (x1 - x0), m.at + 0.02 * (y1 - y0), 1.0, 0.0, 1.0,
+                 PlText(m.label).c_str());
       }
       pls.schr(0, kTextScale);
     }
@@ -505,9 +520,10 @@ void DrawPanel(plstream& pls, SvgGroups& groups, const Figure& f, int index, dou
         box_colors, box_patterns;
     std::vector<PLFLT> line_widths, symbol_scales, box_scales, box_line_widths;
     std::vector<const char*> texts, symbols;
+    std::deque<std::string> text_storage;  // texts points into it: a deque does not move them
     for (const Band* b : band_legend) {
       opts.push_back(PL_LEGEND_COLOR_BOX);
-      texts.push_back(b->label.c_str());
+      texts.push_back(text_storage.emplace_back(PlText(b->label)).c_str());
       box_colors.push_back(BandIndex(b->color));
       line_colors.push_back(1), line_styles.push_back(1), line_widths.push_back(1.0);
       symbol_colors.push_back(1), symbol_numbers.push_back(0), symbol_scales.push_back(1.0);
@@ -518,7 +534,7 @@ void DrawPanel(plstream& pls, SvgGroups& groups, const Figure& f, int index, dou
       if (s->style != Series::Style::kPoints) o |= PL_LEGEND_LINE;
       if (s->style != Series::Style::kLine) o |= PL_LEGEND_SYMBOL;
       opts.push_back(o);
-      texts.push_back(label.c_str());
+      texts.push_back(text_storage.emplace_back(PlText(label)).c_str());
       box_colors.push_back(0);
       line_colors.push_back(Index(s->color));
       line_styles.push_back(s->dashed ? 2 : 1);
@@ -607,7 +623,7 @@ std::string RenderPass(const Figure& f, const char* device, double right,
       pls.wind(0.0, 1.0, 0.0, 1.0);
       pls.col0(1);
       pls.schr(0, 1.0);
-      pls.ptex(0.5, 1.0 - 22.0 / height, 1.0, 0.0, 0.5, f.title.c_str());
+      pls.ptex(0.5, 1.0 - 22.0 / height, 1.0, 0.0, 0.5, PlText(f.title).c_str());
     }
   }  // the destructor finishes the file
   const off_t size = ::lseek(fd, 0, SEEK_END);
