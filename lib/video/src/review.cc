@@ -60,7 +60,8 @@ cv::Mat internal::ToBgr(const FrameView& f) {
 
 plot::Figure SignalsFigure(const VideoTiming& timing) {
   plot::Figure figure;
-  figure.title = std::filesystem::path(timing.path).filename().string();
+  // A trial of a recording by its name, recording.mp4#k.
+  figure.title = std::filesystem::path(TimingName(timing)).filename().string();
   figure.x_label = "presentation time (s)";
   for (const Signal& s : timing.signals) {
     plot::Panel panel;
