@@ -132,6 +132,12 @@ add_test(NAME study.recording_trials
                  ${PROJECT_SOURCE_DIR}/data ${CMAKE_CURRENT_BINARY_DIR}/recording_trials)
 set_tests_properties(study.recording_trials PROPERTIES TIMEOUT 300
                      PASS_REGULAR_EXPRESSION "PASS: a study's tables name the trials of a recording")
+# An exit lit only as the fruit falls is no pierce (independent scene 114/2).
+add_test(NAME video.pierce_lit_by_the_fall
+         COMMAND /bin/bash ${CMAKE_CURRENT_SOURCE_DIR}/video/pierce_lit_by_the_fall.sh $<TARGET_FILE:stemcut>
+                 ${CMAKE_CURRENT_BINARY_DIR}/pierce_lit_by_the_fall)
+set_tests_properties(video.pierce_lit_by_the_fall PROPERTIES TIMEOUT 120
+                     PASS_REGULAR_EXPRESSION "PASS: an exit lit by the fall is no pierce")
 # Windowed decoding of a recording (a skim, then every frame around each
 # cycle) writes the document of a whole decode, in MP4, Matroska and MPEG-TS.
 add_test(NAME video.windowed_recording

@@ -351,6 +351,11 @@ constexpr RecordedOutput kRecordedOutputs[] = {
     // exit in the glow's halo is found by its one-sided step; the exit is
     // never on the fruit. On the suite only pierce scores move.
     {6, 0x4f5edf8e2a66b6daull},
+    // 7: an exit that first lights on the detach frame or later is no pierce
+    // (the fall lit it). No suite video has one, so the digest is 6's; the
+    // rule is tested on the independent generator's scene that showed it
+    // (CTest video.pierce_lit_by_the_fall).
+    {7, 0x4f5edf8e2a66b6daull},
 };
 
 TEST_F(SuiteTest, AChangeInTheDetectorsOutputComesWithANewAlgorithmVersion) {
@@ -371,9 +376,11 @@ TEST_F(SuiteTest, AChangeInTheDetectorsOutputComesWithANewAlgorithmVersion) {
       "the detector's output on the standard suite changed (digest 0x{:x}): bump "
       "kTimingAlgorithmVersion and add {{{}, 0x{:x}ull}} to kRecordedOutputs",
       digest, kTimingAlgorithmVersion + 1, digest);
+  // A version may also be bumped for a change the suite does not show (its
+  // digest then repeats): the cache must not keep results the detector no
+  // longer gives.
   for (size_t i = 1; i < std::size(kRecordedOutputs); ++i) {
     EXPECT_GT(kRecordedOutputs[i].version, kRecordedOutputs[i - 1].version);
-    EXPECT_NE(kRecordedOutputs[i].digest, kRecordedOutputs[i - 1].digest);
   }
 }
 

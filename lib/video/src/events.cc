@@ -362,6 +362,20 @@ VideoTiming Detector::Run() {
   DetectGlow(&out);
   DetectPierce(&out);
   DetectDetach(&out);
+  // Light through the stem comes before the stem is cut through: an exit
+  // region that first lights on the frame the fruit is seen falling, or
+  // later, is lit by the fall (the cut stem and the fruit moving off the beam
+  // line), not by a pierce. No pierce is better than one that late.
+  EventResult& pierce = out.events[static_cast<int>(EventKind::kPierce)];
+  const auto& detach = out.at(EventKind::kDetach).event;
+  if (pierce.event && detach && pierce.event->frame >= detach->frame) {
+    pierce.reason = fmt::format(
+        "the exit region lit first at frame {}, as the fruit fell (detach at frame {}): light "
+        "from the fall, not through the stem; an earlier pierce was too faint to find (set it by "
+        "hand on the review page)",
+        pierce.event->frame, detach->frame);
+    pierce.event.reset();
+  }
   UpdateDurations(&out);
   if (out.decode_errors > 0) {
     out.warnings.push_back(
