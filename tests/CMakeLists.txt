@@ -138,6 +138,13 @@ add_test(NAME video.pierce_lit_by_the_fall
                  ${CMAKE_CURRENT_BINARY_DIR}/pierce_lit_by_the_fall)
 set_tests_properties(video.pierce_lit_by_the_fall PROPERTIES TIMEOUT 120
                      PASS_REGULAR_EXPRESSION "PASS: an exit lit by the fall is no pierce")
+# Exit light beside the glow's halo, automatic and given regions
+# (independent scenes 112/23 and 113/18).
+add_test(NAME video.exit_beside_the_halo
+         COMMAND /bin/bash ${CMAKE_CURRENT_SOURCE_DIR}/video/exit_beside_the_halo.sh $<TARGET_FILE:stemcut>
+                 ${CMAKE_CURRENT_BINARY_DIR}/exit_beside_the_halo)
+set_tests_properties(video.exit_beside_the_halo PROPERTIES TIMEOUT 120
+                     PASS_REGULAR_EXPRESSION "PASS: exits beside the halo are found")
 # Windowed decoding of a recording (a skim, then every frame around each
 # cycle) writes the document of a whole decode, in MP4, Matroska and MPEG-TS.
 add_test(NAME video.windowed_recording

@@ -356,6 +356,15 @@ constexpr RecordedOutput kRecordedOutputs[] = {
     // rule is tested on the independent generator's scene that showed it
     // (CTest video.pierce_lit_by_the_fall).
     {7, 0x4f5edf8e2a66b6daull},
+    // 8: an automatic exit candidate must rise exit_min_rise over its own
+    // level through the glow's spill (halo cells at the threshold are not
+    // exits); the halo search takes a sudden exit_min_step that climbs to
+    // exit_min_rise when the cell towards the core stays dark; given or
+    // found, an exit region whose brightest cell is halo is read cell by
+    // cell over each cell's spill. The suite's output is unchanged; the
+    // rules are tested on the independent generator's scenes that showed
+    // them (CTest video.exit_beside_the_halo).
+    {8, 0x4f5edf8e2a66b6daull},
 };
 
 TEST_F(SuiteTest, AChangeInTheDetectorsOutputComesWithANewAlgorithmVersion) {

@@ -188,7 +188,59 @@ void Detector::DetectPierce(VideoTiming* out) {
     b = spill_level(on_frame_);
     t = FindStep(e, on_frame_ + 1, end, b, b + rise, sd, on_frame_, o_);
   }
-  out->signals.push_back(Signal{"exit rise", e, b, b + rise});
+  // The region's brightest cell may be the glow's halo, whose level hides a
+  // dimmer cell's step (exit light of a few pixels beside the halo, in a
+  // region larger than it). Then each cell is measured over its own level
+  // through the spill (its lowest over spill_begin..spill_end), and the
+  // signal is the largest such rise. Only a sudden step counts here, of
+  // exit_min_step within three frames, that climbs on to the full rise
+  // within glow_spill_s: the halo's cells brighten slowly as the glow
+  // blooms, and none of them is held down by the brightest cell's level.
+  int cell_of_step = -1;
+  std::vector<double> own;
+  if (t < 0 && (exit_->c1 - exit_->c0) * (exit_->r1 - exit_->r0) > 1 && spill_begin < spill_end) {
+    std::vector<double> level;
+    for (int y = exit_->r0; y < exit_->r1; ++y) {
+      for (int x = exit_->c0; x < exit_->c1; ++x) {
+        double low = kInfinity;
+        for (int64_t u = spill_begin; u < spill_end; ++u)
+          low = std::min(low, Rise(u, y * f_.cols + x));
+        level.push_back(std::max(0.0, low));
+      }
+    }
+    own.assign(n_, -kInfinity);
+    for (int64_t u = 0; u < n_; ++u) {
+      size_t i = 0;
+      for (int y = exit_->r0; y < exit_->r1; ++y) {
+        for (int x = exit_->c0; x < exit_->c1; ++x, ++i)
+          own[u] = std::max(own[u], Rise(u, y * f_.cols + x) - level[i]);
+      }
+    }
+    const int64_t step =
+        FindSuddenStep(own, spill_begin, end, std::min(rise, o_.exit_min_step), sd, on_frame_, o_);
+    if (step >= 0) {
+      const auto after = Slice(own, step, std::min(end, step + Frames(o_.glow_spill_s, 2)));
+      if (!after.empty() && *std::max_element(after.begin(), after.end()) >= rise) {
+        t = step;
+        size_t i = 0, best = 0;
+        double top = -kInfinity;
+        const int64_t at = std::min(n_ - 1, step + 1);
+        for (int y = exit_->r0; y < exit_->r1; ++y) {
+          for (int x = exit_->c0; x < exit_->c1; ++x, ++i) {
+            const double v = Rise(at, y * f_.cols + x) - level[i];
+            if (v > top) top = v, best = i, cell_of_step = y * f_.cols + x;
+          }
+        }
+        b = level[best];
+      }
+    }
+  }
+  if (cell_of_step >= 0) {
+    // The plot shows the cell-by-cell signal the step was found in.
+    out->signals.push_back(Signal{"exit rise over each cell's spill", own, 0.0, rise});
+  } else {
+    out->signals.push_back(Signal{"exit rise", e, b, b + rise});
+  }
   if (t < 0) {
     pierce.reason = fmt::format(
         "no light emerged in the exit region between laser_on and {} (needs a rise of {:.0f} luma "
@@ -201,6 +253,16 @@ void Detector::DetectPierce(VideoTiming* out) {
         "faint pierce: the exit light rose suddenly but stayed under the {:.0f} levels of "
         "exit_min_rise; check it on the review page",
         rise));
+  }
+  if (cell_of_step >= 0) {
+    // The step's own cell: its level after the step, over the level it held
+    // through the spill (b); its rise at laser_on is that spill level.
+    std::vector<double> cell(n_);
+    for (int64_t u = 0; u < n_; ++u) cell[u] = Rise(u, cell_of_step);
+    const double level = Median(Slice(cell, t, std::min(end, t + Frames(o_.glow_spill_s, 2))));
+    pierce.event = MakeEvent(t, (level - b) / sd);
+    if (level > 0.0) out->exit_rise_at_laser_on = b / level;
+    return;
   }
   const double level = Median(Slice(e, t, std::min(end, t + Frames(o_.glow_spill_s, 2))));
   pierce.event = MakeEvent(t, (level - b) / sd);

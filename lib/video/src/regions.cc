@@ -100,8 +100,24 @@ void Detector::FindRois(VideoTiming* out) {
       return first;
     }();
     const double exit_threshold = std::max(o_.exit_min_rise, o_.threshold_sigmas * sigma_);
-    // Candidates: cells that rise later than the glow, high enough, in the
-    // rows beside the spot, outside `excluded`, in `rows`.
+    // Each cell's level through the glow's spill: its lowest rise over the
+    // glow_spill_s after the spot's onset frame (that frame left out, it may
+    // be exposed while the laser came on). A cell of the glow's halo that
+    // hovers at the threshold crosses it at a frame set by noise, later than
+    // the glow; it has not risen beyond its spill, and is not exit light.
+    std::vector<double> spill(cells, 0.0);
+    const int64_t spill_frames = Frames(o_.glow_spill_s, 2);
+    if (spot_onset >= 0 && spot_onset + 1 < n_) {
+      const int64_t spill_end = std::min(n_, spot_onset + 1 + spill_frames);
+      for (int c = 0; c < cells; ++c) {
+        double lowest = kInfinity;
+        for (int64_t t = spot_onset + 1; t < spill_end; ++t) lowest = std::min(lowest, Rise(t, c));
+        spill[c] = std::max(0.0, lowest);
+      }
+    }
+    // Candidates: cells that rise later than the glow, high enough over the
+    // baseline and over their level through the spill, in the rows beside
+    // the spot, outside `excluded`, in `rows`.
     std::vector<uint8_t> member(cells, 0);
     int seed = -1;
     const auto search = [&](const std::vector<uint8_t>& excluded, int row0, int row1) {
@@ -113,6 +129,7 @@ void Detector::FindRois(VideoTiming* out) {
           if (excluded[c] || fruit_zone[c]) continue;
           if (onset_[c] < 0 || peak_[c] < exit_threshold) continue;
           if (spot_onset >= 0 && onset_[c] <= spot_onset + same) continue;  // lit with the glow
+          if (peak_[c] - spill[c] < exit_threshold) continue;  // the halo, at the threshold
           member[c] = 1;
           if (seed < 0 || onset_[c] < onset_[seed] ||
               (onset_[c] == onset_[seed] && peak_[c] > peak_[seed])) {
@@ -162,7 +179,10 @@ void Detector::FindRois(VideoTiming* out) {
         // whose level steps up by exit_min_rise within three frames after the
         // glow's spill has settled, while the cell mirrored across the core's
         // centre does not rise by exit_mirror_fraction as much (a glow that grows or blooms
-        // brightens both sides). The earliest such step wins; its cells alone
+        // brightens both sides). The step may also be a sudden one of
+        // exit_min_step that climbs on to exit_min_rise within glow_spill_s
+        // (an exit of a few pixels grows over several frames in a cell it
+        // shares with the halo). The earliest such step wins; its cells alone
         // are the region (grown, it would take in the glow).
         const int64_t from = spot_onset + Frames(o_.glow_spill_s, 2);
         const int w = std::max(2, s.c1 - s.c0);
@@ -174,15 +194,38 @@ void Detector::FindRois(VideoTiming* out) {
             const int c = y * f_.cols + x, xm = core_c0 + core_c1 - 1 - x;
             if (xm == x || fruit_zone[c] || peak_[c] < exit_threshold) continue;
             for (int64_t t = 0; t < n_; ++t) sc[t] = Rise(t, c);
-            const int64_t at = FindSuddenStep(sc, from, n_, exit_threshold, sigma_, from, o_);
+            int64_t at = FindSuddenStep(sc, from, n_, exit_threshold, sigma_, from, o_);
+            bool climbs = false;
+            if (at < 0 && o_.exit_min_step < exit_threshold) {
+              at = FindSuddenStep(sc, from, n_, o_.exit_min_step, sigma_, from, o_);
+              climbs = at >= 0;
+            }
             if (at < 0) continue;
-            const double step =
-                sc[std::min(n_ - 1, at + 1)] - Median(FramesBefore(sc, from, at, o_));
+            // The step of a series at `at`: to the next frame, or for a step
+            // that climbs, to its highest level within glow_spill_s.
+            const auto step_of = [&](const std::vector<double>& series) {
+              double top = series[std::min(n_ - 1, at + 1)];
+              if (climbs) {
+                for (int64_t t = at; t < std::min(n_, at + spill_frames); ++t)
+                  top = std::max(top, series[t]);
+              }
+              return top - Median(FramesBefore(series, from, at, o_));
+            };
+            const double step = step_of(sc);
+            if (climbs && step < exit_threshold) continue;
             if (xm >= 0 && xm < f_.cols) {
               for (int64_t t = 0; t < n_; ++t) sm[t] = Rise(t, y * f_.cols + xm);
-              const double mirror_step =
-                  sm[std::min(n_ - 1, at + 1)] - Median(FramesBefore(sm, from, at, o_));
-              if (mirror_step >= o_.exit_mirror_fraction * step) continue;
+              if (step_of(sm) >= o_.exit_mirror_fraction * step) continue;
+            }
+            // A step that climbs must also be the cell's own: the cell next
+            // to it towards the core rises by less than exit_mirror_fraction
+            // as much (light through the stem lands beyond the stem, which
+            // stays dark; a glow that blooms on one side, or smoke in it,
+            // brightens the cells nearer the core more).
+            const int xi = x + (2 * x < core_c0 + core_c1 - 1 ? 1 : -1);
+            if (climbs && xi != xm && xi >= 0 && xi < f_.cols) {
+              for (int64_t t = 0; t < n_; ++t) sm[t] = Rise(t, y * f_.cols + xi);
+              if (step_of(sm) >= o_.exit_mirror_fraction * step) continue;
             }
             member[c] = 1;
             if (best_t < 0 || at < best_t || (at == best_t && peak_[c] > peak_[seed])) {
