@@ -77,6 +77,11 @@ def score(truth_dir, tool_paths):
         raise ValueError(f"no *.truth.json in {truth_dir}")
     counts = {e: {"true": 0, "within1": 0, "within2": 0, "beyond2": 0, "missed": 0,
                   "false": 0, "correct_null": 0, "errors_units": []} for e in EVENTS}
+    for e in EVENTS:
+        if e != "detach":
+            # the same events measured by time in median intervals (differs
+            # from the frame count only in half-rate stretches and drops)
+            counts[e]["within1_median_interval"] = 0
     details = []
     failed = []
     notes = []
@@ -156,11 +161,19 @@ def score(truth_dir, tool_paths):
                 half_e = 0.5 * float((tr.get("exposure") or {}).get("E_s", 0.0))
                 rec["error_minus_half_exposure_units"] = (err - half_e) / unit
                 c.setdefault("errors_minus_half_exposure", []).append((err - half_e) / unit)
-            if abs(err) <= unit + tol:
+            if e != "detach":
+                # frame events: one unit is one stored frame
+                off = abs(rec["frame_offset"])
+                far = 0 if off <= 1 else (1 if off <= 2 else 2)
+                if abs(err) <= unit + tol:
+                    c["within1_median_interval"] += 1
+            else:
+                far = 0 if abs(err) <= unit + tol else (1 if abs(err) <= 2 * unit + tol else 2)
+            if far == 0:
                 c["within1"] += 1
                 c["within2"] += 1
                 rec["class"] = "within1"
-            elif abs(err) <= 2 * unit + tol:
+            elif far == 1:
                 c["within2"] += 1
                 rec["class"] = "within2"
             else:
@@ -198,6 +211,11 @@ def fmt_table(res, label):
         mx = "-" if c["max_abs_error_units"] is None else f"{c['max_abs_error_units']:.2f}"
         lines.append(f"{e:<10} {c['true']:>5} {c['within1']:>5} {c['within2']:>5} {c['beyond2']:>5} {c['missed']:>6} {c['false']:>5} {c['correct_null']:>7} {med:>10} {mx:>11}")
     lines.append(f"{'all':<10} {tot['true']:>5} {tot['within1']:>5} {tot['within2']:>5} {tot['beyond2']:>5} {tot['missed']:>6} {tot['false']:>5} {tot['correct_null']:>7}")
+    by_time = [f"{e} {res['events'][e]['within1_median_interval']}/{res['events'][e]['true']}"
+               for e in EVENTS if e != "detach" and res["events"][e]["true"]]
+    if by_time:
+        lines.append("(<=1u is one stored frame for laser_on, pierce, laser_off; by time, within one median "
+                     "interval: " + ", ".join(by_time) + ")")
     mh = res["events"]["detach"].get("median_error_minus_half_exposure_units")
     if mh is not None:
         lines.append(f"(detach, errors under 5 u: median of error - E/2 = {mh:+.2f} u, E = exposure time)")
