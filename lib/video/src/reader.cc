@@ -307,6 +307,8 @@ int64_t VideoReader::skimmed_packets() const {
 bool VideoReader::SeekToKeyframe(double pts_s) {
   Impl& m = *impl_;
   if (m.sequence_frames >= 0 || !std::isfinite(pts_s)) return false;
+  const int64_t target = m.start_pts + std::llround(pts_s / av_q2d(m.time_base));
+  if (av_seek_frame(m.format, m.stream_index, target, AVSEEK_FLAG_BACKWARD) < 0) return false;
   if (m.skim_complete && !m.numbered_by_packets && !m.unnumbered) {
     std::sort(m.packet_pts.begin(), m.packet_pts.end());
     // Two packets of one time cannot be told apart by it.
@@ -315,8 +317,6 @@ bool VideoReader::SeekToKeyframe(double pts_s) {
         std::adjacent_find(m.packet_pts.begin(), m.packet_pts.end()) == m.packet_pts.end();
   }
   m.unnumbered = !m.numbered_by_packets;
-  const int64_t target = m.start_pts + std::llround(pts_s / av_q2d(m.time_base));
-  if (av_seek_frame(m.format, m.stream_index, target, AVSEEK_FLAG_BACKWARD) < 0) return false;
   avcodec_flush_buffers(m.codec);
   m.codec->skip_frame = AVDISCARD_DEFAULT;
   m.codec->skip_loop_filter = AVDISCARD_DEFAULT;

@@ -110,16 +110,19 @@ void internal::ForEachFrameThrough(const VideoTiming& t, const std::string& file
     const double start_s = t.trial->start_s;
     if (reader.SeekToKeyframe(start_s / t.time_scale) && reader.Next(&f) && f.keyframe &&
         f.pts_known && f.pts_s * t.time_scale <= start_s + kSameTimeS) {
-      do {
-        if (!f.pts_known || f.pts_s * t.time_scale < start_s - kSameTimeS) continue;
-        if (f.pts_s * t.time_scale > start_s + kSameTimeS) break;  // not found
-        for (int64_t index = t.trial->first_frame; index <= last; ++index) {
+      // Decoded on to the trial's first frame, found by its time; a frame
+      // after that time means it is not there (then from the start, below).
+      bool more = true;
+      while (more && !(f.pts_known && f.pts_s * t.time_scale >= start_s - kSameTimeS))
+        more = reader.Next(&f);
+      if (more && f.pts_s * t.time_scale <= start_s + kSameTimeS) {
+        for (int64_t index = t.trial->first_frame; more && index <= last; ++index) {
           f.index = index;
           fn(f);
-          if (!reader.Next(&f)) return;
+          more = reader.Next(&f);
         }
         return;
-      } while (reader.Next(&f));
+      }
     }
   }
   VideoReader reader(path, reader_options);

@@ -181,6 +181,24 @@ class TrialCollector {
     trials_.push_back(std::move(t));
   }
 
+  // Hands the frame just appended to `window` to `finder`; when that closes a
+  // cycle, its frames are timed as a trial and `window` starts again as
+  // `fresh` (no frames) at frame `next_first_frame`.
+  void Step(CycleFinder* finder, VideoFeatures* window, const VideoFeatures& fresh,
+            int64_t next_first_frame) {
+    const CycleFinder::Step step = finder->Feed(window);
+    if (step == CycleFinder::Step::kNone) return;
+    Add(std::exchange(*window, fresh), step == CycleFinder::Step::kClosedByLimit);
+    window->first_frame = next_first_frame;
+  }
+
+  // The end of the stream: a cycle still open is closed there and timed.
+  void End(CycleFinder* finder, VideoFeatures* window) {
+    if (!finder->active()) return;
+    finder->CloseAtEnd(*window);
+    Add(std::move(*window), false);
+  }
+
   std::vector<VideoTiming> Finish() {
     if (dropped_ && !trials_.empty()) trials_.back().warnings.push_back(DroppedNote("after"));
     return std::move(trials_);
@@ -222,16 +240,9 @@ std::vector<VideoTiming> TimeWhole(const std::string& path, const TimingOptions&
   double last_pts_s = 0.0;
   while (stream.AppendNext(&window)) {
     last_pts_s = window.pts_s.back();
-    const CycleFinder::Step step = finder.Feed(&window);
-    if (step == CycleFinder::Step::kNone) continue;
-    collector.Add(std::exchange(window, stream.layout()),
-                  step == CycleFinder::Step::kClosedByLimit);
-    window.first_frame = stream.frames_read();
+    collector.Step(&finder, &window, stream.layout(), stream.frames_read());
   }
-  if (finder.active()) {
-    finder.CloseAtEnd(window);
-    collector.Add(std::move(window), false);
-  }
+  collector.End(&finder, &window);
   CheckHasFrames(path, stream.frames_read(), stream.decode_errors());
   CheckStreamComplete(path, stream.layout().info, stream.frames_read(), last_pts_s);
   std::vector<VideoTiming> trials = collector.Finish();
@@ -316,7 +327,7 @@ std::optional<std::vector<VideoTiming>> TimeWindowed(const std::string& path,
         if (stream.last_index() < 0)
           return fall_back("the frames after a seek cannot be numbered by their packets' times");
         // A window from before the stream's start begins at its first frame.
-        seeked = stream.last_keyframe() && stream.last_index() >= 0 &&
+        seeked = stream.last_keyframe() &&
                  (window.pts_s.back() * scale <= from_s || stream.last_index() == 0);
         if (seeked) break;
       }
@@ -333,19 +344,11 @@ std::optional<std::vector<VideoTiming>> TimeWindowed(const std::string& path,
       if (index < 0 || (next_index >= 0 && index != next_index))
         return fall_back("a frame after a seek is not where the skim saw it");
       next_index = index + 1;
-      const CycleFinder::Step step = finder.Feed(&window);
-      if (step != CycleFinder::Step::kNone) {
-        collector.Add(std::exchange(window, stream.layout()),
-                      step == CycleFinder::Step::kClosedByLimit);
-        window.first_frame = next_index;
-      }
+      collector.Step(&finder, &window, stream.layout(), next_index);
       if (!finder.active() && finder.now_s() >= to_s) break;
     }
     if (!more) {
-      if (finder.active()) {
-        finder.CloseAtEnd(window);
-        collector.Add(std::move(window), false);
-      }
+      collector.End(&finder, &window);
       break;
     }
   }
