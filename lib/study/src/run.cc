@@ -307,15 +307,23 @@ StudyResult RunStudyIn(const Manifest& manifest, const RunOptions& options) {
   // A table's video may be trial k of a recording, recording.mp4#k (a name
   // that is not a file): the recording is split into trials, and the trials
   // the study names are kept. A recording is named by its trials only.
-  const auto trial_of = [&](const std::string& name, std::string* file) {
-    int k = 0;
-    std::error_code ec;
-    return video::ParseTrialName(name, file, &k) && !fs::exists(io(name), ec);
-  };
+  std::map<std::string, std::string> recording_of;  // each trial's recording
   std::set<std::string> recordings;
   for (const auto& v : videos) {
-    if (std::string file; trial_of(v, &file)) recordings.insert(file);
+    std::string file;
+    int k = 0;
+    std::error_code ec;
+    if (video::ParseTrialName(v, &file, &k) && !fs::exists(io(v), ec)) {
+      recording_of.emplace(v, file);
+      recordings.insert(file);
+    }
   }
+  const auto trial_of = [&](const std::string& name, std::string* file) {
+    const auto it = recording_of.find(name);
+    if (it == recording_of.end()) return false;
+    *file = it->second;
+    return true;
+  };
   for (const auto& file : recordings) {
     if (std::binary_search(videos.begin(), videos.end(), file)) {
       throw InputError(InFile(m.path),
