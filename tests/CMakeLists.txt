@@ -21,6 +21,16 @@ function(stemcut_add_test)
   endif()
 endfunction()
 
+# stemcut_add_script_test(NAME <name> TIMEOUT <s> PASS <text> COMMAND ...): a
+# test run by a script, which passes only when its output holds <text> (a
+# regular expression: the script's own PASS line, so that a script that ends
+# early without failing is not a pass).
+function(stemcut_add_script_test)
+  cmake_parse_arguments(ARG "" "NAME;TIMEOUT;PASS" "COMMAND" ${ARGN})
+  add_test(NAME ${ARG_NAME} COMMAND ${ARG_COMMAND})
+  set_tests_properties(${ARG_NAME} PROPERTIES TIMEOUT ${ARG_TIMEOUT} PASS_REGULAR_EXPRESSION "${ARG_PASS}")
+endfunction()
+
 stemcut_add_test(NAME core_test SOURCES core/number_test.cc core/csv_test.cc
                  core/atomic_file_test.cc core/output_table_test.cc core/random_test.cc DEPS stemcut::core)
 stemcut_add_test(NAME stats_test SOURCES stats/stats_test.cc DEPS stemcut::stats)
@@ -95,20 +105,16 @@ stemcut_add_test(NAME paramio_test SOURCES paramio/param_files_test.cc DEPS stem
 stemcut_add_test(NAME tune_test SOURCES tune/tune_test.cc DEPS stemcut::tune)
 stemcut_add_test(NAME video_test SOURCES video/reader_test.cc video/timing_test.cc video/checks_test.cc video/sequence_test.cc video/step_test.cc
                  DEPS stemcut::video stemcut::synth)
+# The sharded timing recipe of docs/timing.md, through GNU parallel.
+stemcut_add_script_test(NAME video.parallel_recipe TIMEOUT 120 PASS "parallel recipe: 3 shards merged to the unsharded document"
+                        COMMAND /bin/bash ${CMAKE_CURRENT_SOURCE_DIR}/video/parallel_recipe.sh $<TARGET_FILE:stemcut>
+                        ${CMAKE_CURRENT_BINARY_DIR}/parallel_recipe)
 # Damaged copies of clean videos in every container (truncated, bit flips,
 # empty, header only, absurd sizes and time bases, timestamps backwards)
 # timed in one batch with the clean ones.
-# The sharded timing recipe of docs/timing.md, through GNU parallel.
-add_test(NAME video.parallel_recipe
-         COMMAND /bin/bash ${CMAKE_CURRENT_SOURCE_DIR}/video/parallel_recipe.sh $<TARGET_FILE:stemcut>
-                 ${CMAKE_CURRENT_BINARY_DIR}/parallel_recipe)
-set_tests_properties(video.parallel_recipe PROPERTIES TIMEOUT 120
-                     PASS_REGULAR_EXPRESSION "parallel recipe: 3 shards merged to the unsharded document")
-add_test(NAME video.corrupt_videos
-         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/video/corrupt_videos.py $<TARGET_FILE:stemcut>
-                 ${CMAKE_CURRENT_BINARY_DIR}/corrupt_videos)
-set_tests_properties(video.corrupt_videos PROPERTIES TIMEOUT 300
-                     PASS_REGULAR_EXPRESSION "PASS: every corrupt file refused in one line or timed")
+stemcut_add_script_test(NAME video.corrupt_videos TIMEOUT 300 PASS "PASS: every corrupt file refused in one line or timed"
+                        COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/video/corrupt_videos.py $<TARGET_FILE:stemcut>
+                        ${CMAKE_CURRENT_BINARY_DIR}/corrupt_videos)
 stemcut_add_test(NAME study_test SOURCES study/study_test.cc study/localize_stage_test.cc study/data_checks_test.cc
                  DEPS stemcut::study stemcut::synth stemcut::sim)
 # The independent scene generator (tests/video/independent, written from
@@ -120,50 +126,36 @@ add_test(NAME video.independent_scenes
 set_tests_properties(video.independent_scenes PROPERTIES TIMEOUT 300
                      ENVIRONMENT "SCORE_ARGS=--min-within1 0.95 --max-beyond2 0 --max-false 0")
 # A recording of five laser cycles split into five timed trials.
-add_test(NAME video.split_trials
-         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/video/split_trials.py $<TARGET_FILE:stemcut>
-                 ${CMAKE_CURRENT_BINARY_DIR}/split_trials)
-set_tests_properties(video.split_trials PROPERTIES TIMEOUT 120
-                     PASS_REGULAR_EXPRESSION "PASS: 5 trials split from one recording")
+stemcut_add_script_test(NAME video.split_trials TIMEOUT 120 PASS "PASS: 5 trials split from one recording"
+                        COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/video/split_trials.py $<TARGET_FILE:stemcut>
+                        ${CMAKE_CURRENT_BINARY_DIR}/split_trials)
 # A study's tables name trials of a recording (recording.mp4#k): joined,
 # corrected, excluded and reported, and each mistake an exit 2.
-add_test(NAME study.recording_trials
-         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/study/recording_trials.py $<TARGET_FILE:stemcut>
-                 ${PROJECT_SOURCE_DIR}/data ${CMAKE_CURRENT_BINARY_DIR}/recording_trials)
-set_tests_properties(study.recording_trials PROPERTIES TIMEOUT 300
-                     PASS_REGULAR_EXPRESSION "PASS: a study's tables name the trials of a recording")
+stemcut_add_script_test(NAME study.recording_trials TIMEOUT 300 PASS "PASS: a study's tables name the trials of a recording"
+                        COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/study/recording_trials.py $<TARGET_FILE:stemcut>
+                        ${PROJECT_SOURCE_DIR}/data ${CMAKE_CURRENT_BINARY_DIR}/recording_trials)
 # An exit lit only as the fruit falls is no pierce (independent scene 114/2).
-add_test(NAME video.pierce_lit_by_the_fall
-         COMMAND /bin/bash ${CMAKE_CURRENT_SOURCE_DIR}/video/pierce_lit_by_the_fall.sh $<TARGET_FILE:stemcut>
-                 ${CMAKE_CURRENT_BINARY_DIR}/pierce_lit_by_the_fall)
-set_tests_properties(video.pierce_lit_by_the_fall PROPERTIES TIMEOUT 120
-                     PASS_REGULAR_EXPRESSION "PASS: an exit lit by the fall is no pierce")
+stemcut_add_script_test(NAME video.pierce_lit_by_the_fall TIMEOUT 120 PASS "PASS: an exit lit by the fall is no pierce"
+                        COMMAND /bin/bash ${CMAKE_CURRENT_SOURCE_DIR}/video/pierce_lit_by_the_fall.sh $<TARGET_FILE:stemcut>
+                        ${CMAKE_CURRENT_BINARY_DIR}/pierce_lit_by_the_fall)
 # Exit light beside the glow's halo, automatic and given regions
 # (independent scenes 112/23 and 113/18).
-add_test(NAME video.exit_beside_the_halo
-         COMMAND /bin/bash ${CMAKE_CURRENT_SOURCE_DIR}/video/exit_beside_the_halo.sh $<TARGET_FILE:stemcut>
-                 ${CMAKE_CURRENT_BINARY_DIR}/exit_beside_the_halo)
-set_tests_properties(video.exit_beside_the_halo PROPERTIES TIMEOUT 120
-                     PASS_REGULAR_EXPRESSION "PASS: exits beside the halo are found")
+stemcut_add_script_test(NAME video.exit_beside_the_halo TIMEOUT 120 PASS "PASS: exits beside the halo are found"
+                        COMMAND /bin/bash ${CMAKE_CURRENT_SOURCE_DIR}/video/exit_beside_the_halo.sh $<TARGET_FILE:stemcut>
+                        ${CMAKE_CURRENT_BINARY_DIR}/exit_beside_the_halo)
 # Windowed decoding of a recording (a skim, then every frame around each
 # cycle) writes the document of a whole decode, in MP4, Matroska and MPEG-TS.
-add_test(NAME video.windowed_recording
-         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/video/windowed_recording.py $<TARGET_FILE:stemcut>
-                 ${CMAKE_CURRENT_BINARY_DIR}/windowed_recording)
-set_tests_properties(video.windowed_recording PROPERTIES TIMEOUT 120
-                     PASS_REGULAR_EXPRESSION "PASS: windowed decoding gives the trials of a whole decode")
+stemcut_add_script_test(NAME video.windowed_recording TIMEOUT 120 PASS "PASS: windowed decoding gives the trials of a whole decode"
+                        COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/video/windowed_recording.py $<TARGET_FILE:stemcut>
+                        ${CMAKE_CURRENT_BINARY_DIR}/windowed_recording)
 # The review page's correction round trip, driven in headless Chromium with
 # real key presses and clicks; the exported CSV is read back by stemcut time.
-add_test(NAME video.review_page_browser
-         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/video/review_page_browser.py $<TARGET_FILE:stemcut>
-                 ${PROJECT_SOURCE_DIR}/data/videos ${CMAKE_CURRENT_BINARY_DIR}/review_page_browser)
-set_tests_properties(video.review_page_browser PROPERTIES TIMEOUT 120
-                     PASS_REGULAR_EXPRESSION "PASS: review page round trip")
-add_test(NAME video.review_page_browser_split
-         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/video/review_page_browser.py $<TARGET_FILE:stemcut>
-                 ${PROJECT_SOURCE_DIR}/data/videos ${CMAKE_CURRENT_BINARY_DIR}/review_page_browser_split --split)
-set_tests_properties(video.review_page_browser_split PROPERTIES TIMEOUT 120
-                     PASS_REGULAR_EXPRESSION "PASS: review page round trip of a split recording")
+stemcut_add_script_test(NAME video.review_page_browser TIMEOUT 120 PASS "PASS: review page round trip"
+                        COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/video/review_page_browser.py $<TARGET_FILE:stemcut>
+                        ${PROJECT_SOURCE_DIR}/data/videos ${CMAKE_CURRENT_BINARY_DIR}/review_page_browser)
+stemcut_add_script_test(NAME video.review_page_browser_split TIMEOUT 120 PASS "PASS: review page round trip of a split recording"
+                        COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/video/review_page_browser.py $<TARGET_FILE:stemcut>
+                        ${PROJECT_SOURCE_DIR}/data/videos ${CMAKE_CURRENT_BINARY_DIR}/review_page_browser_split --split)
 stemcut_add_test(NAME plot_test SOURCES plot/figure_test.cc DEPS stemcut::plot stemcut::core)
 stemcut_add_test(NAME browser_test SOURCES study/browser_test.cc DEPS stemcut::core PNG::PNG)
 # Each shipped report's first screen at 1280x800 in Chromium: the Summary
