@@ -134,15 +134,16 @@ stemcut_add_script_test(NAME video.split_trials TIMEOUT 120 PASS "PASS: 5 trials
 stemcut_add_script_test(NAME study.recording_trials TIMEOUT 300 PASS "PASS: a study's tables name the trials of a recording"
                         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/study/recording_trials.py $<TARGET_FILE:stemcut>
                         ${PROJECT_SOURCE_DIR}/data ${CMAKE_CURRENT_BINARY_DIR}/recording_trials)
-# An exit lit only as the fruit falls is no pierce (independent scene 114/2).
-stemcut_add_script_test(NAME video.pierce_lit_by_the_fall TIMEOUT 120 PASS "PASS: an exit lit by the fall is no pierce"
+# Light from the fruit's fall is no pierce; the faint pierce before it is
+# found (independent scene 114/2).
+stemcut_add_script_test(NAME video.pierce_lit_by_the_fall TIMEOUT 120 PASS "PASS: the fall's light is no pierce"
                         COMMAND /bin/bash ${CMAKE_CURRENT_SOURCE_DIR}/video/pierce_lit_by_the_fall.sh $<TARGET_FILE:stemcut>
                         ${CMAKE_CURRENT_BINARY_DIR}/pierce_lit_by_the_fall)
-# Exit light beside the glow's halo, automatic and given regions
-# (independent scenes 112/23 and 113/18).
-stemcut_add_script_test(NAME video.exit_beside_the_halo TIMEOUT 120 PASS "PASS: exits beside the halo are found"
-                        COMMAND /bin/bash ${CMAKE_CURRENT_SOURCE_DIR}/video/exit_beside_the_halo.sh $<TARGET_FILE:stemcut>
-                        ${CMAKE_CURRENT_BINARY_DIR}/exit_beside_the_halo)
+# Scenes of the independent generator once timed wrong (exit light beside
+# the glow's halo, cells lit by the fruit's fall), automatic and given regions.
+stemcut_add_script_test(NAME video.scene_regressions TIMEOUT 180 PASS "PASS: [0-9]+ scenes once timed wrong"
+                        COMMAND /bin/bash ${CMAKE_CURRENT_SOURCE_DIR}/video/scene_regressions.sh $<TARGET_FILE:stemcut>
+                        ${CMAKE_CURRENT_BINARY_DIR}/scene_regressions)
 # Windowed decoding of a recording (a skim, then every frame around each
 # cycle) writes the document of a whole decode, in MP4, Matroska and MPEG-TS.
 stemcut_add_script_test(NAME video.windowed_recording TIMEOUT 120 PASS "PASS: windowed decoding gives the trials of a whole decode"

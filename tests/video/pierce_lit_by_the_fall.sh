@@ -1,9 +1,10 @@
 #!/usr/bin/env bash
 # A cut trial of the independent generator (seed 114, scene 2) whose light
-# through the stem is too faint to find: its exit region first lights on the
-# frame the fruit is seen falling. That light is the fall's, not a pierce's:
-# stemcut time must report no pierce, with a reason naming the fall, and the
-# detach within one frame of the truth, rather than a pierce 280 ms late.
+# through the stem is faint (a sudden step under exit_min_rise) and whose
+# exit region lights fully only on the frame the fruit is seen falling. That
+# light is the fall's, not a pierce's: stemcut time must report the faint
+# pierce before it, within one frame of the truth, and the detach within one
+# frame, rather than a pierce 280 ms late on the fall.
 #
 #   pierce_lit_by_the_fall.sh STEMCUT WORK_DIR
 set -euo pipefail
@@ -18,12 +19,13 @@ work = sys.argv[1]
 v = json.load(open(work + "/t.json"))["videos"][0]
 truth = json.load(open(work + "/s114_002.truth.json"))["expected_frame"]
 pierce, detach = v["events"]["pierce"], v["events"]["detach"]
-if pierce is not None:
-    sys.exit("FAIL: pierce at %.4f s (frame %d); the truth's is %.4f s, and the exit lit only as the fruit fell"
-             % (pierce["time_s"], pierce["frame"], truth["pierce"]["time_s"]))
-if "as the fruit fell" not in v["reasons"].get("pierce", ""):
-    sys.exit("FAIL: the missing pierce's reason does not name the fall: %r" % v["reasons"])
+if pierce is None:
+    sys.exit("FAIL: no pierce (%r); the truth's is frame %d, before the fall"
+             % (v["reasons"].get("pierce"), truth["pierce"]["index"]))
+if abs(pierce["frame"] - truth["pierce"]["index"]) > 1:
+    sys.exit("FAIL: pierce at frame %d (%.4f s); the truth's is frame %d, and the exit lit fully only as the fruit fell"
+             % (pierce["frame"], pierce["time_s"], truth["pierce"]["index"]))
 if detach is None or abs(detach["frame"] - truth["detach"]["index"]) > 1:
     sys.exit("FAIL: detach %r, truth frame %d" % (detach, truth["detach"]["index"]))
-print("PASS: an exit lit by the fall is no pierce")
+print("PASS: the fall's light is no pierce; the faint pierce before it is found")
 PY

@@ -363,8 +363,16 @@ constexpr RecordedOutput kRecordedOutputs[] = {
     // found, an exit region whose brightest cell is halo is read cell by
     // cell over each cell's spill. The suite's output is unchanged; the
     // rules are tested on the independent generator's scenes that showed
-    // them (CTest video.exit_beside_the_halo).
+    // them (CTest video.scene_regressions).
     {8, 0x4f5edf8e2a66b6daull},
+    // 9: the fall is timed before the exit region is looked for: an
+    // automatic exit must have risen exit_min_step over its spill before the
+    // fall, and the pierce is looked for only before the fall (light that
+    // comes as the fruit falls is the fall's, and hid fainter pierces before
+    // it). Version 7's rule, a pierce on or after the detach frame dropped,
+    // is part of this. The suite's output is unchanged (CTest
+    // video.scene_regressions, video.pierce_lit_by_the_fall).
+    {9, 0x4f5edf8e2a66b6daull},
 };
 
 TEST_F(SuiteTest, AChangeInTheDetectorsOutputComesWithANewAlgorithmVersion) {

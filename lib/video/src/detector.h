@@ -2,7 +2,7 @@
 // on (internal to the video library). The detector is split by what each
 // part finds, one file each:
 //   cell_grid.cc  times, gain and baseline, the grid's per-cell helpers
-//   regions.cc    FindRois: the spot, exit and fruit regions
+//   regions.cc    the spot and fruit regions, then the exit region
 //   events.cc     laser_on and laser_off (the glow), pierce, detach with the
 //                 ballistic release fit, and Run, which calls them in order
 // timing.cc holds the public entry points, timing_json.cc the options and the
@@ -67,7 +67,11 @@ class Detector {
     return (double(f_.Cr(t)[cell]) - double(f_.Cb(t)[cell])) / gain_[t];
   }
   std::vector<double> MaxRise(const CellRect& r) const;
-  void FindRois(VideoTiming* out);
+  // The spot and fruit regions, given or found, and each cell's onset and
+  // peak; then, once the glow and the fall are timed, the exit region, and
+  // all three into out->rois.
+  void FindSpotAndFruit();
+  void FindExit(VideoTiming* out);
   void DetectGlow(VideoTiming* out);
   void DetectPierce(VideoTiming* out);
   void DetectDetach(VideoTiming* out);
@@ -90,6 +94,10 @@ class Detector {
   std::vector<int64_t> onset_;  // per cell: first frame of a lasting rise, -1 when none
   std::vector<double> peak_;    // per cell: largest rise
   int64_t on_frame_ = -1, off_frame_ = -1;
+  // The detach frame, found before the exit: an automatic exit must have
+  // risen before the fall, and the pierce is looked for before it (light
+  // that comes as the fruit falls is the fall's); -1 without a detach.
+  int64_t fall_frame_ = -1;
   // The laser_on frame shows less than off_fraction of the glow's plateau:
   // exposed while the laser came on.
   bool on_frame_partial_ = false;

@@ -154,7 +154,16 @@ void Detector::DetectPierce(VideoTiming* out) {
     pierce.reason = "no laser_on";
     return;
   }
-  const int64_t end = off_frame_ >= 0 ? off_frame_ : n_;
+  // Light through the stem comes before the stem is cut through: the pierce
+  // is looked for between laser_on and the fall, or laser_off. Exit light
+  // that comes as the fruit falls is the fall's (the cut stem and the fruit
+  // moving off the beam line), and a step found there would hide a fainter
+  // pierce before it. The fall starts fall_lead_s before the detach frame,
+  // where the fruit's edge has moved beyond its shake.
+  const int64_t fall_start =
+      fall_frame_ >= 0 ? std::max(on_frame_ + 1, fall_frame_ - Frames(o_.fall_lead_s, 0)) : -1;
+  const bool ends_at_fall = fall_start >= 0 && (off_frame_ < 0 || fall_start < off_frame_);
+  const int64_t end = ends_at_fall ? fall_start : off_frame_ >= 0 ? off_frame_ : n_;
   // Light that reached the exit region with the glow itself is not a pierce:
   // its lowest level over the spill window is the pierce's base. A laser_on
   // frame exposed while the laser came on is left out when the window has
@@ -244,8 +253,14 @@ void Detector::DetectPierce(VideoTiming* out) {
   if (t < 0) {
     pierce.reason = fmt::format(
         "no light emerged in the exit region between laser_on and {} (needs a rise of {:.0f} luma "
-        "levels, or a sudden one of {:.0f})",
-        off_frame_ >= 0 ? "laser_off" : "the end", rise, std::min(rise, o_.exit_min_step));
+        "levels, or a sudden one of {:.0f}){}",
+        ends_at_fall      ? fmt::format("the detach at frame {}", fall_frame_)
+        : off_frame_ >= 0 ? "laser_off"
+                          : "the end",
+        rise, std::min(rise, o_.exit_min_step),
+        ends_at_fall ? "; light that came as the fruit fell is the fall's, not a pierce's (set a "
+                       "fainter pierce by hand on the review page)"
+                     : "");
     return;
   }
   if (faint) {
@@ -420,24 +435,19 @@ VideoTiming Detector::Run() {
     }
   }
   ComputeGainAndBaseline();
-  FindRois(&out);
+  FindSpotAndFruit();
   DetectGlow(&out);
-  DetectPierce(&out);
+  // The fall is timed before the exit region is looked for (a cell the fall
+  // lights is no exit); its signal is still plotted after the exit's.
+  const size_t signals_before_fall = out.signals.size();
   DetectDetach(&out);
-  // Light through the stem comes before the stem is cut through: an exit
-  // region that first lights on the frame the fruit is seen falling, or
-  // later, is lit by the fall (the cut stem and the fruit moving off the beam
-  // line), not by a pierce. No pierce is better than one that late.
-  EventResult& pierce = out.events[static_cast<int>(EventKind::kPierce)];
-  const auto& detach = out.at(EventKind::kDetach).event;
-  if (pierce.event && detach && pierce.event->frame >= detach->frame) {
-    pierce.reason = fmt::format(
-        "the exit region lit first at frame {}, as the fruit fell (detach at frame {}): light "
-        "from the fall, not through the stem; an earlier pierce was too faint to find (set it by "
-        "hand on the review page)",
-        pierce.event->frame, detach->frame);
-    pierce.event.reset();
-  }
+  std::vector<Signal> fall_signals(
+      out.signals.begin() + static_cast<std::ptrdiff_t>(signals_before_fall), out.signals.end());
+  out.signals.resize(signals_before_fall);
+  if (const auto& fall = out.at(EventKind::kDetach).event) fall_frame_ = fall->frame;
+  FindExit(&out);
+  DetectPierce(&out);
+  out.signals.insert(out.signals.end(), fall_signals.begin(), fall_signals.end());
   UpdateDurations(&out);
   if (out.decode_errors > 0) {
     out.warnings.push_back(

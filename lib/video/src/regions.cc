@@ -1,4 +1,5 @@
-// Detector::FindRois: the spot, exit and fruit regions, given or found.
+// Detector::FindSpotAndFruit and Detector::FindExit: the regions, given or
+// found.
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -9,7 +10,7 @@
 
 namespace stemcut::video::detail {
 
-void Detector::FindRois(VideoTiming* out) {
+void Detector::FindSpotAndFruit() {
   const int cells = static_cast<int>(f_.cells());
   const double low = std::min(o_.on_min_rise, o_.exit_min_rise);
   const double threshold = std::max(low, o_.threshold_sigmas * sigma_);
@@ -74,6 +75,11 @@ void Detector::FindRois(VideoTiming* out) {
       }
     }
   }
+}
+
+void Detector::FindExit(VideoTiming* out) {
+  const int cells = static_cast<int>(f_.cells());
+  const int64_t same = Frames(o_.onset_merge_s, 2);  // onsets this close count as one event
   if (o_.exit) {
     exit_ = ToCells(*o_.exit, f_);
   } else if (spot_) {
@@ -115,9 +121,26 @@ void Detector::FindRois(VideoTiming* out) {
         spill[c] = std::max(0.0, lowest);
       }
     }
+    // Light through the stem comes before the stem is cut through: a cell
+    // the fall lights (the cut stem and the fruit moving off a brighter
+    // background) is no exit unless it had risen by exit_min_step over its
+    // spill before the fall (an exit too faint for a lasting rise still
+    // shows there; its cell may pass the threshold only as the fall uncovers
+    // it). The fall starts fall_lead_s before the detach frame, where the
+    // fruit's edge has moved beyond its shake; a rise in the frame before
+    // the detach frame cannot be told from the fall's start either.
+    const double faint = std::min(o_.exit_min_step, exit_threshold);
+    std::vector<double> before_fall(cells, kInfinity);
+    if (fall_frame_ >= 0 && spot_onset >= 0) {
+      std::fill(before_fall.begin(), before_fall.end(), -kInfinity);
+      const int64_t fall_start = fall_frame_ - Frames(o_.fall_lead_s, 1);
+      for (int64_t t = spot_onset + 1; t < std::min(n_, fall_start); ++t) {
+        for (int c = 0; c < cells; ++c) before_fall[c] = std::max(before_fall[c], Rise(t, c));
+      }
+    }
     // Candidates: cells that rise later than the glow, high enough over the
-    // baseline and over their level through the spill, in the rows beside
-    // the spot, outside `excluded`, in `rows`.
+    // baseline and over their level through the spill, before the fall, in
+    // the rows beside the spot, outside `excluded`, in `rows`.
     std::vector<uint8_t> member(cells, 0);
     int seed = -1;
     const auto search = [&](const std::vector<uint8_t>& excluded, int row0, int row1) {
@@ -129,6 +152,7 @@ void Detector::FindRois(VideoTiming* out) {
           if (excluded[c] || fruit_zone[c]) continue;
           if (onset_[c] < 0 || peak_[c] < exit_threshold) continue;
           if (spot_onset >= 0 && onset_[c] <= spot_onset + same) continue;  // lit with the glow
+          if (before_fall[c] - spill[c] < faint) continue;                  // lit by the fall
           if (peak_[c] - spill[c] < exit_threshold) continue;  // the halo, at the threshold
           member[c] = 1;
           if (seed < 0 || onset_[c] < onset_[seed] ||
@@ -200,7 +224,7 @@ void Detector::FindRois(VideoTiming* out) {
               at = FindSuddenStep(sc, from, n_, o_.exit_min_step, sigma_, from, o_);
               climbs = at >= 0;
             }
-            if (at < 0) continue;
+            if (at < 0 || (fall_frame_ >= 0 && at >= fall_frame_)) continue;
             // The step of a series at `at`: to the next frame, or for a step
             // that climbs, to its highest level within glow_spill_s.
             const auto step_of = [&](const std::vector<double>& series) {

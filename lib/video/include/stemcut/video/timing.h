@@ -108,6 +108,10 @@ bool FromString(std::string_view name, RoiKind* kind);
   X(glow_spill_s, 0.05, 0.0, 1.0, "s",                                                             \
     "light reaching the exit region this soon after laser_on (at least 2 frames) is the glow's "   \
     "spill, not a pierce; the pierce's level is measured over as long")                            \
+  X(fall_lead_s, 0.015, 0.0, 1.0, "s",                                                             \
+    "the fall starts this long before the detach frame (a fruit falling from rest takes 10-20 ms " \
+    "to drop the fall_min_px that mark it): a pierce is looked for only before then, and an "      \
+    "automatic exit must have risen before then, and before the frame before the detach frame")    \
   X(fall_min_px, 2.0, 0.01, 1000.0, "pixels",                                                      \
     "smallest drop of the fruit's top edge that counts as falling, beyond its shake at rest")      \
   X(fall_noise_sigmas, 4.0, 0.0, 100.0, "edge sigmas",                                             \
