@@ -422,9 +422,7 @@ StudyResult RunStudyIn(const Manifest& manifest, const RunOptions& options) {
       o.timing->path = file;  // named in the outputs as in the study
       o.path = video::TimingName(*o.timing);
       r.video_files[o.path] = video_io[static_cast<size_t>(o.input_index)];
-    }
-    for (const video::VideoOutcome& o : r.videos) {
-      if (o.timing->trial) ++recording_trials[o.timing->path];
+      if (o.timing->trial) ++recording_trials[file];
     }
     // A recording's trials that no table names are left out, and said so.
     std::map<std::string, std::vector<int>> unnamed;

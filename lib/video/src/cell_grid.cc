@@ -141,6 +141,20 @@ void Detector::ComputeGainAndBaseline() {
   }
 }
 
+double Detector::LowestRise(int cell, int64_t from, int64_t to) const {
+  double lowest = kInfinity;
+  for (int64_t t = std::max<int64_t>(0, from); t < std::min(n_, to); ++t)
+    lowest = std::min(lowest, Rise(t, cell));
+  return lowest;
+}
+
+double Detector::HighestRise(int cell, int64_t from, int64_t to) const {
+  double highest = -kInfinity;
+  for (int64_t t = std::max<int64_t>(0, from); t < std::min(n_, to); ++t)
+    highest = std::max(highest, Rise(t, cell));
+  return highest;
+}
+
 std::vector<double> Detector::MaxRise(const CellRect& r) const {
   std::vector<double> s(n_, -kInfinity);
   for (int64_t t = 0; t < n_; ++t) {

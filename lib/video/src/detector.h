@@ -67,6 +67,10 @@ class Detector {
     return (double(f_.Cr(t)[cell]) - double(f_.Cb(t)[cell])) / gain_[t];
   }
   std::vector<double> MaxRise(const CellRect& r) const;
+  // A cell's lowest and highest Rise over frames [from, to): +infinity and
+  // -infinity when that is empty.
+  double LowestRise(int cell, int64_t from, int64_t to) const;
+  double HighestRise(int cell, int64_t from, int64_t to) const;
   // The spot and fruit regions, given or found, and each cell's onset and
   // peak; then, once the glow and the fall are timed, the exit region, and
   // all three into out->rois.

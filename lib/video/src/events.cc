@@ -210,12 +210,8 @@ void Detector::DetectPierce(VideoTiming* out) {
   if (t < 0 && (exit_->c1 - exit_->c0) * (exit_->r1 - exit_->r0) > 1 && spill_begin < spill_end) {
     std::vector<double> level;
     for (int y = exit_->r0; y < exit_->r1; ++y) {
-      for (int x = exit_->c0; x < exit_->c1; ++x) {
-        double low = kInfinity;
-        for (int64_t u = spill_begin; u < spill_end; ++u)
-          low = std::min(low, Rise(u, y * f_.cols + x));
-        level.push_back(std::max(0.0, low));
-      }
+      for (int x = exit_->c0; x < exit_->c1; ++x)
+        level.push_back(std::max(0.0, LowestRise(y * f_.cols + x, spill_begin, spill_end)));
     }
     own.assign(n_, -kInfinity);
     for (int64_t u = 0; u < n_; ++u) {

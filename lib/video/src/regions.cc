@@ -111,16 +111,12 @@ void Detector::FindExit(VideoTiming* out) {
     // be exposed while the laser came on). A cell of the glow's halo that
     // hovers at the threshold crosses it at a frame set by noise, later than
     // the glow; it has not risen beyond its spill, and is not exit light.
-    std::vector<double> spill(cells, 0.0);
     const int64_t spill_frames = Frames(o_.glow_spill_s, 2);
-    if (spot_onset >= 0 && spot_onset + 1 < n_) {
-      const int64_t spill_end = std::min(n_, spot_onset + 1 + spill_frames);
-      for (int c = 0; c < cells; ++c) {
-        double lowest = kInfinity;
-        for (int64_t t = spot_onset + 1; t < spill_end; ++t) lowest = std::min(lowest, Rise(t, c));
-        spill[c] = std::max(0.0, lowest);
-      }
-    }
+    const auto spill = [&](int c) {
+      return spot_onset >= 0 && spot_onset + 1 < n_
+                 ? std::max(0.0, LowestRise(c, spot_onset + 1, spot_onset + 1 + spill_frames))
+                 : 0.0;
+    };
     // Light through the stem comes before the stem is cut through: a cell
     // the fall lights (the cut stem and the fruit moving off a brighter
     // background) is no exit unless it had risen by exit_min_step over its
@@ -130,14 +126,11 @@ void Detector::FindExit(VideoTiming* out) {
     // fruit's edge has moved beyond its shake; a rise in the frame before
     // the detach frame cannot be told from the fall's start either.
     const double faint = std::min(o_.exit_min_step, exit_threshold);
-    std::vector<double> before_fall(cells, kInfinity);
-    if (fall_frame_ >= 0 && spot_onset >= 0) {
-      std::fill(before_fall.begin(), before_fall.end(), -kInfinity);
-      const int64_t fall_start = fall_frame_ - Frames(o_.fall_lead_s, 1);
-      for (int64_t t = spot_onset + 1; t < std::min(n_, fall_start); ++t) {
-        for (int c = 0; c < cells; ++c) before_fall[c] = std::max(before_fall[c], Rise(t, c));
-      }
-    }
+    const auto before_fall = [&](int c) {
+      return fall_frame_ >= 0 && spot_onset >= 0
+                 ? HighestRise(c, spot_onset + 1, fall_frame_ - Frames(o_.fall_lead_s, 1))
+                 : kInfinity;
+    };
     // Candidates: cells that rise later than the glow, high enough over the
     // baseline and over their level through the spill, before the fall, in
     // the rows beside the spot, outside `excluded`, in `rows`.
@@ -152,8 +145,9 @@ void Detector::FindExit(VideoTiming* out) {
           if (excluded[c] || fruit_zone[c]) continue;
           if (onset_[c] < 0 || peak_[c] < exit_threshold) continue;
           if (spot_onset >= 0 && onset_[c] <= spot_onset + same) continue;  // lit with the glow
-          if (before_fall[c] - spill[c] < faint) continue;                  // lit by the fall
-          if (peak_[c] - spill[c] < exit_threshold) continue;  // the halo, at the threshold
+          const double spill_c = spill(c);
+          if (before_fall(c) - spill_c < faint) continue;     // lit by the fall
+          if (peak_[c] - spill_c < exit_threshold) continue;  // the halo, at the threshold
           member[c] = 1;
           if (seed < 0 || onset_[c] < onset_[seed] ||
               (onset_[c] == onset_[seed] && peak_[c] > peak_[seed])) {
@@ -237,20 +231,19 @@ void Detector::FindExit(VideoTiming* out) {
             };
             const double step = step_of(sc);
             if (climbs && step < exit_threshold) continue;
-            if (xm >= 0 && xm < f_.cols) {
-              for (int64_t t = 0; t < n_; ++t) sm[t] = Rise(t, y * f_.cols + xm);
-              if (step_of(sm) >= o_.exit_mirror_fraction * step) continue;
-            }
+            // Whether the cell at column `col` of this row steps as much.
+            const auto steps_too = [&](int col) {
+              for (int64_t t = 0; t < n_; ++t) sm[t] = Rise(t, y * f_.cols + col);
+              return step_of(sm) >= o_.exit_mirror_fraction * step;
+            };
+            if (xm >= 0 && xm < f_.cols && steps_too(xm)) continue;
             // A step that climbs must also be the cell's own: the cell next
             // to it towards the core rises by less than exit_mirror_fraction
             // as much (light through the stem lands beyond the stem, which
             // stays dark; a glow that blooms on one side, or smoke in it,
             // brightens the cells nearer the core more).
             const int xi = x + (2 * x < core_c0 + core_c1 - 1 ? 1 : -1);
-            if (climbs && xi != xm && xi >= 0 && xi < f_.cols) {
-              for (int64_t t = 0; t < n_; ++t) sm[t] = Rise(t, y * f_.cols + xi);
-              if (step_of(sm) >= o_.exit_mirror_fraction * step) continue;
-            }
+            if (climbs && xi != xm && xi >= 0 && xi < f_.cols && steps_too(xi)) continue;
             member[c] = 1;
             if (best_t < 0 || at < best_t || (at == best_t && peak_[c] > peak_[seed])) {
               best_t = at;
