@@ -373,6 +373,15 @@ constexpr RecordedOutput kRecordedOutputs[] = {
     // is part of this. The suite's output is unchanged (CTest
     // video.scene_regressions, video.pierce_lit_by_the_fall).
     {9, 0x4f5edf8e2a66b6daull},
+    // 10: a pierce whose step stays under exit_min_rise and that crosses it
+    // only on the climb after (the hole widening) is the sudden step before
+    // the crossing; an automatic exit cell that rises less than
+    // exit_min_rise over its spill counts when it steps suddenly by
+    // exit_min_step, and the exit region is not grown into the halo; frames
+    // before the detach frame join the release fit only while each is lower
+    // than the next by more than the shake. The suite's output is unchanged
+    // (CTest video.scene_regressions).
+    {10, 0x4f5edf8e2a66b6daull},
 };
 
 TEST_F(SuiteTest, AChangeInTheDetectorsOutputComesWithANewAlgorithmVersion) {

@@ -78,6 +78,8 @@ class Detector {
   void FindExit(VideoTiming* out);
   void DetectGlow(VideoTiming* out);
   void DetectPierce(VideoTiming* out);
+  int64_t EarlierSuddenStep(const std::vector<double>& s, int64_t from, int64_t crossing,
+                            double base, double sd) const;
   void DetectDetach(VideoTiming* out);
   Event MakeEvent(int64_t frame, double score) const;
   int64_t Frames(double seconds, int64_t at_least) const {

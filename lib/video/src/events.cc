@@ -136,6 +136,30 @@ void Detector::DetectGlow(VideoTiming* out) {
   }
 }
 
+// The light through a pierced stem often comes in two stages: a sudden step
+// as the hole opens, then a slower climb as it widens. When the step alone
+// stays under the level threshold, the threshold is first crossed on the
+// climb, frames after the step, and the crossing's walk back stops at once:
+// the frames before it already stand on the step's level. So a crossing at
+// `crossing` is moved to a sudden step of exit_min_step found between `from`
+// and it (FindSuddenStep) when the signal held at least that step above
+// `base` on every frame after the step up to the crossing, and at least
+// step_walkback_fraction of the crossing's own rise: the rise that reached
+// the threshold started there. A step that fell back before the crossing (a
+// flicker, an exposure dip's recovery) is not its start, nor is the fainter
+// trace an inter-frame codec leaks into the frames before a sudden change.
+int64_t Detector::EarlierSuddenStep(const std::vector<double>& s, int64_t from, int64_t crossing,
+                                    double base, double sd) const {
+  if (crossing < 0) return crossing;
+  const int64_t step = FindSuddenStep(s, from, crossing + 1, o_.exit_min_step, sd, on_frame_, o_);
+  if (step < 0 || step >= crossing) return crossing;
+  const auto held = Slice(s, step + 1, crossing + 1);
+  const double lowest = *std::min_element(held.begin(), held.end());
+  const double held_rise =
+      std::max(o_.exit_min_step, o_.step_walkback_fraction * (s[crossing] - base));
+  return lowest - base >= held_rise ? step : crossing;
+}
+
 void Detector::DetectPierce(VideoTiming* out) {
   EventResult& pierce = out->events[static_cast<int>(EventKind::kPierce)];
   if (!exit_ || exit_->empty()) {
@@ -187,7 +211,8 @@ void Detector::DetectPierce(VideoTiming* out) {
                             : std::max(b0, *std::min_element(after_on.begin(), after_on.end()));
   };
   b = spill_level(spill_begin);
-  int64_t t = FindStep(e, on_frame_ + 1, end, b, b + rise, sd, on_frame_, o_);
+  int64_t t = EarlierSuddenStep(
+      e, spill_begin, FindStep(e, on_frame_ + 1, end, b, b + rise, sd, on_frame_, o_), b, sd);
   bool faint = false;
   if (t < 0 && o_.exit_min_step < rise) {
     t = FindSuddenStep(e, spill_begin, end, o_.exit_min_step, sd, on_frame_, o_);
@@ -195,7 +220,8 @@ void Detector::DetectPierce(VideoTiming* out) {
   }
   if (t < 0 && spill_partial && !on_frame_partial_ && spill_begin > on_frame_) {
     b = spill_level(on_frame_);
-    t = FindStep(e, on_frame_ + 1, end, b, b + rise, sd, on_frame_, o_);
+    t = EarlierSuddenStep(e, on_frame_,
+                          FindStep(e, on_frame_ + 1, end, b, b + rise, sd, on_frame_, o_), b, sd);
   }
   // The region's brightest cell may be the glow's halo, whose level hides a
   // dimmer cell's step (exit light of a few pixels beside the halo, in a
@@ -365,11 +391,14 @@ void Detector::DetectDetach(VideoTiming* out) {
   // Release time from the fall: sqrt(drop) is linear in time from rest. The
   // frames just before the detach frame whose edge had already moved beyond
   // its shake at rest, though under the threshold, are the start of the fall
-  // and join the fit (at a low frame rate they may be the only other point).
+  // and join the fit (at a low frame rate they may be the only other point),
+  // each lower than the frame after it by more than the shake: a falling
+  // fruit gains speed, while one that sagged as the stem gave way holds
+  // its new level, and such frames would pull the fitted release early.
   std::vector<double> ts, roots;
   int64_t first = frame;
   const auto lower_than = [&](int64_t a, int64_t b) {
-    return std::isnan(drop[b]) || drop[a] < drop[b];
+    return std::isnan(drop[b]) || drop[a] < drop[b] - sd;
   };
   while (first - 1 > on_frame_ && !std::isnan(drop[first - 1]) &&
          drop[first - 1] >= o_.fall_noise_sigmas * sd && lower_than(first - 1, first)) {

@@ -131,26 +131,51 @@ void Detector::FindExit(VideoTiming* out) {
                  ? HighestRise(c, spot_onset + 1, fall_frame_ - Frames(o_.fall_lead_s, 1))
                  : kInfinity;
     };
+    // A cell of the halo hovers at the threshold and crosses it by noise; a
+    // faint exit that shares its cell with darker pixels may rise less than
+    // exit_threshold, over the baseline or over its spill, but it steps: by
+    // exit_min_step within three frames (FindSuddenStep), after the spill
+    // and before the fall, as the hole through the stem opens. The frame of
+    // that step, or -1.
+    std::vector<double> rise_of_cell(n_);
+    const auto step_after_spill = [&](int c) -> int64_t {
+      if (spot_onset < 0) return -1;
+      for (int64_t t = 0; t < n_; ++t) rise_of_cell[t] = Rise(t, c);
+      const int64_t from = spot_onset + spill_frames;
+      const int64_t to = fall_frame_ >= 0 ? fall_frame_ - Frames(o_.fall_lead_s, 1) : n_;
+      return FindSuddenStep(rise_of_cell, from, to, faint, sigma_, from, o_);
+    };
     // Candidates: cells that rise later than the glow, high enough over the
-    // baseline and over their level through the spill, before the fall, in
-    // the rows beside the spot, outside `excluded`, in `rows`.
+    // baseline and over their level through the spill (or, when `faint_ok`,
+    // suddenly: then the step's frame is the cell's onset), before the fall,
+    // in the rows beside the spot, outside `excluded`, in rows row0..row1.
     std::vector<uint8_t> member(cells, 0);
+    std::vector<int64_t> candidate_onset(cells, -1);
     int seed = -1;
-    const auto search = [&](const std::vector<uint8_t>& excluded, int row0, int row1) {
+    const auto search = [&](const std::vector<uint8_t>& excluded, int row0, int row1,
+                            bool faint_ok) {
       std::fill(member.begin(), member.end(), 0);
       seed = -1;
       for (int y = std::max(0, row0); y < std::min(f_.rows, row1); ++y) {
         for (int x = 0; x < f_.cols; ++x) {
           const int c = y * f_.cols + x;
-          if (excluded[c] || fruit_zone[c]) continue;
-          if (onset_[c] < 0 || peak_[c] < exit_threshold) continue;
-          if (spot_onset >= 0 && onset_[c] <= spot_onset + same) continue;  // lit with the glow
+          if (excluded[c] || fruit_zone[c] || peak_[c] < faint) continue;
+          const bool lasting = onset_[c] >= 0 && peak_[c] >= exit_threshold;
+          if (!lasting && !faint_ok) continue;
+          if (lasting && spot_onset >= 0 && onset_[c] <= spot_onset + same) {
+            continue;  // lit with the glow
+          }
           const double spill_c = spill(c);
-          if (before_fall(c) - spill_c < faint) continue;     // lit by the fall
-          if (peak_[c] - spill_c < exit_threshold) continue;  // the halo, at the threshold
+          if (before_fall(c) - spill_c < faint) continue;  // lit by the fall
+          int64_t on = onset_[c];
+          if (!lasting || peak_[c] - spill_c < exit_threshold) {
+            // the halo at the threshold, or a faint exit
+            if (!faint_ok || (on = step_after_spill(c)) < 0) continue;
+          }
           member[c] = 1;
-          if (seed < 0 || onset_[c] < onset_[seed] ||
-              (onset_[c] == onset_[seed] && peak_[c] > peak_[seed])) {
+          candidate_onset[c] = on;
+          if (seed < 0 || on < candidate_onset[seed] ||
+              (on == candidate_onset[seed] && peak_[c] > peak_[seed])) {
             seed = c;
           }
         }
@@ -163,7 +188,7 @@ void Detector::FindExit(VideoTiming* out) {
       for (int x = std::max(0, s.c0 - 1); x < std::min(f_.cols, s.c1 + 1); ++x)
         strip[y * f_.cols + x] = 1;
     }
-    search(strip, s.r0 - h, s.r1 + h);
+    search(strip, s.r0 - h, s.r1 + h, false);
     if (seed < 0) {
       // An exit a few pixels from the glow (a thin stem, a close camera)
       // lies inside the spot's box: then only the glow's own cells, grown by
@@ -188,7 +213,7 @@ void Detector::FindExit(VideoTiming* out) {
           }
         }
       }
-      if (core_r0 < core_r1) search(near_glow, core_r0, core_r1);
+      if (core_r0 < core_r1) search(near_glow, core_r0, core_r1, false);
       if (seed < 0 && core_r0 < core_r1) {
         // An exit inside the glow's own halo lights with the glow, so its
         // onset cannot tell it apart. Light through the stem still comes
@@ -256,12 +281,44 @@ void Detector::FindExit(VideoTiming* out) {
           exit_ = GrowComponent(f_, member, seed, &count);
         }
       }
+      if (seed < 0) {
+        // Only when no exit is found that rises exit_threshold over its
+        // spill, a faint one that steps suddenly (step_after_spill), first
+        // beyond the spot's box, then level with the glow: the outskirts of
+        // an exit whose core lies in the box's rim may be faint too.
+        search(strip, s.r0 - h, s.r1 + h, true);
+        if (seed < 0 && core_r0 < core_r1) search(near_glow, core_r0, core_r1, true);
+      }
     }
     if (seed >= 0 && !exit_) {
+      // The exit's cells, grown by one cell on each side (exit light that
+      // spreads or shakes), except on a side where the added row or column
+      // holds the glow's halo and no exit light: a cell lit by exit_min_step
+      // or more through the spill that never rises exit_threshold beyond it,
+      // and none that does. The pierce is read from the region's brightest
+      // cell, and the halo's level would hide the exit's step. (A halo cell
+      // the exit light reaches rises beyond its spill, and belongs in the
+      // region.)
       int count = 0;
       const CellRect e = GrowComponent(f_, member, seed, &count);
-      exit_ = CellRect{std::max(0, e.c0 - 1), std::max(0, e.r0 - 1), std::min(f_.cols, e.c1 + 1),
-                       std::min(f_.rows, e.r1 + 1)};
+      const auto halo_in = [&](int x0, int y0, int x1, int y1) {
+        bool halo = false;
+        for (int y = std::max(0, y0); y < std::min(f_.rows, y1); ++y) {
+          for (int x = std::max(0, x0); x < std::min(f_.cols, x1); ++x) {
+            const int c = y * f_.cols + x;
+            const double spill_c = spill(c);
+            if (peak_[c] - spill_c >= exit_threshold) return false;  // exit light
+            halo = halo || spill_c >= faint;
+          }
+        }
+        return halo;
+      };
+      CellRect grown = e;
+      if (!halo_in(e.c0 - 1, e.r0, e.c0, e.r1)) grown.c0 = std::max(0, e.c0 - 1);
+      if (!halo_in(e.c1, e.r0, e.c1 + 1, e.r1)) grown.c1 = std::min(f_.cols, e.c1 + 1);
+      if (!halo_in(grown.c0, e.r0 - 1, grown.c1, e.r0)) grown.r0 = std::max(0, e.r0 - 1);
+      if (!halo_in(grown.c0, e.r1, grown.c1, e.r1 + 1)) grown.r1 = std::min(f_.rows, e.r1 + 1);
+      exit_ = grown;
     }
   }
   const std::optional<CellRect>* found[3] = {&spot_, &exit_, &fruit_};

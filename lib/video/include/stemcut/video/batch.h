@@ -29,7 +29,7 @@
 namespace stemcut::video {
 
 // Bumped whenever the detection changes what it reports (invalidates caches).
-inline constexpr int kTimingAlgorithmVersion = 9;
+inline constexpr int kTimingAlgorithmVersion = 10;
 
 // SHA-256 (hex) of what a video input holds: a file's bytes; an image
 // sequence's frame names and bytes and its timestamps file.
