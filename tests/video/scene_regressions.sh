@@ -3,7 +3,9 @@
 # rendered again and timed with automatic regions and with the truth's
 # regions given. In each, the pierce must be within one frame of the
 # truth's first frame that shows it, and the automatic exit region must hold
-# the exit. One row per scene: seed, index, what went wrong.
+# the exit; in a row marked "detach", the release time must also be within
+# one frame interval of the truth's. One row per scene: seed, index (and
+# "detach"), what went wrong.
 #
 #   scene_regressions.sh STEMCUT WORK_DIR
 set -euo pipefail
@@ -27,17 +29,32 @@ scenes=(
   # 320x240 FFV1, 150 fps: the fall lit cells below the glow a frame before
   # the detach frame, taken for the exit and the pierce (447 ms late).
   "119 23"
+  # 427x241 VP9, 60 fps: the exit light stepped by 25 levels, under
+  # exit_min_rise, and crossed it only on its climb 7 frames later.
+  "128 3"
+  # 640x360, 25 fps: a faint exit just beside the spot's box rose 28 levels
+  # over its spill (under exit_min_rise), and was not taken for the exit.
+  "127 0"
+  # 480x270, 120 fps: the exit region, grown into the glow's halo, held a
+  # halo cell whose level hid the exit's step (pierce missed).
+  "123 14"
+  # 854x480 H.264, 25 fps: the exit's cells never rose exit_min_rise over
+  # the baseline, and no automatic exit region was found (pierce missed).
+  "115 35"
+  # 480x270 MPEG-4 in AVI, 25 fps: the fruit sagged half a pixel as the stem
+  # gave way; those frames joined the release fit and put it 74 ms early.
+  "125 12 detach"
 )
 rm -rf "$work" && mkdir -p "$work"
 for row in "${scenes[@]}"; do
-  read -r seed index <<<"$row"
+  read -r seed index _ <<<"$row"
   /usr/bin/python3 "$here/independent/gen_scenes.py" --out "$work" --seed "$seed" --count 40 --only "$index" >/dev/null
 done
 names=()
 for row in "${scenes[@]}"; do
-  read -r seed index <<<"$row"
+  read -r seed index check <<<"$row"
   name=$(printf 's%s_%03d' "$seed" "$index")
-  names+=("$name")
+  names+=("$name${check:+:$check}")
   video=$(ls "$work/$name".* | grep -v '\.json$')
   "$stemcut" time "$video" --no-cache -o "$work/$name.auto.json" 2>/dev/null
   rois=$(/usr/bin/python3 -c '
@@ -52,7 +69,8 @@ done
 import json, sys
 work, names = sys.argv[1], sys.argv[2:]
 failures = []
-for name in names:
+for row in names:
+    name, _, check = row.partition(":")
     truth = json.load(open(f"{work}/{name}.truth.json"))
     want = truth["expected_frame"]["pierce"]["index"]
     ex, ey = truth["layout"]["exit_center"]
@@ -64,6 +82,11 @@ for name in names:
             continue
         if abs(pierce["frame"] - want) > 1:
             failures.append(f"{name} ({mode} regions): pierce at frame {pierce['frame']}, truth {want}")
+        if check == "detach":
+            detach, want_s = v["events"]["detach"], truth["events"]["detach"]
+            got_s = detach and (detach.get("refined_time_s") or detach["time_s"])
+            if got_s is None or abs(got_s - want_s) > v["median_frame_interval_s"]:
+                failures.append(f"{name} ({mode} regions): release at {got_s} s, truth {want_s:.3f} s")
         r = v["rois"]["exit"]
         if mode == "auto" and not (r["x"] <= ex < r["x"] + r["w"] and r["y"] <= ey < r["y"] + r["h"]):
             failures.append(f"{name}: automatic exit region {r} does not hold the exit at ({ex:.0f}, {ey:.0f})")
