@@ -155,6 +155,11 @@ double Detector::HighestRise(int cell, int64_t from, int64_t to) const {
   return highest;
 }
 
+void Detector::RiseSeries(int cell, std::vector<double>* series) const {
+  series->resize(static_cast<size_t>(n_));
+  for (int64_t t = 0; t < n_; ++t) (*series)[static_cast<size_t>(t)] = Rise(t, cell);
+}
+
 std::vector<double> Detector::MaxRise(const CellRect& r) const {
   std::vector<double> s(n_, -kInfinity);
   for (int64_t t = 0; t < n_; ++t) {

@@ -71,6 +71,8 @@ class Detector {
   // -infinity when that is empty.
   double LowestRise(int cell, int64_t from, int64_t to) const;
   double HighestRise(int cell, int64_t from, int64_t to) const;
+  // A cell's Rise in every frame, into `series` (resized to the frames).
+  void RiseSeries(int cell, std::vector<double>* series) const;
   // The spot and fruit regions, given or found, and each cell's onset and
   // peak; then, once the glow and the fall are timed, the exit region, and
   // all three into out->rois.

@@ -210,9 +210,14 @@ void Detector::DetectPierce(VideoTiming* out) {
     return after_on.empty() ? b0
                             : std::max(b0, *std::min_element(after_on.begin(), after_on.end()));
   };
+  // The level step over the base b, from laser_on, moved to an earlier
+  // sudden step from `from` on that led up to it.
+  const auto level_step = [&](int64_t from) {
+    return EarlierSuddenStep(
+        e, from, FindStep(e, on_frame_ + 1, end, b, b + rise, sd, on_frame_, o_), b, sd);
+  };
   b = spill_level(spill_begin);
-  int64_t t = EarlierSuddenStep(
-      e, spill_begin, FindStep(e, on_frame_ + 1, end, b, b + rise, sd, on_frame_, o_), b, sd);
+  int64_t t = level_step(spill_begin);
   bool faint = false;
   if (t < 0 && o_.exit_min_step < rise) {
     t = FindSuddenStep(e, spill_begin, end, o_.exit_min_step, sd, on_frame_, o_);
@@ -220,8 +225,7 @@ void Detector::DetectPierce(VideoTiming* out) {
   }
   if (t < 0 && spill_partial && !on_frame_partial_ && spill_begin > on_frame_) {
     b = spill_level(on_frame_);
-    t = EarlierSuddenStep(e, on_frame_,
-                          FindStep(e, on_frame_ + 1, end, b, b + rise, sd, on_frame_, o_), b, sd);
+    t = level_step(on_frame_);
   }
   // The region's brightest cell may be the glow's halo, whose level hides a
   // dimmer cell's step (exit light of a few pixels beside the halo, in a
@@ -294,8 +298,8 @@ void Detector::DetectPierce(VideoTiming* out) {
   if (cell_of_step >= 0) {
     // The step's own cell: its level after the step, over the level it held
     // through the spill (b); its rise at laser_on is that spill level.
-    std::vector<double> cell(n_);
-    for (int64_t u = 0; u < n_; ++u) cell[u] = Rise(u, cell_of_step);
+    std::vector<double> cell;
+    RiseSeries(cell_of_step, &cell);
     const double level = Median(Slice(cell, t, std::min(end, t + Frames(o_.glow_spill_s, 2))));
     pierce.event = MakeEvent(t, (level - b) / sd);
     if (level > 0.0) out->exit_rise_at_laser_on = b / level;

@@ -126,10 +126,10 @@ void Detector::FindExit(VideoTiming* out) {
     // fruit's edge has moved beyond its shake; a rise in the frame before
     // the detach frame cannot be told from the fall's start either.
     const double faint = std::min(o_.exit_min_step, exit_threshold);
+    const int64_t risen_by = fall_frame_ >= 0 ? fall_frame_ - Frames(o_.fall_lead_s, 1) : n_;
     const auto before_fall = [&](int c) {
-      return fall_frame_ >= 0 && spot_onset >= 0
-                 ? HighestRise(c, spot_onset + 1, fall_frame_ - Frames(o_.fall_lead_s, 1))
-                 : kInfinity;
+      return fall_frame_ >= 0 && spot_onset >= 0 ? HighestRise(c, spot_onset + 1, risen_by)
+                                                 : kInfinity;
     };
     // A cell of the halo hovers at the threshold and crosses it by noise; a
     // faint exit that shares its cell with darker pixels may rise less than
@@ -137,13 +137,12 @@ void Detector::FindExit(VideoTiming* out) {
     // exit_min_step within three frames (FindSuddenStep), after the spill
     // and before the fall, as the hole through the stem opens. The frame of
     // that step, or -1.
-    std::vector<double> rise_of_cell(n_);
+    std::vector<double> rise_of_cell;
     const auto step_after_spill = [&](int c) -> int64_t {
       if (spot_onset < 0) return -1;
-      for (int64_t t = 0; t < n_; ++t) rise_of_cell[t] = Rise(t, c);
+      RiseSeries(c, &rise_of_cell);
       const int64_t from = spot_onset + spill_frames;
-      const int64_t to = fall_frame_ >= 0 ? fall_frame_ - Frames(o_.fall_lead_s, 1) : n_;
-      return FindSuddenStep(rise_of_cell, from, to, faint, sigma_, from, o_);
+      return FindSuddenStep(rise_of_cell, from, risen_by, faint, sigma_, from, o_);
     };
     // Candidates: cells that rise later than the glow, high enough over the
     // baseline and over their level through the spill (or, when `faint_ok`,
@@ -229,14 +228,14 @@ void Detector::FindExit(VideoTiming* out) {
         // are the region (grown, it would take in the glow).
         const int64_t from = spot_onset + Frames(o_.glow_spill_s, 2);
         const int w = std::max(2, s.c1 - s.c0);
-        std::vector<double> sc(n_), sm(n_);
+        std::vector<double> sc, sm;
         int64_t best_t = -1;
         std::fill(member.begin(), member.end(), 0);
         for (int y = core_r0; y < core_r1; ++y) {
           for (int x = std::max(0, s.c0 - w); x < std::min(f_.cols, s.c1 + w); ++x) {
             const int c = y * f_.cols + x, xm = core_c0 + core_c1 - 1 - x;
             if (xm == x || fruit_zone[c] || peak_[c] < exit_threshold) continue;
-            for (int64_t t = 0; t < n_; ++t) sc[t] = Rise(t, c);
+            RiseSeries(c, &sc);
             int64_t at = FindSuddenStep(sc, from, n_, exit_threshold, sigma_, from, o_);
             bool climbs = false;
             if (at < 0 && o_.exit_min_step < exit_threshold) {
@@ -258,7 +257,7 @@ void Detector::FindExit(VideoTiming* out) {
             if (climbs && step < exit_threshold) continue;
             // Whether the cell at column `col` of this row steps as much.
             const auto steps_too = [&](int col) {
-              for (int64_t t = 0; t < n_; ++t) sm[t] = Rise(t, y * f_.cols + col);
+              RiseSeries(y * f_.cols + col, &sm);
               return step_of(sm) >= o_.exit_mirror_fraction * step;
             };
             if (xm >= 0 && xm < f_.cols && steps_too(xm)) continue;
